@@ -43,7 +43,26 @@ from stitchmesh.fronts import candidate_fronts
 from stitchmesh.renumber import bandwidth, renumber, renumber_pattern
 from stitchmesh.topology import node_adjacency, symmetric_pattern
 
-MATRICES = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "matrices"
+ROOT = Path(__file__).resolve().parents[1]
+SHARED_MATRICES = ROOT / ".." / "shared" / "data" / "matrices"
+"""The 46-matrix reference set, beside the repository in the project's workspace."""
+BUNDLED_MATRICES = ROOT / "tests" / "data"
+"""The 28 smallest of them, shipped with the tests."""
+MATRICES = SHARED_MATRICES
+
+
+def choose_matrices(folder: Path | None) -> Path:
+    """The folder of .mtx files to use: `folder`, else the shared set, else the bundled one."""
+    if folder is not None:
+        if not folder.is_dir():
+            raise SystemExit(f"--matrices: {folder} is not a folder")
+        return folder
+    if SHARED_MATRICES.is_dir():
+        return SHARED_MATRICES
+    print(f"The 46-matrix reference set is not at {SHARED_MATRICES.resolve()} (it is not part "
+          f"of a clone): tables (a) and (c) use the {len(list(BUNDLED_MATRICES.glob('*.mtx')))} "
+          f"bundled patterns of {BUNDLED_MATRICES.relative_to(ROOT)} instead.\n")
+    return BUNDLED_MATRICES
 
 
 # -- helpers -----------------------------------------------------------------------------
@@ -257,8 +276,8 @@ def choices_section(report: dict) -> None:
                         "matrices_profile_sum": profile_sum, "matrices_seconds": seconds,
                         "mesh_bandwidths": mesh_bands, "mesh_profiles": mesh_profiles})
     print("## (c) What each choice is worth\n")
-    print("Matrices: geometric mean of bandwidth / scipy RCM over the 46 matrices, sum of "
-          "the profiles, total time. Meshes: bandwidth and profile of two 20^3 boxes, three "
+    print(f"Matrices: geometric mean of bandwidth / scipy RCM over the {len(graphs)} matrices, "
+          "sum of the profiles, total time. Meshes: bandwidth and profile of two 20^3 boxes, three "
           "12^3 boxes in a row, a 30x25x10 box.\n")
     print(table(["choice", "matrices: gm bw / RCM", "matrices: sum of profiles",
                  "matrices: seconds", "meshes: bandwidth", "meshes: profile"], rows))
@@ -367,7 +386,12 @@ def main(argv=None) -> int:
                         help="cells along each edge of the two cubes of the large test")
     parser.add_argument("--skip-choices", action="store_true", help="skip table (c)")
     parser.add_argument("--json", type=Path, default=None, help="also write the numbers here")
+    parser.add_argument("--matrices", type=Path, default=None,
+                        help="folder of .mtx files (default ../shared/data/matrices when it is "
+                             "there, else tests/data)")
     args = parser.parse_args(argv)
+    global MATRICES
+    MATRICES = choose_matrices(args.matrices)
     report: dict = {}
     matrices_section(report)
     boxes_section(report)

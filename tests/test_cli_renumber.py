@@ -16,7 +16,7 @@ from stitchmesh.io import read, write
 from stitchmesh.renumber import bandwidth, profile
 from stitchmesh.topology import node_adjacency
 
-MATRICES = Path(__file__).parents[1] / ".." / "shared" / "data" / "matrices"
+MATRICES = Path(__file__).parent / "data"  # public Harwell-Boeing patterns (see its README)
 KEYS = {"bandwidth_before", "bandwidth_after", "half_bandwidth_before", "half_bandwidth_after",
         "profile_before", "profile_after", "front", "candidates", "seconds"}
 

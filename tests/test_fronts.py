@@ -15,7 +15,7 @@ import stitchmesh
 from stitchmesh import Mesh, fronts, shapes, topology
 from stitchmesh.stitch import stitch
 
-MATRICES = Path(__file__).parents[1] / ".." / "shared" / "data" / "matrices"
+MATRICES = Path(__file__).parent / "data"  # public Harwell-Boeing patterns (see its README)
 MTX = sorted(MATRICES.glob("*.mtx"))
 
 

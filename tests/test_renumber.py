@@ -25,7 +25,8 @@ from stitchmesh.renumber import (
 )
 from stitchmesh.topology import node_adjacency, symmetric_pattern
 
-MATRICES = Path(__file__).parents[1] / ".." / "shared" / "data" / "matrices"
+MATRICES = Path(__file__).parent / "data"  # public Harwell-Boeing patterns (see its README)
+SHARED = Path(__file__).parents[1] / ".." / "shared" / "data" / "matrices"  # the full set
 
 
 # -- helpers -----------------------------------------------------------------------------
@@ -367,15 +368,14 @@ def test_pattern_rejects_non_square():
         renumber_pattern(sp.csr_matrix((3, 4)))
 
 
-def _readme_rcm() -> dict[str, int]:
-    text = (MATRICES / "README.md").read_text()
+def _readme_rcm(folder: Path) -> dict[str, int]:
+    text = (folder / "README.md").read_text()
     rows = re.findall(r"^\| (\w+) \| \d+ \| \d+ \| \d+ \| \d+ \| (\d+) \|", text, re.M)
     return {name: int(value) for name, value in rows}
 
 
-def test_never_worse_than_scipy_rcm_on_the_shared_matrices():
-    files = sorted(MATRICES.glob("*.mtx"))
-    assert len(files) >= 40
+def _never_worse_than_rcm(files) -> float:
+    """Check each pattern against scipy RCM; return the geometric mean of ours / RCM."""
     ratios = []
     for path in files:
         graph = symmetric_pattern(scipy.io.mmread(path))
@@ -385,8 +385,25 @@ def test_never_worse_than_scipy_rcm_on_the_shared_matrices():
         assert result.bandwidth_after <= rcm_band, path.name
         assert result.bandwidth_after == bandwidth(result.pattern)
         ratios.append(result.bandwidth_after / rcm_band)
-    assert np.exp(np.mean(np.log(ratios))) <= 0.75
-    assert set(_readme_rcm()) == {path.stem for path in files}
+    return float(np.exp(np.mean(np.log(ratios))))
+
+
+def test_never_worse_than_scipy_rcm_on_the_bundled_matrices():
+    files = sorted(MATRICES.glob("*.mtx"))
+    assert len(files) == 28
+    assert set(_readme_rcm(MATRICES)) == {path.stem for path in files}
+    assert _never_worse_than_rcm(files) <= 0.75
+
+
+@pytest.mark.slow
+def test_never_worse_than_scipy_rcm_on_the_46_shared_matrices():
+    if not SHARED.is_dir():
+        pytest.skip(f"the 46-matrix reference set is not at {SHARED.resolve()} (it sits beside "
+                    "the repository in the project's workspace, not in a clone)")
+    files = sorted(SHARED.glob("*.mtx"))
+    assert len(files) == 46
+    assert set(_readme_rcm(SHARED)) == {path.stem for path in files}
+    assert _never_worse_than_rcm(files) <= 0.75
 
 
 def test_two_boxes_beat_gmsh_rcmk_by_half():
