@@ -1,0 +1,93 @@
+"""Paths named by a model file stay inside the model file's folder.
+
+A model file may come from someone else. The files it names (its ``output``,
+and any file it asks to read) are resolved against the folder that holds it,
+and must stay there: an absolute path, a ``..`` that climbs out, or a symbolic
+link (of the file or of a folder on the way) that leads out is refused, naming
+the field. A path the user gives on the command line is the user's own choice
+and does not pass through here.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path, PurePosixPath, PureWindowsPath
+
+try:  # the project's hierarchy of input errors (stitchmesh.errors), when present
+    from .errors import InputError
+except ImportError:  # pragma: no cover - until errors.py lands
+    InputError = ValueError
+
+__all__ = ["UnsafePathError", "resolve_inside"]
+
+
+class UnsafePathError(InputError):
+    """A path from a model file that leads outside the model file's folder.
+
+    Attributes
+    ----------
+    field : str
+        The field that names it, e.g. ``"model.output"``.
+    value : str
+        The path as the file gives it.
+    directory : pathlib.Path
+        The model file's folder (resolved).
+    reason : str
+        Why it is refused: absolute, climbs out, a symbolic link leads out,
+        not a usable path.
+    """
+
+    def __init__(self, field: str, value: str, directory: Path, reason: str):
+        self.field = field
+        self.value = value
+        self.directory = directory
+        self.reason = reason
+        super().__init__(f"{field}: {value!r} {reason}; a model file may only name files "
+                         f"inside its own folder ({str(directory)!r}); give the path on the "
+                         "command line to choose it yourself")
+
+
+def resolve_inside(directory, value: str, field: str) -> Path:
+    """The path `value` of a model file, joined to the file's `directory`.
+
+    Parameters
+    ----------
+    directory : str or os.PathLike
+        The folder of the model file.
+    value : str
+        The path as written in the file (relative, ``/``-separated).
+    field : str
+        The field, for errors.
+
+    Returns
+    -------
+    pathlib.Path
+        ``directory / value``, as joined (not resolved), so that messages show
+        what the file asked for.
+
+    Raises
+    ------
+    UnsafePathError
+        If `value` is absolute (or has a drive), climbs out of `directory`
+        with ``..``, leads out through a symbolic link, or holds a NUL
+        character.
+    """
+    base = Path(os.fspath(directory))
+    root = base.resolve()
+    if "\0" in value:
+        raise UnsafePathError(field, value, root, "holds a NUL character")
+    if PurePosixPath(value).is_absolute() or PureWindowsPath(value).drive or \
+            PureWindowsPath(value).is_absolute():
+        raise UnsafePathError(field, value, root, "is an absolute path")
+    depth = 0
+    for part in PurePosixPath(value.replace("\\", "/")).parts:
+        depth += -1 if part == ".." else 0 if part == "." else 1
+        if depth < 0:
+            raise UnsafePathError(field, value, root, "climbs out of the folder with '..'")
+    path = base / value
+    target = path.resolve()
+    if target != root and root not in target.parents:
+        raise UnsafePathError(field, value, root,
+                              f"leads out of the folder through a symbolic link (to "
+                              f"{str(target)!r})")
+    return path
