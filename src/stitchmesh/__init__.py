@@ -1,5 +1,23 @@
 """stitchmesh: finite element meshes of multiply-connected bodies by stitching subareas."""
 
+from .errors import (
+    CompositionError,
+    DisconnectedWarning,
+    HingeWarning,
+    InputError,
+    MeshError,
+    MeshFileError,
+    ModelError,
+    NonConformingInterfaceError,
+    OutputPathError,
+    OverlappingPartsError,
+    ParameterError,
+    ParameterTypeError,
+    ResourceError,
+    SingularSystemError,
+    StitchmeshError,
+    StitchWarning,
+)
 from .io import read, write
 from .mesh import Mesh
 from .renumber import (
@@ -24,16 +42,7 @@ from .shapes import (
     quarter_ellipse,
     spacing,
 )
-from .stitch import (
-    CompositionError,
-    CompositionReport,
-    DisconnectedWarning,
-    HingeWarning,
-    NonConformingInterfaceError,
-    OverlappingPartsError,
-    compose,
-    stitch,
-)
+from .stitch import CompositionReport, compose, stitch
 
 __version__ = "0.1.0"
 
@@ -42,11 +51,22 @@ __all__ = [
     "CompositionReport",
     "DisconnectedWarning",
     "HingeWarning",
+    "InputError",
     "Mesh",
+    "MeshError",
+    "MeshFileError",
+    "ModelError",
     "NonConformingInterfaceError",
+    "OutputPathError",
     "OverlappingPartsError",
+    "ParameterError",
+    "ParameterTypeError",
     "PatternRenumberResult",
     "RenumberResult",
+    "ResourceError",
+    "SingularSystemError",
+    "StitchWarning",
+    "StitchmeshError",
     "__version__",
     "bandwidth",
     "box",

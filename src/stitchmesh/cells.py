@@ -63,6 +63,8 @@ from functools import cache
 
 import numpy as np
 
+from .errors import ParameterError
+
 __all__ = [
     "CELL_TYPES",
     "QUADRATIC_TYPES",
@@ -368,7 +370,7 @@ def cell_type_info(name: str) -> CellType:
     try:
         return CELL_TYPES[name]
     except KeyError:
-        raise ValueError(
+        raise ParameterError(
             f"cell_type: expected one of {sorted(CELL_TYPES)}, got {name!r}"
         ) from None
 
@@ -401,8 +403,8 @@ def _reference_points(name: str, xi) -> np.ndarray:
     info = cell_type_info(name)
     xi = np.asarray(xi, dtype=float)
     if xi.ndim != 2 or xi.shape[1] != info.dim:
-        raise ValueError(f"xi: expected reference points of shape (q, {info.dim}) for "
-                         f"{name!r}, got {xi.shape}")
+        raise ParameterError(f"xi: expected reference points of shape (q, {info.dim}) for "
+                             f"{name!r}, got {xi.shape}")
     return xi
 
 

@@ -37,6 +37,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import breadth_first_order
 
+from .errors import ParameterError
 from .mesh import Mesh
 from .topology import (
     _float_pattern,
@@ -96,10 +97,10 @@ class Front:
 
     def __post_init__(self):
         if self.kind not in FRONT_KINDS:
-            raise ValueError(f"kind: expected one of {list(FRONT_KINDS)}, got {self.kind!r}")
+            raise ParameterError(f"kind: expected one of {list(FRONT_KINDS)}, got {self.kind!r}")
         nodes = np.asarray(self.nodes)
         if nodes.size == 0 or not np.issubdtype(nodes.dtype, np.integer):
-            raise ValueError(
+            raise ParameterError(
                 f"nodes of front {self.name!r}: expected a non-empty integer array, "
                 f"got {nodes.size} values of dtype {nodes.dtype}"
             )
@@ -205,7 +206,7 @@ def _check_cap(value, name: str) -> int | None:
     if value is None:
         return None
     if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
-        raise ValueError(f"{name}: expected a positive integer or None, got {value!r}")
+        raise ParameterError(f"{name}: expected a positive integer or None, got {value!r}")
     return int(value)
 
 
@@ -213,7 +214,7 @@ def _check_kinds(kinds) -> tuple[str, ...]:
     kinds = (kinds,) if isinstance(kinds, str) else tuple(kinds)
     bad = [k for k in kinds if k not in FRONT_KINDS]
     if bad or len(set(kinds)) != len(kinds):
-        raise ValueError(
+        raise ParameterError(
             f"kinds: expected distinct names from {list(FRONT_KINDS)}, got {list(kinds)}"
         )
     return kinds
@@ -228,7 +229,7 @@ def _named_sets(mesh: Mesh, node_sets) -> dict[str, np.ndarray]:
             continue
         if not np.issubdtype(members.dtype, np.integer) or members[0] < 0 or (
                 members[-1] >= mesh.n):
-            raise ValueError(
+            raise ParameterError(
                 f"node_sets[{name!r}]: expected node numbers in [0, {mesh.n}), got "
                 f"{members.size} values from {members[0]!r} to {members[-1]!r}"
             )
@@ -312,7 +313,7 @@ def find_fronts(mesh: Mesh, node_sets: Mapping[str, np.ndarray] | None = None,
     if pattern_kinds:
         graph = node_adjacency(mesh) if adjacency is None else _check_pattern(adjacency)
         if graph.shape[0] != mesh.n:
-            raise ValueError(
+            raise ParameterError(
                 f"adjacency: expected shape ({mesh.n}, {mesh.n}) for this mesh, got {graph.shape}"
             )
         pattern = _pattern_fronts(graph, None if cap is None else max(2, cap))
@@ -402,7 +403,7 @@ def pseudo_peripheral_pair(adjacency, start: int) -> tuple[int, int, int]:
     """
     graph = sp.csr_matrix(adjacency)
     if not 0 <= start < graph.shape[0]:
-        raise ValueError(f"start: expected a node in [0, {graph.shape[0]}), got {start!r}")
+        raise ParameterError(f"start: expected a node in [0, {graph.shape[0]}), got {start!r}")
     degree = np.diff(graph.indptr)
     node, far, eccentricity, _, _ = _george_liu(graph, degree, int(start))
     return node, far, eccentricity
@@ -426,19 +427,19 @@ def _george_liu(graph, degree, start):
 
 def _check_pattern(adjacency) -> sp.csr_matrix:
     if not sp.issparse(adjacency):
-        raise ValueError(
+        raise ParameterError(
             f"adjacency: expected a scipy sparse matrix, got {type(adjacency).__name__}"
         )
     graph = sp.csr_matrix(adjacency)
     if graph.shape[0] != graph.shape[1]:
-        raise ValueError(f"adjacency: expected a square matrix, got shape {graph.shape}")
+        raise ParameterError(f"adjacency: expected a square matrix, got shape {graph.shape}")
     graph = _unit_pattern(sp.csr_matrix(
         (np.ones(graph.nnz, dtype=np.int8), graph.indices, graph.indptr), shape=graph.shape))
     mirror = graph.T.tocsr()
     if not (np.array_equal(graph.indptr, mirror.indptr)
             and np.array_equal(graph.indices, mirror.indices)):
         asymmetric = (graph != mirror).nnz
-        raise ValueError(
+        raise ParameterError(
             f"adjacency: expected a symmetric pattern, got {asymmetric} entries without a "
             "mirror (for a matrix that holds one triangle, use "
             "stitchmesh.topology.symmetric_pattern)"

@@ -107,6 +107,7 @@ from pathlib import Path
 import numpy as np
 
 from .cells import CELL_TYPES
+from .errors import MeshFileError, ParameterError, ParameterTypeError
 from .files import atomic_output
 from .mesh import Mesh
 
@@ -168,13 +169,13 @@ def _resolve_format(path: Path, file_format: str | None) -> str:
     if file_format is not None:
         name = _ALIASES.get(str(file_format).lower(), str(file_format).lower())
         if name not in FORMATS:
-            raise ValueError(f"file_format: unknown format {file_format!r} for {str(path)!r} "
-                             f"({_supported()})")
+            raise ParameterError(f"file_format: unknown format {file_format!r} for {str(path)!r} "
+                                 f"({_supported()})")
         return name
     suffix = path.suffix.lower()
     if suffix not in EXTENSIONS:
-        raise ValueError(f"{str(path)!r}: cannot tell the format from the extension "
-                         f"{suffix or '(none)'!r} ({_supported()})")
+        raise ParameterError(f"{str(path)!r}: cannot tell the format from the extension "
+                             f"{suffix or '(none)'!r} ({_supported()})")
     return EXTENSIONS[suffix]
 
 
@@ -225,7 +226,7 @@ def write(mesh: Mesh, path, file_format: str | None = None, **options) -> None:
     its permission bits. See the module docstring for what each format keeps.
     """
     if not isinstance(mesh, Mesh):
-        raise TypeError(f"mesh: expected a stitchmesh.Mesh, got {type(mesh).__name__}")
+        raise ParameterTypeError(f"mesh: expected a stitchmesh.Mesh, got {type(mesh).__name__}")
     path = Path(os.fspath(path))
     name = _resolve_format(path, file_format)
     import meshio
@@ -241,7 +242,7 @@ def write(mesh: Mesh, path, file_format: str | None = None, **options) -> None:
     else:
         data_format = options.setdefault("data_format", "XML")
         if data_format != "XML":
-            raise ValueError(
+            raise ParameterError(
                 f"data_format: only 'XML' is supported, got {data_format!r} (the 'HDF' and "
                 "'Binary' variants write extra files, which cannot be replaced atomically)"
             )
@@ -299,25 +300,25 @@ def _to_abaqus(mesh: Mesh, path: Path, options: dict):
     from meshio.abaqus._abaqus import abaqus_to_meshio_type
 
     if "translate_cell_names" in options:
-        raise ValueError("translate_cell_names: not supported, use element_type to name "
-                         "the Abaqus element")
+        raise ParameterError("translate_cell_names: not supported, use element_type to name "
+                             "the Abaqus element")
     default = _ABAQUS_DEFAULT.get((mesh.cell_type, max(mesh.dim, CELL_TYPES[mesh.cell_type].dim)))
     choices = sorted(k for k, v in abaqus_to_meshio_type.items() if v == mesh.cell_type)
     if not choices:
-        raise ValueError(
+        raise ParameterError(
             f"{str(path)!r}: meshio reads no Abaqus element as {mesh.cell_type!r} (Abaqus's "
             "27-node brick C3D27 is not in its table), so the file could not be read back; "
             "write .msh, .vtu or .xdmf, or build the mesh with serendipity=True (C3D20)"
         )
     element = str(options.pop("element_type", None) or default)
     if abaqus_to_meshio_type.get(element.upper()) != mesh.cell_type:
-        raise ValueError(f"element_type: expected one of {choices} for {mesh.cell_type!r} "
-                         f"cells, got {element!r}")
+        raise ParameterError(f"element_type: expected one of {choices} for {mesh.cell_type!r} "
+                             f"cells, got {element!r}")
     options["translate_cell_names"] = False
     for what, sets in (("node_sets", mesh.node_sets), ("cell_sets", mesh.cell_sets)):
         for set_name in sets:
             if not _ABAQUS_NAME.fullmatch(set_name):
-                raise ValueError(
+                raise ParameterError(
                     f"{what}[{set_name!r}]: Abaqus set names must start with a letter and "
                     "contain only letters, digits, '_', '.' and '-' (at most 80 characters); "
                     "rename it with Mesh.with_sets"
@@ -347,14 +348,14 @@ def _check_gmsh_names(mesh: Mesh) -> None:
     for what, sets in (("node_sets", mesh.node_sets), ("cell_sets", mesh.cell_sets)):
         for set_name in sets:
             if set_name.startswith(_RESERVED) or _GMSH_BAD_NAME.search(set_name):
-                raise ValueError(
+                raise ParameterError(
                     f"{what}[{set_name!r}]: Gmsh physical names may not start with "
                     f"{_RESERVED!r} or contain '\"', '\\\\' or line breaks; rename it with "
                     "Mesh.with_sets"
                 )
     shared = sorted(set(mesh.node_sets) & set(mesh.cell_sets))
     if shared:
-        raise ValueError(
+        raise ParameterError(
             f"node_sets and cell_sets: {shared} name both a node set and a cell set, but a "
             "Gmsh physical name can only be used once; rename one of them with Mesh.with_sets"
         )
@@ -449,7 +450,7 @@ def _check_unique_cells(mesh: Mesh, path: Path) -> None:
     repeated = np.flatnonzero(first[inverse.ravel()] != np.arange(mesh.m))
     if repeated.size:
         shown = ", ".join(str(int(i)) for i in repeated[:_MAX_LISTED])
-        raise ValueError(
+        raise ParameterError(
             f"{str(path)!r}: cells [{shown}{', ...' if repeated.size > _MAX_LISTED else ''}] "
             "repeat earlier cells node for node; Gmsh 2.2 stores an element once per physical "
             "group, so identical cells would be merged on reading (use Gmsh 4.1 or VTU)"
@@ -556,8 +557,8 @@ def read(path, file_format: str | None = None) -> Mesh:
             hint = (" (meshio cannot read MSH 4.1 files in which only some entities belong to "
                     "physical groups, as Gmsh writes with Mesh.SaveAll=1; save without SaveAll "
                     "or as MSH 2.2)")
-        raise ValueError(f"{str(path)!r}: cannot read it as {FORMATS[name]}: "
-                         f"{type(error).__name__}: {error}{hint}") from error
+        raise MeshFileError(f"{str(path)!r}: cannot read it as {FORMATS[name]}: "
+                            f"{type(error).__name__}: {error}{hint}") from error
 
     main = _main_blocks(data.cells, path)
     cell_type = data.cells[main[0]].type
@@ -633,7 +634,7 @@ def read(path, file_format: str | None = None) -> Mesh:
     try:
         return Mesh(points, cells, cell_type, node_sets, cell_sets, mesh_name)
     except ValueError as error:
-        raise ValueError(f"{str(path)!r}: {error}") from error
+        raise MeshFileError(f"{str(path)!r}: {error}") from error
 
 
 def _require_h5py(what: str) -> None:
@@ -647,7 +648,7 @@ def _require_h5py(what: str) -> None:
 def _main_blocks(blocks, path: Path) -> list[int]:
     """Indices of the blocks of main cells (the highest topological dimension)."""
     if not blocks or not any(len(b) for b in blocks):
-        raise ValueError(f"{str(path)!r}: the file has no cells")
+        raise MeshFileError(f"{str(path)!r}: the file has no cells")
     blocks_with_cells = [k for k, b in enumerate(blocks) if len(b)]
     top = max(blocks[k].dim for k in blocks_with_cells)
     main = [k for k in blocks_with_cells if blocks[k].dim == top]
@@ -659,19 +660,19 @@ def _main_blocks(blocks, path: Path) -> list[int]:
         listing = ", ".join(f"{t} ({count})" for t, count in found.items())
         problem = (f"several main ({top}D) cell types {types}" if len(types) > 1 else
                    f"main ({top}D) cells of the unsupported type {types[0]!r}")
-        raise ValueError(f"{str(path)!r}: {problem}; stitchmesh reads meshes of one cell type "
-                         f"out of {sorted(CELL_TYPES)} (cell types found: {listing})")
+        raise MeshFileError(f"{str(path)!r}: {problem}; stitchmesh reads meshes of one cell type "
+                            f"out of {sorted(CELL_TYPES)} (cell types found: {listing})")
     return main
 
 
 def _trimmed(points: np.ndarray, dim: int, path: Path) -> np.ndarray:
     if points.ndim != 2 or not 1 <= dim <= 3:
-        raise ValueError(f"{str(path)!r}: expected (n, dim) points, got shape {points.shape}")
+        raise MeshFileError(f"{str(path)!r}: expected (n, dim) points, got shape {points.shape}")
     if dim > points.shape[1]:
         return _padded(points, dim)
     if (points[:, dim:] != 0).any():
-        raise ValueError(f"{str(path)!r}: the file says the space is {dim}D but coordinates "
-                         f"beyond the first {dim} are not all zero")
+        raise MeshFileError(f"{str(path)!r}: the file says the space is {dim}D but coordinates "
+                            f"beyond the first {dim} are not all zero")
     return np.ascontiguousarray(points[:, :dim])
 
 

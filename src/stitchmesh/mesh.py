@@ -9,6 +9,7 @@ from types import MappingProxyType
 import numpy as np
 
 from .cells import cell_type_info
+from .errors import MeshError, ParameterError
 from .tolerances import MIN_SCALED_JACOBIAN
 
 __all__ = ["Mesh"]
@@ -50,10 +51,10 @@ def _freeze_sets(sets: Mapping[str, np.ndarray] | None, what: str) -> Mapping[st
     frozen = {}
     for name, members in (sets or {}).items():
         if not isinstance(name, str) or not name:
-            raise ValueError(f"{what}: set names must be non-empty strings, got {name!r}")
+            raise MeshError(f"{what}: set names must be non-empty strings, got {name!r}")
         members = np.asarray(members)
         if members.size and not np.issubdtype(members.dtype, np.integer):
-            raise ValueError(
+            raise MeshError(
                 f"{what}[{name!r}]: expected integer indices, got dtype {members.dtype}"
             )
         frozen[name] = _frozen_array(sorted_unique(members.astype(np.intp, copy=False)))
@@ -156,18 +157,18 @@ class Mesh:
         if points.dtype == object or not (
             np.issubdtype(points.dtype, np.floating) or np.issubdtype(points.dtype, np.integer)
         ):
-            raise ValueError(f"points: expected a float array, got dtype {points.dtype}")
+            raise MeshError(f"points: expected a float array, got dtype {points.dtype}")
         points = points.astype(np.float64, copy=False)
         if points.ndim != 2 or not 1 <= points.shape[1] <= 3:
-            raise ValueError(
+            raise MeshError(
                 f"points: expected shape (n, dim) with dim 1, 2 or 3, got {points.shape}"
             )
         cells = np.asarray(cells)
         if cells.size and not np.issubdtype(cells.dtype, np.integer):
-            raise ValueError(f"cells: expected an integer array, got dtype {cells.dtype}")
+            raise MeshError(f"cells: expected an integer array, got dtype {cells.dtype}")
         cells = cells.astype(np.intp, copy=False)
         if cells.ndim != 2 or cells.shape[1] != info.nodes_per_cell:
-            raise ValueError(
+            raise MeshError(
                 f"cells: expected shape (m, {info.nodes_per_cell}) for {cell_type!r}, "
                 f"got {cells.shape}"
             )
@@ -199,29 +200,29 @@ class Mesh:
         points, cells = self.points, self.cells
         n, dim = points.shape
         if n == 0 or len(cells) == 0:
-            raise ValueError(f"mesh {self.name!r}: expected at least one node and one cell, "
-                             f"got n={n}, m={len(cells)}")
+            raise MeshError(f"mesh {self.name!r}: expected at least one node and one cell, "
+                            f"got n={n}, m={len(cells)}")
         if dim < info.dim:
-            raise ValueError(
+            raise MeshError(
                 f"points: {self.cell_type!r} cells need dim >= {info.dim}, got dim {dim}"
             )
         bad = np.flatnonzero(~np.isfinite(points).all(axis=1))
         if bad.size:
-            raise ValueError(f"points: non-finite coordinates at nodes {_listing(bad)}")
+            raise MeshError(f"points: non-finite coordinates at nodes {_listing(bad)}")
         out = np.flatnonzero(((cells < 0) | (cells >= n)).any(axis=1))
         if out.size:
-            raise ValueError(
+            raise MeshError(
                 f"cells: node numbers must be in [0, {n}), cells {_listing(out)} are not"
             )
         used = np.zeros(n, dtype=bool)
         used[cells.ravel()] = True
         if not used.all():
-            raise ValueError(f"points: nodes {_listing(np.flatnonzero(~used))} belong to no cell")
+            raise MeshError(f"points: nodes {_listing(np.flatnonzero(~used))} belong to no cell")
         for what, sets, size in (("node_sets", self.node_sets, n),
                                  ("cell_sets", self.cell_sets, len(cells))):
             for set_name, members in sets.items():
                 if members.size and (members[0] < 0 or members[-1] >= size):
-                    raise ValueError(
+                    raise MeshError(
                         f"{what}[{set_name!r}]: indices must be in [0, {size}), "
                         f"got range [{members[0]}, {members[-1]}]"
                     )
@@ -245,7 +246,7 @@ class Mesh:
                 kind = "inverted" if inverted.size else "degenerate"
                 hint = "" if info.order == 1 else (
                     ", and that the mid nodes lie near the middles of their edges")
-                raise ValueError(
+                raise MeshError(
                     f"cells: {bad.size} {kind} {ctype} cell(s) with a non-positive {where}, "
                     f"cells {_listing(bad)} (check the vertices and parameters{hint})"
                 )
@@ -257,7 +258,7 @@ class Mesh:
             bad = np.flatnonzero((length <= MIN_SCALED_JACOBIAN * max(extent, 1e-300)).any(axis=1))
             if bad.size:
                 what = "edge" if info.order == 1 else "edge half (corner to mid node)"
-                raise ValueError(
+                raise MeshError(
                     f"cells: {bad.size} degenerate {ctype} cell(s) with a zero-length {what}, "
                     f"cells {_listing(bad)}"
                 )
@@ -342,7 +343,7 @@ class Mesh:
         """
         factor = np.broadcast_to(np.asarray(factor, dtype=float), (self.dim,))
         if not np.isfinite(factor).all() or (factor == 0).any():
-            raise ValueError(f"factor: expected finite non-zero numbers, got {factor.tolist()}")
+            raise ParameterError(f"factor: expected finite non-zero numbers, got {factor.tolist()}")
         center = np.zeros(self.dim) if center is None else _vector(center, self.dim, "center")
         return self._with_points((self.points - center) * factor + center,
                                  flip=bool(np.prod(np.sign(factor)) < 0))
@@ -355,11 +356,11 @@ class Mesh:
         or a (3,) vector (right-hand rule).
         """
         if not np.isfinite(angle):
-            raise ValueError(f"angle: expected a finite number of degrees, got {angle!r}")
+            raise ParameterError(f"angle: expected a finite number of degrees, got {angle!r}")
         theta = np.deg2rad(angle)
         c, s = np.cos(theta), np.sin(theta)
         if self.dim == 1:
-            raise ValueError("rotated: a mesh in 1D space cannot be rotated")
+            raise ParameterError("rotated: a mesh in 1D space cannot be rotated")
         if self.dim == 2:
             matrix = np.array([[c, -s], [s, c]])
         else:
@@ -384,7 +385,7 @@ class Mesh:
 def _vector(value, dim: int, name: str) -> np.ndarray:
     array = np.asarray(value, dtype=float)
     if array.shape != (dim,) or not np.isfinite(array).all():
-        raise ValueError(f"{name}: expected {dim} finite numbers, got {value!r}")
+        raise ParameterError(f"{name}: expected {dim} finite numbers, got {value!r}")
     return array
 
 
@@ -392,7 +393,7 @@ def _axis_vector(axis, name: str, dim: int = 3) -> np.ndarray:
     if isinstance(axis, str):
         index = "xyz".find(axis.lower())
         if len(axis) != 1 or index < 0 or index >= dim:
-            raise ValueError(
+            raise ParameterError(
                 f"{name}: expected one of {list('xyz'[:dim])} or a vector, got {axis!r}"
             )
         vector = np.zeros(dim)
@@ -401,5 +402,5 @@ def _axis_vector(axis, name: str, dim: int = 3) -> np.ndarray:
     vector = _vector(axis, dim, name)
     norm = np.linalg.norm(vector)
     if norm == 0:
-        raise ValueError(f"{name}: expected a non-zero vector, got {axis!r}")
+        raise ParameterError(f"{name}: expected a non-zero vector, got {axis!r}")
     return vector / norm

@@ -54,6 +54,15 @@ from types import MappingProxyType
 
 import numpy as np
 
+from .errors import (
+    CompositionError,
+    DisconnectedWarning,
+    HingeWarning,
+    InputError,
+    ModelError,
+    NonConformingInterfaceError,
+    ParameterError,
+)
 from .mesh import Mesh
 from .shapes import (
     box,
@@ -68,11 +77,7 @@ from .shapes import (
     quarter_ellipse,
 )
 from .stitch import (
-    CompositionError,
     CompositionReport,
-    DisconnectedWarning,
-    HingeWarning,
-    NonConformingInterfaceError,
     compose,
     default_eps,
     describe_mismatch,
@@ -106,32 +111,6 @@ RESERVED_TABLES = ("material", "support", "load")
 """Top-level tables of the finite element problem: stored raw in
 :attr:`Model.reserved` and checked by :mod:`stitchmesh.fem` when the model is
 solved (``stitchmesh solve``); building ignores them."""
-
-
-class ModelError(ValueError):
-    """A model file that cannot be read or built.
-
-    Attributes
-    ----------
-    file : str
-        The model file (or ``"<string>"``).
-    line : int or None
-        1-based line of the field, when it could be found in the text.
-    field : str or None
-        The field at fault, e.g. ``"subarea[3].divisions"`` or ``"model.eps"``.
-    detail : str
-        What is wrong, naming the value found and what was expected.
-    """
-
-    def __init__(self, file: str, line: int | None, field: str | None, detail: str,
-                 subject: str | None = None):
-        where = file if line is None else f"{file}:{line}"
-        subject = subject or field
-        super().__init__(f"{where}: {subject}: {detail}" if subject else f"{where}: {detail}")
-        self.file = file
-        self.line = line
-        self.field = field
-        self.detail = detail
 
 
 # -- the vocabulary: shapes, parameters, transforms, options -----------------------------
@@ -923,8 +902,8 @@ def _transformed(model: Model, subarea: Subarea, mesh: Mesh, transform: Transfor
         if transform.op == "rotate":
             axis = options.get("axis", "z")
             if mesh.dim == 2 and axis not in ("z", "Z"):
-                raise ValueError(f"axis: a {mesh.dim}D subarea turns in its plane; omit "
-                                 f"axis or give 'z', got {axis!r}")
+                raise ParameterError(f"axis: a {mesh.dim}D subarea turns in its plane; omit "
+                                     f"axis or give 'z', got {axis!r}")
             return mesh.rotated(transform.value, axis=axis, center=options.get("center"))
         if transform.op == "mirror":
             return mesh.mirrored(transform.value, point=options.get("point"))
@@ -1066,7 +1045,7 @@ def check_conformity(mesh: Mesh, eps: float | None = None) -> Conformity:
     if eps is None:
         eps = default_eps(mesh, mesh)
     elif not (np.isfinite(eps) and eps > 0):
-        raise ValueError(f"eps: expected a positive finite number, got {eps!r}")
+        raise ParameterError(f"eps: expected a positive finite number, got {eps!r}")
     info = cell_type_info(mesh.cell_type)
     if info.dim == 1:
         facets = np.arange(mesh.n)[:, None]
@@ -1250,7 +1229,7 @@ def build_model(model: Model, *, renumber: bool | None = None, progress=None) ->
             try:
                 renumbered = renumber_mesh(composed, dofs_per_node=before["dofs_per_node"],
                                            **kwargs)
-            except ValueError as error:
+            except InputError as error:
                 field_path = "model.method" if model.method is not None else "model"
                 raise model.error(field_path, f"renumbering failed: {error}") from None
         final = renumbered.mesh
@@ -1276,17 +1255,16 @@ def _compose(model: Model, parts: list[Mesh], bar, messages: list[str]):
                                 for i in error.touched) or "the subareas before it"
             detail = describe_mismatch(touched, cause)
             raise model.error(subarea.path, subject=subject, detail=detail) from None
-        if str(cause).startswith("eps:") and model.eps is not None:
-            detail = str(cause).partition(": ")[2]
-            raise model.error("model.eps", f"{detail} (stitching {subject})") from None
+        if getattr(cause, "field", None) == "eps" and model.eps is not None:
+            raise model.error("model.eps", f"{cause.detail} (stitching {subject})") from None
         raise model.error(subarea.path, str(cause), subject=subject) from None
     for warning in caught:
         if issubclass(warning.category, DisconnectedWarning):
-            step = int(str(warning.message).split()[1]) - 1
+            step = warning.message.step
             messages.append(f"{subareas[step].path} ({subareas[step].name!r}) shares no node "
                             "with the subareas before it: the mesh is disconnected")
         elif issubclass(warning.category, HingeWarning):
-            step = int(str(warning.message).split()[1]) - 1
+            step = warning.message.step
             messages.append(f"{subareas[step].path} ({subareas[step].name!r}) touches the "
                             "subareas before it only at nodes, sharing no side: a hinge")
         else:

@@ -37,6 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from .cells import cell_type_info
+from .errors import ParameterError, ParameterTypeError
 from .files import atomic_output
 from .mesh import Mesh
 from .topology import boundary_facets, node_adjacency
@@ -107,13 +108,13 @@ def _axes(ax, three_d: bool, figsize):
     if three_d != _is_3d(ax):
         want = "a 3D Axes (projection='3d')" if three_d else "a 2D Axes"
         got = "a 3D Axes" if _is_3d(ax) else "a 2D Axes"
-        raise ValueError(f"ax: this mesh is drawn in {want}, got {got}")
+        raise ParameterError(f"ax: this mesh is drawn in {want}, got {got}")
     return ax
 
 
 def _check_mesh(mesh, name: str = "mesh") -> Mesh:
     if not isinstance(mesh, Mesh):
-        raise TypeError(f"{name}: expected a stitchmesh.Mesh, got {type(mesh).__name__}")
+        raise ParameterTypeError(f"{name}: expected a stitchmesh.Mesh, got {type(mesh).__name__}")
     return mesh
 
 
@@ -562,12 +563,12 @@ def plot_mesh(mesh: Mesh, ax=None, numbers: bool | None = None, color_by: str | 
     """
     mesh = _check_mesh(mesh)
     if color_by not in ("cell_set", "quality", None):
-        raise ValueError(f"color_by: expected 'cell_set', 'quality' or None, got {color_by!r}")
+        raise ParameterError(f"color_by: expected 'cell_set', 'quality' or None, got {color_by!r}")
     info = cell_type_info(mesh.cell_type)
     if color_by == "quality" and (info.dim == 1 or info.dim != mesh.dim):
         where = "" if info.dim == 1 else f" in {mesh.dim}D space"
-        raise ValueError("color_by: 'quality' needs quad cells in the plane or hexahedra "
-                         f"(with or without mid nodes), got {mesh.cell_type!r} cells{where}")
+        raise ParameterError("color_by: 'quality' needs quad cells in the plane or hexahedra "
+                             f"(with or without mid nodes), got {mesh.cell_type!r} cells{where}")
     show_numbers = _auto_numbers(numbers, mesh)
     width = _FIG_WIDTH_3D if _drawn_in_3d(mesh) else _FIG_WIDTH
     if show_numbers and not _drawn_in_3d(mesh):  # room for the numbers
@@ -722,7 +723,7 @@ def _check_pair(before, after) -> tuple[Mesh, Mesh]:
         after = renumber(before).mesh
     after = _check_mesh(after, "after")
     if (after.n, after.m, after.cell_type) != (before.n, before.m, before.cell_type):
-        raise ValueError(
+        raise ParameterError(
             f"after: expected a renumbering of `before` (n={before.n}, m={before.m}, "
             f"{before.cell_type}), got n={after.n}, m={after.m}, {after.cell_type}"
         )
@@ -737,7 +738,7 @@ def _two_panels(axes, three_d: bool, figsize):
     _matplotlib()
     axes = list(np.ravel(np.asarray(axes, dtype=object)))
     if len(axes) != 2:
-        raise ValueError(f"axes: expected two Axes (before, after), got {len(axes)}")
+        raise ParameterError(f"axes: expected two Axes (before, after), got {len(axes)}")
     return axes[0].get_figure(), axes
 
 
@@ -925,8 +926,8 @@ def plot_node_sets(mesh: Mesh, ax=None, sets=None, *, title: str | None = None,
     names = list(mesh.node_sets) if sets is None else list(sets)
     missing = [name for name in names if name not in mesh.node_sets]
     if missing:
-        raise ValueError(f"sets: {missing} are not node sets of the mesh "
-                         f"(it has {sorted(mesh.node_sets)})")
+        raise ParameterError(f"sets: {missing} are not node sets of the mesh "
+                             f"(it has {sorted(mesh.node_sets)})")
     three_d = _drawn_in_3d(mesh)
     ax = _axes(ax, three_d, _figsize(mesh, elev=elev, azim=azim))
     if three_d:
@@ -1065,13 +1066,13 @@ def save_figure(figure, path, *, dpi: float = _DPI, colors: int | None = None,
     path = Path(path)
     file_format = _FORMATS.get(path.suffix.lower())
     if file_format is None:
-        raise ValueError(f"{str(path)!r}: expected a .png, .svg or .pdf file, "
-                         f"got the extension {path.suffix or '(none)'!r}")
+        raise ParameterError(f"{str(path)!r}: expected a .png, .svg or .pdf file, "
+                             f"got the extension {path.suffix or '(none)'!r}")
     figure = _root_figure(figure)
     if colors is not None and (file_format != "png" or not 2 <= int(colors) <= 256
                                or int(colors) != colors):
-        raise ValueError(f"colors: expected an integer in [2, 256] for a .png file, got "
-                         f"{colors!r} for {str(path)!r}")
+        raise ParameterError(f"colors: expected an integer in [2, 256] for a .png file, got "
+                             f"{colors!r} for {str(path)!r}")
     savefig_kwargs.setdefault("pad_inches", 0.08)
     with atomic_output(path) as output:
         if "bbox_inches" not in savefig_kwargs:

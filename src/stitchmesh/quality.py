@@ -14,6 +14,7 @@ from functools import cache
 import numpy as np
 
 from .cells import cell_type_info, shape_gradients
+from .errors import ParameterError
 
 __all__ = ["corner_jacobians", "edge_lengths", "node_jacobians", "scaled_jacobians"]
 
@@ -29,12 +30,12 @@ _QUAD_CORNER_NEIGHBOURS = np.array([[1, 3], [2, 0], [3, 1], [0, 2]])
 def _check_solid_type(cell_type: str, points: np.ndarray):
     info = cell_type_info(cell_type)
     if info.dim < 2:
-        raise ValueError(
+        raise ParameterError(
             f"cell_type: corner Jacobians need quad or hexahedron cells (with or without mid "
             f"nodes), got {cell_type!r}"
         )
     if np.ndim(points) != 2 or np.shape(points)[1] != info.dim:
-        raise ValueError(
+        raise ParameterError(
             f"points: expected (n, {info.dim}) coordinates for {cell_type!r} cells (the "
             f"Jacobian of a {info.dim}D cell needs {info.dim}D points), got shape "
             f"{np.shape(points)}"

@@ -86,6 +86,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
+from .errors import ParameterError
 from .fronts import Front, candidate_fronts, pattern_fronts, pseudo_peripheral_pair
 from .mesh import Mesh
 from .topology import node_adjacency, pattern_components, symmetric_pattern
@@ -127,7 +128,7 @@ def _pattern_of(matrix) -> sp.csr_matrix:
     if not sp.issparse(matrix):
         matrix = np.asarray(matrix)
         if matrix.dtype == object:
-            raise ValueError(f"matrix: expected a sparse or dense 2D array, got {matrix!r}")
+            raise ParameterError(f"matrix: expected a sparse or dense 2D array, got {matrix!r}")
     return symmetric_pattern(matrix)
 
 
@@ -237,7 +238,7 @@ def _check_dofs(value, default: int) -> int:
     if value is None:
         return default
     if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
-        raise ValueError(f"dofs_per_node: expected a positive integer, got {value!r}")
+        raise ParameterError(f"dofs_per_node: expected a positive integer, got {value!r}")
     return int(value)
 
 
@@ -383,7 +384,7 @@ class _Options:
 def _options(method, graph_mode, order, reverse, peripheral, refine, finalists,
              order_fronts=None) -> _Options:
     if method not in METHODS:
-        raise ValueError(f"method: expected one of {list(METHODS)}, got {method!r}")
+        raise ParameterError(f"method: expected one of {list(METHODS)}, got {method!r}")
     if method == "paper":
         defaults = _Options("found", False, False, 0, 1)
     elif graph_mode:
@@ -397,7 +398,7 @@ def _options(method, graph_mode, order, reverse, peripheral, refine, finalists,
     if order is not None:
         if order not in ORDERS or (graph_mode and order == "nearest"):
             allowed = [o for o in ORDERS if not (graph_mode and o == "nearest")]
-            raise ValueError(f"order: expected one of {allowed}, got {order!r}")
+            raise ParameterError(f"order: expected one of {allowed}, got {order!r}")
         defaults.order = order
     if reverse is not None:
         defaults.reverse = bool(reverse)
@@ -411,7 +412,7 @@ def _options(method, graph_mode, order, reverse, peripheral, refine, finalists,
         least = 1 if name == "finalists" else 0
         if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < least:
             what = "positive" if least else "non-negative"
-            raise ValueError(f"{name}: expected a {what} integer, got {value!r}")
+            raise ParameterError(f"{name}: expected a {what} integer, got {value!r}")
         setattr(defaults, name, int(value))
     return defaults
 
@@ -877,12 +878,12 @@ def _check_fronts(fronts, n: int) -> list[Front]:
         fronts = [fronts]
     fronts = list(fronts)
     if not fronts:
-        raise ValueError("fronts: expected at least one Front, got an empty sequence")
+        raise ParameterError("fronts: expected at least one Front, got an empty sequence")
     for front in fronts:
         if not isinstance(front, Front):
-            raise ValueError(f"fronts: expected Front objects, got {type(front).__name__}")
+            raise ParameterError(f"fronts: expected Front objects, got {type(front).__name__}")
         if front.nodes[0] < 0 or front.nodes[-1] >= n:
-            raise ValueError(
+            raise ParameterError(
                 f"fronts: front {front.name!r} has nodes outside [0, {n}): "
                 f"{int(front.nodes[0])} .. {int(front.nodes[-1])}"
             )

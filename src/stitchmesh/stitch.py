@@ -23,6 +23,16 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from .cells import cell_type_info
+from .errors import (
+    CompositionError,
+    DisconnectedWarning,
+    HingeWarning,
+    InputError,
+    NonConformingInterfaceError,
+    OverlappingPartsError,
+    ParameterError,
+    ParameterTypeError,
+)
 from .mesh import Mesh, sorted_unique
 from .tolerances import (
     CURVED_TOUCH_RELATIVE,
@@ -48,55 +58,6 @@ __all__ = [
     "join",
     "stitch",
 ]
-
-
-class NonConformingInterfaceError(ValueError):
-    """Two parts touch, but their boundary node grids differ there.
-
-    Attributes
-    ----------
-    unmatched : int
-        Boundary nodes of either part that lie on the other part's boundary
-        but have no partner within ``eps``.
-    max_gap : float
-        The largest distance from such a node to the nearest boundary node of
-        the other part.
-    cells_a, cells_b : (k,) int ndarray
-        Cells of each part whose boundary facets carry those nodes.
-    eps : float
-        The coincidence radius that was used.
-    """
-
-    def __init__(self, message, unmatched, max_gap, cells_a, cells_b, eps):
-        super().__init__(message)
-        self.unmatched = unmatched
-        self.max_gap = max_gap
-        self.cells_a = cells_a
-        self.cells_b = cells_b
-        self.eps = eps
-
-
-class OverlappingPartsError(ValueError):
-    """Two parts overlap: they share boundary facets that face the same way, or a
-    boundary node of one lies inside the other.
-
-    Attributes
-    ----------
-    cells : (k,) int ndarray
-        Cells of the union (the first part's numbers first) that own those facets.
-    """
-
-    def __init__(self, message, cells):
-        super().__init__(message)
-        self.cells = cells
-
-
-class HingeWarning(UserWarning):
-    """Two parts share nodes but no facet: they touch only at points or along a line."""
-
-
-class DisconnectedWarning(UserWarning):
-    """Two stitched parts share no node: the result has several components."""
 
 
 @dataclass(frozen=True)
@@ -215,28 +176,25 @@ def _match(a_nodes, a_points, b_nodes, b_points, eps: float, label_a: str, label
         if len(merged):
             i = merged[0]
             j = index[i, np.argmax(same[i])]
-            raise ValueError(
-                f"eps: {eps:g} would merge nodes {nodes[i]} and {nodes[j]} of the same part "
+            raise ParameterError(
+                f"{eps:g} would merge nodes {nodes[i]} and {nodes[j]} of the same part "
                 f"{label} (they are {np.abs(points[i] - points[j]).max():g} apart); choose a "
-                "smaller eps"
-            )
+                "smaller eps", field="eps", value=eps)
     partners = other.sum(axis=1)
     ambiguous = np.flatnonzero(partners[:count_a] > 1)
     if len(ambiguous):
         i = ambiguous[0]
         j, k = nodes[index[i][other[i]][:2]]
-        raise ValueError(
-            f"eps: {eps:g} is too large: node {nodes[i]} of {label_a} is within eps of both "
-            f"nodes {j} and {k} of {label_b}; choose a smaller eps"
-        )
+        raise ParameterError(
+            f"{eps:g} is too large: node {nodes[i]} of {label_a} is within eps of both "
+            f"nodes {j} and {k} of {label_b}; choose a smaller eps", field="eps", value=eps)
     shared = count_a + np.flatnonzero(partners[count_a:] > 1)
     if len(shared):
         i = shared[0]
         j, k = np.sort(nodes[index[i][other[i]]])[:2]
-        raise ValueError(
-            f"eps: {eps:g} is too large: nodes {j} and {k} of {label_a} are both within eps "
-            f"of node {nodes[i]} of {label_b}; choose a smaller eps"
-        )
+        raise ParameterError(
+            f"{eps:g} is too large: nodes {j} and {k} of {label_a} are both within eps "
+            f"of node {nodes[i]} of {label_b}; choose a smaller eps", field="eps", value=eps)
     matched = np.flatnonzero(partners[:count_a] == 1)
     partner = index[matched, np.argmax(other[matched], axis=1)] - count_a
     order = np.argsort(b_nodes[partner], kind="stable")
@@ -270,7 +228,7 @@ def find_coincident_nodes(a: Mesh, b: Mesh, eps: float | None = None) -> Coincid
     """
     _check_compatible(a, b)
     if eps is not None and not (np.isfinite(eps) and eps > 0):
-        raise ValueError(f"eps: expected a positive finite number, got {eps!r}")
+        raise ParameterError(field="eps", value=eps, expected="a positive finite number")
     label_a, label_b = _part_label(a, "first part"), _part_label(b, "second part")
     facets_a, owners_a, nodes_a = _boundary(a)
     facets_b, owners_b, nodes_b = _boundary(b)
@@ -334,11 +292,11 @@ def find_coincident_nodes(a: Mesh, b: Mesh, eps: float | None = None) -> Coincid
         _warn_disconnected(label_a, label_b)
     elif facets_a.shape[1] > 1 and not glued_a.any():
         side = "edge" if cell_type_info(a.cell_type).dim == 2 else "face"
-        warnings.warn(
+        warnings.warn(HingeWarning(
             f"parts {label_a} and {label_b} share {coincidence.q} node(s) but no {side}: "
             "they are joined only at those nodes (a hinge or a point contact); check that "
             "the parts are placed as intended",
-            HingeWarning, stacklevel=3,
+            (label_a, label_b), coincidence.q), stacklevel=3,
         )
     return coincidence
 
@@ -547,11 +505,9 @@ def _member(values: np.ndarray, pool: np.ndarray) -> np.ndarray:
 
 
 def _warn_disconnected(label_a: str, label_b: str) -> None:
-    warnings.warn(
+    warnings.warn(DisconnectedWarning(
         f"parts {label_a} and {label_b} share no node: the stitched mesh is disconnected",
-        DisconnectedWarning,
-        stacklevel=3,
-    )
+        (label_a, label_b)), stacklevel=3)
 
 
 def _facet_geometry(mesh: Mesh, facets: np.ndarray, owners: np.ndarray):
@@ -704,14 +660,15 @@ def _point_facet_distance(points, corners):
 def _check_compatible(a: Mesh, b: Mesh) -> None:
     for label, mesh in (("a", a), ("b", b)):
         if not isinstance(mesh, Mesh):
-            raise TypeError(f"{label}: expected a stitchmesh.Mesh, got {type(mesh).__name__}")
+            raise ParameterTypeError(f"expected a stitchmesh.Mesh, got {type(mesh).__name__}",
+                                     field=label)
     if a.cell_type != b.cell_type or a.dim != b.dim:
         info_a, info_b = cell_type_info(a.cell_type), cell_type_info(b.cell_type)
         hint = ""
         if info_a.linear == info_b.linear and a.cell_type != b.cell_type:
             hint = (" (the interface would mix element orders or serendipity and Lagrange "
                     "cells; build both parts with the same order= and serendipity=)")
-        raise ValueError(
+        raise ParameterError(
             f"cannot stitch {_part_label(a, 'the first part')} ({a.cell_type}, dim {a.dim}) to "
             f"{_part_label(b, 'the second part')} ({b.cell_type}, dim {b.dim}): "
             f"parts must have the same cell type and space dimension{hint}"
@@ -904,27 +861,6 @@ class CompositionReport:
         return self.table()
 
 
-class CompositionError(ValueError):
-    """A step of :func:`compose` failed.
-
-    Attributes
-    ----------
-    step : int
-        0-based index of the part being added.
-    touched : tuple of int
-        Indices of the earlier parts involved (for a non-conforming interface:
-        those whose boundary it fails to match), possibly empty.
-    cause : ValueError
-        The error of the step (e.g. a :class:`NonConformingInterfaceError`).
-    """
-
-    def __init__(self, message, step, touched, cause):
-        super().__init__(message)
-        self.step = step
-        self.touched = touched
-        self.cause = cause
-
-
 def describe_mismatch(names: str, error: NonConformingInterfaceError) -> str:
     return (f"does not conform to {names}: {error.unmatched} boundary node(s) lie on the "
             f"other's boundary with no partner within eps={error.eps:g} (largest gap "
@@ -970,7 +906,7 @@ def compose(parts, eps: float | None = None, name: str | None = None, progress=N
     """
     parts = list(parts)
     if not parts:
-        raise ValueError("parts: expected at least one mesh, got none")
+        raise ParameterError("expected at least one mesh, got none", field="parts")
     labels = [p.name or f"part {k}" for k, p in enumerate(parts, start=1)]
     mesh = parts[0]
     steps = [CompositionStep(labels[0], mesh.m, mesh.n, 0, mesh.n, mesh.n, mesh.m)]
@@ -997,15 +933,17 @@ def compose(parts, eps: float | None = None, name: str | None = None, progress=N
             names = ", ".join(repr(labels[i]) for i in touched)
             raise CompositionError(f"{subject} overlaps {names}: {error}", k, touched,
                                    error) from None
-        except ValueError as error:
+        except InputError as error:
             raise CompositionError(f"{subject}: {error}", k, (), error) from None
         for warning in caught:
             if issubclass(warning.category, DisconnectedWarning):
-                warnings.warn(f"{subject} shares no node with the parts before it: the mesh "
-                              "is disconnected", DisconnectedWarning, stacklevel=2)
+                warnings.warn(DisconnectedWarning(
+                    f"{subject} shares no node with the parts before it: the mesh is "
+                    "disconnected", (labels[k],), 0, k), stacklevel=2)
             elif issubclass(warning.category, HingeWarning):
-                warnings.warn(f"{subject} shares {coincidence.q} node(s) but no facet with the "
-                              "parts before it: a hinge", HingeWarning, stacklevel=2)
+                warnings.warn(HingeWarning(
+                    f"{subject} shares {coincidence.q} node(s) but no facet with the parts "
+                    "before it: a hinge", (labels[k],), coincidence.q, k), stacklevel=2)
             else:
                 warnings.warn(warning.message, warning.category, stacklevel=2)
         mesh = joined

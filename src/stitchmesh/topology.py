@@ -50,6 +50,7 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components, depth_first_order
 
 from .cells import cell_type_info
+from .errors import ParameterError
 from .mesh import Mesh
 from .tolerances import FEATURE_ANGLE_DEGREES
 
@@ -315,7 +316,7 @@ def symmetric_pattern(matrix) -> sp.csr_matrix:
     """
     pattern = sp.csr_matrix(matrix)
     if pattern.ndim != 2 or pattern.shape[0] != pattern.shape[1]:
-        raise ValueError(f"matrix: expected a square matrix, got shape {pattern.shape}")
+        raise ParameterError(f"matrix: expected a square matrix, got shape {pattern.shape}")
     pattern = sp.csr_matrix(
         (np.ones(pattern.nnz, dtype=np.int8), pattern.indices, pattern.indptr),
         shape=pattern.shape,
@@ -364,7 +365,7 @@ def _check_angle(feature_angle) -> float:
     except (TypeError, ValueError):
         angle = float("nan")
     if not 0.0 < angle < 180.0:
-        raise ValueError(
+        raise ParameterError(
             f"feature_angle: expected degrees in (0, 180), got {feature_angle!r}"
         )
     return angle

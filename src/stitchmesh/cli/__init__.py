@@ -2,9 +2,10 @@
 
 Each subcommand module defines ``add_parser(subparsers)`` (registering its
 ``argparse`` parser, with ``run`` as the ``func`` default) and
-``run(args) -> int``. Library errors are turned into one line on stderr:
-``ValueError`` (bad input) exits with status 2, anything else with status 1;
-``--debug`` shows the traceback instead.
+``run(args) -> int``. Library errors are turned into one line on stderr: an
+:class:`~stitchmesh.errors.InputError` (bad input) or a missing input file
+exits with status 2, anything else (a bug) with status 1; ``--debug`` shows
+the traceback instead.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import importlib
 import sys
 
 from .. import __version__
+from ..errors import InputError
 
 SUBCOMMANDS = ("build", "stitch", "renumber", "info", "schema", "solve", "demo", "plot")
 """Names of the subcommand modules, in the order ``--help`` lists them."""
@@ -46,7 +48,7 @@ def main(argv: list[str] | None = None) -> int:
         return int(exit_.code or 0)
     try:
         return int(args.func(args) or 0)
-    except (ValueError, FileNotFoundError, IsADirectoryError) as error:
+    except (InputError, FileNotFoundError, IsADirectoryError) as error:
         if args.debug:
             raise
         print(f"stitchmesh {args.command}: error: {error}", file=sys.stderr)

@@ -16,6 +16,7 @@ import sys
 import warnings
 from pathlib import Path
 
+from ..errors import OutputPathError
 from ..files import write_text
 
 
@@ -41,9 +42,9 @@ def check_output(path: Path, what: str) -> None:
     """Raise ``ValueError`` before any work if `path` cannot be written."""
     directory = path.parent if str(path.parent) else Path(".")
     if not directory.is_dir():
-        raise ValueError(f"{what} {str(path)!r}: directory {str(directory)!r} does not exist")
+        raise OutputPathError(f"{what} {str(path)!r}: directory {str(directory)!r} does not exist")
     if path.is_dir():
-        raise ValueError(f"{what} {str(path)!r}: is a directory")
+        raise OutputPathError(f"{what} {str(path)!r}: is a directory")
 
 
 def check_mesh_output(path: Path, what: str = "-o") -> None:
@@ -52,8 +53,8 @@ def check_mesh_output(path: Path, what: str = "-o") -> None:
 
     check_output(path, what)
     if path.suffix.lower() not in EXTENSIONS:
-        raise ValueError(f"{what} {str(path)!r}: unknown mesh file extension "
-                         f"{path.suffix!r}; expected one of {', '.join(EXTENSIONS)}")
+        raise OutputPathError(f"{what} {str(path)!r}: unknown mesh file extension "
+                              f"{path.suffix!r}; expected one of {', '.join(EXTENSIONS)}")
 
 
 def print_warnings(command: str, messages) -> None:
@@ -75,8 +76,8 @@ def run(args) -> int:
     model = load_model(args.model)
     output = args.output if args.output is not None else model.output
     if output is None:
-        raise ValueError(f"{str(args.model)!r}: no output file: give -o OUT or "
-                         "output = \"...\" in [model]")
+        raise OutputPathError(f"{str(args.model)!r}: no output file: give -o OUT or "
+                              "output = \"...\" in [model]")
     check_mesh_output(output)
     if args.report is not None:
         check_output(args.report, "--report")

@@ -21,6 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import ParameterError
+
 
 def add_parser(subparsers) -> None:
     parser = subparsers.add_parser(
@@ -60,7 +62,7 @@ def mesh_info(mesh, eps: float | None = None, dofs_per_node: int | None = None) 
     from ..topology import node_adjacency
 
     if dofs_per_node is not None and dofs_per_node < 1:
-        raise ValueError(f"--dofs-per-node: expected a positive integer, got {dofs_per_node}")
+        raise ParameterError(f"--dofs-per-node: expected a positive integer, got {dofs_per_node}")
     metrics = mesh_metrics(mesh, dofs_per_node)
     quality = {"scaled_jacobian_min": None, "scaled_jacobian_max": None,
                "aspect_ratio_min": None, "aspect_ratio_max": None}

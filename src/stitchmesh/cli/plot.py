@@ -16,6 +16,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from ..errors import OutputPathError
+
 EXIT_FAILURE = 1
 _COLOR_BY = {"cell-set": "cell_set", "quality": "quality", "none": None}
 
@@ -55,11 +57,11 @@ def _check_output(path: Path) -> None:
     from ..plot import _FORMATS
 
     if path.suffix.lower() not in _FORMATS:
-        raise ValueError(f"-o {str(path)!r}: expected a .png, .svg or .pdf file, "
-                         f"got the extension {path.suffix or '(none)'!r}")
+        raise OutputPathError(f"-o {str(path)!r}: expected a .png, .svg or .pdf file, "
+                              f"got the extension {path.suffix or '(none)'!r}")
     if not path.parent.is_dir():
-        raise FileNotFoundError(f"-o {str(path)!r}: the directory {str(path.parent)!r} "
-                                "does not exist")
+        raise OutputPathError(f"-o {str(path)!r}: the directory {str(path.parent)!r} "
+                              "does not exist")
 
 
 def load_mesh(source: Path, quiet: bool = False):

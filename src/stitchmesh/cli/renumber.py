@@ -15,6 +15,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from ..errors import MeshFileError, ParameterError
 from ..files import atomic_output
 
 _SHOWN_CANDIDATES = 12
@@ -66,7 +67,7 @@ def _renumber_matrix(args, progress):
             _, _, _, layout, field, symmetry = scipy.io.mminfo(args.input)
             matrix = scipy.io.mmread(args.input)
     except (OSError, ValueError, TypeError) as error:
-        raise ValueError(f"{str(args.input)!r}: not a readable MatrixMarket file ({error})") \
+        raise MeshFileError(f"{str(args.input)!r}: not a readable MatrixMarket file ({error})") \
             from None
     if layout != "coordinate":
         matrix = sp.csr_matrix(matrix)
@@ -98,7 +99,8 @@ def run(args) -> int:
     from ._progress import progress_factory
 
     if args.dofs_per_node is not None and args.dofs_per_node < 1:
-        raise ValueError(f"--dofs-per-node: expected a positive integer, got {args.dofs_per_node}")
+        raise ParameterError(field="--dofs-per-node", value=args.dofs_per_node,
+                             expected="a positive integer")
     progress = progress_factory(args.quiet)
     if _is_matrix_market(args.input):
         result = _renumber_matrix(args, progress)

@@ -18,6 +18,8 @@ import sys
 import warnings
 from pathlib import Path
 
+from ..errors import OutputPathError
+
 
 def add_parser(subparsers) -> None:
     parser = subparsers.add_parser(
@@ -38,12 +40,12 @@ def add_parser(subparsers) -> None:
 def _check_output(path: Path) -> None:
     directory = path.parent if str(path.parent) else Path(".")
     if path.suffix.lower() != ".vtu":
-        raise ValueError(f"-o {str(path)!r}: results are written as .vtu, got the extension "
-                         f"{path.suffix or '(none)'!r}")
+        raise OutputPathError(f"-o {str(path)!r}: results are written as .vtu, got the extension "
+                              f"{path.suffix or '(none)'!r}")
     if not directory.is_dir():
-        raise ValueError(f"-o {str(path)!r}: directory {str(directory)!r} does not exist")
+        raise OutputPathError(f"-o {str(path)!r}: directory {str(directory)!r} does not exist")
     if path.is_dir():
-        raise ValueError(f"-o {str(path)!r}: is a directory")
+        raise OutputPathError(f"-o {str(path)!r}: is a directory")
 
 
 def _megabytes(count: int) -> str:

@@ -17,6 +17,8 @@ import json
 import warnings
 from pathlib import Path
 
+from ..errors import MeshFileError, ParameterError
+
 
 def add_parser(subparsers) -> None:
     parser = subparsers.add_parser(
@@ -53,10 +55,10 @@ def read_mesh(path: Path):
     try:
         data = meshio.read(str(path))
     except Exception as error:  # meshio raises many kinds on unknown or malformed files
-        raise ValueError(f"{str(path)!r}: cannot read it with meshio: "
-                         f"{type(error).__name__}: {error}") from error
+        raise MeshFileError(f"{str(path)!r}: cannot read it with meshio: "
+                            f"{type(error).__name__}: {error}") from error
     if len(data.points) == 0 or not data.cells:
-        raise ValueError(f"{str(path)!r}: meshio found no points or no cells in it")
+        raise MeshFileError(f"{str(path)!r}: meshio found no points or no cells in it")
     with tempfile.TemporaryDirectory() as directory:
         converted = Path(directory) / f"{path.stem}.vtu"
         meshio.Mesh(data.points, data.cells).write(str(converted))
@@ -76,7 +78,7 @@ def run(args) -> int:
     )
 
     if len(args.inputs) < 2:
-        raise ValueError(f"expected at least two mesh files to stitch, got {len(args.inputs)}")
+        raise ParameterError(f"expected at least two mesh files to stitch, got {len(args.inputs)}")
     check_mesh_output(args.output)
     if args.report is not None:
         check_output(args.report, "--report")

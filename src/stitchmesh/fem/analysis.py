@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
+from ..errors import ParameterError, ParameterTypeError
 from ..mesh import Mesh
 from .assembly import (
     body_load,
@@ -94,7 +95,7 @@ def _labels(labels, count: int, default: str) -> list[str]:
         return [f"{default}[{k}]" for k in range(count)]
     labels = list(labels)
     if len(labels) != count:
-        raise ValueError(f"labels: expected {count} labels, got {len(labels)}")
+        raise ParameterError(f"labels: expected {count} labels, got {len(labels)}")
     return labels
 
 
@@ -134,8 +135,8 @@ def assemble_system(mesh: Mesh, material, supports=(), loads=(), *,
     elif isinstance(material, ThermalMaterial):
         thermal, dofs, allowed = True, 1, THERMAL_LOADS
     else:
-        raise TypeError(f"material: expected a Material or ThermalMaterial, got "
-                        f"{type(material).__name__}")
+        raise ParameterTypeError(f"material: expected a Material or ThermalMaterial, got "
+                                 f"{type(material).__name__}")
     material.check()
     supports, loads = list(supports), list(loads)
     support_items = _labels(support_labels, len(supports), "supports")
@@ -317,7 +318,7 @@ def solve(mesh: Mesh, material, supports=(), loads=(), solver: str = "banded", *
                              support_labels=support_labels, load_labels=load_labels)
     matrix, rhs = system.reduced()
     if matrix.shape[0] == 0:
-        raise ValueError("supports: every DOF is prescribed, there is nothing to solve")
+        raise ParameterError("supports: every DOF is prescribed, there is nothing to solve")
     x, report = solve_system(matrix, rhs, solver)
     began = time.perf_counter()
     full = system.expand(x)

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
+from ..errors import ParameterError, ParameterTypeError
 from ..mesh import Mesh
 from ..topology import boundary_facets
 from .reference import SOLID_TYPES, facet_type, gauss, shape_functions
@@ -70,9 +71,9 @@ def check_solvable_mesh(mesh: Mesh) -> None:
     ``hexahedron20``, ``hexahedron27`` with 3D points.
     """
     if not isinstance(mesh, Mesh):
-        raise TypeError(f"mesh: expected a stitchmesh.Mesh, got {type(mesh).__name__}")
+        raise ParameterTypeError(f"mesh: expected a stitchmesh.Mesh, got {type(mesh).__name__}")
     if SOLID_TYPES.get(mesh.cell_type) != mesh.dim:
-        raise ValueError(
+        raise ParameterError(
             "mesh: expected 'quad', 'quad8' or 'quad9' cells with 2D points, or "
             "'hexahedron', 'hexahedron20' or 'hexahedron27' cells with 3D points, got "
             f"{mesh.cell_type!r} cells with {mesh.dim}D points"
@@ -155,8 +156,8 @@ def cell_geometry(mesh: Mesh, cells: np.ndarray | slice | None = None,
     bad = np.flatnonzero((det <= 0).any(axis=1))
     if bad.size:
         numbers = np.arange(mesh.m)[cells if cells is not None else slice(None)][bad]
-        raise ValueError(f"mesh: cells {numbers[:10].tolist()} have a non-positive Jacobian "
-                         "at a quadrature point (inverted or too distorted)")
+        raise ParameterError(f"mesh: cells {numbers[:10].tolist()} have a non-positive Jacobian "
+                             "at a quadrature point (inverted or too distorted)")
     gradients = np.einsum("qak,cqki->cqai", dn, cof) / det[..., None, None]
     return CellGeometry(values, gradients, det * w, np.einsum("qa,caj->cqj", values, x))
 
@@ -306,13 +307,13 @@ def evaluate(value, x: np.ndarray, width: int, what: str) -> np.ndarray:
         if result.shape == (k,) and width == 1:
             result = result[:, None]
         if result.shape != (k, width):
-            raise ValueError(f"{what}: the function returned shape {result.shape} for "
-                             f"{k} points, expected ({k}, {width})"
-                             + (f" or ({k},)" if width == 1 else ""))
+            raise ParameterError(f"{what}: the function returned shape {result.shape} for "
+                                 f"{k} points, expected ({k}, {width})"
+                                 + (f" or ({k},)" if width == 1 else ""))
     else:
         result = np.broadcast_to(np.asarray(value, dtype=float).reshape(-1), (k, width))
     if not np.isfinite(result).all():
-        raise ValueError(f"{what}: non-finite values")
+        raise ParameterError(f"{what}: non-finite values")
     return result
 
 

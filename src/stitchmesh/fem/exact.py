@@ -35,6 +35,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import ParameterError
+
 __all__ = [
     "goodier_concentration",
     "goodier_displacement",
@@ -47,7 +49,7 @@ __all__ = [
 def _points(x, dim: int) -> np.ndarray:
     x = np.asarray(x, dtype=float)
     if x.ndim != 2 or x.shape[1] < dim:
-        raise ValueError(f"x: expected shape (p, {dim}), got {x.shape}")
+        raise ParameterError(f"x: expected shape (p, {dim}), got {x.shape}")
     return x[:, :dim]
 
 

@@ -37,6 +37,7 @@ import numpy as np
 
 from ..cells import cell_type_info
 from ..cells import shape_functions as cell_shape_functions
+from ..errors import ParameterError
 from ..mesh import Mesh
 from ..topology import facet_keys
 
@@ -62,7 +63,7 @@ def _skfem():
 
 def _check_type(cell_type: str) -> None:
     if cell_type not in _CLASSES:
-        raise ValueError(f"cell_type: expected one of {sorted(_CLASSES)}, got {cell_type!r}")
+        raise ParameterError(f"cell_type: expected one of {sorted(_CLASSES)}, got {cell_type!r}")
 
 
 def skfem_permutation(cell_type: str) -> np.ndarray:
@@ -132,8 +133,8 @@ def to_skfem(mesh: Mesh):
     """
     skfem = _skfem()
     if mesh.cell_type not in _CLASSES or mesh.dim != cell_type_info(mesh.cell_type).dim:
-        raise ValueError(f"mesh: expected cells of {sorted(_CLASSES)} with points of their "
-                         f"dimension, got {mesh.cell_type!r} cells with {mesh.dim}D points")
+        raise ParameterError(f"mesh: expected cells of {sorted(_CLASSES)} with points of their "
+                             f"dimension, got {mesh.cell_type!r} cells with {mesh.dim}D points")
     cls = getattr(skfem, _CLASSES[mesh.cell_type])
     points, cells, cell_type = mesh.points, mesh.cells, mesh.cell_type
     if cell_type in _LAGRANGE:
@@ -167,8 +168,8 @@ def skfem_dofs(mesh: Mesh, basis) -> np.ndarray:
     dofs = np.asarray(basis.element_dofs)
     d = dofs.shape[0] // mesh.cells.shape[1]
     if dofs.shape != (d * mesh.cells.shape[1], mesh.m):
-        raise ValueError(f"basis: expected {mesh.cells.shape[1]} (or a multiple) DOFs on each "
-                         f"of {mesh.m} cells, got element_dofs of shape {dofs.shape}")
+        raise ParameterError(f"basis: expected {mesh.cells.shape[1]} (or a multiple) DOFs on each "
+                             f"of {mesh.m} cells, got element_dofs of shape {dofs.shape}")
     perm = skfem_permutation(mesh.cell_type)
     out = np.empty(mesh.n, dtype=np.intp)
     out[mesh.cells[:, perm].T] = dofs[::d] // d
@@ -187,8 +188,8 @@ def from_skfem(skmesh, name: str = "") -> Mesh:
     found = [t for t in ("quad9", "hexahedron27", "quad", "hexahedron")
              if isinstance(skmesh, getattr(skfem, _CLASSES[t]))]
     if not found:
-        raise ValueError(f"skmesh: expected a MeshQuad1, MeshHex1, MeshQuad2 or MeshHex2, got "
-                         f"{type(skmesh).__name__}")
+        raise ParameterError(f"skmesh: expected a MeshQuad1, MeshHex1, MeshQuad2 or MeshHex2, got "
+                             f"{type(skmesh).__name__}")
     cell_type = found[0]
     inverse = np.argsort(skfem_permutation(cell_type))
     if cell_type_info(cell_type).order == 1:

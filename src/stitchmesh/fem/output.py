@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import OutputPathError
 from ..files import atomic_output
 from .analysis import Solution
 
@@ -70,11 +71,11 @@ def write_solution(solution: Solution, path) -> None:
 
     path = Path(os.fspath(path))
     if path.suffix.lower() != ".vtu":
-        raise ValueError(f"{str(path)!r}: results are written as .vtu, got the extension "
-                         f"{path.suffix or '(none)'!r}")
+        raise OutputPathError(f"{str(path)!r}: results are written as .vtu, got the extension "
+                              f"{path.suffix or '(none)'!r}")
     directory = path.parent if str(path.parent) else Path(".")
     if not directory.is_dir():
-        raise ValueError(f"{str(path)!r}: the directory {str(directory)!r} does not exist")
+        raise OutputPathError(f"{str(path)!r}: the directory {str(directory)!r} does not exist")
     mesh = solution.mesh
     data = {**_masks(mesh.node_sets, mesh.n), **point_data(solution)}
     cell_data = {key: [mask] for key, mask in _masks(mesh.cell_sets, mesh.m).items()}

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import ParameterError
 from ..mesh import Mesh
 from ..tolerances import PLANE_RELATIVE
 from .assembly import boundary_facets_in, evaluate, facet_geometry
@@ -48,7 +49,7 @@ _AXES = "xyz"
 PLANES = ("strain", "stress")
 
 
-class FieldError(ValueError):
+class FieldError(ParameterError):
     """A bad support, load or material: ``"<item>.<field>: <detail>"``.
 
     Attributes
@@ -62,8 +63,8 @@ class FieldError(ValueError):
     """
 
     def __init__(self, item: str, field: str, detail: str):
-        super().__init__(f"{item}.{field}: {detail}" if item else f"{field}: {detail}")
-        self.item, self.field, self.detail = item, field, detail
+        super().__init__(detail, field=field, subject=f"{item}.{field}" if item else field)
+        self.item = item
 
 
 def _positive(value, item: str, field: str) -> float:

@@ -26,6 +26,7 @@ from collections.abc import Callable
 import numpy as np
 
 from ..cells import cell_type_info
+from ..errors import ParameterError
 from ..mesh import Mesh
 from .assembly import cell_geometry, chunk_size, chunks
 from .problem import Material, ThermalMaterial
@@ -99,7 +100,7 @@ def _check_values(mesh: Mesh, values, width: int, what: str) -> np.ndarray:
     if width == 1 and values.shape == (mesh.n,):
         values = values[:, None]
     if values.shape != (mesh.n, width):
-        raise ValueError(f"{what}: expected shape ({mesh.n}, {width}), got {values.shape}")
+        raise ParameterError(f"{what}: expected shape ({mesh.n}, {width}), got {values.shape}")
     return values
 
 
@@ -208,7 +209,7 @@ def von_mises(stress) -> np.ndarray:
     """The von Mises equivalent stress of (..., 6) Voigt stresses: shape (...)."""
     s = np.asarray(stress, dtype=float)
     if s.shape[-1] != 6:
-        raise ValueError(f"stress: expected a last axis of 6 Voigt components, got {s.shape}")
+        raise ParameterError(f"stress: expected a last axis of 6 Voigt components, got {s.shape}")
     xx, yy, zz, xy, yz, xz = np.moveaxis(s, -1, 0)
     return np.sqrt(0.5 * ((xx - yy) ** 2 + (yy - zz) ** 2 + (zz - xx) ** 2)
                    + 3.0 * (xy ** 2 + yz ** 2 + xz ** 2))
@@ -241,7 +242,7 @@ def l2_error(mesh: Mesh, values, exact: Callable[[np.ndarray], np.ndarray],
     if values.ndim == 1:
         values = values[:, None]
     if values.shape[0] != mesh.n:
-        raise ValueError(f"values: expected {mesh.n} rows, got shape {values.shape}")
+        raise ParameterError(f"values: expected {mesh.n} rows, got shape {values.shape}")
     if points_per_axis is None:
         points_per_axis = 3 if _linear(mesh) else 4
     error = norm = 0.0

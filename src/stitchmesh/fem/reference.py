@@ -29,6 +29,7 @@ import numpy as np
 from ..cells import cell_type_info
 from ..cells import shape_functions as _cell_values
 from ..cells import shape_gradients as _cell_gradients
+from ..errors import ParameterError
 
 __all__ = [
     "FACET_TYPES",
@@ -81,9 +82,10 @@ def gauss(dim: int, points_per_axis: int = 2) -> tuple[np.ndarray, np.ndarray]:
         They sum to 1, the measure of the reference cell.
     """
     if dim not in (1, 2, 3):
-        raise ValueError(f"dim: expected 1, 2 or 3, got {dim!r}")
+        raise ParameterError(f"dim: expected 1, 2 or 3, got {dim!r}")
     if not isinstance(points_per_axis, int | np.integer) or points_per_axis < 1:
-        raise ValueError(f"points_per_axis: expected a positive integer, got {points_per_axis!r}")
+        raise ParameterError(field="points_per_axis", value=points_per_axis,
+                             expected="a positive integer")
     nodes, weights = _gauss_1d(int(points_per_axis))
     grids = np.meshgrid(*([nodes] * dim), indexing="ij")
     points = np.stack([g.ravel(order="F") for g in grids], axis=1)
@@ -93,7 +95,7 @@ def gauss(dim: int, points_per_axis: int = 2) -> tuple[np.ndarray, np.ndarray]:
 
 def _check_type(cell_type: str) -> None:
     if cell_type not in _SUPPORTED:
-        raise ValueError(f"cell_type: expected one of {list(_SUPPORTED)}, got {cell_type!r}")
+        raise ParameterError(f"cell_type: expected one of {list(_SUPPORTED)}, got {cell_type!r}")
 
 
 def points_per_axis(cell_type: str) -> int:
@@ -109,7 +111,7 @@ def points_per_axis(cell_type: str) -> int:
 def facet_type(cell_type: str) -> str:
     """The cell type of the facets of `cell_type` (``"line3"`` for ``"quad8"``, ...)."""
     if cell_type not in FACET_TYPES:
-        raise ValueError(f"cell_type: expected one of {list(FACET_TYPES)}, got {cell_type!r}")
+        raise ParameterError(f"cell_type: expected one of {list(FACET_TYPES)}, got {cell_type!r}")
     return FACET_TYPES[cell_type]
 
 
@@ -134,7 +136,7 @@ def shape_functions(cell_type: str, xi: np.ndarray) -> tuple[np.ndarray, np.ndar
     nodes = cell_type_info(cell_type).reference  # (nu, d)
     xi = np.asarray(xi, dtype=float)
     if xi.ndim != 2 or xi.shape[1] != nodes.shape[1]:
-        raise ValueError(f"xi: expected shape (q, {nodes.shape[1]}), got {xi.shape}")
+        raise ParameterError(f"xi: expected shape (q, {nodes.shape[1]}), got {xi.shape}")
     if cell_type not in _LINEAR:
         return _cell_values(cell_type, xi), _cell_gradients(cell_type, xi).transpose(0, 2, 1)
     factors = np.where(nodes[None] == 1.0, xi[:, None, :], 1.0 - xi[:, None, :])

@@ -24,6 +24,7 @@ import scipy.linalg as la
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from ..errors import ParameterError, SingularSystemError
 from ..tolerances import SINGULAR_PIVOT_RELATIVE
 
 __all__ = [
@@ -86,7 +87,7 @@ class SolverReport:
 def _square(matrix, what: str = "matrix") -> sp.csr_matrix:
     matrix = sp.csr_matrix(matrix)
     if matrix.shape[0] != matrix.shape[1]:
-        raise ValueError(f"{what}: expected a square matrix, got shape {matrix.shape}")
+        raise ParameterError(f"{what}: expected a square matrix, got shape {matrix.shape}")
     return matrix
 
 
@@ -128,8 +129,8 @@ def lower_band(matrix, half_bandwidth: int | None = None) -> np.ndarray:
     width = matrix_half_bandwidth(coo) if half_bandwidth is None else int(half_bandwidth)
     offset = coo.row - coo.col
     if offset.size and offset.max() >= width:
-        raise ValueError(f"half_bandwidth: the matrix has entries {offset.max()} below the "
-                         f"diagonal, more than half_bandwidth - 1 = {width - 1}")
+        raise ParameterError(f"half_bandwidth: the matrix has entries {offset.max()} below the "
+                             f"diagonal, more than half_bandwidth - 1 = {width - 1}")
     band = np.zeros((width, coo.shape[0]))
     band[offset, coo.col] = coo.data
     return band
@@ -164,11 +165,11 @@ def banded_cholesky(matrix, rhs) -> tuple[np.ndarray, SolverReport]:
     try:
         factor = la.cholesky_banded(band, lower=True, overwrite_ab=True, check_finite=False)
     except la.LinAlgError as error:
-        raise ValueError(_SINGULAR.format(where=f" ({error})")) from None
+        raise SingularSystemError(_SINGULAR.format(where=f" ({error})")) from None
     factored = time.perf_counter()
     pivots = factor[0] ** 2 / np.abs(matrix.diagonal())
     if pivots.min() < SINGULAR_PIVOT_RELATIVE:
-        raise ValueError(_SINGULAR.format(where=f" (pivot {int(pivots.argmin())} is "
+        raise SingularSystemError(_SINGULAR.format(where=f" (pivot {int(pivots.argmin())} is "
                                                 f"{pivots.min():.2g} of its diagonal entry)"))
     x = la.cho_solve_banded((factor, True), np.asarray(rhs, dtype=float), check_finite=False)
     done = time.perf_counter()
@@ -192,16 +193,16 @@ def sparse_direct(matrix, rhs) -> tuple[np.ndarray, SolverReport]:
     try:
         lu = spla.splu(matrix.tocsc(), permc_spec="MMD_AT_PLUS_A")
     except RuntimeError as error:
-        raise ValueError(_SINGULAR.format(where=f" ({error})")) from None
+        raise SingularSystemError(_SINGULAR.format(where=f" ({error})")) from None
     factored = time.perf_counter()
     pivots = np.abs(lu.U.diagonal()) / np.abs(matrix.diagonal()).max()
     if pivots.min() < SINGULAR_PIVOT_RELATIVE:
-        raise ValueError(_SINGULAR.format(where=f" (a pivot is {pivots.min():.2g} of the "
+        raise SingularSystemError(_SINGULAR.format(where=f" (a pivot is {pivots.min():.2g} of the "
                                                 "largest diagonal entry)"))
     x = lu.solve(np.asarray(rhs, dtype=float))
     done = time.perf_counter()
     if not np.isfinite(x).all():
-        raise ValueError(_SINGULAR.format(where=""))
+        raise SingularSystemError(_SINGULAR.format(where=""))
     n = matrix.shape[0]
     factor_bytes = (lu.L.nnz + lu.U.nnz) * (_BYTES + 4)
     report = SolverReport("sparse", n, width, _BYTES * width * n, factor_bytes,
@@ -215,4 +216,4 @@ def solve_system(matrix, rhs, solver: str = "banded") -> tuple[np.ndarray, Solve
         return banded_cholesky(matrix, rhs)
     if solver == "sparse":
         return sparse_direct(matrix, rhs)
-    raise ValueError(f"solver: expected one of {list(SOLVERS)}, got {solver!r}")
+    raise ParameterError(f"solver: expected one of {list(SOLVERS)}, got {solver!r}")

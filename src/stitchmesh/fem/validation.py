@@ -18,6 +18,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from ..errors import ParameterError
 from ..mesh import Mesh
 from ..shapes import (
     box,
@@ -320,8 +321,8 @@ def patch_test(mesh: Mesh, kind: str = "displacement", solver: str = "banded") -
             supports = [Support(side, value=_linear)]
             loads = [Traction("boundary", lambda x, normal: normal @ sigma)]
         else:
-            raise ValueError(f"kind: expected 'displacement', 'traction' or 'heat', "
-                             f"got {kind!r}")
+            raise ParameterError(f"kind: expected 'displacement', 'traction' or 'heat', "
+                                 f"got {kind!r}")
         solution = solve(mesh, material, supports, loads, solver=solver)
         values, target = solution.displacement, _linear(mesh.points)
     deviation = np.abs(values - target).max() / np.abs(target).max()
@@ -428,8 +429,8 @@ def quadratic_patch_test(mesh: Mesh, kind: str = "displacement",
         return Check.of(f"quadratic patch test ({kind}) on {mesh.name or 'mesh'}",
                         deviation, 0.0)
     if kind not in ("displacement", "traction", "stress"):
-        raise ValueError(f"kind: expected 'displacement', 'traction', 'stress' or 'heat', "
-                         f"got {kind!r}")
+        raise ParameterError(f"kind: expected 'displacement', 'traction', 'stress' or 'heat', "
+                             f"got {kind!r}")
     material = Material(200.0, 0.3, plane="stress")
     lam, mu = material.lame(d)
 

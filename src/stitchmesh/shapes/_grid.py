@@ -24,6 +24,7 @@ import numbers
 import numpy as np
 
 from ..cells import cell_type_info
+from ..errors import ParameterError
 from ..mesh import Mesh
 
 __all__ = [
@@ -57,7 +58,7 @@ def check_divisions(value, count: int, name: str = "divisions") -> tuple[int, ..
         or not all(d > 0 for d in items)
     ):
         what = "a positive integer" if count == 1 else f"{count} positive integers"
-        raise ValueError(f"{name}: expected {what}, got {_show(value)}")
+        raise ParameterError(f"{name}: expected {what}, got {_show(value)}")
     return tuple(int(d) for d in items)
 
 
@@ -70,7 +71,7 @@ def check_grading(value, count: int, name: str = "grading") -> tuple[float, ...]
         array = np.full(count, float(array))
     if array is None or array.shape != (count,) or not (np.isfinite(array).all() and
                                                          (array > 0).all()):
-        raise ValueError(
+        raise ParameterError(
             f"{name}: expected a positive ratio or {count} positive ratios, got {_show(value)}"
         )
     return tuple(float(g) for g in array)
@@ -86,7 +87,7 @@ def check_positive(value, count: int, name: str) -> np.ndarray:
     if array is None or array.shape != (count,) or not (np.isfinite(array).all() and
                                                          (array > 0).all()):
         what = "a positive number" if count == 1 else f"{count} positive numbers"
-        raise ValueError(f"{name}: expected {what}, got {_show(value)}")
+        raise ParameterError(f"{name}: expected {what}, got {_show(value)}")
     return array
 
 
@@ -94,7 +95,7 @@ def check_points(value, shape: tuple[int, ...], name: str) -> np.ndarray:
     """Return `value` as a float array of `shape` with finite entries."""
     array = np.asarray(value, dtype=float) if _is_numeric(value) else None
     if array is None or array.shape != shape or not np.isfinite(array).all():
-        raise ValueError(
+        raise ParameterError(
             f"{name}: expected finite numbers of shape {shape}, got {_show(value)}"
         )
     return array
@@ -107,13 +108,13 @@ def check_order(order, serendipity) -> tuple[int, bool]:
     ``quad9``/``hexahedron27`` and is only meaningful with ``order=2``.
     """
     if isinstance(order, bool) or not isinstance(order, numbers.Integral) or order not in (1, 2):
-        raise ValueError(f"order: expected 1 (linear cells) or 2 (cells with mid nodes), "
-                         f"got {_show(order)}")
+        raise ParameterError(f"order: expected 1 (linear cells) or 2 (cells with mid nodes), "
+                             f"got {_show(order)}")
     if not isinstance(serendipity, (bool, np.bool_)):
-        raise ValueError(f"serendipity: expected True or False, got {_show(serendipity)}")
+        raise ParameterError(f"serendipity: expected True or False, got {_show(serendipity)}")
     if serendipity and order == 1:
-        raise ValueError("serendipity: serendipity cells (quad8, hexahedron20) need order=2, "
-                         "got order=1")
+        raise ParameterError("serendipity: serendipity cells (quad8, hexahedron20) need order=2, "
+                             "got order=1")
     return int(order), bool(serendipity)
 
 
@@ -272,7 +273,7 @@ def block_mesh(grid: np.ndarray, name: str, side_names: dict[str, str] | None = 
     """
     shape = grid.shape[:-1]
     if order == 2 and any(size % 2 == 0 or size < 3 for size in shape):
-        raise ValueError(f"grid: expected odd sizes 2 n + 1 for order 2, got {shape}")
+        raise ParameterError(f"grid: expected odd sizes 2 n + 1 for order 2, got {shape}")
     index = np.arange(int(np.prod(shape))).reshape(shape, order="F")
     cell_shape = tuple((size - 1) // order for size in shape)
     linear = "quad" if len(shape) == 2 else "hexahedron"

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import ParameterError
 from ..mesh import Mesh
 from ._grid import check_divisions, check_grading, check_order, check_points, node_parameters
 
@@ -69,7 +70,7 @@ def polyline(points, divisions, grading=None, name: str = "polyline", *, order: 
     """
     array = np.asarray(points, dtype=float) if np.ndim(points) == 2 else None
     if array is None or len(array) < 2 or not 1 <= array.shape[1] <= 3:
-        raise ValueError(f"points: expected (p, dim) coordinates with p >= 2, got {points!r}")
+        raise ParameterError(f"points: expected (p, dim) coordinates with p >= 2, got {points!r}")
     array = check_points(array, array.shape, "points")
     segments = len(array) - 1
     counts = check_divisions([divisions] * segments if np.isscalar(divisions) else divisions,
@@ -80,7 +81,7 @@ def polyline(points, divisions, grading=None, name: str = "polyline", *, order: 
     gradings = check_grading(grading, segments)
     order, _ = check_order(order, serendipity)
     if (np.linalg.norm(np.diff(array, axis=0), axis=1) == 0).any():
-        raise ValueError("points: consecutive points must differ")
+        raise ParameterError("points: consecutive points must differ")
     pieces = [
         a + node_parameters(d, g, order)[:-1, None] * (b - a)
         for a, b, d, g in zip(array[:-1], array[1:], counts, gradings, strict=True)

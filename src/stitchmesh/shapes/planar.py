@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import ParameterError
 from ..mesh import Mesh
 from ._grid import (
     block_mesh,
@@ -67,7 +68,7 @@ def quadrilateral(vertices, divisions, grading=None, name: str = "quadrilateral"
     following = np.roll(edge, -1, axis=0)
     turn = edge[:, 0] * following[:, 1] - edge[:, 1] * following[:, 0]
     if not (turn > 0).all():
-        raise ValueError(
+        raise ParameterError(
             f"vertices: expected a convex quadrilateral with counter-clockwise corners, "
             f"got {vertices.tolist()}"
         )
@@ -110,7 +111,7 @@ def _scalar(value, name: str) -> float:
     except (TypeError, ValueError):
         number = np.nan
     if not np.isfinite(number):
-        raise ValueError(f"{name}: expected a finite number, got {value!r}")
+        raise ParameterError(f"{name}: expected a finite number, got {value!r}")
     return number
 
 
@@ -210,12 +211,13 @@ def notched_rectangle(width, height, notch_radii, divisions, center=None, gradin
     order, serendipity = check_order(order, serendipity)
     xc = 0.5 * width if center is None else _scalar(center, "center")
     if not 0.0 <= xc <= width:
-        raise ValueError(f"center: expected a number in [0, width] = [0, {width:g}], got {xc!r}")
+        raise ParameterError(field="center", value=xc,
+                             expected=f"a number in [0, width] = [0, {width:g}]")
     corner_left, corner_right = xc == 0.0, xc == width
     room = width if corner_left or corner_right else min(xc, width - xc)
     if not (a < room and b < height):
         where = "the far side" if corner_left or corner_right else "both vertical sides"
-        raise ValueError(
+        raise ParameterError(
             f"notch_radii: expected a notch that fits in the rectangle (a < {room:g}, the "
             f"distance from the centre to {where}, and b < height = {height:g}), "
             f"got {[a, b]}"
@@ -322,7 +324,7 @@ def quarter_annulus(center, inner_radii, outer_radii, divisions, grading=None,
     inner = check_positive(inner_radii, 2, "inner_radii")
     outer = check_positive(outer_radii, 2, "outer_radii")
     if not (outer > inner).all():
-        raise ValueError(
+        raise ParameterError(
             f"outer_radii: expected both radii greater than inner_radii {inner.tolist()}, "
             f"got {outer.tolist()}"
         )
@@ -428,7 +430,7 @@ def quarter_ellipse(center, radii, divisions, grading=None, name: str = "quarter
     else:
         rho = _scalar(core, "core")
         if not 0.0 < rho < 1.0:
-            raise ValueError(f"core: expected a number in (0, 1), got {core!r}")
+            raise ParameterError(f"core: expected a number in (0, 1), got {core!r}")
 
     arc = _quarter_directions(nx + ny, order)  # normalized frame, counter-clockwise
     split = order * ny  # the arc's node at the split point

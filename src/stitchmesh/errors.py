@@ -1,0 +1,288 @@
+"""The exceptions and warnings stitchmesh raises, each carrying its fields as attributes.
+
+Every error raised on purpose is a :class:`StitchmeshError`. Bad input of any
+kind (a model file, a mesh file, an argument, an output path, a size beyond
+what the machine can hold) is an :class:`InputError`, which is also a
+``ValueError``; the command line exits with status 2 on an ``InputError`` and
+with status 1 on anything else (a bug). Code that needs a field reads the
+attribute (``error.field``, ``warning.step``); nobody parses message text.
+
+=============================== ================================================
+class                           raised for
+=============================== ================================================
+:class:`InputError`             base of every bad-input error
+:class:`ParameterError`         an argument of a library function with a bad value
+:class:`ParameterTypeError`     an argument of the wrong type (also a ``TypeError``)
+:class:`ModelError`             a model file that cannot be read or built
+:class:`MeshError`              arrays or sets that do not make a valid ``Mesh``
+:class:`MeshFileError`          a mesh or matrix file that cannot be read
+:class:`OutputPathError`        an output path that cannot be written
+:class:`ResourceError`          a job refused for its size (memory, time)
+:class:`SingularSystemError`    a finite element system with no unique solution
+:class:`NonConformingInterfaceError` parts whose boundary grids differ where they touch
+:class:`OverlappingPartsError`  parts that overlap
+:class:`CompositionError`       a step of ``compose`` that failed
+=============================== ================================================
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "CompositionError",
+    "DisconnectedWarning",
+    "HingeWarning",
+    "InputError",
+    "MeshError",
+    "MeshFileError",
+    "ModelError",
+    "NonConformingInterfaceError",
+    "OutputPathError",
+    "OverlappingPartsError",
+    "ParameterError",
+    "ParameterTypeError",
+    "ResourceError",
+    "SingularSystemError",
+    "StitchWarning",
+    "StitchmeshError",
+]
+
+
+def _restore(cls, args, state):
+    error = cls.__new__(cls, *args)
+    error.args = args
+    error.__dict__.update(state)
+    return error
+
+
+class StitchmeshError(Exception):
+    """Base of every exception stitchmesh raises on purpose."""
+
+    def __reduce__(self):  # keyword attributes survive pickling (multiprocessing)
+        return _restore, (type(self), self.args, self.__dict__)
+
+
+class InputError(StitchmeshError, ValueError):
+    """Bad input: the message names the bad value and what was expected.
+
+    Parameters
+    ----------
+    detail : str, optional
+        What is wrong. Without it, the message is built from `expected` and
+        `value`: ``"expected {expected}, got {value!r}"``.
+    file, line, field, value, expected, step
+        Stored as the attributes of the same names.
+    subject : str, optional
+        What the message names before `detail` (default `field`).
+
+    Attributes
+    ----------
+    file : str or None
+        The file at fault (a model file, a mesh file, an output path).
+    line : int or None
+        1-based line in `file`, when known.
+    field : str or None
+        The parameter or field at fault, e.g. ``"divisions"``,
+        ``"subarea[3].divisions"``, ``"eps"``, ``"-o"``.
+    value : object
+        The bad value, when there is one (else None).
+    expected : str or None
+        What was expected, in words.
+    step : int or None
+        0-based index of the step (subarea, part) at fault, when there is one.
+    detail : str
+        The message without its ``file:line: field:`` prefix.
+
+    Notes
+    -----
+    The message is ``"{file}:{line}: {field}: {detail}"``, leaving out the
+    parts that are None.
+    """
+
+    def __init__(self, detail: str | None = None, *, file=None, line: int | None = None,
+                 field: str | None = None, value=None, expected: str | None = None,
+                 step: int | None = None, subject: str | None = None):
+        if detail is None:
+            detail = (f"expected {expected}, got {value!r}" if expected is not None
+                      else f"bad value {value!r}")
+        self.file = None if file is None else str(file)
+        self.line = line
+        self.field = field
+        self.value = value
+        self.expected = expected
+        self.step = step
+        self.detail = detail
+        where = self.file if line is None or self.file is None else f"{self.file}:{line}"
+        subject = field if subject is None else subject
+        super().__init__(": ".join(str(p) for p in (where, subject, detail) if p))
+
+
+class ParameterError(InputError):
+    """An argument of a library function (a shape, a transform, an option) has a bad value."""
+
+
+class ParameterTypeError(ParameterError, TypeError):
+    """An argument of a library function has the wrong type (also a ``TypeError``)."""
+
+
+class ModelError(InputError):
+    """A model file that cannot be read or built.
+
+    Attributes
+    ----------
+    file : str
+        The model file (or ``"<string>"``).
+    line : int or None
+        1-based line of the field, when it could be found in the text.
+    field : str or None
+        The field at fault, e.g. ``"subarea[3].divisions"`` or ``"model.eps"``.
+    detail : str
+        What is wrong, naming the value found and what was expected.
+    step : int or None
+        0-based index of the subarea at fault, for errors of stitching.
+    """
+
+    def __init__(self, file: str, line: int | None, field: str | None, detail: str,
+                 subject: str | None = None, step: int | None = None):
+        super().__init__(detail, file=file, line=line, field=field, subject=subject,
+                         step=step)
+
+
+class MeshError(InputError):
+    """Arrays or sets that do not make a valid :class:`~stitchmesh.Mesh`.
+
+    Attributes
+    ----------
+    field : str
+        ``"points"``, ``"cells"``, ``"node_sets"`` or ``"cell_sets"`` (with the
+        set's name, e.g. ``"node_sets['bottom']"``).
+    """
+
+
+class MeshFileError(InputError):
+    """A mesh file (or a matrix file) that cannot be read as one.
+
+    Attributes
+    ----------
+    file : str
+        The path of the file.
+    """
+
+
+class OutputPathError(InputError):
+    """An output path that cannot be written (missing directory, a directory,
+    an unknown extension).
+
+    Attributes
+    ----------
+    file : str
+        The path.
+    field : str or None
+        The option that named it, e.g. ``"-o"`` or ``"--report"``.
+    """
+
+
+class ResourceError(InputError):
+    """A job refused for its size: it would need more memory (or time) than allowed.
+
+    Attributes
+    ----------
+    value : float or None
+        The estimate (e.g. bytes) that exceeds the limit.
+    expected : str or None
+        The limit, in words.
+    """
+
+
+class SingularSystemError(InputError):
+    """A finite element system with no unique solution (too few supports)."""
+
+
+class NonConformingInterfaceError(InputError):
+    """Two parts touch, but their boundary node grids differ there.
+
+    Attributes
+    ----------
+    unmatched : int
+        Boundary nodes of either part that lie on the other part's boundary
+        but have no partner within ``eps``.
+    max_gap : float
+        The largest distance from such a node to the nearest boundary node of
+        the other part.
+    cells_a, cells_b : (k,) int ndarray
+        Cells of each part whose boundary facets carry those nodes.
+    eps : float
+        The coincidence radius that was used.
+    """
+
+    def __init__(self, message, unmatched, max_gap, cells_a, cells_b, eps):
+        super().__init__(message)
+        self.unmatched = unmatched
+        self.max_gap = max_gap
+        self.cells_a = cells_a
+        self.cells_b = cells_b
+        self.eps = eps
+
+
+class OverlappingPartsError(InputError):
+    """Two parts overlap: they share boundary facets that face the same way, or a
+    boundary node of one lies inside the other.
+
+    Attributes
+    ----------
+    cells : (k,) int ndarray
+        Cells of the union (the first part's numbers first) that own those facets.
+    """
+
+    def __init__(self, message, cells):
+        super().__init__(message)
+        self.cells = cells
+
+
+class CompositionError(InputError):
+    """A step of :func:`~stitchmesh.compose` failed.
+
+    Attributes
+    ----------
+    step : int
+        0-based index of the part being added.
+    touched : tuple of int
+        Indices of the earlier parts involved (for a non-conforming interface:
+        those whose boundary it fails to match), possibly empty.
+    cause : ValueError
+        The error of the step (e.g. a :class:`NonConformingInterfaceError`).
+    """
+
+    def __init__(self, message, step, touched, cause):
+        super().__init__(message, step=step)
+        self.touched = touched
+        self.cause = cause
+
+
+class StitchWarning(UserWarning):
+    """Two stitched parts are joined in a way that is valid but probably unintended.
+
+    Attributes
+    ----------
+    parts : tuple of str
+        The labels of the two parts (names, or "first part" / "second part").
+    nodes : int
+        The number of nodes they share.
+    step : int or None
+        0-based index of the part being added, when :func:`~stitchmesh.compose`
+        warns.
+    """
+
+    def __init__(self, message: str, parts: tuple[str, ...] = (), nodes: int = 0,
+                 step: int | None = None):
+        super().__init__(message)
+        self.parts = tuple(parts)
+        self.nodes = int(nodes)
+        self.step = step
+
+
+class HingeWarning(StitchWarning):
+    """Two parts share nodes but no facet: they touch only at points or along a line."""
+
+
+class DisconnectedWarning(StitchWarning):
+    """Two stitched parts share no node: the result has several components."""
