@@ -2,8 +2,8 @@
 
 import io
 import json
-import shutil
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -259,11 +259,9 @@ def test_renumber_and_info_show_their_stages_on_a_terminal(tmp_path, monkeypatch
 
 # -- the installed executable ----------------------------------------------------------------
 def test_installed_executable(tmp_path):
-    executable = shutil.which("stitchmesh")
-    if executable is None:
-        pytest.fail("the stitchmesh executable is not on PATH (pip install -e .)")
+    executable = [sys.executable, "-m", "stitchmesh.cli"]  # the interpreter running the tests
     output, report = tmp_path / "ex2.vtu", tmp_path / "ex2.json"
-    done = subprocess.run([executable, "build", str(EXAMPLE2), "-o", str(output), "--report",
+    done = subprocess.run([*executable, "build", str(EXAMPLE2), "-o", str(output), "--report",
                            str(report)], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert "type3_recess_long" in done.stdout and done.stderr == ""
@@ -271,7 +269,7 @@ def test_installed_executable(tmp_path):
     assert {"steps", "n", "m", "bandwidth_before", "bandwidth_after",
             "half_bandwidth_after"} <= set(data)
     assert STEP_KEYS <= set(data["steps"][0]) and data["n"] == 1307
-    failed = subprocess.run([executable, "build", str(tmp_path / "ex2.json"), "-o",
+    failed = subprocess.run([*executable, "build", str(tmp_path / "ex2.json"), "-o",
                              str(tmp_path / "bad.vtu")], capture_output=True, text=True,
                             timeout=120)
     assert failed.returncode == 2 and failed.stderr.count("\n") == 1

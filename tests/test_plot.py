@@ -675,13 +675,9 @@ def test_cli_model_file_errors_exit_2(tmp_path, capsys):
 
 
 def test_installed_executable_writes_a_png(mesh_files, tmp_path):
-    import shutil
-
-    executable = shutil.which("stitchmesh")
-    if executable is None:
-        pytest.skip("the stitchmesh executable is not on PATH (pip install -e .)")
     output = tmp_path / "exe.png"
-    result = subprocess.run([executable, "plot", str(mesh_files["2d"]), "-o", str(output)],
+    result = subprocess.run([sys.executable, "-m", "stitchmesh.cli", "plot",
+                             str(mesh_files["2d"]), "-o", str(output)],
                             capture_output=True, text=True, check=False)
     assert result.returncode == 0, result.stderr
     assert output.read_bytes().startswith(PNG_SIGNATURE)
