@@ -150,3 +150,40 @@ def test_with_sets_and_with_name_return_new_meshes():
     assert set(composed.cell_sets) == {"box", "other"}
     tagged = mesh.with_sets(node_sets={"corner": [0]})
     assert "corner" in tagged.node_sets and "corner" not in mesh.node_sets
+
+
+# -- facet sets -------------------------------------------------------------------------
+def _facet_set_nodes(mesh, name):
+    from stitchmesh.cells import facet_nodes
+
+    return np.unique(facet_nodes(mesh.cells, mesh.cell_type, mesh.facet_sets[name]))
+
+
+@pytest.mark.parametrize("make", [
+    lambda: sm.box(divisions=(2, 3, 4)),
+    lambda: sm.box(divisions=(2, 2, 2), order=2, serendipity=True),
+    lambda: sm.notched_rectangle(2, 2, (0.5, 0.5), (4, 4, 4), order=2),
+    lambda: sm.quarter_ellipse((0, 0), (1, 1), (4, 4, 2)),
+    lambda: sm.box_with_spherical_notch((1, 1, 1), 0.5, (4, 3)),
+    lambda: sm.box_with_cylindrical_recess((2, 2, 1), 0.5, (4, 4, 3, 2)),
+])
+def test_shapes_name_their_sides_as_facet_sets_through_transforms(make):
+    mesh = make()
+    assert set(mesh.facet_sets) == set(mesh.node_sets)
+    for changed in (mesh, mesh.mirrored("x"), mesh.rotated(30, "y" if mesh.dim == 3 else "z"),
+                    mesh.scaled(-1.5), sm.renumber(mesh.mirrored("y")).mesh):
+        for name in changed.facet_sets:
+            np.testing.assert_array_equal(_facet_set_nodes(changed, name),
+                                          changed.node_sets[name])
+
+
+def test_facet_sets_are_validated_and_sorted():
+    mesh = sm.box(divisions=(2, 1, 1))
+    with pytest.raises(ValueError, match=r"facet_sets\['bad'\].*rows \[0\]"):
+        mesh.with_sets(facet_sets={"bad": [[2, 0]]})
+    with pytest.raises(ValueError, match=r"local facet in \[0, 6\)"):
+        mesh.with_sets(facet_sets={"bad": [[0, 6]]})
+    with pytest.raises(ValueError, match=r"expected \(k, 2\) integer rows"):
+        mesh.with_sets(facet_sets={"bad": [0, 1, 2]})
+    rows = mesh.with_sets(facet_sets={"s": [[1, 3], [0, 2], [1, 3]]}).facet_sets["s"]
+    assert rows.tolist() == [[0, 2], [1, 3]] and not rows.flags.writeable

@@ -70,6 +70,8 @@ __all__ = [
     "QUADRATIC_TYPES",
     "CellType",
     "cell_type_info",
+    "facet_nodes",
+    "mirrored_facets",
     "shape_functions",
     "shape_gradients",
 ]
@@ -456,3 +458,29 @@ def shape_gradients(name: str, xi) -> np.ndarray:
         factor = exponents[:, axis].astype(float)
         gradients[:, axis, :] = factor * np.prod(xi[:, None, :] ** lowered[None, :, :], axis=-1)
     return gradients @ coefficients
+
+
+@cache
+def mirrored_facets(name: str) -> np.ndarray:
+    """(f,) int ndarray: the local number of each facet after the cell's ``mirror``.
+
+    A cell whose nodes are reordered by ``mirror`` (``cells[:, mirror]``) has
+    the same facets under other local numbers: facet ``f`` of the old cell is
+    facet ``mirrored_facets(name)[f]`` of the new one.
+    """
+    info = cell_type_info(name)
+    corners = info.facet_corners
+    old = [frozenset(row[:corners].tolist()) for row in info.facets]
+    new = [frozenset(info.mirror[row[:corners]].tolist()) for row in info.facets]
+    return _table([new.index(face) for face in old])
+
+
+def facet_nodes(cells: np.ndarray, cell_type: str, rows: np.ndarray) -> np.ndarray:
+    """(k, nf) int ndarray: the nodes of facets given as ``(cell, local facet)`` rows.
+
+    In the order of the cell type's ``facets`` table (corners first, outward
+    for hexahedron faces).
+    """
+    rows = np.asarray(rows, dtype=np.intp).reshape(-1, 2)
+    local = cell_type_info(cell_type).facets
+    return cells[rows[:, 0][:, None], local[rows[:, 1]]]

@@ -61,6 +61,54 @@ def _freeze_sets(sets: Mapping[str, np.ndarray] | None, what: str) -> Mapping[st
     return MappingProxyType(frozen)
 
 
+def _freeze_facet_sets(sets, what: str = "facet_sets") -> Mapping[str, np.ndarray]:
+    """Facet sets as read-only (k, 2) intp arrays of (cell, local facet) rows, sorted, unique."""
+    frozen = {}
+    for name, members in (sets or {}).items():
+        if not isinstance(name, str) or not name:
+            raise ValueError(f"{what}: set names must be non-empty strings, got {name!r}")
+        members = np.asarray(members)
+        if members.size == 0:
+            members = np.empty((0, 2), dtype=np.intp)
+        if not np.issubdtype(members.dtype, np.integer) or members.ndim != 2 or (
+                members.shape[1] != 2):
+            raise ValueError(f"{what}[{name!r}]: expected (k, 2) integer rows of (cell, local "
+                             f"facet), got shape {members.shape} and dtype {members.dtype}")
+        members = members.astype(np.intp, copy=False)
+        order = np.lexsort((members[:, 1], members[:, 0]))
+        members = members[order]
+        keep = np.ones(len(members), dtype=bool)
+        keep[1:] = (members[1:] != members[:-1]).any(axis=1)
+        frozen[name] = _frozen_array(members[keep], copy=False)
+    return MappingProxyType(frozen)
+
+
+def remap_facet_sets(facet_sets: Mapping[str, np.ndarray], cell_new_of_old: np.ndarray,
+                     local_new_of_old: np.ndarray | None = None) -> dict[str, np.ndarray]:
+    """Facet sets after the cells are renumbered (and their local facets permuted).
+
+    Parameters
+    ----------
+    facet_sets : mapping of str to (k, 2) int ndarray
+        ``(cell, local facet)`` rows.
+    cell_new_of_old : (m,) int ndarray
+        The new number of each old cell.
+    local_new_of_old : (f,) int ndarray, optional
+        The new local number of each local facet (after a node permutation of
+        every cell, e.g. :func:`stitchmesh.cells.mirrored_facets`).
+
+    Returns
+    -------
+    dict of str to (k, 2) intp ndarray
+    """
+    cell_new_of_old = np.asarray(cell_new_of_old)
+    out = {}
+    for name, rows in facet_sets.items():
+        local = rows[:, 1] if local_new_of_old is None else np.asarray(local_new_of_old)[rows[:, 1]]
+        out[name] = np.column_stack([cell_new_of_old[rows[:, 0]], local]).astype(np.intp)
+    return out
+
+
 def _corner_determinants(points: np.ndarray, cells: np.ndarray, cell_type: str) -> np.ndarray:
     """Scaled corner Jacobians, (m, corners), written out for speed."""
     from .quality import _HEX_CORNER_NEIGHBOURS, _QUAD_CORNER_NEIGHBOURS
@@ -110,6 +158,14 @@ class Mesh:
         Stored sorted and without repetitions.
     name : str, optional
         A label used in reports and error messages.
+    facet_sets : mapping of str to (k, 2) array_like of int, optional
+        Named groups of boundary facets (edges of quads, faces of hexahedra,
+        end points of lines), each row ``(cell, local facet)`` with the local
+        facet numbered as in ``cell_type_info(cell_type).facets``. Stored
+        sorted by row and without repetitions. Cell-local, so they survive
+        node renumbering unchanged; cell renumbering and stitching remap the
+        cells, mirroring permutes the local facets. The shapes name their
+        sides both as facet sets and as node sets (the nodes of those facets).
 
     Raises
     ------
@@ -143,6 +199,7 @@ class Mesh:
     node_sets: Mapping[str, np.ndarray] = field(default_factory=dict)
     cell_sets: Mapping[str, np.ndarray] = field(default_factory=dict)
     name: str = ""
+    facet_sets: Mapping[str, np.ndarray] = field(default_factory=dict)
     # (facets, owners[, nodes]) of the boundary, filled by whoever knows it first
     _boundary: tuple | None = field(default=None, init=False, repr=False, compare=False)
 
@@ -176,10 +233,11 @@ class Mesh:
         object.__setattr__(self, "cells", _frozen_array(cells, copy))
         object.__setattr__(self, "node_sets", _freeze_sets(self.node_sets, "node_sets"))
         object.__setattr__(self, "cell_sets", _freeze_sets(self.cell_sets, "cell_sets"))
+        object.__setattr__(self, "facet_sets", _freeze_facet_sets(self.facet_sets))
 
     @classmethod
     def _trusted(cls, points, cells, cell_type, node_sets=None, cell_sets=None, name="",
-                 boundary=None):
+                 boundary=None, facet_sets=None):
         """Build without checks, from arrays the caller owns and has made valid.
 
         `boundary` is the ``(facets, owners)`` pair of :func:`topology.boundary_facets`
@@ -191,6 +249,7 @@ class Mesh:
         object.__setattr__(mesh, "cell_sets", cell_sets or {})
         object.__setattr__(mesh, "name", name)
         object.__setattr__(mesh, "_boundary", boundary)
+        object.__setattr__(mesh, "facet_sets", facet_sets or {})
         mesh._set_fields(points, cells, cell_type, copy=False)
         return mesh
 
@@ -226,6 +285,15 @@ class Mesh:
                         f"{what}[{set_name!r}]: indices must be in [0, {size}), "
                         f"got range [{members[0]}, {members[-1]}]"
                     )
+        facets = len(info.facets)
+        for set_name, rows in self.facet_sets.items():
+            bad = np.flatnonzero((rows[:, 0] < 0) | (rows[:, 0] >= len(cells)) |
+                                 (rows[:, 1] < 0) | (rows[:, 1] >= facets))
+            if bad.size:
+                raise ValueError(
+                    f"facet_sets[{set_name!r}]: rows must be (cell in [0, {len(cells)}), local "
+                    f"facet in [0, {facets})), rows {_listing(bad)} are not"
+                )
         self._check_cell_geometry()
 
     def _check_cell_geometry(self) -> None:
@@ -299,14 +367,19 @@ class Mesh:
     # -- transforms -------------------------------------------------------------------
     def _with_points(self, points: np.ndarray, flip: bool = False) -> Mesh:
         cells, boundary = self.cells, self._boundary
+        facet_sets = dict(self.facet_sets)
         if flip:
+            from .cells import mirrored_facets
+
             info = cell_type_info(self.cell_type)
             cells = cells[:, info.mirror]
+            facet_sets = remap_facet_sets(facet_sets, np.arange(self.m),
+                                          mirrored_facets(self.cell_type))
             if boundary is not None:  # reversed facets face outwards again
                 boundary = (np.ascontiguousarray(boundary[0][:, info.facet_reversal]),
                             *boundary[1:])
         return Mesh._trusted(points, cells, self.cell_type, dict(self.node_sets),
-                             dict(self.cell_sets), self.name, boundary)
+                             dict(self.cell_sets), self.name, boundary, facet_sets)
 
     def with_name(self, name: str) -> Mesh:
         """A copy labelled `name` (the arrays are shared, being read-only).
@@ -321,13 +394,15 @@ class Mesh:
         if name != self.name and own is not None and len(own) == self.m:
             cell_sets[name] = cell_sets.pop(self.name)
         return Mesh._trusted(self.points, self.cells, self.cell_type, dict(self.node_sets),
-                             cell_sets, name, self._boundary)
+                             cell_sets, name, self._boundary, dict(self.facet_sets))
 
-    def with_sets(self, node_sets=None, cell_sets=None) -> Mesh:
-        """A copy with `node_sets` and `cell_sets` added (or replacing sets of the same name)."""
+    def with_sets(self, node_sets=None, cell_sets=None, facet_sets=None) -> Mesh:
+        """A copy with `node_sets`, `cell_sets` and `facet_sets` added (or replacing sets
+        of the same name)."""
         nodes = {**self.node_sets, **(node_sets or {})}
         cells = {**self.cell_sets, **(cell_sets or {})}
-        return Mesh(self.points, self.cells, self.cell_type, nodes, cells, self.name)
+        facets = {**self.facet_sets, **(facet_sets or {})}
+        return Mesh(self.points, self.cells, self.cell_type, nodes, cells, self.name, facets)
 
     def translated(self, vector) -> Mesh:
         """A copy moved by `vector`, a (dim,) sequence of floats."""

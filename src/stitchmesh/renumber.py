@@ -88,7 +88,7 @@ import scipy.sparse as sp
 
 from .errors import ParameterError
 from .fronts import Front, candidate_fronts, pattern_fronts, pseudo_peripheral_pair
-from .mesh import Mesh
+from .mesh import Mesh, remap_facet_sets
 from .topology import node_adjacency, pattern_components, symmetric_pattern
 
 __all__ = [
@@ -958,7 +958,8 @@ def renumber(mesh: Mesh, dofs_per_node: int | None = None, method: str = "fronta
     renumbered = Mesh._trusted(
         mesh.points[old_of_new], new_cells[cell_old_of_new], mesh.cell_type,
         {name: new_of_old[nodes] for name, nodes in mesh.node_sets.items()},
-        {name: cell_new_of_old[c] for name, c in mesh.cell_sets.items()}, mesh.name)
+        {name: cell_new_of_old[c] for name, c in mesh.cell_sets.items()}, mesh.name,
+        facet_sets=remap_facet_sets(mesh.facet_sets, cell_new_of_old))
     band_before, prof_before = _mesh_stats(mesh.cells, mesh.n)
     kept_original = method == "frontal" and (band_before, prof_before) < (band_after, prof_after)
     if kept_original:  # never make a numbering worse

@@ -37,9 +37,11 @@ __all__ = [
     "coons_patch",
     "drop_centres",
     "finish_order",
+    "local_facets",
     "node_parameters",
     "refined",
     "spacing",
+    "with_side_facets",
 ]
 
 
@@ -295,7 +297,9 @@ def block_mesh(grid: np.ndarray, name: str, side_names: dict[str, str] | None = 
         node_sets[set_name] = (
             np.union1d(node_sets[set_name], members) if set_name in node_sets else members
         )
-    mesh = Mesh(points, cells, cell_type, node_sets, {name: np.arange(len(cells))}, name)
+    facet_sets = _side_facet_sets(cell_shape, side_names or {})
+    mesh = Mesh(points, cells, cell_type, node_sets, {name: np.arange(len(cells))}, name,
+                facet_sets)
     object.__setattr__(mesh, "_boundary", _block_boundary(mesh.cells, cell_shape, cell_type))
     return mesh
 
@@ -305,6 +309,18 @@ _SIDE_FACET = {
     2: {"j0": 0, "i1": 1, "j1": 2, "i0": 3},
     3: {"k0": 0, "k1": 1, "j0": 2, "j1": 3, "i0": 4, "i1": 5},
 }
+
+
+def _side_facet_sets(cell_shape: tuple[int, ...], side_names: dict[str, str]):
+    """Facet sets ``{name: (k, 2) (cell, local facet)}`` of the named grid sides."""
+    cell_index = np.arange(int(np.prod(cell_shape))).reshape(cell_shape, order="F")
+    sides = _sides(cell_shape)
+    pieces: dict[str, list] = {}
+    for side, set_name in side_names.items():
+        owner = cell_index[sides[side]].ravel()
+        local = np.full(len(owner), _SIDE_FACET[len(cell_shape)][side])
+        pieces.setdefault(set_name, []).append(np.column_stack([owner, local]))
+    return {key: np.concatenate(rows) for key, rows in pieces.items()}
 
 
 def _block_boundary(cells: np.ndarray, cell_shape: tuple[int, ...], cell_type: str):
@@ -329,7 +345,7 @@ def drop_centres(mesh: Mesh) -> Mesh:
     The cells keep their first 8 or 20 nodes (corners and mid-edge nodes, the
     same in both orders); the face and cell centres, now unused, are removed
     and the other nodes renumbered in their order. Node sets lose the removed
-    nodes; cell sets, the name and the cached boundary are kept.
+    nodes; cell sets, facet sets, the name and the cached boundary are kept.
     """
     target = _SERENDIPITY[mesh.cell_type]
     info = cell_type_info(target)
@@ -339,7 +355,7 @@ def drop_centres(mesh: Mesh) -> Mesh:
     number = np.cumsum(used) - 1
     node_sets = {key: number[nodes[used[nodes]]] for key, nodes in mesh.node_sets.items()}
     result = Mesh(mesh.points[used], number[cells], target, node_sets, dict(mesh.cell_sets),
-                  mesh.name)
+                  mesh.name, dict(mesh.facet_sets))
     if mesh._boundary is not None:
         facets, owners = mesh._boundary[:2]
         boundary = (np.ascontiguousarray(number[facets[:, : info.facets.shape[1]]]), owners)
@@ -348,5 +364,45 @@ def drop_centres(mesh: Mesh) -> Mesh:
 
 
 def finish_order(mesh: Mesh, serendipity: bool) -> Mesh:
-    """`mesh` itself, or its serendipity version (:func:`drop_centres`) when asked for."""
+    """`mesh` itself, or its serendipity version (:func:`drop_centres`) when asked for,
+    with the facet sets of its named sides (:func:`with_side_facets`)."""
+    mesh = with_side_facets(mesh)
     return drop_centres(mesh) if serendipity and mesh.cell_type in _SERENDIPITY else mesh
+
+
+def with_side_facets(mesh: Mesh) -> Mesh:
+    """`mesh` with a facet set for each node set that is not one yet.
+
+    The facet set of a node set is the boundary facets whose nodes all lie in
+    it (the rule :class:`stitchmesh.fem.Pressure` uses); node sets that hold
+    no whole boundary facet (a corner, a box of nodes) stay node sets only.
+    """
+    from ..topology import boundary_facets
+
+    missing = [k for k in mesh.node_sets if k not in mesh.facet_sets]
+    if not missing or cell_type_info(mesh.cell_type).dim == 1:
+        return mesh
+    facets, owners = boundary_facets(mesh)
+    rows = np.column_stack([owners, local_facets(mesh, facets, owners)])
+    found = dict(mesh.facet_sets)
+    for set_name in missing:
+        inside = np.zeros(mesh.n, dtype=bool)
+        inside[mesh.node_sets[set_name]] = True
+        whole = inside[facets].all(axis=1)
+        if whole.any():
+            found[set_name] = rows[whole]
+    return Mesh._trusted(mesh.points, mesh.cells, mesh.cell_type, dict(mesh.node_sets),
+                         dict(mesh.cell_sets), mesh.name, mesh._boundary, found)
+
+
+def local_facets(mesh: Mesh, facets: np.ndarray, owners: np.ndarray) -> np.ndarray:
+    """(f,) int ndarray: the local facet number of each facet within its owner cell."""
+    info = cell_type_info(mesh.cell_type)
+    corners = info.facet_corners
+    target = np.sort(facets[:, :corners], axis=1)
+    local = np.full(len(facets), -1, dtype=np.intp)
+    own = mesh.cells[owners]
+    for number, row in enumerate(info.facets):
+        same = (np.sort(own[:, row[:corners]], axis=1) == target).all(axis=1)
+        local[same] = number
+    return local

@@ -19,6 +19,7 @@ from ._grid import (
     check_positive,
     finish_order,
     node_parameters,
+    with_side_facets,
 )
 from .planar import notched_rectangle
 
@@ -326,8 +327,8 @@ def extrude(mesh2d: Mesh, height, layers, grading=None, name: str | None = None)
     cell_sets = {k: (v[None, :] + layer_cells).ravel() for k, v in mesh2d.cell_sets.items()}
     # Positive by construction: a counter-clockwise quad below its copy shifted up (with
     # mid nodes: the 2D map, positive at the corner and mid-edge nodes, times dz/dzeta > 0).
-    return Mesh._trusted(points, cells, solid_type, node_sets, cell_sets,
-                         mesh2d.name if name is None else name)
+    return with_side_facets(Mesh._trusted(points, cells, solid_type, node_sets, cell_sets,
+                                          mesh2d.name if name is None else name))
 
 
 _EXTRUDED = {"quad": "hexahedron", "quad8": "hexahedron20", "quad9": "hexahedron27"}
@@ -423,5 +424,5 @@ def box_with_cylindrical_recess(size, radius, divisions, center=None, grading=No
                                 serendipity=serendipity)
     solid = extrude(section, c, nz, name=name)
     node_sets = {_RECESS_SETS.get(k, k): v for k, v in solid.node_sets.items()}
-    return Mesh._trusted(solid.points, solid.cells, solid.cell_type, node_sets,
-                         dict(solid.cell_sets), name)
+    return with_side_facets(Mesh._trusted(solid.points, solid.cells, solid.cell_type,
+                                          node_sets, dict(solid.cell_sets), name))
