@@ -91,3 +91,14 @@ def test_cli_exit_status_2_for_bad_input_and_1_for_bugs(monkeypatch, tmp_path, c
     monkeypatch.setattr(cli, "build_parser", patched)
     assert main(["info", str(bad)]) == 1
     assert "internal error: ValueError: a bug" in capsys.readouterr().err
+
+
+def test_a_subclass_may_set_its_fields_before_the_base_constructor():
+    class Custom(errors.InputError):
+        def __init__(self, field, value):
+            self.field, self.value = field, value
+            super().__init__(f"{field}: {value!r} is refused")
+
+    error = Custom("model.output", "/etc/x")
+    assert (error.field, error.value, str(error)) == ("model.output", "/etc/x",
+                                                      "model.output: '/etc/x' is refused")

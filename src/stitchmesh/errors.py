@@ -95,23 +95,23 @@ class InputError(StitchmeshError, ValueError):
     Notes
     -----
     The message is ``"{file}:{line}: {field}: {detail}"``, leaving out the
-    parts that are None.
+    parts that are None. A subclass may set the attributes before calling
+    this constructor; those it does not pass are kept.
     """
 
     def __init__(self, detail: str | None = None, *, file=None, line: int | None = None,
                  field: str | None = None, value=None, expected: str | None = None,
                  step: int | None = None, subject: str | None = None):
+        given = {"file": None if file is None else str(file), "line": line, "field": field,
+                 "value": value, "expected": expected, "step": step}
+        for name, given_value in given.items():  # a subclass may have set them already
+            if given_value is not None or not hasattr(self, name):
+                setattr(self, name, given_value)
         if detail is None:
-            detail = (f"expected {expected}, got {value!r}" if expected is not None
-                      else f"bad value {value!r}")
-        self.file = None if file is None else str(file)
-        self.line = line
-        self.field = field
-        self.value = value
-        self.expected = expected
-        self.step = step
+            detail = (f"expected {self.expected}, got {self.value!r}"
+                      if self.expected is not None else f"bad value {self.value!r}")
         self.detail = detail
-        where = self.file if line is None or self.file is None else f"{self.file}:{line}"
+        where = self.file if self.line is None or self.file is None else f"{self.file}:{self.line}"
         subject = field if subject is None else subject
         super().__init__(": ".join(str(p) for p in (where, subject, detail) if p))
 
