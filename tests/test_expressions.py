@@ -1,11 +1,13 @@
 """Tests of stitchmesh.expressions: the grammar, its limits, hostile input, properties."""
 
 import math
+import pickle
 
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from stitchmesh.errors import InputError
 from stitchmesh.expressions import (
     CONSTANTS,
     FUNCTIONS,
@@ -125,8 +127,10 @@ def test_refusals(text, kind, position):
     with pytest.raises(kind) as caught:
         evaluate(text, {"hole_d": 1.0}, name="radius")
     error = caught.value
-    assert isinstance(error, ExpressionError) and isinstance(error, ValueError)
+    assert isinstance(error, ExpressionError) and isinstance(error, InputError)
     assert (error.expression, error.position, error.name) == (text, position, "radius")
+    assert (error.field, error.value) == ("radius", text)
+    assert error.detail == str(error).removeprefix("radius: ")
     assert str(error).startswith("radius: ") and f"column {position + 1}" in str(error)
     assert "\n" not in str(error)
 
@@ -198,6 +202,9 @@ def test_cycles_are_named(definitions, cycle):
     assert caught.value.cycle == cycle
     assert " -> ".join(cycle) in str(caught.value)
     assert caught.value.name == cycle[0]
+    copy = pickle.loads(pickle.dumps(caught.value))  # e.g. from a worker process
+    assert (type(copy), copy.cycle, str(copy)) == (ParameterCycleError, cycle,
+                                                   str(caught.value))
 
 
 @pytest.mark.parametrize("definitions, name, match", [

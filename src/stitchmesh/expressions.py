@@ -37,10 +37,7 @@ import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
-try:  # the project's hierarchy of input errors (stitchmesh.errors), when present
-    from .errors import InputError
-except ImportError:  # pragma: no cover - until errors.py lands
-    InputError = ValueError
+from .errors import InputError
 
 __all__ = [
     "CONSTANTS",
@@ -110,36 +107,41 @@ class ExpressionError(InputError):
     Attributes
     ----------
     expression : str
-        The text as given.
+        The text as given (also `value`).
     position : int
         0-based index in `expression` of the fault (its length: at the end).
-    name : str or None
-        The parameter or field the expression belongs to.
-    detail : str
+    field : str or None
+        The parameter or field the expression belongs to (also `name`).
+    problem : str
         What is wrong, without the location.
+    detail : str
+        `problem` with the column and (at most 60 characters of) the
+        expression: the message without the ``field:`` prefix.
     """
 
-    def __init__(self, detail: str, expression: str, position: int, name: str | None = None):
+    def __init__(self, problem: str, expression: str, position: int, name: str | None = None):
         self.expression = expression
         self.position = position
-        self.name = name
-        self.detail = detail
-        super().__init__(f"{name}: {self.located}" if name else self.located)
+        self.problem = problem
+        super().__init__(self._located(), field=name, value=expression)
 
     @property
-    def located(self) -> str:
-        """`detail` with the column and (at most 60 characters of) the expression."""
+    def name(self) -> str | None:
+        """The parameter or field (`field`)."""
+        return self.field
+
+    def _located(self) -> str:
         text = self.expression
         if len(text) > 60:
             start = max(0, min(self.position - 30, len(text) - 60))
             text = ("..." if start else "") + text[start:start + 60] + \
                 ("..." if start + 60 < len(text) else "")
-        return f"{self.detail} at column {self.position + 1} of {text!r}"
+        return f"{self.problem} at column {self.position + 1} of {text!r}"
 
     def named(self, name: str) -> ExpressionError:
         """This error, naming `name` (a parameter or field) from now on."""
-        self.name = name
-        self.args = (f"{name}: {self.located}",)
+        self.field = name
+        self.args = (f"{name}: {self.detail}",)
         return self
 
 
@@ -169,7 +171,7 @@ class ParameterCycleError(ExpressionError):
     """
 
     def __init__(self, cycle: tuple[str, ...], expression: str, position: int):
-        self.cycle = cycle
+        self.cycle = tuple(cycle)
         super().__init__("parameters refer to each other in a cycle: "
                          + " -> ".join(cycle), expression, position, cycle[0])
 

@@ -13,10 +13,7 @@ from __future__ import annotations
 import os
 from pathlib import Path, PurePosixPath, PureWindowsPath
 
-try:  # the project's hierarchy of input errors (stitchmesh.errors), when present
-    from .errors import InputError
-except ImportError:  # pragma: no cover - until errors.py lands
-    InputError = ValueError
+from .errors import InputError
 
 __all__ = ["UnsafePathError", "resolve_inside"]
 
@@ -33,18 +30,20 @@ class UnsafePathError(InputError):
     directory : pathlib.Path
         The model file's folder (resolved).
     reason : str
-        Why it is refused: absolute, climbs out, a symbolic link leads out,
-        not a usable path.
+        Why it is refused: absolute, climbs out with ``..``, a symbolic link
+        leads out, holds a NUL character.
+    target : pathlib.Path or None
+        Where a symbolic link leads.
     """
 
-    def __init__(self, field: str, value: str, directory: Path, reason: str):
-        self.field = field
-        self.value = value
+    def __init__(self, field: str, value: str, directory: Path, reason: str,
+                 target: Path | None = None):
         self.directory = directory
         self.reason = reason
-        super().__init__(f"{field}: {value!r} {reason}; a model file may only name files "
-                         f"inside its own folder ({str(directory)!r}); give the path on the "
-                         "command line to choose it yourself")
+        self.target = target
+        super().__init__(f"{value!r} {reason}: a model file may name only files inside its "
+                         "own folder (a path given on the command line is not limited)",
+                         field=field, value=value)
 
 
 def resolve_inside(directory, value: str, field: str) -> Path:
@@ -88,6 +87,5 @@ def resolve_inside(directory, value: str, field: str) -> Path:
     target = path.resolve()
     if target != root and root not in target.parents:
         raise UnsafePathError(field, value, root,
-                              f"leads out of the folder through a symbolic link (to "
-                              f"{str(target)!r})")
+                              "leads out of the folder through a symbolic link", target)
     return path
