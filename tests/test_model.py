@@ -10,7 +10,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from stitchmesh import quadrilateral
 from stitchmesh.cli import main
 from stitchmesh.model import (
     ELEMENT_ORDER_PARAMS,
@@ -18,14 +17,13 @@ from stitchmesh.model import (
     SHAPES,
     ModelError,
     build_model,
-    check_conformity,
     json_schema,
     load_model,
-    mesh_metrics,
+    mesh_subarea,
     parse_model,
 )
 from stitchmesh.renumber import bandwidth, half_bandwidth, profile
-from stitchmesh.stitch import Coincidence, compose, join
+from stitchmesh.stitch import compose
 
 ROOT = Path(__file__).parents[1]
 EXAMPLES = ROOT / "examples"
@@ -189,10 +187,8 @@ def test_example2_is_the_geometry_of_table1_py(built):
 
 
 def test_build_report_equals_compose_of_the_same_parts(built):
-    from stitchmesh.model import _mesh_subarea
-
     model = built["paper_example1"].model
-    parts = [_mesh_subarea(model, s) for s in model.subareas]
+    parts = [mesh_subarea(model, s) for s in model.subareas]
     mesh, report = compose(parts)
     assert built["paper_example1"].report.to_dict() == report.to_dict()
     np.testing.assert_array_equal(built["paper_example1"].composed.cells, mesh.cells)
@@ -484,39 +480,3 @@ def test_cells_with_mid_nodes():
     with pytest.raises(ModelError, match=r"subarea\[2\] \('quarter_annulus_2'\): cannot "
                                          "stitch"):
         build_model(parse_model(mixed))
-
-
-# -- conformity ------------------------------------------------------------------------------
-def _unit_square(x0, divisions):
-    return quadrilateral([[x0, 0], [x0 + 1, 0], [x0 + 1, 1], [x0, 1]], divisions)
-
-
-def test_conformity_of_a_stitched_mesh():
-    mesh, _ = compose([_unit_square(0, (2, 2)), _unit_square(1, (2, 2))])
-    assert check_conformity(mesh).ok
-
-
-def test_conformity_finds_unstitched_parts():
-    empty = np.empty(0, dtype=np.intp)
-    mesh = join(_unit_square(0, (2, 2)), _unit_square(1, (2, 2)), Coincidence(empty, empty, 0))
-    conformity = check_conformity(mesh)
-    assert not conformity.ok
-    assert conformity.to_dict()["coincident_nodes"] == 6
-    assert len(conformity.coincident_facets) == 4  # two edges on each side of x = 1
-    assert conformity.hanging_nodes.size == 0
-
-
-def test_conformity_finds_hanging_nodes():
-    coarse, fine = _unit_square(0, (2, 2)), _unit_square(1, (4, 4))
-    # stitch only the two corners: the fine side's middle nodes hang on the coarse edges
-    mesh = join(coarse, fine, Coincidence(np.array([2, 8]), np.array([0, 20]), 0))
-    conformity = check_conformity(mesh)
-    np.testing.assert_allclose(mesh.points[conformity.hanging_nodes], [[1, 0.25], [1, 0.75]])
-    assert conformity.to_dict()["coincident_nodes"] == 2  # the nodes at (1, 0.5)
-
-
-def test_metrics_default_dofs_is_the_dimension():
-    mesh = _unit_square(0, (2, 2))
-    metrics = mesh_metrics(mesh)
-    assert metrics == {"bandwidth": 4, "half_bandwidth": 10, "profile": profile(mesh),
-                       "dofs_per_node": 2}

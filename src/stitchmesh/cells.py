@@ -373,7 +373,7 @@ def cell_type_info(name: str) -> CellType:
         return CELL_TYPES[name]
     except KeyError:
         raise ParameterError(
-            f"cell_type: expected one of {sorted(CELL_TYPES)}, got {name!r}"
+            f"expected one of {sorted(CELL_TYPES)}, got {name!r}", field="cell_type"
         ) from None
 
 
@@ -405,8 +405,8 @@ def _reference_points(name: str, xi) -> np.ndarray:
     info = cell_type_info(name)
     xi = np.asarray(xi, dtype=float)
     if xi.ndim != 2 or xi.shape[1] != info.dim:
-        raise ParameterError(f"xi: expected reference points of shape (q, {info.dim}) for "
-                             f"{name!r}, got {xi.shape}")
+        raise ParameterError(f"expected reference points of shape (q, {info.dim}) for "
+                             f"{name!r}, got {xi.shape}", field="xi")
     return xi
 
 

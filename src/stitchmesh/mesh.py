@@ -51,7 +51,7 @@ def _freeze_sets(sets: Mapping[str, np.ndarray] | None, what: str) -> Mapping[st
     frozen = {}
     for name, members in (sets or {}).items():
         if not isinstance(name, str) or not name:
-            raise MeshError(f"{what}: set names must be non-empty strings, got {name!r}")
+            raise MeshError(f"set names must be non-empty strings, got {name!r}", field=what)
         members = np.asarray(members)
         if members.size and not np.issubdtype(members.dtype, np.integer):
             raise MeshError(
@@ -66,14 +66,14 @@ def _freeze_facet_sets(sets, what: str = "facet_sets") -> Mapping[str, np.ndarra
     frozen = {}
     for name, members in (sets or {}).items():
         if not isinstance(name, str) or not name:
-            raise ValueError(f"{what}: set names must be non-empty strings, got {name!r}")
+            raise MeshError(f"set names must be non-empty strings, got {name!r}", field=what)
         members = np.asarray(members)
         if members.size == 0:
             members = np.empty((0, 2), dtype=np.intp)
         if not np.issubdtype(members.dtype, np.integer) or members.ndim != 2 or (
                 members.shape[1] != 2):
-            raise ValueError(f"{what}[{name!r}]: expected (k, 2) integer rows of (cell, local "
-                             f"facet), got shape {members.shape} and dtype {members.dtype}")
+            raise MeshError(f"{what}[{name!r}]: expected (k, 2) integer rows of (cell, local "
+                            f"facet), got shape {members.shape} and dtype {members.dtype}")
         members = members.astype(np.intp, copy=False)
         order = np.lexsort((members[:, 1], members[:, 0]))
         members = members[order]
@@ -214,20 +214,22 @@ class Mesh:
         if points.dtype == object or not (
             np.issubdtype(points.dtype, np.floating) or np.issubdtype(points.dtype, np.integer)
         ):
-            raise MeshError(f"points: expected a float array, got dtype {points.dtype}")
+            raise MeshError(f"expected a float array, got dtype {points.dtype}", field="points")
         points = points.astype(np.float64, copy=False)
         if points.ndim != 2 or not 1 <= points.shape[1] <= 3:
             raise MeshError(
-                f"points: expected shape (n, dim) with dim 1, 2 or 3, got {points.shape}"
+                f"expected shape (n, dim) with dim 1, 2 or 3, got {points.shape}",
+                field="points"
             )
         cells = np.asarray(cells)
         if cells.size and not np.issubdtype(cells.dtype, np.integer):
-            raise MeshError(f"cells: expected an integer array, got dtype {cells.dtype}")
+            raise MeshError(f"expected an integer array, got dtype {cells.dtype}", field="cells")
         cells = cells.astype(np.intp, copy=False)
         if cells.ndim != 2 or cells.shape[1] != info.nodes_per_cell:
             raise MeshError(
-                f"cells: expected shape (m, {info.nodes_per_cell}) for {cell_type!r}, "
-                f"got {cells.shape}"
+                f"expected shape (m, {info.nodes_per_cell}) for {cell_type!r}, "
+                f"got {cells.shape}",
+                field="cells"
             )
         object.__setattr__(self, "points", _frozen_array(points, copy))
         object.__setattr__(self, "cells", _frozen_array(cells, copy))
@@ -263,20 +265,23 @@ class Mesh:
                             f"got n={n}, m={len(cells)}")
         if dim < info.dim:
             raise MeshError(
-                f"points: {self.cell_type!r} cells need dim >= {info.dim}, got dim {dim}"
+                f"{self.cell_type!r} cells need dim >= {info.dim}, got dim {dim}",
+                field="points"
             )
         bad = np.flatnonzero(~np.isfinite(points).all(axis=1))
         if bad.size:
-            raise MeshError(f"points: non-finite coordinates at nodes {_listing(bad)}")
+            raise MeshError(f"non-finite coordinates at nodes {_listing(bad)}", field="points")
         out = np.flatnonzero(((cells < 0) | (cells >= n)).any(axis=1))
         if out.size:
             raise MeshError(
-                f"cells: node numbers must be in [0, {n}), cells {_listing(out)} are not"
+                f"node numbers must be in [0, {n}), cells {_listing(out)} are not",
+                field="cells"
             )
         used = np.zeros(n, dtype=bool)
         used[cells.ravel()] = True
         if not used.all():
-            raise MeshError(f"points: nodes {_listing(np.flatnonzero(~used))} belong to no cell")
+            raise MeshError(f"nodes {_listing(np.flatnonzero(~used))} belong to no cell",
+                            field="points")
         for what, sets, size in (("node_sets", self.node_sets, n),
                                  ("cell_sets", self.cell_sets, len(cells))):
             for set_name, members in sets.items():
@@ -290,7 +295,7 @@ class Mesh:
             bad = np.flatnonzero((rows[:, 0] < 0) | (rows[:, 0] >= len(cells)) |
                                  (rows[:, 1] < 0) | (rows[:, 1] >= facets))
             if bad.size:
-                raise ValueError(
+                raise MeshError(
                     f"facet_sets[{set_name!r}]: rows must be (cell in [0, {len(cells)}), local "
                     f"facet in [0, {facets})), rows {_listing(bad)} are not"
                 )
@@ -315,8 +320,9 @@ class Mesh:
                 hint = "" if info.order == 1 else (
                     ", and that the mid nodes lie near the middles of their edges")
                 raise MeshError(
-                    f"cells: {bad.size} {kind} {ctype} cell(s) with a non-positive {where}, "
-                    f"cells {_listing(bad)} (check the vertices and parameters{hint})"
+                    f"{bad.size} {kind} {ctype} cell(s) with a non-positive {where}, "
+                    f"cells {_listing(bad)} (check the vertices and parameters{hint})",
+                    field="cells"
                 )
         else:
             segments = info.segments
@@ -327,8 +333,9 @@ class Mesh:
             if bad.size:
                 what = "edge" if info.order == 1 else "edge half (corner to mid node)"
                 raise MeshError(
-                    f"cells: {bad.size} degenerate {ctype} cell(s) with a zero-length {what}, "
-                    f"cells {_listing(bad)}"
+                    f"{bad.size} degenerate {ctype} cell(s) with a zero-length {what}, "
+                    f"cells {_listing(bad)}",
+                    field="cells"
                 )
 
     # -- the set Ω --------------------------------------------------------------------
@@ -418,7 +425,8 @@ class Mesh:
         """
         factor = np.broadcast_to(np.asarray(factor, dtype=float), (self.dim,))
         if not np.isfinite(factor).all() or (factor == 0).any():
-            raise ParameterError(f"factor: expected finite non-zero numbers, got {factor.tolist()}")
+            raise ParameterError(f"expected finite non-zero numbers, got {factor.tolist()}",
+                                 field="factor")
         center = np.zeros(self.dim) if center is None else _vector(center, self.dim, "center")
         return self._with_points((self.points - center) * factor + center,
                                  flip=bool(np.prod(np.sign(factor)) < 0))
@@ -431,11 +439,12 @@ class Mesh:
         or a (3,) vector (right-hand rule).
         """
         if not np.isfinite(angle):
-            raise ParameterError(f"angle: expected a finite number of degrees, got {angle!r}")
+            raise ParameterError(f"expected a finite number of degrees, got {angle!r}",
+                                 field="angle")
         theta = np.deg2rad(angle)
         c, s = np.cos(theta), np.sin(theta)
         if self.dim == 1:
-            raise ParameterError("rotated: a mesh in 1D space cannot be rotated")
+            raise ParameterError("a mesh in 1D space cannot be rotated", field="rotated")
         if self.dim == 2:
             matrix = np.array([[c, -s], [s, c]])
         else:
@@ -460,7 +469,7 @@ class Mesh:
 def _vector(value, dim: int, name: str) -> np.ndarray:
     array = np.asarray(value, dtype=float)
     if array.shape != (dim,) or not np.isfinite(array).all():
-        raise ParameterError(f"{name}: expected {dim} finite numbers, got {value!r}")
+        raise ParameterError(f"expected {dim} finite numbers, got {value!r}", field=name)
     return array
 
 
@@ -469,7 +478,8 @@ def _axis_vector(axis, name: str, dim: int = 3) -> np.ndarray:
         index = "xyz".find(axis.lower())
         if len(axis) != 1 or index < 0 or index >= dim:
             raise ParameterError(
-                f"{name}: expected one of {list('xyz'[:dim])} or a vector, got {axis!r}"
+                f"expected one of {list('xyz'[:dim])} or a vector, got {axis!r}",
+                field=name
             )
         vector = np.zeros(dim)
         vector[index] = 1.0
@@ -477,5 +487,5 @@ def _axis_vector(axis, name: str, dim: int = 3) -> np.ndarray:
     vector = _vector(axis, dim, name)
     norm = np.linalg.norm(vector)
     if norm == 0:
-        raise ParameterError(f"{name}: expected a non-zero vector, got {axis!r}")
+        raise ParameterError(f"expected a non-zero vector, got {axis!r}", field=name)
     return vector / norm

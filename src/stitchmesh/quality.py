@@ -31,14 +31,14 @@ def _check_solid_type(cell_type: str, points: np.ndarray):
     info = cell_type_info(cell_type)
     if info.dim < 2:
         raise ParameterError(
-            f"cell_type: corner Jacobians need quad or hexahedron cells (with or without mid "
-            f"nodes), got {cell_type!r}"
+            f"corner Jacobians need quad or hexahedron cells (with or without mid "
+            f"nodes), got {cell_type!r}", field="cell_type"
         )
     if np.ndim(points) != 2 or np.shape(points)[1] != info.dim:
         raise ParameterError(
-            f"points: expected (n, {info.dim}) coordinates for {cell_type!r} cells (the "
+            f"expected (n, {info.dim}) coordinates for {cell_type!r} cells (the "
             f"Jacobian of a {info.dim}D cell needs {info.dim}D points), got shape "
-            f"{np.shape(points)}"
+            f"{np.shape(points)}", field="points"
         )
     return info
 

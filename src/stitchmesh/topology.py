@@ -316,7 +316,7 @@ def symmetric_pattern(matrix) -> sp.csr_matrix:
     """
     pattern = sp.csr_matrix(matrix)
     if pattern.ndim != 2 or pattern.shape[0] != pattern.shape[1]:
-        raise ParameterError(f"matrix: expected a square matrix, got shape {pattern.shape}")
+        raise ParameterError(f"expected a square matrix, got shape {pattern.shape}", field="matrix")
     pattern = sp.csr_matrix(
         (np.ones(pattern.nnz, dtype=np.int8), pattern.indices, pattern.indptr),
         shape=pattern.shape,
@@ -366,7 +366,7 @@ def _check_angle(feature_angle) -> float:
         angle = float("nan")
     if not 0.0 < angle < 180.0:
         raise ParameterError(
-            f"feature_angle: expected degrees in (0, 180), got {feature_angle!r}"
+            f"expected degrees in (0, 180), got {feature_angle!r}", field="feature_angle"
         )
     return angle
 

@@ -10,7 +10,7 @@ numbering (:mod:`stitchmesh.renumber`'s metrics), the element quality
 curved map at the corner and mid-edge nodes; aspect ratio = longest / shortest
 edge of each element, edges measured corner to corner), the number of
 connected components and the conformity check
-(:func:`stitchmesh.model.check_conformity`: boundary nodes that coincide with
+(:func:`stitchmesh.conformity.check_conformity`: boundary nodes that coincide with
 other boundary nodes, a sign of parts that were not stitched, and hanging nodes).
 """
 
@@ -57,7 +57,8 @@ def mesh_info(mesh, eps: float | None = None, dofs_per_node: int | None = None) 
     from scipy.sparse.csgraph import connected_components
 
     from ..cells import cell_type_info
-    from ..model import check_conformity, mesh_metrics
+    from ..conformity import check_conformity
+    from ..metrics import mesh_metrics
     from ..quality import edge_lengths, scaled_jacobians
     from ..topology import node_adjacency
 

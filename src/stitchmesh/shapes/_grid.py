@@ -60,7 +60,7 @@ def check_divisions(value, count: int, name: str = "divisions") -> tuple[int, ..
         or not all(d > 0 for d in items)
     ):
         what = "a positive integer" if count == 1 else f"{count} positive integers"
-        raise ParameterError(f"{name}: expected {what}, got {_show(value)}")
+        raise ParameterError(f"expected {what}, got {_show(value)}", field=name)
     return tuple(int(d) for d in items)
 
 
@@ -74,7 +74,7 @@ def check_grading(value, count: int, name: str = "grading") -> tuple[float, ...]
     if array is None or array.shape != (count,) or not (np.isfinite(array).all() and
                                                          (array > 0).all()):
         raise ParameterError(
-            f"{name}: expected a positive ratio or {count} positive ratios, got {_show(value)}"
+            f"expected a positive ratio or {count} positive ratios, got {_show(value)}", field=name
         )
     return tuple(float(g) for g in array)
 
@@ -89,7 +89,7 @@ def check_positive(value, count: int, name: str) -> np.ndarray:
     if array is None or array.shape != (count,) or not (np.isfinite(array).all() and
                                                          (array > 0).all()):
         what = "a positive number" if count == 1 else f"{count} positive numbers"
-        raise ParameterError(f"{name}: expected {what}, got {_show(value)}")
+        raise ParameterError(f"expected {what}, got {_show(value)}", field=name)
     return array
 
 
@@ -98,7 +98,7 @@ def check_points(value, shape: tuple[int, ...], name: str) -> np.ndarray:
     array = np.asarray(value, dtype=float) if _is_numeric(value) else None
     if array is None or array.shape != shape or not np.isfinite(array).all():
         raise ParameterError(
-            f"{name}: expected finite numbers of shape {shape}, got {_show(value)}"
+            f"expected finite numbers of shape {shape}, got {_show(value)}", field=name
         )
     return array
 
@@ -110,13 +110,14 @@ def check_order(order, serendipity) -> tuple[int, bool]:
     ``quad9``/``hexahedron27`` and is only meaningful with ``order=2``.
     """
     if isinstance(order, bool) or not isinstance(order, numbers.Integral) or order not in (1, 2):
-        raise ParameterError(f"order: expected 1 (linear cells) or 2 (cells with mid nodes), "
-                             f"got {_show(order)}")
+        raise ParameterError(f"expected 1 (linear cells) or 2 (cells with mid nodes), "
+                             f"got {_show(order)}", field="order")
     if not isinstance(serendipity, (bool, np.bool_)):
-        raise ParameterError(f"serendipity: expected True or False, got {_show(serendipity)}")
+        raise ParameterError(f"expected True or False, got {_show(serendipity)}",
+                             field="serendipity")
     if serendipity and order == 1:
-        raise ParameterError("serendipity: serendipity cells (quad8, hexahedron20) need order=2, "
-                             "got order=1")
+        raise ParameterError("serendipity cells (quad8, hexahedron20) need order=2, "
+                             "got order=1", field="serendipity")
     return int(order), bool(serendipity)
 
 
@@ -275,7 +276,7 @@ def block_mesh(grid: np.ndarray, name: str, side_names: dict[str, str] | None = 
     """
     shape = grid.shape[:-1]
     if order == 2 and any(size % 2 == 0 or size < 3 for size in shape):
-        raise ParameterError(f"grid: expected odd sizes 2 n + 1 for order 2, got {shape}")
+        raise ParameterError(f"expected odd sizes 2 n + 1 for order 2, got {shape}", field="grid")
     index = np.arange(int(np.prod(shape))).reshape(shape, order="F")
     cell_shape = tuple((size - 1) // order for size in shape)
     linear = "quad" if len(shape) == 2 else "hexahedron"

@@ -70,7 +70,8 @@ def polyline(points, divisions, grading=None, name: str = "polyline", *, order: 
     """
     array = np.asarray(points, dtype=float) if np.ndim(points) == 2 else None
     if array is None or len(array) < 2 or not 1 <= array.shape[1] <= 3:
-        raise ParameterError(f"points: expected (p, dim) coordinates with p >= 2, got {points!r}")
+        raise ParameterError(f"expected (p, dim) coordinates with p >= 2, got {points!r}",
+                             field="points")
     array = check_points(array, array.shape, "points")
     segments = len(array) - 1
     counts = check_divisions([divisions] * segments if np.isscalar(divisions) else divisions,
@@ -81,7 +82,7 @@ def polyline(points, divisions, grading=None, name: str = "polyline", *, order: 
     gradings = check_grading(grading, segments)
     order, _ = check_order(order, serendipity)
     if (np.linalg.norm(np.diff(array, axis=0), axis=1) == 0).any():
-        raise ParameterError("points: consecutive points must differ")
+        raise ParameterError("consecutive points must differ", field="points")
     pieces = [
         a + node_parameters(d, g, order)[:-1, None] * (b - a)
         for a, b, d, g in zip(array[:-1], array[1:], counts, gradings, strict=True)

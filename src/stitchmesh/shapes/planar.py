@@ -69,8 +69,8 @@ def quadrilateral(vertices, divisions, grading=None, name: str = "quadrilateral"
     turn = edge[:, 0] * following[:, 1] - edge[:, 1] * following[:, 0]
     if not (turn > 0).all():
         raise ParameterError(
-            f"vertices: expected a convex quadrilateral with counter-clockwise corners, "
-            f"got {vertices.tolist()}"
+            f"expected a convex quadrilateral with counter-clockwise corners, "
+            f"got {vertices.tolist()}", field="vertices"
         )
     u, v = node_parameters(nx, gx, order), node_parameters(ny, gy, order)
     v0, v1, v2, v3 = vertices
@@ -111,7 +111,7 @@ def _scalar(value, name: str) -> float:
     except (TypeError, ValueError):
         number = np.nan
     if not np.isfinite(number):
-        raise ParameterError(f"{name}: expected a finite number, got {value!r}")
+        raise ParameterError(f"expected a finite number, got {value!r}", field=name)
     return number
 
 
@@ -218,9 +218,9 @@ def notched_rectangle(width, height, notch_radii, divisions, center=None, gradin
     if not (a < room and b < height):
         where = "the far side" if corner_left or corner_right else "both vertical sides"
         raise ParameterError(
-            f"notch_radii: expected a notch that fits in the rectangle (a < {room:g}, the "
+            f"expected a notch that fits in the rectangle (a < {room:g}, the "
             f"distance from the centre to {where}, and b < height = {height:g}), "
-            f"got {[a, b]}"
+            f"got {[a, b]}", field="notch_radii"
         )
 
     # the outer side, counter-clockwise, with uniform spacing on each straight piece
@@ -325,8 +325,8 @@ def quarter_annulus(center, inner_radii, outer_radii, divisions, grading=None,
     outer = check_positive(outer_radii, 2, "outer_radii")
     if not (outer > inner).all():
         raise ParameterError(
-            f"outer_radii: expected both radii greater than inner_radii {inner.tolist()}, "
-            f"got {outer.tolist()}"
+            f"expected both radii greater than inner_radii {inner.tolist()}, "
+            f"got {outer.tolist()}", field="outer_radii"
         )
     nr, nc = check_divisions(divisions, 2)
     (ratio,) = check_grading(grading, 1)
@@ -430,7 +430,7 @@ def quarter_ellipse(center, radii, divisions, grading=None, name: str = "quarter
     else:
         rho = _scalar(core, "core")
         if not 0.0 < rho < 1.0:
-            raise ParameterError(f"core: expected a number in (0, 1), got {core!r}")
+            raise ParameterError(f"expected a number in (0, 1), got {core!r}", field="core")
 
     arc = _quarter_directions(nx + ny, order)  # normalized frame, counter-clockwise
     split = order * ny  # the arc's node at the split point

@@ -203,8 +203,9 @@ def box_with_spherical_notch(size, radius, divisions, grading=None,
     limit = MAX_NOTCH_FRACTION * float(size.min())
     if radius >= limit:
         raise ParameterError(
-            f"radius: expected a positive number below {MAX_NOTCH_FRACTION} * min(size) = "
-            f"{limit:g} (the notch must leave room for the elements), got {radius:g}"
+            f"expected a positive number below {MAX_NOTCH_FRACTION} * min(size) = "
+            f"{limit:g} (the notch must leave room for the elements), got {radius:g}",
+            field="radius"
         )
     t = node_parameters(nr, ratio, order)
     blocks = []
@@ -292,8 +293,8 @@ def extrude(mesh2d: Mesh, height, layers, grading=None, name: str | None = None)
     if solid_type is None or mesh2d.dim != 2:
         got = (f"a {mesh2d.cell_type!r} mesh with dim {mesh2d.dim} points"
                if isinstance(mesh2d, Mesh) else type(mesh2d).__name__)
-        raise ParameterError(f"mesh2d: expected a 'quad', 'quad8' or 'quad9' mesh with dim 2 "
-                             f"points, got {got}")
+        raise ParameterError(f"expected a 'quad', 'quad8' or 'quad9' mesh with dim 2 "
+                             f"points, got {got}", field="mesh2d")
     height = float(check_positive(height, 1, "height")[0])
     (nz,) = check_divisions(layers, 1, "layers")
     (ratio,) = check_grading(grading, 1)
@@ -415,9 +416,10 @@ def box_with_cylindrical_recess(size, radius, divisions, center=None, grading=No
         room = a - xc if xc == 0.0 else xc if xc == a else min(xc, a - xc)
         if not (radius < room and radius < b):
             raise ParameterError(
-                f"radius: expected a recess that fits in the box (radius < {min(room, b):g}: "
+                f"expected a recess that fits in the box (radius < {min(room, b):g}: "
                 f"below b = {b:g} and the distance {room:g} from the axis to the "
-                f"{'far side face' if xc in (0.0, a) else 'side faces'}), got {radius:g}"
+                f"{'far side face' if xc in (0.0, a) else 'side faces'}), got {radius:g}",
+                field="radius"
             )
     section = notched_rectangle(a, b, (radius, radius), (nx, ny, nr), center=center,
                                 grading=grading, name=name, order=order,

@@ -1,0 +1,135 @@
+"""Conformity checks of a finished mesh: unstitched parts and hanging nodes."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from .cells import cell_type_info
+from .errors import ParameterError
+from .mesh import Mesh
+from .stitch import _ball_pairs, _point_facet_distance, _shortest_edge_at_nodes, default_eps
+from .tolerances import TOUCH_RELATIVE
+from .topology import boundary_facets
+
+__all__ = ["Conformity", "check_conformity"]
+
+
+@dataclass(frozen=True)
+class Conformity:
+    """Signs of parts that were not stitched, from :func:`check_conformity`.
+
+    Attributes
+    ----------
+    eps : float
+        The coincidence radius used.
+    coincident_pairs : (p, 2) int ndarray
+        Pairs of distinct boundary nodes within `eps` of each other (L-infinity).
+    coincident_facets : (f,) int ndarray
+        Boundary facets (rows of :func:`~stitchmesh.topology.boundary_facets`)
+        all of whose nodes have such a partner: faces of two parts that touch
+        but were not stitched.
+    hanging_nodes : (h,) int ndarray
+        Boundary nodes lying on a boundary facet they are not a node of (a
+        T-junction of a non-conforming interface).
+    """
+
+    eps: float
+    coincident_pairs: np.ndarray
+    coincident_facets: np.ndarray
+    hanging_nodes: np.ndarray
+
+    @property
+    def ok(self) -> bool:
+        """True when no sign of an unstitched or non-conforming interface was found."""
+        return not (len(self.coincident_pairs) or len(self.hanging_nodes))
+
+    def to_dict(self) -> dict:
+        """JSON-ready counts."""
+        return {
+            "eps": self.eps,
+            "conforming": self.ok,
+            "coincident_nodes": int(np.unique(self.coincident_pairs).size),
+            "coincident_facets": len(self.coincident_facets),
+            "hanging_nodes": len(self.hanging_nodes),
+        }
+
+    def summary(self) -> str:
+        """One line for the command line."""
+        if self.ok:
+            return f"conforming (no coincident or hanging boundary nodes, eps = {self.eps:g})"
+        counts = self.to_dict()
+        return (f"NOT conforming: {counts['coincident_nodes']} coincident boundary nodes "
+                f"({counts['coincident_facets']} facets), {counts['hanging_nodes']} hanging "
+                f"nodes (eps = {self.eps:g})")
+
+
+def check_conformity(mesh: Mesh, eps: float | None = None) -> Conformity:
+    """Look for unstitched parts and hanging nodes in `mesh`.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    eps : float, optional
+        Coincidence radius (L-infinity); default
+        :func:`~stitchmesh.stitch.default_eps` of the mesh with itself.
+
+    Returns
+    -------
+    Conformity
+
+    Notes
+    -----
+    A node is hanging when its distance to a boundary facet it is not a node
+    of is below ``TOUCH_RELATIVE`` (0.1) times the shorter of the facet's
+    shortest edge and the node's shortest boundary edge, and it coincides with
+    none of that facet's nodes. Frames (line cells) are only
+    checked for coincident nodes. Facets of cells with mid nodes are taken as
+    the straight facets through their corners.
+    """
+    if eps is None:
+        eps = default_eps(mesh, mesh)
+    elif not (np.isfinite(eps) and eps > 0):
+        raise ParameterError(f"eps: expected a positive finite number, got {eps!r}")
+    info = cell_type_info(mesh.cell_type)
+    if info.dim == 1:
+        facets = np.arange(mesh.n)[:, None]
+        nodes = np.arange(mesh.n)
+    else:
+        facets, _ = boundary_facets(mesh)
+        nodes = np.unique(facets)
+    points = mesh.points
+    pairs = cKDTree(points[nodes]).query_pairs(eps * (1 - 1e-12), p=np.inf,
+                                               output_type="ndarray")
+    pairs = nodes[pairs] if len(pairs) else np.empty((0, 2), dtype=np.intp)
+    partnered = np.zeros(mesh.n, dtype=bool)
+    partnered[pairs.ravel()] = True
+    coincident_facets = np.flatnonzero(partnered[facets].all(axis=1)) if len(pairs) \
+        else np.empty(0, dtype=np.intp)
+    hanging = np.empty(0, dtype=np.intp)
+    if info.dim > 1 and len(facets):
+        # the straight facet through its corners (mid nodes are nodes of it all the same)
+        corner_facets = facets[:, :info.facet_corners]
+        corners = points[corner_facets]
+        centroids = corners.mean(axis=1)
+        radii = np.linalg.norm(corners - centroids[:, None, :], axis=-1).max(axis=1)
+        edges = np.linalg.norm(corners - np.roll(corners, -1, axis=1), axis=-1)  # (f, k)
+        sizes = edges.min(axis=1)
+        # each node's shortest boundary edge: on curved or graded boundaries nodes
+        # are close to the facets next to theirs, but never within a tenth of that
+        ends = np.stack([corner_facets, np.roll(corner_facets, -1, axis=1)], axis=-1)
+        node_size = _shortest_edge_at_nodes(mesh.n, ends, edges)
+        counts, facet_index = _ball_pairs(cKDTree(centroids), points[nodes],
+                                          float((radii * (1 + TOUCH_RELATIVE)).max()))
+        node_index = np.repeat(nodes, counts)
+        own = (facets[facet_index] == node_index[:, None]).any(axis=1)
+        near = np.abs(points[facets[facet_index]] - points[node_index][:, None, :]).max(axis=2)
+        keep = ~own & ~(near < eps).any(axis=1)
+        node_index, facet_index = node_index[keep], facet_index[keep]
+        distance = _point_facet_distance(points[node_index], corners[facet_index])
+        limit = TOUCH_RELATIVE * np.minimum(sizes[facet_index], node_size[node_index])
+        hanging = np.unique(node_index[distance < limit])
+    return Conformity(float(eps), pairs, coincident_facets, hanging)
+

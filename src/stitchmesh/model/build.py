@@ -1,0 +1,299 @@
+"""Building a model: mesh each subarea, place it, stitch them all, check and renumber."""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Mapping
+from contextlib import nullcontext
+from dataclasses import dataclass
+from types import MappingProxyType
+
+import numpy as np
+
+from ..conformity import Conformity, check_conformity
+from ..errors import (
+    CompositionError,
+    DisconnectedWarning,
+    HingeWarning,
+    InputError,
+    ModelError,
+    NonConformingInterfaceError,
+    ParameterError,
+)
+from ..mesh import Mesh
+from ..metrics import mesh_metrics
+from ..stitch import CompositionReport, compose, default_eps, describe_mismatch
+from .parse import Model, Subarea, Transform
+from .spec import SHAPES, TRANSFORM_PARAMETERS
+
+__all__ = ["BuildResult", "build_model", "mesh_subarea"]
+
+
+def _field_error(model: Model, subarea: Subarea, error: InputError,
+                 fields: Mapping[str, str], prefix: str) -> ModelError:
+    """A library error of a subarea as a ModelError naming the field it is about.
+
+    When the error's ``field`` (the parameter at fault) is a key of the file
+    (`fields` maps parameter names to keys) that key becomes the field;
+    otherwise the message is kept whole under `prefix`.
+    """
+    key = fields.get(error.field) if error.field is not None else None
+    if key is not None:
+        return model.error(f"{prefix}.{key}", f"{error.detail} (subarea {subarea.name!r})")
+    return model.error(prefix, str(error),
+                       subject=f"{prefix} ({subarea.name!r}, shape {subarea.shape!r})")
+
+
+def mesh_subarea(model: Model, subarea: Subarea) -> Mesh:
+    """The mesh of one subarea: the shape, then its transforms, then its node sets."""
+    spec = SHAPES[subarea.shape]
+    kwargs = dict(subarea.params)
+    if subarea.section is not None:
+        kwargs["mesh2d"] = mesh_subarea(model, subarea.section)
+    try:
+        mesh = spec.function(**kwargs, name=subarea.name)
+    except InputError as error:
+        raise _field_error(model, subarea, error, {k: k for k in spec.params},
+                           subarea.path) from None
+    for j, transform in enumerate(subarea.transforms, start=1):
+        mesh = _transformed(model, subarea, mesh, transform, f"{subarea.path}.transforms[{j}]")
+    return _with_node_sets(model, subarea, mesh)
+
+
+def _transformed(model: Model, subarea: Subarea, mesh: Mesh, transform: Transform,
+                 where: str) -> Mesh:
+    options = transform.options
+    try:
+        if transform.op == "translate":
+            return mesh.translated(transform.value)
+        if transform.op == "rotate":
+            axis = options.get("axis", "z")
+            if mesh.dim == 2 and axis not in ("z", "Z"):
+                raise ParameterError(f"a {mesh.dim}D subarea turns in its plane; omit axis or "
+                                     f"give 'z', got {axis!r}", field="axis")
+            return mesh.rotated(transform.value, axis=axis, center=options.get("center"))
+        if transform.op == "mirror":
+            return mesh.mirrored(transform.value, point=options.get("point"))
+        return mesh.scaled(transform.value, center=options.get("center"))
+    except InputError as error:
+        raise _field_error(model, subarea, error, TRANSFORM_PARAMETERS[transform.op],
+                           where) from None
+
+
+def _with_node_sets(model: Model, subarea: Subarea, mesh: Mesh) -> Mesh:
+    if not (subarea.rename_sets or subarea.add_sets or subarea.drop_sets):
+        return mesh
+    sets = dict(mesh.node_sets)
+
+    def missing(where, name):
+        have = ", ".join(sorted(sets)) or "none"
+        return model.error(where, f"no node set {name!r} in subarea {subarea.name!r} "
+                                  f"(it has: {have})")
+
+    renamed: dict[str, np.ndarray] = {}
+    for old in subarea.rename_sets:
+        if old not in sets:
+            raise missing(f"{subarea.path}.rename_sets.{old}", old)
+    for name, members in sets.items():
+        target = subarea.rename_sets.get(name, name)
+        renamed[target] = (np.union1d(renamed[target], members) if target in renamed
+                           else members)
+    sets = renamed
+    for set_name, definition in subarea.add_sets.items():
+        where = f"{subarea.path}.add_sets.{set_name}"
+        if set_name in sets:
+            raise model.error(where, f"subarea {subarea.name!r} already has a node set "
+                                     f"{set_name!r}; choose another name or rename it first")
+        (kind, value), = definition.items()
+        if kind == "union":
+            for member in value:
+                if member not in sets:
+                    raise missing(f"{where}.union", member)
+            sets[set_name] = np.unique(np.concatenate([sets[m] for m in value]))
+        else:
+            lower, upper = (np.asarray(v, dtype=float) for v in value)
+            if lower.shape != (mesh.dim,) or upper.shape != (mesh.dim,):
+                raise model.error(f"{where}.box", f"expected two corners of {mesh.dim} "
+                                                  f"coordinates, got {value!r}")
+            tolerance = default_eps(mesh, mesh)
+            inside = ((mesh.points >= lower - tolerance) &
+                      (mesh.points <= upper + tolerance)).all(axis=1)
+            if not inside.any():
+                low, high = mesh.bounding_box
+                raise model.error(f"{where}.box", f"selects no node of subarea "
+                                                  f"{subarea.name!r} (its bounding box is "
+                                                  f"{low.tolist()} to {high.tolist()})")
+            sets[set_name] = np.flatnonzero(inside)
+    for name in subarea.drop_sets:
+        if name not in sets:
+            raise missing(f"{subarea.path}.drop_sets", name)
+        del sets[name]
+    return Mesh._trusted(mesh.points, mesh.cells, mesh.cell_type, sets, dict(mesh.cell_sets),
+                         mesh.name, mesh._boundary)
+
+
+
+@dataclass(frozen=True)
+class BuildResult:
+    """What :func:`build_model` made.
+
+    Attributes
+    ----------
+    model : Model
+    mesh : Mesh
+        The result: stitched, and renumbered unless renumbering was off.
+    composed : Mesh
+        The stitched mesh in the numbering of Theorem 2 (before renumbering).
+    report : CompositionReport
+        One row per subarea (the paper's Table 1).
+    renumbered : object or None
+        The :class:`stitchmesh.renumber.RenumberResult`, or ``None``.
+    conformity : Conformity
+        The check of the composed mesh.
+    before, after : dict
+        :func:`mesh_metrics` of `composed` and `mesh`.
+    warnings : tuple of str
+        One line each: subareas that share no node with those before them, a
+        failed conformity check.
+    """
+
+    model: Model
+    mesh: Mesh
+    composed: Mesh
+    report: CompositionReport
+    renumbered: object | None
+    conformity: Conformity
+    before: Mapping[str, int]
+    after: Mapping[str, int]
+    warnings: tuple[str, ...] = ()
+
+    def to_dict(self) -> dict:
+        """The JSON report of ``stitchmesh build``.
+
+        Keys: ``model``, ``steps`` (``subarea``, ``elements``, ``nodes``,
+        ``stitched``, ``new_nodes``, ``total_nodes``, ``total_elements``), ``n``,
+        ``m``, ``cell_type``, ``dofs_per_node``, ``renumbered``, ``method``,
+        ``bandwidth_before``, ``bandwidth_after``, ``half_bandwidth_before``,
+        ``half_bandwidth_after``, ``profile_before``, ``profile_after``,
+        ``conformity``, ``warnings``.
+        """
+        report = self.report.to_dict()
+        renumbered = self.renumbered
+        return {
+            "model": self.model.name,
+            "steps": report["steps"],
+            "n": self.mesh.n,
+            "m": self.mesh.m,
+            "cell_type": self.mesh.cell_type,
+            "dofs_per_node": self.before["dofs_per_node"],
+            "renumbered": renumbered is not None,
+            "method": None if renumbered is None else renumbered.method,
+            "bandwidth_before": self.before["bandwidth"],
+            "bandwidth_after": self.after["bandwidth"],
+            "half_bandwidth_before": self.before["half_bandwidth"],
+            "half_bandwidth_after": self.after["half_bandwidth"],
+            "profile_before": self.before["profile"],
+            "profile_after": self.after["profile"],
+            "conformity": self.conformity.to_dict(),
+            "warnings": list(self.warnings),
+        }
+
+
+def _no_progress(desc: str, total: int | None = None):
+    return nullcontext(_Ticker())
+
+
+class _Ticker:
+    def update(self, n: int = 1) -> None:
+        pass
+
+
+def build_model(model: Model, *, renumber: bool | None = None, progress=None) -> BuildResult:
+    """Build, stitch, check and renumber the subareas of `model`.
+
+    Parameters
+    ----------
+    model : Model
+    renumber : bool, optional
+        Override ``model.renumber``.
+    progress : callable, optional
+        ``progress(desc, total)`` returning a context manager whose value has
+        ``update(n=1)`` (e.g. ``tqdm``); called for the stages "meshing",
+        "stitching" (``total`` the number of subareas) and "renumbering"
+        (``total`` None). Default: silent.
+
+    Returns
+    -------
+    BuildResult
+
+    Raises
+    ------
+    ModelError
+        Naming the subarea (and the field) at fault: a bad parameter value, a
+        transform or set that does not apply, a non-conforming interface, an
+        `eps` so large that it would merge nodes of one part.
+    """
+    progress = progress or _no_progress
+    do_renumber = model.renumber if renumber is None else bool(renumber)
+    messages: list[str] = []
+    parts = []
+    with progress("meshing", len(model.subareas)) as bar:
+        for subarea in model.subareas:
+            parts.append(mesh_subarea(model, subarea))
+            bar.update(1)
+    with progress("stitching", len(parts)) as bar:
+        composed, report = _compose(model, parts, bar, messages)
+    conformity = check_conformity(composed, model.eps)
+    if not conformity.ok:
+        messages.append(f"the stitched mesh is {conformity.summary()}")
+    before = mesh_metrics(composed, model.dofs_per_node)
+    renumbered, final, after = None, composed, before
+    if do_renumber:
+        from ..renumber import renumber as renumber_mesh
+
+        kwargs = {} if model.method is None else {"method": model.method}
+        with progress("renumbering", None):
+            try:
+                renumbered = renumber_mesh(composed, dofs_per_node=before["dofs_per_node"],
+                                           **kwargs)
+            except InputError as error:
+                field_path = "model.method" if model.method is not None else "model"
+                raise model.error(field_path, f"renumbering failed: {error}") from None
+        final = renumbered.mesh
+        after = mesh_metrics(final, before["dofs_per_node"])
+    return BuildResult(model, final, composed, report, renumbered, conformity,
+                       MappingProxyType(before), MappingProxyType(after), tuple(messages))
+
+
+def _compose(model: Model, parts: list[Mesh], bar, messages: list[str]):
+    """:func:`stitch.compose` with its errors and warnings naming the model's subareas."""
+    subareas = model.subareas
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", DisconnectedWarning)
+            warnings.simplefilter("always", HingeWarning)
+            composed, report = compose(parts, model.eps, name=model.name, progress=bar)
+    except CompositionError as error:
+        subarea = subareas[error.step]
+        subject = f"{subarea.path} ({subarea.name!r})"
+        cause = error.cause
+        if isinstance(cause, NonConformingInterfaceError):
+            touched = ", ".join(f"{subareas[i].path} ({subareas[i].name!r})"
+                                for i in error.touched) or "the subareas before it"
+            detail = describe_mismatch(touched, cause)
+            raise model.error(subarea.path, subject=subject, detail=detail) from None
+        if getattr(cause, "field", None) == "eps" and model.eps is not None:
+            raise model.error("model.eps", f"{cause.detail} (stitching {subject})") from None
+        raise model.error(subarea.path, str(cause), subject=subject) from None
+    for warning in caught:
+        if issubclass(warning.category, DisconnectedWarning):
+            step = warning.message.step
+            messages.append(f"{subareas[step].path} ({subareas[step].name!r}) shares no node "
+                            "with the subareas before it: the mesh is disconnected")
+        elif issubclass(warning.category, HingeWarning):
+            step = warning.message.step
+            messages.append(f"{subareas[step].path} ({subareas[step].name!r}) touches the "
+                            "subareas before it only at nodes, sharing no side: a hinge")
+        else:
+            warnings.warn(warning.message, warning.category, stacklevel=3)
+    return composed, report

@@ -1,0 +1,368 @@
+"""Reading a model file: its TOML text checked into a :class:`Model` of :class:`Subarea` tables."""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import MappingProxyType
+
+from ..errors import ModelError
+from .locate import Locator
+from .spec import MODEL_OPTIONS, RESERVED_TABLES, SHAPES, SUBAREA_KEYS, TRANSFORMS, renumber_methods
+from .values import describe, show, suggest, type_problem
+
+__all__ = ["Model", "Subarea", "Transform", "load_model", "parse_model", "read_model_text"]
+
+
+@dataclass(frozen=True)
+class Transform:
+    """One placement step: ``op`` is a key of :data:`TRANSFORMS`."""
+
+    op: str
+    value: object
+    options: Mapping[str, object] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Subarea:
+    """One ``[[subarea]]`` table, checked.
+
+    Attributes
+    ----------
+    index : int
+        Position in the order of stitching, from 1.
+    path : str
+        How error messages name it: ``"subarea[3]"`` or ``"subarea[3].section"``.
+    shape : str
+        A key of :data:`SHAPES`.
+    name : str
+        Name of the subarea's mesh and cell set; default ``"<shape>_<index>"``.
+    params : mapping
+        The shape's parameters as given (without ``section``).
+    transforms : tuple of Transform
+        Applied in order after the shape is meshed.
+    rename_sets, add_sets, drop_sets
+        Changes to the node sets, applied after the transforms in that order.
+    section : Subarea or None
+        The 2D section of an ``extrude``.
+    """
+
+    index: int
+    path: str
+    shape: str
+    name: str
+    params: Mapping[str, object]
+    transforms: tuple[Transform, ...] = ()
+    rename_sets: Mapping[str, str] = field(default_factory=dict)
+    add_sets: Mapping[str, Mapping[str, object]] = field(default_factory=dict)
+    drop_sets: tuple[str, ...] = ()
+    section: Subarea | None = None
+
+
+@dataclass(frozen=True)
+class Model:
+    """A checked model file.
+
+    Attributes
+    ----------
+    name : str
+    subareas : tuple of Subarea
+        In the order of stitching.
+    eps : float or None
+        Coincidence radius, ``None`` for the default of each step.
+    dofs_per_node : int or None
+        ``None``: the space dimension.
+    renumber : bool
+    method : str or None
+        Renumbering method, ``None`` for the default of :mod:`stitchmesh.renumber`.
+    output : pathlib.Path or None
+        Resolved against the model file's directory.
+    description : str
+    reserved : mapping
+        The raw ``material``, ``support`` and ``load`` tables.
+    source : str
+        The file name used in messages.
+    """
+
+    name: str
+    subareas: tuple[Subarea, ...]
+    eps: float | None = None
+    dofs_per_node: int | None = None
+    renumber: bool = True
+    method: str | None = None
+    output: Path | None = None
+    description: str = ""
+    reserved: Mapping[str, object] = field(default_factory=dict)
+    source: str = "<string>"
+    _locator: Locator | None = field(default=None, repr=False, compare=False)
+
+    def error(self, field_path: str | None, detail: str, subject: str | None = None
+              ) -> ModelError:
+        """A :class:`ModelError` for `field_path`, with its line when it can be found.
+
+        `subject` replaces the field path at the start of the message (e.g. to
+        add the subarea's name).
+        """
+        line = self._locator.line(field_path) if self._locator and field_path else None
+        return ModelError(self.source, line, field_path, detail, subject)
+
+
+def load_model(path) -> Model:
+    """Read and check a model file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A TOML file (UTF-8).
+
+    Returns
+    -------
+    Model
+
+    Raises
+    ------
+    FileNotFoundError
+        If `path` does not exist.
+    ModelError
+        On a TOML syntax error, an unknown or missing key, a value of the wrong
+        type, an unknown shape; the message gives the file, the line where it
+        can be found and the field.
+    """
+    path, text = read_model_text(path)
+    return parse_model(text, source=str(path), directory=path.parent, default_name=path.stem)
+
+
+def read_model_text(path) -> tuple[Path, str]:
+    """The path and UTF-8 text of a model file.
+
+    Raises
+    ------
+    FileNotFoundError
+        If `path` does not exist.
+    ModelError
+        If the file is not UTF-8 text.
+    """
+    path = Path(os.fspath(path))
+    if not path.is_file():
+        raise FileNotFoundError(f"{str(path)!r}: no such model file")
+    try:
+        return path, path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as error:
+        raise ModelError(str(path), None, None, f"not a UTF-8 text file ({error})") from None
+
+
+def parse_model(text: str, source: str = "<string>", directory=None,
+                default_name: str = "model") -> Model:
+    """Check the TOML `text` of a model file (see :func:`load_model`).
+
+    Parameters
+    ----------
+    text : str
+        The file's content.
+    source : str
+        The name used in error messages.
+    directory : str or os.PathLike, optional
+        Where ``[model].output`` is relative to; default the current directory.
+    default_name : str
+        The model's name when ``[model].name`` is not given.
+    """
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        message = str(error)
+        found = re.search(r"\(at line (\d+), column \d+\)", message)
+        line_number = int(found.group(1)) if found else None
+        raise ModelError(source, line_number, None, f"invalid TOML: {message}") from None
+    locator = Locator(text)
+
+    def fail(field_path, detail):
+        raise ModelError(source, locator.line(field_path) if field_path else None,
+                         field_path, detail)
+
+    known = ("model", "subarea", *RESERVED_TABLES)
+    for key in data:
+        if key not in known:
+            fail(key, f"unknown top-level key{suggest(key, known)}; expected one of "
+                      f"{', '.join(known)}")
+    for key in RESERVED_TABLES:  # checked by stitchmesh.fem when the model is solved
+        value = data.get(key, {})
+        if not (isinstance(value, dict) or
+                (isinstance(value, list) and all(isinstance(v, dict) for v in value))):
+            fail(key, f"expected a table or an array of tables (read by the finite element "
+                      f"solution), got {show(value)}")
+    options = data.get("model", {})
+    if not isinstance(options, dict):
+        fail("model", f"expected a table, got {show(options)}")
+    for key in options:
+        if key not in MODEL_OPTIONS:
+            fail(f"model.{key}", f"unknown key{suggest(key, MODEL_OPTIONS)}; expected one of "
+                                 f"{', '.join(MODEL_OPTIONS)}")
+    for key, value in options.items():
+        kind = MODEL_OPTIONS[key][0]
+        problem = type_problem(value, kind)
+        if problem:
+            fail(f"model.{key}", problem)
+    eps = options.get("eps")
+    if eps is not None and not (math.isfinite(eps) and eps > 0):
+        fail("model.eps", f"expected a positive finite number, got {eps!r}")
+    dofs = options.get("dofs_per_node")
+    if dofs is not None and dofs < 1:
+        fail("model.dofs_per_node", f"expected a positive integer, got {dofs!r}")
+    for key in ("name", "output", "method"):
+        if key in options and not options[key]:
+            fail(f"model.{key}", f"expected a non-empty string, got {options[key]!r}")
+    method = options.get("method")
+    if method is not None:
+        methods = renumber_methods()
+        if method not in methods:
+            fail("model.method", f"unknown renumbering method {method!r}"
+                                 f"{suggest(method, methods)}; expected one of "
+                                 f"{', '.join(methods)}")
+
+    if "subarea" not in data:
+        fail(None, "no [[subarea]] table: a model needs at least one subarea")
+    raw = data["subarea"]
+    if not isinstance(raw, list) or not raw or not all(isinstance(t, dict) for t in raw):
+        fail("subarea", f"expected an array of tables ([[subarea]]), got {show(raw)}")
+    subareas = tuple(_parse_subarea(table, k, f"subarea[{k}]", fail)
+                     for k, table in enumerate(raw, start=1))
+    first = subareas[0]
+    for s in subareas[1:]:
+        if _shape_dim(s) != _shape_dim(first):
+            fail(f"{s.path}.shape", f"a {_shape_dim(s)}D shape {s.shape!r} cannot be "
+                                    f"stitched to the {_shape_dim(first)}D subareas "
+                                    f"before it ({first.path} is a {first.shape!r})")
+    output = options.get("output")
+    base = Path(directory) if directory is not None else Path()
+    return Model(
+        name=options.get("name", default_name),
+        subareas=subareas,
+        eps=None if eps is None else float(eps),
+        dofs_per_node=dofs,
+        renumber=options.get("renumber", True),
+        method=method,
+        output=None if output is None else base / output,
+        description=options.get("description", ""),
+        reserved=MappingProxyType({k: data[k] for k in RESERVED_TABLES if k in data}),
+        source=source,
+        _locator=locator,
+    )
+
+
+def _shape_dim(subarea: Subarea) -> int:
+    return SHAPES[subarea.shape].dim
+
+
+def _parse_subarea(table: dict, index: int, path: str, fail, section_of: str | None = None
+                   ) -> Subarea:
+    if "shape" not in table:
+        fail(path, "missing key 'shape'; expected one of " + ", ".join(SHAPES))
+    shape = table["shape"]
+    if not isinstance(shape, str):
+        fail(f"{path}.shape", f"expected a string naming the shape, got {show(shape)}")
+    if shape not in SHAPES:
+        fail(f"{path}.shape", f"unknown shape {shape!r}{suggest(shape, SHAPES)}; expected "
+                              f"one of {', '.join(SHAPES)}")
+    spec = SHAPES[shape]
+    if section_of is not None and spec.dim != 2:
+        fail(f"{path}.shape", f"the section of an extrude must be a 2D shape "
+                              f"({', '.join(k for k, s in SHAPES.items() if s.dim == 2)}), "
+                              f"got {shape!r}")
+    allowed = (*SUBAREA_KEYS, *spec.params)
+    for key in table:
+        if key not in allowed:
+            fail(f"{path}.{key}", f"unknown key for shape {shape!r}{suggest(key, allowed)}; "
+                                  f"expected one of {', '.join(allowed)}")
+    for key, param in spec.params.items():
+        if param.required and key not in table:
+            fail(path, f"missing key {key!r}, required by shape {shape!r} "
+                       f"({describe(param)}: {param.doc})")
+    name = table.get("name", section_of if section_of is not None else f"{shape}_{index}")
+    if not isinstance(name, str) or not name:
+        fail(f"{path}.name", f"expected a non-empty string, got {show(name)}")
+    params, section = {}, None
+    for key, param in spec.params.items():
+        if key not in table:
+            continue
+        value = table[key]
+        if param.kind == "section":
+            if not isinstance(value, dict):
+                fail(f"{path}.{key}", f"expected a table with a 2D shape, got {show(value)}")
+            section = _parse_subarea(value, index, f"{path}.{key}", fail, section_of=name)
+            continue
+        problem = type_problem(value, param.kind)
+        if problem:
+            fail(f"{path}.{key}", problem)
+        params[key] = value
+    transforms = _parse_transforms(table.get("transforms", []), f"{path}.transforms", fail)
+    rename = table.get("rename_sets", {})
+    if not isinstance(rename, dict):
+        fail(f"{path}.rename_sets", f"expected a table of old = \"new\" names, got "
+                                    f"{show(rename)}")
+    for old, new in rename.items():
+        if not isinstance(new, str) or not new:
+            fail(f"{path}.rename_sets.{old}", f"expected a non-empty string, got {show(new)}")
+    add = table.get("add_sets", {})
+    if not isinstance(add, dict):
+        fail(f"{path}.add_sets", f"expected a table of set definitions, got {show(add)}")
+    for set_name, definition in add.items():
+        _check_selector(definition, f"{path}.add_sets.{set_name}", fail)
+    drop = table.get("drop_sets", [])
+    if not isinstance(drop, list) or not all(isinstance(d, str) for d in drop):
+        fail(f"{path}.drop_sets", f"expected an array of set names, got {show(drop)}")
+    return Subarea(index, path, shape, name, MappingProxyType(params), transforms,
+                   MappingProxyType(dict(rename)), MappingProxyType(dict(add)), tuple(drop),
+                   section)
+
+
+def _parse_transforms(raw, path: str, fail) -> tuple[Transform, ...]:
+    if not isinstance(raw, list):
+        fail(path, f"expected an array of transform tables, got {show(raw)}")
+    transforms = []
+    for j, item in enumerate(raw, start=1):
+        where = f"{path}[{j}]"
+        if not isinstance(item, dict):
+            fail(where, f"expected a table such as {{ translate = [1.0, 0.0] }}, got "
+                        f"{show(item)}")
+        ops = [key for key in item if key in TRANSFORMS]
+        if len(ops) != 1:
+            fail(where, f"expected exactly one of {', '.join(TRANSFORMS)}, got "
+                        f"{', '.join(ops) if ops else 'none'} in {show(item)}")
+        op = ops[0]
+        for key in item:
+            if key != op and key not in TRANSFORMS[op]:
+                allowed = (op, *TRANSFORMS[op])
+                fail(f"{where}.{key}", f"unknown key for {op}{suggest(key, allowed)}; "
+                                       f"expected {', '.join(allowed)}")
+        kinds = {"translate": "numbers", "rotate": "number", "mirror": "axis",
+                 "scale": "number|numbers", "axis": "axis", "center": "numbers",
+                 "point": "numbers"}
+        for key, value in item.items():
+            problem = type_problem(value, kinds[key])
+            if problem:
+                fail(f"{where}.{key}", problem)
+        transforms.append(Transform(op, item[op], MappingProxyType(
+            {k: v for k, v in item.items() if k != op})))
+    return tuple(transforms)
+
+
+def _check_selector(definition, path: str, fail) -> None:
+    if not isinstance(definition, dict) or len(definition) != 1 or not (
+            set(definition) <= {"union", "box"}):
+        fail(path, "expected a table with one key, union = [\"set\", ...] or "
+                   f"box = [[min...], [max...]], got {show(definition)}")
+    (kind, value), = definition.items()
+    if kind == "union":
+        if not isinstance(value, list) or not value or not all(isinstance(v, str) for v in value):
+            fail(f"{path}.union", f"expected a non-empty array of set names, got {show(value)}")
+    else:
+        problem = type_problem(value, "points")
+        if problem or len(value) != 2:
+            fail(f"{path}.box", f"expected [[min coordinates], [max coordinates]], got "
+                                f"{show(value)}")
+

@@ -1,0 +1,233 @@
+"""The vocabulary of model files: shapes and their parameters, transforms, ``[model]`` options.
+
+:data:`SHAPES` maps each ``shape`` value to the function that meshes it and
+the parameters the file may give it (:class:`Param`); :data:`TRANSFORMS` and
+:data:`MODEL_OPTIONS` list the transforms and the keys of ``[model]``. The
+parser (:mod:`.parse`), the builder (:mod:`.build`), the JSON Schema
+(:mod:`.schema`) and the reference in ``docs/model.md`` all read these tables.
+"""
+
+from __future__ import annotations
+
+import inspect
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from types import MappingProxyType
+
+from ..mesh import Mesh
+from ..shapes import (
+    box,
+    box_with_cylindrical_recess,
+    box_with_spherical_notch,
+    extrude,
+    line,
+    notched_rectangle,
+    polyline,
+    quadrilateral,
+    quarter_annulus,
+    quarter_ellipse,
+)
+
+__all__ = [
+    "ELEMENT_ORDER_PARAMS",
+    "MODEL_OPTIONS",
+    "RESERVED_TABLES",
+    "SHAPES",
+    "SUBAREA_KEYS",
+    "TRANSFORMS",
+    "TRANSFORM_PARAMETERS",
+    "Param",
+    "ShapeSpec",
+    "renumber_methods",
+]
+
+RESERVED_TABLES = ("material", "support", "load")
+"""Top-level tables of the finite element problem: stored raw in
+:attr:`Model.reserved` and checked by :mod:`stitchmesh.fem` when the model is
+solved (``stitchmesh solve``); building ignores them."""
+
+
+# -- the vocabulary: shapes, parameters, transforms, options -----------------------------
+@dataclass(frozen=True)
+class Param:
+    """One parameter of a shape as the model file spells it.
+
+    Attributes
+    ----------
+    kind : str
+        The TOML type: ``"number"``, ``"integer"``, ``"numbers"`` (an array of
+        numbers), ``"integers"``, ``"number|numbers"``, ``"integer|integers"``,
+        ``"points"`` (an array of arrays of numbers), ``"boolean"`` or
+        ``"section"`` (a subarea table).
+    count : int or None
+        Length of the arrays, if fixed.
+    required : bool
+    positive : bool
+        Whether the numbers must be positive (integers: at least 1).
+    doc : str
+        One line for the reference.
+    """
+
+    kind: str
+    count: int | None = None
+    required: bool = False
+    positive: bool = False
+    doc: str = ""
+
+
+@dataclass(frozen=True)
+class ShapeSpec:
+    """A shape of the model file: the function that meshes it and its parameters."""
+
+    function: Callable[..., Mesh]
+    params: Mapping[str, Param]
+    dim: int
+    doc: str
+
+
+def _p(kind, count=None, required=False, positive=False, doc=""):
+    return Param(kind, count, required, positive, doc)
+
+
+_GRADING = "ratio of successive element sizes (geometric progression); default uniform"
+_RADIAL_GRADING = ("radial grading: ratio of each radial element's size to that of its "
+                   "neighbour nearer the curved side; above 1 compacts the mesh there")
+
+SHAPES: Mapping[str, ShapeSpec] = MappingProxyType({
+    "quadrilateral": ShapeSpec(quadrilateral, {
+        "vertices": _p("points", 4, True, doc="4 corners [x, y], counter-clockwise, convex"),
+        "divisions": _p("integers", 2, True, True, doc="elements along bottom/top, left/right"),
+        "grading": _p("number|numbers", 2, positive=True, doc=_GRADING),
+    }, 2, "an arbitrary convex quadrilateral (Fig. 2(a))"),
+    "notched_rectangle": ShapeSpec(notched_rectangle, {
+        "width": _p("number", required=True, positive=True, doc="side along x"),
+        "height": _p("number", required=True, positive=True, doc="side along y"),
+        "notch_radii": _p("numbers", 2, True, True, doc="semi-axes (a, b) of the notch"),
+        "divisions": _p("integers", 3, True, True,
+                        doc="(nx, ny, nr): along the bottom, each outer vertical side, radially"),
+        "center": _p("number", doc="x of the notch centre in [0, width]; default width/2; "
+                                   "0 or width: a corner notch"),
+        "grading": _p("number", positive=True, doc=_RADIAL_GRADING),
+        "origin": _p("numbers", 2, doc="bottom-left corner; default [0, 0]"),
+    }, 2, "a rectangle with an elliptic notch in its top edge (Fig. 2(b))"),
+    "quarter_annulus": ShapeSpec(quarter_annulus, {
+        "center": _p("numbers", 2, True, doc="centre of both ellipses"),
+        "inner_radii": _p("numbers", 2, True, True, doc="semi-axes of the inner ellipse"),
+        "outer_radii": _p("numbers", 2, True, True, doc="semi-axes of the outer ellipse"),
+        "divisions": _p("integers", 2, True, True, doc="(nr, nc): radially, along each arc"),
+        "grading": _p("number", positive=True, doc=_RADIAL_GRADING),
+    }, 2, "a quarter of an elliptic ring, the paper's 1/4 torus (Fig. 2(c))"),
+    "quarter_ellipse": ShapeSpec(quarter_ellipse, {
+        "center": _p("numbers", 2, True, doc="centre of the ellipse"),
+        "radii": _p("numbers", 2, True, True, doc="semi-axes (a, b)"),
+        "divisions": _p("integers", 3, True, True,
+                        doc="(nx, ny, nr): core nx x ny, nr radially to the arc"),
+        "grading": _p("number", positive=True, doc=_RADIAL_GRADING),
+        "core": _p("number", doc="relative size of the core in (0, 1)"),
+    }, 2, "a quarter of an ellipse as an O-grid of three blocks (Fig. 2(d))"),
+    "box": ShapeSpec(box, {
+        "origin": _p("numbers", 3, doc="corner with the smallest coordinates; default [0, 0, 0]"),
+        "size": _p("number|numbers", 3, positive=True, doc="edge lengths; default [1, 1, 1]"),
+        "divisions": _p("integers", 3, positive=True, doc="elements along x, y, z; "
+                                                          "default [1, 1, 1]"),
+        "grading": _p("number|numbers", 3, positive=True, doc=_GRADING),
+    }, 3, "a rectangular prism (type 1 of section 5)"),
+    "box_with_spherical_notch": ShapeSpec(box_with_spherical_notch, {
+        "size": _p("number|numbers", 3, True, True, doc="edge lengths of the box at the origin"),
+        "radius": _p("number", required=True, positive=True,
+                     doc="radius of the sphere octant cut away at the origin"),
+        "divisions": _p("integers", 2, True, True, doc="(n, nr): per patch edge, radially"),
+        "grading": _p("number", positive=True, doc="ratio of successive radial sizes from "
+                                                   "the sphere outwards"),
+    }, 3, "a prism with a spherical notch at the apex (type 2 of section 5)"),
+    "box_with_cylindrical_recess": ShapeSpec(box_with_cylindrical_recess, {
+        "size": _p("number|numbers", 3, True, True, doc="edge lengths of the box at the origin"),
+        "radius": _p("number", required=True, positive=True, doc="radius of the recess"),
+        "divisions": _p("integers", 4, True, True, doc="(nx, ny, nr, nz)"),
+        "center": _p("number", doc="x of the recess axis in [0, a]; default a/2; "
+                                   "0 or a: a quarter cylinder along that edge"),
+        "grading": _p("number", positive=True, doc=_RADIAL_GRADING),
+    }, 3, "a prism with a lateral cylindrical recess (type 3 of section 5)"),
+    "extrude": ShapeSpec(extrude, {
+        "section": _p("section", required=True,
+                      doc="a 2D subarea table (shape, parameters, transforms, sets)"),
+        "height": _p("number", required=True, positive=True, doc="thickness along z"),
+        "layers": _p("integer", required=True, positive=True, doc="element layers along z"),
+        "grading": _p("number", positive=True, doc="ratio of successive layer thicknesses"),
+    }, 3, "hexahedra swept along z from a 2D section"),
+    "line": ShapeSpec(line, {
+        "start": _p("numbers", required=True, doc="first end point (1 to 3 coordinates)"),
+        "end": _p("numbers", required=True, doc="last end point"),
+        "divisions": _p("integer", required=True, positive=True, doc="number of bars"),
+        "grading": _p("number", positive=True, doc=_GRADING),
+    }, 1, "a straight bar of a frame"),
+    "polyline": ShapeSpec(polyline, {
+        "points": _p("points", required=True, doc="corners of the chain, at least 2"),
+        "divisions": _p("integer|integers", required=True, positive=True,
+                        doc="bars per segment (one number for all)"),
+        "grading": _p("number|numbers", positive=True, doc="per segment, or one for all"),
+    }, 1, "a chain of straight bars"),
+})
+"""Every shape a model file may name, by its ``shape`` value."""
+
+ELEMENT_ORDER_PARAMS: Mapping[str, Param] = MappingProxyType({
+    "order": _p("integer", positive=True,
+                doc="1: linear cells; 2: cells with mid nodes (quadratic); default 1"),
+    "serendipity": _p("boolean", doc="with order = 2, cells without centre nodes; "
+                                     "default false"),
+})
+"""Parameters a shape has when its function takes them (the element order)."""
+
+
+def _with_element_order(spec: ShapeSpec) -> ShapeSpec:
+    accepted = inspect.signature(spec.function).parameters
+    extra = {k: v for k, v in ELEMENT_ORDER_PARAMS.items() if k in accepted}
+    return ShapeSpec(spec.function, {**spec.params, **extra}, spec.dim, spec.doc) if extra \
+        else spec
+
+
+SHAPES = MappingProxyType({k: _with_element_order(v) for k, v in SHAPES.items()})
+
+SUBAREA_KEYS = ("shape", "name", "transforms", "rename_sets", "add_sets", "drop_sets")
+"""Keys every subarea table may have besides its shape's parameters."""
+
+TRANSFORMS: Mapping[str, tuple[str, ...]] = MappingProxyType({
+    "translate": (),
+    "rotate": ("axis", "center"),
+    "mirror": ("point",),
+    "scale": ("center",),
+})
+"""The transform operations and the optional keys each allows besides its own."""
+
+# the parameter names of Mesh's transform methods, as the model file spells them
+TRANSFORM_PARAMETERS: Mapping[str, Mapping[str, str]] = MappingProxyType({
+    "translate": {"vector": "translate"},
+    "rotate": {"angle": "rotate", "axis": "axis", "center": "center"},
+    "mirror": {"axis": "mirror", "point": "point"},
+    "scale": {"factor": "scale", "center": "center"},
+})
+"""For each transform, the parameter names of the :class:`~stitchmesh.Mesh` method
+that does it, mapped to the keys the model file spells them with."""
+
+MODEL_OPTIONS: Mapping[str, tuple[str, str]] = MappingProxyType({
+    "name": ("string", "name of the composed mesh; default the file's stem"),
+    "description": ("string", "free text"),
+    "eps": ("number", "coincidence radius of criterion (2), positive; default 1e-4 times "
+                      "the shortest boundary edge of the two parts of each step"),
+    "dofs_per_node": ("integer", "degrees of freedom per node V of eq. (15); default the "
+                                 "space dimension"),
+    "renumber": ("boolean", "renumber the nodes after stitching; default true"),
+    "method": ("string", "renumbering method of stitchmesh.renumber, \"frontal\" (default) "
+                         "or \"paper\""),
+    "output": ("string", "mesh file to write, relative to the model file; `build -o` "
+                         "overrides it"),
+})
+"""The keys of the ``[model]`` table: (TOML type, description)."""
+
+
+
+def renumber_methods() -> tuple[str, ...]:
+    """The renumbering methods ``[model].method`` may name."""
+    from ..renumber import METHODS
+
+    return tuple(METHODS)
