@@ -12,6 +12,7 @@ import stitchmesh as sm
 from stitchmesh import plot
 from stitchmesh.cells import cell_type_info
 from stitchmesh.cli import main
+from stitchmesh.errors import OutputPathError
 from stitchmesh.plot import (
     plot_mesh,
     plot_node_sets,
@@ -587,7 +588,7 @@ def test_save_figure_rejects_bad_paths(tmp_path):
     figure = plot_mesh(rectangle(2, 2)).get_figure()
     with pytest.raises(ValueError, match=r"\.gif"):
         save_figure(figure, tmp_path / "mesh.gif")
-    with pytest.raises(FileNotFoundError, match="does not exist"):
+    with pytest.raises(OutputPathError, match="does not exist"):
         save_figure(figure, tmp_path / "missing" / "mesh.png")
     assert list(tmp_path.iterdir()) == []
 

@@ -59,7 +59,7 @@ SPY_MAX_NODES = 4000
 """Above this many nodes, :func:`plot_sparsity` draws a binned image instead of one marker
 per entry."""
 
-_FORMATS = {".png": "png", ".svg": "svg", ".pdf": "pdf"}
+FORMATS = {".png": "png", ".svg": "svg", ".pdf": "pdf"}
 _FIG_WIDTH = 7.0  # inches, of a single panel figure
 _FIG_WIDTH_3D = 8.0
 _DPI = 150
@@ -1064,7 +1064,7 @@ def save_figure(figure, path, *, dpi: float = _DPI, colors: int | None = None,
     """
     _matplotlib()
     path = Path(path)
-    file_format = _FORMATS.get(path.suffix.lower())
+    file_format = FORMATS.get(path.suffix.lower())
     if file_format is None:
         raise ParameterError(f"{str(path)!r}: expected a .png, .svg or .pdf file, "
                              f"got the extension {path.suffix or '(none)'!r}")

@@ -2,17 +2,36 @@
 
 Each subcommand module defines ``add_parser(subparsers)`` (registering its
 ``argparse`` parser, with ``run`` as the ``func`` default) and
-``run(args) -> int``. Library errors are turned into one line on stderr: an
-:class:`~stitchmesh.errors.InputError` (bad input) or a missing input file
-exits with status 2, anything else (a bug) with status 1; ``--debug`` shows
-the traceback instead.
+``run(args) -> int``. :func:`main` turns what goes wrong into one line on
+stderr and an exit status:
+
+========================================  ======  ==================================
+what                                      status  line
+========================================  ======  ==================================
+bad input (:class:`~stitchmesh.errors.     2       ``stitchmesh CMD: error: ...``
+InputError`, a missing or unreadable
+input file)
+SIGINT (Ctrl-C), SIGTERM, SIGHUP          130,    ``stitchmesh CMD: interrupted
+                                          143,    (SIGTERM)``
+                                          129
+stdout closed early (``| head``)          141     none
+anything else (a bug)                     1       ``stitchmesh CMD: internal error:
+                                                  ...``
+========================================  ======  ==================================
+
+``--debug`` shows the traceback instead. Whatever ends the command, the
+temporary files of unfinished writes are removed (:mod:`stitchmesh.files`),
+so nothing partial is left on disk.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import os
+import signal
 import sys
+from contextlib import contextmanager
 
 from .. import __version__
 from ..errors import InputError
@@ -22,6 +41,55 @@ SUBCOMMANDS = ("build", "stitch", "renumber", "info", "schema", "solve", "demo",
 
 EXIT_BAD_INPUT = 2
 EXIT_FAILURE = 1
+EXIT_BROKEN_PIPE = 128 + 13
+_SIGNALS = ("SIGINT", "SIGTERM", "SIGHUP")
+
+_BAD_INPUT_OS_ERRORS = (FileNotFoundError, IsADirectoryError, NotADirectoryError,
+                        PermissionError)
+
+
+class Interrupted(BaseException):
+    """A signal (SIGINT, SIGTERM, SIGHUP) that ends the command.
+
+    Attributes
+    ----------
+    signum : int
+        The signal's number; the exit status is ``128 + signum``.
+    """
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+    @property
+    def name(self) -> str:
+        return signal.Signals(self.signum).name
+
+
+def _interrupt(signum, frame):
+    # Further signals are ignored while the cleanup of the first one runs.
+    for name in _SIGNALS:
+        if hasattr(signal, name):
+            signal.signal(getattr(signal, name), signal.SIG_IGN)
+    raise Interrupted(signum)
+
+
+@contextmanager
+def _signals_raise():
+    """SIGINT, SIGTERM and SIGHUP raise :class:`Interrupted` in the block (main thread only)."""
+    previous = {}
+    try:
+        for name in _SIGNALS:
+            if hasattr(signal, name):
+                number = getattr(signal, name)
+                previous[number] = signal.signal(number, _interrupt)
+    except ValueError:  # not the main thread: leave the handlers alone
+        pass
+    try:
+        yield
+    finally:
+        for number, handler in previous.items():
+            signal.signal(number, handler)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -39,26 +107,76 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _quiet_stdout() -> None:
+    """Point stdout at the null device, so that the interpreter's last flush is quiet."""
+    try:
+        descriptor = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(descriptor, sys.stdout.fileno())
+        os.close(descriptor)
+    except (OSError, ValueError, AttributeError):  # stdout is not a real file (tests)
+        pass
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line with `argv` (default ``sys.argv[1:]``); return the exit status."""
+    from ..files import remove_temporaries
+
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
     except SystemExit as exit_:
         return int(exit_.code or 0)
+    command = f"stitchmesh {args.command}"
+
+    def say(line: str) -> None:
+        try:
+            print(f"{command}: {line}", file=sys.stderr, flush=True)
+        except (OSError, ValueError):  # pragma: no cover - stderr closed too
+            pass
+
     try:
-        return int(args.func(args) or 0)
-    except (InputError, FileNotFoundError, IsADirectoryError) as error:
+        with _signals_raise():
+            try:
+                status = int(args.func(args) or 0)
+                sys.stdout.flush()
+                return status
+            finally:
+                remove_temporaries()
+    except BrokenPipeError:
+        _quiet_stdout()
+        return EXIT_BROKEN_PIPE
+    except (KeyboardInterrupt, Interrupted) as stop:
+        number = getattr(stop, "signum", signal.SIGINT)
+        remove_temporaries()  # again, in case the signal came during the first removal
         if args.debug:
             raise
-        print(f"stitchmesh {args.command}: error: {error}", file=sys.stderr)
+        say(f"interrupted ({signal.Signals(number).name})")
+        return 128 + int(number)
+    except (InputError, *_BAD_INPUT_OS_ERRORS) as error:
+        if args.debug:
+            raise
+        say(f"error: {_one_line(error)}")
         return EXIT_BAD_INPUT
+    except MemoryError as error:
+        if args.debug:
+            raise
+        say(f"error: out of memory{': ' + _one_line(error) if str(error) else ''} (the job "
+            "is too large for this machine)")
+        return EXIT_FAILURE
     except Exception as error:  # the CLI's last line of defence
         if args.debug:
             raise
-        print(f"stitchmesh {args.command}: internal error: {type(error).__name__}: {error} "
-              "(run with --debug for the traceback)", file=sys.stderr)
+        say(f"internal error: {type(error).__name__}: {_one_line(error)} "
+            "(run with --debug for the traceback)")
         return EXIT_FAILURE
+
+
+def _one_line(error: BaseException) -> str:
+    """The message of `error` on one line."""
+    text = str(error)
+    if isinstance(error, OSError) and error.filename is not None and error.strerror:
+        text = f"{error.filename!s}: {error.strerror}"
+    return " ".join(text.split())
 
 
 if __name__ == "__main__":  # pragma: no cover

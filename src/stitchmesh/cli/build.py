@@ -17,7 +17,7 @@ import warnings
 from pathlib import Path
 
 from ..errors import OutputPathError
-from ..files import write_text
+from ..files import check_outputs, output_transaction, write_text
 
 
 def add_parser(subparsers) -> None:
@@ -38,23 +38,21 @@ def add_parser(subparsers) -> None:
     parser.set_defaults(func=run)
 
 
-def check_output(path: Path, what: str) -> None:
-    """Raise ``ValueError`` before any work if `path` cannot be written."""
-    directory = path.parent if str(path.parent) else Path(".")
-    if not directory.is_dir():
-        raise OutputPathError(f"{what} {str(path)!r}: directory {str(directory)!r} does not exist")
-    if path.is_dir():
-        raise OutputPathError(f"{what} {str(path)!r}: is a directory")
-
-
 def check_mesh_output(path: Path, what: str = "-o") -> None:
-    """:func:`check_output`, and the extension must name a format :mod:`stitchmesh.io` writes."""
+    """Raise :class:`~stitchmesh.errors.OutputPathError` unless `path`'s extension names a
+    format :mod:`stitchmesh.io` writes."""
     from ..io import EXTENSIONS
 
-    check_output(path, what)
     if path.suffix.lower() not in EXTENSIONS:
-        raise OutputPathError(f"{what} {str(path)!r}: unknown mesh file extension "
-                              f"{path.suffix!r}; expected one of {', '.join(EXTENSIONS)}")
+        raise OutputPathError(f"unknown mesh file extension "
+                              f"{path.suffix!r}; expected one of {', '.join(EXTENSIONS)}",
+                              field=what, value=str(path), file=str(path))
+
+
+def json_text(data) -> str:
+    """`data` as indented JSON text with a final newline; NaN and infinity are refused
+    (they are not JSON)."""
+    return json.dumps(data, indent=2, allow_nan=False) + "\n"
 
 
 def print_warnings(command: str, messages) -> None:
@@ -79,22 +77,21 @@ def run(args) -> int:
         raise OutputPathError(f"{str(args.model)!r}: no output file: give -o OUT or "
                               "output = \"...\" in [model]")
     check_mesh_output(output)
-    if args.report is not None:
-        check_output(args.report, "--report")
+    check_outputs({"-o": output, "--report": args.report}, inputs=[args.model])
     progress = progress_factory(args.quiet)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         result = build_model(model, renumber=False if args.no_renumber else None,
                              progress=progress)
-        with progress("writing", None):
+        report = result.to_dict()
+        report["output"] = str(output)
+        with progress("writing", None), output_transaction():  # both files or neither
             write(result.mesh, output)
-    report = result.to_dict()
-    report["output"] = str(output)
-    if args.report is not None:
-        write_text(args.report, json.dumps(report, indent=2) + "\n")
+            if args.report is not None:
+                write_text(args.report, json_text(report))
     print_warnings("build", [*result.warnings, *library_warnings(caught)])
     if args.json:
-        print(json.dumps(report, indent=2))
+        print(json_text(report), end="")
         return 0
     print(result.report.table())
     print()

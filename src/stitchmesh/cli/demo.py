@@ -38,7 +38,11 @@ def demo_parts():
 
 def run(args) -> int:
     from .. import compose, write
+    from ..files import check_outputs
+    from .build import check_mesh_output
 
+    check_mesh_output(args.output)
+    check_outputs({"-o": args.output})
     mesh, report = compose(demo_parts(), name="demo")
     write(mesh, args.output)
     if args.json:

@@ -53,15 +53,15 @@ def add_parser(subparsers) -> None:
     parser.set_defaults(func=run)
 
 
-def _check_output(path: Path) -> None:
-    from ..plot import _FORMATS
+def _check_output(path: Path, source: Path) -> None:
+    from ..files import check_outputs
+    from ..plot import FORMATS
 
-    if path.suffix.lower() not in _FORMATS:
-        raise OutputPathError(f"-o {str(path)!r}: expected a .png, .svg or .pdf file, "
-                              f"got the extension {path.suffix or '(none)'!r}")
-    if not path.parent.is_dir():
-        raise OutputPathError(f"-o {str(path)!r}: the directory {str(path.parent)!r} "
-                              "does not exist")
+    if path.suffix.lower() not in FORMATS:
+        raise OutputPathError(f"expected a .png, .svg or .pdf file, "
+                              f"got the extension {path.suffix or '(none)'!r}",
+                              field="-o", value=str(path), file=str(path))
+    check_outputs({"-o": path}, inputs=[source])
 
 
 def load_mesh(source: Path, quiet: bool = False):
@@ -105,7 +105,7 @@ def run(args) -> int:
     except ImportError as error:
         print(f"stitchmesh plot: error: {error}", file=sys.stderr)
         return EXIT_FAILURE
-    _check_output(args.output)
+    _check_output(args.output, args.source)
     mesh, stitched = load_mesh(args.source, args.quiet)
     style = {} if args.color_by is None else {"color_by": _COLOR_BY[args.color_by]}
     if args.sparsity or args.renumbering:

@@ -15,8 +15,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from ..errors import MeshFileError, ParameterError
-from ..files import atomic_output
+from ..errors import MeshFileError, OutputPathError, ParameterError
+from ..files import atomic_output, check_outputs
 
 _SHOWN_CANDIDATES = 12
 
@@ -44,6 +44,21 @@ def add_parser(subparsers) -> None:
 
 def _is_matrix_market(path: Path) -> bool:
     return path.suffix.lower() == ".mtx"
+
+
+def _check_output(args) -> None:
+    """A pattern is written as a pattern (``.mtx``), a mesh as a mesh file; never over IN."""
+    from .build import check_mesh_output
+
+    if _is_matrix_market(args.input):
+        if not _is_matrix_market(args.output):
+            raise OutputPathError(
+                f"a renumbered .mtx pattern is written as a .mtx "
+                f"file, got the extension {args.output.suffix or '(none)'!r}",
+                field="-o", value=str(args.output), file=str(args.output))
+    else:
+        check_mesh_output(args.output)
+    check_outputs({"-o": args.output}, inputs=[args.input])
 
 
 def _write_matrix(path: Path, matrix, field: str, symmetry: str, comment: str) -> None:
@@ -101,6 +116,7 @@ def run(args) -> int:
     if args.dofs_per_node is not None and args.dofs_per_node < 1:
         raise ParameterError(field="--dofs-per-node", value=args.dofs_per_node,
                              expected="a positive integer")
+    _check_output(args)
     progress = progress_factory(args.quiet)
     if _is_matrix_market(args.input):
         result = _renumber_matrix(args, progress)

@@ -13,7 +13,6 @@ more (see :meth:`stitchmesh.fem.Solution.summary`).
 
 from __future__ import annotations
 
-import json
 import sys
 import warnings
 from pathlib import Path
@@ -37,15 +36,14 @@ def add_parser(subparsers) -> None:
     parser.set_defaults(func=run)
 
 
-def _check_output(path: Path) -> None:
-    directory = path.parent if str(path.parent) else Path(".")
+def _check_output(path: Path, model: Path) -> None:
+    from ..files import check_outputs
+
     if path.suffix.lower() != ".vtu":
-        raise OutputPathError(f"-o {str(path)!r}: results are written as .vtu, got the extension "
-                              f"{path.suffix or '(none)'!r}")
-    if not directory.is_dir():
-        raise OutputPathError(f"-o {str(path)!r}: directory {str(directory)!r} does not exist")
-    if path.is_dir():
-        raise OutputPathError(f"-o {str(path)!r}: is a directory")
+        raise OutputPathError(f"results are written as .vtu, got the "
+                              f"extension {path.suffix or '(none)'!r}",
+                              field="-o", value=str(path), file=str(path))
+    check_outputs({"-o": path}, inputs=[model])
 
 
 def _megabytes(count: int) -> str:
@@ -56,8 +54,9 @@ def run(args) -> int:
     from ..fem.modelfile import load_problem, solve_problem
     from ..fem.output import write_solution
     from ._progress import progress_factory
+    from .build import json_text
 
-    _check_output(args.output)
+    _check_output(args.output, args.model)
     progress = progress_factory(args.quiet)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
@@ -74,7 +73,7 @@ def run(args) -> int:
                                        if issubclass(w.category, UserWarning))]:
         print(f"stitchmesh solve: warning: {message}", file=sys.stderr)
     if args.json:
-        print(json.dumps(report, indent=2))
+        print(json_text(report), end="")
         return 0
     numbering = "renumbered" if report["renumbered"] else "not renumbered"
     lines = [

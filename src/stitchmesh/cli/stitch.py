@@ -13,7 +13,6 @@ the same name are joined.
 
 from __future__ import annotations
 
-import json
 import warnings
 from pathlib import Path
 
@@ -66,22 +65,16 @@ def read_mesh(path: Path):
 
 
 def run(args) -> int:
-    from ..files import write_text
+    from ..files import check_outputs, output_transaction, write_text
     from ..io import write
     from ..stitch import compose
     from ._progress import progress_factory
-    from .build import (
-        check_mesh_output,
-        check_output,
-        library_warnings,
-        print_warnings,
-    )
+    from .build import check_mesh_output, json_text, library_warnings, print_warnings
 
     if len(args.inputs) < 2:
         raise ParameterError(f"expected at least two mesh files to stitch, got {len(args.inputs)}")
     check_mesh_output(args.output)
-    if args.report is not None:
-        check_output(args.report, "--report")
+    check_outputs({"-o": args.output, "--report": args.report}, inputs=args.inputs)
     progress = progress_factory(args.quiet)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
@@ -92,15 +85,15 @@ def run(args) -> int:
                 bar.update(1)
         with progress("stitching", None):
             mesh, report = compose(parts, eps=args.eps, name=args.output.stem)
-        with progress("writing", None):
+        data = {**report.to_dict(), "inputs": [str(p) for p in args.inputs],
+                "output": str(args.output), "cell_type": mesh.cell_type}
+        with progress("writing", None), output_transaction():  # both files or neither
             write(mesh, args.output)
-    data = {**report.to_dict(), "inputs": [str(p) for p in args.inputs],
-            "output": str(args.output), "cell_type": mesh.cell_type}
-    if args.report is not None:
-        write_text(args.report, json.dumps(data, indent=2) + "\n")
+            if args.report is not None:
+                write_text(args.report, json_text(data))
     print_warnings("stitch", library_warnings(caught))
     if args.json:
-        print(json.dumps(data, indent=2))
+        print(json_text(data), end="")
         return 0
     print(report.table())
     print(f"\nwrote {args.output}: n = {mesh.n} nodes, m = {mesh.m} elements ({mesh.cell_type})")

@@ -1,0 +1,159 @@
+"""The command line's promise on bad input, outputs and signals, driven from outside.
+
+Every case runs ``python -m stitchmesh.cli`` in a subprocess (or ``main`` where
+only the exit status matters) and checks: exit 0 or 2, one line on stderr, no
+traceback, nothing partial on disk.
+"""
+
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+from cli_promise import (
+    EXAMPLES,
+    assert_clean_error,
+    environment,
+    hidden_files,
+    run_cli,
+    run_main,
+)
+
+EXAMPLE1 = EXAMPLES / "paper_example1.toml"
+
+
+@pytest.fixture
+def model(tmp_path):
+    path = tmp_path / "model.toml"
+    shutil.copy(EXAMPLE1, path)
+    return path
+
+
+@pytest.fixture
+def two_meshes(tmp_path, model):
+    a, b = tmp_path / "a.vtu", tmp_path / "b.vtu"
+    for path in (a, b):
+        assert run_main("build", model, "-o", path)[0] == 0
+    return a, b
+
+
+# -- item 1: outputs that are inputs or other outputs ----------------------------------------
+@pytest.mark.parametrize("report", ["model.toml", "out.vtu", "./out.vtu"])
+def test_build_refuses_a_report_over_the_model_or_the_mesh(tmp_path, model, report):
+    before = model.read_bytes()
+    status, out, err = run_cli("build", "model.toml", "-o", "out.vtu", "--report", report,
+                               cwd=tmp_path)
+    assert_clean_error(status, err, match="--report")
+    assert out == ""
+    assert model.read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["model.toml"]
+
+
+def test_stitch_refuses_a_report_over_an_input(tmp_path, two_meshes):
+    a, b = two_meshes
+    before = a.read_bytes()
+    status, _, err = run_cli("stitch", a, b, "-o", tmp_path / "ab.vtu", "--report", a)
+    assert_clean_error(status, err, match="is an input")
+    assert a.read_bytes() == before
+    assert not (tmp_path / "ab.vtu").exists()
+
+
+def test_stitch_and_renumber_refuse_an_output_over_an_input(tmp_path, two_meshes):
+    a, b = two_meshes
+    assert_clean_error(*run_main("stitch", a, b, "-o", b)[::2], match="is an input")
+    assert_clean_error(*run_main("renumber", a, "-o", a)[::2], match="is an input")
+
+
+def test_renumber_writes_a_pattern_only_as_a_pattern(tmp_path):
+    pattern = tmp_path / "x.mtx"
+    pattern.write_text("%%MatrixMarket matrix coordinate pattern symmetric\n2 2 1\n2 1\n")
+    status, _, err = run_cli("renumber", pattern, "-o", tmp_path / "out.vtu")
+    assert_clean_error(status, err, match=".mtx")
+    assert not (tmp_path / "out.vtu").exists()
+
+
+# -- item 4: partial and hidden files ---------------------------------------------------------
+def test_a_legal_name_at_the_length_limit_is_written(tmp_path, model):
+    name = "a" * 245 + ".vtu"
+    status, _, err = run_cli("build", "model.toml", "-o", name, cwd=tmp_path)
+    assert status == 0, err
+    assert (tmp_path / name).is_file()
+    assert hidden_files(tmp_path) == []
+
+
+def test_an_unusable_output_is_refused_before_the_work(tmp_path, model):
+    (tmp_path / "dir.vtu").mkdir()
+    for output, words in [("missing/out.vtu", "does not exist"), ("dir.vtu", "is a directory"),
+                          ("a" * 300 + ".vtu", "file name is")]:
+        status, out, err = run_cli("build", "model.toml", "-o", output, cwd=tmp_path)
+        assert_clean_error(status, err, match=words)
+        assert out == ""
+    assert hidden_files(tmp_path) == []
+
+
+def test_a_report_that_cannot_be_written_leaves_no_mesh(tmp_path, model, monkeypatch):
+    import stitchmesh.cli.build as build
+
+    def broken(path, text):
+        raise OSError(28, "No space left on device", str(path))
+
+    monkeypatch.setattr(build, "write_text", broken)
+    status, _, err = run_main("build", model, "-o", tmp_path / "out.vtu", "--report",
+                              tmp_path / "out.json")
+    assert status == 1 and len(err.splitlines()) == 1, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["model.toml"]
+
+
+_SLOW_WRITER = """
+import sys, time
+import meshio
+real = meshio.write
+def slow(*args, **kwargs):
+    real(*args, **kwargs)
+    open(sys.argv[1], "w").close()
+    time.sleep(60)
+meshio.write = slow
+from stitchmesh.cli import main
+sys.exit(main(sys.argv[2:]))
+"""
+
+
+@pytest.mark.parametrize("name", ["SIGTERM", "SIGINT", "SIGHUP"])
+def test_a_signal_during_writing_leaves_nothing_and_says_one_line(tmp_path, model, name):
+    number = getattr(signal, name)
+    work = tmp_path / "work"
+    work.mkdir()
+    marker = tmp_path / "writing"
+    child = subprocess.Popen(
+        [sys.executable, "-c", _SLOW_WRITER, str(marker), "build", str(model), "-o",
+         str(work / "out.vtu"), "--report", str(work / "out.json")],
+        env=environment(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while not marker.exists():
+        assert child.poll() is None, child.communicate()
+        assert time.monotonic() < deadline
+        time.sleep(0.05)
+    assert hidden_files(work) != []  # the temporary file exists while the write runs
+    child.send_signal(number)
+    _, err = child.communicate(timeout=30)
+    assert_clean_error(child.returncode, err, code=128 + number, match=f"interrupted ({name})")
+    assert list(work.iterdir()) == []
+
+
+def test_a_closed_stdout_is_quiet(tmp_path):
+    child = subprocess.Popen([sys.executable, "-m", "stitchmesh.cli", "schema"],
+                             env=environment(), stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    child.stdout.close()
+    err = child.stderr.read()
+    child.wait(timeout=60)
+    assert err == b""
+    assert child.returncode == 141
+
+
+def test_schema_piped_into_head_is_quiet():
+    done = subprocess.run(f'"{sys.executable}" -m stitchmesh.cli schema | head -1', shell=True,
+                          env=environment(), capture_output=True, text=True, timeout=60)
+    assert done.stdout == "{\n"
+    assert done.stderr == ""
