@@ -109,8 +109,20 @@ def remap_facet_sets(facet_sets: Mapping[str, np.ndarray], cell_new_of_old: np.n
     return out
 
 
+_CHUNK = 1 << 16
+"""Cells per block of the corner Jacobians: bounded temporaries, cache-sized work."""
+
+
 def _corner_determinants(points: np.ndarray, cells: np.ndarray, cell_type: str) -> np.ndarray:
-    """Scaled corner Jacobians, (m, corners), written out for speed."""
+    """Scaled corner Jacobians, (m, corners), in blocks of :data:`_CHUNK` cells."""
+    if len(cells) <= _CHUNK:
+        return _block_corner_determinants(points, cells, cell_type)
+    return np.concatenate([_block_corner_determinants(points, cells[k:k + _CHUNK], cell_type)
+                           for k in range(0, len(cells), _CHUNK)])
+
+
+def _block_corner_determinants(points: np.ndarray, cells: np.ndarray,
+                               cell_type: str) -> np.ndarray:
     from .quality import _HEX_CORNER_NEIGHBOURS, _QUAD_CORNER_NEIGHBOURS
 
     if cell_type == "quad":

@@ -1,0 +1,112 @@
+"""Resource limits: what a request may cost, estimated before anything is allocated.
+
+A request whose estimate exceeds its limit raises :class:`~stitchmesh.errors.ResourceError`
+at once, with the estimate and the limit as attributes, instead of running for
+minutes into a ``MemoryError``. The estimates are upper bounds of the peak
+memory measured for the whole ``stitchmesh build`` of a mesh of that size
+(meshing, checks, renumbering, writing; see :data:`BYTES_PER_CELL_NODE`).
+
+The memory limit is the machine's physical memory, or the number of bytes in
+the environment variable ``STITCHMESH_MEMORY_LIMIT`` (e.g. ``2e9``).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+
+from .errors import ResourceError
+
+__all__ = [
+    "BYTES_PER_CELL_NODE",
+    "BYTES_PER_MATRIX_ENTRY",
+    "BYTES_PER_MATRIX_ROW",
+    "MAX_NUMBERED_NODES",
+    "MAX_PIXELS",
+    "check_memory",
+    "check_mesh_size",
+    "format_bytes",
+    "memory_limit",
+]
+
+BYTES_PER_CELL_NODE = 80
+"""Peak bytes per (cell, node of the cell) of building a mesh: a 100³ box (10⁶
+hexahedra) peaks at 0.61 GB in ``stitchmesh build`` (76 bytes per cell node),
+a 200³ box at 3.4 GB while meshing."""
+
+BYTES_PER_MATRIX_ROW = 120
+"""Peak bytes per row of renumbering a sparsity pattern (degrees, levels,
+permutations and CSR row pointers, several of each)."""
+
+BYTES_PER_MATRIX_ENTRY = 64
+"""Peak bytes per stored entry of renumbering a sparsity pattern (COO and CSR
+copies of both triangles)."""
+
+MAX_PIXELS = 2**28
+"""Most pixels of a raster picture (268 M, e.g. 16384 x 16384): 1 GB of RGBA."""
+
+MAX_PIXEL_SIDE = 2**16 - 1
+"""Most pixels along a side of a raster picture (the limit of the Agg renderer)."""
+
+MAX_NUMBERED_NODES = 20_000
+"""Most node numbers a picture draws: each is a text object, and 20 000 take
+about ten seconds."""
+
+
+def memory_limit() -> int:
+    """The memory a request may take, in bytes.
+
+    ``STITCHMESH_MEMORY_LIMIT`` (a number of bytes) if set, else the physical
+    memory of the machine.
+    """
+    value = os.environ.get("STITCHMESH_MEMORY_LIMIT")
+    if value:
+        try:
+            limit = float(value)
+        except ValueError:
+            limit = math.nan
+        if not (math.isfinite(limit) and limit > 0):
+            raise ResourceError(f"expected a positive number of bytes, got {value!r}",
+                                field="STITCHMESH_MEMORY_LIMIT", value=value)
+        return int(limit)
+    try:
+        return int(os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
+    except (OSError, ValueError, AttributeError):  # pragma: no cover - not POSIX
+        return 16 * 2**30
+
+
+def format_bytes(count: float) -> str:
+    """`count` bytes in words: ``"5.1 GB"``, ``"7.4e+19 bytes"`` beyond petabytes."""
+    for unit, size in (("PB", 1e15), ("TB", 1e12), ("GB", 1e9), ("MB", 1e6), ("kB", 1e3)):
+        if count >= size:
+            if count >= 1e3 * 1e15:
+                return f"{float(count):.2g} bytes"
+            return f"{count / size:.3g} {unit}"
+    return f"{int(count)} bytes"
+
+
+def check_memory(estimate: float, what: str, *, field: str | None = None) -> None:
+    """Raise :class:`~stitchmesh.errors.ResourceError` if `estimate` bytes exceed the limit.
+
+    Parameters
+    ----------
+    estimate : int or float
+        Bytes the request needs (a Python int may be arbitrarily large).
+    what : str
+        The request, for the message (``"a box of 200 x 200 x 200 cells"``).
+    field : str, optional
+        The parameter that sets the size (``"divisions"``, ``"layers"``).
+    """
+    limit = memory_limit()
+    if estimate > limit:
+        raise ResourceError(
+            f"{what} needs about {format_bytes(estimate)} of memory, more than the limit "
+            f"of {format_bytes(limit)} (the machine's memory, or STITCHMESH_MEMORY_LIMIT)",
+            field=field, estimate=estimate, limit=limit)
+
+
+def check_mesh_size(cells: int, nodes_per_cell: int, what: str, *,
+                    field: str = "divisions") -> None:
+    """Refuse a mesh of `cells` cells of `nodes_per_cell` nodes that cannot be built here."""
+    check_memory(int(cells) * int(nodes_per_cell) * BYTES_PER_CELL_NODE,
+                 f"{what} of {int(cells):,} cells", field=field)
