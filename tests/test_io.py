@@ -17,6 +17,7 @@ from hypothesis import strategies as st
 import stitchmesh
 from stitchmesh import Mesh
 from stitchmesh import io as smio
+from stitchmesh.errors import OutputPathError
 
 FORMATS = [("vtu", ".vtu"), ("gmsh", ".msh"), ("gmsh22", ".msh"), ("abaqus", ".inp"),
            ("xdmf", ".xdmf")]
@@ -287,7 +288,7 @@ def test_replacing_keeps_permissions_and_new_files_follow_umask(tmp_path):
 
 
 def test_missing_directory(tmp_path):
-    with pytest.raises(FileNotFoundError, match="does not exist"):
+    with pytest.raises(OutputPathError, match="does not exist"):
         smio.write(MESHES["quad_2d"](), tmp_path / "nowhere" / "m.vtu")
 
 

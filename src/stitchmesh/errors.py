@@ -186,11 +186,23 @@ class ResourceError(InputError):
 
     Attributes
     ----------
-    value : float or None
-        The estimate (e.g. bytes) that exceeds the limit.
+    estimate : int or float or None
+        What the job would need (e.g. bytes of memory, node numbers to draw).
+    limit : int or float or None
+        The most that is allowed, in the same unit.
+    value : int or float or None
+        The estimate, too.
     expected : str or None
         The limit, in words.
     """
+
+    def __init__(self, detail: str | None = None, *, estimate=None, limit=None, **fields):
+        fields.setdefault("value", estimate)
+        if limit is not None:
+            fields.setdefault("expected", f"at most {limit}")
+        super().__init__(detail, **fields)
+        self.estimate = estimate
+        self.limit = limit
 
 
 class SingularSystemError(InputError):
