@@ -333,7 +333,7 @@ def test_quadratic_stresses_are_evaluated_at_the_nodes():
     cells = np.flatnonzero((mesh.cells == corner).any(axis=1))
     assert len(cells) == 1
     local = int(np.flatnonzero(mesh.cells[cells[0]] == corner)[0])
-    np.testing.assert_allclose(nodal_stresses(mesh, material, u)[corner],
+    np.testing.assert_allclose(nodal_stresses(mesh, material, u, "average")[corner],
                                per_cell[cells[0], local])
     # the centre node of a quad9 belongs to one cell: its stress is the cell's own field there
     centre = mesh.cells[0, 8]
@@ -342,7 +342,7 @@ def test_quadratic_stresses_are_evaluated_at_the_nodes():
     lam, mu = material.lame(2)
     strain = 0.5 * (grad + grad.T)
     expected_xx = lam * np.trace(strain) + 2 * mu * strain[0, 0]
-    assert nodal_stresses(mesh, material, u)[centre, 0] == pytest.approx(expected_xx)
+    assert nodal_stresses(mesh, material, u, "average")[centre, 0] == pytest.approx(expected_xx)
 
 
 # -- Kirsch and convergence ------------------------------------------------------------------
@@ -350,10 +350,11 @@ def test_kirsch_quadratic_cells_beat_linear_ones_at_the_same_node_count():
     linear, lagrange = kirsch_mesh(16), kirsch_mesh(8, order=2)
     serendipity = kirsch_mesh(8, order=2, serendipity=True)
     assert linear.n == lagrange.n == 561 and serendipity.n == 433
-    bilinear = kirsch(16)
-    biquadratic = kirsch(8, order=2)
-    quad8 = kirsch(8, order=2, serendipity=True)
-    assert "quad9, n=8, 561 nodes" in biquadratic.case
+    # the same recovery for both: the cells' values averaged at the nodes
+    bilinear = kirsch(16, recovery="average")
+    biquadratic = kirsch(8, order=2, recovery="average")
+    quad8 = kirsch(8, order=2, serendipity=True, recovery="average")
+    assert "quad9, n=8, 561 nodes, average" in biquadratic.case
     assert biquadratic.relative_error < 0.02 and quad8.relative_error < 0.02
     # closer to 3σ: measured 9.8e-4 (quad9) and 7.9e-4 (quad8, fewer nodes) against 7.6e-3
     assert biquadratic.relative_error < 0.3 * bilinear.relative_error, (biquadratic, bilinear)
@@ -422,8 +423,9 @@ def test_validation_list_has_the_quadratic_cases():
     from stitchmesh.fem.validation import run_all
 
     checks = {c.case: c for c in run_all()}
-    linear = checks["kirsch hoop stress at the hole, 90 deg from the load (n=16)"]
-    quad9 = checks["kirsch hoop stress at the hole, 90 deg from the load (quad9, n=8, 561 nodes)"]
+    linear = checks["kirsch hoop stress at the hole, 90 deg from the load (n=16, average)"]
+    quad9 = checks["kirsch hoop stress at the hole, 90 deg from the load (quad9, n=8, 561 nodes, "
+                   "average)"]
     assert quad9.relative_error < linear.relative_error
     slope = checks["kirsch L2 displacement error slope (quad9, n=4,8,16,32)"]
     assert slope.reference == 3.0 and slope.relative_error < 0.1

@@ -29,6 +29,7 @@ from .problem import (
     ThermalMaterial,
     set_cells,
 )
+from .estimate import ErrorEstimate, zz_estimate
 from .recovery import nodal_fluxes, nodal_stresses, von_mises
 from .solvers import SolverReport, solve_system
 
@@ -221,6 +222,11 @@ class Solution:
         Nodal heat fluxes ``-k ∇u``, heat only.
     report : SolverReport
     assembly_seconds, recovery_seconds : float
+    estimate : ErrorEstimate or None
+        The Zienkiewicz-Zhu error estimate (:mod:`.estimate`) of the recovered
+        stresses (fluxes).
+    recovery : str
+        How the nodal stresses were recovered (``"spr"`` or ``"average"``).
     """
 
     mesh: Mesh
@@ -233,6 +239,8 @@ class Solution:
     report: SolverReport
     assembly_seconds: float
     recovery_seconds: float
+    estimate: ErrorEstimate | None = None
+    recovery: str = "spr"
 
     @property
     def kind(self) -> str:
@@ -264,7 +272,9 @@ class Solution:
         (factor plus substitution), ``max_displacement`` (largest nodal
         displacement magnitude) and ``max_von_mises`` (None for heat),
         ``max_temperature``, ``min_temperature`` and ``max_flux`` (None for
-        elasticity).
+        elasticity), ``recovery``, and the error estimate: ``error_estimate``
+        (relative), ``estimated_error`` and ``energy_norm``
+        (:meth:`ErrorEstimate.to_dict`).
         """
         report = self.report.to_dict()
         elastic = self.kind == "elasticity"
@@ -281,11 +291,13 @@ class Solution:
             "max_temperature": None if elastic else float(self.values.max()),
             "min_temperature": None if elastic else float(self.values.min()),
             "max_flux": None if elastic else float(np.linalg.norm(self.flux, axis=1).max()),
+            "recovery": self.recovery,
+            **(self.estimate.to_dict() if self.estimate is not None else {}),
         }
 
 
 def solve(mesh: Mesh, material, supports=(), loads=(), solver: str = "banded", *,
-          support_labels=None, load_labels=None) -> Solution:
+          support_labels=None, load_labels=None, recovery: str = "spr") -> Solution:
     """Solve a linear elastic or heat conduction problem.
 
     The DOFs are numbered in the node order of `mesh` (renumber it first, e.g.
@@ -303,6 +315,10 @@ def solve(mesh: Mesh, material, supports=(), loads=(), solver: str = "banded", *
         SuperLU (:func:`stitchmesh.fem.solvers.sparse_direct`).
     support_labels, load_labels : sequence of str, optional
         How errors name the items.
+    recovery : {"spr", "average"}
+        Nodal stresses (fluxes) by superconvergent patch recovery or by
+        averaging the cells' values (:func:`~stitchmesh.fem.recovery.nodal_stresses`);
+        the error estimate uses them.
 
     Returns
     -------
@@ -326,10 +342,12 @@ def solve(mesh: Mesh, material, supports=(), loads=(), solver: str = "banded", *
     d = system.dofs_per_node
     if isinstance(material, Material):
         u = full.reshape(mesh.n, d)
-        stress = nodal_stresses(mesh, material, u)
+        stress = nodal_stresses(mesh, material, u, recovery)
         return Solution(mesh, material, u, reactions.reshape(mesh.n, d), stress,
                         von_mises(stress), None, report, system.assembly_seconds,
-                        time.perf_counter() - began)
-    flux = nodal_fluxes(mesh, material, full)
+                        time.perf_counter() - began, zz_estimate(mesh, material, u, stress),
+                        recovery)
+    flux = nodal_fluxes(mesh, material, full, recovery)
     return Solution(mesh, material, full, reactions, None, None, flux, report,
-                    system.assembly_seconds, time.perf_counter() - began)
+                    system.assembly_seconds, time.perf_counter() - began,
+                    zz_estimate(mesh, material, full, flux), recovery)

@@ -1,4 +1,4 @@
-"""Exact solutions used to validate the solver: Kirsch's plate and Goodier's cavity.
+"""Exact solutions used to validate the solver: Kirsch's plate, Goodier's cavity, Lamé's cylinder.
 
 Kirsch (1898): an infinite plate with a circular hole of radius ``a`` centred
 at the origin, under a remote uniaxial tension ``σ`` along x. In polar
@@ -29,6 +29,17 @@ and ``φ = B/R + C ∂_z²(1/R)``; the traction-free cavity gives::
 is traction free, the field is in equilibrium, the far field is the uniaxial
 one). The stress at the equator (``z = 0``, ``R = a``) is
 ``σ_zz = (27 - 15ν) / (2 (7 - 5ν)) σ``: :func:`goodier_concentration`.
+
+Lamé (1852): a thick cylinder of inner radius ``a`` and outer radius ``b``
+centred on the z axis under an internal pressure ``p`` (the outside free), in
+plane strain or plane stress. With ``A = p a² / (b² - a²)`` and
+``B = p a² b² / (b² - a²)``::
+
+    σ_rr = A - B / r²,   σ_θθ = A + B / r²,   σ_zz = 2 ν A (plane strain)
+    u_r = (1 + ν) / E ((1 - 2ν) A r + B / r)        (plane strain)
+    u_r = ((1 - ν) A r + (1 + ν) B / r) / E          (plane stress)
+
+The hoop stress at the bore is ``p (b² + a²) / (b² - a²)``: :func:`lame_bore_hoop`.
 """
 
 from __future__ import annotations
@@ -43,6 +54,9 @@ __all__ = [
     "goodier_stress",
     "kirsch_displacement",
     "kirsch_stress",
+    "lame_bore_hoop",
+    "lame_displacement",
+    "lame_stress",
 ]
 
 
@@ -170,3 +184,43 @@ def goodier_stress(x, a: float, sigma: float = 1.0, nu: float = 0.3) -> np.ndarr
 def goodier_concentration(nu: float) -> float:
     """``σ_zz / σ`` at the cavity's equator: ``(27 - 15ν) / (2 (7 - 5ν))``."""
     return (27.0 - 15.0 * nu) / (2.0 * (7.0 - 5.0 * nu))
+
+
+# -- Lamé ------------------------------------------------------------------------------
+def _lame_constants(a: float, b: float, p: float) -> tuple[float, float]:
+    if not 0.0 < a < b:
+        raise ValueError(f"radii: expected 0 < a < b, got a = {a!r}, b = {b!r}")
+    return p * a * a / (b * b - a * a), p * a * a * b * b / (b * b - a * a)
+
+
+def lame_stress(x, a: float, b: float, p: float = 1.0) -> np.ndarray:
+    """Lamé's in-plane stresses of the thick cylinder at the points `x`, (p, 2): (p, 2, 2).
+
+    (In plane strain ``σ_zz = 2 ν A`` as well, see the module's notes.)
+    """
+    x = _points(x, 2)
+    big_a, big_b = _lame_constants(a, b, p)
+    r2 = np.einsum("pi,pi->p", x, x)
+    unit = x / np.sqrt(r2)[:, None]
+    radial = np.einsum("pi,pj->pij", unit, unit)
+    # σ = σ_θθ I + (σ_rr - σ_θθ) e_r e_r
+    hoop = big_a + big_b / r2
+    return hoop[:, None, None] * np.eye(2) + (-2.0 * big_b / r2)[:, None, None] * radial
+
+
+def lame_displacement(x, a: float, b: float, p: float, E: float, nu: float,
+                      plane: str = "strain") -> np.ndarray:
+    """Lamé's displacements of the thick cylinder at the points `x`, (p, 2): (p, 2)."""
+    x = _points(x, 2)
+    big_a, big_b = _lame_constants(a, b, p)
+    r = np.linalg.norm(x, axis=1)
+    if plane == "strain":
+        ur = (1.0 + nu) / E * ((1.0 - 2.0 * nu) * big_a * r + big_b / r)
+    else:
+        ur = ((1.0 - nu) * big_a * r + (1.0 + nu) * big_b / r) / E
+    return x / r[:, None] * ur[:, None]
+
+
+def lame_bore_hoop(a: float, b: float, p: float = 1.0) -> float:
+    """The hoop stress at the bore, ``p (b² + a²) / (b² - a²)``."""
+    return p * (b * b + a * a) / (b * b - a * a)

@@ -1,7 +1,9 @@
 """Stresses and fluxes at the nodes, von Mises stress, and error norms.
 
-Nodal stresses (and heat fluxes) are the mean, over the cells that share a
-node, of each cell's value at that node:
+Nodal stresses (and heat fluxes) come by default from superconvergent patch
+recovery (``method="spr"``, :mod:`stitchmesh.fem.spr`). With
+``method="average"`` they are the mean, over the cells that share a node, of
+each cell's value at that node:
 
 * linear cells (``quad``, ``hexahedron``): the values at the 2-point Gauss
   rule of the cell, extrapolated to its corners by the multilinear field
@@ -10,8 +12,7 @@ node, of each cell's value at that node:
   ``hexahedron27``): the values of the cell's own (polynomial) stress field
   evaluated at its nodes. On the Kirsch plate this is 3 to 4 times closer
   to the exact hoop stress at the hole than the bilinear extrapolation from
-  the 2 x 2 Gauss (Barlow) points: relative errors 9.8e-4 against 2.9e-3
-  (quad9, n = 8) and 2.6e-4 against 9.2e-4 (n = 16).
+  the 2 x 2 Gauss (Barlow) points.
 
 Stress tensors are stored in Voigt order
 ``xx, yy, zz, xy, yz, xz`` (the order ParaView reads a 6-component array as a
@@ -30,12 +31,16 @@ from ..errors import ParameterError
 from ..mesh import Mesh
 from .assembly import cell_geometry, chunk_size, chunks
 from .problem import Material, ThermalMaterial
-from .reference import extrapolation
+from .reference import extrapolation, gauss
+from .spr import patch_recovery, sample_points
 
 __all__ = [
+    "RECOVERIES",
     "VOIGT",
+    "cell_fluxes",
     "cell_node_fluxes",
     "cell_node_stresses",
+    "cell_stresses",
     "gauss_fluxes",
     "gauss_stresses",
     "l2_error",
@@ -49,25 +54,33 @@ __all__ = [
 VOIGT = ("xx", "yy", "zz", "xy", "yz", "xz")
 """The order of the six stress components."""
 
+RECOVERIES = ("spr", "average")
+"""Nodal stress (and flux) recoveries: superconvergent patch recovery, cell average."""
 
-def _gradients(mesh: Mesh, values: np.ndarray, chunk, at_nodes: bool = False) -> np.ndarray:
-    """``∂v_i/∂x_j`` at the 2-point Gauss rule of the cells `chunk` (or at their nodes):
-    (c, q, k, d), ``q = 2^d`` (or ``nu``)."""
-    if at_nodes:
-        geometry = cell_geometry(mesh, chunk, xi=cell_type_info(mesh.cell_type).reference)
-    else:
-        geometry = cell_geometry(mesh, chunk, points_per_axis=2)
+
+def _points(mesh: Mesh, at) -> np.ndarray:
+    """The reference points `at` names: ``"gauss"`` (2-point rule), ``"nodes"``, an array."""
+    if isinstance(at, str):
+        if at == "nodes":
+            return cell_type_info(mesh.cell_type).reference
+        return gauss(mesh.dim, 2)[0]
+    return np.asarray(at, dtype=float)
+
+
+def _gradients(mesh: Mesh, values: np.ndarray, chunk, xi: np.ndarray) -> np.ndarray:
+    """``∂v_i/∂x_j`` at the reference points `xi` (q, d) of the cells `chunk`: (c, q, k, d)."""
+    geometry = cell_geometry(mesh, chunk, xi=xi)
     local = values[mesh.cells[chunk]]  # (c, nu, k)
     return np.einsum("cai,cqaj->cqij", local, geometry.gradients)
 
 
-def _stresses(mesh: Mesh, material: Material, u: np.ndarray, at_nodes: bool) -> np.ndarray:
+def _stresses(mesh: Mesh, material: Material, u: np.ndarray, at) -> np.ndarray:
     d = mesh.dim
     lam, mu = material.lame(d)
-    q = mesh.cells.shape[1] if at_nodes else 2 ** d
-    out = np.zeros((mesh.m, q, 6))
+    xi = _points(mesh, at)
+    out = np.zeros((mesh.m, len(xi), 6))
     for chunk in chunks(mesh.m, chunk_size(mesh)):
-        grad = _gradients(mesh, u, chunk, at_nodes)
+        grad = _gradients(mesh, u, chunk, xi)
         strain = 0.5 * (grad + grad.swapaxes(-1, -2))
         trace = np.einsum("...ii->...", strain)
         block = out[chunk]
@@ -82,12 +95,11 @@ def _stresses(mesh: Mesh, material: Material, u: np.ndarray, at_nodes: bool) -> 
     return out
 
 
-def _fluxes(mesh: Mesh, material: ThermalMaterial, u: np.ndarray, at_nodes: bool) -> np.ndarray:
-    q = mesh.cells.shape[1] if at_nodes else 2 ** mesh.dim
-    out = np.zeros((mesh.m, q, mesh.dim))
+def _fluxes(mesh: Mesh, material: ThermalMaterial, u: np.ndarray, at) -> np.ndarray:
+    xi = _points(mesh, at)
+    out = np.zeros((mesh.m, len(xi), mesh.dim))
     for chunk in chunks(mesh.m, chunk_size(mesh)):
-        out[chunk] = -float(material.conductivity) * _gradients(mesh, u, chunk,
-                                                                at_nodes)[:, :, 0, :]
+        out[chunk] = -float(material.conductivity) * _gradients(mesh, u, chunk, xi)[:, :, 0, :]
     return out
 
 
@@ -102,6 +114,18 @@ def _check_values(mesh: Mesh, values, width: int, what: str) -> np.ndarray:
     if values.shape != (mesh.n, width):
         raise ParameterError(f"{what}: expected shape ({mesh.n}, {width}), got {values.shape}")
     return values
+
+
+def cell_stresses(mesh: Mesh, material: Material, displacement, xi) -> np.ndarray:
+    """Each cell's stresses at the reference points `xi`, (q, d): (m, q, 6), Voigt order."""
+    u = _check_values(mesh, displacement, mesh.dim, "displacement")
+    return _stresses(mesh, material, u, np.asarray(xi, dtype=float))
+
+
+def cell_fluxes(mesh: Mesh, material: ThermalMaterial, temperature, xi) -> np.ndarray:
+    """Each cell's heat fluxes ``-k ∇u`` at the reference points `xi`, (q, d): (m, q, d)."""
+    u = _check_values(mesh, temperature, 1, "temperature")
+    return _fluxes(mesh, material, u, np.asarray(xi, dtype=float))
 
 
 def gauss_stresses(mesh: Mesh, material: Material, displacement) -> np.ndarray:
@@ -120,13 +144,13 @@ def gauss_stresses(mesh: Mesh, material: Material, displacement) -> np.ndarray:
         :func:`stitchmesh.fem.reference.gauss`.
     """
     u = _check_values(mesh, displacement, mesh.dim, "displacement")
-    return _stresses(mesh, material, u, at_nodes=False)
+    return _stresses(mesh, material, u, "gauss")
 
 
 def gauss_fluxes(mesh: Mesh, material: ThermalMaterial, temperature) -> np.ndarray:
     """Heat fluxes ``-k ∇u`` at the 2-point Gauss rule of every cell: (m, q, d)."""
     u = _check_values(mesh, temperature, 1, "temperature")
-    return _fluxes(mesh, material, u, at_nodes=False)
+    return _fluxes(mesh, material, u, "gauss")
 
 
 def cell_node_stresses(mesh: Mesh, material: Material, displacement) -> np.ndarray:
@@ -137,16 +161,16 @@ def cell_node_stresses(mesh: Mesh, material: Material, displacement) -> np.ndarr
     """
     u = _check_values(mesh, displacement, mesh.dim, "displacement")
     if _linear(mesh):
-        return _extrapolated(mesh, _stresses(mesh, material, u, at_nodes=False))
-    return _stresses(mesh, material, u, at_nodes=True)
+        return _extrapolated(mesh, _stresses(mesh, material, u, "gauss"))
+    return _stresses(mesh, material, u, "nodes")
 
 
 def cell_node_fluxes(mesh: Mesh, material: ThermalMaterial, temperature) -> np.ndarray:
     """Each cell's heat fluxes at its own nodes, before averaging: (m, nu, d)."""
     u = _check_values(mesh, temperature, 1, "temperature")
     if _linear(mesh):
-        return _extrapolated(mesh, _fluxes(mesh, material, u, at_nodes=False))
-    return _fluxes(mesh, material, u, at_nodes=True)
+        return _extrapolated(mesh, _fluxes(mesh, material, u, "gauss"))
+    return _fluxes(mesh, material, u, "nodes")
 
 
 def _extrapolated(mesh: Mesh, at_points: np.ndarray) -> np.ndarray:
@@ -191,18 +215,45 @@ def nodal_average(mesh: Mesh, at_points: np.ndarray) -> np.ndarray:
     return node_average(mesh, _extrapolated(mesh, at_points))
 
 
-def nodal_stresses(mesh: Mesh, material: Material, displacement) -> np.ndarray:
-    """Stresses at the nodes, averaged over the cells: (n, 6), Voigt order.
+def _method(method: str) -> str:
+    if method not in RECOVERIES:
+        raise ValueError(f"recovery: expected one of {', '.join(RECOVERIES)}, got {method!r}")
+    return method
 
-    Linear cells: extrapolated from the Gauss points; cells with mid nodes:
-    evaluated at the nodes (:func:`cell_node_stresses`).
+
+def nodal_stresses(mesh: Mesh, material: Material, displacement,
+                   method: str = "spr") -> np.ndarray:
+    """Stresses at the nodes: (n, 6), Voigt order.
+
+    ``method="spr"`` (default): superconvergent patch recovery
+    (:func:`stitchmesh.fem.spr.patch_recovery`) from the stresses at the
+    cells' superconvergent points. ``"average"``: the mean over the cells at
+    each node of :func:`cell_node_stresses` (extrapolated from the Gauss
+    points for linear cells, evaluated at the nodes for cells with mid nodes).
     """
-    return node_average(mesh, cell_node_stresses(mesh, material, displacement))
+    u = _check_values(mesh, displacement, mesh.dim, "displacement")
+
+    def average():
+        return node_average(mesh, cell_node_stresses(mesh, material, u))
+
+    if _method(method) == "average":
+        return average()
+    samples = _stresses(mesh, material, u, sample_points(mesh.cell_type))
+    return patch_recovery(mesh, samples, average)
 
 
-def nodal_fluxes(mesh: Mesh, material: ThermalMaterial, temperature) -> np.ndarray:
-    """Heat fluxes at the nodes, averaged over the cells: (n, d) (as :func:`nodal_stresses`)."""
-    return node_average(mesh, cell_node_fluxes(mesh, material, temperature))
+def nodal_fluxes(mesh: Mesh, material: ThermalMaterial, temperature,
+                 method: str = "spr") -> np.ndarray:
+    """Heat fluxes at the nodes: (n, d) (recovered as :func:`nodal_stresses`)."""
+    u = _check_values(mesh, temperature, 1, "temperature")
+
+    def average():
+        return node_average(mesh, cell_node_fluxes(mesh, material, u))
+
+    if _method(method) == "average":
+        return average()
+    samples = _fluxes(mesh, material, u, sample_points(mesh.cell_type))
+    return patch_recovery(mesh, samples, average)
 
 
 def von_mises(stress) -> np.ndarray:

@@ -1,4 +1,5 @@
-"""Validation cases with exact answers: Kirsch's plate, Goodier's cavity, patch tests.
+"""Validation cases with exact answers: Kirsch's plate, Goodier's cavity, Lamé's cylinder,
+patch tests, and the effectivity of the error estimate.
 
 Each case builds its mesh from stitchmesh subareas, solves, and returns
 :class:`Check` rows ``{case, computed, reference, relative_error}``, the rows
@@ -31,27 +32,48 @@ from ..shapes import (
 from ..stitch import compose, stitch
 from ..topology import boundary_nodes
 from .analysis import Solution, solve
+from .estimate import energy_error
 from .exact import (
     goodier_concentration,
     goodier_stress,
     kirsch_displacement,
     kirsch_stress,
+    lame_bore_hoop,
+    lame_stress,
 )
-from .problem import BodyForce, Material, Source, Support, Symmetry, ThermalMaterial, Traction
-from .recovery import l2_error
+from .problem import (
+    BodyForce,
+    Material,
+    Pressure,
+    Source,
+    Support,
+    Symmetry,
+    ThermalMaterial,
+    Traction,
+)
+from .recovery import RECOVERIES, l2_error
 
 __all__ = [
+    "LAME_RADII",
     "Check",
+    "effectivity",
+    "effectivity_checks",
     "goodier",
     "goodier_mesh",
     "kirsch",
     "kirsch_convergence",
     "kirsch_mesh",
+    "lame",
+    "lame_bore_error",
+    "lame_convergence",
+    "lame_mesh",
+    "lame_solution",
     "patch_meshes",
     "patch_test",
     "quadratic_patch_meshes",
     "quadratic_patch_test",
     "run_all",
+    "voigt",
 ]
 
 E, NU = 1.0, 0.3
@@ -125,7 +147,7 @@ def kirsch_mesh(n: int = 8, a: float = 1.0, side: float = 5.0, grading: float = 
 def kirsch_solution(n: int = 8, a: float = 1.0, side: float = 5.0, grading: float = 1.6,
                     sigma: float = 1.0, plane: str = "strain",
                     solver: str = "banded", order: int = 1,
-                    serendipity: bool = False) -> Solution:
+                    serendipity: bool = False, recovery: str = "spr") -> Solution:
     """Solve the Kirsch quarter model: symmetry supports, exact tractions outside."""
     mesh = kirsch_mesh(n, a, side, grading, order, serendipity)
     material = Material(E, NU, plane=plane)
@@ -133,24 +155,26 @@ def kirsch_solution(n: int = 8, a: float = 1.0, side: float = 5.0, grading: floa
                                                        kirsch_stress(x, a, sigma), normal))
              for name in ("outer_x", "outer_y")]
     return solve(mesh, material, [Symmetry("symmetry_x"), Symmetry("symmetry_y")], loads,
-                 solver=solver)
+                 solver=solver, recovery=recovery)
 
 
-def _label(mesh: Mesh, n: int) -> str:
-    """``n=16`` for linear cells (the original case names), else ``quad9, n=8, 561 nodes``."""
-    if mesh.cell_type in ("quad", "hexahedron"):
-        return f"n={n}"
-    return f"{mesh.cell_type}, n={n}, {mesh.n} nodes"
+def _label(mesh: Mesh, n: int, recovery: str = "spr") -> str:
+    """``n=16`` for linear cells, else ``quad9, n=8, 561 nodes``; ``, average`` appended
+    for stresses averaged over the cells instead of recovered by SPR."""
+    label = f"n={n}" if mesh.cell_type in ("quad", "hexahedron") else (
+        f"{mesh.cell_type}, n={n}, {mesh.n} nodes")
+    return label if recovery == "spr" else f"{label}, {recovery}"
 
 
 def kirsch(n: int = 16, a: float = 1.0, side: float = 5.0, grading: float = 1.6,
-           order: int = 1, serendipity: bool = False) -> Check:
+           order: int = 1, serendipity: bool = False, recovery: str = "spr") -> Check:
     """The hoop stress σ_xx at the hole edge 90° from the load, against ``3 σ``."""
-    solution = kirsch_solution(n, a, side, grading, order=order, serendipity=serendipity)
+    solution = kirsch_solution(n, a, side, grading, order=order, serendipity=serendipity,
+                               recovery=recovery)
     mesh = solution.mesh
     top = np.intersect1d(mesh.node_sets["hole"], mesh.node_sets["symmetry_x"])
     return Check.of(f"kirsch hoop stress at the hole, 90 deg from the load "
-                    f"({_label(mesh, n)})", solution.stress[top[0], 0], 3.0)
+                    f"({_label(mesh, n, recovery)})", solution.stress[top[0], 0], 3.0)
 
 
 def kirsch_convergence(levels=(8, 16, 32, 64), a: float = 1.0, side: float = 5.0,
@@ -225,7 +249,7 @@ def goodier_mesh(n: int = 6, nr: int = 6, m: int = 3, a: float = 1.0, inner: flo
 def goodier_solution(n: int = 6, nr: int = 6, m: int = 3, a: float = 1.0, inner: float = 2.0,
                      side: float = 5.0, grading: float = 1.5, sigma: float = 1.0,
                      solver: str = "sparse", renumber: bool = False, order: int = 1,
-                     serendipity: bool = False) -> Solution:
+                     serendipity: bool = False, recovery: str = "spr") -> Solution:
     """Solve the Goodier eighth model: symmetry planes, exact tractions on the outer faces."""
     mesh = goodier_mesh(n, nr, m, a, inner, side, grading, order=order,
                         serendipity=serendipity)
@@ -238,7 +262,7 @@ def goodier_solution(n: int = 6, nr: int = 6, m: int = 3, a: float = 1.0, inner:
                                                   goodier_stress(x, a, sigma, NU), normal))
              for label in "xyz"]
     supports = [Symmetry(f"symmetry_{label}") for label in "xyz"]
-    return solve(mesh, Material(E, NU), supports, loads, solver=solver)
+    return solve(mesh, Material(E, NU), supports, loads, solver=solver, recovery=recovery)
 
 
 def goodier(n: int = 6, nr: int = 6, m: int = 3, **options) -> Check:
@@ -246,9 +270,145 @@ def goodier(n: int = 6, nr: int = 6, m: int = 3, **options) -> Check:
     solution = goodier_solution(n, nr, m, **options)
     mesh = solution.mesh
     equator = np.intersect1d(mesh.node_sets["cavity"], mesh.node_sets["symmetry_z"])
-    label = _label(mesh, n).replace(f"n={n}", f"n={n}, nr={nr}")
+    label = _label(mesh, n, options.get("recovery", "spr")).replace(f"n={n}",
+                                                                  f"n={n}, nr={nr}")
     return Check.of(f"goodier max stress on the cavity equator ({label})",
                     solution.stress[equator, 2].max(), goodier_concentration(NU))
+
+
+# -- Lamé ---------------------------------------------------------------------------------
+LAME_RADII = (1.0, 3.0)
+"""Inner and outer radius of the thick cylinder of the validation cases."""
+
+
+def lame_mesh(nr: int = 14, nc: int = 8, a: float = LAME_RADII[0], b: float = LAME_RADII[1],
+              order: int = 1, serendipity: bool = False) -> Mesh:
+    """Half of a thick cylinder's cross-section: two stitched quarter rings.
+
+    :func:`~stitchmesh.shapes.quarter_annulus` with radii `a` and `b` and
+    divisions ``(nr, nc)`` (radial, along each quarter), and its mirror image
+    in x = 0, stitched: ``nr x 2 nc`` cells over the upper half plane.
+
+    Node sets: ``bore`` (r = a), ``outer`` (r = b), ``symmetry_y`` (y = 0, both
+    ends), ``symmetry_x`` (x = 0, the seam between the two rings).
+    """
+    quarter = quarter_annulus((0.0, 0.0), (a, a), (b, b), (nr, nc), name="ring",
+                              order=order, serendipity=serendipity)
+    half = stitch(quarter, quarter.mirrored("x").with_name("ring 2"))
+    sets = half.node_sets
+    return Mesh(half.points, half.cells, half.cell_type,
+                {"bore": sets["inner"], "outer": sets["outer"], "symmetry_y": sets["start"],
+                 "symmetry_x": sets["end"]}, dict(half.cell_sets), "lame")
+
+
+def lame_solution(nr: int = 14, nc: int = 8, a: float = LAME_RADII[0],
+                  b: float = LAME_RADII[1], pressure: float = 1.0, order: int = 1,
+                  serendipity: bool = False, solver: str = "sparse",
+                  recovery: str = "spr") -> Solution:
+    """Solve the half cylinder in plane strain: symmetry on x = 0 and y = 0, the
+    pressure on the bore."""
+    mesh = lame_mesh(nr, nc, a, b, order, serendipity)
+    return solve(mesh, Material(E, NU), [Symmetry("symmetry_x"), Symmetry("symmetry_y")],
+                 [Pressure("bore", pressure)], solver=solver, recovery=recovery)
+
+
+def _lame_label(mesh: Mesh, nr: int, nc: int, recovery: str) -> str:
+    kind = "" if mesh.cell_type == "quad" else f"{mesh.cell_type}, "
+    return f"{kind}{nr}x{2 * nc}, {mesh.n} nodes, {recovery}"
+
+
+def lame_bore_error(solution: Solution, a: float = LAME_RADII[0],
+                    b: float = LAME_RADII[1]) -> float:
+    """The hoop stress at the bore on the seam (σ_xx at (0, a)), relative to the exact one."""
+    mesh = solution.mesh
+    top = np.intersect1d(mesh.node_sets["bore"], mesh.node_sets["symmetry_x"])[0]
+    exact = lame_bore_hoop(a, b)
+    return float(solution.stress[top, 0] - exact) / exact
+
+
+def lame(nr: int = 14, nc: int = 8, order: int = 1, serendipity: bool = False,
+         recovery: str = "spr") -> Check:
+    """The hoop stress at the bore, against ``p (b² + a²) / (b² - a²)`` (1.25 p)."""
+    solution = lame_solution(nr, nc, order=order, serendipity=serendipity, recovery=recovery)
+    top = np.intersect1d(solution.mesh.node_sets["bore"],
+                         solution.mesh.node_sets["symmetry_x"])[0]
+    return Check.of(f"lame hoop stress at the bore "
+                    f"({_lame_label(solution.mesh, nr, nc, recovery)})",
+                    solution.stress[top, 0], lame_bore_hoop(*LAME_RADII))
+
+
+def lame_convergence(levels=((14, 8), (28, 16), (56, 32)), recovery: str = "spr",
+                     order: int = 1) -> tuple[np.ndarray, np.ndarray, Check]:
+    """The error of the hoop stress at the bore under uniform refinement, and its order.
+
+    Returns
+    -------
+    sizes : (k,) float ndarray
+        ``1 / nr``.
+    errors : (k,) float ndarray
+        ``|σ_h - σ| / σ`` at the bore.
+    check : Check
+        The least-squares slope of ``log error`` against ``log size``,
+        against 2 (``"spr"``) or 1 (``"average"``), the orders the two
+        recoveries reach at a boundary with linear cells.
+    """
+    errors = np.array([abs(lame_bore_error(lame_solution(nr, nc, order=order,
+                                                          recovery=recovery)))
+                       for nr, nc in levels])
+    sizes = 1.0 / np.array([nr for nr, _ in levels], dtype=float)
+    slope = np.polyfit(np.log(sizes), np.log(errors), 1)[0]
+    text = ",".join(f"{nr}x{2 * nc}" for nr, nc in levels)
+    kind = "" if order == 1 else "quad9, "
+    return sizes, errors, Check.of(f"lame bore hoop stress error order ({kind}{text}, "
+                                   f"{recovery})", slope, 2.0 if recovery == "spr" else 1.0)
+
+
+# -- effectivity of the error estimate -----------------------------------------------------
+def voigt(tensors: np.ndarray, nu: float | None = None) -> np.ndarray:
+    """(p, d, d) stress tensors as (p, 6) Voigt rows ``xx, yy, zz, xy, yz, xz``.
+
+    In 2D, ``zz = ν (xx + yy)`` (plane strain) when `nu` is given, else 0.
+    """
+    tensors = np.asarray(tensors, dtype=float)
+    out = np.zeros((len(tensors), 6))
+    d = tensors.shape[1]
+    for column, (i, j) in enumerate(((0, 0), (1, 1), (2, 2), (0, 1), (1, 2), (0, 2))):
+        if i < d and j < d:
+            out[:, column] = tensors[:, i, j]
+    if d == 2 and nu is not None:
+        out[:, 2] = nu * (out[:, 0] + out[:, 1])
+    return out
+
+
+def effectivity(solution: Solution, exact_stress) -> tuple[float, float]:
+    """The effectivity index ``η / ‖σ - σ_h‖`` of the solution's ZZ estimate, and the
+    true relative error ``‖σ - σ_h‖ / (‖u_h‖² + ‖σ - σ_h‖²)^½``.
+
+    `exact_stress` maps (p, d) points to (p, 6) Voigt stresses.
+    """
+    error, norm = energy_error(solution.mesh, solution.material, solution.displacement,
+                               exact_stress)
+    return solution.estimate.error / error, error / float(np.hypot(error, norm))
+
+
+def effectivity_checks(recovery: str = "spr") -> list[Check]:
+    """The effectivity index of the ZZ estimate on Kirsch (n = 16), Lamé (14 x 16) and
+    Goodier ((6, 6)), against 1."""
+    a, b = LAME_RADII
+    cases = [
+        ("kirsch, n=16", kirsch_solution(16, solver="sparse", recovery=recovery),
+         lambda x: voigt(kirsch_stress(x, 1.0), NU)),
+        ("lame, 14x16", lame_solution(14, 8, recovery=recovery),
+         lambda x: voigt(lame_stress(x, a, b), NU)),
+        ("goodier, n=6, nr=6", goodier_solution(6, 6, 3, recovery=recovery),
+         lambda x: voigt(goodier_stress(x, 1.0, 1.0, NU))),
+    ]
+    checks = []
+    for name, solution, exact in cases:
+        index, _ = effectivity(solution, exact)
+        checks.append(Check.of(f"ZZ error estimate effectivity index ({name}, {recovery})",
+                               index, 1.0))
+    return checks
 
 
 # -- patch tests -------------------------------------------------------------------------
@@ -473,17 +633,28 @@ QUADRATIC_KIRSCH_N = 8
 
 def run_all(fine: bool = False) -> list[Check]:
     """Every validation case (``fine``: also the finer, slower meshes)."""
-    checks = [kirsch(16)]
-    if fine:
-        checks.append(kirsch(32))
-    for serendipity in (False, True):
-        checks.append(kirsch(QUADRATIC_KIRSCH_N, order=2, serendipity=serendipity))
+    checks = []
+    for recovery in RECOVERIES:
+        checks.append(kirsch(16, recovery=recovery))
+        if fine:
+            checks.append(kirsch(32, recovery=recovery))
+        for serendipity in (False, True):
+            checks.append(kirsch(QUADRATIC_KIRSCH_N, order=2, serendipity=serendipity,
+                                 recovery=recovery))
     checks.append(kirsch_convergence()[2])
     checks.append(kirsch_convergence((4, 8, 16, 32), order=2)[2])
-    checks.append(goodier(6, 6, 3))
-    checks.append(goodier(4, 4, 2, grading=2.0, order=2, serendipity=True))
+    for recovery in RECOVERIES:
+        checks.append(lame(14, 8, recovery=recovery))
+        checks.append(lame(28, 16, recovery=recovery))
+        checks.append(lame(7, 4, order=2, recovery=recovery))
+        checks.append(lame_convergence(recovery=recovery)[2])
+    for recovery in RECOVERIES:
+        checks.append(goodier(6, 6, 3, recovery=recovery))
+        checks.append(goodier(4, 4, 2, grading=2.0, order=2, serendipity=True,
+                              recovery=recovery))
     if fine:
         checks.append(goodier(12, 12, 4, grading=1.5, renumber=True, solver="banded"))
+    checks.extend(effectivity_checks())
     for name, mesh in patch_meshes().items():
         mesh = mesh.with_name(name)
         for kind in ("displacement", "traction", "heat"):
