@@ -18,6 +18,7 @@ from .assembly import (
     facet_load,
     stiffness,
 )
+from .estimate import ErrorEstimate, zz_estimate
 from .problem import (
     ELASTIC_LOADS,
     SUPPORTS,
@@ -29,7 +30,6 @@ from .problem import (
     ThermalMaterial,
     set_cells,
 )
-from .estimate import ErrorEstimate, zz_estimate
 from .recovery import nodal_fluxes, nodal_stresses, von_mises
 from .solvers import SolverReport, solve_system
 

@@ -217,7 +217,8 @@ def nodal_average(mesh: Mesh, at_points: np.ndarray) -> np.ndarray:
 
 def _method(method: str) -> str:
     if method not in RECOVERIES:
-        raise ValueError(f"recovery: expected one of {', '.join(RECOVERIES)}, got {method!r}")
+        raise ParameterError(field="recovery", value=method,
+                             expected=f"one of {', '.join(RECOVERIES)}")
     return method
 
 

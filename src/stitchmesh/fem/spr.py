@@ -19,8 +19,8 @@ the fit is well conditioned at any scale). Each node then takes:
 * a node no valid patch reaches: the value of the fallback (the average of
   the cells' extrapolated values).
 
-A patch is valid when its normal matrix is well conditioned (reciprocal
-condition above :data:`RCOND`): it has enough sample points, not all on a
+A patch is valid when its normal matrix, scaled to a unit diagonal, is well
+conditioned (reciprocal condition above :data:`RCOND`): it has enough sample points, not all on a
 line or a plane. Everything is vectorized: the normal matrices of all patches
 are summed block by block of cells (``np.add.reduceat`` over the cells'
 corners sorted by vertex), solved as one batch, and evaluated at all (patch,
@@ -127,7 +127,7 @@ def patch_recovery(mesh: Mesh, values: np.ndarray, fallback,
     (n, k) float ndarray
     """
     info = cell_type_info(mesh.cell_type)
-    nc, d = info.corners, mesh.dim
+    nc = info.corners
     xi = sample_points(mesh.cell_type)
     values = np.asarray(values, dtype=float)
     m, s, k = values.shape
@@ -158,11 +158,16 @@ def patch_recovery(mesh: Mesh, values: np.ndarray, fallback,
             np.einsum("psi,psj->pij", basis, basis)[order], first, axis=0)
         rhs[where] += np.add.reduceat(
             np.einsum("psi,psk->pik", basis, values[cell])[order], first, axis=0)
+    # equilibrated (unit diagonal) normal matrices: their condition is the patch's own
+    diagonal = np.sqrt(np.einsum("vii->vi", normal))
+    diagonal[diagonal == 0.0] = 1.0
+    normal /= diagonal[:, :, None] * diagonal[:, None, :]
     eig = np.linalg.eigvalsh(normal)
     good = eig[:, 0] > RCOND * eig[:, -1]
     coefficients = np.zeros((mesh.n, t, k))
     if good.any():
-        coefficients[vertex[good]] = np.linalg.solve(normal[good], rhs[good])
+        scaled = np.linalg.solve(normal[good], rhs[good] / diagonal[good][:, :, None])
+        coefficients[vertex[good]] = scaled / diagonal[good][:, :, None]
     valid = np.zeros(mesh.n, dtype=bool)
     valid[vertex[good]] = True
     interior = valid.copy()
