@@ -11,7 +11,7 @@ import pytest
 
 import stitchmesh.io as smio
 from stitchmesh import quadrilateral
-from stitchmesh.cli import SUBCOMMANDS, _progress, main
+from stitchmesh.cli import SUBCOMMANDS, common, main
 from stitchmesh.model import build_model, json_schema, load_model
 from stitchmesh.stitch import Coincidence, join
 
@@ -216,15 +216,15 @@ class _Terminal(io.StringIO):
 
 
 def test_progress_only_on_a_terminal_and_not_quiet():
-    assert not _progress.enabled(False, io.StringIO())
-    assert not _progress.enabled(True, _Terminal())
-    assert _progress.enabled(False, _Terminal())
+    assert not common.enabled(False, io.StringIO())
+    assert not common.enabled(True, _Terminal())
+    assert common.enabled(False, _Terminal())
 
 
 def test_progress_bars_show_after_the_delay(monkeypatch):
-    monkeypatch.setattr(_progress, "DELAY", 0.0)
+    monkeypatch.setattr(common, "DELAY", 0.0)
     stream = _Terminal()
-    progress = _progress.progress_factory(False, stream)
+    progress = common.progress_factory(False, stream)
     with progress("stitching", 3) as bar:
         bar.update(3)
     with progress("renumbering", None):
@@ -233,7 +233,7 @@ def test_progress_bars_show_after_the_delay(monkeypatch):
         time.sleep(0.3)
     text = stream.getvalue()
     assert "stitching" in text and "renumbering" in text
-    silent = _progress.progress_factory(True, stream)
+    silent = common.progress_factory(True, stream)
     with silent("quiet", 2) as bar:
         bar.update(2)
     assert "quiet" not in stream.getvalue()
@@ -249,7 +249,7 @@ def test_renumber_and_info_show_their_stages_on_a_terminal(tmp_path, monkeypatch
 
     mesh = tmp_path / "box.vtu"
     stitchmesh.write(stitchmesh.box(divisions=(3, 3, 3)), mesh)
-    monkeypatch.setattr(_progress, "DELAY", 0.0)
+    monkeypatch.setattr(common, "DELAY", 0.0)
     terminal = _Terminal()
     monkeypatch.setattr("sys.stderr", terminal)
     argv = [a.format(mesh=mesh, out=tmp_path / "out.vtu") for a in command]

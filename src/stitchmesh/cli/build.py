@@ -11,8 +11,6 @@ and every file is written atomically.
 
 from __future__ import annotations
 
-import json
-import sys
 import warnings
 from pathlib import Path
 
@@ -38,38 +36,16 @@ def add_parser(subparsers) -> None:
     parser.set_defaults(func=run)
 
 
-def check_mesh_output(path: Path, what: str = "-o") -> None:
-    """Raise :class:`~stitchmesh.errors.OutputPathError` unless `path`'s extension names a
-    format :mod:`stitchmesh.io` writes."""
-    from ..io import EXTENSIONS
-
-    if path.suffix.lower() not in EXTENSIONS:
-        raise OutputPathError(f"unknown mesh file extension "
-                              f"{path.suffix!r}; expected one of {', '.join(EXTENSIONS)}",
-                              field=what, value=str(path), file=str(path))
-
-
-def json_text(data) -> str:
-    """`data` as indented JSON text with a final newline; NaN and infinity are refused
-    (they are not JSON)."""
-    return json.dumps(data, indent=2, allow_nan=False) + "\n"
-
-
-def print_warnings(command: str, messages) -> None:
-    """One line on stderr per warning."""
-    for message in messages:
-        print(f"stitchmesh {command}: warning: {message}", file=sys.stderr)
-
-
-def library_warnings(caught) -> list[str]:
-    """The messages of the user-facing warnings among `caught` (no deprecations)."""
-    return [str(w.message) for w in caught if issubclass(w.category, UserWarning)]
-
-
 def run(args) -> int:
     from ..io import write
     from ..model import build_model, load_model
-    from ._progress import progress_factory
+    from .common import (
+        check_mesh_output,
+        json_text,
+        library_warnings,
+        print_warnings,
+        progress_factory,
+    )
 
     model = load_model(args.model)
     output = args.output if args.output is not None else model.output

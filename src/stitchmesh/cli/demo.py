@@ -39,7 +39,7 @@ def demo_parts():
 def run(args) -> int:
     from .. import compose, write
     from ..files import check_outputs
-    from .build import check_mesh_output
+    from .common import check_mesh_output
 
     check_mesh_output(args.output)
     check_outputs({"-o": args.output})

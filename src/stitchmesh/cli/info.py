@@ -143,8 +143,7 @@ def format_info(data: dict, path) -> str:
 
 
 def run(args) -> int:
-    from ._progress import progress_factory
-    from .stitch import read_mesh
+    from .common import progress_factory, read_mesh
 
     progress = progress_factory(args.quiet)
     with progress("reading", None):

@@ -82,7 +82,7 @@ def load_mesh(source: Path, quiet: bool = False):
 
         return read(source), None
     from ..model import build_model, load_model
-    from ._progress import progress_factory
+    from .common import progress_factory
 
     result = build_model(load_model(source), progress=progress_factory(quiet))
     if result.renumbered is None:

@@ -48,7 +48,7 @@ def _is_matrix_market(path: Path) -> bool:
 
 def _check_output(args) -> None:
     """A pattern is written as a pattern (``.mtx``), a mesh as a mesh file; never over IN."""
-    from .build import check_mesh_output
+    from .common import check_mesh_output
 
     if _is_matrix_market(args.input):
         if not _is_matrix_market(args.output):
@@ -111,7 +111,7 @@ def _renumber_mesh(args, progress):
 
 
 def run(args) -> int:
-    from ._progress import progress_factory
+    from .common import progress_factory
 
     if args.dofs_per_node is not None and args.dofs_per_node < 1:
         raise ParameterError(field="--dofs-per-node", value=args.dofs_per_node,

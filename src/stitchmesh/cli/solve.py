@@ -53,8 +53,7 @@ def _megabytes(count: int) -> str:
 def run(args) -> int:
     from ..fem.modelfile import load_problem, solve_problem
     from ..fem.output import write_solution
-    from ._progress import progress_factory
-    from .build import json_text
+    from .common import json_text, progress_factory
 
     _check_output(args.output, args.model)
     progress = progress_factory(args.quiet)

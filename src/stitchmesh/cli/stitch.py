@@ -16,7 +16,7 @@ from __future__ import annotations
 import warnings
 from pathlib import Path
 
-from ..errors import MeshFileError, ParameterError
+from ..errors import ParameterError
 
 
 def add_parser(subparsers) -> None:
@@ -38,38 +38,18 @@ def add_parser(subparsers) -> None:
     parser.set_defaults(func=run)
 
 
-def read_mesh(path: Path):
-    """Read a mesh file of any format meshio reads (see the module docstring)."""
-    import tempfile
-
-    from ..io import EXTENSIONS, read
-
-    path = Path(path)
-    if path.suffix.lower() in EXTENSIONS:
-        return read(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"{str(path)!r}: no such file")
-    import meshio
-
-    try:
-        data = meshio.read(str(path))
-    except Exception as error:  # meshio raises many kinds on unknown or malformed files
-        raise MeshFileError(f"{str(path)!r}: cannot read it with meshio: "
-                            f"{type(error).__name__}: {error}") from error
-    if len(data.points) == 0 or not data.cells:
-        raise MeshFileError(f"{str(path)!r}: meshio found no points or no cells in it")
-    with tempfile.TemporaryDirectory() as directory:
-        converted = Path(directory) / f"{path.stem}.vtu"
-        meshio.Mesh(data.points, data.cells).write(str(converted))
-        return read(converted).with_name(path.stem)
-
-
 def run(args) -> int:
     from ..files import check_outputs, output_transaction, write_text
     from ..io import write
     from ..stitch import compose
-    from ._progress import progress_factory
-    from .build import check_mesh_output, json_text, library_warnings, print_warnings
+    from .common import (
+        check_mesh_output,
+        json_text,
+        library_warnings,
+        print_warnings,
+        progress_factory,
+        read_mesh,
+    )
 
     if len(args.inputs) < 2:
         raise ParameterError(f"expected at least two mesh files to stitch, got {len(args.inputs)}")

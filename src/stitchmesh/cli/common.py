@@ -1,0 +1,150 @@
+"""What the subcommands share: progress bars, output checks, reading meshes, JSON, warnings.
+
+Progress bars (tqdm on stderr) appear only for a stage that lasts longer than
+:data:`DELAY` seconds, only when stderr is a terminal, and never with the
+global ``--quiet`` flag. :func:`progress_factory` returns the
+``progress(desc, total)`` callable that :func:`stitchmesh.model.build_model`
+takes: a context manager whose value has ``update(n=1)``; ``unit`` (default
+``"subarea"``) names what ``total`` counts. A stage with ``total=None``
+(renumbering, writing) is one opaque call; its bar shows the elapsed time,
+refreshed by a background thread.
+
+:func:`read_mesh` reads a mesh file of any format meshio reads: the formats of
+:mod:`stitchmesh.io` directly, others converted through meshio (cells and
+points only, no named sets).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import threading
+from contextlib import contextmanager
+from pathlib import Path
+
+from ..errors import MeshFileError, OutputPathError
+
+DELAY = 1.0
+"""Seconds a stage must last before its bar is shown."""
+
+_REFRESH = 0.25
+
+
+def enabled(quiet: bool = False, stream=None) -> bool:
+    """Whether bars are shown: not `quiet` and `stream` (default stderr) is a terminal."""
+    stream = sys.stderr if stream is None else stream
+    isatty = getattr(stream, "isatty", None)
+    return not quiet and bool(isatty and isatty())
+
+
+class _Null:
+    def update(self, n: int = 1) -> None:
+        pass
+
+
+@contextmanager
+def _bar(desc: str, total: int | None, stream, unit: str):
+    from tqdm import tqdm
+
+    if total is not None:
+        with tqdm(total=total, desc=desc, delay=DELAY, leave=False, file=stream,
+                  unit=unit, dynamic_ncols=True) as bar:
+            yield bar
+        return
+    bar = tqdm(total=None, desc=desc, delay=DELAY, leave=False, file=stream,
+               bar_format="{desc}: {elapsed}", dynamic_ncols=True)
+    stop = threading.Event()
+
+    def refresh():
+        if stop.wait(DELAY):
+            return
+        while not stop.is_set():
+            bar.refresh()
+            stop.wait(_REFRESH)
+
+    thread = threading.Thread(target=refresh, daemon=True)
+    thread.start()
+    try:
+        yield _Null()
+    finally:
+        stop.set()
+        thread.join()
+        bar.close()
+
+
+def progress_factory(quiet: bool = False, stream=None):
+    """The ``progress(desc, total)`` callable for :func:`~stitchmesh.model.build_model`.
+
+    Parameters
+    ----------
+    quiet : bool
+        The global ``--quiet`` flag: no bars at all.
+    stream : file, optional
+        Where bars go, default ``sys.stderr``; bars are off unless it is a terminal.
+    """
+    stream = sys.stderr if stream is None else stream
+    if not enabled(quiet, stream):
+        @contextmanager
+        def silent(desc: str, total: int | None = None, unit: str = "subarea"):
+            yield _Null()
+
+        return silent
+
+    def progress(desc: str, total: int | None = None, unit: str = "subarea"):
+        return _bar(desc, total, stream, unit)
+
+    return progress
+
+
+def check_mesh_output(path: Path, what: str = "-o") -> None:
+    """Raise :class:`~stitchmesh.errors.OutputPathError` unless `path`'s extension names a
+    format :mod:`stitchmesh.io` writes."""
+    from ..io import EXTENSIONS
+
+    if path.suffix.lower() not in EXTENSIONS:
+        raise OutputPathError(f"unknown mesh file extension "
+                              f"{path.suffix!r}; expected one of {', '.join(EXTENSIONS)}",
+                              field=what, value=str(path), file=str(path))
+
+
+def json_text(data) -> str:
+    """`data` as indented JSON text with a final newline; NaN and infinity are refused
+    (they are not JSON)."""
+    return json.dumps(data, indent=2, allow_nan=False) + "\n"
+
+
+def print_warnings(command: str, messages) -> None:
+    """One line on stderr per warning."""
+    for message in messages:
+        print(f"stitchmesh {command}: warning: {message}", file=sys.stderr)
+
+
+def library_warnings(caught) -> list[str]:
+    """The messages of the user-facing warnings among `caught` (no deprecations)."""
+    return [str(w.message) for w in caught if issubclass(w.category, UserWarning)]
+
+
+def read_mesh(path: Path):
+    """Read a mesh file of any format meshio reads (see the module docstring)."""
+    import tempfile
+
+    from ..io import EXTENSIONS, read
+
+    path = Path(path)
+    if path.suffix.lower() in EXTENSIONS:
+        return read(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"{str(path)!r}: no such file")
+    import meshio
+
+    try:
+        data = meshio.read(str(path))
+    except Exception as error:  # meshio raises many kinds on unknown or malformed files
+        raise MeshFileError(f"{str(path)!r}: cannot read it with meshio: "
+                            f"{type(error).__name__}: {error}") from error
+    if len(data.points) == 0 or not data.cells:
+        raise MeshFileError(f"{str(path)!r}: meshio found no points or no cells in it")
+    with tempfile.TemporaryDirectory() as directory:
+        converted = Path(directory) / f"{path.stem}.vtu"
+        meshio.Mesh(data.points, data.cells).write(str(converted))
+        return read(converted).with_name(path.stem)
