@@ -157,3 +157,75 @@ def test_schema_piped_into_head_is_quiet():
                           env=environment(), capture_output=True, text=True, timeout=60)
     assert done.stdout == "{\n"
     assert done.stderr == ""
+
+
+# -- item 5: sizes refused before allocation ---------------------------------------------------
+BOX = """[[subarea]]
+shape = "box"
+size = [1, 1, 1]
+divisions = {divisions}
+"""
+EXTRUSION = """[[subarea]]
+shape = "extrude"
+height = 1
+layers = 100000000
+[subarea.section]
+shape = "quadrilateral"
+vertices = [[0, 0], [1, 0], [1, 1], [0, 1]]
+divisions = [2, 2]
+"""
+
+
+@pytest.mark.parametrize("text, where", [
+    (BOX.format(divisions="[9223372036854775807, 1, 1]"), ":4: subarea[1].divisions:"),
+    (EXTRUSION, ":4: subarea[1].layers:"),
+])
+def test_a_model_too_large_is_refused_at_once(tmp_path, text, where):
+    (tmp_path / "big.toml").write_text(text)
+    start = time.monotonic()
+    status, _, err = run_cli("build", "big.toml", "-o", "out.vtu", cwd=tmp_path)
+    line = assert_clean_error(status, err, match=where)
+    assert "more than the limit" in line and "needs about" in line
+    assert time.monotonic() - start < 30
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["big.toml"]
+
+
+@pytest.mark.slow
+def test_a_200_cubed_box_builds(tmp_path):
+    (tmp_path / "box.toml").write_text(BOX.format(divisions="[200, 200, 200]"))
+    status, out, err = run_cli("build", "box.toml", "-o", "box.vtu", cwd=tmp_path, timeout=3600)
+    assert status == 0, err
+    assert "m = 8000000 elements" in out
+
+
+@pytest.mark.parametrize("text, words", [
+    ("%%MatrixMarket matrix coordinate pattern symmetric\n200000000 200000000 3\n2 1\n3 2\n5 4\n",
+     "more than the limit"),
+    ("%%MatrixMarket matrix array real general\n200000 200000\n1\n", "more than the limit"),
+    ("%%MatrixMarket matrix coordinate pattern general\n3 3 1\n99999999999999999999 1\n",
+     "Integer out of range"),
+    ("%%MatrixMarket matrix coordinate pattern general\n0 0 0\n", "no rows"),
+    ("", "not a readable MatrixMarket file"),
+])
+def test_a_bad_or_huge_pattern_is_refused_from_its_header(tmp_path, text, words):
+    (tmp_path / "x.mtx").write_text(text)
+    start = time.monotonic()
+    status, _, err = run_cli("renumber", "x.mtx", "-o", "y.mtx", cwd=tmp_path)
+    assert_clean_error(status, err, match=words)
+    assert time.monotonic() - start < 30
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["x.mtx"]
+
+
+def test_plot_refuses_a_huge_resolution_and_numbers_on_a_large_mesh(tmp_path):
+    pytest.importorskip("matplotlib")
+    (tmp_path / "sq.toml").write_text(
+        '[[subarea]]\nshape = "quadrilateral"\nvertices = [[0, 0], [1, 0], [1, 1], [0, 1]]\n'
+        'divisions = [100, 100]\n')
+    assert run_main("build", tmp_path / "sq.toml", "-o", tmp_path / "sq.vtu")[0] == 0
+    for option, words in [(["--dpi", "100000"], "--dpi"), (["--dpi", "0"], "--dpi"),
+                          (["--numbers"], "node numbers")]:
+        start = time.monotonic()
+        status, _, err = run_cli("plot", "sq.vtu", "-o", "sq.png", *option, cwd=tmp_path)
+        assert_clean_error(status, err, match=words)
+        assert time.monotonic() - start < 60
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["sq.toml", "sq.vtu"]

@@ -21,8 +21,10 @@ __all__ = [
     "BYTES_PER_CELL_NODE",
     "BYTES_PER_MATRIX_ENTRY",
     "BYTES_PER_MATRIX_ROW",
+    "MAX_GRADING_RATIO",
     "MAX_NUMBERED_NODES",
     "MAX_PIXELS",
+    "MAX_PIXEL_SIDE",
     "check_memory",
     "check_mesh_size",
     "format_bytes",
@@ -34,13 +36,19 @@ BYTES_PER_CELL_NODE = 80
 hexahedra) peaks at 0.61 GB in ``stitchmesh build`` (76 bytes per cell node),
 a 200³ box at 3.4 GB while meshing."""
 
-BYTES_PER_MATRIX_ROW = 120
+BYTES_PER_MATRIX_ROW = 200
 """Peak bytes per row of renumbering a sparsity pattern (degrees, levels,
-permutations and CSR row pointers, several of each)."""
+permutations and CSR row pointers, several of each): a 2 000 000-row pattern
+with 3 entries peaks at 0.52 GB in ``stitchmesh renumber``."""
 
 BYTES_PER_MATRIX_ENTRY = 64
 """Peak bytes per stored entry of renumbering a sparsity pattern (COO and CSR
 copies of both triangles)."""
+
+MAX_GRADING_RATIO = 1e12
+"""Largest ratio of the largest to the smallest element a grading may make along one
+direction: beyond it the smallest elements vanish next to the coordinates (and
+``grading ** divisions`` soon overflows to infinity)."""
 
 MAX_PIXELS = 2**28
 """Most pixels of a raster picture (268 M, e.g. 16384 x 16384): 1 GB of RGBA."""
@@ -48,9 +56,9 @@ MAX_PIXELS = 2**28
 MAX_PIXEL_SIDE = 2**16 - 1
 """Most pixels along a side of a raster picture (the limit of the Agg renderer)."""
 
-MAX_NUMBERED_NODES = 20_000
-"""Most node numbers a picture draws: each is a text object, and 20 000 take
-about ten seconds."""
+MAX_NUMBERED_NODES = 5_000
+"""Most node numbers a picture draws: each is a text object placed clear of its
+edges; 10 201 (a 100 x 100 quadrilateral) take 27 s of CPU time."""
 
 
 def memory_limit() -> int:

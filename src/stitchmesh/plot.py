@@ -32,13 +32,16 @@ from 1); ``number_base=1`` shows the paper's numbering.
 
 from __future__ import annotations
 
+import math
+from numbers import Real
 from pathlib import Path
 
 import numpy as np
 
 from .cells import cell_type_info
-from .errors import ParameterError, ParameterTypeError
+from .errors import ParameterError, ParameterTypeError, ResourceError
 from .files import atomic_output
+from .limits import MAX_NUMBERED_NODES, MAX_PIXEL_SIDE, MAX_PIXELS
 from .mesh import Mesh
 from .topology import boundary_facets, node_adjacency
 
@@ -428,6 +431,12 @@ def _draw_numbers_2d(ax, xy: np.ndarray, edges: np.ndarray, number_base: int, fo
 def _auto_numbers(numbers, mesh: Mesh) -> bool:
     if numbers is None:
         return not _drawn_in_3d(mesh) and mesh.n <= AUTO_NUMBERS_MAX_NODES
+    if numbers and mesh.n > MAX_NUMBERED_NODES:
+        raise ResourceError(
+            f"{mesh.n:,} node numbers would take minutes to draw and could not be read; "
+            f"expected a mesh of at most {MAX_NUMBERED_NODES:,} nodes (draw it without "
+            "numbers, or a part of it)", field="numbers", estimate=mesh.n,
+            limit=MAX_NUMBERED_NODES)
     return bool(numbers)
 
 
@@ -1026,6 +1035,28 @@ def _tight_bbox(figure, pad: float):
     return box.padded(pad)
 
 
+def _check_resolution(figure, dpi, file_format: str) -> None:
+    """Refuse a `dpi` that is not a positive number, or that makes a raster too large."""
+    if isinstance(dpi, bool) or not isinstance(dpi, Real) or not (
+            math.isfinite(dpi) and dpi > 0):
+        raise ParameterError(field="dpi", value=dpi, expected="a positive number")
+    if file_format != "png":
+        return
+    width, height = (float(v) * dpi for v in figure.get_size_inches())
+    pixels = width * height
+    if max(width, height) > MAX_PIXEL_SIDE or pixels > MAX_PIXELS:
+        raise ResourceError(
+            f"{dpi:g} dots per inch make a picture of {width:.0f} x {height:.0f} pixels; "
+            f"expected at most {MAX_PIXEL_SIDE} along a side and {MAX_PIXELS:,} in all "
+            f"(at most about {_largest_dpi(figure):.0f} dpi for this figure)",
+            field="dpi", value=dpi, estimate=pixels, limit=MAX_PIXELS)
+
+
+def _largest_dpi(figure) -> float:
+    width, height = (float(v) for v in figure.get_size_inches())
+    return min(MAX_PIXEL_SIDE / max(width, height), math.sqrt(MAX_PIXELS / (width * height)))
+
+
 def save_figure(figure, path, *, dpi: float = _DPI, colors: int | None = None,
                 **savefig_kwargs) -> Path:
     """Write a figure to a PNG, SVG or PDF file atomically.
@@ -1057,9 +1088,13 @@ def save_figure(figure, path, *, dpi: float = _DPI, colors: int | None = None,
 
     Raises
     ------
-    ValueError
-        If the extension is not one of ``.png``, ``.svg``, ``.pdf``.
-    FileNotFoundError
+    ParameterError
+        If the extension is not one of ``.png``, ``.svg``, ``.pdf``, or `dpi`
+        is not a positive number.
+    ResourceError
+        If `dpi` makes a PNG larger than :data:`stitchmesh.limits.MAX_PIXELS`
+        pixels (or :data:`~stitchmesh.limits.MAX_PIXEL_SIDE` along a side).
+    OutputPathError
         If the directory does not exist.
     """
     _matplotlib()
@@ -1073,6 +1108,7 @@ def save_figure(figure, path, *, dpi: float = _DPI, colors: int | None = None,
                                or int(colors) != colors):
         raise ParameterError(f"colors: expected an integer in [2, 256] for a .png file, got "
                              f"{colors!r} for {str(path)!r}")
+    _check_resolution(figure, dpi, file_format)
     savefig_kwargs.setdefault("pad_inches", 0.08)
     with atomic_output(path) as output:
         if "bbox_inches" not in savefig_kwargs:

@@ -64,6 +64,22 @@ def _check_output(path: Path, source: Path) -> None:
     check_outputs({"-o": path}, inputs=[source])
 
 
+def _check_dpi(dpi: float) -> None:
+    """Refuse at once a resolution that no figure could be drawn at (before the drawing)."""
+    import math
+
+    from ..errors import ParameterError, ResourceError
+    from ..limits import MAX_PIXEL_SIDE
+
+    if not (math.isfinite(dpi) and dpi > 0):
+        raise ParameterError(field="--dpi", value=dpi, expected="a positive number")
+    if dpi > MAX_PIXEL_SIDE:
+        raise ResourceError(f"{dpi:g} dots per inch make a picture of more than {MAX_PIXEL_SIDE} "
+                            "pixels along a side from every figure of an inch or more; "
+                            "expected a few hundred", field="--dpi", value=dpi,
+                            estimate=dpi, limit=MAX_PIXEL_SIDE)
+
+
 def load_mesh(source: Path, quiet: bool = False):
     """The mesh to draw and, for a model file, the mesh before renumbering.
 
@@ -106,6 +122,7 @@ def run(args) -> int:
         print(f"stitchmesh plot: error: {error}", file=sys.stderr)
         return EXIT_FAILURE
     _check_output(args.output, args.source)
+    _check_dpi(args.dpi)
     mesh, stitched = load_mesh(args.source, args.quiet)
     style = {} if args.color_by is None else {"color_by": _COLOR_BY[args.color_by]}
     if args.sparsity or args.renumbering:

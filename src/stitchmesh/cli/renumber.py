@@ -15,7 +15,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from ..errors import MeshFileError, OutputPathError, ParameterError
+from ..errors import InputError, MeshFileError, OutputPathError, ParameterError
 from ..files import atomic_output, check_outputs
 
 _SHOWN_CANDIDATES = 12
@@ -69,6 +69,18 @@ def _write_matrix(path: Path, matrix, field: str, symmetry: str, comment: str) -
         scipy.io.mmwrite(stream, matrix, comment=comment, field=field, symmetry=symmetry)
 
 
+def _check_pattern_size(path: Path, rows: int, columns: int, entries: int, layout: str) -> None:
+    """Refuse, from the header alone, a pattern that is empty or too large to renumber here."""
+    from ..limits import BYTES_PER_MATRIX_ENTRY, BYTES_PER_MATRIX_ROW, check_memory
+
+    if rows == 0 or columns == 0:
+        raise MeshFileError(f"the matrix is {rows} x {columns}: there are no rows to renumber",
+                            file=path)
+    stored = rows * columns if layout != "coordinate" else entries
+    check_memory(rows * BYTES_PER_MATRIX_ROW + 2 * stored * BYTES_PER_MATRIX_ENTRY,
+                 f"renumbering a {rows:,} x {columns:,} pattern with {stored:,} entries")
+
+
 def _renumber_matrix(args, progress):
     import scipy.io
     import scipy.sparse as sp
@@ -79,10 +91,13 @@ def _renumber_matrix(args, progress):
         raise FileNotFoundError(f"{str(args.input)!r}: no such file")
     try:
         with progress("reading", None):
-            _, _, _, layout, field, symmetry = scipy.io.mminfo(args.input)
+            rows, columns, entries, layout, field, symmetry = scipy.io.mminfo(args.input)
+            _check_pattern_size(args.input, rows, columns, entries, layout)
             matrix = scipy.io.mmread(args.input)
-    except (OSError, ValueError, TypeError) as error:
-        raise MeshFileError(f"{str(args.input)!r}: not a readable MatrixMarket file ({error})") \
+    except (OSError, ValueError, TypeError, OverflowError) as error:
+        if isinstance(error, InputError):
+            raise
+        raise MeshFileError(f"not a readable MatrixMarket file ({error})", file=args.input) \
             from None
     if layout != "coordinate":
         matrix = sp.csr_matrix(matrix)

@@ -25,6 +25,7 @@ import numpy as np
 
 from ..cells import cell_type_info
 from ..errors import ParameterError
+from ..limits import MAX_GRADING_RATIO, check_mesh_size
 from ..mesh import Mesh
 
 __all__ = [
@@ -34,6 +35,7 @@ __all__ = [
     "check_order",
     "check_points",
     "check_positive",
+    "check_size",
     "coons_patch",
     "drop_centres",
     "finish_order",
@@ -62,6 +64,17 @@ def check_divisions(value, count: int, name: str = "divisions") -> tuple[int, ..
         what = "a positive integer" if count == 1 else f"{count} positive integers"
         raise ParameterError(f"expected {what}, got {_show(value)}", field=name)
     return tuple(int(d) for d in items)
+
+
+def check_size(cells: int, dim: int, order: int, what: str, field: str = "divisions") -> None:
+    """Refuse, before anything is allocated, a mesh of `cells` cells that cannot fit in memory.
+
+    Raises
+    ------
+    ResourceError
+        With the estimate and the limit (see :mod:`stitchmesh.limits`).
+    """
+    check_mesh_size(cells, (order + 1) ** dim, what, field=field)
 
 
 def check_grading(value, count: int, name: str = "grading") -> tuple[float, ...]:
@@ -137,6 +150,11 @@ def _show(value) -> str:
     return repr(value)
 
 
+def _power_of_ten(natural_log: float) -> str:
+    exponent = natural_log / np.log(10.0)
+    return f"{10 ** (exponent % 1):.3g}e{int(exponent // 1)}"
+
+
 # -- spacings and maps -------------------------------------------------------------------
 def spacing(divisions: int, grading: float = 1.0) -> np.ndarray:
     """Parameters of the nodes along one grid direction.
@@ -159,6 +177,13 @@ def spacing(divisions: int, grading: float = 1.0) -> np.ndarray:
     if grading == 1.0:
         t = np.linspace(0.0, 1.0, divisions + 1)
     else:
+        spread = (divisions - 1) * abs(np.log(grading))
+        if spread > np.log(MAX_GRADING_RATIO):
+            raise ParameterError(
+                f"{grading:g} over {divisions} divisions makes the largest element "
+                f"{_power_of_ten(spread)} times the smallest; expected at most "
+                f"{MAX_GRADING_RATIO:g} (a grading closer to 1, or fewer divisions)",
+                field="grading", value=grading)
         sizes = grading ** np.arange(divisions, dtype=float)
         t = np.concatenate([[0.0], np.cumsum(sizes)]) / sizes.sum()
     t[-1] = 1.0

@@ -6,7 +6,14 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..mesh import Mesh
-from ._grid import check_divisions, check_grading, check_order, check_points, node_parameters
+from ._grid import (
+    check_divisions,
+    check_grading,
+    check_order,
+    check_points,
+    check_size,
+    node_parameters,
+)
 
 __all__ = ["line", "polyline"]
 
@@ -81,6 +88,7 @@ def polyline(points, divisions, grading=None, name: str = "polyline", *, order: 
 
     gradings = check_grading(grading, segments)
     order, _ = check_order(order, serendipity)
+    check_size(sum(counts), 1, order, "a polyline")
     if (np.linalg.norm(np.diff(array, axis=0), axis=1) == 0).any():
         raise ParameterError("consecutive points must differ", field="points")
     pieces = [

@@ -13,6 +13,7 @@ from ._grid import (
     check_order,
     check_points,
     check_positive,
+    check_size,
     coons_patch,
     finish_order,
     node_parameters,
@@ -64,6 +65,7 @@ def quadrilateral(vertices, divisions, grading=None, name: str = "quadrilateral"
     nx, ny = check_divisions(divisions, 2)
     gx, gy = check_grading(grading, 2)
     order, serendipity = check_order(order, serendipity)
+    check_size(nx * ny, 2, order, "a quadrilateral")
     edge = np.roll(vertices, -1, axis=0) - vertices
     following = np.roll(edge, -1, axis=0)
     turn = edge[:, 0] * following[:, 1] - edge[:, 1] * following[:, 0]
@@ -209,6 +211,7 @@ def notched_rectangle(width, height, notch_radii, divisions, center=None, gradin
     (ratio,) = check_grading(grading, 1)
     origin = check_points(origin, (2,), "origin")
     order, serendipity = check_order(order, serendipity)
+    check_size((nx + 2 * ny) * nr, 2, order, "a notched rectangle")
     xc = 0.5 * width if center is None else _scalar(center, "center")
     if not 0.0 <= xc <= width:
         raise ParameterError(field="center", value=xc,
@@ -331,6 +334,7 @@ def quarter_annulus(center, inner_radii, outer_radii, divisions, grading=None,
     nr, nc = check_divisions(divisions, 2)
     (ratio,) = check_grading(grading, 1)
     order, serendipity = check_order(order, serendipity)
+    check_size(nr * nc, 2, order, "a quarter annulus")
     radii = inner + node_parameters(nr, ratio, order)[:, None] * (outer - inner)  # (., 2)
     grid = center + radii[:, None, :] * _quarter_directions(nc, order)[None, :, :]
     mesh = block_mesh(grid, name, {"i0": "inner", "i1": "outer", "j0": "start", "j1": "end"},
@@ -425,6 +429,7 @@ def quarter_ellipse(center, radii, divisions, grading=None, name: str = "quarter
     nx, ny, nr = check_divisions(divisions, 3)
     (ratio,) = check_grading(grading, 1)
     order, serendipity = check_order(order, serendipity)
+    check_size(nx * ny + nr * (nx + ny), 2, order, "a quarter ellipse")
     if core is None:
         rho = float(np.clip(1.0 / (1.0 + nr * _HALF_PI / (nx + ny)), 0.35, 0.75))
     else:

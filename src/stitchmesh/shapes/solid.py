@@ -17,6 +17,7 @@ from ._grid import (
     check_order,
     check_points,
     check_positive,
+    check_size,
     finish_order,
     node_parameters,
     with_side_facets,
@@ -68,6 +69,7 @@ def box(origin=(0.0, 0.0, 0.0), size=(1.0, 1.0, 1.0), divisions=(1, 1, 1), gradi
     counts = check_divisions(divisions, 3)
     gradings = check_grading(grading, 3)
     order, serendipity = check_order(order, serendipity)
+    check_size(counts[0] * counts[1] * counts[2], 3, order, "a box")
     axes = [o + s * node_parameters(d, g, order)
             for o, s, d, g in zip(origin, size, counts, gradings, strict=True)]
     grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
@@ -200,6 +202,7 @@ def box_with_spherical_notch(size, radius, divisions, grading=None,
     n, nr = check_divisions(divisions, 2)
     (ratio,) = check_grading(grading, 1)
     order, serendipity = check_order(order, serendipity)
+    check_size(3 * n * n * nr, 3, order, "a box with a spherical notch")
     limit = MAX_NOTCH_FRACTION * float(size.min())
     if radius >= limit:
         raise ParameterError(
@@ -300,6 +303,7 @@ def extrude(mesh2d: Mesh, height, layers, grading=None, name: str | None = None)
     (ratio,) = check_grading(grading, 1)
     order = cell_type_info(mesh2d.cell_type).order
     n2d, m2d = mesh2d.n, mesh2d.m
+    check_size(m2d * nz, 3, order, "an extrusion", field="layers")
     z = height * node_parameters(nz, ratio, order)
     levels = len(z)
     points = np.empty((levels, n2d, 3))
