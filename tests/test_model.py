@@ -323,10 +323,11 @@ BAD_MODELS = {
                       "subarea[2]: missing key 'vertices', required by shape 'quadrilateral'"),
     "missing_subarea": ('[model]\nname = "empty"\n', None,
                         "no [[subarea]] table: a model needs at least one subarea"),
-    "wrong_type": (BASE.replace("divisions = [2, 2]", 'divisions = "2x2"'), 14,
-                   "subarea[2].divisions: expected an array of integers, got '2x2' (a string)"),
-    "wrong_type_model_option": (BASE.replace('name = "L"', 'name = "L"\neps = "small"'), 3,
-                                "model.eps: expected a number, got 'small' (a string)"),
+    "wrong_type": (BASE.replace("divisions = [2, 2]", 'divisions = { n = 2 }'), 14,
+                   "subarea[2].divisions: expected an array of integers, got {'n': 2} (a "
+                   "table)"),
+    "wrong_type_model_option": (BASE.replace('name = "L"', 'name = "L"\neps = true'), 3,
+                                "model.eps: expected a number, got True (a boolean)"),
     "bad_value": (NOTCHED, 7, "subarea[1].divisions: expected 3 positive integers, "
                               "got [4, 0, 2] (subarea 'web')"),
     "unknown_shape": (BASE.replace('shape = "quadrilateral"\nname = "web"',

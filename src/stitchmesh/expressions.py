@@ -396,7 +396,7 @@ class Expression:
                 self._fail(ExpressionSyntaxError, f"function {node[1]!r} needs arguments in "
                                                   "parentheses", position)
             if node[1] not in values:
-                known = ", ".join(sorted(values)) or "none"
+                known = ", ".join(values) or "none"
                 self._fail(UnknownNameError, f"unknown name {node[1]!r}"
                            f"{_suggest(node[1], [*values, *CONSTANTS])} (parameters: {known})",
                            position)

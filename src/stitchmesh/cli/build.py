@@ -14,7 +14,7 @@ from __future__ import annotations
 import warnings
 from pathlib import Path
 
-from ..errors import OutputPathError
+from ..errors import InputError, OutputPathError
 from ..files import check_outputs, output_transaction, write_text
 
 
@@ -33,7 +33,23 @@ def add_parser(subparsers) -> None:
                         help="keep the numbering of the stitching (Theorem 2)")
     parser.add_argument("--json", action="store_true",
                         help="print the JSON report instead of the table")
+    parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                        dest="parameters",
+                        help="give a parameter of the model's [parameters] a new value "
+                             "(a number or an expression); repeatable")
     parser.set_defaults(func=run)
+
+
+def parameter_overrides(items) -> dict[str, str]:
+    """``{NAME: VALUE}`` from the ``NAME=VALUE`` strings of ``--set``."""
+    overrides = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        if not sep or not name.strip() or not value.strip():
+            raise InputError(f"expected NAME=VALUE (e.g. hole_d=0.5), got {item!r}",
+                             field="--set", value=item)
+        overrides[name.strip()] = value.strip()
+    return overrides
 
 
 def run(args) -> int:
@@ -47,8 +63,9 @@ def run(args) -> int:
         progress_factory,
     )
 
-    model = load_model(args.model)
-    output = args.output if args.output is not None else model.output
+    model = load_model(args.model, parameters=parameter_overrides(args.parameters),
+                       output=args.output)
+    output = model.output
     if output is None:
         raise OutputPathError(f"{str(args.model)!r}: no output file: give -o OUT or "
                               "output = \"...\" in [model]")

@@ -38,7 +38,6 @@ import difflib
 import math
 import os
 import re
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -353,12 +352,9 @@ def load_problem(path, *, renumber: bool | None = None, progress=None):
     from ..model import build_model, parse_model, read_model_text
 
     path, text = read_model_text(path)
-    try:
-        tables = tomllib.loads(text)
-    except tomllib.TOMLDecodeError:
-        tables = None  # parse_model reports it with its line
     model = parse_model(text, source=str(path), directory=path.parent, default_name=path.stem)
-    problem = parse_problem({k: tables[k] for k in PROBLEM_TABLES if k in tables},
+    # the tables as parse_model read them, with the expressions of [parameters] evaluated
+    problem = parse_problem({k: v for k, v in model.reserved.items() if k in PROBLEM_TABLES},
                             model.source, text)
     build = build_model(model, renumber=renumber, progress=progress)
     return build, problem

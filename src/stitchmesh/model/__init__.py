@@ -38,7 +38,8 @@ describe the finite element problem: ``build`` keeps them aside and
 
 The package has one module per step: :mod:`.spec` (the vocabulary: shapes,
 parameters, transforms, options), :mod:`.locate` (the line of a field),
-:mod:`.values` (type checks of TOML values), :mod:`.parse` (text to
+:mod:`.values` (type checks of TOML values), :mod:`.parameters` (the
+``[parameters]`` and the expressions in numeric fields), :mod:`.parse` (text to
 :class:`Model`), :mod:`.build` (:class:`Model` to mesh) and :mod:`.schema`
 (the JSON Schema).
 """

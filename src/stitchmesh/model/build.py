@@ -175,7 +175,7 @@ class BuildResult:
         ``m``, ``cell_type``, ``dofs_per_node``, ``renumbered``, ``method``,
         ``bandwidth_before``, ``bandwidth_after``, ``half_bandwidth_before``,
         ``half_bandwidth_after``, ``profile_before``, ``profile_after``,
-        ``conformity``, ``warnings``.
+        ``conformity``, ``warnings``, ``parameters`` (name: value used).
         """
         report = self.report.to_dict()
         renumbered = self.renumbered
@@ -196,6 +196,7 @@ class BuildResult:
             "profile_after": self.after["profile"],
             "conformity": self.conformity.to_dict(),
             "warnings": list(self.warnings),
+            "parameters": dict(self.model.parameters),
         }
 
 

@@ -59,8 +59,8 @@ class Locator:
         if not parts:
             return None
         top, index = parts[0]
-        if top == "model":
-            found = self._table("model")
+        if top in ("model", "parameters", "material"):
+            found = self._table(top)
             if found is None:
                 return None
             start, _, own_end = found

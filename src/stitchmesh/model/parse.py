@@ -12,7 +12,9 @@ from pathlib import Path
 from types import MappingProxyType
 
 from ..errors import ModelError
+from ..paths import UnsafePathError, resolve_inside
 from .locate import Locator
+from .parameters import read_parameters, substitute, substitute_problem
 from .spec import MODEL_OPTIONS, RESERVED_TABLES, SHAPES, SUBAREA_KEYS, TRANSFORMS, renumber_methods
 from .values import describe, show, suggest, type_problem
 
@@ -81,12 +83,16 @@ class Model:
     method : str or None
         Renumbering method, ``None`` for the default of :mod:`stitchmesh.renumber`.
     output : pathlib.Path or None
-        Resolved against the model file's directory.
+        ``[model] output`` joined to the model file's folder (it lies inside
+        it), or the path the caller gave instead.
     description : str
     reserved : mapping
-        The raw ``material``, ``support`` and ``load`` tables.
+        The ``material``, ``support`` and ``load`` tables as read, with their
+        expressions evaluated.
     source : str
         The file name used in messages.
+    parameters : mapping of str to float
+        The values of the ``[parameters]`` (after overrides), in file order.
     """
 
     name: str
@@ -99,6 +105,7 @@ class Model:
     description: str = ""
     reserved: Mapping[str, object] = field(default_factory=dict)
     source: str = "<string>"
+    parameters: Mapping[str, float] = field(default_factory=dict)
     _locator: Locator | None = field(default=None, repr=False, compare=False)
 
     def error(self, field_path: str | None, detail: str, subject: str | None = None
@@ -112,13 +119,21 @@ class Model:
         return ModelError(self.source, line, field_path, detail, subject)
 
 
-def load_model(path) -> Model:
+def load_model(path, *, parameters: Mapping[str, object] | None = None,
+               output=None) -> Model:
     """Read and check a model file.
 
     Parameters
     ----------
     path : str or os.PathLike
         A TOML file (UTF-8).
+    parameters : mapping of str to (number or str), optional
+        New values of parameters of the file's ``[parameters]`` table:
+        numbers or expressions (which may name other parameters).
+    output : str or os.PathLike, optional
+        The mesh file to write instead of ``[model] output``: the caller's own
+        choice (e.g. ``build -o``), taken as given. The file's ``output`` must
+        lie inside the model file's folder.
 
     Returns
     -------
@@ -134,7 +149,8 @@ def load_model(path) -> Model:
         can be found and the field.
     """
     path, text = read_model_text(path)
-    return parse_model(text, source=str(path), directory=path.parent, default_name=path.stem)
+    return parse_model(text, source=str(path), directory=path.parent, default_name=path.stem,
+                       parameters=parameters, output=output)
 
 
 def read_model_text(path) -> tuple[Path, str]:
@@ -157,7 +173,8 @@ def read_model_text(path) -> tuple[Path, str]:
 
 
 def parse_model(text: str, source: str = "<string>", directory=None,
-                default_name: str = "model") -> Model:
+                default_name: str = "model", *,
+                parameters: Mapping[str, object] | None = None, output=None) -> Model:
     """Check the TOML `text` of a model file (see :func:`load_model`).
 
     Parameters
@@ -167,9 +184,12 @@ def parse_model(text: str, source: str = "<string>", directory=None,
     source : str
         The name used in error messages.
     directory : str or os.PathLike, optional
-        Where ``[model].output`` is relative to; default the current directory.
+        The model file's folder, which ``[model].output`` must lie in;
+        default the current directory.
     default_name : str
         The model's name when ``[model].name`` is not given.
+    parameters, output
+        As for :func:`load_model`.
     """
     try:
         data = tomllib.loads(text)
@@ -180,11 +200,12 @@ def parse_model(text: str, source: str = "<string>", directory=None,
         raise ModelError(source, line_number, None, f"invalid TOML: {message}") from None
     locator = Locator(text)
 
-    def fail(field_path, detail):
-        raise ModelError(source, locator.line(field_path) if field_path else None,
-                         field_path, detail)
+    def fail(field_path, detail, subject=None):
+        line = locator.line(field_path) if field_path and subject is None else None
+        raise ModelError(source, line, field_path, detail, subject)
 
-    known = ("model", "subarea", *RESERVED_TABLES)
+    known = ("model", "parameters", "subarea", *RESERVED_TABLES)
+    values = read_parameters(data.get("parameters", {}), parameters, fail)
     for key in data:
         if key not in known:
             fail(key, f"unknown top-level key{suggest(key, known)}; expected one of "
@@ -202,6 +223,8 @@ def parse_model(text: str, source: str = "<string>", directory=None,
         if key not in MODEL_OPTIONS:
             fail(f"model.{key}", f"unknown key{suggest(key, MODEL_OPTIONS)}; expected one of "
                                  f"{', '.join(MODEL_OPTIONS)}")
+    options = {key: substitute(value, MODEL_OPTIONS[key][0], values, f"model.{key}", fail)
+               for key, value in options.items()}
     for key, value in options.items():
         kind = MODEL_OPTIONS[key][0]
         problem = type_problem(value, kind)
@@ -229,7 +252,7 @@ def parse_model(text: str, source: str = "<string>", directory=None,
     raw = data["subarea"]
     if not isinstance(raw, list) or not raw or not all(isinstance(t, dict) for t in raw):
         fail("subarea", f"expected an array of tables ([[subarea]]), got {show(raw)}")
-    subareas = tuple(_parse_subarea(table, k, f"subarea[{k}]", fail)
+    subareas = tuple(_parse_subarea(table, k, f"subarea[{k}]", fail, values)
                      for k, table in enumerate(raw, start=1))
     first = subareas[0]
     for s in subareas[1:]:
@@ -237,8 +260,14 @@ def parse_model(text: str, source: str = "<string>", directory=None,
             fail(f"{s.path}.shape", f"a {_shape_dim(s)}D shape {s.shape!r} cannot be "
                                     f"stitched to the {_shape_dim(first)}D subareas "
                                     f"before it ({first.path} is a {first.shape!r})")
-    output = options.get("output")
     base = Path(directory) if directory is not None else Path()
+    if output is not None:
+        output = Path(os.fspath(output))
+    elif options.get("output") is not None:
+        try:
+            output = resolve_inside(base, options["output"], "model.output")
+        except UnsafePathError as error:
+            fail(error.field, error.detail)
     return Model(
         name=options.get("name", default_name),
         subareas=subareas,
@@ -246,9 +275,11 @@ def parse_model(text: str, source: str = "<string>", directory=None,
         dofs_per_node=dofs,
         renumber=options.get("renumber", True),
         method=method,
-        output=None if output is None else base / output,
+        output=output,
         description=options.get("description", ""),
-        reserved=MappingProxyType({k: data[k] for k in RESERVED_TABLES if k in data}),
+        reserved=MappingProxyType(substitute_problem(
+            {k: data[k] for k in RESERVED_TABLES if k in data}, values, fail)),
+        parameters=MappingProxyType(values),
         source=source,
         _locator=locator,
     )
@@ -258,8 +289,8 @@ def _shape_dim(subarea: Subarea) -> int:
     return SHAPES[subarea.shape].dim
 
 
-def _parse_subarea(table: dict, index: int, path: str, fail, section_of: str | None = None
-                   ) -> Subarea:
+def _parse_subarea(table: dict, index: int, path: str, fail, values: Mapping[str, float],
+                   section_of: str | None = None) -> Subarea:
     if "shape" not in table:
         fail(path, "missing key 'shape'; expected one of " + ", ".join(SHAPES))
     shape = table["shape"]
@@ -293,13 +324,16 @@ def _parse_subarea(table: dict, index: int, path: str, fail, section_of: str | N
         if param.kind == "section":
             if not isinstance(value, dict):
                 fail(f"{path}.{key}", f"expected a table with a 2D shape, got {show(value)}")
-            section = _parse_subarea(value, index, f"{path}.{key}", fail, section_of=name)
+            section = _parse_subarea(value, index, f"{path}.{key}", fail, values,
+                                     section_of=name)
             continue
+        value = substitute(value, param.kind, values, f"{path}.{key}", fail)
         problem = type_problem(value, param.kind)
         if problem:
             fail(f"{path}.{key}", problem)
         params[key] = value
-    transforms = _parse_transforms(table.get("transforms", []), f"{path}.transforms", fail)
+    transforms = _parse_transforms(table.get("transforms", []), f"{path}.transforms", fail,
+                                   values)
     rename = table.get("rename_sets", {})
     if not isinstance(rename, dict):
         fail(f"{path}.rename_sets", f"expected a table of old = \"new\" names, got "
@@ -310,8 +344,8 @@ def _parse_subarea(table: dict, index: int, path: str, fail, section_of: str | N
     add = table.get("add_sets", {})
     if not isinstance(add, dict):
         fail(f"{path}.add_sets", f"expected a table of set definitions, got {show(add)}")
-    for set_name, definition in add.items():
-        _check_selector(definition, f"{path}.add_sets.{set_name}", fail)
+    add = {set_name: _check_selector(definition, f"{path}.add_sets.{set_name}", fail, values)
+           for set_name, definition in add.items()}
     drop = table.get("drop_sets", [])
     if not isinstance(drop, list) or not all(isinstance(d, str) for d in drop):
         fail(f"{path}.drop_sets", f"expected an array of set names, got {show(drop)}")
@@ -320,7 +354,8 @@ def _parse_subarea(table: dict, index: int, path: str, fail, section_of: str | N
                    section)
 
 
-def _parse_transforms(raw, path: str, fail) -> tuple[Transform, ...]:
+def _parse_transforms(raw, path: str, fail, values: Mapping[str, float]
+                      ) -> tuple[Transform, ...]:
     if not isinstance(raw, list):
         fail(path, f"expected an array of transform tables, got {show(raw)}")
     transforms = []
@@ -342,6 +377,8 @@ def _parse_transforms(raw, path: str, fail) -> tuple[Transform, ...]:
         kinds = {"translate": "numbers", "rotate": "number", "mirror": "axis",
                  "scale": "number|numbers", "axis": "axis", "center": "numbers",
                  "point": "numbers"}
+        item = {key: substitute(value, kinds[key], values, f"{where}.{key}", fail)
+                for key, value in item.items()}
         for key, value in item.items():
             problem = type_problem(value, kinds[key])
             if problem:
@@ -351,7 +388,7 @@ def _parse_transforms(raw, path: str, fail) -> tuple[Transform, ...]:
     return tuple(transforms)
 
 
-def _check_selector(definition, path: str, fail) -> None:
+def _check_selector(definition, path: str, fail, values: Mapping[str, float]) -> dict:
     if not isinstance(definition, dict) or len(definition) != 1 or not (
             set(definition) <= {"union", "box"}):
         fail(path, "expected a table with one key, union = [\"set\", ...] or "
@@ -361,8 +398,10 @@ def _check_selector(definition, path: str, fail) -> None:
         if not isinstance(value, list) or not value or not all(isinstance(v, str) for v in value):
             fail(f"{path}.union", f"expected a non-empty array of set names, got {show(value)}")
     else:
+        value = substitute(value, "points", values, f"{path}.box", fail)
         problem = type_problem(value, "points")
         if problem or len(value) != 2:
             fail(f"{path}.box", f"expected [[min coordinates], [max coordinates]], got "
                                 f"{show(value)}")
+    return {kind: value}
 

@@ -2,13 +2,26 @@
 
 from __future__ import annotations
 
+from ..expressions import CONSTANTS, FUNCTIONS, MAX_LENGTH, NAME
 from .spec import MODEL_OPTIONS, RESERVED_TABLES, SHAPES, Param, ShapeSpec, renumber_methods
 
 __all__ = ["json_schema"]
 
 
+_EXPRESSION = {"$ref": "#/$defs/expression"}
+
+
+def _numeric(schema: dict) -> dict:
+    """`schema`, or an expression of the ``[parameters]`` (a string)."""
+    return {"anyOf": [schema, _EXPRESSION]}
+
+
+_NUMBER = _numeric({"type": "number"})
+
+
 def _number(positive: bool) -> dict:
-    return {"type": "number", "exclusiveMinimum": 0} if positive else {"type": "number"}
+    return _numeric({"type": "number", "exclusiveMinimum": 0} if positive
+                    else {"type": "number"})
 
 
 def _array(items: dict, count: int | None, minimum: int | None = None,
@@ -25,9 +38,10 @@ def _array(items: dict, count: int | None, minimum: int | None = None,
 
 
 def _param_schema(param: Param) -> dict:
-    integer = {"type": "integer", "minimum": 1} if param.positive else {"type": "integer"}
+    integer = _numeric({"type": "integer", "minimum": 1} if param.positive
+                       else {"type": "integer"})
     number = _number(param.positive)
-    coordinates = _array({"type": "number"}, None, 1, 3)
+    coordinates = _array(_NUMBER, None, 1, 3)
     kind = param.kind
     if kind == "number":
         schema = number
@@ -45,7 +59,7 @@ def _param_schema(param: Param) -> dict:
         schema = {"anyOf": [integer, _array(integer, param.count, 1)]}
     elif kind == "points":
         schema = _array(coordinates if param.count is None else
-                        _array({"type": "number"}, 2), param.count, 2)
+                        _array(_NUMBER, 2), param.count, 2)
     else:
         schema = {"$ref": "#/$defs/section"}
     return {**schema, "description": param.doc}
@@ -81,12 +95,12 @@ def json_schema() -> dict:
         the values are checked by the shape functions when the model is built
         (e.g. that a notch fits in its rectangle).
     """
-    vector = _array({"type": "number"}, None, 1, 3)
+    vector = _array(_NUMBER, None, 1, 3)
     axis = {"anyOf": [{"enum": ["x", "y", "z", "X", "Y", "Z"]}, vector]}
     transform_schemas = [
         {"type": "object", "properties": {"translate": vector}, "required": ["translate"],
          "additionalProperties": False, "title": "translate"},
-        {"type": "object", "properties": {"rotate": {"type": "number"}, "axis": axis,
+        {"type": "object", "properties": {"rotate": _NUMBER, "axis": axis,
                                           "center": vector},
          "required": ["rotate"], "additionalProperties": False, "title": "rotate",
          "description": "rotate degrees (counter-clockwise in 2D) about axis through center"},
@@ -94,7 +108,7 @@ def json_schema() -> dict:
          "required": ["mirror"], "additionalProperties": False, "title": "mirror",
          "description": "reflect in the plane through point normal to the mirror axis"},
         {"type": "object", "properties": {"scale": {"anyOf": [
-            {"type": "number"}, vector]}, "center": vector},
+            _NUMBER, vector]}, "center": vector},
          "required": ["scale"], "additionalProperties": False, "title": "scale"},
     ]
     selector = {"oneOf": [
@@ -105,8 +119,8 @@ def json_schema() -> dict:
          "required": ["box"], "additionalProperties": False},
     ]}
     option_types = {"string": {"type": "string", "minLength": 1},
-                    "number": {"type": "number", "exclusiveMinimum": 0},
-                    "integer": {"type": "integer", "minimum": 1},
+                    "number": _number(True),
+                    "integer": _numeric({"type": "integer", "minimum": 1}),
                     "boolean": {"type": "boolean"}}
     options = {key: {**option_types[kind], "description": doc}
                for key, (kind, doc) in MODEL_OPTIONS.items()}
@@ -120,6 +134,10 @@ def json_schema() -> dict:
         "type": "object",
         "properties": {
             "model": {"type": "object", "properties": options, "additionalProperties": False},
+            "parameters": {
+                "type": "object", "propertyNames": {"pattern": f"^{NAME.pattern}$"},
+                "additionalProperties": _NUMBER,
+                "description": "named numbers and expressions, usable in every numeric field"},
             "subarea": {"type": "array", "minItems": 1,
                         "items": {"oneOf": [_subarea_schema(k, s) for k, s in SHAPES.items()]}},
             **{k: {"type": ["object", "array"],
@@ -130,6 +148,11 @@ def json_schema() -> dict:
         "required": ["subarea"],
         "additionalProperties": False,
         "$defs": {
+            "expression": {
+                "type": "string", "minLength": 1, "maxLength": MAX_LENGTH,
+                "description": "an arithmetic expression of the [parameters]: numbers, names, "
+                               "+ - * /, ^, parentheses, " + ", ".join(FUNCTIONS) + ", "
+                               + ", ".join(CONSTANTS) + " (docs/model.md)"},
             "transforms": {"type": "array", "items": {"oneOf": transform_schemas},
                            "description": "applied in order"},
             "selector": selector,
