@@ -274,3 +274,24 @@ def test_installed_executable(tmp_path):
                             timeout=120)
     assert failed.returncode == 2 and failed.stderr.count("\n") == 1
     assert "invalid TOML" in failed.stderr and not (tmp_path / "bad.vtu").exists()
+
+
+# -- Abaqus/CalculiX options -------------------------------------------------------------------
+def test_build_and_stitch_take_the_abaqus_element_options(tmp_path, capsys):
+    output = tmp_path / "ex1.inp"
+    assert main(["build", str(EXAMPLE1), "-o", str(output), "--plane", "strain"]) == 0
+    assert "*ELEMENT, TYPE=CPE4, ELSET=EALL" in output.read_text()
+    parts = [tmp_path / "a.vtu", tmp_path / "b.vtu"]
+    smio.write(_square(0.0, (2, 2), "a"), parts[0])
+    smio.write(_square(1.0, (2, 2), "b"), parts[1])
+    joined = tmp_path / "ab.inp"
+    assert main(["stitch", *map(str, parts), "-o", str(joined), "--element-type", "CPS4R"]) == 0
+    assert "*ELEMENT, TYPE=CPS4R, ELSET=EALL" in joined.read_text()
+    capsys.readouterr()
+    assert main(["build", str(EXAMPLE1), "-o", str(tmp_path / "x.vtu"), "--plane",
+                 "strain"]) == 2
+    assert "--plane applies to Abaqus files (.inp) only" in capsys.readouterr().err
+    assert main(["build", str(EXAMPLE1), "-o", str(tmp_path / "y.inp"), "--element-type",
+                 "C3D8"]) == 2
+    assert "element_type: expected one of" in capsys.readouterr().err
+    assert not (tmp_path / "x.vtu").exists() and not (tmp_path / "y.inp").exists()

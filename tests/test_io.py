@@ -231,9 +231,21 @@ def _failing_meshio_write(filename, *args, **kwargs):
     raise RuntimeError("disk full (simulated)")
 
 
+def _failing_inp_write(mesh, stream, *args, **kwargs):
+    stream.write("half a mesh")
+    raise RuntimeError("disk full (simulated)")
+
+
+def _break_writers(monkeypatch):
+    import stitchmesh.abaqus
+
+    monkeypatch.setattr(meshio, "write", _failing_meshio_write)
+    monkeypatch.setattr(stitchmesh.abaqus, "write_inp", _failing_inp_write)
+
+
 @pytest.mark.parametrize(("file_format", "suffix"), FORMATS, ids=FORMAT_IDS)
 def test_failed_write_leaves_no_file(tmp_path, monkeypatch, file_format, suffix):
-    monkeypatch.setattr(meshio, "write", _failing_meshio_write)
+    _break_writers(monkeypatch)
     target = tmp_path / f"m{suffix}"
     with pytest.raises(RuntimeError, match="simulated"):
         smio.write(MESHES["quad_2d"](), target, file_format=file_format)
@@ -244,7 +256,7 @@ def test_failed_write_leaves_no_file(tmp_path, monkeypatch, file_format, suffix)
 def test_failed_write_keeps_the_previous_file(tmp_path, monkeypatch, file_format, suffix):
     target = tmp_path / f"m{suffix}"
     target.write_text("previous content")
-    monkeypatch.setattr(meshio, "write", _failing_meshio_write)
+    _break_writers(monkeypatch)
     with pytest.raises(RuntimeError, match="simulated"):
         smio.write(MESHES["quad_2d"](), target, file_format=file_format)
     assert target.read_text() == "previous content"
@@ -361,10 +373,11 @@ def test_abaqus_refuses_names_it_cannot_spell(tmp_path):
 def test_abaqus_element_type(tmp_path):
     mesh = _quad_in_3d()
     path = write_path(mesh, tmp_path / "m.inp", element_type="S4R")
-    assert "*ELEMENT, TYPE=S4R\n" in path.read_text()
+    assert "*ELEMENT, TYPE=S4R, ELSET=EALL\n" in path.read_text()
     write_then_read(mesh, tmp_path / "n.inp")
-    assert "TYPE=S4\n" in (tmp_path / "n.inp").read_text()
-    assert "TYPE=C3D8\n" in write_path(MESHES["hexahedron"](), tmp_path / "h.inp").read_text()
+    assert "TYPE=S4, ELSET=EALL\n" in (tmp_path / "n.inp").read_text()
+    hexahedra = write_path(MESHES["hexahedron"](), tmp_path / "h.inp")
+    assert "TYPE=C3D8, ELSET=EALL\n" in hexahedra.read_text()
     with pytest.raises(ValueError, match=r"element_type: expected one of \[.*'S4'.*got 'C3D8'"):
         smio.write(mesh, tmp_path / "bad.inp", element_type="C3D8")
 

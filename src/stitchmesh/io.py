@@ -22,8 +22,11 @@ format       extensions         what it keeps besides points and cells
 ``gmsh22``   (``.msh``)         Gmsh 2.2, chosen with ``file_format="gmsh22"``. The
                                 same groups as 4.1; an element that is in several
                                 groups is stored once per group, as Gmsh itself does.
-``abaqus``   ``.inp``           ``*NSET`` and ``*ELSET``; empty sets are not written
-                                (with a warning). The space dimension is native.
+``abaqus``   ``.inp``           ``*NSET``, ``*ELSET`` and ``*SURFACE`` (facet sets as
+                                element faces), plus ``NALL`` and ``EALL``; empty
+                                sets are not written (with a warning). Written and
+                                read by :mod:`stitchmesh.abaqus` so that CalculiX
+                                runs the file unchanged. The dimension is native.
 ``xdmf``     ``.xdmf``,         XDMF 3 with the data inline in the XML file (a single
              ``.xmf``           file; the HDF5 variant is refused because it writes a
                                 second file). Sets as for ``vtu``. meshio needs
@@ -71,14 +74,9 @@ node where it was in every format, with these orders in the files:
   centres another face order). The tests read the files back with the ``gmsh``
   package itself and compare each element's nodes, in Gmsh's own order, with
   Gmsh's reference element.
-* Abaqus: ``S8R`` (``quad8``), ``S9R5`` (``quad9``) and ``C3D20``
-  (``hexahedron20``) share VTK's order; the 3-node lines (``T2D3``, ``T3D3``,
-  ``B22``, ``B32``, ...) list the mid node second, and since meshio does not
-  convert them, stitchmesh permutes ``line3`` cells on writing and reading.
-  meshio reads no Abaqus element as ``hexahedron27`` (``C3D27`` is not in its
-  table), so writing one to ``.inp`` raises ``ValueError``; and it reads no
-  plane 8-node element (``CPS8``, ``CPE8``), so the default for ``quad8`` in 2D
-  is the shell ``S8R``.
+* Abaqus: the element names and node orders of :mod:`stitchmesh.abaqus`
+  (plane, shell and solid elements share VTK's order; 3-node lines list the
+  mid node second). ``hexahedron27`` has no Abaqus element and is refused.
 
 Reading other tools' files
 --------------------------
@@ -107,7 +105,7 @@ from pathlib import Path
 import numpy as np
 
 from .cells import CELL_TYPES
-from .errors import MeshFileError, ParameterError, ParameterTypeError
+from .errors import InputError, MeshFileError, ParameterError, ParameterTypeError
 from .files import atomic_output
 from .mesh import Mesh
 
@@ -144,16 +142,6 @@ _DIM_ARRAY = "stitchmesh:dim"
 _RESERVED = "stitchmesh:"
 _DOMAIN_RE = re.compile(r"stitchmesh:dim=([123])(?::name=(.*))?", re.DOTALL)
 _GMSH_BAD_NAME = re.compile(r'["\\\r\n]')
-_ABAQUS_NAME = re.compile(r"[A-Za-z][\w.\-]{0,79}")
-_ABAQUS_DEFAULT = {("line", 1): "T2D2", ("line", 2): "T2D2", ("line", 3): "T3D2",
-                   ("quad", 2): "CPS4", ("quad", 3): "S4", ("hexahedron", 3): "C3D8",
-                   ("line3", 1): "T2D3", ("line3", 2): "T2D3", ("line3", 3): "T3D3",
-                   ("quad8", 2): "S8R", ("quad8", 3): "S8R", ("quad9", 2): "S9R5",
-                   ("quad9", 3): "S9R5", ("hexahedron20", 3): "C3D20"}
-# Abaqus lists the nodes of its 3-node lines (T2D3, T3D3, B22, B32, ...) along the
-# element, the mid node second; VTK/meshio put it last, and meshio does not convert.
-# The other types with mid nodes (S8R, S9R5, C3D20) share VTK's order.
-_ABAQUS_ORDER = {"line3": np.array([0, 2, 1])}
 _SIZE_T = np.dtype("P")  # meshio writes Gmsh 4.1 with the native size_t
 _MAX_LISTED = 10
 
@@ -196,12 +184,11 @@ def write(mesh: Mesh, path, file_format: str | None = None, **options) -> None:
         :data:`EXTENSIONS` (``.msh`` means Gmsh 4.1).
     **options
         Passed to meshio's writer: ``binary`` (vtu, gmsh; default ``True``),
-        ``compression`` (vtu), ``float_fmt`` (gmsh, abaqus). For Abaqus,
-        ``element_type`` names the element (default ``T2D2``/``T3D2`` for lines
-        in 2D/3D, ``CPS4``/``S4`` for quads in 2D/3D, ``C3D8`` for hexahedra;
-        ``T2D3``/``T3D3``, ``S8R``, ``S9R5`` and ``C3D20`` for ``line3``,
-        ``quad8``, ``quad9`` and ``hexahedron20``); it must be one that meshio
-        reads back as the mesh's cell type. For XDMF
+        ``compression`` (vtu), ``float_fmt`` (gmsh). For Abaqus,
+        ``element_type`` names the element and ``plane`` (``"stress"`` or
+        ``"strain"``) picks the default 2D plane element (see
+        :mod:`stitchmesh.abaqus` for the table: ``CPS4``/``CPE4``,
+        ``CPS8``/``CPE8``, ``C3D8``, ``C3D20``, ...). For XDMF
         only ``data_format="XML"`` is accepted.
 
     Raises
@@ -236,7 +223,8 @@ def write(mesh: Mesh, path, file_format: str | None = None, **options) -> None:
         out, entities = _to_gmsh(mesh, path, version=name)
         binary = bool(options.get("binary", True))
     elif name == "abaqus":
-        out = _to_abaqus(mesh, path, options)
+        _write_abaqus(mesh, path, options)
+        return
     elif name == "vtu":
         out = _to_vtk_like(mesh, width=3, dtype=np.uint8, native=False)
     else:
@@ -295,53 +283,28 @@ def _to_vtk_like(mesh: Mesh, width: int, dtype, native: bool):
                        point_data=_masks(mesh.node_sets, mesh.n, dtype), cell_data=cell_data)
 
 
-def _to_abaqus(mesh: Mesh, path: Path, options: dict):
-    import meshio
-    from meshio.abaqus._abaqus import abaqus_to_meshio_type
+def _write_abaqus(mesh: Mesh, path: Path, options: dict) -> None:
+    from .abaqus import write_inp
 
-    if "translate_cell_names" in options:
-        raise ParameterError("translate_cell_names: not supported, use element_type to name "
-                             "the Abaqus element")
-    default = _ABAQUS_DEFAULT.get((mesh.cell_type, max(mesh.dim, CELL_TYPES[mesh.cell_type].dim)))
-    choices = sorted(k for k, v in abaqus_to_meshio_type.items() if v == mesh.cell_type)
-    if not choices:
-        raise ParameterError(
-            f"{str(path)!r}: meshio reads no Abaqus element as {mesh.cell_type!r} (Abaqus's "
-            "27-node brick C3D27 is not in its table), so the file could not be read back; "
-            "write .msh, .vtu or .xdmf, or build the mesh with serendipity=True (C3D20)"
-        )
-    element = str(options.pop("element_type", None) or default)
-    if abaqus_to_meshio_type.get(element.upper()) != mesh.cell_type:
-        raise ParameterError(f"element_type: expected one of {choices} for {mesh.cell_type!r} "
-                             f"cells, got {element!r}")
-    options["translate_cell_names"] = False
-    for what, sets in (("node_sets", mesh.node_sets), ("cell_sets", mesh.cell_sets)):
-        for set_name in sets:
-            if not _ABAQUS_NAME.fullmatch(set_name):
-                raise ParameterError(
-                    f"{what}[{set_name!r}]: Abaqus set names must start with a letter and "
-                    "contain only letters, digits, '_', '.' and '-' (at most 80 characters); "
-                    "rename it with Mesh.with_sets"
-                )
+    unknown = sorted(set(options) - {"element_type", "plane"})
+    if unknown:
+        raise InputError("not an option of Abaqus files (they take element_type and plane; "
+                         "coordinates are always written to fit 20 characters)",
+                         field=unknown[0], value=options[unknown[0]])
+    for what, sets in (("node_sets", mesh.node_sets), ("cell_sets", mesh.cell_sets),
+                       ("facet_sets", mesh.facet_sets)):
         folded = [s.lower() for s in sets]
         clashes = sorted({s for s in sets if folded.count(s.lower()) > 1})
         if clashes:
             warnings.warn(f"{str(path)!r}: {what} {clashes} differ only in case; Abaqus "
-                          "itself treats them as one set", FormatWarning, stacklevel=3)
-    empty = [s for sets in (mesh.node_sets, mesh.cell_sets) for s, v in sets.items() if not v.size]
-    if empty:
-        warnings.warn(f"{str(path)!r}: empty sets {empty} are not written (Abaqus has no "
-                      "empty sets)", FormatWarning, stacklevel=3)
-    cells = mesh.cells
-    if mesh.cell_type in _ABAQUS_ORDER:
-        cells = cells[:, _ABAQUS_ORDER[mesh.cell_type]]
-    block = meshio.CellBlock(mesh.cell_type, cells)
-    block.type = element  # meshio writes the block type verbatim as the element name
-    return meshio.Mesh(
-        mesh.points, [block],
-        point_sets={s: v for s, v in mesh.node_sets.items() if v.size},
-        cell_sets={s: [v] for s, v in mesh.cell_sets.items() if v.size},
-    )
+                          "itself treats them as one set", FormatWarning, stacklevel=4)
+    with atomic_output(path) as output:
+        with open(output.temp, "w", encoding="ascii", newline="\n") as stream:
+            skipped = write_inp(mesh, stream, options.get("element_type"),
+                                options.get("plane"))
+    if skipped:
+        warnings.warn(f"{str(path)!r}: empty sets {skipped} are not written (Abaqus has no "
+                      "empty sets)", FormatWarning, stacklevel=4)
 
 
 def _check_gmsh_names(mesh: Mesh) -> None:
@@ -543,8 +506,10 @@ def read(path, file_format: str | None = None) -> Mesh:
         raise FileNotFoundError(f"{str(path)!r}: no such file")
     import meshio
 
+    if name == "abaqus":
+        return _read_abaqus(path)
     reader = {"vtu": meshio.vtu, "gmsh": meshio.gmsh, "gmsh22": meshio.gmsh,
-              "abaqus": meshio.abaqus, "xdmf": meshio.xdmf}[name]
+              "xdmf": meshio.xdmf}[name]
     if name == "xdmf":
         _require_h5py("reading XDMF")
     try:
@@ -595,21 +560,6 @@ def read(path, file_format: str | None = None) -> Mesh:
                 dim = int(np.asarray(blocks[main[0]]).ravel()[0])
         if dim is None and name == "xdmf":
             dim = data.points.shape[1]
-    elif name == "abaqus":
-        if cell_type in _ABAQUS_ORDER:  # the permutations are their own inverses
-            cells = cells[:, _ABAQUS_ORDER[cell_type]]
-        node_sets.update({k: np.asarray(v, dtype=np.intp) for k, v in data.point_sets.items()})
-        for set_name, per_block in data.cell_sets.items():
-            per_block = _abaqus_blocks(per_block, len(data.cells), set_name, path)
-            if per_block is None:
-                continue
-            members = gather(per_block, main)
-            if members.size:
-                cell_sets[set_name] = members
-            else:
-                extra = helper_nodes(per_block)
-                node_sets[set_name] = np.union1d(node_sets.get(set_name, extra), extra)
-        dim = data.points.shape[1]
     else:
         groups, repeated = _gmsh_groups(data, path)
         main_dim = data.cells[main[0]].dim
@@ -676,18 +626,18 @@ def _trimmed(points: np.ndarray, dim: int, path: Path) -> np.ndarray:
     return np.ascontiguousarray(points[:, :dim])
 
 
-def _abaqus_blocks(per_block, count: int, set_name: str, path: Path):
-    """meshio's per-block lists of an Abaqus element set, or None if it cannot be used."""
-    blocks = list(per_block)
+def _read_abaqus(path: Path) -> Mesh:
+    from .abaqus import read_inp
+
+    data = read_inp(path)
+    node_sets = dict(data["node_sets"])
+    for set_name, nodes in data["helper_sets"].items():
+        node_sets[set_name] = np.union1d(node_sets.get(set_name, nodes), nodes)
     try:
-        blocks = [np.asarray(b, dtype=np.intp) for b in blocks]
-    except (TypeError, ValueError):
-        blocks = None
-    if blocks is None or len(blocks) > count or any(b.ndim != 1 for b in blocks):
-        warnings.warn(f"{str(path)!r}: element set {set_name!r} is defined in a way "
-                      "meshio does not resolve; it is ignored", FormatWarning, stacklevel=3)
-        return None
-    return blocks + [None] * (count - len(blocks))
+        return Mesh(data["points"], data["cells"], data["cell_type"], node_sets,
+                    data["cell_sets"], path.stem, data["facet_sets"])
+    except ValueError as error:
+        raise MeshFileError(str(error), file=str(path)) from error
 
 
 def _gmsh_version(path: Path, data) -> str:

@@ -16,6 +16,7 @@ from pathlib import Path
 
 from ..errors import InputError, OutputPathError
 from ..files import check_outputs, output_transaction, write_text
+from .common import add_format_options
 
 
 def add_parser(subparsers) -> None:
@@ -37,6 +38,7 @@ def add_parser(subparsers) -> None:
                         dest="parameters",
                         help="give a parameter of the model's [parameters] a new value "
                              "(a number or an expression); repeatable")
+    add_format_options(parser)
     parser.set_defaults(func=run)
 
 
@@ -57,6 +59,7 @@ def run(args) -> int:
     from ..model import build_model, load_model
     from .common import (
         check_mesh_output,
+        format_options,
         json_text,
         library_warnings,
         print_warnings,
@@ -70,6 +73,7 @@ def run(args) -> int:
         raise OutputPathError(f"{str(args.model)!r}: no output file: give -o OUT or "
                               "output = \"...\" in [model]")
     check_mesh_output(output)
+    options = format_options(args, output)
     check_outputs({"-o": output, "--report": args.report}, inputs=[args.model])
     progress = progress_factory(args.quiet)
     with warnings.catch_warnings(record=True) as caught:
@@ -79,7 +83,7 @@ def run(args) -> int:
         report = result.to_dict()
         report["output"] = str(output)
         with progress("writing", None), output_transaction():  # both files or neither
-            write(result.mesh, output)
+            write(result.mesh, output, **options)
             if args.report is not None:
                 write_text(args.report, json_text(report))
     print_warnings("build", [*result.warnings, *library_warnings(caught)])

@@ -107,6 +107,31 @@ def check_mesh_output(path: Path, what: str = "-o") -> None:
                               field=what, value=str(path), file=str(path))
 
 
+def add_format_options(parser) -> None:
+    """The options of the Abaqus/CalculiX writer (``--element-type``, ``--plane``)."""
+    group = parser.add_argument_group("Abaqus/CalculiX output (.inp)")
+    group.add_argument("--element-type", metavar="NAME",
+                       help="Abaqus element name, e.g. CPE4, CPS8R, C3D8R, C3D20R (default: "
+                            "CPS4/CPS8 in 2D, S4/S8R for quads in 3D, C3D8, C3D20)")
+    group.add_argument("--plane", choices=("stress", "strain"),
+                       help="2D plane element: stress (CPS4/CPS8, the default) or strain "
+                            "(CPE4/CPE8)")
+
+
+def format_options(args, output: Path) -> dict:
+    """The writer options of `args` for `output`; ``OutputPathError`` if the format takes
+    none."""
+    from ..io import EXTENSIONS
+
+    options = {k: v for k, v in (("element_type", args.element_type), ("plane", args.plane))
+               if v is not None}
+    if options and EXTENSIONS.get(output.suffix.lower()) != "abaqus":
+        flag = "--" + next(iter(options)).replace("_", "-")
+        raise OutputPathError(f"{flag} applies to Abaqus files (.inp) only, not to "
+                              f"{str(output)!r}", file=str(output), field=flag)
+    return options
+
+
 def json_text(data) -> str:
     """`data` as indented JSON text with a final newline; NaN and infinity are refused
     (they are not JSON)."""

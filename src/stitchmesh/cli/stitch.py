@@ -17,6 +17,7 @@ import warnings
 from pathlib import Path
 
 from ..errors import ParameterError
+from .common import add_format_options
 
 
 def add_parser(subparsers) -> None:
@@ -35,6 +36,7 @@ def add_parser(subparsers) -> None:
                         help="also write the composition report as JSON")
     parser.add_argument("--json", action="store_true",
                         help="print the report as JSON instead of the table")
+    add_format_options(parser)
     parser.set_defaults(func=run)
 
 
@@ -44,6 +46,7 @@ def run(args) -> int:
     from ..stitch import compose
     from .common import (
         check_mesh_output,
+        format_options,
         json_text,
         library_warnings,
         print_warnings,
@@ -54,6 +57,7 @@ def run(args) -> int:
     if len(args.inputs) < 2:
         raise ParameterError(f"expected at least two mesh files to stitch, got {len(args.inputs)}")
     check_mesh_output(args.output)
+    options = format_options(args, args.output)
     check_outputs({"-o": args.output, "--report": args.report}, inputs=args.inputs)
     progress = progress_factory(args.quiet)
     with warnings.catch_warnings(record=True) as caught:
@@ -68,7 +72,7 @@ def run(args) -> int:
         data = {**report.to_dict(), "inputs": [str(p) for p in args.inputs],
                 "output": str(args.output), "cell_type": mesh.cell_type}
         with progress("writing", None), output_transaction():  # both files or neither
-            write(mesh, args.output)
+            write(mesh, args.output, **options)
             if args.report is not None:
                 write_text(args.report, json_text(data))
     print_warnings("stitch", library_warnings(caught))

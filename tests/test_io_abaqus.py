@@ -1,0 +1,133 @@
+"""Abaqus/CalculiX input files: the layout ccx reads, element names, surfaces, other files."""
+
+import re
+
+import numpy as np
+import pytest
+
+import stitchmesh as sm
+import stitchmesh.io as smio
+from stitchmesh.abaqus import DEFAULT_ELEMENTS, ELEMENTS, abaqus_face_of_facet
+from stitchmesh.cells import facet_nodes
+
+
+def _data_lines(text: str) -> list[str]:
+    return [line for line in text.splitlines() if line and not line.startswith("*")]
+
+
+@pytest.mark.parametrize("mesh", [
+    sm.box((0.1, -1 / 3, 1e-7), (np.pi, 2 / 3, 1.0), (2, 2, 2), order=2, serendipity=True),
+    sm.notched_rectangle(2.0, 1.0, (0.3, 0.2), (4, 3, 3), order=2, serendipity=True),
+], ids=["hexahedron20", "quad8"])
+def test_fields_fit_f20_and_lines_hold_at_most_16_entries(tmp_path, mesh):
+    path = tmp_path / "m.inp"
+    mesh = mesh.translated(np.full(mesh.dim, 1.2345678901234567e-11))
+    sm.write(mesh, path)
+    text = path.read_text()
+    for line in _data_lines(text):
+        words = line.rstrip(",").split(",")
+        assert len(words) <= 16, line
+        assert all(len(w.strip()) <= 20 for w in words), line
+    back = smio.read(path)
+    np.testing.assert_allclose(back.points, mesh.points, rtol=5e-14, atol=0)
+    np.testing.assert_array_equal(back.cells, mesh.cells)
+    assert {k: v.tolist() for k, v in back.facet_sets.items()} == {
+        k: v.tolist() for k, v in mesh.facet_sets.items()}
+    assert set(back.node_sets) == set(mesh.node_sets) and "NALL" not in back.node_sets
+    assert "EALL" not in back.cell_sets
+
+
+def test_element_names_and_defaults(tmp_path):
+    quad8 = sm.quadrilateral([[0, 0], [1, 0], [1, 1], [0, 1]], (2, 2), order=2,
+                             serendipity=True)
+    path = tmp_path / "q.inp"
+    sm.write(quad8, path)
+    assert "*ELEMENT, TYPE=CPS8, ELSET=EALL" in path.read_text()  # not a shell
+    sm.write(quad8, path, plane="strain")
+    assert "TYPE=CPE8," in path.read_text()
+    sm.write(quad8, path, element_type="cpe8r")
+    assert "TYPE=CPE8R," in path.read_text()
+    assert smio.read(path).cell_type == "quad8"
+    with pytest.raises(ValueError, match="element_type: expected one of .*'CPS8'.*got 'C3D8'"):
+        sm.write(quad8, path, element_type="C3D8")
+    with pytest.raises(ValueError, match="plane: expected 'stress' or 'strain', got 'shell'"):
+        sm.write(quad8, path, plane="shell")
+    with pytest.raises(ValueError, match="float_fmt: .*not an option of Abaqus files"):
+        sm.write(quad8, path, float_fmt=".16e")
+    with pytest.raises(ValueError, match="no element for 'hexahedron27'"):
+        sm.write(sm.box(divisions=(1, 1, 1), order=2), tmp_path / "h.inp")
+    assert all(ELEMENTS[name] == key[0] for key, name in DEFAULT_ELEMENTS.items())
+
+
+def test_abaqus_face_numbers():
+    # S1 = 1-2-3-4, S2 = 5-8-7-6, S3 = 1-5-6-2, S4 = 2-6-7-3, S5 = 3-7-8-4, S6 = 4-8-5-1
+    assert abaqus_face_of_facet("hexahedron").tolist() == [1, 2, 3, 5, 6, 4]
+    assert abaqus_face_of_facet("hexahedron20").tolist() == [1, 2, 3, 5, 6, 4]
+    assert abaqus_face_of_facet("quad").tolist() == [1, 2, 3, 4]
+    box = sm.box(divisions=(1, 1, 1))
+    text_path = "S{}"
+    assert text_path.format(abaqus_face_of_facet("hexahedron")[box.facet_sets["xmax"][0, 1]]) \
+        == "S4"  # x = 1 is the face 2-6-7-3
+
+
+def test_surfaces_are_element_faces(tmp_path):
+    mesh = sm.box(divisions=(2, 1, 1))
+    path = tmp_path / "b.inp"
+    sm.write(mesh, path)
+    text = path.read_text()
+    block = re.search(r"\*SURFACE, NAME=zmax, TYPE=ELEMENT\n((?:\d+, S\d\n)+)", text).group(1)
+    assert block.split("\n")[:2] == ["1, S2", "2, S2"]
+    nodes = facet_nodes(mesh.cells, mesh.cell_type, mesh.facet_sets["zmax"])
+    np.testing.assert_array_equal(np.unique(nodes), mesh.node_sets["zmax"])
+
+
+def test_reads_files_of_other_tools(tmp_path):
+    path = tmp_path / "other.inp"
+    path.write_text("""*Heading
+** from another tool
+*Node
+ 10, 0., 0.
+ 20, 1., 0.
+ 30, 1., 1.
+ 40, 0., 1.
+ 50, 2., 0.
+ 60, 2., 1.
+*Element, type=CPE4, elset=plate
+ 7, 10, 20, 30, 40
+ 8, 20, 50, 60, 30
+*Element, type=T2D2
+ 100, 50, 60
+*Nset, nset=corners
+ 10, 50
+*Nset, nset=both
+ corners, 60
+*Elset, elset=second, generate
+ 8, 8, 1
+*Elset, elset=edge
+ 100
+*Surface, name=load, type=ELEMENT
+ second, S2
+""")
+    mesh = smio.read(path)
+    assert mesh.cell_type == "quad" and mesh.dim == 2 and mesh.m == 2
+    np.testing.assert_array_equal(mesh.cells, [[0, 1, 2, 3], [1, 4, 5, 2]])
+    assert mesh.node_sets["corners"].tolist() == [0, 4]
+    assert mesh.node_sets["both"].tolist() == [0, 4, 5]
+    assert mesh.node_sets["edge"].tolist() == [4, 5]  # an element set of helper elements
+    assert mesh.cell_sets["plate"].tolist() == [0, 1] and mesh.cell_sets["second"].tolist() == [1]
+    assert mesh.facet_sets["load"].tolist() == [[1, 1]]
+
+
+@pytest.mark.parametrize("text, message", [
+    ("*NODE\n1, 0, 0\n*ELEMENT, TYPE=C3D4\n1, 1, 1, 1, 1\n", "element type 'C3D4' is not one"),
+    ("*NODE\n1, 0, x\n", r"bad data line '1, 0, x'"),
+    ("*NODE\n1, 0, 0\n2, 1, 0\n*ELEMENT, TYPE=T2D2\n1, 1, 3\n", "undefined node 3"),
+    ("*PART, NAME=a\n", r"\*PART: files with parts"),
+    ("** nothing\n", r"no \*NODE or no \*ELEMENT"),
+])
+def test_bad_files_name_the_file_and_the_problem(tmp_path, text, message):
+    path = tmp_path / "bad.inp"
+    path.write_text(text)
+    with pytest.raises(ValueError, match=message) as caught:
+        smio.read(path)
+    assert caught.value.file == str(path)
