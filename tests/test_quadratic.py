@@ -576,7 +576,7 @@ def test_round_trips_keep_every_node_where_it_was(tmp_path, mesh_name, file_form
     mesh = IO_MESHES[mesh_name]()
     path = tmp_path / f"mesh{suffix}"
     if file_format == "abaqus" and mesh.cell_type == "hexahedron27":
-        with pytest.raises(ValueError, match="meshio reads no Abaqus element as 'hexahedron27'"):
+        with pytest.raises(ValueError, match="have no element for 'hexahedron27'"):
             smio.write(mesh, path, file_format)
         assert not path.exists()
         return
