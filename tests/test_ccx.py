@@ -14,7 +14,8 @@ import pytest
 
 import stitchmesh as sm
 from stitchmesh.fem import Material, Pressure, Symmetry, solve, von_mises
-from stitchmesh.fem.assembly import cell_geometry
+from stitchmesh.fem.recovery import cell_stresses, nodal_stresses
+from stitchmesh.fem.reference import gauss
 from stitchmesh.model import build_model, load_model
 
 CCX = shutil.which("ccx")
@@ -101,14 +102,8 @@ def _plate_3d(order: int):
 
 def _gauss_von_mises(mesh, displacement, points_per_axis: int) -> np.ndarray:
     """stitchmesh's von Mises stress at the tensor Gauss points of every cell."""
-    geometry = cell_geometry(mesh, np.arange(mesh.m), points_per_axis=points_per_axis)
-    grad = np.einsum("cai,cqaj->cqij", displacement[mesh.cells], geometry.gradients)
-    strain = 0.5 * (grad + grad.swapaxes(-1, -2))
-    lam, mu = Material(E=E, nu=NU).lame(3)
-    stress = 2 * mu * strain + lam * np.einsum("...ii", strain)[..., None, None] * np.eye(3)
-    voigt = np.stack([stress[..., 0, 0], stress[..., 1, 1], stress[..., 2, 2],
-                      stress[..., 0, 1], stress[..., 1, 2], stress[..., 0, 2]], axis=-1)
-    return von_mises(voigt.reshape(-1, 6))
+    xi = gauss(mesh.dim, points_per_axis)[0]
+    return von_mises(cell_stresses(mesh, Material(E=E, nu=NU), displacement, xi).reshape(-1, 6))
 
 
 @pytest.mark.parametrize("order, cell_type, element, points", [
@@ -137,15 +132,17 @@ def test_ccx_solves_the_plate_with_a_hole_as_stitchmesh_does(tmp_path, order, ce
                                rtol=1e-4)
     if order == 1:  # both extrapolate from the 2 x 2 x 2 points and average at the nodes
         nodal = _frd(tmp_path / "job.frd")["STRESS"]
+        averaged = nodal_stresses(mesh, Material(E=E, nu=NU), ours.displacement, "average")
         np.testing.assert_allclose(_von_mises_of_rows(nodal).max(),
-                                   ours.summary()["max_von_mises"], rtol=1e-4)
+                                   von_mises(averaged).max(), rtol=1e-4)
 
 
 def test_ccx_solves_a_plane_stress_plate_close_to_stitchmesh(tmp_path):
     """CPS4 in ccx is a layer of 3D bricks of the section's thickness, not plane stress.
 
     On a thin plate (thickness 0.05 for a 5 x 5 quarter plate) the largest displacement
-    agrees to 2e-4 and the peak nodal von Mises stress to 0.8 %; with thickness 10 (as in
+    agrees to 2e-4 and the peak nodal von Mises stress (both extrapolated from the Gauss
+    points and averaged at the nodes) to 0.8 %; with thickness 10 (as in
     examples/plate_hole_tension.toml) the brick layer is a thick 3D body and the peaks
     differ by 1.3 % and 11 % (sigma_zz reaches 80 MPa at the hole).
     """
@@ -168,12 +165,14 @@ S
     _run(tmp_path, mesh, body)
     assert "*ELEMENT, TYPE=CPS4, ELSET=EALL" in (tmp_path / "mesh.inp").read_text()
     results = _frd(tmp_path / "job.frd")
-    ours = solve(mesh, Material(E=E, nu=NU, plane="stress", thickness=0.05),
-                 [Symmetry("left"), Symmetry("top")], [Pressure("right", -REMOTE)]).summary()
+    material = Material(E=E, nu=NU, plane="stress", thickness=0.05)
+    ours = solve(mesh, material, [Symmetry("left"), Symmetry("top")],
+                 [Pressure("right", -REMOTE)])
     u_ccx = np.linalg.norm(results["DISP"][:, :2], axis=1).max()
-    assert abs(u_ccx / ours["max_displacement"] - 1) < 1e-3
+    assert abs(u_ccx / np.linalg.norm(ours.displacement, axis=1).max() - 1) < 1e-3
     peak = _von_mises_of_rows(results["STRESS"]).max()
-    assert abs(peak / ours["max_von_mises"] - 1) < 0.02
+    averaged = nodal_stresses(mesh, material, ours.displacement, "average")
+    assert abs(peak / von_mises(averaged).max() - 1) < 0.02
 
 
 TRANSLATION = """*SOLID SECTION, ELSET=EALL, MATERIAL=STEEL
