@@ -187,3 +187,23 @@ def test_facet_sets_are_validated_and_sorted():
         mesh.with_sets(facet_sets={"bad": [0, 1, 2]})
     rows = mesh.with_sets(facet_sets={"s": [[1, 3], [0, 2], [1, 3]]}).facet_sets["s"]
     assert rows.tolist() == [[0, 2], [1, 3]] and not rows.flags.writeable
+
+
+def test_with_sets_adds_or_replaces_and_checks_only_the_sets():
+    mesh = sm.box(size=(1, 1, 1), divisions=(1, 1, 1))
+    boundary = mesh.boundary
+    added = mesh.with_sets({"corner": [0]})
+    assert set(added.node_sets) == {*mesh.node_sets, "corner"}
+    assert added.boundary is boundary and added.points is mesh.points  # shared, not copied
+    replaced = mesh.with_sets({"corner": [0]}, replace=True)
+    assert set(replaced.node_sets) == {"corner"}
+    assert set(replaced.cell_sets) == set(mesh.cell_sets)  # kinds not given are kept
+    with pytest.raises(sm.MeshError, match=r"node_sets\['far'\]: indices must be in \[0, 8\)"):
+        mesh.with_sets({"far": [8]})
+
+
+def test_boundary_record_is_one_layout_for_frames_too():
+    frame = sm.polyline([[0, 0], [1, 0], [1, 1]], divisions=2)
+    boundary = frame.boundary
+    assert boundary.facets.shape == (2, 1)  # the two end nodes, of one bar each
+    np.testing.assert_array_equal(boundary.nodes, [0, 4])

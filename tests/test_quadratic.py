@@ -316,7 +316,7 @@ def test_mirrored_quadratic_meshes_are_valid(name, serendipity):
         assert (halves < 1.1 * ends).all()
         # the reversed cached boundary faces outwards like a recomputed one
         fresh = Mesh(mirrored.points, mirrored.cells, mirrored.cell_type)
-        assert _facet_set(mirrored._boundary[0]) == _facet_set(
+        assert _facet_set(mirrored.boundary.facets) == _facet_set(
             topology.boundary_facets(fresh)[0])
     twice = mesh.mirrored("x").mirrored("x")
     np.testing.assert_array_equal(twice.cells, mesh.cells)
@@ -359,7 +359,7 @@ def test_theorems_1_and_2_for_quadratic_parts(parts):
     mesh = stitch_checking_theorems(parts)  # mid nodes and centres count as coordinates
     # the cached boundary is the recomputed one
     fresh = Mesh(mesh.points, mesh.cells, mesh.cell_type)
-    assert _facet_set(mesh._boundary[0]) == _facet_set(topology.boundary_facets(fresh)[0])
+    assert _facet_set(mesh.boundary.facets) == _facet_set(topology.boundary_facets(fresh)[0])
 
 
 @pytest.mark.parametrize(("serendipity", "q"), [(False, 9 * 5), (True, 9 * 5 - 4 * 2)])

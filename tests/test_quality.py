@@ -160,3 +160,16 @@ def test_info_of_linear_cells_says_nothing_of_mid_nodes(tmp_path, capsys):
     text = capsys.readouterr().out
     assert "mid nodes" not in text and "order" not in text
     assert f"elements m       {mesh.m} quad, space dimension 2" in text
+
+
+def test_scaled_corner_jacobians_in_blocks_equal_one_block(monkeypatch):
+    from stitchmesh import quality
+
+    mesh = sm.box(size=(1, 2, 3), divisions=(3, 2, 2)).rotated(30, axis=(1, 1, 0))
+    whole = quality.scaled_corner_jacobians(mesh.points, mesh.cells, mesh.cell_type)
+    monkeypatch.setattr(quality, "_CHUNK", 5)
+    blocks = quality.scaled_corner_jacobians(mesh.points, mesh.cells, mesh.cell_type)
+    np.testing.assert_array_equal(blocks, whole)
+    np.testing.assert_allclose(whole, 1.0)  # right angles stay right angles
+    np.testing.assert_allclose(scaled_jacobians(mesh.points, mesh.cells, mesh.cell_type),
+                               whole.min(axis=1))

@@ -99,7 +99,7 @@ def test_two_boxes_sharing_a_face():
 def test_stitch_keeps_boundary_consistent_with_recomputation():
     a = sm.box(divisions=(2, 3, 4)).mirrored("x")
     mesh = stitch(a, sm.box(divisions=(2, 3, 4)))
-    cached = {tuple(sorted(f)) for f in mesh._boundary[0].tolist()}
+    cached = {tuple(sorted(f)) for f in mesh.boundary.facets.tolist()}
     fresh = {tuple(sorted(f)) for f in boundary_facets(
         sm.Mesh(mesh.points, mesh.cells, mesh.cell_type))[0].tolist()}
     assert cached == fresh

@@ -335,3 +335,37 @@ def test_pattern_components_are_scipys_components(n, density, seed):
 
     np.testing.assert_array_equal(canonical(labels), canonical(expected))
     assert graph.data.dtype != np.float64  # the pattern was not converted in place
+
+
+@pytest.mark.parametrize("make", [
+    lambda: shapes.box(size=(1, 1, 1), divisions=(2, 2, 2)),  # a block records its boundary
+    lambda: Mesh([[0, 0], [1, 0], [1, 1], [0, 1]], [[0, 1, 2, 3]], "quad"),  # computed
+    lambda: stitch(shapes.box(size=(1, 1, 1), divisions=(1, 1, 1)),
+                   shapes.box(size=(1, 1, 1), divisions=(1, 1, 1)).translated((1, 0, 0))),
+])
+def test_boundary_facets_are_read_only(make):
+    mesh = make()
+    facets, owners = topology.boundary_facets(mesh)
+    with pytest.raises(ValueError, match="read-only"):
+        facets[0, 0] = 3
+    with pytest.raises(ValueError, match="read-only"):
+        owners[0] = 3
+    with pytest.raises(ValueError, match="read-only"):
+        mesh.boundary.nodes[0] = 3
+    assert topology.boundary_facets(mesh)[0] is facets  # one record, computed once
+
+
+@pytest.mark.parametrize("mesh", [
+    shapes.box(size=(1, 2, 1), divisions=(2, 3, 2)),
+    shapes.box(size=(1, 2, 1), divisions=(2, 3, 2), order=2, serendipity=True),
+    shapes.notched_rectangle(4, 2, (1, 1), (4, 2, 2)).mirrored("x"),
+    stitch(shapes.box(size=(1, 1, 1), divisions=(2, 2, 2)),
+           shapes.box(size=(1, 1, 1), divisions=(2, 2, 2)).translated((0, 1, 0))),
+])
+def test_recorded_boundary_equals_the_one_found_from_the_cells(mesh):
+    facets, owners = topology.find_boundary_facets(mesh.cells, mesh.cell_type, mesh.n)
+    recorded = mesh.boundary
+    assert sorted(map(tuple, recorded.facets)) == sorted(map(tuple, facets))
+    assert sorted(zip(map(tuple, recorded.facets), recorded.owners, strict=True)) == sorted(
+        zip(map(tuple, facets), owners, strict=True))
+    np.testing.assert_array_equal(recorded.nodes, np.unique(facets))

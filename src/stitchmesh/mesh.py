@@ -10,9 +10,10 @@ import numpy as np
 
 from .cells import cell_type_info
 from .errors import MeshError, ParameterError
+from .quality import node_jacobians, scaled_corner_jacobians
 from .tolerances import MIN_SCALED_JACOBIAN
 
-__all__ = ["Mesh"]
+__all__ = ["Boundary", "Mesh"]
 
 _MAX_LISTED = 10
 
@@ -109,41 +110,55 @@ def remap_facet_sets(facet_sets: Mapping[str, np.ndarray], cell_new_of_old: np.n
     return out
 
 
-_CHUNK = 1 << 16
-"""Cells per block of the corner Jacobians: bounded temporaries, cache-sized work."""
+@dataclass(frozen=True, eq=False)
+class Boundary:
+    """The boundary of a mesh: the facets that belong to exactly one cell.
 
+    One record per mesh (:attr:`Mesh.boundary`), computed from the cells on
+    first use, or handed to :meth:`Mesh._trusted` by code that knows it
+    already (structured blocks, stitching, transforms). Every array is
+    read-only.
 
-def _corner_determinants(points: np.ndarray, cells: np.ndarray, cell_type: str) -> np.ndarray:
-    """Scaled corner Jacobians, (m, corners), in blocks of :data:`_CHUNK` cells."""
-    if len(cells) <= _CHUNK:
-        return _block_corner_determinants(points, cells, cell_type)
-    return np.concatenate([_block_corner_determinants(points, cells[k:k + _CHUNK], cell_type)
-                           for k in range(0, len(cells), _CHUNK)])
+    Attributes
+    ----------
+    facets : (f, k) intp ndarray
+        Node numbers of each boundary facet, all of them, in the order of the
+        cell type's ``facets`` table (outward orientation for hexahedron
+        faces, the cell's own direction for quad edges): the corners first,
+        then the mid-edge nodes and face centre of cells with mid nodes. For
+        line cells, k = 1: the end nodes (nodes of one cell only).
+    owners : (f,) intp ndarray
+        The cell each facet belongs to.
+    nodes : (b,) intp ndarray
+        The distinct nodes of the facets, increasing.
 
+    Notes
+    -----
+    The facets come in no particular order: a structured block lists them
+    side by side, a stitched mesh in the order of its parts.
+    """
 
-def _block_corner_determinants(points: np.ndarray, cells: np.ndarray,
-                               cell_type: str) -> np.ndarray:
-    from .quality import _HEX_CORNER_NEIGHBOURS, _QUAD_CORNER_NEIGHBOURS
+    facets: np.ndarray
+    owners: np.ndarray
+    nodes: np.ndarray
 
-    if cell_type == "quad":
-        table = _QUAD_CORNER_NEIGHBOURS
-        corner = points[cells[:, :4]]
-        e1 = points[cells[:, table[:, 0]]] - corner
-        e2 = points[cells[:, table[:, 1]]] - corner
-        det = e1[..., 0] * e2[..., 1] - e1[..., 1] * e2[..., 0]
-        scale = np.linalg.norm(e1, axis=-1) * np.linalg.norm(e2, axis=-1)
-    else:
-        table = _HEX_CORNER_NEIGHBOURS
-        corner = points[cells[:, :8]]
-        e1, e2, e3 = (points[cells[:, table[:, k]]] - corner for k in range(3))
-        det = np.einsum("...i,...i->...", e1, np.cross(e2, e3))
-        scale = (
-            np.linalg.norm(e1, axis=-1) * np.linalg.norm(e2, axis=-1) * np.linalg.norm(e3, axis=-1)
-        )
-    with np.errstate(divide="ignore", invalid="ignore"):
-        scaled = det / scale
-    scaled[~np.isfinite(scaled)] = 0.0
-    return scaled
+    def __post_init__(self):
+        for name in ("facets", "owners", "nodes"):
+            array = np.asarray(getattr(self, name)).astype(np.intp, copy=False)
+            object.__setattr__(self, name, _frozen_array(array, copy=False))
+
+    @classmethod
+    def of(cls, facets: np.ndarray, owners: np.ndarray, n: int) -> Boundary:
+        """The record of `facets` and their `owners` in a mesh of `n` nodes."""
+        on_boundary = np.zeros(n, dtype=bool)
+        on_boundary[np.asarray(facets).ravel()] = True
+        return cls(facets, owners, np.flatnonzero(on_boundary))
+
+    def mirrored(self, facet_reversal: np.ndarray) -> Boundary:
+        """The record after the cells were mirrored: each facet's nodes reordered by
+        `facet_reversal` (the cell type's table), so that it faces outwards again."""
+        return Boundary(np.ascontiguousarray(self.facets[:, facet_reversal]), self.owners,
+                        self.nodes)
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -212,8 +227,9 @@ class Mesh:
     cell_sets: Mapping[str, np.ndarray] = field(default_factory=dict)
     name: str = ""
     facet_sets: Mapping[str, np.ndarray] = field(default_factory=dict)
-    # (facets, owners[, nodes]) of the boundary, filled by whoever knows it first
-    _boundary: tuple | None = field(default=None, init=False, repr=False, compare=False)
+    # the Boundary record: computed by the boundary property on first use, or handed
+    # to _trusted by whoever built the mesh knowing it
+    _boundary: Boundary | None = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self):
         self._set_fields(self.points, self.cells, self.cell_type)
@@ -254,8 +270,9 @@ class Mesh:
                  boundary=None, facet_sets=None):
         """Build without checks, from arrays the caller owns and has made valid.
 
-        `boundary` is the ``(facets, owners)`` pair of :func:`topology.boundary_facets`
-        when the caller knows it (structured blocks, stitched parts).
+        `boundary` is the mesh's :class:`Boundary` when the caller knows it
+        (structured blocks, stitched parts); otherwise it is computed on first
+        use. Callers that did not check the arrays call :meth:`validate`.
         """
         mesh = object.__new__(cls)
         object.__setattr__(mesh, "cell_type", cell_type)
@@ -267,8 +284,18 @@ class Mesh:
         mesh._set_fields(points, cells, cell_type, copy=False)
         return mesh
 
+    @property
+    def boundary(self) -> Boundary:
+        """The facets that belong to one cell, their owners and their nodes (read-only)."""
+        if self._boundary is None:
+            from .topology import find_boundary_facets
+
+            facets, owners = find_boundary_facets(self.cells, self.cell_type, self.n)
+            object.__setattr__(self, "_boundary", Boundary.of(facets, owners, self.n))
+        return self._boundary
+
     def validate(self) -> None:
-        """Check every invariant of the representation; raise ``ValueError`` if one fails."""
+        """Check every invariant of the representation; raise :class:`MeshError` if one fails."""
         info = cell_type_info(self.cell_type)
         points, cells = self.points, self.cells
         n, dim = points.shape
@@ -294,6 +321,12 @@ class Mesh:
         if not used.all():
             raise MeshError(f"nodes {_listing(np.flatnonzero(~used))} belong to no cell",
                             field="points")
+        self._check_sets()
+        self._check_cell_geometry()
+
+    def _check_sets(self) -> None:
+        info = cell_type_info(self.cell_type)
+        n, cells = self.n, self.cells
         for what, sets, size in (("node_sets", self.node_sets, n),
                                  ("cell_sets", self.cell_sets, len(cells))):
             for set_name, members in sets.items():
@@ -311,18 +344,15 @@ class Mesh:
                     f"facet_sets[{set_name!r}]: rows must be (cell in [0, {len(cells)}), local "
                     f"facet in [0, {facets})), rows {_listing(bad)} are not"
                 )
-        self._check_cell_geometry()
 
     def _check_cell_geometry(self) -> None:
         ctype = self.cell_type
         info = cell_type_info(ctype)
         if info.dim >= 2 and self.dim == info.dim:
             if info.order == 1:
-                scaled = _corner_determinants(self.points, self.cells, ctype)
+                scaled = scaled_corner_jacobians(self.points, self.cells, ctype)
                 where = "corner Jacobian"
             else:
-                from .quality import node_jacobians
-
                 scaled = node_jacobians(self.points, self.cells, ctype, scaled=True)
                 where = "Jacobian at a corner or mid-edge node"
             bad = np.flatnonzero((scaled <= MIN_SCALED_JACOBIAN).any(axis=1))
@@ -395,8 +425,7 @@ class Mesh:
             facet_sets = remap_facet_sets(facet_sets, np.arange(self.m),
                                           mirrored_facets(self.cell_type))
             if boundary is not None:  # reversed facets face outwards again
-                boundary = (np.ascontiguousarray(boundary[0][:, info.facet_reversal]),
-                            *boundary[1:])
+                boundary = boundary.mirrored(info.facet_reversal)
         return Mesh._trusted(points, cells, self.cell_type, dict(self.node_sets),
                              dict(self.cell_sets), self.name, boundary, facet_sets)
 
@@ -415,13 +444,27 @@ class Mesh:
         return Mesh._trusted(self.points, self.cells, self.cell_type, dict(self.node_sets),
                              cell_sets, name, self._boundary, dict(self.facet_sets))
 
-    def with_sets(self, node_sets=None, cell_sets=None, facet_sets=None) -> Mesh:
+    def with_sets(self, node_sets=None, cell_sets=None, facet_sets=None, *,
+                  replace: bool = False) -> Mesh:
         """A copy with `node_sets`, `cell_sets` and `facet_sets` added (or replacing sets
-        of the same name)."""
-        nodes = {**self.node_sets, **(node_sets or {})}
-        cells = {**self.cell_sets, **(cell_sets or {})}
-        facets = {**self.facet_sets, **(facet_sets or {})}
-        return Mesh(self.points, self.cells, self.cell_type, nodes, cells, self.name, facets)
+        of the same name).
+
+        With ``replace=True`` each mapping given replaces all the sets of its
+        kind (a kind given as None is kept). Points, cells and the boundary are
+        shared; only the sets are checked.
+        """
+        if replace:
+            nodes = self.node_sets if node_sets is None else node_sets
+            cells = self.cell_sets if cell_sets is None else cell_sets
+            facets = self.facet_sets if facet_sets is None else facet_sets
+        else:
+            nodes = {**self.node_sets, **(node_sets or {})}
+            cells = {**self.cell_sets, **(cell_sets or {})}
+            facets = {**self.facet_sets, **(facet_sets or {})}
+        mesh = Mesh._trusted(self.points, self.cells, self.cell_type, dict(nodes), dict(cells),
+                             self.name, self._boundary, dict(facets))
+        mesh._check_sets()
+        return mesh
 
     def translated(self, vector) -> Mesh:
         """A copy moved by `vector`, a (dim,) sequence of floats."""

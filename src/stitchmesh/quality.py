@@ -16,7 +16,13 @@ import numpy as np
 from .cells import cell_type_info, shape_gradients
 from .errors import ParameterError
 
-__all__ = ["corner_jacobians", "edge_lengths", "node_jacobians", "scaled_jacobians"]
+__all__ = [
+    "corner_jacobians",
+    "edge_lengths",
+    "node_jacobians",
+    "scaled_corner_jacobians",
+    "scaled_jacobians",
+]
 
 # For each hexahedron corner, its three neighbours along the local +xi, +eta,
 # +zeta directions (Verdict's convention): det > 0 at every corner of a
@@ -25,6 +31,62 @@ _HEX_CORNER_NEIGHBOURS = np.array(
     [[1, 3, 4], [2, 0, 5], [3, 1, 6], [0, 2, 7], [7, 5, 0], [4, 6, 1], [5, 7, 2], [6, 4, 3]]
 )
 _QUAD_CORNER_NEIGHBOURS = np.array([[1, 3], [2, 0], [3, 1], [0, 2]])
+
+
+_CHUNK = 1 << 16
+"""Cells per block of the corner Jacobians: bounded temporaries, cache-sized work."""
+
+
+def scaled_corner_jacobians(points: np.ndarray, cells: np.ndarray, cell_type: str
+                            ) -> np.ndarray:
+    """Scaled Jacobian at each corner of linear quads (2D) or hexahedra.
+
+    The determinant of the edge vectors from each corner to its neighbours
+    along the local axes, divided by the product of their lengths: 1 at a
+    right angle, 0 at a degenerate corner, negative at an inverted one.
+    Written out per cell type and computed in blocks of :data:`_CHUNK` cells
+    (bounded temporaries): this is the check every :class:`~stitchmesh.Mesh`
+    runs in its constructor.
+
+    Parameters
+    ----------
+    points : (n, dim) float ndarray
+        dim 2 for quads, 3 for hexahedra.
+    cells : (m, 4) or (m, 8) int ndarray
+    cell_type : str
+        ``"quad"`` or ``"hexahedron"``.
+
+    Returns
+    -------
+    (m, corners) float ndarray
+    """
+    if len(cells) <= _CHUNK:
+        return _block_corner_jacobians(points, cells, cell_type)
+    return np.concatenate([_block_corner_jacobians(points, cells[k:k + _CHUNK], cell_type)
+                           for k in range(0, len(cells), _CHUNK)])
+
+
+def _block_corner_jacobians(points: np.ndarray, cells: np.ndarray,
+                            cell_type: str) -> np.ndarray:
+    if cell_type == "quad":
+        table = _QUAD_CORNER_NEIGHBOURS
+        corner = points[cells[:, :4]]
+        e1 = points[cells[:, table[:, 0]]] - corner
+        e2 = points[cells[:, table[:, 1]]] - corner
+        det = e1[..., 0] * e2[..., 1] - e1[..., 1] * e2[..., 0]
+        scale = np.linalg.norm(e1, axis=-1) * np.linalg.norm(e2, axis=-1)
+    else:
+        table = _HEX_CORNER_NEIGHBOURS
+        corner = points[cells[:, :8]]
+        e1, e2, e3 = (points[cells[:, table[:, k]]] - corner for k in range(3))
+        det = np.einsum("...i,...i->...", e1, np.cross(e2, e3))
+        scale = (
+            np.linalg.norm(e1, axis=-1) * np.linalg.norm(e2, axis=-1) * np.linalg.norm(e3, axis=-1)
+        )
+    with np.errstate(divide="ignore", invalid="ignore"):
+        scaled = det / scale
+    scaled[~np.isfinite(scaled)] = 0.0
+    return scaled
 
 
 def _check_solid_type(cell_type: str, points: np.ndarray):
@@ -192,12 +254,7 @@ def scaled_jacobians(points: np.ndarray, cells: np.ndarray, cell_type: str) -> n
     info = _check_solid_type(cell_type, points)
     if info.order == 2:
         return node_jacobians(points, cells, cell_type, scaled=True).min(axis=1)
-    edges = _corner_edge_vectors(points, cells, cell_type)
-    lengths = np.prod(np.linalg.norm(edges, axis=-1), axis=-1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        scaled = np.linalg.det(edges) / lengths
-    scaled[~np.isfinite(scaled)] = 0.0
-    return scaled.min(axis=1)
+    return scaled_corner_jacobians(points, cells, cell_type).min(axis=1)
 
 
 def edge_lengths(points: np.ndarray, cells: np.ndarray, cell_type: str) -> np.ndarray:

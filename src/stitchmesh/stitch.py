@@ -33,7 +33,7 @@ from .errors import (
     ParameterError,
     ParameterTypeError,
 )
-from .mesh import Mesh, sorted_unique
+from .mesh import Boundary, Mesh, sorted_unique
 from .tolerances import (
     CURVED_TOUCH_RELATIVE,
     FACING_COSINE,
@@ -41,7 +41,7 @@ from .tolerances import (
     STITCH_EPS_RELATIVE,
     TOUCH_RELATIVE,
 )
-from .topology import boundary_facets, facet_keys
+from .topology import facet_keys
 
 __all__ = [
     "Coincidence",
@@ -94,15 +94,8 @@ def _boundary(mesh: Mesh):
         # Frames: bars may be joined at any node; a node is its own facet.
         nodes = np.arange(mesh.n)
         return nodes[:, None], np.zeros(mesh.n, dtype=np.intp), nodes
-    # The mesh caches its boundary: a pure function of immutable data.
-    if mesh._boundary is None:
-        object.__setattr__(mesh, "_boundary", boundary_facets(mesh))
-    if len(mesh._boundary) == 2:
-        facets, owners = mesh._boundary
-        on_boundary = np.zeros(mesh.n, dtype=bool)
-        on_boundary[facets.ravel()] = True
-        object.__setattr__(mesh, "_boundary", (facets, owners, np.flatnonzero(on_boundary)))
-    return mesh._boundary
+    boundary = mesh.boundary
+    return boundary.facets, boundary.owners, boundary.nodes
 
 
 def default_eps(a: Mesh, b: Mesh) -> float:
@@ -724,11 +717,11 @@ def join(a: Mesh, b: Mesh, coincidence: Coincidence, name: str | None = None) ->
     if cell_type_info(a.cell_type).dim > 1:
         facets_a, owners_a, _ = _boundary(a)
         facets_b, owners_b, _ = _boundary(b)
-        boundary = _boundary_of_union(
+        boundary = Boundary.of(*_boundary_of_union(
             np.concatenate([facets_a, new_number[facets_b]]),
             np.concatenate([owners_a, owners_b + a.m]),
             len(points), cell_type_info(a.cell_type).facet_corners,
-        )
+        ), len(points))
     return Mesh._trusted(points, cells, a.cell_type, node_sets, cell_sets, name, boundary)
 
 
@@ -954,5 +947,5 @@ def compose(parts, eps: float | None = None, name: str | None = None, progress=N
             progress.update(1)
     final_name = name if name is not None else "+".join(p.name for p in parts if p.name)
     named = Mesh._trusted(mesh.points, mesh.cells, mesh.cell_type, dict(mesh.node_sets),
-                          dict(mesh.cell_sets), final_name, mesh._boundary)
+                          dict(mesh.cell_sets), final_name, mesh.boundary)
     return named, CompositionReport(steps)

@@ -62,6 +62,7 @@ __all__ = [
     "corners",
     "facet_keys",
     "feature_edges",
+    "find_boundary_facets",
     "node_adjacency",
     "node_cell_incidence",
     "node_occurrences",
@@ -109,7 +110,7 @@ def facet_keys(facets: np.ndarray, n: int) -> np.ndarray:
 
 
 def boundary_facets(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
-    """Facets that belong to exactly one cell.
+    """Facets that belong to exactly one cell: ``mesh.boundary``'s facets and owners.
 
     Parameters
     ----------
@@ -117,12 +118,12 @@ def boundary_facets(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
 
     Returns
     -------
-    facets : (f, k) int ndarray
+    facets : (f, k) int ndarray, read-only
         Node numbers of each boundary facet, all of them, in the order of the
         cell type's ``facets`` table (outward orientation for hexahedron faces,
         the cell's own direction for quad edges): the corners first, then the
         mid-edge nodes and face centre of cells with mid nodes.
-    owners : (f,) int ndarray
+    owners : (f,) int ndarray, read-only
         The cell each facet belongs to.
 
     Notes
@@ -130,27 +131,38 @@ def boundary_facets(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
     For line cells the facets are the end nodes, so a boundary node is a node
     of one cell only (the paper's vertex).
 
-    Facets are matched by their corner nodes (:func:`facet_keys`), so cells
-    with mid nodes are handled like their linear counterparts.
-
-    The result is cached on the (immutable) mesh, where structured blocks and
-    stitching already record it; the cached facets may come in another order.
+    The arrays are those of the mesh's :class:`~stitchmesh.mesh.Boundary`
+    record, computed once (:func:`find_boundary_facets`) or recorded by the
+    code that built the mesh (structured blocks, stitching); the facets may
+    come in another order than :func:`find_boundary_facets` gives.
     """
-    frame = cell_type_info(mesh.cell_type).dim == 1
-    cached = getattr(mesh, "_boundary", None) if not frame else None
-    if cached is not None:
-        return cached[0], cached[1]
-    facets, owners = _find_boundary_facets(mesh)
-    if hasattr(mesh, "_boundary") and not frame:
-        object.__setattr__(mesh, "_boundary", (facets, owners))
-    return facets, owners
+    boundary = mesh.boundary
+    return boundary.facets, boundary.owners
 
 
-def _find_boundary_facets(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
-    info = cell_type_info(mesh.cell_type)
+def find_boundary_facets(cells: np.ndarray, cell_type: str, n: int
+                         ) -> tuple[np.ndarray, np.ndarray]:
+    """The facets of `cells` that belong to one cell, and their owners, from scratch.
+
+    Parameters
+    ----------
+    cells : (m, nu) int ndarray
+    cell_type : str
+    n : int
+        The number of nodes.
+
+    Returns
+    -------
+    facets : (f, k) int ndarray
+    owners : (f,) int ndarray
+        As :func:`boundary_facets`, in the order of the cells. Facets are
+        matched by their corner nodes (:func:`facet_keys`), so cells with mid
+        nodes are handled like their linear counterparts.
+    """
+    info = cell_type_info(cell_type)
     local = info.facets
-    all_facets = mesh.cells[:, local].reshape(-1, local.shape[1])
-    keys = facet_keys(all_facets[:, : info.facet_corners], mesh.n)
+    all_facets = cells[:, local].reshape(-1, local.shape[1])
+    keys = facet_keys(all_facets[:, : info.facet_corners], n)
     order = np.argsort(keys, kind="stable")
     ordered = keys[order]
     same_as_next = ordered[1:] == ordered[:-1]

@@ -128,8 +128,7 @@ def _with_node_sets(model: Model, subarea: Subarea, mesh: Mesh) -> Mesh:
         if name not in sets:
             raise missing(f"{subarea.path}.drop_sets", name)
         del sets[name]
-    return Mesh._trusted(mesh.points, mesh.cells, mesh.cell_type, sets, dict(mesh.cell_sets),
-                         mesh.name, mesh._boundary)
+    return mesh.with_sets(sets, replace=True)
 
 
 

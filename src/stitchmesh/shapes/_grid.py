@@ -26,7 +26,7 @@ import numpy as np
 from ..cells import cell_type_info
 from ..errors import ParameterError
 from ..limits import MAX_GRADING_RATIO, check_mesh_size
-from ..mesh import Mesh
+from ..mesh import Boundary, Mesh
 
 __all__ = [
     "block_mesh",
@@ -324,9 +324,10 @@ def block_mesh(grid: np.ndarray, name: str, side_names: dict[str, str] | None = 
             np.union1d(node_sets[set_name], members) if set_name in node_sets else members
         )
     facet_sets = _side_facet_sets(cell_shape, side_names or {})
-    mesh = Mesh(points, cells, cell_type, node_sets, {name: np.arange(len(cells))}, name,
-                facet_sets)
-    object.__setattr__(mesh, "_boundary", _block_boundary(mesh.cells, cell_shape, cell_type))
+    boundary = Boundary.of(*_block_boundary(cells, cell_shape, cell_type), len(points))
+    mesh = Mesh._trusted(points, cells, cell_type, node_sets, {name: np.arange(len(cells))},
+                         name, boundary, facet_sets)
+    mesh.validate()
     return mesh
 
 
@@ -380,12 +381,11 @@ def drop_centres(mesh: Mesh) -> Mesh:
     used[cells.ravel()] = True
     number = np.cumsum(used) - 1
     node_sets = {key: number[nodes[used[nodes]]] for key, nodes in mesh.node_sets.items()}
-    result = Mesh(mesh.points[used], number[cells], target, node_sets, dict(mesh.cell_sets),
-                  mesh.name, dict(mesh.facet_sets))
-    if mesh._boundary is not None:
-        facets, owners = mesh._boundary[:2]
-        boundary = (np.ascontiguousarray(number[facets[:, : info.facets.shape[1]]]), owners)
-        object.__setattr__(result, "_boundary", boundary)
+    facets = mesh.boundary.facets[:, : info.facets.shape[1]]
+    boundary = Boundary.of(number[facets], mesh.boundary.owners, int(used.sum()))
+    result = Mesh._trusted(mesh.points[used], number[cells], target, node_sets,
+                           dict(mesh.cell_sets), mesh.name, boundary, dict(mesh.facet_sets))
+    result.validate()
     return result
 
 
@@ -417,8 +417,7 @@ def with_side_facets(mesh: Mesh) -> Mesh:
         whole = inside[facets].all(axis=1)
         if whole.any():
             found[set_name] = rows[whole]
-    return Mesh._trusted(mesh.points, mesh.cells, mesh.cell_type, dict(mesh.node_sets),
-                         dict(mesh.cell_sets), mesh.name, mesh._boundary, found)
+    return mesh.with_sets(facet_sets=found)
 
 
 def local_facets(mesh: Mesh, facets: np.ndarray, owners: np.ndarray) -> np.ndarray:

@@ -260,8 +260,7 @@ def notched_rectangle(width, height, notch_radii, divisions, center=None, gradin
     else:
         node_sets["top"] = np.union1d(node_sets.get("top", []), last).astype(np.intp)
     mesh = block_mesh(grid, name, order=order)
-    mesh = Mesh._trusted(mesh.points, mesh.cells, mesh.cell_type, node_sets,
-                         dict(mesh.cell_sets), name, mesh._boundary)
+    mesh = mesh.with_sets(node_sets, replace=True)
     return finish_order(mesh, serendipity)
 
 
