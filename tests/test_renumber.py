@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 import scipy.io
 import scipy.sparse as sp
+from compositions import random_composition
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from scipy.sparse.csgraph import reverse_cuthill_mckee, shortest_path
@@ -203,8 +204,10 @@ def test_frontal_fronts_are_consecutive_and_the_winner_is_the_best_candidate():
             assert row["bandwidth"] >= best and row["profile"] is None
         else:
             assert row["bandwidth"] >= best
-    # Ties are abandoned, not run to the end: only the winner finishes.
-    assert sum(not row["abandoned"] for row in result.candidates) == 1
+    # Ties are abandoned, not run to the end: of the frontal runs only the winner finishes
+    # (scipy's RCM numbering is a finished candidate of its own).
+    finished = [row for row in result.candidates if not row["abandoned"]]
+    assert [row["order"] for row in finished if row["order"] != "rcm"] == [winner[0]["order"]]
     # The numbering goes front by front from the winning front (or back, reversed).
     levels = levels_from(mesh, result.front.nodes)[result.old_of_new]
     steps = np.diff(levels)
@@ -264,10 +267,17 @@ def test_fronts_that_miss_a_component_fall_back_to_a_peripheral_start():
     right = box((5, 0, 0), (1, 1, 1), (2, 2, 2))
     mesh = Mesh(np.vstack([left.points, right.points]),
                 np.vstack([left.cells, right.cells + left.n]), "hexahedron")
-    result = renumber(mesh, fronts={"xmin of the left box": left.node_sets["xmin"]})
+    fronts = {"xmin of the left box": left.node_sets["xmin"]}
+    result = renumber(mesh, fronts=fronts, method="paper")
     check_result(mesh, result)
     kinds = sorted((row["component"], row["kind"]) for row in result.candidates)
     assert [kind for _, kind in kinds] == ["node_set", "peripheral"]
+    # The default adds peripheral starts and scipy's RCM to every component.
+    result = renumber(mesh, fronts=fronts)
+    check_result(mesh, result)
+    kinds = {c: {row["kind"] for row in result.candidates if row["component"] == c}
+             for c in (0, 1)}
+    assert kinds == {0: {"node_set", "peripheral"}, 1: {"peripheral"}}
 
 
 def test_front_split_across_components_and_front_validation():
@@ -457,8 +467,8 @@ def test_quadratic_cells(method, serendipity):
 
 
 def test_frontal_method_never_makes_a_numbering_worse():
-    # a 2x2 quad9 block is numbered row by row already; no front does better
-    plate = sm.quadrilateral([[0, 0], [1, 0], [1, 1], [0, 1]], (2, 2), order=2)
+    # a 3x3 quad9 block is numbered row by row already; no candidate does better
+    plate = sm.quadrilateral([[0, 0], [1, 0], [1, 1], [0, 1]], (3, 3), order=2)
     result = sm.renumber(plate)
     assert result.kept_original
     assert result.mesh is plate
@@ -475,6 +485,26 @@ def test_frontal_method_never_makes_a_numbering_worse():
 def test_bandwidth_after_is_never_above_before(nx, ny, nz, order):
     mesh = sm.box(divisions=(nx, ny, nz), order=order)
     result = sm.renumber(mesh)
+    assert result.bandwidth_after <= result.bandwidth_before
+
+
+def rcm_mesh_bandwidth(mesh: Mesh) -> int:
+    order = reverse_cuthill_mckee(node_adjacency(mesh), symmetric_mode=True)
+    new_of_old = np.empty(mesh.n, dtype=np.intp)
+    new_of_old[order] = np.arange(mesh.n)
+    cells = new_of_old[mesh.cells]
+    return int((cells.max(axis=1) - cells.min(axis=1)).max())
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(0, 10**6))
+def test_never_wider_than_the_paper_method_or_rcm_on_compositions(seed):
+    # perforated plates (flat and extruded), cavity solids and frames, linear and quadratic
+    mesh = random_composition(seed)
+    result = renumber(mesh)
+    check_result(mesh, result)  # a permutation that keeps the geometry and the sets
+    assert result.bandwidth_after <= renumber(mesh, method="paper").bandwidth_after
+    assert result.bandwidth_after <= rcm_mesh_bandwidth(mesh)
     assert result.bandwidth_after <= result.bandwidth_before
 
 

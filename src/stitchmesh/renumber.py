@@ -85,9 +85,10 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
+from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 from .errors import ParameterError
-from .fronts import Front, candidate_fronts, pattern_fronts, pseudo_peripheral_pair
+from .fronts import Front, candidate_fronts, pattern_fronts
 from .mesh import Mesh, remap_facet_sets
 from .topology import node_adjacency, pattern_components, symmetric_pattern
 
@@ -119,6 +120,24 @@ PATTERN_FINALISTS = 16
 
 REFINE_SWEEPS = 40
 """Default number of midpoint sweeps applied to each finalist of a pattern."""
+
+MESH_ORDERS = ("nearest", "cm", "found")
+"""The orders each initial front is run with by the default method on a mesh."""
+
+MESH_FINALISTS = 1
+"""Default number of best finished candidates that :func:`renumber` refines (candidates
+are abandoned as soon as they cannot beat the best one, so only it is sure to finish)."""
+
+MESH_REFINE_SWEEPS = 40
+"""Default largest number of midpoint sweeps applied to each finalist of a mesh."""
+
+MESH_REFINE_PATIENCE = 4
+"""Refinement of a mesh's finalist stops after this many sweeps that gain nothing."""
+
+PERIPHERAL_STARTS = 8
+"""Start nodes added per component when ``peripheral`` is on: the two ends of scipy's
+RCM numbering (its pseudo-peripheral start and the far end) and low-degree nodes near
+either end."""
 
 _NONE64 = np.iinfo(np.int64).max
 
@@ -372,13 +391,15 @@ class PatternRenumberResult(_Statistics):
 # -- the search --------------------------------------------------------------------------
 @dataclass
 class _Options:
-    order: str
+    orders: tuple[str, ...]  # each initial front is run once per order
     reverse: bool
     peripheral: bool
     refine: int
     finalists: int
     order_fronts: bool = False
     profile_ties: bool = True  # run ties in bandwidth to the end to compare profiles
+    rcm: bool = False  # scipy's RCM of each component is a finished candidate
+    patience: int | None = None  # stop refining after this many sweeps without a gain
 
 
 def _options(method, graph_mode, order, reverse, peripheral, refine, finalists,
@@ -386,20 +407,22 @@ def _options(method, graph_mode, order, reverse, peripheral, refine, finalists,
     if method not in METHODS:
         raise ParameterError(f"method: expected one of {list(METHODS)}, got {method!r}")
     if method == "paper":
-        defaults = _Options("found", False, False, 0, 1)
+        defaults = _Options(("found",), False, False, 0, 1)
     elif graph_mode:
-        defaults = _Options("cm", True, False, REFINE_SWEEPS, PATTERN_FINALISTS)
+        defaults = _Options(("cm",), True, False, REFINE_SWEEPS, PATTERN_FINALISTS)
     else:
-        # Ties in bandwidth are not run to the end to compare profiles: with this order
-        # the first candidate to finish had the smallest profile on every mesh measured
-        # (the examples and the boxes of benchmarks/renumber.py), and a tie (the other
+        # Ties in bandwidth are not run to the end to compare profiles: a tie (the other
         # end face of a box) costs a whole run.
-        defaults = _Options("nearest", True, False, 0, 1, True, profile_ties=False)
+        defaults = _Options(MESH_ORDERS, True, True, MESH_REFINE_SWEEPS, MESH_FINALISTS, True,
+                            profile_ties=False, rcm=True, patience=MESH_REFINE_PATIENCE)
     if order is not None:
-        if order not in ORDERS or (graph_mode and order == "nearest"):
-            allowed = [o for o in ORDERS if not (graph_mode and o == "nearest")]
-            raise ParameterError(f"order: expected one of {allowed}, got {order!r}")
-        defaults.order = order
+        orders = (order,) if isinstance(order, str) else tuple(order)
+        allowed = [o for o in ORDERS if not (graph_mode and o == "nearest")]
+        if not orders or any(o not in allowed for o in orders) or len(set(orders)) < len(
+                orders):
+            raise ParameterError(
+                f"order: expected one or more distinct of {allowed}, got {order!r}")
+        defaults.orders = orders
     if reverse is not None:
         defaults.reverse = bool(reverse)
     if peripheral is not None:
@@ -498,13 +521,14 @@ class _Component:
         self.cells = cells
         self.incidence = incidence
 
-    def neighbours(self, front):
+    def neighbours(self, front, by_cells: bool = False):
         """The neighbour lists of `front`, concatenated: (lengths, neighbours).
 
-        With cells, the lists are in the paper's order: each node's cells in
-        order, each cell's nodes in local order, the node itself included.
+        `by_cells` (needs the cells): the lists in the paper's order, each
+        node's cells in order, each cell's nodes in local order, the node
+        itself included.
         """
-        if self.cells is not None:
+        if by_cells:
             starts = self.incidence[0][front]
             counts = self.incidence[0][front + 1] - starts
             around = self.incidence[1][_ranges(starts, counts)]
@@ -545,9 +569,10 @@ class _Run:
     largest neighbour and is computed once the run is done.
     """
 
-    def __init__(self, index: int, front: Front, start: np.ndarray):
+    def __init__(self, index: int, front: Front, start: np.ndarray, rule: str):
         self.index = index
         self.front = front
+        self.rule = rule  # one of ORDERS
         self.start = start  # initial front in local numbers, in its order
         self.new = None  # (nc,) int32 new local numbers, -1 = not numbered
         self.parts: list[np.ndarray] = []
@@ -575,7 +600,7 @@ class _Run:
             self.count = len(self.start)
         front = self.current
         base = self.count - len(front)  # numbers of `front` are base .. base + w - 1
-        lengths, found = comp.neighbours(front)
+        lengths, found = comp.neighbours(front, self.rule == "found" and comp.cells is not None)
         ends = np.cumsum(lengths)
         numbers = self.new[found]
         if first_call:
@@ -594,7 +619,7 @@ class _Run:
         np.minimum.at(scratch, candidates, fresh)
         smallest = scratch[candidates]
         scratch[candidates] = _NONE64
-        nearest = options.order == "nearest" and comp.packed is not None
+        nearest = self.rule == "nearest" and comp.packed is not None
         if nearest:
             # The nearest numbered neighbour in space, the smaller number on ties: one
             # minimum.at on the float32 bits of the squared distance above the position.
@@ -608,7 +633,7 @@ class _Run:
             first = smallest == fresh
         new_front = candidates[first]
         lowest = np.searchsorted(ends, smallest[first], side="right")
-        if options.order != "found":
+        if self.rule != "found":
             # Cuthill-McKee: by the number of the discoverer, then by degree.
             parent = np.searchsorted(ends, fresh[first], side="right") if nearest else lowest
             permutation = np.lexsort((comp.degree[new_front], parent))
@@ -646,18 +671,21 @@ def _inverse(order: np.ndarray) -> np.ndarray:
     return inverse
 
 
-def _refine(comp: _Component, order: np.ndarray, sweeps: int, best: tuple[int, int]):
+def _refine(comp: _Component, order: np.ndarray, sweeps: int, best: tuple[int, int],
+            patience: int | None = None):
     """Midpoint sweeps: renumber the nodes in order of the midpoint of their neighbours.
 
     Each sweep sorts all the nodes of the component by ``low + high`` (the
     smallest and largest neighbour numbers, the node itself included), ties
     by the current number; the numbering and its reversal are both scored.
-    Returns the best ``(bandwidth, profile, order)`` seen, or None when no
-    sweep beats `best` ``(bandwidth, profile)``.
+    At most `sweeps` sweeps, and none after `patience` sweeps in a row that
+    beat nothing. Returns the best ``(bandwidth, profile, order)`` seen, or
+    None when no sweep beats `best` ``(bandwidth, profile)``.
     """
     new = _inverse(order)
     offsets = comp.indptr[:-1]
     found = None
+    idle = 0
     for _ in range(sweeps):
         values = new[comp.indices]
         low = np.minimum(np.minimum.reduceat(values, offsets), new)
@@ -665,30 +693,81 @@ def _refine(comp: _Component, order: np.ndarray, sweeps: int, best: tuple[int, i
         permutation = np.lexsort((new, low + high))
         new = _inverse(permutation)
         band, forward, backward = _local_stats(comp, new)
+        idle += 1
         for prof, flip in ((forward, False), (backward, True)):
             if (band, prof) < best:
                 best = (band, prof)
                 found = (band, prof, permutation[::-1] if flip else permutation)
+                idle = 0
+        if patience is not None and idle >= patience:
+            break
     return found
 
 
-def _search(comp: _Component, fronts: list[tuple[Front, np.ndarray]], options: _Options,
-            rows: list[dict], component: int):
+def _rcm_candidate(comp: _Component) -> tuple[np.ndarray, int, int, bool]:
+    """scipy's reverse Cuthill-McKee numbering of a component: (order, bandwidth, profile,
+    reversed), reversed back to Cuthill-McKee when that has the smaller profile."""
+    order = reverse_cuthill_mckee(comp.graph, symmetric_mode=True).astype(np.intp)
+    band, forward, backward = _local_stats(comp, _inverse(order))
+    if backward < forward:
+        return order[::-1], band, backward, True
+    return order, band, forward, False
+
+
+def _peripheral_starts(comp: _Component, rcm: np.ndarray, count: int) -> list[int]:
+    """Up to `count` start nodes: both ends of an RCM numbering, then the nodes of the
+    smallest degrees nearest either end (in that numbering), alternately."""
+    ends = [int(rcm[-1]), int(rcm[0])]
+    position = _inverse(rcm)
+    degree = comp.degree
+    low = np.flatnonzero(degree <= np.partition(degree, min(4 * count, comp.n - 1))[
+        min(4 * count, comp.n - 1)])
+    distance = np.minimum(position[low], comp.n - 1 - position[low])
+    ranked = low[np.lexsort((low, distance, degree[low]))]
+    chosen = list(dict.fromkeys(ends))
+    for node in ranked.tolist():
+        if len(chosen) >= count:
+            break
+        if node not in chosen:
+            chosen.append(node)
+    return chosen[:count]
+
+
+def _search(comp: _Component, runs_of: list[tuple[Front, np.ndarray, str]], options: _Options,
+            rows: list[dict], component: int, rcm=None):
     """The best numbering of one component: (order (new -> local), bandwidth, profile, front).
 
     Best-first: the unfinished candidate with the smallest running bandwidth
     is advanced by one front. Running bandwidths never decrease, so the first
     candidate to finish has the smallest bandwidth of all; a candidate is
     dropped as soon as its running bandwidth exceeds the bandwidth of the
-    `options.finalists`-th best finished one.
+    `options.finalists`-th best finished one. `rcm`, optional, is a finished
+    candidate of its own: (front, order, bandwidth, profile, reversed).
     """
-    runs = [_Run(i, front, start) for i, (front, start) in enumerate(fronts)]
+    runs = [_Run(i, front, start, rule) for i, (front, start, rule) in enumerate(runs_of)]
     scratch = np.full(comp.n, _NONE64, dtype=np.int64)
     heap = [(0, len(run.start), run.index) for run in runs]
     heapq.heapify(heap)
     finished: list[tuple[int, int, int]] = []  # (bandwidth, profile, index), sorted
     results: dict[int, tuple[int, int, bool, np.ndarray | None]] = {}
     limit = np.inf
+    fronts = {run.index: (run.front, run.rule) for run in runs}
+
+    def finish(index, band, prof, flipped, order):
+        nonlocal limit
+        results[index] = (band, prof, flipped, order)
+        finished.append((band, prof, index))
+        finished.sort()
+        if len(finished) >= options.finalists:
+            limit = finished[options.finalists - 1][0]
+            for key, (b, p, f, o) in results.items():
+                if b > limit and o is not None:  # can no longer be a finalist
+                    results[key] = (b, p, f, None)
+
+    if rcm is not None:
+        front, order, band, prof, flipped = rcm
+        fronts[len(runs)] = (front, "rcm")
+        finish(len(runs), band, prof, flipped, order)
 
     def beaten(band: int) -> bool:
         return band > limit if options.profile_ties else band >= limit
@@ -707,14 +786,7 @@ def _search(comp: _Component, fronts: list[tuple[Front, np.ndarray]], options: _
             if options.reverse and run.backward < run.profile:
                 prof, flipped, order = run.backward, True, order[::-1]
             run.release()
-            results[index] = (band, prof, flipped, order)
-            finished.append((band, prof, index))
-            finished.sort()
-            if len(finished) >= options.finalists:
-                limit = finished[options.finalists - 1][0]
-                for key, (b, p, f, o) in results.items():
-                    if b > limit and o is not None:  # can no longer be a finalist
-                        results[key] = (b, p, f, None)
+            finish(index, band, prof, flipped, order)
         elif beaten(run.bandwidth):
             run.abandoned = True
             run.release()
@@ -728,27 +800,29 @@ def _search(comp: _Component, fronts: list[tuple[Front, np.ndarray]], options: _
     if options.refine:
         target = (band, prof)
         for _, _, index in finalists:
-            improved = _refine(comp, results[index][3], options.refine, target)
+            improved = _refine(comp, results[index][3], options.refine, target,
+                               options.patience)
             if improved is not None:
                 refined[index] = improved[:2]
                 target = improved[:2]
                 best_order, winner = improved[2], index
         band, prof = target
-    for run in runs:
-        row = {"component": component, "front": run.front.name, "kind": run.front.kind,
-               "size": int(run.front.size), "start_size": len(run.start)}
-        if run.index in results:
-            b, p, flipped, _ = results[run.index]
+    for index, (front, rule) in fronts.items():
+        row = {"component": component, "front": front.name, "kind": front.kind,
+               "size": int(front.size), "order": rule,
+               "start_size": len(runs[index].start) if index < len(runs) else 1}
+        if index in results:
+            b, p, flipped, _ = results[index]
             row.update(bandwidth=int(b), profile=int(p), abandoned=False, reversed=flipped)
         else:
-            row.update(bandwidth=int(run.bandwidth), profile=None, abandoned=True,
+            row.update(bandwidth=int(runs[index].bandwidth), profile=None, abandoned=True,
                        reversed=False)
-        r = refined.get(run.index)
+        r = refined.get(index)
         row.update(refined_bandwidth=None if r is None else int(r[0]),
                    refined_profile=None if r is None else int(r[1]),
-                   winner=run.index == winner)
+                   winner=index == winner)
         rows.append(row)
-    return best_order, band, prof, runs[winner].front
+    return best_order, band, prof, fronts[winner][0]
 
 
 def _start_order(front: Front, local_of: np.ndarray, members_mask: np.ndarray) -> np.ndarray:
@@ -780,7 +854,9 @@ def _number_components(graph: sp.csr_matrix, fronts: Sequence[Front], options: _
     local_of = np.empty(n, dtype=np.intp)
     local_of[members] = np.arange(n) - np.repeat(bounds[:-1], np.diff(bounds))
     front_labels = [np.unique(labels[front.nodes]) for front in fronts]
-    cell_labels = labels[cells[:, 0]] if cells is not None and count > 1 else None
+    by_cells = cells is not None and "found" in options.orders
+    cell_labels = labels[cells[:, 0]] if by_cells and count > 1 else None
+    nearest = points is not None and "nearest" in options.orders
     parts, winners, rows = [], [], []
     critical, critical_band, total_profile = None, -1, 0
     for c in component_order.tolist():
@@ -790,33 +866,43 @@ def _number_components(graph: sp.csr_matrix, fronts: Sequence[Front], options: _
             continue
         if count == 1:
             sub = graph
-            local_cells = cells
+            local_cells = cells if by_cells else None
         else:
             sub = graph[nodes][:, nodes].tocsr()
             sub.sort_indices()
-            local_cells = None if cells is None else local_of[cells[cell_labels == c]]
+            local_cells = local_of[cells[cell_labels == c]] if by_cells else None
         local_points = None
-        if points is not None and options.order == "nearest":
+        if nearest:
             local_points = points if count == 1 else points[nodes]
         comp = _component(nodes, sub, local_points, local_cells)
         mask = labels == c
         chosen = [(front, _start_order(front, local_of, mask))
                   for front, touched in zip(fronts, front_labels, strict=True)
                   if c in touched]
+        rcm = None
+        if options.rcm or options.peripheral or not chosen:
+            order, band, prof, flipped = _rcm_candidate(comp)
+            if options.rcm:
+                rcm = (Front(f"scipy RCM from {nodes[order[0 if flipped else -1]]}",
+                             "peripheral", nodes[[order[0 if flipped else -1]]]),
+                       order, band, prof, flipped)
+            count_starts = PERIPHERAL_STARTS if options.peripheral else 1
+            chosen += [(Front(f"peripheral {nodes[s]}", "peripheral", nodes[[s]]),
+                        np.array([s])) for s in _peripheral_starts(
+                            comp, order[::-1] if flipped else order, count_starts)]
+        ordered = chosen
         if options.order_fronts:
             edges = [(front.name, local_of[front.path]) for front in fronts
                      if front.kind == "edge" and front.path is not None
                      and bool(mask[front.path].all())]
-            chosen = [(front, start if len(start) < 3 or front.kind == "edge" else
-                       _ordered_start(sub, start, local_points, edges, options))
-                      for front, start in chosen]
-        if options.peripheral or not chosen:
-            start = int(np.argmin(comp.degree))
-            node, _, _ = pseudo_peripheral_pair(sub, start)
-            chosen.append((Front(f"peripheral {nodes[node]}", "peripheral", nodes[[node]]),
-                           np.array([node])))
+            ordered = [(front, start if len(start) < 3 or front.kind == "edge" else
+                        _ordered_start(sub, start, local_points, edges, options))
+                       for front, start in chosen]
+        # The paper's order runs from the fronts as given, the others from ordered fronts.
+        runs = [(front, start, rule) for rule in options.orders
+                for front, start in (chosen if rule == "found" else ordered)]
         del sub
-        order, band, prof, front = _search(comp, chosen, options, rows, int(c))
+        order, band, prof, front = _search(comp, runs, options, rows, int(c), rcm)
         total_profile += prof
         parts.append(nodes[order])
         winners.append(front)
@@ -840,9 +926,11 @@ def _ordered_start(graph: sp.csr_matrix, start: np.ndarray, points, edges, optio
     position[start] = np.arange(len(start))
     sides = [Front(name, "edge", position[path], path=position[path])
              for name, path in edges if bool((position[path] >= 0).all())]
-    plain = _Options(options.order, False, False, 0, 1, False, profile_ties=False)
+    rule = "nearest" if "nearest" in options.orders else options.orders[0]
+    plain = _Options((rule,) if rule != "found" else ("cm",), False, False, 0, 1, False,
+                     profile_ties=False)
     order, *_ = _number_components(inner, sides, plain, None,
-                                        None if points is None else points[start])
+                                   None if points is None else points[start])
     return start[order]
 
 
@@ -944,7 +1032,7 @@ def renumber(mesh: Mesh, dofs_per_node: int | None = None, method: str = "fronta
                        order_fronts)
     fronts = candidate_fronts(mesh) if fronts is None else _check_fronts(fronts, mesh.n)
     graph = node_adjacency(mesh)
-    cells = mesh.cells if options.order == "found" else None
+    cells = mesh.cells if "found" in options.orders else None
     # The search scores the numbering it returns: its bandwidth and profile are those
     # of the renumbered mesh (tests recompute them from the output).
     old_of_new, winners, rows, critical, band_after, prof_after = _number_components(
