@@ -382,7 +382,7 @@ def test_solvers_give_the_same_solution_on_a_stitched_mesh():
     b = solve(mesh, *args, solver="sparse")
     np.testing.assert_allclose(a.displacement, b.displacement, rtol=1e-9,
                                atol=1e-12 * np.abs(a.displacement).max())
-    with pytest.raises(ValueError, match=r"solver: expected one of \['banded', 'sparse'\]"):
+    with pytest.raises(ValueError, match=r"solver: expected one of \[.auto., .banded."):
         solve(mesh, *args, solver="cg")
 
 

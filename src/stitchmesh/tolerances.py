@@ -63,3 +63,8 @@ SINGULAR_PIVOT_RELATIVE = 1e-12
 """A factorization is singular (a support missing) when a pivot falls below this
 fraction of its diagonal entry (Cholesky: ``L_ii² / A_ii``) or of the largest
 diagonal entry (LU: ``|U_ii| / max |A_jj|``)."""
+
+AMG_RELATIVE_RESIDUAL = 1e-10
+"""The algebraic-multigrid CG solver stops when ``||b - A x|| <= 1e-10 ||b||``: the
+displacements then agree with the direct solvers' to about 1e-11 of their largest value on
+the tested meshes (``tests/test_solvers.py``), far below discretisation errors."""

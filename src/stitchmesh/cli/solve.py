@@ -3,7 +3,8 @@
 Builds the mesh of the model (``docs/model.md``; renumbered to narrow the band
 unless ``--no-renumber`` or ``[model] renumber = false``), reads its
 ``[material]``, ``[[support]]`` and ``[[load]]`` tables (``docs/solve.md``),
-solves with the banded Cholesky solver (or ``--solver sparse``) and writes the
+solves (``--solver auto``, the default, picks banded Cholesky, PARDISO or AMG by
+estimated time and memory and says why; see ``docs/solve.md``) and writes the
 mesh with displacements, nodal stresses and von Mises stress (or temperatures
 and heat fluxes) as ``.vtu`` point data, atomically. ``--json`` prints the
 report as JSON: ``dofs``, ``half_bandwidth``, ``band_bytes``, ``solve_seconds``
@@ -19,6 +20,9 @@ from pathlib import Path
 
 from ..errors import OutputPathError
 
+SOLVERS = ("auto", "banded", "sparse", "pardiso", "amg")
+"""``stitchmesh.fem.solvers.SOLVERS``, written out so that ``--help`` imports no scipy."""
+
 
 def add_parser(subparsers) -> None:
     parser = subparsers.add_parser(
@@ -28,8 +32,9 @@ def add_parser(subparsers) -> None:
     parser.add_argument("model", type=Path, metavar="MODEL.toml", help="the model file")
     parser.add_argument("-o", "--output", type=Path, required=True, metavar="RESULT.vtu",
                         help="the result file (.vtu, for ParaView)")
-    parser.add_argument("--solver", choices=("banded", "sparse"), default="banded",
-                        help="banded Cholesky (default) or the sparse direct solver (SuperLU)")
+    parser.add_argument("--solver", choices=SOLVERS, default="auto",
+                        help="auto (default: by estimated time and memory), banded Cholesky, "
+                             "sparse (SuperLU), pardiso or amg (extra stitchmesh[solvers])")
     parser.add_argument("--no-renumber", action="store_true",
                         help="keep the numbering of the stitching (Theorem 2)")
     parser.add_argument("--json", action="store_true", help="print the report as JSON")
@@ -84,6 +89,8 @@ def run(args) -> int:
         f"{report['substitution_seconds']:.3g} s, factor storage "
         f"{_megabytes(report['factor_bytes'])}",
     ]
+    if report["requested"] == "auto":
+        lines.append(f"auto chose {report['reason']}")
     if report["kind"] == "elasticity":
         lines.append(f"max displacement {report['max_displacement']:.6g}, max von Mises "
                      f"{report['max_von_mises']:.6g}")

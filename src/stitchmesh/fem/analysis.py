@@ -296,7 +296,7 @@ class Solution:
         }
 
 
-def solve(mesh: Mesh, material, supports=(), loads=(), solver: str = "banded", *,
+def solve(mesh: Mesh, material, supports=(), loads=(), solver: str = "auto", *,
           support_labels=None, load_labels=None, recovery: str = "spr") -> Solution:
     """Solve a linear elastic or heat conduction problem.
 
@@ -310,9 +310,9 @@ def solve(mesh: Mesh, material, supports=(), loads=(), solver: str = "banded", *
     material : Material or ThermalMaterial
     supports : sequence of Support or Symmetry
     loads : sequence of loads (see :func:`assemble_system`)
-    solver : {"banded", "sparse"}
-        Banded Cholesky (:func:`stitchmesh.fem.solvers.banded_cholesky`) or
-        SuperLU (:func:`stitchmesh.fem.solvers.sparse_direct`).
+    solver : {"auto", "banded", "sparse", "pardiso", "amg"}
+        See :mod:`stitchmesh.fem.solvers`; ``auto`` picks by estimated time
+        and memory and the report says why.
     support_labels, load_labels : sequence of str, optional
         How errors name the items.
     recovery : {"spr", "average"}
@@ -335,7 +335,8 @@ def solve(mesh: Mesh, material, supports=(), loads=(), solver: str = "banded", *
     matrix, rhs = system.reduced()
     if matrix.shape[0] == 0:
         raise ParameterError("supports: every DOF is prescribed, there is nothing to solve")
-    x, report = solve_system(matrix, rhs, solver)
+    x, report = solve_system(matrix, rhs, solver, points=mesh.points, free=system.free,
+                             dofs_per_node=system.dofs_per_node)
     began = time.perf_counter()
     full = system.expand(x)
     reactions = system.matrix @ full - system.rhs

@@ -360,7 +360,7 @@ def load_problem(path, *, renumber: bool | None = None, progress=None):
     return build, problem
 
 
-def solve_problem(mesh: Mesh, problem: Problem, solver: str = "banded",
+def solve_problem(mesh: Mesh, problem: Problem, solver: str = "auto",
                   source: str = "<string>", text: str | None = None) -> Solution:
     """Solve `problem` on `mesh`, reporting bad set names as model file errors."""
     try:
@@ -371,7 +371,7 @@ def solve_problem(mesh: Mesh, problem: Problem, solver: str = "banded",
         raise _error(source, _Lines(text), field, error.detail) from None
 
 
-def solve_model(path, solver: str = "banded", *, renumber: bool | None = None, progress=None):
+def solve_model(path, solver: str = "auto", *, renumber: bool | None = None, progress=None):
     """Build and solve a model file: :func:`load_problem`, then :func:`stitchmesh.fem.solve`.
 
     Returns

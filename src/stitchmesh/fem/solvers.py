@@ -1,46 +1,185 @@
-"""Direct solvers for the symmetric positive definite systems: banded Cholesky and sparse LU.
+"""Linear solvers for the symmetric positive definite systems, and the choice among them.
 
-The banded solver stores only the band that the node numbering gives: the
-lower half band ``ab`` of shape ``(l, N)`` for ``N`` unknowns, where ``l`` is
-the half bandwidth *including the diagonal* (the paper's equation (15):
-``l = (max_i h_i + 1) V`` for ``V`` DOFs per node when no DOF is fixed).
-LAPACK's ``dpbtrf`` (:func:`scipy.linalg.cholesky_banded`) factors it in place
-in ``O(N l^2)`` operations; the storage is ``8 l N`` bytes, so halving the
-bandwidth halves the memory and quarters the factor time. This is what the
-renumbering (:mod:`stitchmesh.renumber`) pays for.
+Five names (:data:`SOLVERS`):
 
-The sparse solver (SuperLU through :func:`scipy.sparse.linalg.splu`) finds
-its own fill-reducing column order and so hardly depends on the numbering;
-it is there for comparison (``benchmarks/solve.py``).
+``"banded"``
+    Banded Cholesky. The lower half band ``ab`` of shape ``(l, N)`` for ``N``
+    unknowns, where ``l`` is the half bandwidth *including the diagonal* (the
+    paper's equation (15): ``l = (max_i h_i + 1) V`` for ``V`` DOFs per node
+    when no DOF is fixed), factored in place by LAPACK's ``dpbtrf``
+    (:func:`scipy.linalg.cholesky_banded`) in ``O(N l^2)`` operations; the
+    storage is ``8 l N`` bytes, so halving the bandwidth halves the memory and
+    quarters the factor time. This is what the renumbering
+    (:mod:`stitchmesh.renumber`) pays for.
+``"sparse"``
+    SuperLU (:func:`scipy.sparse.linalg.splu`), a general sparse LU with its
+    own fill-reducing column order: part of scipy, for comparison.
+``"pardiso"``
+    Intel MKL PARDISO through ``pypardiso`` (extra ``stitchmesh[solvers]``): a
+    supernodal sparse Cholesky (matrix type 2, symmetric positive definite)
+    after a METIS nested-dissection ordering.
+``"amg"``
+    Conjugate gradients preconditioned by a smoothed-aggregation algebraic
+    multigrid V-cycle (``pyamg``, extra ``stitchmesh[solvers]``), with the
+    rigid-body modes as near-nullspace for elasticity. Memory grows like the
+    matrix, not like a factor.
+``"auto"``
+    :func:`choose_solver` estimates the memory and time of each installed
+    solver from the number of unknowns, the half bandwidth, the stored
+    entries and the dimension, and takes the fastest whose memory fits in
+    :data:`MEMORY_FRACTION` of the available memory; the report says which and
+    why.
+
+The optional packages are imported only when their solver runs; a missing
+one is a :class:`SolverUnavailableError` naming the package and the extra.
 """
 
 from __future__ import annotations
 
+import importlib
+import importlib.util
+import os
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 import scipy.linalg as la
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from ..errors import ParameterError, SingularSystemError
-from ..tolerances import SINGULAR_PIVOT_RELATIVE
+from ..errors import InputError, ParameterError, SingularSystemError
+from ..tolerances import AMG_RELATIVE_RESIDUAL, SINGULAR_PIVOT_RELATIVE
 
 __all__ = [
+    "EXTRA",
+    "MEMORY_FRACTION",
+    "OPTIONAL_PACKAGES",
     "SOLVERS",
+    "Choice",
+    "Estimate",
+    "NotConvergedError",
     "SolverReport",
+    "SolverUnavailableError",
+    "amg_cg",
+    "available_memory",
     "banded_cholesky",
+    "choose_solver",
+    "estimate_costs",
+    "installed_solvers",
     "lower_band",
     "matrix_half_bandwidth",
+    "pardiso",
+    "rigid_body_modes",
     "solve_system",
     "sparse_direct",
 ]
 
-SOLVERS = ("banded", "sparse")
-"""Names of the linear solvers."""
+SOLVERS = ("auto", "banded", "sparse", "pardiso", "amg")
+"""Names of the linear solvers; ``"auto"`` picks one of the other four."""
+
+EXTRA = "solvers"
+"""The extra that installs the optional solvers: ``pip install 'stitchmesh[solvers]'``."""
+
+OPTIONAL_PACKAGES = {"pardiso": "pypardiso", "amg": "pyamg"}
+"""The package each optional solver imports."""
+
+MEMORY_FRACTION = 0.8
+"""``auto`` takes only solvers whose estimated memory is at most this fraction of the
+memory available (:func:`available_memory`)."""
 
 _BYTES = np.dtype(np.float64).itemsize
+
+
+class SolverUnavailableError(InputError, ImportError):
+    """A solver whose optional package is not installed.
+
+    An :class:`~stitchmesh.errors.InputError` (the command line reports it as
+    bad input, exit status 2) and an ``ImportError``.
+
+    Attributes
+    ----------
+    solver : str
+    package : str
+        The package to install.
+    extra : str
+        The stitchmesh extra that installs it.
+    """
+
+    def __init__(self, solver: str, package: str, extra: str = EXTRA):
+        self.solver, self.package, self.extra = solver, package, extra
+        super().__init__(f"{solver!r} needs the package {package!r}, which is not installed: "
+                         f"pip install 'stitchmesh[{extra}]'", field="solver", value=solver)
+
+
+class NotConvergedError(SingularSystemError):
+    """The iterative solver stopped before reaching its tolerance.
+
+    A :class:`~stitchmesh.errors.SingularSystemError`: on these symmetric
+    positive definite systems it means a (nearly) singular matrix.
+
+    Attributes
+    ----------
+    solver : str
+    iterations : int
+    relative_residual : float
+        ``||b - A x|| / ||b||`` when it stopped.
+    tolerance : float
+    """
+
+    def __init__(self, solver: str, iterations: int, relative_residual: float,
+                 tolerance: float):
+        self.solver, self.iterations = solver, iterations
+        self.relative_residual, self.tolerance = relative_residual, tolerance
+        super().__init__(f"{solver!r}: relative residual {relative_residual:.3g} after "
+                         f"{iterations} iterations, expected at most {tolerance:.3g} (the "
+                         "supports may leave a rigid-body motion; a direct solver says so)",
+                         field="solver", value=solver)
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """What :func:`estimate_costs` expects one solver to need.
+
+    Attributes
+    ----------
+    solver : str
+    bytes : int
+        Peak memory of the solve (factor or hierarchy, the matrix copies it makes).
+    seconds : float
+        Factorization (setup) plus substitution (iterations), on one core.
+    installed : bool
+        Whether its package can be imported.
+    """
+
+    solver: str
+    bytes: int
+    seconds: float
+    installed: bool = True
+
+    def to_dict(self) -> dict:
+        """Plain Python values."""
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class Choice:
+    """What ``auto`` chose and why.
+
+    Attributes
+    ----------
+    solver : str
+        One of ``"banded"``, ``"sparse"``, ``"pardiso"``, ``"amg"``.
+    reason : str
+        One sentence: the estimates that decided.
+    estimates : tuple of Estimate
+        Every candidate, installed or not.
+    available_bytes : int
+    """
+
+    solver: str
+    reason: str
+    estimates: tuple[Estimate, ...]
+    available_bytes: int
 
 
 @dataclass(frozen=True)
@@ -50,7 +189,7 @@ class SolverReport:
     Attributes
     ----------
     solver : str
-        ``"banded"`` or ``"sparse"``.
+        The solver that ran: ``"banded"``, ``"sparse"``, ``"pardiso"`` or ``"amg"``.
     dofs : int
         Unknowns of the system solved (the free DOFs).
     half_bandwidth : int
@@ -59,11 +198,25 @@ class SolverReport:
         ``8 l dofs``, the storage of the band (what the banded solver uses,
         whichever solver ran).
     factor_bytes : int
-        Storage of the factor actually computed: the band for the banded
+        Storage of what the solver actually built: the band for the banded
         solver; the values (8 bytes) and row indices (4 bytes) of ``L`` and
-        ``U`` for SuperLU.
+        ``U`` for SuperLU; PARDISO's own count of its factor and permanent
+        memory; the matrices of the multigrid hierarchy (values and indices)
+        for AMG.
     factor_seconds, substitution_seconds : float
-        Wall time of the factorization and of the triangular solves.
+        Wall time of the factorization (for PARDISO with its ordering; for
+        AMG the setup of the hierarchy) and of the triangular solves (for AMG
+        the CG iterations).
+    requested : str
+        The solver asked for: the same as `solver`, or ``"auto"``.
+    reason : str
+        Why ``auto`` chose `solver` (empty when a solver was named).
+    iterations : int or None
+        CG iterations (AMG only).
+    relative_residual : float or None
+        ``||b - A x|| / ||b||`` of the result (AMG only).
+    estimates : tuple of Estimate
+        ``auto``'s estimates for every candidate (empty when a solver was named).
     """
 
     solver: str
@@ -73,6 +226,11 @@ class SolverReport:
     factor_bytes: int
     factor_seconds: float
     substitution_seconds: float
+    requested: str = ""
+    reason: str = ""
+    iterations: int | None = None
+    relative_residual: float | None = None
+    estimates: tuple[Estimate, ...] = field(default=())
 
     @property
     def solve_seconds(self) -> float:
@@ -80,8 +238,11 @@ class SolverReport:
         return self.factor_seconds + self.substitution_seconds
 
     def to_dict(self) -> dict:
-        """Plain Python values, with ``solve_seconds`` added."""
-        return {**asdict(self), "solve_seconds": self.solve_seconds}
+        """Plain Python values, with ``solve_seconds`` added and ``estimates`` a list of dicts."""
+        out = {**asdict(self), "solve_seconds": self.solve_seconds}
+        out["requested"] = self.requested or self.solver
+        out["estimates"] = [e.to_dict() for e in self.estimates]
+        return out
 
 
 def _square(matrix, what: str = "matrix") -> sp.csr_matrix:
@@ -210,10 +371,421 @@ def sparse_direct(matrix, rhs) -> tuple[np.ndarray, SolverReport]:
     return x, report
 
 
-def solve_system(matrix, rhs, solver: str = "banded") -> tuple[np.ndarray, SolverReport]:
-    """Solve with the solver named `solver` (one of :data:`SOLVERS`)."""
+
+
+def _import(solver: str):
+    package = OPTIONAL_PACKAGES[solver]
+    try:
+        return importlib.import_module(package)
+    except ImportError:
+        raise SolverUnavailableError(solver, package) from None
+
+
+def installed_solvers() -> tuple[str, ...]:
+    """The solvers whose packages can be imported (not importing them), in :data:`SOLVERS` order."""
+    return tuple(name for name in SOLVERS[1:]
+                 if name not in OPTIONAL_PACKAGES
+                 or importlib.util.find_spec(OPTIONAL_PACKAGES[name]) is not None)
+
+
+def pardiso(matrix, rhs) -> tuple[np.ndarray, SolverReport]:
+    """Solve ``A x = b`` for symmetric positive definite `A` with MKL PARDISO.
+
+    Matrix type 2 (real symmetric positive definite, the upper triangle
+    passed), METIS nested-dissection ordering (``iparm[2] = 2``), then
+    numerical Cholesky and substitution. The pivots are read back
+    (``pardiso_getdiag``) and checked as the banded solver checks its own.
+    Threads: MKL's (``MKL_NUM_THREADS``).
+
+    Parameters and returns as :func:`banded_cholesky`.
+
+    Raises
+    ------
+    SolverUnavailableError
+        If ``pypardiso`` is not installed.
+    SingularSystemError
+        If `A` is not positive definite.
+    """
+    pypardiso = _import("pardiso")
+    import ctypes
+
+    matrix = _square(matrix)
+    n = matrix.shape[0]
+    width = matrix_half_bandwidth(matrix)
+    upper = sp.triu(matrix, format="csr")
+    upper.sort_indices()
+    rhs = np.asarray(rhs, dtype=float)
+    began = time.perf_counter()
+    solver = pypardiso.PyPardisoSolver(mtype=2)
+    for index, value in ((1, 1), (2, 2), (18, -1), (19, -1), (56, 1)):
+        solver.set_iparm(index, value)  # own settings, METIS, report nnz(L) and flops, pivots
+    try:
+        solver.factorize(upper)
+    except pypardiso.PyPardisoError as error:
+        solver.free_memory(everything=True)
+        raise SingularSystemError(_SINGULAR.format(where=f" (PARDISO error {error.value})")) \
+            from None
+    factored = time.perf_counter()
+    pivot, diagonal = np.zeros(n), np.zeros(n)
+    status = ctypes.c_int32(0)
+    double = ctypes.POINTER(ctypes.c_double)
+    solver.libmkl.pardiso_getdiag(solver.pt.ctypes.data_as(ctypes.POINTER(ctypes.c_int64)),
+                                  pivot.ctypes.data_as(double), diagonal.ctypes.data_as(double),
+                                  ctypes.byref(ctypes.c_int32(1)), ctypes.byref(status))
+    if status.value == 0:
+        ratios = pivot / np.abs(matrix.diagonal())
+        if ratios.min() < SINGULAR_PIVOT_RELATIVE:
+            solver.free_memory(everything=True)
+            raise SingularSystemError(_SINGULAR.format(where=f" (pivot {int(ratios.argmin())} is "
+                                                    f"{ratios.min():.2g} of its diagonal entry)"))
+    factor_bytes = 1024 * int(solver.get_iparm(16) + solver.get_iparm(17))
+    substituted = time.perf_counter()
+    x = solver.solve(upper, rhs.reshape(n, -1)).reshape(rhs.shape)
+    done = time.perf_counter()
+    solver.free_memory(everything=True)
+    if not np.isfinite(x).all():
+        raise SingularSystemError(_SINGULAR.format(where=""))
+    return x, SolverReport("pardiso", n, width, _BYTES * width * n, factor_bytes,
+                           factored - began, done - substituted)
+
+
+def rigid_body_modes(points, dofs_per_node: int) -> np.ndarray:
+    """The displacements of rigid motions, the near-nullspace of elasticity.
+
+    Parameters
+    ----------
+    points : (n, d) float array_like
+    dofs_per_node : int
+        ``d`` for elasticity (DOF ``d a + i`` is component ``i`` of node
+        ``a``); 1 for heat.
+
+    Returns
+    -------
+    (n dofs_per_node, k) float ndarray
+        ``k = 3`` in 2D (two translations, one rotation), 6 in 3D, 1 (the
+        constant) for one DOF per node; rotations about the centroid.
+    """
+    points = np.asarray(points, dtype=float)
+    n, dim = points.shape
+    if dofs_per_node == 1:
+        return np.ones((n, 1))
+    if dofs_per_node != dim or dim not in (2, 3):
+        raise ParameterError(f"dofs_per_node: expected 1 or the dimension {dim} of the points, "
+                         f"got {dofs_per_node}")
+    c = points - points.mean(axis=0)
+    if dim == 2:
+        modes = np.zeros((n, 2, 3))
+        modes[:, 0, 0] = modes[:, 1, 1] = 1.0
+        modes[:, 0, 2], modes[:, 1, 2] = -c[:, 1], c[:, 0]
+        return modes.reshape(2 * n, 3)
+    x, y, z = c.T
+    modes = np.zeros((n, 3, 6))
+    modes[:, 0, 0] = modes[:, 1, 1] = modes[:, 2, 2] = 1.0
+    modes[:, 0, 3], modes[:, 1, 3] = -y, x      # about z
+    modes[:, 1, 4], modes[:, 2, 4] = -z, y      # about x
+    modes[:, 0, 5], modes[:, 2, 5] = z, -x      # about y
+    return modes.reshape(3 * n, 6)
+
+
+def amg_cg(matrix, rhs, near_nullspace=None, *, free=None, dofs_per_node: int = 1,
+           rtol: float = AMG_RELATIVE_RESIDUAL,
+           maxiter: int = 500) -> tuple[np.ndarray, SolverReport]:
+    """Solve ``A x = b`` by CG preconditioned with smoothed-aggregation AMG (pyamg).
+
+    With `free` and ``dofs_per_node > 1`` the system is embedded in the
+    system of all ``n dofs_per_node`` DOFs (the fixed ones as identity rows
+    with zero load), so that it is a block matrix of ``dofs_per_node`` square
+    blocks, one per pair of nodes, and the aggregates are sets of whole nodes.
+    One symmetric V-cycle (block Gauss-Seidel) per CG iteration.
+
+    Parameters
+    ----------
+    matrix : (N, N) sparse matrix
+    rhs : (N,) array_like
+    near_nullspace : (M, k) array_like, optional
+        Vectors the matrix nearly annihilates (:func:`rigid_body_modes`); M
+        is the number of all DOFs when `free` is given, else N. Default the
+        constant vector.
+    free : (N,) int array_like, optional
+        The DOFs of the full system that the rows of `matrix` are.
+    dofs_per_node : int
+    rtol : float
+        Stop when ``||b - A x|| <= rtol ||b||``.
+    maxiter : int
+
+    Returns
+    -------
+    x : (N,) ndarray
+    report : SolverReport
+        With ``iterations`` and ``relative_residual``.
+
+    Raises
+    ------
+    SolverUnavailableError
+        If ``pyamg`` is not installed.
+    NotConvergedError
+        If the residual is still above ``rtol`` after `maxiter` iterations.
+    """
+    pyamg = _import("amg")
+    matrix = _square(matrix)
+    n = matrix.shape[0]
+    width = matrix_half_bandwidth(matrix)
+    rhs = np.asarray(rhs, dtype=float)
+    if rhs.shape != (n,):
+        raise ParameterError(f"rhs: expected shape ({n},), got {rhs.shape}")
+    began = time.perf_counter()
+    system, load, modes = matrix, rhs, near_nullspace
+    if free is not None:
+        free = np.asarray(free, dtype=np.intp)
+        total = len(modes) if modes is not None else int(free.max(initial=-1)) + 1
+        total = -(-total // dofs_per_node) * dofs_per_node
+        fixed = np.setdiff1d(np.arange(total), free)
+        rows = np.concatenate([free[matrix.tocoo().row], fixed])
+        cols = np.concatenate([free[matrix.tocoo().col], fixed])
+        data = np.concatenate([matrix.tocoo().data, np.ones(len(fixed))])
+        system = sp.csr_matrix((data, (rows, cols)), shape=(total, total))
+        load = np.zeros(total)
+        load[free] = rhs
+        if modes is not None:
+            modes = np.array(modes, dtype=float)
+            modes[fixed] = 0.0
+    if dofs_per_node > 1 and system.shape[0] % dofs_per_node == 0:
+        system = system.tobsr(blocksize=(dofs_per_node, dofs_per_node))
+    hierarchy = pyamg.smoothed_aggregation_solver(
+        system, B=None if modes is None else np.asarray(modes, dtype=float))
+    set_up = time.perf_counter()
+    residuals: list[float] = []
+    x = hierarchy.solve(load, tol=rtol, accel="cg", maxiter=maxiter, residuals=residuals)
+    done = time.perf_counter()
+    if free is not None:
+        x = x[free]
+    scale = np.linalg.norm(rhs) or 1.0
+    residual = float(np.linalg.norm(rhs - matrix @ x) / scale)
+    iterations = max(len(residuals) - 1, 0)
+    if not np.isfinite(residual) or residual > 10 * rtol:
+        raise NotConvergedError("amg", iterations, residual, rtol)
+    stored = sum(m.data.nbytes + m.indices.nbytes + m.indptr.nbytes
+                 for level in hierarchy.levels
+                 for m in (getattr(level, name, None) for name in ("A", "P", "R"))
+                 if m is not None)
+    return x, SolverReport("amg", n, width, _BYTES * width * n, int(stored),
+                           set_up - began, done - set_up, iterations=iterations,
+                           relative_residual=residual)
+
+
+# -- the choice -------------------------------------------------------------------------
+# Cost models, per core; the constants are fitted to benchmarks/solve.py (3D boxes of
+# trilinear hexahedra, 2D plates of bilinear quads, elasticity) on the 2-core
+# development machine, one BLAS thread. Only their ratios matter to the choice.
+
+BANDED_RATE = 2.0e10
+"""``N l^2`` per second of ``dpbtrf`` when the band is wide (``l`` of several hundred)."""
+BANDED_HALF_RATE_WIDTH = 150.0
+"""The half bandwidth at which ``dpbtrf`` runs at half :data:`BANDED_RATE` (narrow bands
+are memory-bound): rate ``BANDED_RATE l / (l + BANDED_HALF_RATE_WIDTH)``."""
+PARDISO_RATE = 1.5e10
+"""Floating-point operations per second of PARDISO's numerical factorization."""
+PARDISO_SECONDS_PER_DOF = 2.0e-5
+"""PARDISO's ordering and symbolic analysis, per unknown."""
+PARDISO_SECONDS = 0.1
+"""PARDISO's fixed cost (loading MKL, one call)."""
+FILL = {2: (15.5, 1.15, 23.0, 1.5), 3: (5.0, 1.43, 3.3, 2.0)}
+"""Nested dissection by dimension: ``nnz(L) = a N^p`` and flops ``= c V^(q-1) N^q`` (V DOFs per
+node), fitted to PARDISO's own counts on the boxes and plates."""
+AMG_SECONDS_PER_ENTRY = {2: 6.0e-6, 3: 1.2e-6}
+"""Setup plus CG iterations of smoothed-aggregation AMG per stored matrix entry."""
+AMG_BYTES_PER_ENTRY = 60.0
+"""Peak memory of AMG (the embedded block matrix, the hierarchy, CG's vectors) per entry."""
+SUPERLU_SLOWDOWN = 8.0
+"""SuperLU against PARDISO, time and fill (its factor is an LU in 12-byte entries)."""
+
+
+def available_memory() -> int:
+    """Bytes of memory available to a new computation (``MemAvailable`` of /proc/meminfo).
+
+    Elsewhere half the physical memory; 4 GiB if even that is unknown.
+    """
+    try:
+        with open("/proc/meminfo", encoding="ascii") as meminfo:
+            for line in meminfo:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    try:
+        return os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE") // 2
+    except (ValueError, OSError, AttributeError):
+        return 4 << 30
+
+
+def estimate_costs(dofs: int, half_bandwidth: int, nnz: int, dim: int = 3,
+                   dofs_per_node: int | None = None,
+                   installed=None) -> tuple[Estimate, ...]:
+    """Expected memory and time of each solver on a system of this size.
+
+    Parameters
+    ----------
+    dofs : int
+        ``N``, unknowns.
+    half_bandwidth : int
+        ``l`` of the matrix in its numbering (diagonal included).
+    nnz : int
+        Stored entries of the whole (symmetric) matrix.
+    dim : {2, 3}
+        Space dimension of the mesh (decides the fill of nested dissection).
+    dofs_per_node : int, optional
+        Default `dim` (elasticity).
+    installed : collection of str, optional
+        Default :func:`installed_solvers`.
+
+    Returns
+    -------
+    tuple of Estimate
+        For ``banded``, ``sparse``, ``pardiso``, ``amg`` in that order.
+
+    Notes
+    -----
+    Banded: ``8 l N`` bytes (plus the matrix) and ``N l^2`` operations.
+    PARDISO: ``nnz(L)`` and operations of nested dissection on a mesh of
+    dimension `dim` (:data:`FILL`), never more than the band's, 11 bytes per
+    factor entry, plus ordering time per unknown. SuperLU:
+    :data:`SUPERLU_SLOWDOWN` times PARDISO. AMG: per stored entry
+    (:data:`AMG_SECONDS_PER_ENTRY`, :data:`AMG_BYTES_PER_ENTRY`).
+    """
+    n, width, nnz = float(dofs), float(half_bandwidth), float(nnz)
+    dim = 3 if dim not in FILL else dim
+    per_node = float(dofs_per_node or dim)
+    installed = set(installed_solvers() if installed is None else installed)
+    matrix_bytes = 12.0 * nnz
+    band_ops = n * width * width
+    rate = BANDED_RATE * width / (width + BANDED_HALF_RATE_WIDTH)
+    a, p, c, q = FILL[dim]
+    fill = min(a * n ** p, n * width)
+    ops = min(c * per_node ** (q - 1.0) * n ** q, band_ops)
+    nd_seconds = PARDISO_SECONDS + PARDISO_SECONDS_PER_DOF * n + ops / PARDISO_RATE
+    nd_bytes = 11.0 * fill + 2.0 * matrix_bytes
+    return (
+        Estimate("banded", int(_BYTES * width * n + 2.0 * matrix_bytes),
+                 band_ops / rate, "banded" in installed),
+        Estimate("sparse", int(SUPERLU_SLOWDOWN * 12.0 / 11.0 * nd_bytes),
+                 SUPERLU_SLOWDOWN * nd_seconds, "sparse" in installed),
+        Estimate("pardiso", int(nd_bytes), nd_seconds, "pardiso" in installed),
+        Estimate("amg", int(AMG_BYTES_PER_ENTRY * nnz), AMG_SECONDS_PER_ENTRY[dim] * nnz,
+                 "amg" in installed),
+    )
+
+
+def _describe(estimate: Estimate) -> str:
+    return f"{estimate.solver} {estimate.seconds:.2g} s, {estimate.bytes / 1e6:.3g} MB"
+
+
+def choose_solver(dofs: int, half_bandwidth: int, nnz: int, dim: int = 3,
+                  dofs_per_node: int | None = None, *, available_bytes: int | None = None,
+                  installed=None) -> Choice:
+    """The fastest installed solver whose memory fits, by :func:`estimate_costs`.
+
+    A solver fits when its estimated memory is at most :data:`MEMORY_FRACTION`
+    of `available_bytes` (default :func:`available_memory`). When none fits,
+    the one that needs the least memory.
+
+    Parameters
+    ----------
+    dofs, half_bandwidth, nnz, dim, dofs_per_node, installed
+        As :func:`estimate_costs`.
+    available_bytes : int, optional
+
+    Returns
+    -------
+    Choice
+        Its ``reason`` names the estimates that decided, for example
+        ``"banded: the fastest estimate that fits in 19.6 GB (banded 0.31 s,
+        110 MB; pardiso 0.55 s, ...)"``.
+    """
+    estimates = estimate_costs(dofs, half_bandwidth, nnz, dim, dofs_per_node, installed)
+    available = int(available_memory() if available_bytes is None else available_bytes)
+    budget = MEMORY_FRACTION * available
+    candidates = [e for e in estimates if e.installed]
+    fitting = [e for e in candidates if e.bytes <= budget]
+    others = "; ".join(_describe(e) for e in candidates)
+    missing = [e.solver for e in estimates if not e.installed]
+    note = (f"; not installed: {', '.join(missing)} (pip install 'stitchmesh[{EXTRA}]')"
+            if missing else "")
+    if fitting:
+        best = min(fitting, key=lambda e: e.seconds)
+        refused = [e.solver for e in candidates if e not in fitting]
+        too_big = f"; too big: {', '.join(refused)}" if refused else ""
+        reason = (f"{best.solver}: the fastest estimate that fits in {available / 1e9:.3g} GB "
+                  f"available ({others}){too_big}{note}")
+    else:
+        best = min(candidates, key=lambda e: e.bytes)
+        reason = (f"{best.solver}: no estimate fits in {available / 1e9:.3g} GB available, "
+                  f"this one needs the least ({others}){note}")
+    return Choice(best.solver, reason, estimates, available)
+
+
+def solve_system(matrix, rhs, solver: str = "auto", *, points=None, free=None,
+                 dofs_per_node: int = 1) -> tuple[np.ndarray, SolverReport]:
+    """Solve with the solver named `solver` (one of :data:`SOLVERS`).
+
+    Parameters
+    ----------
+    matrix : (N, N) sparse matrix
+        Symmetric positive definite.
+    rhs : (N,) array_like
+    solver : str
+    points : (n, d) array_like, optional
+        The mesh's nodes: their dimension decides ``auto``'s fill estimate
+        (default 3) and they give AMG its rigid-body modes.
+    free : (N,) int array_like, optional
+        The DOFs of all ``n dofs_per_node`` that the unknowns are.
+    dofs_per_node : int
+
+    Returns
+    -------
+    x : (N,) ndarray
+    report : SolverReport
+        For ``auto``, with ``requested="auto"``, the ``reason`` and the
+        ``estimates``. If AMG was chosen and does not converge, the fastest
+        direct solver that fits runs instead, and the reason says so.
+    """
+    if solver not in SOLVERS:
+        raise ParameterError(f"solver: expected one of {list(SOLVERS)}, got {solver!r}")
+    if solver != "auto":
+        return _run(solver, matrix, rhs, points, free, dofs_per_node)
+    matrix = _square(matrix)
+    dim = 3 if points is None else np.shape(points)[1]
+    choice = choose_solver(matrix.shape[0], matrix_half_bandwidth(matrix), matrix.nnz, dim,
+                           dofs_per_node)
+    reason = choice.reason
+    try:
+        x, report = _run(choice.solver, matrix, rhs, points, free, dofs_per_node)
+    except NotConvergedError as error:
+        budget = MEMORY_FRACTION * choice.available_bytes
+        direct = [e for e in choice.estimates
+                  if e.installed and e.solver != "amg" and e.bytes <= budget] or [
+                      e for e in choice.estimates if e.installed and e.solver != "amg"]
+        fallback = min(direct, key=lambda e: e.seconds).solver
+        reason = f"{fallback}: amg did not converge ({error}); {reason}"
+        x, report = _run(fallback, matrix, rhs, points, free, dofs_per_node)
+    return x, _with_choice(report, reason, choice.estimates)
+
+
+def _with_choice(report: SolverReport, reason: str, estimates) -> SolverReport:
+    values = {**{k: getattr(report, k) for k in report.__dataclass_fields__},
+              "requested": "auto", "reason": reason, "estimates": tuple(estimates)}
+    return SolverReport(**values)
+
+
+def _run(solver, matrix, rhs, points, free, dofs_per_node):
     if solver == "banded":
         return banded_cholesky(matrix, rhs)
     if solver == "sparse":
         return sparse_direct(matrix, rhs)
-    raise ParameterError(f"solver: expected one of {list(SOLVERS)}, got {solver!r}")
+    if solver == "pardiso":
+        return pardiso(matrix, rhs)
+    modes = None
+    if points is not None:
+        modes = rigid_body_modes(points, dofs_per_node)
+        if free is None:
+            modes = modes[: _square(matrix).shape[0]]
+    return amg_cg(matrix, rhs, modes, free=free, dofs_per_node=dofs_per_node)
