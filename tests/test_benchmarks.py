@@ -32,8 +32,19 @@ def test_renumber_benchmark_with_a_small_large_case():
     assert "Worse than RCM on: none" in out
 
 
+def test_solver_benchmark_on_small_rows():
+    data = json.loads(run("solve.py", "--rows", "box:3", "plate:4", "--repeat", "1", "--json"))
+    assert data["threads"]["OPENBLAS_NUM_THREADS"] == data["threads"]["MKL_NUM_THREADS"] == "1"
+    for row in data["rows"]:
+        assert {"banded", "sparse", "auto"} <= set(row["solvers"])
+        assert row["auto_choice"] == "banded" and row["auto_ratio"] > 0
+        for name, item in row["solvers"].items():
+            assert item["peak_bytes"] >= 0 and item["seconds"] > 0
+            assert name == "banded" or item["difference_to_banded"] < 1e-7
+
+
 @pytest.mark.slow
 def test_solve_and_validate_benchmarks():
-    assert "banded" in run("solve.py", "--size", "3", "3", "2", "--repeat", "1")
+    assert "banded" in run("solve.py", "--numberings", "--size", "3", "3", "2", "--repeat", "1")
     rows = json.loads(run("validate.py", "--json"))
     assert all({"case", "computed", "reference", "relative_error"} <= set(r) for r in rows)

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import importlib.util
 import json
+import sys
 from pathlib import Path
 
 import meshio
@@ -11,6 +13,8 @@ import pytest
 from plate_models import plate_toml
 
 from stitchmesh.cli import main
+from stitchmesh.cli.solve import SOLVERS as CLI_SOLVERS
+from stitchmesh.fem.solvers import SOLVERS
 
 MODEL = plate_toml(divisions=6)
 
@@ -25,13 +29,22 @@ def model(tmp_path):
     return path
 
 
-@pytest.mark.parametrize("solver", ["banded", "sparse"])
+def _solver(name):
+    package = {"pardiso": "pypardiso", "amg": "pyamg"}.get(name)
+    return pytest.param(name, marks=pytest.mark.skipif(
+        package is not None and importlib.util.find_spec(package) is None,
+        reason=f"{package} is not installed (pip install 'stitchmesh[solvers]')"))
+
+
+@pytest.mark.parametrize("solver", [_solver(name) for name in SOLVERS])
 def test_solve_json_report_and_result_file(model, tmp_path, capsys, solver):
     out = tmp_path / "result.vtu"
     assert main(["solve", str(model), "-o", str(out), "--json", "--solver", solver]) == 0
     report = json.loads(capsys.readouterr().out)
     assert KEYS <= set(report)
-    assert report["solver"] == solver and report["renumbered"] is True
+    assert report["requested"] == solver and report["renumbered"] is True
+    assert report["solver"] == ("banded" if solver == "auto" else solver)
+    assert bool(report["reason"]) == (solver == "auto")
     assert report["band_bytes"] == 8 * report["half_bandwidth"] * report["dofs"]
     data = meshio.read(out)
     assert {"displacement", "stress", "von_mises"} <= set(data.point_data)
@@ -57,6 +70,20 @@ def test_text_report(model, tmp_path, capsys):
     assert main(["solve", str(model), "-o", str(out)]) == 0
     text = capsys.readouterr().out
     assert "half bandwidth" in text and "max von Mises" in text and f"wrote {out}" in text
+    assert "auto chose banded: the fastest estimate that fits in" in text
+
+
+def test_the_cli_offers_every_solver():
+    assert CLI_SOLVERS == SOLVERS
+
+
+def test_a_missing_extra_is_bad_input_naming_it(model, tmp_path, capsys, monkeypatch):
+    monkeypatch.setitem(sys.modules, "pyamg", None)
+    out = tmp_path / "result.vtu"
+    assert main(["solve", str(model), "-o", str(out), "--solver", "amg"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "pip install 'stitchmesh[solvers]'" in err
+    assert not out.exists()
 
 
 @pytest.mark.parametrize(("edit", "output", "message"), [

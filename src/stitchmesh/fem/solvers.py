@@ -40,7 +40,8 @@ import importlib
 import importlib.util
 import os
 import time
-from dataclasses import asdict, dataclass, field
+import warnings
+from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 import scipy.linalg as la
@@ -208,7 +209,8 @@ class SolverReport:
         AMG the setup of the hierarchy) and of the triangular solves (for AMG
         the CG iterations).
     requested : str
-        The solver asked for: the same as `solver`, or ``"auto"``.
+        The solver asked for: `solver`, or ``"auto"`` (empty when a solver
+        function was called directly).
     reason : str
         Why ``auto`` chose `solver` (empty when a solver was named).
     iterations : int or None
@@ -240,7 +242,6 @@ class SolverReport:
     def to_dict(self) -> dict:
         """Plain Python values, with ``solve_seconds`` added and ``estimates`` a list of dicts."""
         out = {**asdict(self), "solve_seconds": self.solve_seconds}
-        out["requested"] = self.requested or self.solver
         out["estimates"] = [e.to_dict() for e in self.estimates]
         return out
 
@@ -421,7 +422,7 @@ def pardiso(matrix, rhs) -> tuple[np.ndarray, SolverReport]:
         solver.set_iparm(index, value)  # own settings, METIS, report nnz(L) and flops, pivots
     try:
         solver.factorize(upper)
-    except pypardiso.PyPardisoError as error:
+    except pypardiso.pardiso_wrapper.PyPardisoError as error:
         solver.free_memory(everything=True)
         raise SingularSystemError(_SINGULAR.format(where=f" (PARDISO error {error.value})")) \
             from None
@@ -555,7 +556,9 @@ def amg_cg(matrix, rhs, near_nullspace=None, *, free=None, dofs_per_node: int = 
         system, B=None if modes is None else np.asarray(modes, dtype=float))
     set_up = time.perf_counter()
     residuals: list[float] = []
-    x = hierarchy.solve(load, tol=rtol, accel="cg", maxiter=maxiter, residuals=residuals)
+    with warnings.catch_warnings():  # an indefinite (singular) system: the residual says so
+        warnings.simplefilter("ignore", UserWarning)
+        x = hierarchy.solve(load, tol=rtol, accel="cg", maxiter=maxiter, residuals=residuals)
     done = time.perf_counter()
     if free is not None:
         x = x[free]
@@ -751,7 +754,8 @@ def solve_system(matrix, rhs, solver: str = "auto", *, points=None, free=None,
     if solver not in SOLVERS:
         raise ParameterError(f"solver: expected one of {list(SOLVERS)}, got {solver!r}")
     if solver != "auto":
-        return _run(solver, matrix, rhs, points, free, dofs_per_node)
+        x, report = _run(solver, matrix, rhs, points, free, dofs_per_node)
+        return x, replace(report, requested=solver)
     matrix = _square(matrix)
     dim = 3 if points is None else np.shape(points)[1]
     choice = choose_solver(matrix.shape[0], matrix_half_bandwidth(matrix), matrix.nnz, dim,
@@ -767,13 +771,7 @@ def solve_system(matrix, rhs, solver: str = "auto", *, points=None, free=None,
         fallback = min(direct, key=lambda e: e.seconds).solver
         reason = f"{fallback}: amg did not converge ({error}); {reason}"
         x, report = _run(fallback, matrix, rhs, points, free, dofs_per_node)
-    return x, _with_choice(report, reason, choice.estimates)
-
-
-def _with_choice(report: SolverReport, reason: str, estimates) -> SolverReport:
-    values = {**{k: getattr(report, k) for k in report.__dataclass_fields__},
-              "requested": "auto", "reason": reason, "estimates": tuple(estimates)}
-    return SolverReport(**values)
+    return x, replace(report, requested="auto", reason=reason, estimates=choice.estimates)
 
 
 def _run(solver, matrix, rhs, points, free, dofs_per_node):
