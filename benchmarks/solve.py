@@ -12,7 +12,8 @@ and assembled once. The same system is solved by every solver of
 (only up to ``--superlu-max`` DOFs: at 141k it needs 224 s and 10 GB) -- and
 by ``auto``, each in a fresh forked process (so that each one's peak
 resident memory can be measured: the growth of VmHWM over the process's
-resident size when the solve starts), ``--repeat`` rounds with the solvers
+resident size when the solve starts; the optional packages and MKL are
+loaded once before, their load time reported apart), ``--repeat`` rounds with the solvers
 interleaved within each round, best time of the rounds. Printed: DOFs, half
 bandwidth, seconds and peak MB per solver, auto's choice, its time and its
 ratio to the best solver of the row, and the largest difference of each
@@ -135,8 +136,30 @@ def measure(solver, system, matrix, rhs) -> dict:
     return result
 
 
+def preload() -> dict:
+    """Load the optional packages (and MKL) once, in this process, before forking.
+
+    Every forked solve then measures the solve itself, as in a program that
+    solves more than once; the seconds of the one-time load are reported apart.
+    """
+    seconds = {}
+    if "pardiso" in installed_solvers():
+        began = time.perf_counter()
+        import pypardiso
+
+        pypardiso.PyPardisoSolver(mtype=2)  # loads mkl_rt
+        seconds["pypardiso and MKL"] = time.perf_counter() - began
+    if "amg" in installed_solvers():
+        began = time.perf_counter()
+        import pyamg  # noqa: F401
+
+        seconds["pyamg"] = time.perf_counter() - began
+    return seconds
+
+
 def run(rows, repeat: int, superlu_max: int, solvers=None) -> dict:
     solvers = [s for s in (solvers or SOLVER_ORDER) if s in installed_solvers()]
+    loading = preload()
     out = []
     for row in rows:
         mesh, system = row_system(row)
@@ -175,7 +198,7 @@ def run(rows, repeat: int, superlu_max: int, solvers=None) -> dict:
                 timed[entry["best"]]
         out.append(entry)
         print(f"# {row}: {dofs} DOFs done", file=sys.stderr, flush=True)
-    return {"rows": out, "repeat": repeat, "threads": {
+    return {"rows": out, "repeat": repeat, "load_seconds": loading, "threads": {
         k: os.environ.get(k) for k in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
                                        "OMP_NUM_THREADS")},
         "machine": f"{platform.machine()} {platform.processor() or ''}".strip(),
@@ -196,7 +219,9 @@ LABELS = {"banded": "banded Cholesky", "pardiso": "PARDISO", "amg": "AMG-CG",
 
 def table(result: dict) -> str:
     threads = ", ".join(f"{k}={v}" for k, v in result["threads"].items())
-    lines = [f"best of {result['repeat']} rounds, each solver in its own process, {threads}",
+    loads = ", ".join(f"{k} {v:.2g} s" for k, v in result["load_seconds"].items())
+    lines = [f"best of {result['repeat']} rounds, each solver in its own process, {threads}; "
+             f"loaded once before (not in the times): {loads or 'nothing'}",
              "",
              "| model | DOFs | l | " + " | ".join(LABELS.values()) +
              " | auto's choice | auto | auto / best |",
