@@ -5,7 +5,7 @@ import warnings
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from theorems import stitch_checking_theorems, unique_rows
 
@@ -410,3 +410,104 @@ def test_parts_side_by_side_or_apart_are_not_taken_for_overlaps():
     ring = sm.quarter_annulus((0, 0), (1, 1), (3, 3), (2, 4), name="ring")
     core = sm.quarter_ellipse((0, 0), (1, 1), (2, 2, 2), name="core")  # in the ring's hole
     assert stitch(ring, core).n == ring.n + core.n - 5  # the 5 nodes of the arc
+
+
+# -- compose in one pass equals stitching part after part ----------------------------------
+def _stitch_one_by_one(parts):
+    """The reference: :func:`stitch` applied part after part, as Theorem 3 reads.
+
+    Returns the mesh, each step's q, each step's warning categories, or the
+    (step, error type) of the first step that fails.
+    """
+    mesh, stitched, caught_steps = parts[0], [0], [[]]
+    for step, part in enumerate(parts[1:], start=1):
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            try:
+                coincidence = find_coincident_nodes(mesh, part)
+                mesh = join(mesh, part, coincidence, name="")
+            except ValueError as error:
+                return None, stitched, caught_steps, (step, type(error))
+        stitched.append(coincidence.q)
+        caught_steps.append(sorted(w.category.__name__ for w in caught))
+    return mesh, stitched, caught_steps, None
+
+
+def _q(x, y, width, height, divisions, name):
+    return sm.quadrilateral([[x, y], [x + width, y], [x + width, y + height], [x, y + height]],
+                            divisions, name=name)
+
+
+@st.composite
+def several_touching_parts(draw):
+    """Lattice blocks in a random order (each may touch several earlier ones), some two
+    cells long, some with a shifted origin or other divisions (which must fail alike)."""
+    dim = draw(st.sampled_from([2, 3]))
+    extent = 3
+    divisions = [draw(st.lists(st.integers(1, 3), min_size=extent, max_size=extent))
+                 for _ in range(dim)]
+    cells = [tuple(int(c) for c in np.unravel_index(i, (extent,) * dim))
+             for i in range(extent**dim)]
+    chosen = draw(st.lists(st.sampled_from(cells), min_size=2, max_size=8, unique=True))
+    parts = []
+    for k, cell in enumerate(chosen):
+        counts = [divisions[axis][cell[axis]] for axis in range(dim)]
+        size = [1.0] * dim
+        axis = draw(st.integers(0, dim - 1))
+        if (draw(st.booleans()) and cell[axis] + 1 < extent
+                and divisions[axis][cell[axis]] == divisions[axis][cell[axis] + 1]):
+            size[axis], counts[axis] = 2.0, 2 * counts[axis]  # two lattice cells long
+        origin = np.array(cell, dtype=float)
+        flaw = draw(st.sampled_from(["none"] * 8 + ["shift", "divisions"]))
+        if flaw == "shift":
+            origin[axis] += 0.25
+        elif flaw == "divisions":
+            counts[axis] += 1
+        if dim == 3:
+            part = sm.box(origin=tuple(origin), size=tuple(size), divisions=counts,
+                          name=f"p{k}")
+        else:
+            (x, y), (w, h) = origin, size
+            part = sm.quadrilateral([[x, y], [x + w, y], [x + w, y + h], [x, y + h]], counts,
+                                    name=f"p{k}")
+        parts.append(part)
+    return parts
+
+
+@settings(max_examples=150, deadline=None)
+@given(several_touching_parts())
+@example([_q(2, 2, 1, 1, (1, 1), "p0"), _q(0, 2, 2, 1, (7, 1), "p1"), _q(2, 1, 1, 1, (1, 3), "p2"),
+          _q(1, 0, 1, 1, (3, 3), "p3"), _q(2, 0, 1, 1, (1, 3), "p4"), _q(1, 2, 1, 1, (3, 1), "p5"),
+          _q(0, 0, 1, 1, (3, 3), "p6"), _q(0, 1, 1, 1, (3, 3), "p7")])
+def test_compose_in_one_pass_numbers_as_stitching_part_after_part(parts):
+    reference, stitched, caught, failure = _stitch_one_by_one(parts)
+    with warnings.catch_warnings(record=True) as got:
+        warnings.simplefilter("always")
+        if failure is not None:
+            with pytest.raises(CompositionError) as info:
+                compose(parts)
+            step, cause = info.value.step, type(info.value.cause)
+            if step < failure[0]:
+                # A facet that matches one two earlier cells already share: an overlap
+                # that stitching part after part misses (that facet is no longer on the
+                # union's boundary).
+                assert cause is OverlappingPartsError
+            else:
+                assert (step, cause) == failure
+            return
+        mesh, report = compose(parts)
+    np.testing.assert_array_equal(mesh.points, reference.points)
+    np.testing.assert_array_equal(mesh.cells, reference.cells)
+    assert [s.stitched for s in report.steps] == stitched
+    assert [s.total_nodes for s in report.steps][-1] == reference.n
+    for kind in ("node_sets", "cell_sets"):
+        ours, theirs = getattr(mesh, kind), getattr(reference, kind)
+        assert list(ours) == list(theirs)
+        for key in theirs:
+            np.testing.assert_array_equal(ours[key], theirs[key])
+    np.testing.assert_array_equal(mesh._boundary[0], reference._boundary[0])
+    np.testing.assert_array_equal(mesh._boundary[1], reference._boundary[1])
+    steps = [[] for _ in parts]
+    for warning in got:
+        steps[int(str(warning.message).split()[1]) - 1].append(warning.category.__name__)
+    assert steps == caught

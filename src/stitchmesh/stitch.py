@@ -27,7 +27,6 @@ from .errors import (
     CompositionError,
     DisconnectedWarning,
     HingeWarning,
-    InputError,
     NonConformingInterfaceError,
     OverlappingPartsError,
     ParameterError,
@@ -503,18 +502,20 @@ def _warn_disconnected(label_a: str, label_b: str) -> None:
         (label_a, label_b)), stacklevel=3)
 
 
-def _facet_geometry(mesh: Mesh, facets: np.ndarray, owners: np.ndarray):
+def _facet_geometry(points: np.ndarray, cells: np.ndarray, info, facets: np.ndarray,
+                    owners: np.ndarray):
     """Corners, centroids, unit outward normals, sizes, radii and lengths of boundary facets.
 
-    The size is the smaller of the facet's shortest side and the thickness of
-    its cell (twice the distance from the facet's centroid to the cell's
-    centroid along the normal): the finest local length. The length is the
-    facet's longest side (along a curved surface, the side that spans the
-    curvature). Only the corner nodes of facets and cells with mid nodes are
-    used (the straight facet).
+    `points` (n, dim) and `cells` (m, nu) hold the facets' nodes and their owner
+    cells; `info` is the cell type's :class:`~stitchmesh.cells.CellType`. The
+    size is the smaller of the facet's shortest side and the thickness of its
+    cell (twice the distance from the facet's centroid to the cell's centroid
+    along the normal): the finest local length. The length is the facet's
+    longest side (along a curved surface, the side that spans the curvature).
+    Only the corner nodes of facets and cells with mid nodes are used (the
+    straight facet).
     """
-    info = cell_type_info(mesh.cell_type)
-    corners = mesh.points[facets[:, : info.facet_corners]]  # (f, k, dim)
+    corners = points[facets[:, : info.facet_corners]]  # (f, k, dim)
     centroids = corners.mean(axis=1)
     if corners.shape[2] == 2:  # edges of counter-clockwise quads: outward is to the right
         side = corners[:, 1] - corners[:, 0]
@@ -522,12 +523,84 @@ def _facet_geometry(mesh: Mesh, facets: np.ndarray, owners: np.ndarray):
     else:  # counter-clockwise seen from outside
         normals = np.cross(corners[:, 2] - corners[:, 0], corners[:, 3] - corners[:, 1])
     normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
-    cell_centroids = mesh.points[mesh.cells[owners][:, : info.corners]].mean(axis=1)
+    cell_centroids = points[cells[owners][:, : info.corners]].mean(axis=1)
     heights = 2 * np.abs(np.einsum("ij,ij->i", centroids - cell_centroids, normals))
     all_sides = np.linalg.norm(np.roll(corners, -1, axis=1) - corners, axis=-1)
     sides = all_sides.min(axis=1)
     radii = np.linalg.norm(corners - centroids[:, None, :], axis=-1).max(axis=1)
     return corners, centroids, normals, np.minimum(heights, sides), radii, all_sides.max(axis=1)
+
+
+def _facet_shape(points: np.ndarray, corners: np.ndarray):
+    """Centroids (f, dim), unit normals (f, dim), radii (f,) and longest sides (f,) of
+    straight facets with corner nodes `corners` (f, c), as :func:`_facet_geometry`
+    computes them, axis by axis."""
+    dim = points.shape[1]
+    count = corners.shape[1]
+    coordinates = [axis[corners] for axis in points.T]  # dim arrays (f, c)
+    centroids = np.stack([c.mean(axis=1) for c in coordinates], axis=1)
+    if dim == 2:
+        x, y = coordinates
+        normals = np.stack([y[:, 1] - y[:, 0], x[:, 0] - x[:, 1]], axis=1)
+    else:
+        d1 = [c[:, 2] - c[:, 0] for c in coordinates]
+        d2 = [c[:, 3] - c[:, 1] for c in coordinates]
+        normals = np.stack([d1[1] * d2[2] - d1[2] * d2[1], d1[2] * d2[0] - d1[0] * d2[2],
+                            d1[0] * d2[1] - d1[1] * d2[0]], axis=1)
+    normals /= np.maximum(np.sqrt((normals * normals).sum(axis=1)), 1e-300)[:, None]
+    radii = np.zeros(len(corners))
+    lengths = np.zeros(len(corners))
+    for k in range(count):
+        to_centroid = sum((c[:, k] - centroids[:, i]) ** 2 for i, c in enumerate(coordinates))
+        radii = np.maximum(radii, to_centroid)
+        side = sum((c[:, (k + 1) % count] - c[:, k]) ** 2 for c in coordinates)
+        lengths = np.maximum(lengths, side)
+    return centroids, normals, np.sqrt(radii), np.sqrt(lengths)
+
+
+def _touching(mine, theirs, joined, eps):
+    """Which pairs of facets lie against each other (the test of :func:`_overlaps`).
+
+    `mine` and `theirs` are the :func:`_facet_geometry` tuples of the two facets
+    of each pair, row by row (p rows each); `joined` (p,) bool says whether the
+    two share a node; `eps` is a float or (p,) floats. Returns (p,) bool.
+    """
+    my_corners, centroids, normals, heights, _, lengths = mine
+    corners, other_centroids, other_normals, other_heights, _, other_lengths = theirs
+    cosine = np.einsum("ij,ij->i", normals, other_normals)
+    facing = cosine < -np.where(joined, JOINED_FACING_COSINE, FACING_COSINE)
+    on = np.zeros(len(joined), dtype=bool)
+    rows = np.flatnonzero(facing)
+    if len(rows) == 0:
+        return on
+    joined = joined[rows]
+    distance = _point_facet_distance(centroids[rows], corners[rows])
+    limit = TOUCH_RELATIVE * np.minimum(heights[rows], other_heights[rows])
+    shorter = np.minimum(lengths[rows], other_lengths[rows])
+    # The wide limit only for a facet lying over the other (its centroid projects into
+    # it): not for facets side by side in one plane, as where two parts meet at an edge.
+    offset = np.abs(np.einsum("ij,ij->i", centroids[rows] - other_centroids[rows],
+                              other_normals[rows]))
+    over = distance**2 - offset**2 <= (TOUCH_RELATIVE * shorter) ** 2
+    # ... and lying along it: every corner within CURVED_TOUCH_RELATIVE of the longer
+    # facet's length. Chords of one arc divided in two ways do (the arc's nodes are
+    # within a fifth of a chord spanning up to 90 degrees of it); the two sides of a
+    # wedge opening from the shared node do not, unless it is thinner than about 17
+    # degrees (its far corner is sin(angle) of a length away).
+    longer = np.maximum(lengths[rows], other_lengths[rows])
+    along = np.ones(len(rows), dtype=bool)
+    for k in range(my_corners.shape[1]):
+        along &= (_point_facet_distance(my_corners[rows, k], corners[rows])
+                  <= CURVED_TOUCH_RELATIVE * longer)
+    wide = joined & over & along
+    limit = np.where(wide, np.maximum(limit, CURVED_TOUCH_RELATIVE * shorter), limit)
+    eps = eps[rows] if np.ndim(eps) else eps
+    on[rows] = distance < np.maximum(limit, eps)
+    return on
+
+
+def _take_geometry(geometry, index):
+    return tuple(array[index] for array in geometry)
 
 
 def _overlaps(own, other, eps):
@@ -564,45 +637,24 @@ def _overlaps(own, other, eps):
     theirs = np.flatnonzero(other_near[other_facets].any(axis=1) & ~other_glued)
     if len(mine) == 0 or len(theirs) == 0:
         return nothing
-    my_corners, centroids, normals, heights, _, lengths = _facet_geometry(
-        mesh, facets[mine], owners[mine])
-    corners, other_centroids, other_normals, other_heights, radii, other_lengths = (
-        _facet_geometry(other_mesh, other_facets[theirs], other_owners[theirs]))
+    info = cell_type_info(mesh.cell_type)
+    my_geometry = _facet_geometry(mesh.points, mesh.cells, info, facets[mine], owners[mine])
+    their_geometry = _facet_geometry(other_mesh.points, other_mesh.cells, info,
+                                     other_facets[theirs], other_owners[theirs])
+    _, centroids, _, heights, _, lengths = my_geometry
+    radii = their_geometry[4]
     reach = float(radii.max() + eps
                   + max(TOUCH_RELATIVE * heights.max(), CURVED_TOUCH_RELATIVE * lengths.max()))
-    counts, their_index = _ball_pairs(cKDTree(other_centroids), centroids, reach)
+    counts, their_index = _ball_pairs(cKDTree(their_geometry[1]), centroids, reach)
     if len(their_index) == 0:
         return nothing
     mine_index = np.repeat(np.arange(len(mine)), counts)
     # Pairs of facets that share a node: where the parts are already joined.
-    corners_count = cell_type_info(mesh.cell_type).facet_corners
-    partners = partner[facets[mine[mine_index], :corners_count]]
-    their_nodes = other_facets[theirs[their_index], :corners_count]
+    partners = partner[facets[mine[mine_index], :info.facet_corners]]
+    their_nodes = other_facets[theirs[their_index], :info.facet_corners]
     joined = (partners[:, :, None] == their_nodes[:, None, :]).any(axis=(1, 2))
-    cosine = np.einsum("ij,ij->i", normals[mine_index], other_normals[their_index])
-    facing = cosine < -np.where(joined, JOINED_FACING_COSINE, FACING_COSINE)
-    mine_index, their_index, joined = mine_index[facing], their_index[facing], joined[facing]
-    distance = _point_facet_distance(centroids[mine_index], corners[their_index])
-    limit = TOUCH_RELATIVE * np.minimum(heights[mine_index], other_heights[their_index])
-    shorter = np.minimum(lengths[mine_index], other_lengths[their_index])
-    # The wide limit only for a facet lying over the other (its centroid projects into
-    # it): not for facets side by side in one plane, as where two parts meet at an edge.
-    offset = np.abs(np.einsum("ij,ij->i", centroids[mine_index] - other_centroids[their_index],
-                              other_normals[their_index]))
-    over = distance**2 - offset**2 <= (TOUCH_RELATIVE * shorter) ** 2
-    # ... and lying along it: every corner within CURVED_TOUCH_RELATIVE of the longer
-    # facet's length. Chords of one arc divided in two ways do (the arc's nodes are
-    # within a fifth of a chord spanning up to 90 degrees of it); the two sides of a
-    # wedge opening from the shared node do not, unless it is thinner than about 17
-    # degrees (its far corner is sin(angle) of a length away).
-    longer = np.maximum(lengths[mine_index], other_lengths[their_index])
-    along = np.ones(len(mine_index), dtype=bool)
-    for k in range(my_corners.shape[1]):
-        along &= (_point_facet_distance(my_corners[mine_index, k], corners[their_index])
-                  <= CURVED_TOUCH_RELATIVE * longer)
-    wide = joined & over & along
-    limit = np.where(wide, np.maximum(limit, CURVED_TOUCH_RELATIVE * shorter), limit)
-    on = distance < np.maximum(limit, eps)
+    on = _touching(_take_geometry(my_geometry, mine_index),
+                   _take_geometry(their_geometry, their_index), joined, eps)
     if not on.any():
         return nothing
     nodes = sorted_unique(facets[mine[mine_index[on]]])
@@ -668,14 +720,6 @@ def _check_compatible(a: Mesh, b: Mesh) -> None:
         )
 
 
-def _merge_sets(first: dict, second: dict) -> dict:
-    merged = dict(first)
-    for name, members in second.items():
-        merged[name] = (sorted_unique(np.concatenate([merged[name], members]))
-                        if name in merged else members)
-    return merged
-
-
 def join(a: Mesh, b: Mesh, coincidence: Coincidence, name: str | None = None) -> Mesh:
     """Apply Theorem 2's numbering rule to `a`, `b` and their coincident nodes.
 
@@ -708,9 +752,7 @@ def join(a: Mesh, b: Mesh, coincidence: Coincidence, name: str | None = None) ->
     cells = np.empty((a.m + b.m, a.cells.shape[1]), dtype=np.result_type(a.cells, new_number))
     cells[: a.m] = a.cells
     np.take(new_number, b.cells, out=cells[a.m:], mode="clip")  # valid indices: no checks
-    node_sets = _merge_sets(dict(a.node_sets),
-                            {k: new_number[v] for k, v in b.node_sets.items()})
-    cell_sets = _merge_sets(dict(a.cell_sets), {k: v + a.m for k, v in b.cell_sets.items()})
+    node_sets, cell_sets = _merge_named_sets((a, b), (None, new_number), (0, a.m))
     if name is None:
         name = "+".join(x for x in (a.name, b.name) if x)
     boundary = None
@@ -863,18 +905,27 @@ def describe_mismatch(names: str, error: NonConformingInterfaceError) -> str:
 def compose(parts, eps: float | None = None, name: str | None = None, progress=None):
     """Stitch p parts in order (Theorem 3): Ω = (((Ω1 ∪ Ω2) ∪ Ω3) ∪ ...).
 
+    All parts are stitched in one pass: one KD-tree over the boundary nodes of
+    every part finds every coincidence, and the nodes are numbered as the
+    paper's rule applied part after part numbers them: a node takes the number
+    of its earliest coincident node, the others get consecutive new numbers in
+    the order of the parts and of their nodes. The checks of :func:`stitch`
+    (eps, non-conforming interfaces, overlaps, hinges) run for every step on
+    the parts that come near each other only.
+
     Parameters
     ----------
     parts : sequence of Mesh
         The subareas, in the order of stitching; each is stitched onto the
         union of those before it.
     eps : float, optional
-        Coincidence radius for every step, default :func:`default_eps` of
-        each step's two operands.
+        Coincidence radius for every step. Default: ``STITCH_EPS_RELATIVE``
+        times the shortest boundary edge of the parts up to and including the
+        one being added.
     name : str, optional
         Name of the result (default: the parts' names joined by ``+``).
     progress : object with ``update(n)``, optional
-        Told of each part stitched (e.g. a ``tqdm`` bar of ``len(parts)``).
+        Told of the parts done (e.g. a ``tqdm`` bar of ``len(parts)``).
 
     Returns
     -------
@@ -887,8 +938,10 @@ def compose(parts, eps: float | None = None, name: str | None = None, progress=N
     ------
     CompositionError
         Naming the subarea being added (its number from 1 and its name) and,
-        for a non-conforming interface, the earlier subareas it fails to
-        conform to; ``step``, ``touched`` and ``cause`` say the same for code.
+        for a non-conforming interface or an overlap, the earlier subareas
+        involved; ``step``, ``touched`` and ``cause`` say the same for code.
+        The first step that fails is reported, with the error that
+        :func:`stitch` would raise first at that step.
 
     Warns
     -----
@@ -900,52 +953,782 @@ def compose(parts, eps: float | None = None, name: str | None = None, progress=N
     parts = list(parts)
     if not parts:
         raise ParameterError("expected at least one mesh, got none", field="parts")
+    for k, part in enumerate(parts):
+        if not isinstance(part, Mesh):
+            raise ParameterTypeError(f"expected a stitchmesh.Mesh, got {type(part).__name__}",
+                                     field=f"parts[{k}]")
     labels = [p.name or f"part {k}" for k, p in enumerate(parts, start=1)]
-    mesh = parts[0]
-    steps = [CompositionStep(labels[0], mesh.m, mesh.n, 0, mesh.n, mesh.n, mesh.m)]
-    cell_offsets = [0, mesh.m]
-    if progress is not None:
-        progress.update(1)
-    for k, part in enumerate(parts[1:], start=1):
-        subject = f"subarea {k + 1} {labels[k]!r}"
-        try:
-            with warnings.catch_warnings(record=True) as caught:
-                warnings.simplefilter("always", DisconnectedWarning)
-                warnings.simplefilter("always", HingeWarning)
-                coincidence = find_coincident_nodes(mesh, part, eps)
-            joined = join(mesh, part, coincidence, name="")
-        except NonConformingInterfaceError as error:
-            owners = np.searchsorted(cell_offsets, error.cells_a, side="right") - 1
-            touched = tuple(int(i) for i in np.unique(owners))
-            names = ", ".join(repr(labels[i]) for i in touched) or "the parts before it"
-            raise CompositionError(f"{subject} {describe_mismatch(names, error)}", k, touched,
-                                   error) from None
-        except OverlappingPartsError as error:
-            owners = np.searchsorted(cell_offsets, error.cells, side="right") - 1
-            touched = tuple(int(i) for i in np.unique(owners) if i < k)
-            names = ", ".join(repr(labels[i]) for i in touched)
-            raise CompositionError(f"{subject} overlaps {names}: {error}", k, touched,
-                                   error) from None
-        except InputError as error:
-            raise CompositionError(f"{subject}: {error}", k, (), error) from None
-        for warning in caught:
-            if issubclass(warning.category, DisconnectedWarning):
-                warnings.warn(DisconnectedWarning(
-                    f"{subject} shares no node with the parts before it: the mesh is "
-                    "disconnected", (labels[k],), 0, k), stacklevel=2)
-            elif issubclass(warning.category, HingeWarning):
-                warnings.warn(HingeWarning(
-                    f"{subject} shares {coincidence.q} node(s) but no facet with the parts "
-                    "before it: a hinge", (labels[k],), coincidence.q, k), stacklevel=2)
-            else:
-                warnings.warn(warning.message, warning.category, stacklevel=2)
-        mesh = joined
-        cell_offsets.append(mesh.m)
-        steps.append(CompositionStep(labels[k], part.m, part.n, coincidence.q,
-                                     part.n - coincidence.q, mesh.n, mesh.m))
-        if progress is not None:
-            progress.update(1)
     final_name = name if name is not None else "+".join(p.name for p in parts if p.name)
+    plan = _Composition(parts, labels, eps)
+    try:
+        mesh, steps = plan.run(progress)
+    except _StepFailure as failure:
+        plan.warn(failure.step)
+        raise failure.error from None
+    plan.warn(len(parts))
     named = Mesh._trusted(mesh.points, mesh.cells, mesh.cell_type, dict(mesh.node_sets),
                           dict(mesh.cell_sets), final_name, mesh.boundary)
     return named, CompositionReport(steps)
+
+
+class _StepFailure(Exception):
+    """Internal: step `step` of a composition failed with `error` (a CompositionError)."""
+
+    def __init__(self, step: int, error: Exception):
+        super().__init__(str(error))
+        self.step = step
+        self.error = error
+
+
+# Two facets face each other at most this far apart in normals: |n1 + n2| below it.
+_FACING_NORMAL_GAP = float(np.sqrt(2 - 2 * JOINED_FACING_COSINE)) * (1 + 1e-9)
+
+
+class _Composition:
+    """The parts of :func:`compose`, stacked: every node, cell and boundary facet of
+    every part in one array, part after part (a part's "stacked" node i is
+    ``node_offset[part] + i``)."""
+
+    def __init__(self, parts, labels, eps):
+        self.parts, self.labels = parts, labels
+        self.k = k = len(parts)
+        self.warnings: list = []  # (step, category, message)
+        self.given_eps = eps
+        first = parts[0]
+        for step, part in enumerate(parts[1:], start=1):
+            if part.cell_type != first.cell_type or part.dim != first.dim:
+                try:
+                    union = Mesh._trusted(first.points, first.cells, first.cell_type,
+                                          name=first.name if step == 1 else "")
+                    _check_compatible(union, part)
+                except ValueError as error:
+                    raise self.failure(step, f"{self.subject(step)}: {error}", (),
+                                       error).error from None
+        if eps is not None and not (np.isfinite(eps) and eps > 0):
+            error = ParameterError(field="eps", value=eps, expected="a positive finite number")
+            raise self.failure(1, f"{self.subject(1)}: {error}", (), error).error
+        self.info = info = cell_type_info(first.cell_type)
+        self.frame = info.dim == 1
+        n = np.array([p.n for p in parts])
+        m = np.array([p.m for p in parts])
+        self.node_offset = np.concatenate([[0], np.cumsum(n)])
+        self.cell_offset = np.concatenate([[0], np.cumsum(m)])
+        self.points = np.concatenate([p.points for p in parts])
+        self.cells = np.concatenate([p.cells for p in parts])
+        self.cells += np.repeat(self.node_offset[:-1], m)[:, None]
+        boundaries = [_boundary(p) for p in parts]
+        counts = np.array([len(b[0]) for b in boundaries])
+        self.facet_offset = np.concatenate([[0], np.cumsum(counts)])
+        self.facets = np.concatenate([b[0] for b in boundaries])
+        self.facets += np.repeat(self.node_offset[:-1], counts)[:, None]
+        self.owners = np.concatenate([b[1] for b in boundaries])
+        self.owners += np.repeat(self.cell_offset[:-1], counts)
+        self.facet_part = np.repeat(np.arange(k), counts)
+        node_counts = np.array([len(b[2]) for b in boundaries])
+        self.bnodes = np.concatenate([b[2] for b in boundaries])
+        self.bnodes += np.repeat(self.node_offset[:-1], node_counts)
+        self.bnode_part = np.repeat(np.arange(k), node_counts)
+        # Shortest and longest boundary edge of each part (of the cells, for frames).
+        if self.frame:
+            rows, segments, row_offset = self.cells, info.segments, self.cell_offset
+        else:
+            rows, segments, row_offset = self.facets, info.facet_segments, self.facet_offset
+        squared = 0.0
+        for axis in self.points.T:
+            coordinates = axis[rows]
+            step = coordinates[:, segments[:, 1]] - coordinates[:, segments[:, 0]]
+            squared = squared + step * step
+        self.shortest = np.sqrt(np.minimum.reduceat(squared.min(axis=1), row_offset[:-1]))
+        self.longest = np.sqrt(np.maximum.reduceat(squared.max(axis=1), row_offset[:-1]))
+        if eps is None:
+            self.eps = STITCH_EPS_RELATIVE * np.minimum.accumulate(self.shortest)
+        else:
+            self.eps = np.full(k, float(eps))
+        # Each part's box, and the box of the union of the parts before it.
+        self.lower = np.minimum.reduceat(self.points, self.node_offset[:-1], axis=0)
+        self.upper = np.maximum.reduceat(self.points, self.node_offset[:-1], axis=0)
+        union_lower = np.minimum.accumulate(self.lower, axis=0)
+        union_upper = np.maximum.accumulate(self.upper, axis=0)
+        union_longest = np.maximum.accumulate(self.longest)
+        pad = np.maximum(self.eps, TOUCH_RELATIVE * union_longest)[1:, None]
+        # the search box of each step (of find_coincident_nodes), step 0 unused
+        self.near_lower = np.concatenate([self.lower[:1],
+                                          np.maximum(union_lower[:-1], self.lower[1:]) - pad])
+        self.near_upper = np.concatenate([self.upper[:1],
+                                          np.minimum(union_upper[:-1], self.upper[1:]) + pad])
+
+    # -- messages -------------------------------------------------------------------------
+    def subject(self, step: int) -> str:
+        return f"subarea {step + 1} {self.labels[step]!r}"
+
+    def failure(self, step, message, touched, cause) -> _StepFailure:
+        return _StepFailure(step, CompositionError(message, step, tuple(touched), cause))
+
+    def warn(self, before: int) -> None:
+        """Emit the warnings of the steps before `before`, in order."""
+        for step, category, message in self.warnings:
+            if step < before:
+                warnings.warn(message, category, stacklevel=3)
+
+    # -- the pass ---------------------------------------------------------------------------
+    def run(self, progress):
+        """Number, check and join; return the mesh and the report's steps.
+
+        Raises _StepFailure for the first step that fails.
+        """
+        tick = (lambda count: progress.update(count)) if progress is not None else None
+        k = self.k
+        numbers, new, eps_failure = self.number()
+        if eps_failure is not None:
+            # the steps before it must pass first; then the eps error is the first
+            before = _Composition(self.parts[: eps_failure.step], self.labels, self.given_eps)
+            try:
+                before.run(None)
+            finally:
+                self.warnings = before.warnings
+            raise eps_failure
+        if tick:
+            tick(k // 3)
+        facets, glued_to = self.glue(numbers)
+        failures = list(self.glue_failures)
+        if k > 1 and not self.frame:
+            failures += self.check_touching(numbers, new, glued_to)
+            if self.info.dim == self.points.shape[1]:
+                failures += self.check_inside(numbers, new)
+        if tick:
+            tick(k // 3)
+        q = np.bincount(self.bnode_part[~new[self.bnodes]], minlength=k)
+        glued_early = np.zeros(k, dtype=bool)
+        if not self.frame:
+            later = self.facet_part[glued_to >= 0]
+            earlier = self.facet_part[glued_to[glued_to >= 0]]
+            glued_early[later[earlier < later]] = True
+        for step in range(1, k):
+            if q[step] == 0:
+                self.warnings.append((step, DisconnectedWarning, DisconnectedWarning(
+                    f"{self.subject(step)} shares no node with the parts before it: the mesh "
+                    "is disconnected", (self.labels[step],), 0, step)))
+            elif not self.frame and not glued_early[step]:
+                self.warnings.append((step, HingeWarning, HingeWarning(
+                    f"{self.subject(step)} shares {q[step]} node(s) but no facet with the "
+                    "parts before it: a hinge", (self.labels[step],), int(q[step]), step)))
+        if failures:
+            raise min(failures, key=lambda f: (f[0], f[1]))[2]
+        mesh = self.assemble(numbers, new, facets, glued_to)
+        if tick:
+            tick(k - 2 * (k // 3))
+        steps, total = [], 0
+        for step, part in enumerate(self.parts):
+            added = part.n - int(q[step])
+            total += added
+            steps.append(CompositionStep(self.labels[step], part.m, part.n, int(q[step]), added,
+                                         total, int(self.cell_offset[step + 1])))
+        return mesh, steps
+
+    def union_label(self, step: int) -> str:
+        """How :func:`stitch` names the union of the parts before `step`."""
+        return _part_label(self.parts[0], "first part") if step == 1 else "first part"
+
+    def eps_failure(self, step, order, message) -> tuple:
+        error = ParameterError(message, field="eps", value=float(self.eps[step]))
+        return (step, order, self.failure(step, f"{self.subject(step)}: {error}", (), error))
+
+    def number(self):
+        """Every node's number in the result, which nodes are new, and the first eps failure.
+
+        Returns ``numbers`` (N,) and ``new`` (N,) bool over the stacked nodes, and
+        a _StepFailure or None.
+        """
+        k, part = self.k, self.bnode_part
+        total = len(self.points)
+        new = np.ones(total, dtype=bool)
+        bpoints = self.points[self.bnodes]
+        if k == 1:
+            return np.arange(total), new, None
+        pairs = _close_pairs(bpoints, float(self.eps[1:].max()))
+        low, high = pairs[:, 0], pairs[:, 1]  # low < high: low's part comes first
+        step = np.maximum(part[high], 1)
+        distance = np.abs(bpoints[low] - bpoints[high]).max(axis=1)
+        kept = distance < self.eps[step]
+        low, high, step, distance = low[kept], high[kept], step[kept], distance[kept]
+        failures = []
+        same = part[low] == part[high]
+        if same.any():
+            order = np.lexsort((low[same], step[same]))
+            i = np.flatnonzero(same)[order[0]]
+            s, owner = int(step[i]), int(part[low[i]])
+            label = self.labels_of(owner, s)
+            a, b = self.bnodes[[low[i], high[i]]] - self.node_offset[owner]
+            failures.append(self.eps_failure(
+                s, 0 if owner < s else 1,
+                f"{self.eps[s]:g} would merge nodes {a} and {b} of the same part {label} "
+                f"(they are {distance[i]:g} apart); choose a smaller eps"))
+        low, high = low[~same], high[~same]
+        first = np.arange(len(self.bnodes))
+        np.minimum.at(first, high, low)
+        while True:
+            further = first[first]
+            if np.array_equal(further, first):
+                break
+            first = further
+        joined = np.flatnonzero(first != np.arange(len(first)))
+        new[self.bnodes[joined]] = False
+        numbers = np.empty(total, dtype=np.intp)
+        numbers[new] = np.arange(int(new.sum()))
+        numbers[self.bnodes[joined]] = numbers[self.bnodes[first[joined]]]
+        # a node of the union within eps of two nodes of the part being added
+        union_number = numbers[self.bnodes[joined]]
+        keys = part[joined] * (total + 1) + union_number
+        order = np.argsort(keys, kind="stable")
+        twice = np.flatnonzero(keys[order][1:] == keys[order][:-1])
+        if len(twice):
+            steps_twice = part[joined[order[twice]]]
+            j = twice[np.argmin(steps_twice)]
+            s = int(part[joined[order[j]]])
+            a, b = self.bnodes[joined[order[[j, j + 1]]]] - self.node_offset[s]
+            failures.append(self.eps_failure(
+                s, 2, f"{self.eps[s]:g} is too large: node {union_number[order[j]]} of "
+                f"{self.union_label(s)} is within eps of both nodes {a} and {b} of "
+                f"{self.labels_of(s, s)}; choose a smaller eps"))
+        # a node of the part being added within eps of two nodes of the union
+        differ = np.flatnonzero(numbers[self.bnodes[low]] != numbers[self.bnodes[high]])
+        if len(differ):
+            i = differ[np.argmin(part[high[differ]])]
+            s = int(part[high[i]])
+            a, b = sorted((int(numbers[self.bnodes[low[i]]]), int(numbers[self.bnodes[high[i]]])))
+            node = self.bnodes[high[i]] - self.node_offset[s]
+            failures.append(self.eps_failure(
+                s, 3, f"{self.eps[s]:g} is too large: nodes {a} and {b} of "
+                f"{self.union_label(s)} are both within eps of node {node} of "
+                f"{self.labels_of(s, s)}; choose a smaller eps"))
+        # a chain: a node merged with an earlier node eps or more away
+        far = np.abs(bpoints[joined] - bpoints[first[joined]]).max(axis=1) >= self.eps[
+            part[joined]]
+        if far.any():
+            i = joined[np.flatnonzero(far)[np.argmin(part[joined[far]])]]
+            s = int(part[i])
+            failures.append(self.eps_failure(
+                s, 3, f"{self.eps[s]:g} is too large: it chains node "
+                f"{self.bnodes[i] - self.node_offset[s]} of {self.labels_of(s, s)} to node "
+                f"{numbers[self.bnodes[i]]} of {self.union_label(s)} through nodes within eps "
+                "of each other; choose a smaller eps"))
+        failure = min(failures, key=lambda f: (f[0], f[1]))[2] if failures else None
+        return numbers, new, failure
+
+    def labels_of(self, owner: int, step: int) -> str:
+        """How :func:`stitch` names part `owner` at `step` (the union's parts unnamed)."""
+        if owner == step:
+            return _part_label(self.parts[owner], "second part")
+        return self.union_label(step)
+
+    def glue(self, numbers):
+        """The facets in the result's numbers and each one's glued partner (or -1).
+
+        Records the overlaps found (facets that coincide facing the same way, or
+        three facets with the same nodes) in ``self.glue_failures``.
+        """
+        glued_to = np.full(len(self.facets), -1, dtype=np.intp)
+        self.glue_failures = []
+        if self.frame:
+            return None, glued_to
+        corners = self.info.facet_corners
+        facets = numbers[self.facets]
+        keys = facet_keys(facets[:, :corners], int(numbers.max()) + 1)
+        order = np.argsort(keys, kind="stable")
+        ordered = keys[order]
+        same = ordered[1:] == ordered[:-1]
+        first, second = order[:-1][same], order[1:][same]
+        glued_to[first] = second
+        glued_to[second] = first
+        bad = ~_opposite(facets[first, :corners], facets[second, :corners])
+        triple = np.flatnonzero(same[1:] & same[:-1])  # three facets with the same nodes
+        if bad.any() or len(triple):
+            steps = np.concatenate([self.facet_part[second[bad]],
+                                    self.facet_part[order[triple + 2]]])
+            s = int(steps.min())
+            chosen = bad & (self.facet_part[second] == s)
+            cells = np.unique(self.owners[np.concatenate([first[chosen], second[chosen]])])
+            third = order[triple + 2][self.facet_part[order[triple + 2]] == s]
+            cells = np.unique(np.concatenate([cells, self.owners[third]]))
+            if chosen.any():
+                message = (f"{int(chosen.sum())} boundary facet(s) of one part coincide with "
+                           "facets of the other that face the same way: the parts overlap (lie "
+                           "on the same side of their shared surface) instead of meeting at it")
+            else:
+                message = (f"{len(third)} boundary facet(s) of it coincide with facets that two "
+                           "cells of the parts before it already share: the parts overlap")
+            error = OverlappingPartsError(message, cells)
+            self.glue_failures.append((s, 4, self.overlap_failure(s, error)))
+        return facets, glued_to
+
+    def part_of_cells(self, cells) -> np.ndarray:
+        return np.searchsorted(self.cell_offset, cells, side="right") - 1
+
+    def overlap_failure(self, step, error) -> _StepFailure:
+        touched = tuple(int(i) for i in np.unique(self.part_of_cells(error.cells)) if i < step)
+        names = ", ".join(repr(self.labels[i]) for i in touched)
+        return self.failure(step, f"{self.subject(step)} overlaps {names}: {error}", touched,
+                            error)
+
+    def check_touching(self, numbers, new, glued_to) -> list:
+        """The non-conforming interfaces of every step (:func:`_overlaps`, all at once).
+
+        A facet pair of two parts is checked at the step of the later part when
+        neither is glued by then, with the search boxes of that step; the pairs
+        come from one search for facing facets within each facet's own reach.
+        """
+        k, info, part = self.k, self.info, self.facet_part
+        partner_part = np.where(glued_to >= 0, part[np.maximum(glued_to, 0)], k)
+        active = np.flatnonzero(partner_part > part)  # not glued to an earlier part
+        if len(active) < 2:
+            return []
+        centroids, normals, radii, lengths = _facet_shape(self.points,
+                                                          self.facets[active, :info.facet_corners])
+        # the touching test's reach: its limit is at most CURVED_TOUCH_RELATIVE of the
+        # longest side (the size, TOUCH_RELATIVE of the finest length, is smaller)
+        reach = radii + CURVED_TOUCH_RELATIVE * lengths
+        pairs = _facing_pairs(centroids, normals, reach, float(self.eps[1:].max()))
+        f, g = active[pairs[:, 0]], active[pairs[:, 1]]
+        later = part[g] > part[f]
+        union = np.where(later, f, g)  # the facet of the earlier part
+        added = np.where(later, g, f)
+        step = part[added]
+        kept = (part[f] != part[g]) & (partner_part[union] > step)
+        union, added, step = union[kept], added[kept], step[kept]
+        if len(step) == 0:
+            return []
+        involved = np.unique(np.concatenate([union, added]))
+        geometry = _facet_geometry(self.points, self.cells, info, self.facets[involved],
+                                   self.owners[involved])
+        position = np.empty(len(self.facets), dtype=np.intp)
+        position[involved] = np.arange(len(involved))
+        near_union, near_added = self.near(union, step), self.near(added, step)
+        forward = near_added.all(axis=1) & near_union.any(axis=1)  # the added part's facets
+        backward = near_union.all(axis=1) & near_added.any(axis=1)  # the union's facets
+        mine = np.concatenate([added[forward], union[backward]])
+        theirs = np.concatenate([union[forward], added[backward]])
+        steps = np.concatenate([step[forward], step[backward]])
+        corners = info.facet_corners
+        joined = (numbers[self.facets[mine, :corners]][:, :, None]
+                  == numbers[self.facets[theirs, :corners]][:, None, :]).any(axis=(1, 2))
+        on = _touching(_take_geometry(geometry, position[mine]),
+                       _take_geometry(geometry, position[theirs]), joined, self.eps[steps])
+        if not on.any():
+            return []
+        s = int(steps[on].min())
+        here = on & (steps == s)
+        forward_rows = here.copy()
+        forward_rows[np.count_nonzero(forward):] = False
+        backward_rows = here & ~forward_rows
+        return [(s, 1, self.mismatch_failure(s, numbers, new, glued_to, partner_part,
+                                             mine, theirs, forward_rows, backward_rows))]
+
+    def near(self, facets, steps) -> np.ndarray:
+        """Which nodes of each facet lie in the search box of its step: (p, nf) bool."""
+        coordinates = self.points[self.facets[facets]]  # (p, nf, dim)
+        lower = self.near_lower[steps][:, None, :]
+        upper = self.near_upper[steps][:, None, :]
+        return ((coordinates >= lower) & (coordinates <= upper)).all(axis=2)
+
+    def mismatch_failure(self, s, numbers, new, glued_to, partner_part, mine, theirs,
+                         forward, backward) -> _StepFailure:
+        """The NonConformingInterfaceError of step `s`, as :func:`find_coincident_nodes`
+        words it, wrapped for :func:`compose`."""
+        first, last = self.node_offset[s], self.node_offset[s + 1]
+        # the union's boundary nodes at step s, and the added part's
+        on_union = (self.facet_part < s) & (partner_part >= s)
+        union_nodes = np.unique(self.facets[on_union])
+        part_nodes = self.bnodes[self.bnode_part == s]
+        gaps = []
+        # forward: nodes of the added part without partner, against the union's nodes
+        nodes = sorted_unique(self.facets[mine[forward]])
+        nodes = nodes[new[nodes]]
+        hits_b = len(nodes)
+        if hits_b:
+            distance, _ = cKDTree(self.points[union_nodes]).query(self.points[nodes])
+            gaps.append(float(distance.max()))
+        # backward: nodes of the union without partner in the added part
+        nodes = sorted_unique(self.facets[mine[backward]])
+        _, unique = np.unique(numbers[nodes], return_index=True)
+        nodes = nodes[unique]
+        nodes = nodes[~np.isin(numbers[nodes], numbers[first:last])]
+        hits_a = len(nodes)
+        if hits_a:
+            distance, _ = cKDTree(self.points[part_nodes]).query(self.points[nodes])
+            gaps.append(float(distance.max()))
+        cells_a = sorted_unique(self.owners[theirs[forward]])
+        cells_b = sorted_unique(self.owners[theirs[backward]]) - self.cell_offset[s]
+        unmatched = hits_a + hits_b
+        gap = max(gaps, default=0.0)
+        eps = float(self.eps[s])
+        if unmatched:
+            what = (f"{unmatched} boundary node(s) lie on the other part's boundary but have "
+                    f"no partner within eps={eps:g}; the largest gap to the nearest node of "
+                    f"the other part is {gap:g}")
+        else:
+            what = ("boundary facets lie against the other part's with partnered corners "
+                    "that make no facet of the other part")
+        error = NonConformingInterfaceError(
+            f"parts {self.union_label(s)} and {self.labels_of(s, s)} do not conform: {what}. "
+            "Use the same divisions on shared faces (or a larger eps if the gap is round-off).",
+            unmatched, gap, cells_a, cells_b, eps)
+        touched = tuple(int(i) for i in np.unique(self.part_of_cells(cells_a)))
+        names = ", ".join(repr(self.labels[i]) for i in touched) or "the parts before it"
+        return self.failure(s, f"{self.subject(s)} {describe_mismatch(names, error)}",
+                            touched, error)
+
+    def check_inside(self, numbers, new) -> list:
+        """Boundary nodes of one part without partner in another, deep inside it.
+
+        Each boundary node is tested against the parts whose boxes hold it
+        (shrunk by a tenth of its part's shortest boundary edge), at the step of
+        the later of its first part and that part, by ray parity against that
+        part's boundary and the depth of :func:`_check_not_inside`.
+        """
+        k, info = self.k, self.info
+        if k == 1:
+            return []
+        # Nodes with a partner lie on another part's boundary: their parts meet there
+        # (a part that covers them is found through its own nodes or its facets).
+        number_count = np.bincount(numbers[self.bnodes])
+        lonely = np.flatnonzero(number_count[numbers[self.bnodes]] == 1)
+        shrink = TOUCH_RELATIVE * float(self.shortest.min())
+        node, owner = _boxes_holding(self.points[self.bnodes[lonely]], self.lower + shrink,
+                                     self.upper - shrink)
+        if len(node) == 0:
+            return []
+        node = lonely[node]
+        bnode_part = self.bnode_part
+        x = self.points[self.bnodes[node]]
+        delta = TOUCH_RELATIVE * self.shortest[bnode_part[node]][:, None]
+        kept = ((x > self.lower[owner] + delta) & (x < self.upper[owner] - delta)).all(axis=1)
+        kept &= bnode_part[node] != owner
+        node, owner = node[kept], owner[kept]
+        if len(node) == 0:
+            return []
+        # one test per node of the result and part; none where the node is one of its own
+        number = numbers[self.bnodes[node]]
+        members = np.unique(numbers[self.bnodes] * k + bnode_part)
+        kept = ~_member(number * k + owner, members)
+        pair = np.unique((number * k + owner)[kept])
+        if len(pair) == 0:
+            return []
+        number, owner = pair // k, pair % k
+        first = self.bnodes[new[self.bnodes]]  # the first stacked node of each number
+        by_number = np.empty(int(numbers.max()) + 1, dtype=np.intp)
+        by_number[numbers[first]] = first
+        stacked = by_number[number]
+        node_part = np.searchsorted(self.node_offset, stacked, side="right") - 1
+        failures = []
+        segments = info.facet_segments
+        corners = info.facet_corners
+        for b in np.unique(owner):
+            rows = np.flatnonzero(owner == b)
+            facets = self.facets[self.facet_offset[b]:self.facet_offset[b + 1]]
+            facet_corners = self.points[facets[:, :corners]]
+            points = self.points[stacked[rows]]
+            odd = np.flatnonzero(_ray_crossings(points, facet_corners) % 2 == 1)
+            if len(odd) == 0:
+                continue
+            rows = rows[odd]
+            # each tested node's shortest boundary edge in its own part
+            size = np.empty(len(rows))
+            for i, row in enumerate(rows):
+                p = node_part[row]
+                own = self.facets[self.facet_offset[p]:self.facet_offset[p + 1]]
+                ends = own[:, segments]  # (f, s, 2)
+                at = (ends == stacked[row]).any(axis=2)
+                lengths = np.linalg.norm(self.points[ends[..., 1]] - self.points[ends[..., 0]],
+                                         axis=-1)
+                size[i] = lengths[at].min()
+            depth, nearest = _distance_to_facets(points[odd], facet_corners)
+            deep = depth > TOUCH_RELATIVE * size
+            for row, d, facet in zip(rows[deep], depth[deep], nearest[deep], strict=True):
+                p = int(node_part[row])
+                failures.append((max(p, int(b)), 2 if p > b else 3, row, float(d),
+                                 int(self.owners[self.facet_offset[b] + facet])))
+        if not failures:
+            return []
+        s, order = min((f[0], f[1]) for f in failures)
+        chosen = [f for f in failures if (f[0], f[1]) == (s, order)]
+        _, _, row, depth, other_cell = min(chosen, key=lambda f: (f[2]))
+        p = int(node_part[row])
+        own_facets = self.facets[self.facet_offset[p]:self.facet_offset[p + 1]]
+        own_cell = int(self.owners[self.facet_offset[p]
+                                   + np.flatnonzero((own_facets == stacked[row]).any(axis=1))[0]])
+        union_label, part_label = self.union_label(s), self.labels_of(s, s)
+        if order == 2:  # a node of the added part inside the union
+            shown, inner, outer = stacked[row] - self.node_offset[s], part_label, union_label
+            cells = [other_cell, own_cell]
+        else:
+            shown, inner, outer = number[row], union_label, part_label
+            cells = [own_cell, other_cell]
+        error = OverlappingPartsError(
+            f"parts {union_label} and {part_label} overlap: {len(chosen)} boundary node(s) of "
+            f"{inner} lie inside {outer} (node {shown} at "
+            f"{np.round(self.points[stacked[row]], 6).tolist()}, {depth:g} deep); place "
+            "the parts so that they only share boundaries", np.array(cells))
+        return [(s, order, self.overlap_failure(s, error))]
+
+    def assemble(self, numbers, new, facets, glued_to) -> Mesh:
+        """The composed mesh: new nodes in order, cells renumbered, sets merged."""
+        points = self.points[new]
+        cells = numbers[self.cells]
+        node_numbers = [numbers[self.node_offset[i]:self.node_offset[i + 1]]
+                        for i in range(self.k)]
+        node_sets, cell_sets = _merge_named_sets(self.parts, node_numbers, self.cell_offset)
+        boundary = None
+        if not self.frame:
+            unglued = glued_to < 0
+            boundary = (np.ascontiguousarray(facets[unglued]), self.owners[unglued])
+        return Mesh._trusted(points, cells, self.parts[0].cell_type, node_sets, cell_sets, "",
+                             boundary)
+
+
+def _boxes_holding(points: np.ndarray, lower: np.ndarray, upper: np.ndarray):
+    """Which boxes hold which points, strictly inside: two (p,) int arrays.
+
+    `points` (n, dim); `lower`, `upper` (k, dim) the boxes' corners (a box with
+    a lower corner above its upper one is empty). The boxes are registered in
+    the cells of a grid as fine as a typical box, and each point meets only the
+    boxes of its own cell.
+    """
+    nothing = (np.empty(0, dtype=np.intp), np.empty(0, dtype=np.intp))
+    valid = np.flatnonzero((upper > lower).all(axis=1))
+    if len(valid) == 0 or len(points) == 0:
+        return nothing
+    lower, upper = lower[valid], upper[valid]
+    # an odd cell size, so that the cells' sides do not fall on the grid lines of blocks
+    size = float(np.median((upper - lower).max(axis=1))) * 1.0737
+    origin = np.minimum(lower.min(axis=0), points.min(axis=0)) - 0.5 * size
+    first = np.floor((lower - origin) / size).astype(np.int64)
+    last = np.floor((upper - origin) / size).astype(np.int64)
+    span = last - first + 1  # (k, dim) cells per axis
+    top = int(max(last.max(), np.floor((points.max(axis=0) - origin) / size).max())) + 2
+    bits = max(top.bit_length(), 1)
+    if bits * points.shape[1] > 62:
+        return _boxes_holding_directly(points, lower, upper, valid)
+    count = span.prod(axis=1)
+    big = count > 4096  # boxes over thousands of cells: each against every point
+    if big.any():
+        near = _boxes_holding(points, lower[~big], upper[~big])
+        far = _boxes_holding_directly(points, lower[big], upper[big], np.flatnonzero(big))
+        kept = np.flatnonzero(~big)
+        return (np.concatenate([near[0], far[0]]),
+                valid[np.concatenate([kept[near[1]], far[1]])])
+    box = np.repeat(np.arange(len(lower)), count)
+    local = np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count)
+    key = np.zeros(len(box), dtype=np.int64)
+    for axis in range(points.shape[1]):
+        digit = local % span[box, axis]
+        local //= span[box, axis]
+        key = (key << bits) | (first[box, axis] + digit)
+    order = np.argsort(key, kind="stable")
+    key, box = key[order], box[order]
+    cell = np.floor((points - origin) / size).astype(np.int64)
+    point_key = np.zeros(len(points), dtype=np.int64)
+    for axis in range(points.shape[1]):
+        point_key = (point_key << bits) | cell[:, axis]
+    start = np.searchsorted(key, point_key, side="left")
+    stop = np.searchsorted(key, point_key, side="right")
+    hits = stop - start
+    point = np.repeat(np.arange(len(points)), hits)
+    at = np.arange(int(hits.sum())) - np.repeat(np.cumsum(hits) - hits, hits) + np.repeat(
+        start, hits)
+    candidate = box[at]
+    for axis in range(points.shape[1]):  # axis by axis, keeping the candidates left
+        coordinate = points[point, axis]
+        inside = (coordinate > lower[candidate, axis]) & (coordinate < upper[candidate, axis])
+        point, candidate = point[inside], candidate[inside]
+    return point, valid[candidate]
+
+
+def _boxes_holding_directly(points, lower, upper, valid):
+    """:func:`_boxes_holding` box by box, for boxes too unlike in size to share a grid."""
+    point, box = [], []
+    for b in range(len(lower)):
+        inside = np.flatnonzero(((points > lower[b]) & (points < upper[b])).all(axis=1))
+        point.append(inside)
+        box.append(np.full(len(inside), valid[b]))
+    return np.concatenate(point), np.concatenate(box)
+
+
+def _size_classes(sizes: np.ndarray) -> list[np.ndarray]:
+    """Indices grouped by size within factors of two, smallest first."""
+    scale = float(sizes[sizes > 0].min()) if (sizes > 0).any() else 1.0
+    level = np.floor(np.log2(np.maximum(sizes, scale) / scale)).astype(np.intp)
+    order = np.argsort(level, kind="stable")
+    cuts = np.flatnonzero(np.diff(level[order])) + 1
+    return np.split(order, cuts)
+
+
+def _generic_rotation(dim: int) -> np.ndarray:
+    """A fixed rotation that puts no grid line or plane along a coordinate axis: (dim, dim).
+
+    KD-trees split at coordinates; the nodes of structured blocks sit on those
+    splits by the thousand, which makes every query search both sides.
+    Euclidean distances do not change.
+    """
+    if dim == 2:
+        angle = 0.6154797
+        return np.array([[np.cos(angle), -np.sin(angle)], [np.sin(angle), np.cos(angle)]])
+    axis = np.array([0.3, 0.5, 0.7]) / np.linalg.norm([0.3, 0.5, 0.7])
+    cross = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    angle = 0.9121
+    return np.eye(3) + np.sin(angle) * cross + (1 - np.cos(angle)) * cross @ cross
+
+
+def _rotated(points: np.ndarray) -> np.ndarray:
+    """`points` (n, dim) turned by :func:`_generic_rotation` (column by column: a
+    product with so short an inner dimension is slow in BLAS on a busy machine)."""
+    rotation = _generic_rotation(points.shape[1])
+    out = np.zeros(points.shape)
+    for i in range(points.shape[1]):
+        for j in range(points.shape[1]):
+            out[:, i] += rotation[i, j] * points[:, j]
+    return out
+
+
+def _close_pairs(points: np.ndarray, radius: float) -> np.ndarray:
+    """Pairs of points less than `radius` apart in the L-infinity distance: (p, 2) ints,
+    each pair once, the smaller index first.
+
+    A sweep along one generic direction (no grid line of a block lies across
+    it): the points whose projections lie within ``sqrt(dim) * radius`` of each
+    other are compared. A KD-tree does the search instead when the sweep would
+    compare too many.
+    """
+    dim = points.shape[1]
+    reach = radius * np.sqrt(dim)  # the L-infinity ball lies in this Euclidean ball
+    projection = _rotated(points)[:, 0]
+    order = np.argsort(projection, kind="stable")
+    ordered = projection[order]
+    stop = np.searchsorted(ordered, ordered + reach, side="right")
+    count = stop - np.arange(1, len(ordered) + 1)
+    if count.sum() > 8 * len(points) + 1000:
+        tree = cKDTree(_rotated(points), balanced_tree=False, compact_nodes=False)
+        pairs = tree.query_pairs(reach, output_type="ndarray")
+        if len(pairs) == 0:
+            return np.empty((0, 2), dtype=np.intp)
+    else:
+        first = np.repeat(np.arange(len(ordered)), count)
+        second = np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count)
+        second += first + 1
+        pairs = np.sort(np.stack([order[first], order[second]], axis=1), axis=1)
+    close = np.abs(points[pairs[:, 0]] - points[pairs[:, 1]]).max(axis=1) < radius
+    pairs = pairs[close]
+    return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
+
+
+def _normal_groups(normals: np.ndarray, spread: float) -> tuple[np.ndarray, np.ndarray]:
+    """Each unit normal's group (its largest component's axis and sign, 2 * dim groups),
+    and which groups hold some direction within `spread` radians of it.
+
+    Returns ``group`` (f,) ints and ``reach`` (f, 2 * dim) bool.
+    """
+    f, dim = normals.shape
+    axis = np.argmax(np.abs(normals), axis=1)
+    sign = normals[np.arange(f), axis] < 0
+    group = 2 * axis + sign
+    reach = np.zeros((f, 2 * dim), dtype=bool)
+    reach[np.arange(f), group] = True
+    dominant = np.abs(normals[np.arange(f), axis])
+    limit = np.sqrt(2) * np.sin(spread)
+    for other in range(dim):
+        for negative in (False, True):
+            component = -normals[:, other] if negative else normals[:, other]
+            # the angle to the boundary plane between the two groups
+            near = (dominant - component < limit) & (axis != other)
+            reach[:, 2 * other + negative] |= near
+    return group, reach
+
+
+def _facing_pairs(centroids, normals, reach, eps: float) -> np.ndarray:
+    """Pairs of facets whose centroids lie within the larger reach (plus `eps`) of each
+    other and whose normals are opposite within ``JOINED_FACING_COSINE``: (p, 2) ints,
+    each pair once, the smaller index first.
+
+    Facets are grouped by the direction of their normals and by reach (within
+    factors of two); each facet is looked for only among the facets of the
+    groups that hold the reverse of a normal facing it, within the larger reach
+    of the two classes.
+    """
+    dim = centroids.shape[1]
+    rotated = _rotated(centroids)
+    spread = float(np.arccos(JOINED_FACING_COSINE)) + 1e-6
+    group, _ = _normal_groups(normals, spread)
+    _, wanted = _normal_groups(-normals, spread)  # groups a facing normal may lie in
+    classes = _size_classes(reach)
+    size_class = np.empty(len(reach), dtype=np.intp)
+    for level, members in enumerate(classes):
+        size_class[members] = level
+    largest = [float(reach[members].max()) for members in classes]
+    trees: dict = {}
+
+    def tree(kind, g, level):
+        key = (kind, g, level)
+        if key not in trees:
+            members = np.flatnonzero((group == g if kind == "target" else wanted[:, g])
+                                     & (size_class == level))
+            trees[key] = (members, cKDTree(rotated[members], balanced_tree=False,
+                                            compact_nodes=False) if len(members) else None)
+        return trees[key]
+
+    found = []
+    for g in range(2 * dim):
+        for a in range(len(classes)):
+            queries, query_tree = tree("query", g, a)
+            if query_tree is None:
+                continue
+            for b in range(len(classes)):
+                targets, target_tree = tree("target", g, b)
+                if target_tree is None:
+                    continue
+                radius = max(largest[a], largest[b]) + eps
+                pairs = query_tree.sparse_distance_matrix(target_tree, radius,
+                                                          output_type="ndarray")
+                if len(pairs):
+                    found.append(np.stack([queries[pairs["i"]], targets[pairs["j"]]], axis=1))
+    if not found:
+        return np.empty((0, 2), dtype=np.intp)
+    pairs = np.sort(np.concatenate(found), axis=1)
+    pairs = pairs[pairs[:, 0] != pairs[:, 1]]
+    keys = np.unique(pairs[:, 0] * len(reach) + pairs[:, 1])
+    return np.stack([keys // len(reach), keys % len(reach)], axis=1)
+
+
+def _merge_named_sets(parts, node_numbers, cell_offsets):
+    """The named node and cell sets of stitched parts, in the numbers of the result.
+
+    Parameters
+    ----------
+    parts : sequence of Mesh
+    node_numbers : sequence of (n_i,) int ndarray or None
+        Each part's nodes' numbers in the result (None: unchanged).
+    cell_offsets : sequence of int
+        Where each part's cells start in the result.
+
+    Returns
+    -------
+    node_sets, cell_sets : dict of str to int ndarray
+        Sets of the same name joined (sorted, without repeats); a set of one
+        part only keeps its order.
+    """
+    merged = []
+    for kind in ("node", "cell"):
+        members: dict[str, list] = {}
+        for i, part in enumerate(parts):
+            if kind == "node":
+                numbers = node_numbers[i]
+                sets = {key: value if numbers is None else numbers[value]
+                        for key, value in part.node_sets.items()}
+            else:
+                offset = int(cell_offsets[i])
+                sets = {key: value + offset if offset else value
+                        for key, value in part.cell_sets.items()}
+            for key, value in sets.items():
+                members.setdefault(key, []).append(value)
+        merged.append({key: values[0] if len(values) == 1
+                       else sorted_unique(np.concatenate(values))
+                       for key, values in members.items()})
+    return merged[0], merged[1]
