@@ -340,3 +340,44 @@ def test_docs_show_every_refusal_with_its_actual_message(tmp_path, monkeypatch):
         with pytest.raises(InputError) as caught:
             build_model(load_model("hostile.toml"))
         assert str(caught.value) == message
+
+
+# -- size limits apply to values from parameters -----------------------------------------
+BIG = """\
+[parameters]
+n = 4
+
+[[subarea]]
+shape = "quadrilateral"
+vertices = [[0, 0], [1, 0], [1, 1], [0, 1]]
+divisions = ["n", "n"]
+"""
+
+
+def test_size_limits_apply_to_parameter_values(tmp_path, capsys):
+    parametric = write(tmp_path, BIG, "big.toml")
+    literal = write(tmp_path, BIG.replace('["n", "n"]', "[100000, 100000]"), "literal.toml")
+    messages = []
+    for argv in (["build", str(parametric), "--set", "n=1e5", "-o", str(tmp_path / "b.vtu")],
+                 ["build", str(literal), "-o", str(tmp_path / "b.vtu")]):
+        code, out, err = cli(argv, capsys)
+        assert code == 2 and out == "" and err.count("\n") == 1, err
+        messages.append(err.split(": ", 3)[-1])
+    assert messages[0] == messages[1] and "memory" in messages[0]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["big.toml", "literal.toml"]
+
+
+def test_solve_takes_parameters(tmp_path, capsys):
+    text = (ROOT / "examples" / "plate_hole_tension.toml").read_text(encoding="utf-8")
+    text = text.replace("[model]", "[parameters]\nstress = 100.0\nE = 210000.0\n\n[model]", 1)
+    text = text.replace("value = [100.0, 0.0]", 'value = ["stress", 0]')
+    text = text.replace("E = 210000.0              # MPa (steel)", 'E = "E"')
+    path = write(tmp_path, text, "plate.toml")
+    peaks = []
+    for stress in ("100", "2 * 100"):
+        code, out, err = cli(["solve", str(path), "-o", str(tmp_path / "r.vtu"), "--json",
+                              "--set", f"stress={stress}"], capsys)
+        assert code == 0, err
+        peaks.append(json.loads(out))
+    for key in ("max_displacement", "max_von_mises"):  # linear in the load
+        assert peaks[1][key] == pytest.approx(2 * peaks[0][key], rel=1e-9), key

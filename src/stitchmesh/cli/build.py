@@ -14,9 +14,9 @@ from __future__ import annotations
 import warnings
 from pathlib import Path
 
-from ..errors import InputError, OutputPathError
+from ..errors import OutputPathError
 from ..files import check_outputs, output_transaction, write_text
-from .common import add_format_options
+from .common import add_format_options, add_set_option
 
 
 def add_parser(subparsers) -> None:
@@ -34,24 +34,9 @@ def add_parser(subparsers) -> None:
                         help="keep the numbering of the stitching (Theorem 2)")
     parser.add_argument("--json", action="store_true",
                         help="print the JSON report instead of the table")
-    parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                        dest="parameters",
-                        help="give a parameter of the model's [parameters] a new value "
-                             "(a number or an expression); repeatable")
+    add_set_option(parser)
     add_format_options(parser)
     parser.set_defaults(func=run)
-
-
-def parameter_overrides(items) -> dict[str, str]:
-    """``{NAME: VALUE}`` from the ``NAME=VALUE`` strings of ``--set``."""
-    overrides = {}
-    for item in items:
-        name, sep, value = item.partition("=")
-        if not sep or not name.strip() or not value.strip():
-            raise InputError(f"expected NAME=VALUE (e.g. hole_d=0.5), got {item!r}",
-                             field="--set", value=item)
-        overrides[name.strip()] = value.strip()
-    return overrides
 
 
 def run(args) -> int:
@@ -62,6 +47,7 @@ def run(args) -> int:
         format_options,
         json_text,
         library_warnings,
+        parameter_overrides,
         print_warnings,
         progress_factory,
     )

@@ -22,7 +22,7 @@ import threading
 from contextlib import contextmanager
 from pathlib import Path
 
-from ..errors import MeshFileError, OutputPathError
+from ..errors import InputError, MeshFileError, OutputPathError
 
 DELAY = 1.0
 """Seconds a stage must last before its bar is shown."""
@@ -130,6 +130,26 @@ def format_options(args, output: Path) -> dict:
         raise OutputPathError(f"{flag} applies to Abaqus files (.inp) only, not to "
                               f"{str(output)!r}", file=str(output), field=flag)
     return options
+
+
+def add_set_option(parser) -> None:
+    """``--set NAME=VALUE`` (repeatable): new values of the model's ``[parameters]``."""
+    parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                        dest="parameters",
+                        help="give a parameter of the model's [parameters] a new value "
+                             "(a number or an expression); repeatable")
+
+
+def parameter_overrides(items) -> dict[str, str]:
+    """``{NAME: VALUE}`` from the ``NAME=VALUE`` strings of ``--set``."""
+    overrides = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        if not sep or not name.strip() or not value.strip():
+            raise InputError(f"expected NAME=VALUE (e.g. hole_d=0.5), got {item!r}",
+                             field="--set", value=item)
+        overrides[name.strip()] = value.strip()
+    return overrides
 
 
 def json_text(data) -> str:

@@ -19,6 +19,7 @@ import warnings
 from pathlib import Path
 
 from ..errors import OutputPathError
+from .common import add_set_option
 
 SOLVERS = ("auto", "banded", "sparse", "pardiso", "amg")
 """``stitchmesh.fem.solvers.SOLVERS``, written out so that ``--help`` imports no scipy."""
@@ -38,6 +39,7 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--no-renumber", action="store_true",
                         help="keep the numbering of the stitching (Theorem 2)")
     parser.add_argument("--json", action="store_true", help="print the report as JSON")
+    add_set_option(parser)
     parser.set_defaults(func=run)
 
 
@@ -58,14 +60,15 @@ def _megabytes(count: int) -> str:
 def run(args) -> int:
     from ..fem.modelfile import load_problem, solve_problem
     from ..fem.output import write_solution
-    from .common import json_text, progress_factory
+    from .common import json_text, parameter_overrides, progress_factory
 
     _check_output(args.output, args.model)
     progress = progress_factory(args.quiet)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         build, problem = load_problem(args.model, renumber=False if args.no_renumber else None,
-                                      progress=progress)
+                                      progress=progress,
+                                      parameters=parameter_overrides(args.parameters))
         with progress("solving", None):
             solution = solve_problem(build.mesh, problem, args.solver, build.model.source,
                                      Path(args.model).read_text(encoding="utf-8"))

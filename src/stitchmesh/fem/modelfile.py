@@ -332,7 +332,7 @@ def _load(table: dict, path: str, thermal: bool, fail):
 
 
 # -- building and solving ---------------------------------------------------------------
-def load_problem(path, *, renumber: bool | None = None, progress=None):
+def load_problem(path, *, renumber: bool | None = None, progress=None, parameters=None):
     """Read a model file, build its mesh and check its problem tables.
 
     Parameters
@@ -342,6 +342,9 @@ def load_problem(path, *, renumber: bool | None = None, progress=None):
         Override ``[model] renumber`` (see :func:`stitchmesh.model.build_model`).
     progress : callable, optional
         Passed to :func:`stitchmesh.model.build_model`.
+    parameters : mapping, optional
+        New values of the model's ``[parameters]`` (see
+        :func:`stitchmesh.model.load_model`).
 
     Returns
     -------
@@ -352,7 +355,8 @@ def load_problem(path, *, renumber: bool | None = None, progress=None):
     from ..model import build_model, parse_model, read_model_text
 
     path, text = read_model_text(path)
-    model = parse_model(text, source=str(path), directory=path.parent, default_name=path.stem)
+    model = parse_model(text, source=str(path), directory=path.parent, default_name=path.stem,
+                        parameters=parameters)
     # the tables as parse_model read them, with the expressions of [parameters] evaluated
     problem = parse_problem({k: v for k, v in model.reserved.items() if k in PROBLEM_TABLES},
                             model.source, text)
