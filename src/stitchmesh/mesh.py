@@ -274,6 +274,8 @@ class Mesh:
         (structured blocks, stitched parts); otherwise it is computed on first
         use. Callers that did not check the arrays call :meth:`validate`.
         """
+        if boundary is not None and not isinstance(boundary, Boundary):
+            raise TypeError(f"boundary: expected a Boundary record, got {type(boundary).__name__}")
         mesh = object.__new__(cls)
         object.__setattr__(mesh, "cell_type", cell_type)
         object.__setattr__(mesh, "node_sets", node_sets or {})

@@ -1480,7 +1480,8 @@ class _Composition:
         boundary = None
         if not self.frame:
             unglued = glued_to < 0
-            boundary = (np.ascontiguousarray(facets[unglued]), self.owners[unglued])
+            boundary = Boundary.of(np.ascontiguousarray(facets[unglued]), self.owners[unglued],
+                                   len(points))
         return Mesh._trusted(points, cells, self.parts[0].cell_type, node_sets, cell_sets, "",
                              boundary)
 
