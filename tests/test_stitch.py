@@ -505,8 +505,8 @@ def test_compose_in_one_pass_numbers_as_stitching_part_after_part(parts):
         assert list(ours) == list(theirs)
         for key in theirs:
             np.testing.assert_array_equal(ours[key], theirs[key])
-    np.testing.assert_array_equal(mesh._boundary[0], reference._boundary[0])
-    np.testing.assert_array_equal(mesh._boundary[1], reference._boundary[1])
+    np.testing.assert_array_equal(mesh.boundary.facets, reference.boundary.facets)
+    np.testing.assert_array_equal(mesh.boundary.owners, reference.boundary.owners)
     steps = [[] for _ in parts]
     for warning in got:
         steps[int(str(warning.message).split()[1]) - 1].append(warning.category.__name__)
