@@ -40,7 +40,8 @@ from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 from stitchmesh import box
 from stitchmesh.fronts import candidate_fronts
-from stitchmesh.renumber import bandwidth, renumber, renumber_pattern
+from stitchmesh.metrics import bandwidth
+from stitchmesh.renumber import renumber, renumber_pattern
 from stitchmesh.topology import node_adjacency, symmetric_pattern
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -287,7 +288,7 @@ def choices_section(report: dict) -> None:
 
 # -- (d) speed on a million nodes --------------------------------------------------------
 def large_section(report: dict, size: int = 79) -> None:
-    module = importlib.import_module("stitchmesh.renumber")  # the module, not the function
+    module = importlib.import_module("stitchmesh.frontal")
 
     started = time.perf_counter()
     mesh = composition(size)
@@ -312,7 +313,7 @@ def large_section(report: dict, size: int = 79) -> None:
     # (connected components, per-component setup, ordering of the initial fronts, the
     # best-first frontal search and its bookkeeping), without the adjacency and the new mesh.
     searched = {"seconds": 0.0, "depth": 0}
-    original = module._number_components
+    original = module.number_components
 
     def timed_search(*args, **kwargs):
         searched["depth"] += 1
@@ -324,11 +325,11 @@ def large_section(report: dict, size: int = 79) -> None:
             if searched["depth"] == 0:
                 searched["seconds"] += time.perf_counter() - began
 
-    module._number_components = timed_search
+    module.number_components = timed_search
     try:
         result = renumber(mesh, fronts=fronts)
     finally:
-        module._number_components = original
+        module.number_components = original
     search = searched["seconds"]
     finished = sum(not row["abandoned"] for row in result.candidates)
     rows = [

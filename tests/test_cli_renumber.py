@@ -13,7 +13,7 @@ import scipy.sparse as sp
 from stitchmesh import Mesh, box, quadrilateral
 from stitchmesh.cli import main
 from stitchmesh.io import read, write
-from stitchmesh.renumber import bandwidth, profile
+from stitchmesh.metrics import bandwidth, profile
 from stitchmesh.topology import node_adjacency
 
 MATRICES = Path(__file__).parent / "data"  # public Harwell-Boeing patterns (see its README)

@@ -1,8 +1,7 @@
 """Bandwidth, half bandwidth and profile of a mesh's numbering."""
 
 from stitchmesh import quadrilateral
-from stitchmesh.metrics import mesh_metrics
-from stitchmesh.renumber import profile
+from stitchmesh.metrics import mesh_metrics, profile
 
 
 def _unit_square(x0, divisions):

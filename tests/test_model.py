@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from stitchmesh.cli import main
+from stitchmesh.metrics import bandwidth, half_bandwidth, profile
 from stitchmesh.model import (
     ELEMENT_ORDER_PARAMS,
     RESERVED_TABLES,
@@ -22,7 +23,6 @@ from stitchmesh.model import (
     mesh_subarea,
     parse_model,
 )
-from stitchmesh.renumber import bandwidth, half_bandwidth, profile
 from stitchmesh.stitch import compose
 
 ROOT = Path(__file__).parents[1]

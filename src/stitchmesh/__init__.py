@@ -20,15 +20,8 @@ from .errors import (
 )
 from .io import read, write
 from .mesh import Mesh
-from .renumber import (
-    PatternRenumberResult,
-    RenumberResult,
-    bandwidth,
-    half_bandwidth,
-    profile,
-    renumber,
-    renumber_pattern,
-)
+from .metrics import bandwidth, half_bandwidth, profile
+from .renumber import PatternRenumberResult, RenumberResult, renumber, renumber_pattern
 from .shapes import (
     box,
     box_with_cylindrical_recess,

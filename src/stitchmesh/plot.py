@@ -717,7 +717,7 @@ def _plot_3d(ax, mesh: Mesh, numbers: bool, color_by, legend, number_base, fonts
 def _bandwidth(mesh: Mesh) -> int:
     """max |i - j| over the node pairs that share a cell (max over cells of n_max - n_min)."""
     try:
-        from .renumber import bandwidth
+        from .metrics import bandwidth
     except ImportError:
         cells = mesh.cells
         return int((cells.max(axis=1) - cells.min(axis=1)).max())
