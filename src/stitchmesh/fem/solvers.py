@@ -285,7 +285,8 @@ def lower_band(matrix, half_bandwidth: int | None = None) -> np.ndarray:
     -------
     (l, N) float ndarray
         ``ab[i - j, j] = A[i, j]`` for ``0 <= i - j < l`` (the lower form of
-        :func:`scipy.linalg.cholesky_banded`).
+        :func:`scipy.linalg.cholesky_banded`), in column-major (Fortran) order,
+        so that LAPACK factors it in place instead of a copy.
     """
     coo = sp.tril(_square(matrix)).tocoo()
     width = matrix_half_bandwidth(coo) if half_bandwidth is None else int(half_bandwidth)
@@ -293,7 +294,7 @@ def lower_band(matrix, half_bandwidth: int | None = None) -> np.ndarray:
     if offset.size and offset.max() >= width:
         raise ParameterError(f"half_bandwidth: the matrix has entries {offset.max()} below the "
                              f"diagonal, more than half_bandwidth - 1 = {width - 1}")
-    band = np.zeros((width, coo.shape[0]))
+    band = np.zeros((coo.shape[0], width)).T  # column-major: LAPACK factors it in place
     band[offset, coo.col] = coo.data
     return band
 
@@ -581,26 +582,28 @@ def amg_cg(matrix, rhs, near_nullspace=None, *, free=None, dofs_per_node: int = 
 # trilinear hexahedra, 2D plates of bilinear quads, elasticity) on the 2-core
 # development machine, one BLAS thread. Only their ratios matter to the choice.
 
-BANDED_RATE = 2.0e10
-"""``N l^2`` per second of ``dpbtrf`` when the band is wide (``l`` of several hundred)."""
-BANDED_HALF_RATE_WIDTH = 150.0
+BANDED_RATE = 2.6e10
+"""``N l^2`` per second of ``dpbtrf`` when the band is wide (``l`` of thousands)."""
+BANDED_HALF_RATE_WIDTH = 700.0
 """The half bandwidth at which ``dpbtrf`` runs at half :data:`BANDED_RATE` (narrow bands
 are memory-bound): rate ``BANDED_RATE l / (l + BANDED_HALF_RATE_WIDTH)``."""
-PARDISO_RATE = 1.5e10
+PARDISO_RATE = 1.4e10
 """Floating-point operations per second of PARDISO's numerical factorization."""
-PARDISO_SECONDS_PER_DOF = 2.0e-5
+PARDISO_SECONDS_PER_DOF = 1.5e-5
 """PARDISO's ordering and symbolic analysis, per unknown."""
-PARDISO_SECONDS = 0.1
-"""PARDISO's fixed cost (loading MKL, one call)."""
-FILL = {2: (15.5, 1.15, 23.0, 1.5), 3: (5.0, 1.43, 3.3, 2.0)}
+PARDISO_SECONDS = 0.3
+"""PARDISO's fixed cost (MKL's first call in a process)."""
+FILL = {2: (15.5, 1.15, 46.7, 1.5), 3: (5.0, 1.43, 3.3, 2.0)}
 """Nested dissection by dimension: ``nnz(L) = a N^p`` and flops ``= c V^(q-1) N^q`` (V DOFs per
 node), fitted to PARDISO's own counts on the boxes and plates."""
 AMG_SECONDS_PER_ENTRY = {2: 6.0e-6, 3: 1.2e-6}
 """Setup plus CG iterations of smoothed-aggregation AMG per stored matrix entry."""
 AMG_BYTES_PER_ENTRY = 60.0
 """Peak memory of AMG (the embedded block matrix, the hierarchy, CG's vectors) per entry."""
-SUPERLU_SLOWDOWN = 8.0
-"""SuperLU against PARDISO, time and fill (its factor is an LU in 12-byte entries)."""
+SUPERLU_SLOWDOWN = 15.0
+"""SuperLU's time against PARDISO's (a general LU, no supernodal Cholesky)."""
+SUPERLU_MEMORY = 6.0
+"""SuperLU's peak memory against PARDISO's."""
 
 
 def available_memory() -> int:
@@ -652,7 +655,7 @@ def estimate_costs(dofs: int, half_bandwidth: int, nnz: int, dim: int = 3,
     PARDISO: ``nnz(L)`` and operations of nested dissection on a mesh of
     dimension `dim` (:data:`FILL`), never more than the band's, 11 bytes per
     factor entry, plus ordering time per unknown. SuperLU:
-    :data:`SUPERLU_SLOWDOWN` times PARDISO. AMG: per stored entry
+    :data:`SUPERLU_SLOWDOWN` and :data:`SUPERLU_MEMORY` times PARDISO. AMG: per stored entry
     (:data:`AMG_SECONDS_PER_ENTRY`, :data:`AMG_BYTES_PER_ENTRY`).
     """
     n, width, nnz = float(dofs), float(half_bandwidth), float(nnz)
@@ -670,7 +673,7 @@ def estimate_costs(dofs: int, half_bandwidth: int, nnz: int, dim: int = 3,
     return (
         Estimate("banded", int(_BYTES * width * n + 2.0 * matrix_bytes),
                  band_ops / rate, "banded" in installed),
-        Estimate("sparse", int(SUPERLU_SLOWDOWN * 12.0 / 11.0 * nd_bytes),
+        Estimate("sparse", int(SUPERLU_MEMORY * nd_bytes),
                  SUPERLU_SLOWDOWN * nd_seconds, "sparse" in installed),
         Estimate("pardiso", int(nd_bytes), nd_seconds, "pardiso" in installed),
         Estimate("amg", int(AMG_BYTES_PER_ENTRY * nnz), AMG_SECONDS_PER_ENTRY[dim] * nnz,
