@@ -25,13 +25,19 @@ FORMAT_IDS = [name for name, _ in FORMATS]
 
 
 # -- reference meshes ------------------------------------------------------------------
-def _with_test_sets(mesh: Mesh) -> Mesh:
-    """Add overlapping cell sets and node sets (not empty: Abaqus cannot hold empty sets)."""
+def _with_test_sets(mesh: Mesh, overlapping: bool = True) -> Mesh:
+    """Add cell sets, overlapping unless asked not to (Gmsh 2.2 keeps one group per cell),
+    and node sets (not empty: Abaqus cannot hold empty sets)."""
     m, n = mesh.m, mesh.n
+    cell_sets = {"lower_half": np.arange((m + 1) // 2), "last": [m - 1]}
+    if overlapping:
+        cell_sets["odd"] = np.arange(1, m, 2)
+    else:  # without the shape's set of all cells
+        mesh = Mesh(mesh.points, mesh.cells, mesh.cell_type, mesh.node_sets, {}, mesh.name,
+                    mesh.facet_sets)
     return mesh.with_sets(
         node_sets={"first_two": [0, 1], "every_third": np.arange(0, n, 3)},
-        cell_sets={"lower_half": np.arange((m + 1) // 2), "odd": np.arange(1, m, 2),
-                   "last": [m - 1]},
+        cell_sets=cell_sets,
     )
 
 
@@ -87,6 +93,11 @@ def write_then_read(mesh: Mesh, path: Path, file_format: str | None = None, **op
     assert back.cell_type == mesh.cell_type
     assert _sets(back.node_sets) == _sets(mesh.node_sets)
     assert _sets(back.cell_sets) == _sets(mesh.cell_sets)
+    keeps_facets = (file_format or smio.EXTENSIONS[path.suffix]) in (
+        "vtu", "xdmf", "gmsh", "gmsh41", "gmsh22", "abaqus") and back.dim > 1
+    if keeps_facets and mesh.cell_type not in ("line", "line3"):
+        assert {k: v.tolist() for k, v in back.facet_sets.items()} == {
+            k: v.tolist() for k, v in mesh.facet_sets.items()}
     return back
 
 
@@ -94,7 +105,7 @@ def write_then_read(mesh: Mesh, path: Path, file_format: str | None = None, **op
 @pytest.mark.parametrize("mesh_name", list(MESHES))
 @pytest.mark.parametrize(("file_format", "suffix"), FORMATS, ids=FORMAT_IDS)
 def test_round_trip_keeps_numbering_and_sets(tmp_path, mesh_name, file_format, suffix):
-    mesh = _with_test_sets(MESHES[mesh_name]())
+    mesh = _with_test_sets(MESHES[mesh_name](), overlapping=file_format != "gmsh22")
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # nothing of these meshes may be dropped
         write_then_read(mesh, tmp_path / f"mesh{suffix}", file_format)
@@ -102,7 +113,8 @@ def test_round_trip_keeps_numbering_and_sets(tmp_path, mesh_name, file_format, s
 
 @pytest.mark.parametrize(("file_format", "suffix"), FORMATS, ids=FORMAT_IDS)
 def test_round_trip_does_not_print(tmp_path, capfd, file_format, suffix):
-    write_then_read(_with_test_sets(MESHES["quad_2d"]()), tmp_path / f"m{suffix}", file_format)
+    write_then_read(_with_test_sets(MESHES["quad_2d"](), overlapping=file_format != "gmsh22"),
+                    tmp_path / f"m{suffix}", file_format)
     out, err = capfd.readouterr()
     assert out == "" and err == ""
 
@@ -110,7 +122,7 @@ def test_round_trip_does_not_print(tmp_path, capfd, file_format, suffix):
 @pytest.mark.parametrize("file_format", ["gmsh", "gmsh22"])
 @pytest.mark.parametrize("binary", [True, False], ids=["binary", "ascii"])
 def test_gmsh_binary_and_ascii(tmp_path, file_format, binary):
-    mesh = _with_test_sets(MESHES["hexahedron"]())
+    mesh = _with_test_sets(MESHES["hexahedron"](), overlapping=file_format == "gmsh")
     write_then_read(mesh, tmp_path / "m.msh", file_format, binary=binary)
     header = (tmp_path / "m.msh").read_bytes()[:40].split(b"\n")[1]
     assert header.split()[:2] == [b"4.1" if file_format == "gmsh" else b"2.2",
@@ -173,7 +185,8 @@ def test_gmsh41_identical_cells_round_trip(tmp_path):
 @settings(max_examples=25, deadline=None)
 @given(data=st.data())
 def test_gmsh_arbitrary_overlapping_cell_sets(data):
-    """Gmsh 4.1 splits the cells into runs of equal membership, 2.2 repeats elements."""
+    """Gmsh 4.1 splits the cells into runs of equal membership (2.2 keeps one group per
+    element: see test_gmsh22_writes_each_element_once)."""
     mesh = stitchmesh.box(divisions=(3, 2, 2))
     count = data.draw(st.integers(0, 4), label="sets")
     members = st.lists(st.integers(0, mesh.m - 1), max_size=mesh.m)
@@ -181,9 +194,22 @@ def test_gmsh_arbitrary_overlapping_cell_sets(data):
     nodes = st.lists(st.integers(0, mesh.n - 1), max_size=6)
     node_sets = {f"n{k}": data.draw(nodes, label=f"n{k}") for k in range(2)}
     mesh = mesh.with_sets(node_sets, cell_sets)
-    file_format = data.draw(st.sampled_from(["gmsh", "gmsh22"]), label="format")
     with tempfile.TemporaryDirectory() as directory:
-        write_then_read(mesh, Path(directory) / "m.msh", file_format)
+        write_then_read(mesh, Path(directory) / "m.msh", "gmsh")
+
+
+def test_gmsh22_writes_each_element_once(tmp_path):
+    mesh = stitchmesh.box(divisions=(3, 2, 2))
+    mesh = Mesh(mesh.points, mesh.cells, mesh.cell_type, mesh.node_sets,
+                {"a": np.arange(6), "b": np.arange(6, 12)}, "two", mesh.facet_sets)
+    write_then_read(mesh, tmp_path / "m.msh", "gmsh22")
+    data = meshio.read(tmp_path / "m.msh")
+    assert [len(b) for b in data.cells if b.type == "hexahedron"] == [mesh.m]
+    overlapping = mesh.with_sets(cell_sets={"c": [0, 6]})
+    with pytest.warns(smio.FormatWarning, match=r"one physical group per element.*\['c'\]"):
+        smio.write(overlapping, tmp_path / "o.msh", file_format="gmsh22")
+    back = smio.read(tmp_path / "o.msh")
+    assert back.m == mesh.m and back.cell_sets["c"].tolist() == []
 
 
 # -- files read by Gmsh itself -------------------------------------------------------------
@@ -191,8 +217,11 @@ def test_gmsh_arbitrary_overlapping_cell_sets(data):
 @pytest.mark.parametrize("binary", [True, False], ids=["binary", "ascii"])
 def test_gmsh_reads_the_physical_groups(tmp_path, file_format, binary):
     gmsh = pytest.importorskip("gmsh")
-    mesh = stitchmesh.box(divisions=(2, 2, 2)).with_sets(
-        node_sets={"corner": [0]}, cell_sets={"half": [0, 1, 2, 3], "odd": [1, 3, 5, 7]})
+    other = {"odd": [1, 3, 5, 7]} if file_format == "gmsh" else {"upper": [4, 5, 6, 7]}
+    box = stitchmesh.box(divisions=(2, 2, 2))
+    own = {"box": np.arange(8)} if file_format == "gmsh" else {}
+    mesh = Mesh(box.points, box.cells, box.cell_type, {**box.node_sets, "corner": [0]},
+                {"half": [0, 1, 2, 3], **other, **own}, "box", box.facet_sets)
     path = write_path(mesh, tmp_path / "m.msh", file_format, binary=binary)
     gmsh.initialize(readConfigFiles=False, interruptible=False)
     try:
@@ -202,12 +231,12 @@ def test_gmsh_reads_the_physical_groups(tmp_path, file_format, binary):
         order = np.argsort(node_tags)
         np.testing.assert_array_equal(coordinates.reshape(-1, 3)[order], mesh.points)
         groups = {}
-        for dim, tag in gmsh.model.getPhysicalGroups():
+        for dim, tag in sorted(gmsh.model.getPhysicalGroups(), key=lambda g: g[1]):
             centres = []
             for entity in gmsh.model.getEntitiesForPhysicalGroup(dim, tag):
                 _, _, element_nodes = gmsh.model.mesh.getElements(dim, entity)
                 for flat in element_nodes:
-                    per = 8 if dim == 3 else 1
+                    per = {3: 8, 2: 4, 0: 1}[dim]
                     nodes = flat.astype(np.int64).reshape(-1, per) - 1
                     centres.append(mesh.points[nodes].mean(axis=1))
             groups[gmsh.model.getPhysicalName(dim, tag)] = (dim, np.unique(
@@ -215,13 +244,16 @@ def test_gmsh_reads_the_physical_groups(tmp_path, file_format, binary):
     finally:
         gmsh.finalize()
     centres = mesh.points[mesh.cells].mean(axis=1)
-    for name in ("half", "odd", "box"):
+    for name in ("half", *other, *own):
         dim, found = groups[name]
         assert dim == 3
         np.testing.assert_array_equal(found, np.unique(centres[mesh.cell_sets[name]], axis=0))
     assert groups["corner"][0] == 0
     np.testing.assert_array_equal(groups["corner"][1], mesh.points[[0]])
-    assert groups["xmin"][1].shape == (9, 3)
+    assert groups["xmin"][0] == 2 and groups["xmin"][1].shape == (4, 3)  # boundary faces
+    # the model's own sets first, the group that records the dimension last
+    assert list(groups) == ["half", *other, *own, "xmin", "xmax", "ymin", "ymax", "zmin", "zmax",
+                            "corner", *(["stitchmesh:dim=3:name=box"] if own else [])]
 
 
 # -- atomic writing ------------------------------------------------------------------------

@@ -71,6 +71,7 @@ __all__ = [
     "CellType",
     "cell_type_info",
     "facet_nodes",
+    "local_facet_numbers",
     "mirrored_facets",
     "shape_functions",
     "shape_gradients",
@@ -484,3 +485,33 @@ def facet_nodes(cells: np.ndarray, cell_type: str, rows: np.ndarray) -> np.ndarr
     rows = np.asarray(rows, dtype=np.intp).reshape(-1, 2)
     local = cell_type_info(cell_type).facets
     return cells[rows[:, 0][:, None], local[rows[:, 1]]]
+
+
+def local_facet_numbers(cells: np.ndarray, cell_type: str, facets: np.ndarray,
+                        owners: np.ndarray) -> np.ndarray:
+    """(f,) int ndarray: the local number of each facet within its owner cell.
+
+    Parameters
+    ----------
+    cells : (m, nu) int ndarray
+    cell_type : str
+    facets : (f, k) int ndarray
+        Facet nodes, corners first (any corner order).
+    owners : (f,) int ndarray
+        The cell of each facet.
+
+    Returns
+    -------
+    (f,) intp ndarray
+        Rows of ``cell_type_info(cell_type).facets``; -1 where the facet is not
+        one of its owner's.
+    """
+    info = cell_type_info(cell_type)
+    corners = info.facet_corners
+    target = np.sort(np.asarray(facets)[:, :corners], axis=1)
+    local = np.full(len(target), -1, dtype=np.intp)
+    own = cells[owners]
+    for number, row in enumerate(info.facets):
+        same = (np.sort(own[:, row[:corners]], axis=1) == target).all(axis=1)
+        local[same] = number
+    return local

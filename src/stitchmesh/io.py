@@ -138,6 +138,8 @@ _ALIASES = {"gmsh41": "gmsh"}
 _MESHIO_NAME = {"vtu": "vtu", "gmsh": "gmsh", "gmsh22": "gmsh22", "abaqus": "abaqus",
                 "xdmf": "xdmf"}
 _SET_PREFIX = "set:"
+_FACET_PREFIX = "facets:"
+SUBAREA_ARRAY = "subarea"
 _DIM_ARRAY = "stitchmesh:dim"
 _RESERVED = "stitchmesh:"
 _DOMAIN_RE = re.compile(r"stitchmesh:dim=([123])(?::name=(.*))?", re.DOTALL)
@@ -244,6 +246,39 @@ def write(mesh: Mesh, path, file_format: str | None = None, **options) -> None:
             _replace_entities(output.temp, output.final, _entities_section(entities, binary))
 
 
+def facet_bitmasks(mesh: Mesh) -> dict[str, np.ndarray]:
+    """``{"facets:NAME": (m,) uint8}``: bit ``k`` of a cell's value is set when its local
+    facet ``k`` is in the facet set NAME (the VTU/XDMF form of facet sets)."""
+    out = {}
+    for set_name, rows in mesh.facet_sets.items():
+        bits = np.zeros(mesh.m, dtype=np.uint8)
+        np.bitwise_or.at(bits, rows[:, 0], (1 << rows[:, 1]).astype(np.uint8))
+        out[_FACET_PREFIX + set_name] = bits
+    return out
+
+
+def subarea_ids(mesh: Mesh) -> np.ndarray:
+    """(m,) int32: 1 + the index of the first cell set holding each cell (0: none).
+
+    The cells of a composed mesh are in one cell set per subarea, in the order
+    of composition, so this numbers the subareas 1, 2, ... for colouring.
+    """
+    ids = np.zeros(mesh.m, dtype=np.int32)
+    for number, members in reversed(list(enumerate(mesh.cell_sets.values(), start=1))):
+        ids[members] = number
+    return ids
+
+
+def _facet_rows(bits: np.ndarray, cell_type: str, path: Path) -> np.ndarray:
+    bits = np.asarray(bits).astype(np.int64)
+    facets = len(CELL_TYPES[cell_type].facets)
+    if (bits < 0).any() or (bits >> facets).any():
+        raise MeshFileError(f"facet set bit masks must be in [0, {2 ** facets}) for "
+                            f"{cell_type!r} cells", file=str(path))
+    cell, local = np.nonzero((bits[:, None] >> np.arange(facets)) & 1)
+    return np.column_stack([cell, local])
+
+
 def _padded(points: np.ndarray, width: int) -> np.ndarray:
     if points.shape[1] >= width:
         return points
@@ -276,6 +311,8 @@ def _to_vtk_like(mesh: Mesh, width: int, dtype, native: bool):
 
     points = _padded(mesh.points, width)
     cell_data = {key: [mask] for key, mask in _masks(mesh.cell_sets, mesh.m, dtype).items()}
+    cell_data.update({key: [bits.astype(dtype)] for key, bits in facet_bitmasks(mesh).items()})
+    cell_data[SUBAREA_ARRAY] = [subarea_ids(mesh)]
     shown = width if native else _apparent_dim(points, mesh.cell_type)
     if shown != mesh.dim:
         cell_data[_DIM_ARRAY] = [np.full(mesh.m, mesh.dim, dtype=np.int32)]
@@ -331,45 +368,91 @@ def _domain_name(mesh: Mesh) -> str:
     return name
 
 
+_FACET_TYPES = {"quad": "line", "quad8": "line3", "quad9": "line3", "hexahedron": "quad",
+                "hexahedron20": "quad8", "hexahedron27": "quad9"}
+
+
 def _to_gmsh(mesh: Mesh, path: Path, version: str):
-    """The meshio mesh for Gmsh, and for 4.1 the entities ``(dim, tag, bbox, physicals)``."""
+    """The meshio mesh for Gmsh, and for 4.1 the entities ``(dim, tag, bbox, physicals)``.
+
+    Physical groups in this order: the cell sets (dimension d), the facet sets
+    (d - 1, with boundary elements), the node sets (0, with vertex elements),
+    and last the reserved group that records the space dimension, so that
+    readers that keep one group per element (meshio's ``gmsh:physical``,
+    scikit-fem) see the model's own sets.
+    """
     import meshio
+
+    from .cells import facet_nodes
 
     _check_gmsh_names(mesh)
     dim = CELL_TYPES[mesh.cell_type].dim
     points = _padded(mesh.points, 3)
-    field_data = {_domain_name(mesh): np.array([1, dim])}
-    cell_tags = {}
-    for set_name in mesh.cell_sets:
-        cell_tags[set_name] = len(field_data) + 1
-        field_data[set_name] = np.array([cell_tags[set_name], dim])
-    node_tags = {}
-    for set_name in mesh.node_sets:
-        node_tags[set_name] = len(field_data) + 1
-        field_data[set_name] = np.array([node_tags[set_name], 0])
+    field_data = {}
+
+    def group(set_name, group_dim):
+        field_data[set_name] = np.array([len(field_data) + 1, group_dim])
+        return len(field_data)
+
+    cell_tags = {set_name: group(set_name, dim) for set_name in mesh.cell_sets}
+    facet_type = _FACET_TYPES.get(mesh.cell_type)
+    facet_sets = {k: v for k, v in mesh.facet_sets.items() if facet_type is not None}
+    facet_tags = {set_name: group(set_name, dim - 1) for set_name in facet_sets}
+    # a node set named like a facet set is read back as the nodes of its facets
+    node_sets = {k: v for k, v in mesh.node_sets.items() if k not in facet_sets}
+    differ = [k for k in mesh.node_sets if k in facet_sets and not np.array_equal(
+        mesh.node_sets[k], np.unique(facet_nodes(mesh.cells, mesh.cell_type, facet_sets[k])))]
+    if differ:
+        warnings.warn(f"{str(path)!r}: node sets {differ} are not the nodes of the facet sets of "
+                      "the same names; a Gmsh physical name is used once, so they are written "
+                      "as the facet sets (and read back as their nodes)", FormatWarning,
+                      stacklevel=4)
+    node_tags = {set_name: group(set_name, 0) for set_name in node_sets}
+    domain = group(_domain_name(mesh), dim)
 
     blocks = []  # (cell type, cells, physical tag, entity tag), tags scalar or per cell
     entities = []  # (dim, entity tag, lower corner, upper corner, physical tags)
     runs = _runs(mesh, cell_tags)
     if version == "gmsh22":
-        # elements in the same sets share an elementary entity, so that readers that
-        # attach physical groups to entities (Gmsh itself) see the right groups
+        # one physical tag per element: each cell once, in its first cell set (or the
+        # domain group); elements in the same sets share an elementary entity
         _check_unique_cells(mesh, path)
         sizes = [stop - start for start, stop, _ in runs]
         entity_of = np.repeat(np.arange(1, len(runs) + 1), sizes)
-        blocks.append((mesh.cell_type, mesh.cells, 1, entity_of))
-        blocks += [(mesh.cell_type, mesh.cells[members], cell_tags[s], entity_of[members])
-                   for s, members in mesh.cell_sets.items() if members.size]
+        physical = np.repeat([tags[0] if tags else domain for _, _, tags in runs], sizes)
+        if any(len(tags) > 1 for _, _, tags in runs):
+            several = sorted({s for _, _, tags in runs if len(tags) > 1 for s, t in
+                              cell_tags.items() if t in tags[1:]})
+            warnings.warn(f"{str(path)!r}: Gmsh 2.2 keeps one physical group per element; "
+                          f"cells that are also in the cell sets {several} keep only their "
+                          "first set (use Gmsh 4.1, VTU or XDMF to keep overlapping sets)",
+                          FormatWarning, stacklevel=4)
+        blocks.append((mesh.cell_type, mesh.cells, physical, entity_of))
     else:
         corners = points[mesh.cells]  # (m, nu, 3)
         starts = [start for start, _, _ in runs]
         lows = np.minimum.reduceat(corners.min(axis=1), starts)
         highs = np.maximum.reduceat(corners.max(axis=1), starts)
         for entity, (start, stop, physicals) in enumerate(runs, start=1):
-            blocks.append((mesh.cell_type, mesh.cells[start:stop], 1, entity))
-            entities.append((dim, entity, lows[entity - 1], highs[entity - 1], [1, *physicals]))
-    for entity, (set_name, members) in enumerate(
-            ((s, v) for s, v in mesh.node_sets.items() if v.size), start=1):
+            blocks.append((mesh.cell_type, mesh.cells[start:stop],
+                           physicals[0] if physicals else domain, entity))
+            entities.append((dim, entity, lows[entity - 1], highs[entity - 1],
+                             [*physicals, domain]))
+    entity = len(runs) if version == "gmsh22" else 0
+    for set_name, rows in facet_sets.items():
+        if not len(rows):
+            continue
+        entity += 1
+        nodes = facet_nodes(mesh.cells, mesh.cell_type, rows)
+        blocks.append((facet_type, nodes, facet_tags[set_name], entity))
+        where = points[nodes.ravel()]
+        entities.append((dim - 1, entity, where.min(axis=0), where.max(axis=0),
+                         [facet_tags[set_name]]))
+    entity = entity if version == "gmsh22" else 0
+    for set_name, members in node_sets.items():
+        if not members.size:
+            continue
+        entity += 1
         blocks.append(("vertex", members[:, None], node_tags[set_name], entity))
         entities.append((0, entity, points[members[0]], points[members[0]],
                          [node_tags[set_name]]))
@@ -389,10 +472,26 @@ def _to_gmsh(mesh: Mesh, path: Path, version: str):
         field_data=field_data,
     )
     if version == "gmsh":
-        # all nodes on the first entity of the main cells: meshio then writes one node
-        # block in numbering order (its $Entities section is replaced afterwards)
-        out.point_data["gmsh:dim_tags"] = np.tile(np.array([dim, 1]), (mesh.n, 1))
+        out.point_data["gmsh:dim_tags"] = _node_entities(mesh.n, entities)
     return out, entities
+
+
+def _node_entities(n: int, entities) -> np.ndarray:
+    """(n, 2) int: the (dim, tag) of the entity each node is listed on in ``$Nodes``.
+
+    meshio writes one node block per entity in (dim, tag) order and reads the
+    nodes back in block order; and it writes (when a file it read is written
+    again) only the entities that hold nodes. So every entity gets nodes, as
+    consecutive runs of node numbers in (dim, tag) order: one node on each
+    entity but the last (a block of main cells), which takes the rest. The
+    numbering survives, and so does a meshio read/write round trip.
+    """
+    order = sorted((e[0], e[1]) for e in entities)
+    if len(order) > n:  # more entities than nodes: all nodes on the first block
+        order = [min((e[0], e[1]) for e in entities if e[0] == max(o[0] for o in order))]
+    counts = np.ones(len(order), dtype=np.intp)
+    counts[-1] = n - (len(order) - 1)
+    return np.repeat(np.array(order, dtype=np.int64), counts, axis=0)
 
 
 def _runs(mesh: Mesh, cell_tags: dict[str, int]):
@@ -534,6 +633,7 @@ def read(path, file_format: str | None = None) -> Mesh:
     renumber = None
     node_sets: dict[str, np.ndarray] = {}
     cell_sets: dict[str, np.ndarray] = {}
+    facet_sets: dict[str, np.ndarray] = {}
 
     def gather(per_block, blocks):
         """Global main-cell indices from per-block local indices."""
@@ -542,6 +642,12 @@ def read(path, file_format: str | None = None) -> Mesh:
         return np.concatenate(pieces) if pieces else np.empty(0, dtype=np.intp)
 
     helpers = sorted(set(range(len(data.cells))) - set(main))
+
+    facet_groups: dict[str, list[np.ndarray]] = {}
+
+    def helper_rows(per_block):
+        return [np.asarray(data.cells[k].data)[np.asarray(per_block[k], dtype=np.intp)]
+                for k in helpers if per_block[k] is not None and len(per_block[k])]
 
     def helper_nodes(per_block):
         pieces = [np.asarray(data.cells[k].data)[np.asarray(per_block[k], dtype=np.intp)].ravel()
@@ -556,6 +662,9 @@ def read(path, file_format: str | None = None) -> Mesh:
             if key.startswith(_SET_PREFIX) and len(key) > len(_SET_PREFIX):
                 mask = np.concatenate([np.asarray(blocks[k]).ravel() for k in main])
                 cell_sets[key[len(_SET_PREFIX):]] = np.flatnonzero(mask)
+            elif key.startswith(_FACET_PREFIX) and len(key) > len(_FACET_PREFIX):
+                bits = np.concatenate([np.asarray(blocks[k]).ravel() for k in main])
+                facet_sets[key[len(_FACET_PREFIX):]] = _facet_rows(bits, cell_type, path)
             elif key == _DIM_ARRAY:
                 dim = int(np.asarray(blocks[main[0]]).ravel()[0])
         if dim is None and name == "xdmf":
@@ -574,6 +683,8 @@ def read(path, file_format: str | None = None) -> Mesh:
                 cell_sets[group] = gather(per_block, main)
             else:
                 node_sets[group] = helper_nodes(per_block)
+                if group_dim == main_dim - 1 >= 1:
+                    facet_groups[group] = helper_rows(per_block)
         if repeated:
             cells, renumber = _merge_repeated(cells)
 
@@ -582,9 +693,45 @@ def read(path, file_format: str | None = None) -> Mesh:
     points = np.asarray(data.points, dtype=np.float64)
     points = _trimmed(points, dim if dim is not None else _apparent_dim(points, cell_type), path)
     try:
-        return Mesh(points, cells, cell_type, node_sets, cell_sets, mesh_name)
+        mesh = Mesh(points, cells, cell_type, node_sets, cell_sets, mesh_name, facet_sets)
     except ValueError as error:
         raise MeshFileError(f"{str(path)!r}: {error}") from error
+    if facet_groups:
+        mesh = _with_facet_groups(mesh, facet_groups, path)
+    return mesh
+
+
+def _with_facet_groups(mesh: Mesh, groups: dict[str, list[np.ndarray]], path: Path) -> Mesh:
+    """`mesh` with facet sets from groups of (d - 1)-dimensional elements on its boundary.
+
+    A group whose elements are not all boundary facets of the mesh stays a
+    node set only (with a warning naming it).
+    """
+    from .cells import cell_type_info, local_facet_numbers
+    from .topology import boundary_facets, facet_keys
+
+    info = cell_type_info(mesh.cell_type)
+    corners = info.facet_corners
+    facets, owners = boundary_facets(mesh)
+    keys = facet_keys(facets[:, :corners], mesh.n)
+    order = np.argsort(keys, kind="stable")
+    rows = np.column_stack([owners, local_facet_numbers(mesh.cells, mesh.cell_type, facets,
+                                                        owners)])
+    found = {}
+    for set_name, pieces in groups.items():
+        elements = [p for p in pieces if p.shape[1] >= corners]
+        if not elements:
+            continue
+        wanted = facet_keys(np.concatenate([p[:, :corners] for p in elements]), mesh.n)
+        where = np.minimum(np.searchsorted(keys, wanted, sorter=order), len(keys) - 1)
+        hit = keys[order[where]] == wanted
+        if not hit.all():
+            warnings.warn(f"{str(path)!r}: group {set_name!r} has elements that are not boundary "
+                          "facets of the mesh; it is read as a node set only",
+                          FormatWarning, stacklevel=4)
+            continue
+        found[set_name] = rows[order[where]]
+    return mesh.with_sets(facet_sets=found)
 
 
 def _require_h5py(what: str) -> None:

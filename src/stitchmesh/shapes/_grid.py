@@ -23,7 +23,7 @@ import numbers
 
 import numpy as np
 
-from ..cells import cell_type_info
+from ..cells import cell_type_info, local_facet_numbers
 from ..errors import ParameterError
 from ..limits import MAX_GRADING_RATIO, check_mesh_size
 from ..mesh import Boundary, Mesh
@@ -39,7 +39,6 @@ __all__ = [
     "coons_patch",
     "drop_centres",
     "finish_order",
-    "local_facets",
     "node_parameters",
     "refined",
     "spacing",
@@ -409,7 +408,8 @@ def with_side_facets(mesh: Mesh) -> Mesh:
     if not missing or cell_type_info(mesh.cell_type).dim == 1:
         return mesh
     facets, owners = boundary_facets(mesh)
-    rows = np.column_stack([owners, local_facets(mesh, facets, owners)])
+    rows = np.column_stack([owners, local_facet_numbers(mesh.cells, mesh.cell_type, facets,
+                                                        owners)])
     found = dict(mesh.facet_sets)
     for set_name in missing:
         inside = np.zeros(mesh.n, dtype=bool)
@@ -418,16 +418,3 @@ def with_side_facets(mesh: Mesh) -> Mesh:
         if whole.any():
             found[set_name] = rows[whole]
     return mesh.with_sets(facet_sets=found)
-
-
-def local_facets(mesh: Mesh, facets: np.ndarray, owners: np.ndarray) -> np.ndarray:
-    """(f,) int ndarray: the local facet number of each facet within its owner cell."""
-    info = cell_type_info(mesh.cell_type)
-    corners = info.facet_corners
-    target = np.sort(facets[:, :corners], axis=1)
-    local = np.full(len(facets), -1, dtype=np.intp)
-    own = mesh.cells[owners]
-    for number, row in enumerate(info.facets):
-        same = (np.sort(own[:, row[:corners]], axis=1) == target).all(axis=1)
-        local[same] = number
-    return local
