@@ -2,6 +2,7 @@
 
 import json
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -500,7 +501,7 @@ def test_compose_in_one_pass_numbers_as_stitching_part_after_part(parts):
     np.testing.assert_array_equal(mesh.cells, reference.cells)
     assert [s.stitched for s in report.steps] == stitched
     assert [s.total_nodes for s in report.steps][-1] == reference.n
-    for kind in ("node_sets", "cell_sets"):
+    for kind in ("node_sets", "cell_sets", "facet_sets"):
         ours, theirs = getattr(mesh, kind), getattr(reference, kind)
         assert list(ours) == list(theirs)
         for key in theirs:
@@ -511,3 +512,36 @@ def test_compose_in_one_pass_numbers_as_stitching_part_after_part(parts):
     for warning in got:
         steps[int(str(warning.message).split()[1]) - 1].append(warning.category.__name__)
     assert steps == caught
+
+
+# -- facet sets through stitching ------------------------------------------------------------
+def test_stitching_removes_glued_facets_from_boundary_sets():
+    from stitchmesh.cells import facet_nodes
+
+    a = sm.box(divisions=(2, 2, 2)).with_sets(facet_sets={"glue": sm.box(
+        divisions=(2, 2, 2)).facet_sets["xmax"]}, node_sets={"glue": sm.box(
+            divisions=(2, 2, 2)).node_sets["xmax"]})
+    b = sm.box(origin=(1, 0, 0), divisions=(2, 2, 2)).with_name("b")
+    for mesh in (sm.compose([a, b])[0], sm.stitch(a, b)):
+        assert len(mesh.facet_sets["xmax"]) == 4 and len(mesh.facet_sets["ymin"]) == 8
+        np.testing.assert_array_equal(mesh.node_sets["xmax"], np.flatnonzero(
+            mesh.points[:, 0] == 2.0))
+        for name, rows in mesh.facet_sets.items():
+            np.testing.assert_array_equal(
+                np.unique(facet_nodes(mesh.cells, mesh.cell_type, rows)), mesh.node_sets[name])
+        # a set wholly on the interface stays a node set (the interface's nodes) only
+        assert "glue" not in mesh.facet_sets
+        np.testing.assert_array_equal(mesh.node_sets["glue"], np.flatnonzero(
+            mesh.points[:, 0] == 1.0))
+
+
+def test_boundary_sets_of_the_bracket_hold_no_interior_node():
+    from stitchmesh.model import build_model, load_model
+
+    mesh = build_model(load_model(Path(__file__).parents[1] / "examples" / "bracket.toml")).mesh
+    on_boundary = np.zeros(mesh.n, dtype=bool)
+    on_boundary[mesh.boundary.nodes] = True
+    assert {"left", "right", "top", "bottom"} <= set(mesh.facet_sets)
+    for name in mesh.facet_sets:
+        assert on_boundary[mesh.node_sets[name]].all(), name
+    assert len(mesh.node_sets["left"]) == 51

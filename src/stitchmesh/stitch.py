@@ -22,7 +22,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .cells import cell_type_info
+from .cells import cell_type_info, facet_nodes
 from .errors import (
     CompositionError,
     DisconnectedWarning,
@@ -752,7 +752,6 @@ def join(a: Mesh, b: Mesh, coincidence: Coincidence, name: str | None = None) ->
     cells = np.empty((a.m + b.m, a.cells.shape[1]), dtype=np.result_type(a.cells, new_number))
     cells[: a.m] = a.cells
     np.take(new_number, b.cells, out=cells[a.m:], mode="clip")  # valid indices: no checks
-    node_sets, cell_sets = _merge_named_sets((a, b), (None, new_number), (0, a.m))
     if name is None:
         name = "+".join(x for x in (a.name, b.name) if x)
     boundary = None
@@ -764,7 +763,10 @@ def join(a: Mesh, b: Mesh, coincidence: Coincidence, name: str | None = None) ->
             np.concatenate([owners_a, owners_b + a.m]),
             len(points), cell_type_info(a.cell_type).facet_corners,
         ), len(points))
-    return Mesh._trusted(points, cells, a.cell_type, node_sets, cell_sets, name, boundary)
+    node_sets, cell_sets, facet_sets = _merge_named_sets(
+        (a, b), (None, new_number), (0, a.m), cells, boundary)
+    return Mesh._trusted(points, cells, a.cell_type, node_sets, cell_sets, name, boundary,
+                         facet_sets)
 
 
 def _boundary_of_union(facets: np.ndarray, owners: np.ndarray, n: int, corners: int):
@@ -967,7 +969,8 @@ def compose(parts, eps: float | None = None, name: str | None = None, progress=N
         raise failure.error from None
     plan.warn(len(parts))
     named = Mesh._trusted(mesh.points, mesh.cells, mesh.cell_type, dict(mesh.node_sets),
-                          dict(mesh.cell_sets), final_name, mesh.boundary)
+                          dict(mesh.cell_sets), final_name, mesh.boundary,
+                          dict(mesh.facet_sets))
     return named, CompositionReport(steps)
 
 
@@ -1476,14 +1479,15 @@ class _Composition:
         cells = numbers[self.cells]
         node_numbers = [numbers[self.node_offset[i]:self.node_offset[i + 1]]
                         for i in range(self.k)]
-        node_sets, cell_sets = _merge_named_sets(self.parts, node_numbers, self.cell_offset)
         boundary = None
         if not self.frame:
             unglued = glued_to < 0
             boundary = Boundary.of(np.ascontiguousarray(facets[unglued]), self.owners[unglued],
                                    len(points))
+        node_sets, cell_sets, facet_sets = _merge_named_sets(
+            self.parts, node_numbers, self.cell_offset, cells, boundary)
         return Mesh._trusted(points, cells, self.parts[0].cell_type, node_sets, cell_sets, "",
-                             boundary)
+                             boundary, facet_sets)
 
 
 def _boxes_holding(points: np.ndarray, lower: np.ndarray, upper: np.ndarray):
@@ -1698,8 +1702,8 @@ def _facing_pairs(centroids, normals, reach, eps: float) -> np.ndarray:
     return np.stack([keys // len(reach), keys % len(reach)], axis=1)
 
 
-def _merge_named_sets(parts, node_numbers, cell_offsets):
-    """The named node and cell sets of stitched parts, in the numbers of the result.
+def _merge_named_sets(parts, node_numbers, cell_offsets, cells=None, boundary=None):
+    """The named node, cell and facet sets of stitched parts, in the numbers of the result.
 
     Parameters
     ----------
@@ -1708,12 +1712,23 @@ def _merge_named_sets(parts, node_numbers, cell_offsets):
         Each part's nodes' numbers in the result (None: unchanged).
     cell_offsets : sequence of int
         Where each part's cells start in the result.
+    cells : (m, nu) int ndarray, optional
+        The result's cells, and
+    boundary : Boundary, optional
+        its boundary record: needed to merge facet sets (without them, facet
+        sets are left out).
 
     Returns
     -------
-    node_sets, cell_sets : dict of str to int ndarray
+    node_sets, cell_sets, facet_sets : dict of str to int ndarray
         Sets of the same name joined (sorted, without repeats); a set of one
-        part only keeps its order.
+        part only keeps its order. A facet set keeps only the facets still on
+        the boundary (glued facets are inside the body now), and its node set
+        of the same name loses the nodes of the glued facets that no kept
+        facet of the set holds. A facet set none of whose facets is left (it
+        lay wholly on the interface) is no longer a facet set; its node set is
+        kept as it was: an explicit interface set (its nodes are inside the
+        body now).
     """
     merged = []
     for kind in ("node", "cell"):
@@ -1732,4 +1747,28 @@ def _merge_named_sets(parts, node_numbers, cell_offsets):
         merged.append({key: values[0] if len(values) == 1
                        else sorted_unique(np.concatenate(values))
                        for key, values in members.items()})
-    return merged[0], merged[1]
+    node_sets, cell_sets = merged
+    facet_sets: dict[str, np.ndarray] = {}
+    if cells is None or boundary is None or not any(p.facet_sets for p in parts):
+        return node_sets, cell_sets, facet_sets
+    rows: dict[str, list] = {}
+    for part, offset in zip(parts, cell_offsets[:len(parts)], strict=True):
+        for key, value in part.facet_sets.items():
+            rows.setdefault(key, []).append(value + np.array([int(offset), 0]))
+    cell_type = parts[0].cell_type
+    corners = cell_type_info(cell_type).facet_corners
+    n = int(cells.max()) + 1 if cells.size else 0
+    outside = np.sort(facet_keys(boundary.facets[:, :corners], n))
+    for key, pieces in rows.items():
+        every = np.concatenate(pieces)
+        nodes = facet_nodes(cells, cell_type, every)
+        wanted = facet_keys(nodes[:, :corners], n)
+        at = np.minimum(np.searchsorted(outside, wanted), max(len(outside) - 1, 0))
+        kept = outside[at] == wanted if len(outside) else np.zeros(len(wanted), dtype=bool)
+        if every.size and not kept.any():  # wholly on the interface: an interface set
+            continue
+        facet_sets[key] = every[kept]
+        if not kept.all() and key in node_sets:
+            glued = np.setdiff1d(nodes[~kept].ravel(), nodes[kept].ravel())
+            node_sets[key] = np.setdiff1d(node_sets[key], glued)
+    return node_sets, cell_sets, facet_sets

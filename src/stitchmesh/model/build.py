@@ -128,7 +128,23 @@ def _with_node_sets(model: Model, subarea: Subarea, mesh: Mesh) -> Mesh:
         if name not in sets:
             raise missing(f"{subarea.path}.drop_sets", name)
         del sets[name]
-    return mesh.with_sets(sets, replace=True)
+    return mesh.with_sets(sets, facet_sets=_renamed_facet_sets(subarea, mesh), replace=True)
+
+
+def _renamed_facet_sets(subarea: Subarea, mesh: Mesh) -> dict[str, np.ndarray]:
+    """The facet sets after the subarea's rename_sets, add_sets (unions of facet sets;
+    a box selects nodes only) and drop_sets."""
+    facets: dict[str, np.ndarray] = {}
+    for name, rows in mesh.facet_sets.items():
+        target = subarea.rename_sets.get(name, name)
+        facets[target] = np.concatenate([facets[target], rows]) if target in facets else rows
+    for set_name, definition in subarea.add_sets.items():
+        (kind, value), = definition.items()
+        if kind == "union" and all(member in facets for member in value):
+            facets[set_name] = np.concatenate([facets[member] for member in value])
+    for name in subarea.drop_sets:
+        facets.pop(name, None)
+    return facets
 
 
 
