@@ -1,10 +1,11 @@
 """Bandwidth of the frontal renumbering against scipy's RCM, Gmsh's RCMK and the literature.
 
-(a) Every matrix of ``shared/data/matrices`` (DWT, CAN, BCSSTK): n, the
-    bandwidth in the file's order, after scipy's ``reverse_cuthill_mckee``
-    (computed in this run; the README's column is shown where it differs), after
-    :func:`stitchmesh.renumber_pattern`, the ratio to RCM, the README's "best
-    published" column. Targets: never worse than RCM, geometric mean of
+(a) Every matrix of ``../shared/data/matrices`` (DWT, CAN, BCSSTK; when that folder is
+    missing, the 28 of them bundled in ``tests/data``): n, the bandwidth in the file's
+    order, after scipy's ``reverse_cuthill_mckee`` (computed in this run; the
+    reference table's column is shown where it differs), after
+    :func:`stitchmesh.renumber_pattern`, the ratio to RCM, the "best published"
+    column, and the profiles. Targets: never worse than RCM, geometric mean of
     ours / RCM <= 0.75.
 (b) Hexahedral box compositions (two boxes sharing a face, stitched with
     :func:`stitchmesh.stitch.stitch`, and single boxes): ours against scipy
@@ -13,22 +14,29 @@
     plane-by-plane numberings from the smallest and the largest face.
     Targets: compositions at most half of RCM and of RCMK; a single box no
     worse than plane by plane from its largest face.
-(c) The choices inside ``method="frontal"``, each switched off in turn, on
+(c) Compositions of the kind stitchmesh builds: the example models and the set of
+    ``tests/compositions.py`` (perforated plates, an L bracket of holes, extruded
+    plates, cavity solids, a truss and a space frame; 2D and 3D, linear and
+    quadratic cells): bandwidth and profile as stitched, after scipy RCM, after
+    ``method="paper"`` and after the default. Targets: never wider than RCM nor than
+    the paper's method; geometric mean of ours / RCM <= 0.70.
+(d) The choices inside ``method="frontal"``, each switched off in turn, on
     the matrices and on the compositions (what each one is worth).
-(d) ``--large``: a composition of about 1,000,000 nodes (two 79^3 boxes sharing
-    a face): the whole multi-front search against one scipy RCM call on the
-    same graph (best of three), and the whole ``renumber`` call.
+(e) ``--large``: a composition of about 1,000,000 nodes (two 79^3 boxes sharing
+    a face): the whole ``renumber`` call against building the node graph
+    (:func:`stitchmesh.topology.node_adjacency`) plus one scipy RCM call on it,
+    measured side by side (best of three). Target: within 5x.
 
 Every table is markdown. A missed target is reported as such.
 
-Run: ``python benchmarks/renumber.py [--large] [--skip-choices] [--json FILE]``
+Run: ``python benchmarks/renumber.py [--large] [--skip-choices] [--matrices DIR]
+[--json FILE]``
 (Gmsh comes with the ``bench`` extra: ``pip install -e ".[bench]"``).
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib
 import json
 import re
 import time
@@ -39,8 +47,7 @@ import scipy.io
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 from stitchmesh import box
-from stitchmesh.fronts import candidate_fronts
-from stitchmesh.metrics import bandwidth
+from stitchmesh.metrics import bandwidth, cells_bandwidth_profile, profile
 from stitchmesh.renumber import renumber, renumber_pattern
 from stitchmesh.topology import node_adjacency, symmetric_pattern
 
@@ -72,8 +79,22 @@ def geometric_mean(values) -> float:
 
 
 def rcm_bandwidth(graph) -> int:
+    return rcm_metrics(graph)[0]
+
+
+def rcm_metrics(graph) -> tuple[int, int]:
+    """Bandwidth and profile after scipy's RCM of a pattern."""
     order = reverse_cuthill_mckee(graph.tocsr(), symmetric_mode=True)
-    return bandwidth(graph[order][:, order])
+    permuted = graph[order][:, order]
+    return bandwidth(permuted), profile(permuted)
+
+
+def rcm_mesh_metrics(mesh) -> tuple[int, int]:
+    """Bandwidth and profile of a mesh numbered by scipy's RCM of its node graph."""
+    order = reverse_cuthill_mckee(node_adjacency(mesh), symmetric_mode=True)
+    new_of_old = np.empty(mesh.n, dtype=np.intp)
+    new_of_old[order] = np.arange(mesh.n)
+    return cells_bandwidth_profile(new_of_old[mesh.cells], mesh.n)
 
 
 def readme_columns() -> dict[str, tuple[int, int | None]]:
@@ -107,7 +128,7 @@ def matrices_section(report: dict) -> None:
     started = time.perf_counter()
     for path in sorted(MATRICES.glob("*.mtx"), key=matrix_order):
         graph = symmetric_pattern(scipy.io.mmread(path))
-        rcm = rcm_bandwidth(graph)
+        rcm, rcm_profile = rcm_metrics(graph)
         result = renumber_pattern(graph)
         ours = result.bandwidth_after
         readme_rcm, published = columns.get(path.stem, (None, None))
@@ -117,17 +138,21 @@ def matrices_section(report: dict) -> None:
             worse.append(path.stem)
         rcm_note = f"{rcm}" if readme_rcm in (None, rcm) else f"{rcm} (README {readme_rcm})"
         rows.append([path.stem, graph.shape[0], result.bandwidth_before, rcm_note, ours,
-                     f"{ratio:.2f}", published, result.profile_after,
+                     f"{ratio:.2f}", published, rcm_profile, result.profile_after,
                      f"{result.seconds:.3f}"])
         records.append({"matrix": path.stem, "n": graph.shape[0],
                         "bw_original": result.bandwidth_before, "bw_rcm": rcm,
                         "bw_rcm_readme": readme_rcm, "bw_ours": ours,
-                        "best_published": published, "profile_ours": result.profile_after,
+                        "best_published": published, "profile_rcm": rcm_profile,
+                        "profile_ours": result.profile_after,
                         "seconds": result.seconds})
     mean = geometric_mean(ratios)
-    print("## (a) Matrices: bandwidth max |i - j|\n")
+    print(f"## (a) Matrices: bandwidth max |i - j| ({len(rows)} matrices of "
+          f"{MATRICES.resolve()})\n")
     print(table(["matrix", "n", "bw original", "bw scipy RCM", "bw ours", "ours / RCM",
-                 "best published", "profile ours", "seconds"], rows))
+                 "best published", "profile RCM", "profile ours", "seconds"], rows))
+    print(f"\nGeometric mean of profile ours / RCM: "
+          f"{geometric_mean([r['profile_ours'] / r['profile_rcm'] for r in records]):.3f}.")
     print(f"\nGeometric mean of ours / RCM: **{mean:.3f}** "
           f"(target <= 0.75: {verdict(mean <= 0.75)}). "
           f"Worse than RCM on: {', '.join(worse) or 'none'} "
@@ -204,6 +229,7 @@ def boxes_section(report: dict) -> None:
     for label, mesh, grid in cases:
         graph = node_adjacency(mesh)
         rcm = rcm_bandwidth(graph)
+        rcm_profile = rcm_mesh_metrics(mesh)[1]
         rcmk = gmsh_rcmk_bandwidth(mesh)
         result = renumber(mesh)
         smallest, largest = plane_by_plane(grid)
@@ -217,33 +243,89 @@ def boxes_section(report: dict) -> None:
             target = f"<= {limit:g} (half of RCM and RCMK): {verdict(ok)}"
         ok_all &= ok
         rows.append([label, mesh.n, result.bandwidth_before, rcm, rcmk, ours,
-                     f"{ours / rcm:.2f}", smallest, largest, result.front.name,
-                     f"{result.seconds:.2f}", target])
+                     f"{ours / rcm:.2f}", smallest, largest, rcm_profile, result.profile_after,
+                     result.front.name, f"{result.seconds:.2f}", target])
         records.append({"case": label, "n": mesh.n, "bw_input": result.bandwidth_before,
                         "bw_rcm": rcm, "bw_gmsh_rcmk": rcmk, "bw_ours": ours,
                         "plane_smallest_face": smallest, "plane_largest_face": largest,
+                        "profile_rcm": rcm_profile, "profile_ours": result.profile_after,
                         "front": result.front.name, "seconds": result.seconds, "ok": ok})
     print("## (b) Hexahedral boxes and compositions: bandwidth max h_i\n")
     print(table(["mesh", "n", "bw as built", "scipy RCM", "Gmsh RCMK", "ours", "ours / RCM",
                  "plane by plane (smallest face)", "plane by plane (largest face)",
-                 "winning front", "seconds", "target"], rows))
+                 "profile RCM", "profile ours", "winning front", "seconds", "target"], rows))
     print(f"\nAll box targets: {verdict(ok_all)}.\n")
     report["boxes"] = records
 
 
-# -- (c) the choices inside the frontal method -------------------------------------------
+# -- (c) compositions -------------------------------------------------------------------
+def composition_cases() -> list[tuple[str, object]]:
+    """The example models (as stitched) and the set of tests/compositions.py."""
+    import sys
+    import warnings
+
+    from stitchmesh.model import build_model, load_model
+
+    sys.path.insert(0, str(ROOT / "tests"))
+    from compositions import benchmark_set
+
+    cases = []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for path in sorted((ROOT / "examples").glob("*.toml")):
+            cases.append((f"examples/{path.name}", build_model(load_model(path)).composed))
+    return cases + benchmark_set()
+
+
+def compositions_section(report: dict) -> None:
+    rows, records, ratios, profile_ratios, worse = [], [], [], [], []
+    for label, mesh in composition_cases():
+        rcm, rcm_profile = rcm_mesh_metrics(mesh)
+        paper = renumber(mesh, method="paper")
+        ours = renumber(mesh)
+        ratio = ours.bandwidth_after / rcm
+        ratios.append(ratio)
+        profile_ratios.append(ours.profile_after / rcm_profile)
+        if ours.bandwidth_after > min(rcm, paper.bandwidth_after):
+            worse.append(label)
+        rows.append([label, mesh.cell_type, mesh.n, f"{ours.bandwidth_before} / "
+                     f"{ours.profile_before}", f"{rcm} / {rcm_profile}",
+                     f"{paper.bandwidth_after} / {paper.profile_after}",
+                     f"**{ours.bandwidth_after}** / {ours.profile_after}", f"{ratio:.2f}",
+                     f"{ours.bandwidth_after / paper.bandwidth_after:.2f}",
+                     f"{ours.seconds:.2f}"])
+        records.append({"case": label, "cell_type": mesh.cell_type, "n": mesh.n,
+                        "bw_input": ours.bandwidth_before, "profile_input": ours.profile_before,
+                        "bw_rcm": rcm, "profile_rcm": rcm_profile,
+                        "bw_paper": paper.bandwidth_after, "profile_paper": paper.profile_after,
+                        "bw_ours": ours.bandwidth_after, "profile_ours": ours.profile_after,
+                        "seconds": ours.seconds})
+    mean = geometric_mean(ratios)
+    paper_mean = geometric_mean([r["bw_paper"] / r["bw_rcm"] for r in records])
+    print("## (c) Compositions: bandwidth max h_i / profile\n")
+    print(table(["composition", "cells", "n", "as stitched", "scipy RCM", "method=paper",
+                 "ours (default)", "ours / RCM", "ours / paper", "seconds"], rows))
+    print(f"\nGeometric mean of bandwidth ours / RCM: **{mean:.3f}** (target <= 0.70: "
+          f"{verdict(mean <= 0.70)}; method=\"paper\": {paper_mean:.3f}); of profile ours / "
+          f"RCM: {geometric_mean(profile_ratios):.3f}. Wider than RCM or the paper's method "
+          f"on: {', '.join(worse) or 'none'} (target none: {verdict(not worse)}).\n")
+    report["compositions"] = {"rows": records, "geometric_mean_ours_over_rcm": mean,
+                              "worse": worse}
+
+
+# -- (d) the choices inside the frontal method -------------------------------------------
 CHOICES = [
     ("default", {}),
     ("paper method", {"method": "paper"}),
-    ("order as found", {"order": "found"}),
-    ("order CM (meshes)", {"order": "cm"}),
+    ("orders: nearest only (meshes)", {"order": "nearest"}),
+    ("orders: Cuthill-McKee only", {"order": "cm"}),
+    ("orders: as found only", {"order": "found"}),
     ("no initial-front ordering", {"order_fronts": False}),
     ("no reversal", {"reverse": False}),
-    ("+ pseudo-peripheral start", {"peripheral": True}),
-    ("no refinement (patterns)", {"refine": 0}),
+    ("no RCM candidate nor peripheral starts (meshes)", {"peripheral": False}),
+    ("no refinement", {"refine": 0}),
     ("1 finalist (patterns)", {"finalists": 1}),
     ("8 start nodes (patterns)", {"max_fronts": 8}),
-    ("+ refinement (meshes)", {"refine": 10, "finalists": 4}),
 ]
 
 
@@ -252,13 +334,14 @@ def choices_section(report: dict) -> None:
     for path in sorted(MATRICES.glob("*.mtx"), key=matrix_order):
         graph = symmetric_pattern(scipy.io.mmread(path))
         graphs.append((graph, rcm_bandwidth(graph)))
-    meshes = [composition(20), composition(12, 3),
-              box(size=(30, 25, 10), divisions=(30, 25, 10))]
+    cases = [(mesh, rcm_mesh_metrics(mesh)[0]) for _, mesh in composition_cases()]
+    boxes = [composition(20), composition(12, 3),
+             box(size=(30, 25, 10), divisions=(30, 25, 10))]
     rows, records = [], []
     for label, options in CHOICES:
         pattern_options = dict(options)
         mesh_options = {k: v for k, v in options.items() if k != "max_fronts"}
-        gm = profile_sum = seconds = None
+        gm = profile_sum = seconds = comp_gm = None
         if not label.endswith("(meshes)"):
             started = time.perf_counter()
             results = [renumber_pattern(g, **pattern_options) for g, _ in graphs]
@@ -266,103 +349,80 @@ def choices_section(report: dict) -> None:
             gm = geometric_mean([r.bandwidth_after / rcm
                                  for r, (_, rcm) in zip(results, graphs, strict=True)])
             profile_sum = sum(r.profile_after for r in results)
-        mesh_bands = mesh_profiles = None
+        box_bands = None
         if not label.endswith("(patterns)"):
-            mesh_results = [renumber(m, **mesh_options) for m in meshes]
-            mesh_bands = " / ".join(str(r.bandwidth_after) for r in mesh_results)
-            mesh_profiles = " / ".join(str(r.profile_after) for r in mesh_results)
+            comp_gm = geometric_mean([renumber(m, **mesh_options).bandwidth_after / rcm
+                                      for m, rcm in cases])
+            box_bands = " / ".join(str(renumber(m, **mesh_options).bandwidth_after)
+                                   for m in boxes)
         rows.append([label, None if gm is None else f"{gm:.3f}", profile_sum,
-                     None if seconds is None else f"{seconds:.1f}", mesh_bands, mesh_profiles])
+                     None if seconds is None else f"{seconds:.1f}",
+                     None if comp_gm is None else f"{comp_gm:.3f}", box_bands])
         records.append({"choice": label, "options": options, "matrices_gm": gm,
                         "matrices_profile_sum": profile_sum, "matrices_seconds": seconds,
-                        "mesh_bandwidths": mesh_bands, "mesh_profiles": mesh_profiles})
-    print("## (c) What each choice is worth\n")
+                        "compositions_gm": comp_gm, "box_bandwidths": box_bands})
+    print("## (d) What each choice is worth\n")
     print(f"Matrices: geometric mean of bandwidth / scipy RCM over the {len(graphs)} matrices, "
-          "sum of the profiles, total time. Meshes: bandwidth and profile of two 20^3 boxes, three "
+          "sum of the profiles, total time. Compositions: geometric mean of bandwidth / RCM "
+          f"over the {len(cases)} of table (c). Boxes: bandwidths of two 20^3 boxes, three "
           "12^3 boxes in a row, a 30x25x10 box.\n")
     print(table(["choice", "matrices: gm bw / RCM", "matrices: sum of profiles",
-                 "matrices: seconds", "meshes: bandwidth", "meshes: profile"], rows))
+                 "matrices: seconds", "compositions: gm bw / RCM", "boxes: bandwidth"], rows))
     print()
     report["choices"] = records
 
 
-# -- (d) speed on a million nodes --------------------------------------------------------
-def large_section(report: dict, size: int = 79) -> None:
-    module = importlib.import_module("stitchmesh.frontal")
-
+# -- (e) speed on a million nodes --------------------------------------------------------
+def large_section(report: dict, size: int = 79, repeat: int = 2) -> None:
     started = time.perf_counter()
     mesh = composition(size)
     built = time.perf_counter() - started
-    started = time.perf_counter()
-    graph = node_adjacency(mesh)
-    adjacency_seconds = time.perf_counter() - started
-    rcm_times = []
-    for _ in range(3):
+    peer_times, graph_times, ours_times = [], [], []
+    for _ in range(repeat):  # side by side, alternately
         started = time.perf_counter()
+        graph = node_adjacency(mesh)
+        graph_times.append(time.perf_counter() - started)
         order = reverse_cuthill_mckee(graph, symmetric_mode=True)
-        rcm_times.append(time.perf_counter() - started)
-    rcm_seconds = min(rcm_times)
+        peer_times.append(time.perf_counter() - started)
+        nnz = graph.nnz
+        del graph
+        started = time.perf_counter()
+        result = renumber(mesh)
+        ours_times.append(time.perf_counter() - started)
+    peer, ours = min(peer_times), min(ours_times)
     new_of_old = np.empty(mesh.n, dtype=np.intp)
     new_of_old[order] = np.arange(mesh.n)
-    rcm_cells = new_of_old[mesh.cells]
-    rcm_band = int((rcm_cells.max(axis=1) - rcm_cells.min(axis=1)).max())
-    started = time.perf_counter()
-    fronts = candidate_fronts(mesh)
-    fronts_seconds = time.perf_counter() - started
-    # The search alone, on the same graph: the outermost call of the component search
-    # (connected components, per-component setup, ordering of the initial fronts, the
-    # best-first frontal search and its bookkeeping), without the adjacency and the new mesh.
-    searched = {"seconds": 0.0, "depth": 0}
-    original = module.number_components
-
-    def timed_search(*args, **kwargs):
-        searched["depth"] += 1
-        began = time.perf_counter()
-        try:
-            return original(*args, **kwargs)
-        finally:
-            searched["depth"] -= 1
-            if searched["depth"] == 0:
-                searched["seconds"] += time.perf_counter() - began
-
-    module.number_components = timed_search
-    try:
-        result = renumber(mesh, fronts=fronts)
-    finally:
-        module.number_components = original
-    search = searched["seconds"]
+    rcm_band, rcm_profile = cells_bandwidth_profile(new_of_old[mesh.cells], mesh.n)
     finished = sum(not row["abandoned"] for row in result.candidates)
+    ratio = ours / peer
     rows = [
         ["mesh", f"{mesh.n:,} nodes, {mesh.m:,} hexahedra (two {size}^3 boxes), "
-                 f"{graph.nnz:,} adjacency entries, built in {built:.1f} s"],
-        ["scipy reverse_cuthill_mckee (best of 3)", f"{rcm_seconds:.3f} s, bandwidth {rcm_band}"],
-        ["node adjacency (B B^T)", f"{adjacency_seconds:.2f} s"],
-        ["candidate fronts", f"{fronts_seconds:.2f} s, {len(fronts)} fronts"],
-        ["multi-front search (all components)",
-         f"{search:.2f} s = **{search / rcm_seconds:.1f}x RCM** (target <= 10x: "
-         f"{verdict(search <= 10 * rcm_seconds)}); {finished} of {len(result.candidates)} "
-         "candidates ran to the end"],
-        ["whole renumber() call (adjacency, search, new mesh; fronts given)",
-         f"{result.seconds:.2f} s = {result.seconds / rcm_seconds:.1f}x RCM"],
-        ["bandwidth", f"{result.bandwidth_after} (RCM {rcm_band}; plane by plane from the "
-                      f"smallest face {plane_by_plane((2 * size, size, size))[0]})"],
+                 f"{nnz:,} adjacency entries, built in {built:.1f} s"],
+        [f"peer: node graph (node_adjacency) + scipy reverse_cuthill_mckee (best of {repeat})",
+         f"{peer:.2f} s (graph {min(graph_times):.2f} s); bandwidth {rcm_band}, "
+         f"profile {rcm_profile:,}"],
+        [f"whole renumber(mesh) call (best of {repeat})",
+         f"{ours:.2f} s = **{ratio:.1f}x the peer** (target <= 5x: {verdict(ratio <= 5)}); "
+         f"{finished} of {len(result.candidates)} candidates ran to the end"],
+        ["bandwidth / profile", f"{result.bandwidth_after} / {result.profile_after:,} "
+                                f"(plane by plane from the smallest face: "
+                                f"{plane_by_plane((2 * size, size, size))[0]})"],
     ]
     memory = []
     for side in (size // 2, size):
-        part, given = (mesh, fronts) if side == size else (composition(side), None)
-        peak = traced_peak(lambda part=part, given=given: renumber(part, fronts=given))
+        part = mesh if side == size else composition(side)
+        peak = traced_peak(lambda part=part: renumber(part))
         memory.append((side, part.n, peak))
     rows.append(["peak memory of renumber() (numpy arrays, tracemalloc)",
                  "; ".join(f"{n:,} nodes: {peak / 2**20:.0f} MiB = {peak / n:.0f} bytes/node"
                            for _, n, peak in memory)])
-    print("## (d) Speed on a million nodes\n")
+    print("## (e) Speed on a million nodes\n")
     print(table(["what", "measured"], rows))
     print()
-    report["large"] = {"memory": memory, "n": mesh.n, "nnz": graph.nnz, "rcm_seconds": rcm_seconds,
-                       "rcm_bandwidth": rcm_band, "search_seconds": search,
-                       "renumber_seconds": result.seconds, "fronts_seconds": fronts_seconds,
-                       "adjacency_seconds": adjacency_seconds,
-                       "bandwidth": result.bandwidth_after, "finished": finished,
+    report["large"] = {"memory": memory, "n": mesh.n, "nnz": nnz, "peer_seconds": peer_times,
+                       "renumber_seconds": ours_times, "ratio": ratio,
+                       "rcm_bandwidth": rcm_band, "bandwidth": result.bandwidth_after,
+                       "profile": result.profile_after, "finished": finished,
                        "candidates": len(result.candidates)}
 
 
@@ -396,6 +456,7 @@ def main(argv=None) -> int:
     report: dict = {}
     matrices_section(report)
     boxes_section(report)
+    compositions_section(report)
     if not args.skip_choices:
         choices_section(report)
     if args.large:

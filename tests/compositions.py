@@ -144,3 +144,29 @@ def random_composition(seed: int):
     panels = [(i, j) for i in range(nx) for j in range(ny) if rng.random() < 0.4]
     return frame(nx, ny, nz, int(rng.integers(1, 4)), panels, order=order,
                  name=f"random frame {seed}")
+
+
+def benchmark_set():
+    """The compositions of ``benchmarks/renumber.py``: (label, mesh) pairs."""
+    H, P, M = "hole", "plain", "missing"
+    return [
+        ("plate, 1 x 5 holes (quad)", perforated_plate([[H] * 5], n=4, nr=3)),
+        ("plate, 3 x 3, holes and gaps (quad)",
+         perforated_plate([[H, P, H], [H, M, H], [P, H, P]], n=3, nr=3, radius=(0.6, 0.4))),
+        ("plate, 2 x 4 holes (quad8)",
+         perforated_plate([[H, H, P, H], [H, P, H, H]], n=3, nr=2, order=2, serendipity=True)),
+        ("L bracket of holes (quad9)",
+         perforated_plate([[H, H, H], [H, M, M], [H, M, M]], n=3, nr=3, order=2)),
+        ("plate, 2 x 3 holes, extruded (hexahedron)",
+         perforated_plate([[H, P, H], [P, H, P]], n=3, nr=2, layers=2)),
+        ("plate, 1 x 4 holes, extruded (hexahedron20)",
+         perforated_plate([[H, H, M, H]], n=3, nr=2, order=2, serendipity=True, layers=2)),
+        ("cavity and 2 boxes (hexahedron)", cavity_solid(n=4, nr=2, boxes=2)),
+        ("cavity, 4 pieces, and a box (hexahedron20)",
+         cavity_solid(n=3, nr=2, boxes=1, order=2, serendipity=True, mirror_z=True)),
+        ("cavity, 4 pieces (hexahedron27)", cavity_solid(n=3, nr=2, boxes=0, order=2,
+                                                         mirror_z=True)),
+        ("2D truss 10 x 4, diagonals (line)",
+         frame(10, 4, 0, 3, [(i, j) for i in range(10) for j in range(4) if (i + j) % 2])),
+        ("space frame 4 x 3 x 2 (line3)", frame(4, 3, 2, 2, [(0, 0), (3, 2)], order=2)),
+    ]

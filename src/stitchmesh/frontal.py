@@ -43,6 +43,7 @@ from .fronts import Front
 from .topology import pattern_components
 
 __all__ = [
+    "LARGE_COMPONENT",
     "MESH_FINALISTS",
     "MESH_ORDERS",
     "MESH_REFINE_PATIENCE",
@@ -88,10 +89,14 @@ are abandoned as soon as they cannot beat the best one, so only it is sure to fi
 MESH_REFINE_SWEEPS = 40
 """Default largest number of midpoint sweeps applied to each finalist of a mesh."""
 
-MESH_REFINE_PATIENCE = 4
+MESH_REFINE_PATIENCE = 10
 """Refinement of a mesh's finalist stops after this many sweeps that gain nothing."""
 
-PERIPHERAL_STARTS = 8
+LARGE_COMPONENT = 200_000
+"""Components of more nodes get 2 peripheral starts (the ends of RCM) and stop refining
+after 1 idle sweep: there each extra run or sweep costs about as much as RCM itself."""
+
+PERIPHERAL_STARTS = 32
 """Start nodes added per component when ``peripheral`` is on: the two ends of scipy's
 RCM numbering (its pseudo-peripheral start and the far end) and low-degree nodes near
 either end."""
@@ -513,8 +518,10 @@ def _search(comp: _Component, runs_of: list[tuple[Front, np.ndarray, str]], opti
     if options.refine:
         target = (band, prof)
         for _, _, index in finalists:
-            improved = _refine(comp, results[index][3], options.refine, target,
-                               options.patience)
+            patience = options.patience
+            if patience is not None and comp.n > LARGE_COMPONENT:
+                patience = 1
+            improved = _refine(comp, results[index][3], options.refine, target, patience)
             if improved is not None:
                 refined[index] = improved[:2]
                 target = improved[:2]
@@ -593,16 +600,21 @@ def number_components(graph: sp.csr_matrix, fronts: Sequence[Front], options: Se
                   for front, touched in zip(fronts, front_labels, strict=True)
                   if c in touched]
         rcm = None
+        extra: list[tuple[Front, np.ndarray]] = []
         if options.rcm or options.peripheral or not chosen:
             order, band, prof, flipped = _rcm_candidate(comp)
             if options.rcm:
                 rcm = (Front(f"scipy RCM from {nodes[order[0 if flipped else -1]]}",
                              "peripheral", nodes[[order[0 if flipped else -1]]]),
                        order, band, prof, flipped)
-            count_starts = PERIPHERAL_STARTS if options.peripheral else 1
-            chosen += [(Front(f"peripheral {nodes[s]}", "peripheral", nodes[[s]]),
-                        np.array([s])) for s in _peripheral_starts(
-                            comp, order[::-1] if flipped else order, count_starts)]
+            count_starts = 1 if not options.peripheral else (
+                PERIPHERAL_STARTS if comp.n <= LARGE_COMPONENT else 2)
+            singles = {int(start[0]) for _, start in chosen if len(start) == 1}
+            extra = [(Front(f"peripheral {nodes[s]}", "peripheral", nodes[[s]]), np.array([s]))
+                     for s in _peripheral_starts(comp, order[::-1] if flipped else order,
+                                                 count_starts) if s not in singles]
+        # Extra starts run in Cuthill-McKee's order only, unless they are all there is.
+        extra_rules = ("cm",) if chosen and "cm" in options.orders else options.orders
         ordered = chosen
         if options.order_fronts:
             edges = [(front.name, local_of[front.path]) for front in fronts
@@ -614,6 +626,7 @@ def number_components(graph: sp.csr_matrix, fronts: Sequence[Front], options: Se
         # The paper's order runs from the fronts as given, the others from ordered fronts.
         runs = [(front, start, rule) for rule in options.orders
                 for front, start in (chosen if rule == "found" else ordered)]
+        runs += [(front, start, rule) for rule in extra_rules for front, start in extra]
         del sub
         order, band, prof, front = _search(comp, runs, options, rows, int(c), rcm)
         total_profile += prof
