@@ -9,6 +9,8 @@ import sys
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from stitchmesh.cli import main
 from stitchmesh.errors import InputError, ModelError
@@ -381,3 +383,31 @@ def test_solve_takes_parameters(tmp_path, capsys):
         peaks.append(json.loads(out))
     for key in ("max_displacement", "max_von_mises"):  # linear in the load
         assert peaks[1][key] == pytest.approx(2 * peaks[0][key], rel=1e-9), key
+
+
+def test_integer_beyond_64_bits_is_refused_as_toml_would():
+    for value in ("1e300", "2^63", "-2^64"):
+        with pytest.raises(ModelError, match="expected an integer of at most 64 bits") as caught:
+            parse_model(BIG, "m.toml", parameters={"n": value})
+        assert (caught.value.line, caught.value.field) == (7, "subarea[1].divisions")
+
+
+_VALUES = st.one_of(
+    st.integers(-3, 40).map(str),
+    st.sampled_from(["1e12", "2^40", "1e300", "-1e300", "0.5", "1/3", "n / 0", "n^n^n",
+                     "sqrt(-n)", "exp(n * 1000)", "2^-1074", "1e-320", "nan", "inf"]),
+    st.text("0123456789n.+-*/^() e", max_size=12),
+)
+
+
+@settings(max_examples=150, deadline=None)
+@given(_VALUES, _VALUES, _VALUES)
+def test_any_expression_in_a_model_is_built_or_refused_as_bad_input(divisions, width, n):
+    text = BIG.replace('["n", "n"]', f'["{divisions}", 2]').replace(
+        "[1, 0], [1, 1]", f'["{width}", 0], ["{width}", 1]').replace("n = 4", f'n = "{n}"')
+    try:
+        result = build_model(parse_model(text, "m.toml"))
+    except InputError as error:
+        assert str(error).startswith("m.toml") and "\n" not in str(error)
+        return
+    assert result.mesh.m > 0

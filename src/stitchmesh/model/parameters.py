@@ -36,6 +36,8 @@ the string of an ``axis`` is its name (``"x"``), its array items are expressions
 
 Fail = Callable[..., None]
 
+_LARGEST_INTEGER = 2**63 - 1  # TOML's integers are 64-bit
+
 
 def read_parameters(table, overrides: Mapping[str, object] | None, fail: Fail
                     ) -> dict[str, float]:
@@ -108,6 +110,9 @@ def substitute(value, kind: str, parameters: Mapping[str, float], field: str, fa
             return number
         if not number.is_integer():
             fail(field, f"expected an integer, got {item!r} = {number:.6g}")
+        if abs(number) > _LARGEST_INTEGER:
+            fail(field, f"expected an integer of at most 64 bits (as TOML's), got {item!r} = "
+                        f"{number:.6g}")
         return int(number)
 
     return one(value)
