@@ -8,7 +8,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from .cells import cell_type_info
-from .errors import ParameterError
+from .checks import mesh_argument, optional_eps
 from .mesh import Mesh
 from .stitch import _ball_pairs, _point_facet_distance, _shortest_edge_at_nodes, default_eps
 from .tolerances import TOUCH_RELATIVE
@@ -89,10 +89,10 @@ def check_conformity(mesh: Mesh, eps: float | None = None) -> Conformity:
     checked for coincident nodes. Facets of cells with mid nodes are taken as
     the straight facets through their corners.
     """
+    mesh_argument(mesh, "mesh")
+    eps = optional_eps(eps)
     if eps is None:
         eps = default_eps(mesh, mesh)
-    elif not (np.isfinite(eps) and eps > 0):
-        raise ParameterError(f"eps: expected a positive finite number, got {eps!r}")
     info = cell_type_info(mesh.cell_type)
     if info.dim == 1:
         facets = np.arange(mesh.n)[:, None]

@@ -9,7 +9,7 @@ from types import MappingProxyType
 import numpy as np
 
 from .cells import cell_type_info
-from .errors import MeshError, ParameterError
+from .errors import MeshError, ParameterError, ParameterTypeError
 from .quality import node_jacobians, scaled_corner_jacobians
 from .tolerances import MIN_SCALED_JACOBIAN
 
@@ -48,16 +48,31 @@ def sorted_unique(values: np.ndarray) -> np.ndarray:
     return ordered[keep]
 
 
+def _check_name(name) -> None:
+    if not isinstance(name, str):
+        raise ParameterTypeError(f"expected a string, got {type(name).__name__} {name!r:.60}",
+                                 field="name", value=name)
+
+
 def _freeze_sets(sets: Mapping[str, np.ndarray] | None, what: str) -> Mapping[str, np.ndarray]:
     frozen = {}
+    if sets is not None and not isinstance(sets, Mapping):
+        raise MeshError(f"expected a mapping of set names to node or cell numbers, got "
+                        f"{type(sets).__name__} {sets!r:.60}", field=what)
     for name, members in (sets or {}).items():
         if not isinstance(name, str) or not name:
             raise MeshError(f"set names must be non-empty strings, got {name!r}", field=what)
-        members = np.asarray(members)
+        try:
+            members = np.asarray(members)
+        except ValueError:  # ragged
+            members = np.asarray(members, dtype=object)
         if members.size and not np.issubdtype(members.dtype, np.integer):
             raise MeshError(
                 f"{what}[{name!r}]: expected integer indices, got dtype {members.dtype}"
             )
+        if members.ndim != 1 and members.size:
+            raise MeshError(f"{what}[{name!r}]: expected a flat sequence of numbers, got "
+                            f"shape {members.shape}")
         frozen[name] = _frozen_array(sorted_unique(members.astype(np.intp, copy=False)))
     return MappingProxyType(frozen)
 
@@ -109,6 +124,10 @@ def remap_facet_sets(facet_sets: Mapping[str, np.ndarray], cell_new_of_old: np.n
         out[name] = np.column_stack([cell_new_of_old[rows[:, 0]], local]).astype(np.intp)
     return out
 
+
+_PRECISION_GROWTH = 16.0
+"""A transform that changes the largest coordinate by at most this factor keeps the
+rounding errors within 4 bits of those of the mesh it transforms."""
 
 @dataclass(frozen=True, eq=False)
 class Boundary:
@@ -259,6 +278,7 @@ class Mesh:
                 f"got {cells.shape}",
                 field="cells"
             )
+        _check_name(self.name)
         object.__setattr__(self, "points", _frozen_array(points, copy))
         object.__setattr__(self, "cells", _frozen_array(cells, copy))
         object.__setattr__(self, "node_sets", _freeze_sets(self.node_sets, "node_sets"))
@@ -416,7 +436,35 @@ class Mesh:
         )
 
     # -- transforms -------------------------------------------------------------------
-    def _with_points(self, points: np.ndarray, flip: bool = False) -> Mesh:
+    def _with_points(self, points: np.ndarray, field: str, flip: bool = False,
+                     uniform: bool = True) -> Mesh:
+        """The transformed copy, checked: finite points and cells that stay valid.
+
+        Rounding can break a valid mesh: a translation far larger than the mesh
+        merges its nodes, a scaling overflows to infinity or underflows to 0.
+        The cells are checked again unless the transform is `uniform` (a
+        rigid motion or a uniform scaling) and the largest coordinate changes
+        by at most a factor :data:`_PRECISION_GROWTH`. The error names the
+        transform's parameter `field`.
+        """
+        bad = np.flatnonzero(~np.isfinite(points).all(axis=1))
+        if bad.size:
+            raise ParameterError(f"the transformed mesh has non-finite coordinates at nodes "
+                                 f"{_listing(bad)} (they overflow)", field=field)
+        mesh = self._unchecked_with_points(points, flip)
+        before, after = np.abs(self.points).max(), np.abs(points).max()
+        if (uniform and before / _PRECISION_GROWTH <= after <= _PRECISION_GROWTH * before
+                and after > _PRECISION_GROWTH * np.finfo(float).tiny):
+            return mesh  # rounding errors grew by at most 4 bits: the cells stay valid
+        try:
+            mesh._check_cell_geometry()
+        except MeshError as error:
+            raise ParameterError(f"the transformed mesh is invalid in floating point (its "
+                                 f"coordinates lose the precision of its cells): "
+                                 f"{error.detail}", field=field) from None
+        return mesh
+
+    def _unchecked_with_points(self, points: np.ndarray, flip: bool = False) -> Mesh:
         cells, boundary = self.cells, self._boundary
         facet_sets = dict(self.facet_sets)
         if flip:
@@ -440,6 +488,7 @@ class Mesh:
         its own once stitched.
         """
         cell_sets = dict(self.cell_sets)
+        _check_name(name)
         own = cell_sets.get(self.name)
         if name != self.name and own is not None and len(own) == self.m:
             cell_sets[name] = cell_sets.pop(self.name)
@@ -471,7 +520,9 @@ class Mesh:
     def translated(self, vector) -> Mesh:
         """A copy moved by `vector`, a (dim,) sequence of floats."""
         vector = _vector(vector, self.dim, "vector")
-        return self._with_points(self.points + vector)
+        with np.errstate(over="ignore", invalid="ignore"):
+            points = self.points + vector
+        return self._with_points(points, "vector")
 
     def scaled(self, factor, center=None) -> Mesh:
         """A copy scaled by `factor` about `center` (default the origin).
@@ -480,13 +531,19 @@ class Mesh:
         factors reflects the mesh, and the cells are reordered to stay
         positively oriented.
         """
-        factor = np.broadcast_to(np.asarray(factor, dtype=float), (self.dim,))
+        factor = _numbers(factor, "factor")
+        if factor.ndim > 1 or factor.size not in (1, self.dim):
+            raise ParameterError(f"expected a number or {self.dim} numbers, got "
+                                 f"{factor.tolist()}", field="factor")
+        factor = np.broadcast_to(factor, (self.dim,))
         if not np.isfinite(factor).all() or (factor == 0).any():
             raise ParameterError(f"expected finite non-zero numbers, got {factor.tolist()}",
                                  field="factor")
         center = np.zeros(self.dim) if center is None else _vector(center, self.dim, "center")
-        return self._with_points((self.points - center) * factor + center,
-                                 flip=bool(np.prod(np.sign(factor)) < 0))
+        with np.errstate(over="ignore", under="ignore", invalid="ignore"):
+            points = (self.points - center) * factor + center
+        return self._with_points(points, "factor", flip=bool(np.prod(np.sign(factor)) < 0),
+                                 uniform=bool((np.abs(factor) == np.abs(factor[0])).all()))
 
     def rotated(self, angle: float, axis="z", center=None) -> Mesh:
         """A copy rotated by `angle` degrees about `axis` through `center`.
@@ -495,10 +552,9 @@ class Mesh:
         angle) and `axis` is ignored. In 3D, `axis` is ``"x"``, ``"y"``, ``"z"``
         or a (3,) vector (right-hand rule).
         """
-        if not np.isfinite(angle):
-            raise ParameterError(f"expected a finite number of degrees, got {angle!r}",
-                                 field="angle")
-        theta = np.deg2rad(angle)
+        from .checks import finite_number
+
+        theta = np.deg2rad(finite_number(angle, "angle"))
         c, s = np.cos(theta), np.sin(theta)
         if self.dim == 1:
             raise ParameterError("a mesh in 1D space cannot be rotated", field="rotated")
@@ -509,7 +565,7 @@ class Mesh:
             ux = np.array([[0, -u[2], u[1]], [u[2], 0, -u[0]], [-u[1], u[0], 0]])
             matrix = c * np.eye(3) + s * ux + (1 - c) * np.outer(u, u)
         center = np.zeros(self.dim) if center is None else _vector(center, self.dim, "center")
-        return self._with_points((self.points - center) @ matrix.T + center)
+        return self._with_points((self.points - center) @ matrix.T + center, "angle")
 
     def mirrored(self, axis="x", point=None) -> Mesh:
         """A copy reflected in the plane (line in 2D) through `point` normal to `axis`.
@@ -520,11 +576,24 @@ class Mesh:
         normal = _axis_vector(axis, "axis", self.dim)
         point = np.zeros(self.dim) if point is None else _vector(point, self.dim, "point")
         distance = (self.points - point) @ normal
-        return self._with_points(self.points - 2 * distance[:, None] * normal, flip=True)
+        return self._with_points(self.points - 2 * distance[:, None] * normal, "axis",
+                                 flip=True)
+
+
+def _numbers(value, name: str) -> np.ndarray:
+    """`value` as a float array; strings, None and ragged lists are a ParameterTypeError."""
+    try:
+        array = np.asarray(value)
+    except ValueError:  # ragged
+        array = np.asarray(value, dtype=object)
+    if array.dtype.kind not in "iuf":
+        raise ParameterTypeError(f"expected numbers, got {value!r:.80}", field=name,
+                                 value=value)
+    return array.astype(float)
 
 
 def _vector(value, dim: int, name: str) -> np.ndarray:
-    array = np.asarray(value, dtype=float)
+    array = _numbers(value, name)
     if array.shape != (dim,) or not np.isfinite(array).all():
         raise ParameterError(f"expected {dim} finite numbers, got {value!r}", field=name)
     return array

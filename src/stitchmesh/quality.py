@@ -68,22 +68,22 @@ def scaled_corner_jacobians(points: np.ndarray, cells: np.ndarray, cell_type: st
 
 def _block_corner_jacobians(points: np.ndarray, cells: np.ndarray,
                             cell_type: str) -> np.ndarray:
-    if cell_type == "quad":
-        table = _QUAD_CORNER_NEIGHBOURS
-        corner = points[cells[:, :4]]
-        e1 = points[cells[:, table[:, 0]]] - corner
-        e2 = points[cells[:, table[:, 1]]] - corner
-        det = e1[..., 0] * e2[..., 1] - e1[..., 1] * e2[..., 0]
-        scale = np.linalg.norm(e1, axis=-1) * np.linalg.norm(e2, axis=-1)
-    else:
-        table = _HEX_CORNER_NEIGHBOURS
-        corner = points[cells[:, :8]]
-        e1, e2, e3 = (points[cells[:, table[:, k]]] - corner for k in range(3))
-        det = np.einsum("...i,...i->...", e1, np.cross(e2, e3))
-        scale = (
-            np.linalg.norm(e1, axis=-1) * np.linalg.norm(e2, axis=-1) * np.linalg.norm(e3, axis=-1)
-        )
-    with np.errstate(divide="ignore", invalid="ignore"):
+    def edges(table, corners):
+        corner = points[cells[:, :corners]]
+        for k in range(table.shape[1]):  # each edge divided by its largest component first,
+            edge = points[cells[:, table[:, k]]] - corner  # so that no product over- or
+            yield edge / np.abs(edge).max(axis=-1, keepdims=True)  # underflows
+
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore", under="ignore"):
+        if cell_type == "quad":
+            e1, e2 = edges(_QUAD_CORNER_NEIGHBOURS, 4)
+            det = e1[..., 0] * e2[..., 1] - e1[..., 1] * e2[..., 0]
+            scale = np.linalg.norm(e1, axis=-1) * np.linalg.norm(e2, axis=-1)
+        else:
+            e1, e2, e3 = edges(_HEX_CORNER_NEIGHBOURS, 8)
+            det = np.einsum("...i,...i->...", e1, np.cross(e2, e3))
+            scale = (np.linalg.norm(e1, axis=-1) * np.linalg.norm(e2, axis=-1)
+                     * np.linalg.norm(e3, axis=-1))
         scaled = det / scale
     scaled[~np.isfinite(scaled)] = 0.0
     return scaled

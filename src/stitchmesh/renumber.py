@@ -37,6 +37,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from . import frontal
+from .checks import mesh_argument
 from .errors import ParameterError
 from .frontal import METHODS, PATTERN_MAX_FRONTS, inverse_permutation, search_options
 from .fronts import Front, candidate_fronts, pattern_fronts
@@ -260,6 +261,7 @@ def renumber(mesh: Mesh, *, method: str = "frontal", dofs_per_node: int | None =
         with node numbers out of range.
     """
     began = time.perf_counter()
+    mesh_argument(mesh, "mesh")
     dofs = check_dofs_per_node(dofs_per_node, mesh.dim)
     options = search_options(method, False, order, reverse, peripheral, refine, finalists,
                              order_fronts)

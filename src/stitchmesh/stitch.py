@@ -17,12 +17,14 @@ from __future__ import annotations
 
 import json
 import warnings
+from collections.abc import Iterable
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
 from scipy.spatial import cKDTree
 
 from .cells import cell_type_info, facet_nodes
+from .checks import mesh_argument, optional_eps
 from .errors import (
     CompositionError,
     DisconnectedWarning,
@@ -219,8 +221,7 @@ def find_coincident_nodes(a: Mesh, b: Mesh, eps: float | None = None) -> Coincid
         `eps` smaller than the offset of the nodes).
     """
     _check_compatible(a, b)
-    if eps is not None and not (np.isfinite(eps) and eps > 0):
-        raise ParameterError(field="eps", value=eps, expected="a positive finite number")
+    eps = optional_eps(eps)
     label_a, label_b = _part_label(a, "first part"), _part_label(b, "second part")
     facets_a, owners_a, nodes_a = _boundary(a)
     facets_b, owners_b, nodes_b = _boundary(b)
@@ -703,10 +704,8 @@ def _point_facet_distance(points, corners):
 
 
 def _check_compatible(a: Mesh, b: Mesh) -> None:
-    for label, mesh in (("a", a), ("b", b)):
-        if not isinstance(mesh, Mesh):
-            raise ParameterTypeError(f"expected a stitchmesh.Mesh, got {type(mesh).__name__}",
-                                     field=label)
+    mesh_argument(a, "a")
+    mesh_argument(b, "b")
     if a.cell_type != b.cell_type or a.dim != b.dim:
         info_a, info_b = cell_type_info(a.cell_type), cell_type_info(b.cell_type)
         hint = ""
@@ -952,13 +951,13 @@ def compose(parts, eps: float | None = None, name: str | None = None, progress=N
     HingeWarning
         For a part that shares nodes but no facet with those before it.
     """
-    parts = list(parts)
+    if isinstance(parts, str | bytes) or not isinstance(parts, Iterable):
+        raise ParameterTypeError(f"expected a sequence of meshes, got {type(parts).__name__}",
+                                 field="parts")
+    parts = [mesh_argument(part, f"parts[{k}]") for k, part in enumerate(parts)]
     if not parts:
         raise ParameterError("expected at least one mesh, got none", field="parts")
-    for k, part in enumerate(parts):
-        if not isinstance(part, Mesh):
-            raise ParameterTypeError(f"expected a stitchmesh.Mesh, got {type(part).__name__}",
-                                     field=f"parts[{k}]")
+    eps = optional_eps(eps)
     labels = [p.name or f"part {k}" for k, p in enumerate(parts, start=1)]
     final_name = name if name is not None else "+".join(p.name for p in parts if p.name)
     plan = _Composition(parts, labels, eps)

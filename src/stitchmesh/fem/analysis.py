@@ -330,8 +330,51 @@ def solve(mesh: Mesh, material, supports=(), loads=(), solver: str = "auto", *,
         A :class:`~stitchmesh.fem.problem.FieldError` for bad input, or a
         singular system (supports that leave a rigid-body motion).
     """
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore", under="ignore"):
+        solution = _solve(mesh, material, supports, loads, solver, support_labels,
+                          load_labels, recovery)
+    elastic = isinstance(material, Material)
+    fields = [("displacements", solution.values)]
+    fields += [("stresses", solution.stress)] if elastic else [("heat fluxes", solution.flux)]
+    for what, values in fields:
+        _require_finite(values, material, f"the {what}", "too small for the loads")
+    return solution
+
+
+def _require_finite(values, material, what: str, cause: str) -> None:
+    """Raise a FieldError naming the material's modulus if `values` overflowed."""
+    values = np.asarray(values)
+    if np.isfinite(values).all() and np.isfinite(np.square(values).sum()):
+        return
+    field, value = (("E", material.E) if isinstance(material, Material)
+                    else ("conductivity", material.conductivity))
+    largest = np.abs(values[np.isfinite(values)]).max(initial=0.0)
+    raise FieldError("material", field,
+                     f"{what} are not finite in floating point (largest finite value "
+                     f"{largest:.3g}): {field} = {value!r} is {cause}; give it (and the "
+                     "loads) in other units")
+
+
+def _load_at_fault(mesh, material, supports, loads, load_labels) -> tuple[str, str]:
+    """The item and field of the first load whose right-hand side alone is not finite."""
+    for k, load in enumerate(loads):
+        system = assemble_system(mesh, material, supports, [load])
+        if not np.isfinite(system.rhs).all():
+            return (load_labels[k] if load_labels is not None else f"loads[{k}]"), "value"
+    return "loads", "value"
+
+
+def _solve(mesh, material, supports, loads, solver, support_labels, load_labels,
+           recovery) -> Solution:
     system = assemble_system(mesh, material, supports, loads,
                              support_labels=support_labels, load_labels=load_labels)
+    if not np.isfinite(system.matrix.data).all():
+        _require_finite(system.matrix.data, material, "the stiffness matrix entries",
+                        "too large")
+    if not np.isfinite(system.rhs).all():
+        item, field = _load_at_fault(mesh, material, supports, loads, load_labels)
+        raise FieldError(item, field, "the load vector is not finite in floating point "
+                                      "(the loads overflow); give them in other units")
     matrix, rhs = system.reduced()
     if matrix.shape[0] == 0:
         raise ParameterError("supports: every DOF is prescribed, there is nothing to solve")

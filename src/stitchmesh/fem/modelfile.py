@@ -34,6 +34,7 @@ as the subareas are: ``plate.toml:31: support[2].set: unknown node set 'bottm'
 
 from __future__ import annotations
 
+import copy
 import difflib
 import math
 import os
@@ -42,6 +43,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..errors import InputError
 from ..mesh import Mesh
 from .analysis import Solution, solve
 from .problem import (
@@ -373,6 +375,18 @@ def solve_problem(mesh: Mesh, problem: Problem, solver: str = "auto",
     except FieldError as error:
         field = f"{error.item}.{error.field}" if error.item else error.field
         raise _error(source, _Lines(text), field, error.detail) from None
+    except InputError as error:  # a singular system, a mesh the solver cannot take
+        if error.file is not None:
+            raise
+        raise _naming_file(error, source) from None
+
+
+def _naming_file(error: InputError, source: str) -> InputError:
+    """A copy of `error` (same class and attributes) whose message starts with `source`."""
+    named = copy.copy(error)
+    named.file = source
+    named.args = (f"{source}: {error}", *error.args[1:])
+    return named
 
 
 def solve_model(path, solver: str = "auto", *, renumber: bool | None = None, progress=None):

@@ -13,6 +13,41 @@ _PATH_PART = re.compile(r"([A-Za-z0-9_\-]+)(?:\[(\d+)\])?")
 _OPS = "|".join(TRANSFORMS)
 
 
+def _outside_strings(lines: list[str]) -> list[str]:
+    """`lines` with those that begin inside a multi-line string (``\"\"\"`` or ``'''``)
+    blanked, so that text in a string is never taken for a header or a key."""
+    out, inside = [], None
+    for line in lines:
+        out.append("" if inside else line)
+        i = 0
+        while i < len(line):
+            if inside:
+                end = line.find(inside, i)
+                while end > 0 and inside == '"""' and _escaped(line, end):
+                    end = line.find(inside, end + 1)
+                if end < 0:
+                    break
+                i, inside = end + 3, None
+                continue
+            char = line[i]
+            if char == "#":
+                break
+            if line.startswith(('"""', "'''"), i):
+                inside, i = line[i:i + 3], i + 3
+                continue
+            if char in "\"'":  # a one-line string: skip to its end
+                i += 1
+                while i < len(line) and line[i] != char:
+                    i += 2 if char == '"' and line[i] == "\\" else 1
+            i += 1
+    return out
+
+
+def _escaped(line: str, index: int) -> bool:
+    backslashes = len(line[:index]) - len(line[:index].rstrip("\\"))
+    return backslashes % 2 == 1
+
+
 class Locator:
     """The line of a field, by a light scan of the text for table headers and keys.
 
@@ -22,7 +57,7 @@ class Locator:
     """
 
     def __init__(self, text: str):
-        self.lines = text.splitlines()
+        self.lines = _outside_strings(text.splitlines())
         self.headers = []  # (index, name, is_array)
         for number, content in enumerate(self.lines):
             match = _HEADER.match(content)

@@ -160,10 +160,14 @@ def read_model_text(path) -> tuple[Path, str]:
     ------
     FileNotFoundError
         If `path` does not exist.
+    IsADirectoryError
+        If `path` is a directory.
     ModelError
         If the file is not UTF-8 text.
     """
     path = Path(os.fspath(path))
+    if path.is_dir():
+        raise IsADirectoryError(f"{str(path)!r}: is a directory, not a model file")
     if not path.is_file():
         raise FileNotFoundError(f"{str(path)!r}: no such model file")
     try:

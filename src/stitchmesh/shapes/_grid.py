@@ -39,6 +39,7 @@ __all__ = [
     "coons_patch",
     "drop_centres",
     "finish_order",
+    "is_numeric",
     "node_parameters",
     "refined",
     "spacing",
@@ -80,7 +81,7 @@ def check_grading(value, count: int, name: str = "grading") -> tuple[float, ...]
     """Return `value` as `count` positive ratios (``None`` means uniform, all 1)."""
     if value is None:
         return (1.0,) * count
-    array = np.asarray(value, dtype=float) if _is_numeric(value) else None
+    array = np.asarray(value, dtype=float) if is_numeric(value) else None
     if array is not None and array.ndim == 0:
         array = np.full(count, float(array))
     if array is None or array.shape != (count,) or not (np.isfinite(array).all() and
@@ -93,7 +94,7 @@ def check_grading(value, count: int, name: str = "grading") -> tuple[float, ...]
 
 def check_positive(value, count: int, name: str) -> np.ndarray:
     """Return `value` as a (count,) float array of positive finite numbers."""
-    array = np.asarray(value, dtype=float) if _is_numeric(value) else None
+    array = np.asarray(value, dtype=float) if is_numeric(value) else None
     if array is not None and array.ndim == 0 and count > 1:
         array = np.full(count, float(array))
     if array is not None and count == 1:
@@ -107,7 +108,7 @@ def check_positive(value, count: int, name: str) -> np.ndarray:
 
 def check_points(value, shape: tuple[int, ...], name: str) -> np.ndarray:
     """Return `value` as a float array of `shape` with finite entries."""
-    array = np.asarray(value, dtype=float) if _is_numeric(value) else None
+    array = np.asarray(value, dtype=float) if is_numeric(value) else None
     if array is None or array.shape != shape or not np.isfinite(array).all():
         raise ParameterError(
             f"expected finite numbers of shape {shape}, got {_show(value)}", field=name
@@ -133,12 +134,13 @@ def check_order(order, serendipity) -> tuple[int, bool]:
     return int(order), bool(serendipity)
 
 
-def _is_numeric(value) -> bool:
+def is_numeric(value) -> bool:
+    """Whether `value` converts to a float array (not ragged, no strings or objects)."""
     try:
-        array = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
+        array = np.asarray(value)
+    except (TypeError, ValueError):  # ragged
         return False
-    return array.dtype != object
+    return array.dtype.kind in "iuf"
 
 
 def _show(value) -> str:

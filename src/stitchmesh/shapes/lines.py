@@ -12,6 +12,7 @@ from ._grid import (
     check_order,
     check_points,
     check_size,
+    is_numeric,
     node_parameters,
 )
 
@@ -75,7 +76,8 @@ def polyline(points, divisions, grading=None, name: str = "polyline", *, order: 
         point). Nodes in order along the chain; a ``line3`` cell ``k`` is
         ``[2 k, 2 k + 2, 2 k + 1]``.
     """
-    array = np.asarray(points, dtype=float) if np.ndim(points) == 2 else None
+    array = np.asarray(points, dtype=float) if is_numeric(points) else None
+    array = array if array is not None and array.ndim == 2 else None
     if array is None or len(array) < 2 or not 1 <= array.shape[1] <= 3:
         raise ParameterError(f"expected (p, dim) coordinates with p >= 2, got {points!r}",
                              field="points")
