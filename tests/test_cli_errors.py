@@ -229,3 +229,81 @@ def test_plot_refuses_a_huge_resolution_and_numbers_on_a_large_mesh(tmp_path):
         assert_clean_error(status, err, match=words)
         assert time.monotonic() - start < 60
     assert sorted(p.name for p in tmp_path.iterdir()) == ["sq.toml", "sq.vtu"]
+
+
+# -- item 6: no NaN or infinity accepted -------------------------------------------------------
+PLATE = EXAMPLES / "plate_hole_tension.toml"
+
+
+@pytest.mark.parametrize("old, new, where", [
+    ("E = 210000.0 ", "E = 1e308 ", "material.E"),
+    ("E = 210000.0 ", "E = 1e-300 ", "material.E"),
+    ("value = [100.0, 0.0]", "value = [1e308, 0.0]", "load[1].value"),
+])
+def test_a_solve_that_overflows_is_refused_naming_the_field(tmp_path, old, new, where):
+    text = PLATE.read_text()
+    assert old in text
+    (tmp_path / "plate.toml").write_text(text.replace(old, new))
+    status, out, err = run_cli("solve", "plate.toml", "-o", "r.vtu", "--json", cwd=tmp_path)
+    line = assert_clean_error(status, err, match=where)
+    assert line.startswith("stitchmesh solve: error: plate.toml:")
+    assert "not finite" in line and "NaN" not in out
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["plate.toml"]
+
+
+# -- item 7: transforms in model files ---------------------------------------------------------
+@pytest.mark.parametrize("transforms", [
+    "[{ translate = [1e17, 0, 0] }]",
+    "[{ scale = 1e-200 }, { scale = 1e-200 }]",
+    "[{ scale = 1e308 }, { scale = 1e308 }]",
+])
+def test_a_transform_that_breaks_the_mesh_names_file_line_and_field(tmp_path, transforms):
+    (tmp_path / "t.toml").write_text(BOX.format(divisions="[2, 2, 2]")
+                                     + f"transforms = {transforms}\n")
+    status, _, err = run_cli("build", "t.toml", "-o", "t.vtu", cwd=tmp_path)
+    assert_clean_error(status, err, match="t.toml:5: subarea[1].transforms[")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["t.toml"]
+
+
+# -- item 8: locations ---------------------------------------------------------------------
+def test_errors_after_a_multi_line_string_have_the_right_line(tmp_path):
+    (tmp_path / "m.toml").write_text(
+        '[model]\ndescription = """\nA note with a table in it:\n[[subarea]]\n'
+        'divisions = [1, 2]\n"""\n\n' + BOX.format(divisions="[2, 0, 2]"))
+    status, _, err = run_cli("build", "m.toml", "-o", "m.vtu", cwd=tmp_path)
+    assert_clean_error(status, err, match="m.toml:11: subarea[1].divisions:")
+
+
+@pytest.mark.parametrize("text, where", [
+    (BOX.format(divisions="[400, 1, 1]") + "grading = 10.0\n", "b.toml:5: subarea[1].grading:"),
+    ('[[subarea]]\nshape = "polyline"\npoints = [[0, 0], [1, 0, 3], [2, 1]]\ndivisions = 2\n',
+     "b.toml:3: subarea[1].points: expected (p, dim) coordinates"),
+])
+def test_shape_errors_name_the_field_and_its_line(tmp_path, text, where):
+    (tmp_path / "b.toml").write_text(text)
+    status, _, err = run_cli("build", "b.toml", "-o", "b.vtu", cwd=tmp_path)
+    assert_clean_error(status, err, match=where)
+
+
+def test_a_directory_as_the_model_is_called_one(tmp_path):
+    (tmp_path / "model.toml").mkdir()
+    status, _, err = run_cli("build", "model.toml", "-o", "out.vtu", cwd=tmp_path)
+    assert_clean_error(status, err, match="is a directory")
+
+
+@pytest.mark.parametrize("model, words", [
+    ("singular", "singular"),
+    ("bar", "'line' cells"),
+])
+def test_solve_errors_name_the_model_file(tmp_path, model, words):
+    if model == "singular":
+        text = PLATE.read_text()
+        text = text.split("[[support]]")[0] + "[[load]]" + text.split("[[load]]")[1]
+    else:
+        text = ('[[subarea]]\nshape = "line"\nstart = [0, 0]\nend = [1, 0]\ndivisions = 4\n\n'
+                '[material]\nE = 1.0\nnu = 0.3\n\n[[support]]\nset = "start"\n')
+    (tmp_path / "m.toml").write_text(text)
+    status, _, err = run_cli("solve", "m.toml", "-o", "r.vtu", cwd=tmp_path)
+    line = assert_clean_error(status, err, match=words)
+    assert line.startswith("stitchmesh solve: error: m.toml")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["m.toml"]

@@ -207,3 +207,26 @@ def test_boundary_record_is_one_layout_for_frames_too():
     boundary = frame.boundary
     assert boundary.facets.shape == (2, 1)  # the two end nodes, of one bar each
     np.testing.assert_array_equal(boundary.nodes, [0, 4])
+
+
+# -- transforms check their result (rounding can break a valid mesh) --------------------------
+@pytest.mark.parametrize("transform, field", [
+    (lambda m: m.scaled(1e308).scaled(1e308), "factor"),
+    (lambda m: m.scaled(1e-200).scaled(1e-200), "factor"),
+    (lambda m: m.translated([1e17, 0, 0]), "vector"),
+    (lambda m: m.rotated(45, axis="x").scaled([1, 1, 1e-300]), "factor"),
+])
+def test_a_transform_that_breaks_the_mesh_in_floating_point_names_its_parameter(transform,
+                                                                                field):
+    from stitchmesh.errors import ParameterError
+
+    with pytest.raises(ParameterError) as caught:
+        transform(sm.box(divisions=(2, 2, 2)))
+    assert caught.value.field == field
+
+
+def test_extreme_but_representable_transforms_are_kept():
+    mesh = sm.box(divisions=(2, 2, 2))
+    for moved in (mesh.scaled(1e308), mesh.scaled(1e-200), mesh.translated([1e12, 0, 0])):
+        assert np.isfinite(moved.points).all()
+        moved.validate()

@@ -19,6 +19,8 @@ anything else (a bug)                     1       ``stitchmesh CMD: internal err
                                                   ...``
 ========================================  ======  ==================================
 
+Python warnings of a successful command are printed as ``stitchmesh CMD:
+warning: ...`` lines; a failed command prints its error line only.
 ``--debug`` shows the traceback instead. Whatever ends the command, the
 temporary files of unfinished writes are removed (:mod:`stitchmesh.files`),
 so nothing partial is left on disk.
@@ -31,6 +33,7 @@ import importlib
 import os
 import signal
 import sys
+import warnings
 from contextlib import contextmanager
 
 from .. import __version__
@@ -135,13 +138,16 @@ def main(argv: list[str] | None = None) -> int:
             pass
 
     try:
-        with _signals_raise():
+        with _signals_raise(), warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("default")
             try:
                 status = int(args.func(args) or 0)
                 sys.stdout.flush()
-                return status
             finally:
                 remove_temporaries()
+        for line in _warning_lines(caught):  # only on success: an error is one line
+            say(f"warning: {line}")
+        return status
     except BrokenPipeError:
         _quiet_stdout()
         return EXIT_BROKEN_PIPE
@@ -169,6 +175,18 @@ def main(argv: list[str] | None = None) -> int:
         say(f"internal error: {type(error).__name__}: {_one_line(error)} "
             "(run with --debug for the traceback)")
         return EXIT_FAILURE
+
+
+def _warning_lines(caught) -> list[str]:
+    """The user-facing warnings (library warnings, numerical ones) not yet printed, one line
+    each, without repetitions."""
+    lines = []
+    for warning in caught:
+        if issubclass(warning.category, UserWarning | RuntimeWarning):
+            line = " ".join(str(warning.message).split())
+            if line not in lines:
+                lines.append(line)
+    return lines
 
 
 def _one_line(error: BaseException) -> str:
