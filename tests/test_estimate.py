@@ -83,3 +83,26 @@ def test_estimate_converges_at_first_order_with_linear_cells():
         assert 0.8 < index < 1.3
     rates = np.log2(np.array(estimates[:-1]) / np.array(estimates[1:]))
     assert np.all((rates > 0.8) & (rates < 1.4)), rates  # measured 1.27, 1.09
+
+
+def test_solve_cli_reports_the_estimate_and_writes_it_per_cell(tmp_path, capsys):
+    import json
+    from pathlib import Path
+
+    import meshio
+
+    from stitchmesh.cli import main
+
+    model = Path(__file__).parent.parent / "examples" / "plate_hole_tension.toml"
+    out = tmp_path / "plate.vtu"
+    assert main(["-q", "solve", str(model), "-o", str(out), "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["recovery"] == "spr"
+    assert 0 < report["error_estimate"] < 0.2
+    assert report["estimated_error"] > 0 and report["energy_norm"] > 0
+    cells = meshio.read(out).cell_data["error_estimate"][0]
+    assert cells.shape == (report["m"],)
+    assert np.sqrt((cells ** 2).sum()) == pytest.approx(report["estimated_error"])
+    assert main(["-q", "solve", str(model), "-o", str(out), "--recovery", "average"]) == 0
+    text = capsys.readouterr().out
+    assert "error estimate (Zienkiewicz-Zhu, energy norm, average stresses)" in text

@@ -9,7 +9,11 @@ mesh with displacements, nodal stresses and von Mises stress (or temperatures
 and heat fluxes) as ``.vtu`` point data, atomically. ``--json`` prints the
 report as JSON: ``dofs``, ``half_bandwidth``, ``band_bytes``, ``solve_seconds``
 (factorization plus substitution), ``max_displacement``, ``max_von_mises`` and
-more (see :meth:`stitchmesh.fem.Solution.summary`).
+more (see :meth:`stitchmesh.fem.Solution.summary`), with the Zienkiewicz-Zhu
+error estimate ``error_estimate`` (relative, energy norm), ``estimated_error``
+and ``energy_norm``; the result file has the estimate of each cell as cell
+data ``error_estimate``. ``--recovery average`` averages the cells' stresses
+at the nodes instead of recovering them by superconvergent patch recovery.
 """
 
 from __future__ import annotations
@@ -38,6 +42,9 @@ def add_parser(subparsers) -> None:
                              "sparse (SuperLU), pardiso or amg (extra stitchmesh[solvers])")
     parser.add_argument("--no-renumber", action="store_true",
                         help="keep the numbering of the stitching (Theorem 2)")
+    parser.add_argument("--recovery", choices=("spr", "average"), default="spr",
+                        help="nodal stresses by superconvergent patch recovery (default) or "
+                             "by averaging the cells' values")
     parser.add_argument("--json", action="store_true", help="print the report as JSON")
     add_set_option(parser)
     parser.set_defaults(func=run)
@@ -71,7 +78,8 @@ def run(args) -> int:
                                       parameters=parameter_overrides(args.parameters))
         with progress("solving", None):
             solution = solve_problem(build.mesh, problem, args.solver, build.model.source,
-                                     Path(args.model).read_text(encoding="utf-8"))
+                                     Path(args.model).read_text(encoding="utf-8"),
+                                     recovery=args.recovery)
         with progress("writing", None):
             write_solution(solution, args.output)
     report = {"model": build.model.name, **solution.summary(),
@@ -100,6 +108,8 @@ def run(args) -> int:
     else:
         lines.append(f"temperature {report['min_temperature']:.6g} .. "
                      f"{report['max_temperature']:.6g}, max heat flux {report['max_flux']:.6g}")
+    lines.append(f"error estimate (Zienkiewicz-Zhu, energy norm, {report['recovery']} "
+                 f"stresses): {100 * report['error_estimate']:.3g} %")
     lines.append(f"wrote {args.output}")
     print("\n".join(lines))
     return 0

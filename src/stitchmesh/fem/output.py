@@ -20,7 +20,7 @@ from ..errors import OutputPathError
 from ..files import atomic_output
 from .analysis import Solution
 
-__all__ = ["point_data", "write_solution"]
+__all__ = ["cell_data", "point_data", "write_solution"]
 
 
 def _padded(values: np.ndarray, width: int = 3) -> np.ndarray:
@@ -44,6 +44,13 @@ def point_data(solution: Solution) -> dict[str, np.ndarray]:
         "heat_flux": _padded(solution.flux),
         "reaction": np.asarray(solution.reactions, dtype=float),
     }
+
+
+def cell_data(solution: Solution) -> dict[str, np.ndarray]:
+    """The per-cell result arrays written by :func:`write_solution`, by name: (m,) each."""
+    if solution.estimate is None:
+        return {}
+    return {"error_estimate": np.asarray(solution.estimate.cell_errors, dtype=float)}
 
 
 def _masks(sets, size: int) -> dict[str, np.ndarray]:
@@ -78,8 +85,8 @@ def write_solution(solution: Solution, path) -> None:
         raise OutputPathError(f"{str(path)!r}: the directory {str(directory)!r} does not exist")
     mesh = solution.mesh
     data = {**_masks(mesh.node_sets, mesh.n), **point_data(solution)}
-    cell_data = {key: [mask] for key, mask in _masks(mesh.cell_sets, mesh.m).items()}
+    cells = {**_masks(mesh.cell_sets, mesh.m), **cell_data(solution)}
     out = meshio.Mesh(_padded(mesh.points), [(mesh.cell_type, np.asarray(mesh.cells))],
-                      point_data=data, cell_data=cell_data)
+                      point_data=data, cell_data={key: [value] for key, value in cells.items()})
     with atomic_output(path) as output:
         meshio.write(output.temp, out, file_format="vtu")
