@@ -32,6 +32,9 @@ def add_parser(subparsers) -> None:
                         help="also write the report as JSON")
     parser.add_argument("--no-renumber", action="store_true",
                         help="keep the numbering of the stitching (Theorem 2)")
+    parser.add_argument("--refine", type=int, default=None, metavar="K",
+                        help="multiply every subarea's divisions by K (overrides "
+                             "[model] refine)")
     parser.add_argument("--json", action="store_true",
                         help="print the JSON report instead of the table")
     add_set_option(parser)
@@ -65,7 +68,7 @@ def run(args) -> int:
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         result = build_model(model, renumber=False if args.no_renumber else None,
-                             progress=progress)
+                             refine=args.refine, progress=progress)
         report = result.to_dict()
         report["output"] = str(output)
         with progress("writing", None), output_transaction():  # both files or neither

@@ -42,6 +42,9 @@ def add_parser(subparsers) -> None:
                              "sparse (SuperLU), pardiso or amg (extra stitchmesh[solvers])")
     parser.add_argument("--no-renumber", action="store_true",
                         help="keep the numbering of the stitching (Theorem 2)")
+    parser.add_argument("--refine", type=int, default=None, metavar="K",
+                        help="multiply every subarea's divisions by K (overrides "
+                             "[model] refine)")
     parser.add_argument("--recovery", choices=("spr", "average"), default="spr",
                         help="nodal stresses by superconvergent patch recovery (default) or "
                              "by averaging the cells' values")
@@ -74,7 +77,7 @@ def run(args) -> int:
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         build, problem = load_problem(args.model, renumber=False if args.no_renumber else None,
-                                      progress=progress,
+                                      refine=args.refine, progress=progress,
                                       parameters=parameter_overrides(args.parameters))
         with progress("solving", None):
             solution = solve_problem(build.mesh, problem, args.solver, build.model.source,

@@ -334,7 +334,8 @@ def _load(table: dict, path: str, thermal: bool, fail):
 
 
 # -- building and solving ---------------------------------------------------------------
-def load_problem(path, *, renumber: bool | None = None, progress=None, parameters=None):
+def load_problem(path, *, renumber: bool | None = None, refine: int | None = None,
+                 progress=None, parameters=None):
     """Read a model file, build its mesh and check its problem tables.
 
     Parameters
@@ -342,6 +343,8 @@ def load_problem(path, *, renumber: bool | None = None, progress=None, parameter
     path : str or os.PathLike
     renumber : bool, optional
         Override ``[model] renumber`` (see :func:`stitchmesh.model.build_model`).
+    refine : int, optional
+        Override ``[model] refine``.
     progress : callable, optional
         Passed to :func:`stitchmesh.model.build_model`.
     parameters : mapping, optional
@@ -362,7 +365,7 @@ def load_problem(path, *, renumber: bool | None = None, progress=None, parameter
     # the tables as parse_model read them, with the expressions of [parameters] evaluated
     problem = parse_problem({k: v for k, v in model.reserved.items() if k in PROBLEM_TABLES},
                             model.source, text)
-    build = build_model(model, renumber=renumber, progress=progress)
+    build = build_model(model, renumber=renumber, refine=refine, progress=progress)
     return build, problem
 
 

@@ -24,6 +24,7 @@ from ..mesh import Mesh
 from ..metrics import mesh_metrics
 from ..stitch import CompositionReport, compose, default_eps, describe_mismatch
 from .parse import Model, Subarea, Transform
+from .refine import check_refine, refined_params
 from .spec import SHAPES, TRANSFORM_PARAMETERS
 
 __all__ = ["BuildResult", "build_model", "mesh_subarea"]
@@ -44,12 +45,13 @@ def _field_error(model: Model, subarea: Subarea, error: InputError,
                        subject=f"{prefix} ({subarea.name!r}, shape {subarea.shape!r})")
 
 
-def mesh_subarea(model: Model, subarea: Subarea) -> Mesh:
-    """The mesh of one subarea: the shape, then its transforms, then its node sets."""
+def mesh_subarea(model: Model, subarea: Subarea, refine: int = 1) -> Mesh:
+    """The mesh of one subarea: the shape (its divisions times `refine`,
+    :func:`~stitchmesh.model.refine.refined_params`), its transforms, its node sets."""
     spec = SHAPES[subarea.shape]
-    kwargs = dict(subarea.params)
+    kwargs = refined_params(spec, subarea.params, refine)
     if subarea.section is not None:
-        kwargs["mesh2d"] = mesh_subarea(model, subarea.section)
+        kwargs["mesh2d"] = mesh_subarea(model, subarea.section, refine)
     try:
         mesh = spec.function(**kwargs, name=subarea.name)
     except InputError as error:
@@ -224,7 +226,8 @@ class _Ticker:
         pass
 
 
-def build_model(model: Model, *, renumber: bool | None = None, progress=None) -> BuildResult:
+def build_model(model: Model, *, renumber: bool | None = None, refine: int | None = None,
+                progress=None) -> BuildResult:
     """Build, stitch, check and renumber the subareas of `model`.
 
     Parameters
@@ -232,6 +235,9 @@ def build_model(model: Model, *, renumber: bool | None = None, progress=None) ->
     model : Model
     renumber : bool, optional
         Override ``model.renumber``.
+    refine : int, optional
+        Override ``model.refine``: every subarea's divisions (and layers)
+        multiplied by this factor (:mod:`stitchmesh.model.refine`).
     progress : callable, optional
         ``progress(desc, total)`` returning a context manager whose value has
         ``update(n=1)`` (e.g. ``tqdm``); called for the stages "meshing",
@@ -251,11 +257,12 @@ def build_model(model: Model, *, renumber: bool | None = None, progress=None) ->
     """
     progress = progress or _no_progress
     do_renumber = model.renumber if renumber is None else bool(renumber)
+    factor = check_refine(model.refine if refine is None else refine)
     messages: list[str] = []
     parts = []
     with progress("meshing", len(model.subareas)) as bar:
         for subarea in model.subareas:
-            parts.append(mesh_subarea(model, subarea))
+            parts.append(mesh_subarea(model, subarea, factor))
             bar.update(1)
     with progress("stitching", len(parts)) as bar:
         composed, report = _compose(model, parts, bar, messages)

@@ -80,6 +80,9 @@ class Model:
     dofs_per_node : int or None
         ``None``: the space dimension.
     renumber : bool
+    refine : int
+        Every subarea's divisions (and layers) multiplied by this factor when
+        built (:mod:`stitchmesh.model.refine`); default 1.
     method : str or None
         Renumbering method, ``None`` for the default of :mod:`stitchmesh.renumber`.
     output : pathlib.Path or None
@@ -100,6 +103,7 @@ class Model:
     eps: float | None = None
     dofs_per_node: int | None = None
     renumber: bool = True
+    refine: int = 1
     method: str | None = None
     output: Path | None = None
     description: str = ""
@@ -240,6 +244,9 @@ def parse_model(text: str, source: str = "<string>", directory=None,
     dofs = options.get("dofs_per_node")
     if dofs is not None and dofs < 1:
         fail("model.dofs_per_node", f"expected a positive integer, got {dofs!r}")
+    refine = options.get("refine", 1)
+    if refine < 1:
+        fail("model.refine", f"expected a positive integer, got {refine!r}")
     for key in ("name", "output", "method"):
         if key in options and not options[key]:
             fail(f"model.{key}", f"expected a non-empty string, got {options[key]!r}")
@@ -278,6 +285,7 @@ def parse_model(text: str, source: str = "<string>", directory=None,
         eps=None if eps is None else float(eps),
         dofs_per_node=dofs,
         renumber=options.get("renumber", True),
+        refine=refine,
         method=method,
         output=output,
         description=options.get("description", ""),

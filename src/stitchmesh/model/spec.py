@@ -217,6 +217,9 @@ MODEL_OPTIONS: Mapping[str, tuple[str, str]] = MappingProxyType({
     "dofs_per_node": ("integer", "degrees of freedom per node V of eq. (15); default the "
                                  "space dimension"),
     "renumber": ("boolean", "renumber the nodes after stitching; default true"),
+    "refine": ("integer", "multiply every subarea's divisions (and layers) by this factor, "
+                          "gradings becoming their roots, so that the meshes nest and stay "
+                          "conforming; default 1"),
     "method": ("string", "renumbering method of stitchmesh.renumber, \"frontal\" (default) "
                          "or \"paper\""),
     "output": ("string", "mesh file to write, relative to the model file; `build -o` "
