@@ -39,7 +39,8 @@ from contextlib import contextmanager
 from .. import __version__
 from ..errors import InputError
 
-SUBCOMMANDS = ("build", "stitch", "renumber", "info", "schema", "solve", "demo", "plot")
+SUBCOMMANDS = ("build", "stitch", "renumber", "info", "schema", "solve", "converge", "demo",
+               "plot")
 """Names of the subcommand modules, in the order ``--help`` lists them."""
 
 EXIT_BAD_INPUT = 2

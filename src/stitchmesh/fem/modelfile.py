@@ -60,7 +60,8 @@ from .problem import (
     Traction,
 )
 
-__all__ = ["LOAD_TYPES", "Problem", "load_problem", "parse_problem", "solve_model"]
+__all__ = ["LOAD_TYPES", "Problem", "load_problem", "parse_problem", "read_problem",
+           "solve_model", "solve_problem"]
 
 ELASTIC_KEYS = ("E", "nu", "plane", "thickness")
 THERMAL_KEYS = ("conductivity", "thickness")
@@ -334,6 +335,30 @@ def _load(table: dict, path: str, thermal: bool, fail):
 
 
 # -- building and solving ---------------------------------------------------------------
+def read_problem(path, parameters=None):
+    """Read a model file and check its geometry and problem tables, building nothing.
+
+    `parameters` gives new values of the model's ``[parameters]`` (see
+    :func:`stitchmesh.model.load_model`).
+
+    Returns
+    -------
+    model : stitchmesh.model.Model
+    problem : Problem
+    text : str
+        The file's text (for the lines of later errors).
+    """
+    from ..model import parse_model, read_model_text
+
+    path, text = read_model_text(path)
+    model = parse_model(text, source=str(path), directory=path.parent, default_name=path.stem,
+                        parameters=parameters)
+    # the tables as parse_model read them, with the expressions of [parameters] evaluated
+    problem = parse_problem({k: v for k, v in model.reserved.items() if k in PROBLEM_TABLES},
+                            model.source, text)
+    return model, problem, text
+
+
 def load_problem(path, *, renumber: bool | None = None, refine: int | None = None,
                  progress=None, parameters=None):
     """Read a model file, build its mesh and check its problem tables.
@@ -357,14 +382,9 @@ def load_problem(path, *, renumber: bool | None = None, refine: int | None = Non
         ``build.mesh`` is the (renumbered) mesh.
     problem : Problem
     """
-    from ..model import build_model, parse_model, read_model_text
+    from ..model import build_model
 
-    path, text = read_model_text(path)
-    model = parse_model(text, source=str(path), directory=path.parent, default_name=path.stem,
-                        parameters=parameters)
-    # the tables as parse_model read them, with the expressions of [parameters] evaluated
-    problem = parse_problem({k: v for k, v in model.reserved.items() if k in PROBLEM_TABLES},
-                            model.source, text)
+    model, problem, _ = read_problem(path, parameters=parameters)
     build = build_model(model, renumber=renumber, refine=refine, progress=progress)
     return build, problem
 
