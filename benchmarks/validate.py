@@ -4,19 +4,27 @@ Cases (``stitchmesh.fem.validation``): Kirsch's plate with a hole (hoop stress
 at the hole, 90° from the load, against 3σ, with bilinear quads and with
 quad9/quad8 cells at the same or a smaller node count, and the slope of the
 L2 displacement error under refinement against 2 for bilinear and 3 for
-biquadratic cells), Goodier's spherical cavity (the largest σ_zz on the
-equator against (27 - 15ν)/(2(7 - 5ν)) σ, with trilinear and hexahedron20
-cells), and patch tests on stitched, graded, distorted meshes (a linear field
-reproduced to round-off by every cell type, curved quadratic cells included;
-a quadratic field by quad9/hexahedron27 on straight-sided distorted meshes and
-by quad8/hexahedron20 on affine ones). The same checks run in
+biquadratic cells), Lamé's thick cylinder under internal pressure (two
+stitched quarter rings, plane strain, b = 3a: the hoop stress at the bore and
+the order of its error under refinement), Goodier's spherical cavity (the
+largest σ_zz on the equator against (27 - 15ν)/(2(7 - 5ν)) σ, with trilinear
+and hexahedron20 cells): every boundary stress twice, recovered by SPR (the
+default) and averaged over the cells (``, average``); the effectivity index of
+the Zienkiewicz-Zhu error estimate on Kirsch, Lamé and Goodier; and patch
+tests on stitched, graded, distorted meshes (a linear field reproduced to
+round-off by every cell type, curved quadratic cells included; a quadratic
+field by quad9/hexahedron27 on straight-sided distorted meshes and by
+quad8/hexahedron20 on affine ones). The same checks run in
 ``tests/test_fem.py`` and ``tests/test_fem_quadratic.py``.
 
 Run: ``python benchmarks/validate.py [--json] [--fine] [--plots DIR]``;
 ``--json`` prints one JSON list of ``{case, computed, reference,
 relative_error}``, otherwise a markdown table. ``--fine`` adds finer meshes
 (slower). ``--plots DIR`` also draws the stress fields near the hole and the
-cavity (``solve_kirsch.png``, ``solve_goodier.png``; needs matplotlib).
+cavity (``solve_kirsch.png``, ``solve_goodier.png``), the error of the bore
+stress under refinement with both recoveries (``solve_recovery.png``) and the
+convergence plot of ``stitchmesh converge examples/plate_hole_tension.toml``
+(``converge_plate.png``); needs matplotlib.
 """
 
 from __future__ import annotations
@@ -100,7 +108,50 @@ def plots(directory) -> list:
     figure.suptitle("Goodier: spherical cavity, tension σ along z, one eighth modelled",
                     fontsize=10)
     paths.append(save_figure(figure, directory / "solve_goodier.png", colors=256))
+    paths.append(save_figure(recovery_figure(), directory / "solve_recovery.png", colors=256))
+
+    from stitchmesh.fem.convergence import convergence_figure, model_study
+
+    model = Path(__file__).resolve().parent.parent / "examples" / "plate_hole_tension.toml"
+    study, _ = model_study(model, "max_von_mises", solver="sparse")
+    figure = convergence_figure(study, "stitchmesh converge examples/plate_hole_tension.toml "
+                                       "--quantity max_von_mises")
+    paths.append(save_figure(figure, directory / "converge_plate.png", colors=256))
     return paths
+
+
+RECOVERY_LEVELS = ((14, 8), (28, 16), (56, 32), (112, 64))
+"""The Lamé meshes of :func:`recovery_figure` (radial x circumferential per quarter)."""
+
+
+def recovery_figure():
+    """The error of the bore hoop stress of Lamé's cylinder against the element size,
+    SPR and cell averaging, linear and quad9 cells."""
+    from matplotlib.figure import Figure
+
+    from stitchmesh.fem.validation import lame_bore_error, lame_solution
+
+    figure = Figure(figsize=(5.6, 4.0))
+    ax = figure.subplots()
+    sizes = 1.0 / np.array([nr for nr, _ in RECOVERY_LEVELS], dtype=float)
+    styles = {("spr", 1): ("o-", "C0"), ("average", 1): ("s--", "C0"),
+              ("spr", 2): ("o-", "C3"), ("average", 2): ("s--", "C3")}
+    for (recovery, order), (marker, color) in styles.items():
+        levels = RECOVERY_LEVELS if order == 1 else [(nr // 2, nc // 2)
+                                                    for nr, nc in RECOVERY_LEVELS[:3]]
+        errors = [abs(lame_bore_error(lame_solution(nr, nc, order=order, recovery=recovery)))
+                  for nr, nc in levels]
+        kind = "quad" if order == 1 else "quad9 (same nodes)"
+        ax.loglog(sizes[:len(errors)], errors, marker, color=color,
+                  label=f"{kind}, {recovery}")
+    ax.set_xlabel("node spacing at the bore (relative), 14 x 16 to 112 x 128 quads")
+    ax.set_ylabel("relative error of the hoop stress at the bore")
+    ax.invert_xaxis()
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    ax.set_title("Lamé's cylinder (b = 3a), plane strain, two stitched quarter rings",
+                 fontsize=9)
+    return figure
 
 
 def main(argv=None) -> int:

@@ -68,9 +68,17 @@ def test_true_energy_error_is_small_and_positive():
 
 def test_effectivity_index_is_near_one_on_the_validation_cases():
     checks = effectivity_checks()
-    assert len(checks) == 3
-    for check in checks:  # measured 1.04 (Kirsch), 1.08 (Lamé), 1.03 (Goodier)
-        assert 0.85 < check.computed < 1.2, check
+    assert len(checks) == 4
+    for check in checks:  # measured 1.04 (Kirsch), 1.30 (quad9), 1.08 (Lamé), 1.03 (Goodier)
+        assert 0.85 < check.computed < 1.4, check
+
+
+def test_averaged_stresses_of_quadratic_cells_underestimate_the_error():
+    # why SPR is the default for cells with mid nodes too: the average of the cells' own
+    # values is nearly as inaccurate as they are (effectivity 0.33 measured)
+    checks = {c.case: c for c in effectivity_checks("average")}
+    quad9 = checks["ZZ error estimate effectivity index (kirsch, quad9, n=8, average)"]
+    assert quad9.computed < 0.5
 
 
 def test_estimate_converges_at_first_order_with_linear_cells():

@@ -392,11 +392,14 @@ def effectivity(solution: Solution, exact_stress) -> tuple[float, float]:
 
 
 def effectivity_checks(recovery: str = "spr") -> list[Check]:
-    """The effectivity index of the ZZ estimate on Kirsch (n = 16), Lamé (14 x 16) and
-    Goodier ((6, 6)), against 1."""
+    """The effectivity index of the ZZ estimate on Kirsch (n = 16, and quad9 n = 8),
+    Lamé (14 x 16) and Goodier ((6, 6)), against 1."""
     a, b = LAME_RADII
     cases = [
         ("kirsch, n=16", kirsch_solution(16, solver="sparse", recovery=recovery),
+         lambda x: voigt(kirsch_stress(x, 1.0), NU)),
+        ("kirsch, quad9, n=8", kirsch_solution(8, solver="sparse", order=2,
+                                               recovery=recovery),
          lambda x: voigt(kirsch_stress(x, 1.0), NU)),
         ("lame, 14x16", lame_solution(14, 8, recovery=recovery),
          lambda x: voigt(lame_stress(x, a, b), NU)),
