@@ -81,8 +81,7 @@ def _table(study) -> list[str]:
 def run(args) -> int:
     from ..fem.convergence import Quantity, convergence_figure, model_study
     from ..files import check_outputs
-    from ._progress import progress_factory
-    from .build import json_text
+    from .common import json_text, library_warnings, print_warnings, progress_factory
 
     quantity = Quantity.parse(args.quantity)
     plot = _plot_path(args)
@@ -94,9 +93,7 @@ def run(args) -> int:
             args.model, quantity, levels=args.levels, tolerance=args.tolerance,
             max_nodes=args.max_nodes, solver=args.solver, recovery=args.recovery,
             renumber=False if args.no_renumber else None, progress=progress)
-    for message in [*messages, *sorted({str(w.message) for w in caught
-                                        if issubclass(w.category, UserWarning)})]:
-        print(f"stitchmesh converge: warning: {message}", file=sys.stderr)
+    print_warnings("converge", [*messages, *dict.fromkeys(library_warnings(caught))])
     if plot is not None:
         from ..plot import save_figure
 
