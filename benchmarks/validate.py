@@ -144,7 +144,11 @@ def recovery_figure():
         kind = "quad" if order == 1 else "quad9 (same nodes)"
         ax.loglog(sizes[:len(errors)], errors, marker, color=color,
                   label=f"{kind}, {recovery}")
-    ax.set_xlabel("node spacing at the bore (relative), 14 x 16 to 112 x 128 quads")
+    from matplotlib.ticker import NullLocator
+
+    ax.set_xticks(sizes, [f"{nr}x{2 * nc}" for nr, nc in RECOVERY_LEVELS])
+    ax.xaxis.set_minor_locator(NullLocator())
+    ax.set_xlabel("linear quads, radial x circumferential (quad9: the same nodes)")
     ax.set_ylabel("relative error of the hoop stress at the bore")
     ax.invert_xaxis()
     ax.grid(alpha=0.3, which="both")

@@ -48,3 +48,9 @@ def test_solve_and_validate_benchmarks():
     assert "banded" in run("solve.py", "--numberings", "--size", "3", "3", "2", "--repeat", "1")
     rows = json.loads(run("validate.py", "--json"))
     assert all({"case", "computed", "reference", "relative_error"} <= set(r) for r in rows)
+
+
+def test_recovery_benchmark_on_small_meshes():
+    rows = json.loads(run("recovery.py", "--size", "20", "--repeat", "1", "--json"))
+    assert [r["cell_type"] for r in rows] == ["quad", "hexahedron", "hexahedron27"]
+    assert all(r["spr_seconds"] > 0 and r["ratio"] > 0 for r in rows)

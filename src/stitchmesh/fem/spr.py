@@ -93,8 +93,20 @@ def patch_basis(cell_type: str) -> np.ndarray:
 
 
 def _monomials(z: np.ndarray, exponents: np.ndarray) -> np.ndarray:
-    """``prod_k z_k^e_tk``: (..., d) points, (t, d) exponents -> (..., t)."""
-    return np.prod(z[..., None, :] ** exponents, axis=-1)
+    """``prod_k z_k^e_tk``: (..., d) points, (t, d) exponents -> (..., t).
+
+    The powers of each coordinate are formed by repeated products and picked
+    by index (``**`` with an integer array is many times slower).
+    """
+    degree = int(exponents.max())
+    powers = np.empty((*z.shape, degree + 1))
+    powers[..., 0] = 1.0
+    for e in range(1, degree + 1):
+        powers[..., e] = powers[..., e - 1] * z
+    out = powers[..., 0, exponents[:, 0]]
+    for k in range(1, z.shape[-1]):
+        out = out * powers[..., k, exponents[:, k]]
+    return out
 
 
 def _radii(mesh: Mesh, corners: int) -> np.ndarray:
@@ -149,15 +161,15 @@ def patch_recovery(mesh: Mesh, values: np.ndarray, fallback,
     for chunk in chunks(m, max(1, _BLOCK // (nc * s * t * max(t, k)))):
         cell = np.repeat(np.arange(chunk.start, chunk.stop), nc)
         owner = mesh.cells[chunk, :nc].ravel()
+        order = np.argsort(owner, kind="stable")  # (cell, corner) pairs grouped by vertex
+        cell, owner = cell[order], owner[order]
         z = (points[cell] - mesh.points[owner][:, None, :]) / radius[owner][:, None, None]
         basis = _monomials(z, exponents)  # (p, s, t)
-        order = np.argsort(owner, kind="stable")
-        first = np.flatnonzero(np.r_[True, np.diff(owner[order]) != 0])
-        where = slot[owner[order][first]]
-        normal[where] += np.add.reduceat(
-            np.einsum("psi,psj->pij", basis, basis)[order], first, axis=0)
-        rhs[where] += np.add.reduceat(
-            np.einsum("psi,psk->pik", basis, values[cell])[order], first, axis=0)
+        first = np.flatnonzero(np.r_[True, np.diff(owner) != 0])
+        where = slot[owner[first]]
+        normal[where] += np.add.reduceat(np.einsum("psi,psj->pij", basis, basis), first, axis=0)
+        rhs[where] += np.add.reduceat(np.einsum("psi,psk->pik", basis, values[cell]), first,
+                                      axis=0)
     # equilibrated (unit diagonal) normal matrices: their condition is the patch's own
     diagonal = np.sqrt(np.einsum("vii->vi", normal))
     diagonal[diagonal == 0.0] = 1.0
