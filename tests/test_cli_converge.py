@@ -66,3 +66,13 @@ def test_converge_plot_flag_names_the_file_after_the_model(tmp_path, capsys, mon
 def test_converge_missing_model_exits_2(tmp_path, capsys):
     assert main(["-q", "converge", str(tmp_path / "none.toml")]) == 2
     assert capsys.readouterr().err.count("\n") == 1
+
+
+def test_converge_takes_the_solvers_and_parameters_of_solve(capsys):
+    from stitchmesh.cli.converge import SOLVERS as CLI_SOLVERS
+    from stitchmesh.fem.solvers import SOLVERS
+
+    assert CLI_SOLVERS == SOLVERS
+    assert main(["-q", "converge", MODEL, "--levels", "1", "--set", "nope=1"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "nope" in err

@@ -17,6 +17,11 @@ import sys
 import warnings
 from pathlib import Path
 
+from .common import add_set_option
+
+SOLVERS = ("auto", "banded", "sparse", "pardiso", "amg")
+"""``stitchmesh.fem.solvers.SOLVERS``, written out so that ``--help`` imports no scipy."""
+
 
 def add_parser(subparsers) -> None:
     from ..fem.convergence import MAX_NODES
@@ -37,8 +42,8 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--max-nodes", type=int, default=MAX_NODES, metavar="N",
                         help=f"solve no level predicted to have more nodes (default "
                              f"{MAX_NODES})")
-    parser.add_argument("--solver", choices=("banded", "sparse"), default="banded",
-                        help="banded Cholesky (default) or the sparse direct solver")
+    parser.add_argument("--solver", choices=SOLVERS, default="auto",
+                        help="as for stitchmesh solve (default auto)")
     parser.add_argument("--recovery", choices=("spr", "average"), default="spr",
                         help="nodal stresses by patch recovery (default) or averaging")
     parser.add_argument("--no-renumber", action="store_true",
@@ -48,6 +53,7 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--plot", action="store_true",
                         help="draw the plot to MODEL-convergence.png in the current directory")
     parser.add_argument("--json", action="store_true", help="print the study as JSON")
+    add_set_option(parser)
     parser.set_defaults(func=run)
 
 
@@ -81,7 +87,13 @@ def _table(study) -> list[str]:
 def run(args) -> int:
     from ..fem.convergence import Quantity, convergence_figure, model_study
     from ..files import check_outputs
-    from .common import json_text, library_warnings, print_warnings, progress_factory
+    from .common import (
+        json_text,
+        library_warnings,
+        parameter_overrides,
+        print_warnings,
+        progress_factory,
+    )
 
     quantity = Quantity.parse(args.quantity)
     plot = _plot_path(args)
@@ -92,7 +104,8 @@ def run(args) -> int:
         study, messages = model_study(
             args.model, quantity, levels=args.levels, tolerance=args.tolerance,
             max_nodes=args.max_nodes, solver=args.solver, recovery=args.recovery,
-            renumber=False if args.no_renumber else None, progress=progress)
+            renumber=False if args.no_renumber else None, progress=progress,
+            parameters=parameter_overrides(args.parameters))
     print_warnings("converge", [*messages, *dict.fromkeys(library_warnings(caught))])
     if plot is not None:
         from ..plot import save_figure

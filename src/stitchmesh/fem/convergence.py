@@ -422,12 +422,13 @@ def _dim_of(level: _Level) -> int:
 
 def model_study(path, quantity, *, levels: Sequence[int] = (1, 2, 4),
                 tolerance: float | None = None, max_nodes: int | None = MAX_NODES,
-                solver: str = "banded", recovery: str = "spr", renumber: bool | None = None,
-                progress=None) -> tuple[ConvergenceStudy, tuple[str, ...]]:
+                solver: str = "auto", recovery: str = "spr", renumber: bool | None = None,
+                progress=None, parameters=None) -> tuple[ConvergenceStudy, tuple[str, ...]]:
     """A convergence study of a model file (geometry, material, supports, loads).
 
     Level ``K`` builds the model with ``refine = K`` times its own ``[model]
     refine``. The quantity is checked against the first mesh before it is solved.
+    `parameters` gives new values of the model's ``[parameters]``.
 
     Returns
     -------
@@ -439,7 +440,7 @@ def model_study(path, quantity, *, levels: Sequence[int] = (1, 2, 4),
     from .modelfile import read_problem, solve_problem
 
     quantity = quantity if isinstance(quantity, Quantity) else Quantity.parse(quantity)
-    model, problem, text = read_problem(path)
+    model, problem, text = read_problem(path, parameters=parameters)
     messages: list[str] = []
 
     def solve_at(refine: int) -> Solution:
