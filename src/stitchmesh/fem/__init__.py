@@ -6,9 +6,11 @@ hexahedra (3D), and their quadratic versions with mid nodes (``quad8``,
 sides stay curved), assembled with vectorized numpy (:mod:`.assembly`); supports
 and loads on the named node sets of the mesh (:mod:`.problem`); a banded
 Cholesky solver that stores only the band of the numbering and a sparse
-direct solver (:mod:`.solvers`); nodal stresses and von Mises stress
-(:mod:`.recovery`); results as VTU point data (:mod:`.output`); the
-``[material]``, ``[[support]]`` and ``[[load]]`` tables of model files
+direct solver (:mod:`.solvers`); nodal stresses by superconvergent patch
+recovery (:mod:`.spr`) or averaging, and von Mises stress (:mod:`.recovery`);
+the Zienkiewicz-Zhu error estimate (:mod:`.estimate`); convergence studies
+with Richardson extrapolation (:mod:`.convergence`); results as VTU point
+data (:mod:`.output`); the ``[material]``, ``[[support]]`` and ``[[load]]`` tables of model files
 (:mod:`.modelfile`); exact solutions for validation (:mod:`.exact`,
 :mod:`.validation`). Only numpy, scipy and meshio are needed; scikit-fem is
 optional (:mod:`.interop`). See ``docs/solve.md``.
@@ -25,6 +27,7 @@ Example::
 """
 
 from .analysis import Solution, System, assemble_system, solve
+from .estimate import ErrorEstimate, zz_estimate
 from .output import write_solution
 from .problem import (
     BodyForce,
@@ -38,13 +41,15 @@ from .problem import (
     ThermalMaterial,
     Traction,
 )
-from .recovery import VOIGT, l2_error, nodal_fluxes, nodal_stresses, von_mises
+from .recovery import RECOVERIES, VOIGT, l2_error, nodal_fluxes, nodal_stresses, von_mises
 from .solvers import SOLVERS, SolverReport, banded_cholesky, sparse_direct
 
 __all__ = [
+    "RECOVERIES",
     "SOLVERS",
     "VOIGT",
     "BodyForce",
+    "ErrorEstimate",
     "FieldError",
     "Flux",
     "Material",
@@ -66,4 +71,5 @@ __all__ = [
     "sparse_direct",
     "von_mises",
     "write_solution",
+    "zz_estimate",
 ]
