@@ -92,11 +92,11 @@ MESH_REFINE_SWEEPS = 40
 MESH_REFINE_PATIENCE = 10
 """Refinement of a mesh's finalist stops after this many sweeps that gain nothing."""
 
-LARGE_COMPONENT = 200_000
+LARGE_COMPONENT = 50_000
 """Components of more nodes get 2 peripheral starts (the ends of RCM) and stop refining
 after 1 idle sweep: there each extra run or sweep costs about as much as RCM itself."""
 
-PERIPHERAL_STARTS = 32
+PERIPHERAL_STARTS = 8
 """Start nodes added per component when ``peripheral`` is on: the two ends of scipy's
 RCM numbering (its pseudo-peripheral start and the far end) and low-degree nodes near
 either end."""
