@@ -300,7 +300,7 @@ def test_plot_renumbering_uses_renumber_when_after_is_missing():
     figure = plot_renumbering(mesh)
     expected = renumber.renumber(mesh).bandwidth_after
     assert figure.axes[1].get_title() == f"after: bandwidth {expected}"
-    assert renumber.bandwidth(mesh) == bandwidth(mesh)
+    assert sm.bandwidth(mesh) == bandwidth(mesh)  # stitchmesh.metrics's
 
 
 @pytest.mark.parametrize("mesh", [
