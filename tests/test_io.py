@@ -345,8 +345,8 @@ def test_unknown_extension_names_the_path_and_the_supported_ones(tmp_path):
         assert extension in str(error.value)
     assert "'gmsh22'" in str(error.value)
     assert not path.exists()
-    with pytest.raises(ValueError, match=r"mesh\.stl.*\.vtu"):
-        smio.read(path)
+    with pytest.raises(ValueError, match=r"mesh\.xyz.*\.vtu"):
+        smio.read(tmp_path / "mesh.xyz")  # .stl is a format meshio reads (triangles)
 
 
 def test_unknown_file_format(tmp_path):
@@ -389,7 +389,7 @@ def test_reading_a_missing_or_broken_file(tmp_path):
         smio.read(broken)
 
 
-@pytest.mark.parametrize("name", ['say "hi"', "back\\slash", "stitchmesh:mine", "two\nlines"])
+@pytest.mark.parametrize("name", ['say "hi"', "back\\slash", "stitchmesh:mine"])
 def test_gmsh_refuses_names_it_cannot_spell(tmp_path, name):
     mesh = MESHES["quad_2d"]().with_sets(cell_sets={name: [0]})
     with pytest.raises(ValueError, match="Gmsh physical names"):
@@ -421,10 +421,19 @@ def test_abaqus_warns_about_names_that_differ_in_case(tmp_path):
     assert _sets(back.cell_sets) == _sets(mesh.cell_sets)
 
 
-def test_xdmf_refuses_the_hdf5_variant(tmp_path):
-    with pytest.raises(ValueError, match="data_format: only 'XML'"):
-        smio.write(MESHES["quad_2d"](), tmp_path / "m.xdmf", data_format="HDF")
-    assert list(tmp_path.iterdir()) == []
+def test_xdmf_with_hdf5_heavy_data(tmp_path):
+    h5py = pytest.importorskip("h5py")
+    mesh = _with_test_sets(MESHES["hexahedron"]())
+    write_then_read(mesh, tmp_path / "m.xdmf", data_format="HDF")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["m.h5", "m.xdmf"]
+    text = (tmp_path / "m.xdmf").read_text()
+    assert 'Format="HDF"' in text and ">m.h5:/" in text
+    with h5py.File(tmp_path / "m.h5") as f:  # the heavy data, as h5py reads it
+        shapes = sorted(f[key].shape for key in f)
+    assert (mesh.n, 3) in shapes and (mesh.m, 8) in shapes
+    with pytest.raises(ValueError, match="data_format: expected 'XML'.*got 'Binary'"):
+        smio.write(mesh, tmp_path / "b.xdmf", data_format="Binary")
+    assert not (tmp_path / "b.xdmf").exists()
 
 
 # -- files written by other tools --------------------------------------------------------------
@@ -506,3 +515,69 @@ def test_read_warns_about_unnamed_gmsh_groups(tmp_path):
     with pytest.warns(smio.FormatWarning, match=r"without a name are ignored.*\(7, 2\)"):
         mesh = smio.read(path)
     assert dict(mesh.cell_sets) == {} and mesh.dim == 2
+
+
+# -- names and corrupt files (issue 11, items 2 and 9) ------------------------------------------
+NASTY = 'clamped & fixed <"x">'
+
+
+@pytest.mark.parametrize(("file_format", "suffix"), [("vtu", ".vtu"), ("xdmf", ".xdmf")])
+def test_xml_formats_escape_names(tmp_path, file_format, suffix):
+    mesh = MESHES["hexahedron"]().with_sets(node_sets={NASTY: [0]}, cell_sets={"a&b": [1]})
+    write_then_read(mesh, tmp_path / f"m{suffix}", file_format)
+
+
+def test_vtk_reads_a_vtu_with_escaped_names(tmp_path):
+    vtk = pytest.importorskip("vtk")
+    mesh = MESHES["hexahedron"]().with_sets(node_sets={NASTY: [0]})
+    smio.write(mesh, tmp_path / "m.vtu")
+    reader = vtk.vtkXMLUnstructuredGridReader()
+    reader.SetFileName(str(tmp_path / "m.vtu"))
+    reader.Update()
+    grid = reader.GetOutput()
+    assert (grid.GetNumberOfPoints(), grid.GetNumberOfCells()) == (mesh.n, mesh.m)
+    data = grid.GetPointData()
+    assert f"set:{NASTY}" in [data.GetArrayName(k) for k in range(data.GetNumberOfArrays())]
+
+
+@pytest.mark.parametrize("name", ["tab\there", "two\nlines", "cr\rhere"])
+@pytest.mark.parametrize(("file_format", "suffix"), FORMATS, ids=FORMAT_IDS)
+def test_control_characters_in_names_are_refused_in_every_format(tmp_path, name, file_format,
+                                                                  suffix):
+    mesh = MESHES["quad_2d"]().with_sets(cell_sets={name: [0]})
+    with pytest.raises(ValueError, match="control characters") as caught:
+        smio.write(mesh, tmp_path / f"m{suffix}", file_format=file_format)
+    assert caught.value.field == f"cell_sets[{name!r}]"
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("node, element, message", [
+    ("0 0 0 0", "1 1 2 0 1 0 1", "node entry 1: node tags must be positive, got 0"),
+    ("-3 0 0 0", "1 1 2 0 1 -3 1", "node entry 1: node tags must be positive, got -3"),
+    ("2 0 0 0", "1 1 2 0 1 0 1", "element 1: node tags must be positive, got 0"),
+])
+def test_msh22_refuses_node_tags_below_one(tmp_path, node, element, message):
+    path = tmp_path / "bad.msh"
+    path.write_text(f"$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n2\n{node}\n1 1 0 0\n"
+                    f"$EndNodes\n$Elements\n1\n{element}\n$EndElements\n")
+    with pytest.raises(ValueError, match=f"cannot read it as Gmsh MSH 2.2: {message}"):
+        smio.read(path)
+
+
+def test_msh22_errors_name_version_2_2(tmp_path):
+    path = tmp_path / "bad.msh"
+    path.write_text("$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n2\n1 0 0 0\n")
+    with pytest.raises(ValueError, match="cannot read it as Gmsh MSH 2.2") as caught:
+        smio.read(path)
+    assert "4.1" not in str(caught.value)
+
+
+def test_reading_and_writing_print_nothing(tmp_path, capfd):
+    import meshio
+
+    mesh = MESHES["hexahedron"]()
+    meshio.write(tmp_path / "other.vtk", smio.to_meshio(mesh))
+    capfd.readouterr()
+    back = smio.read(tmp_path / "other.vtk")  # meshio would print about point sets
+    smio.write(back, tmp_path / "m.vtu")
+    assert capfd.readouterr() == ("", "")

@@ -96,6 +96,8 @@ back as 2D. The mesh name is the file's stem unless the file stores one (Gmsh).
 
 from __future__ import annotations
 
+import contextlib
+import io
 import os
 import re
 import shutil
@@ -109,7 +111,8 @@ from .errors import InputError, MeshFileError, ParameterError, ParameterTypeErro
 from .files import atomic_output
 from .mesh import Mesh
 
-__all__ = ["EXTENSIONS", "FORMATS", "FormatWarning", "read", "write"]
+__all__ = ["EXTENSIONS", "FORMATS", "FormatWarning", "from_meshio", "read", "to_meshio",
+           "write"]
 
 
 class FormatWarning(UserWarning):
@@ -148,6 +151,44 @@ _SIZE_T = np.dtype("P")  # meshio writes Gmsh 4.1 with the native size_t
 _MAX_LISTED = 10
 
 
+@contextlib.contextmanager
+def quiet_meshio():
+    """Silence meshio's messages (it prints them to stderr) and numpy's warnings.
+
+    What matters is turned into errors or :class:`FormatWarning` by this module.
+    """
+    with warnings.catch_warnings(), contextlib.redirect_stderr(io.StringIO()):
+        warnings.simplefilter("ignore")
+        with np.errstate(all="ignore"):
+            yield
+
+
+_CONTROL = re.compile(r"[\x00-\x1f\x7f]")
+
+
+def check_set_names(mesh: Mesh) -> None:
+    """Refuse set names with control characters (tab, line breaks, ...) in every format.
+
+    XML formats would change them (attribute values are normalized), the
+    others cannot hold them; every other character is kept where the format
+    can spell it (XML formats escape ``&``, ``<``, ``>`` and ``"``) or refused
+    by the format's own check (Gmsh, Abaqus).
+    """
+    for what, sets in (("node_sets", mesh.node_sets), ("cell_sets", mesh.cell_sets),
+                       ("facet_sets", mesh.facet_sets)):
+        for set_name in sets:
+            if _CONTROL.search(set_name):
+                raise InputError("set names may not contain control characters (tabs, line "
+                                 "breaks); rename it with Mesh.with_sets",
+                                 field=f"{what}[{set_name!r}]", value=set_name)
+
+
+def _xml_name(key: str) -> str:
+    """`key` escaped for an XML attribute written verbatim (meshio's VTU writer)."""
+    return (key.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+            .replace('"', "&quot;"))
+
+
 # -- format selection ---------------------------------------------------------------
 def _supported() -> str:
     extensions = ", ".join(sorted(EXTENSIONS))
@@ -155,7 +196,13 @@ def _supported() -> str:
     return f"supported extensions: {extensions}; file_format: {names}"
 
 
-def _resolve_format(path: Path, file_format: str | None) -> str:
+def _meshio_reads(suffix: str) -> bool:
+    from meshio._helpers import extension_to_filetypes
+
+    return suffix in extension_to_filetypes
+
+
+def _resolve_format(path: Path, file_format: str | None, reading: bool = False) -> str:
     if file_format is not None:
         name = _ALIASES.get(str(file_format).lower(), str(file_format).lower())
         if name not in FORMATS:
@@ -163,6 +210,8 @@ def _resolve_format(path: Path, file_format: str | None) -> str:
                                  f"({_supported()})")
         return name
     suffix = path.suffix.lower()
+    if suffix not in EXTENSIONS and reading and _meshio_reads(suffix):
+        return "meshio"
     if suffix not in EXTENSIONS:
         raise ParameterError(f"{str(path)!r}: cannot tell the format from the extension "
                              f"{suffix or '(none)'!r} ({_supported()})")
@@ -220,6 +269,7 @@ def write(mesh: Mesh, path, file_format: str | None = None, **options) -> None:
     name = _resolve_format(path, file_format)
     import meshio
 
+    check_set_names(mesh)
     options = dict(options)
     if name in ("gmsh", "gmsh22"):
         out, entities = _to_gmsh(mesh, path, version=name)
@@ -231,16 +281,19 @@ def write(mesh: Mesh, path, file_format: str | None = None, **options) -> None:
         out = _to_vtk_like(mesh, width=3, dtype=np.uint8, native=False)
     else:
         data_format = options.setdefault("data_format", "XML")
-        if data_format != "XML":
-            raise ParameterError(
-                f"data_format: only 'XML' is supported, got {data_format!r} (the 'HDF' and "
-                "'Binary' variants write extra files, which cannot be replaced atomically)"
-            )
+        if data_format not in ("XML", "HDF"):
+            raise ParameterError(field="data_format", value=data_format,
+                                 expected="'XML' (data inline) or 'HDF' (heavy data in a .h5 "
+                                          "file beside the .xdmf)")
         _require_h5py("writing XDMF")
         out = _to_vtk_like(mesh, width=max(mesh.dim, 2), dtype=np.int32, native=True)
+        if data_format == "HDF":
+            _write_xdmf_hdf(out, path, options)
+            return
 
     with atomic_output(path) as output:
-        meshio.write(output.temp, out, file_format=_MESHIO_NAME[name], **options)
+        with quiet_meshio():
+            meshio.write(output.temp, out, file_format=_MESHIO_NAME[name], **options)
         if name == "gmsh":
             output.final = output.new_temp()
             _replace_entities(output.temp, output.final, _entities_section(entities, binary))
@@ -277,6 +330,29 @@ def _facet_rows(bits: np.ndarray, cell_type: str, path: Path) -> np.ndarray:
                             f"{cell_type!r} cells", file=str(path))
     cell, local = np.nonzero((bits[:, None] >> np.arange(facets)) & 1)
     return np.column_stack([cell, local])
+
+
+def _write_xdmf_hdf(out, path: Path, options: dict) -> None:
+    """XDMF with its heavy data in ``path.with_suffix(".h5")``: both written atomically.
+
+    meshio names the HDF5 file after the (temporary) XDMF file; it is moved to
+    its own temporary name and the XML's references are rewritten to the final
+    name before both replace their targets.
+    """
+    import meshio
+
+    h5_path = path.with_suffix(".h5")
+    with atomic_output(path) as output, atomic_output(h5_path) as h5_output:
+        written = output.temp.with_suffix(".h5")
+        try:
+            with quiet_meshio():
+                meshio.write(output.temp, out, file_format="xdmf", **options)
+            os.replace(written, h5_output.temp)
+        finally:
+            written.unlink(missing_ok=True)
+        text = output.temp.read_text(encoding="utf-8")
+        output.temp.write_text(text.replace(f">{written.name}:", f">{h5_path.name}:"),
+                               encoding="utf-8")
 
 
 def _padded(points: np.ndarray, width: int) -> np.ndarray:
@@ -316,8 +392,12 @@ def _to_vtk_like(mesh: Mesh, width: int, dtype, native: bool):
     shown = width if native else _apparent_dim(points, mesh.cell_type)
     if shown != mesh.dim:
         cell_data[_DIM_ARRAY] = [np.full(mesh.m, mesh.dim, dtype=np.int32)]
-    return meshio.Mesh(points, [(mesh.cell_type, mesh.cells)],
-                       point_data=_masks(mesh.node_sets, mesh.n, dtype), cell_data=cell_data)
+    point_data = _masks(mesh.node_sets, mesh.n, dtype)
+    if not native:  # meshio writes VTU names into the XML verbatim
+        point_data = {_xml_name(k): v for k, v in point_data.items()}
+        cell_data = {_xml_name(k): v for k, v in cell_data.items()}
+    return meshio.Mesh(points, [(mesh.cell_type, mesh.cells)], point_data=point_data,
+                       cell_data=cell_data)
 
 
 def _write_abaqus(mesh: Mesh, path: Path, options: dict) -> None:
@@ -600,19 +680,25 @@ def read(path, file_format: str | None = None) -> Mesh:
         found), or the mesh is not valid (see :class:`~stitchmesh.Mesh`).
     """
     path = Path(os.fspath(path))
-    name = _resolve_format(path, file_format)
+    name = _resolve_format(path, file_format, reading=True)
     if not path.is_file():
         raise FileNotFoundError(f"{str(path)!r}: no such file")
     import meshio
 
     if name == "abaqus":
         return _read_abaqus(path)
-    reader = {"vtu": meshio.vtu, "gmsh": meshio.gmsh, "gmsh22": meshio.gmsh,
-              "xdmf": meshio.xdmf}[name]
     if name == "xdmf":
         _require_h5py("reading XDMF")
+    if name in ("gmsh", "gmsh22"):
+        _check_msh22_tags(path)
     try:
-        data = reader.read(str(path))
+        with quiet_meshio():  # meshio's messages and numpy's warnings: the errors say enough
+            if name == "meshio":
+                data = meshio.read(str(path))
+            else:
+                reader = {"vtu": meshio.vtu, "gmsh": meshio.gmsh, "gmsh22": meshio.gmsh,
+                          "xdmf": meshio.xdmf}[name]
+                data = reader.read(str(path))
     except OSError:
         raise
     except Exception as error:  # meshio raises many kinds on malformed files
@@ -621,14 +707,116 @@ def read(path, file_format: str | None = None) -> Mesh:
             hint = (" (meshio cannot read MSH 4.1 files in which only some entities belong to "
                     "physical groups, as Gmsh writes with Mesh.SaveAll=1; save without SaveAll "
                     "or as MSH 2.2)")
-        raise MeshFileError(f"{str(path)!r}: cannot read it as {FORMATS[name]}: "
+        what = FORMATS.get(name, f"a {path.suffix} file (through meshio)")
+        if name in ("gmsh", "gmsh22"):
+            what = f"Gmsh MSH {_msh_version_of(path)}"
+        raise MeshFileError(f"{str(path)!r}: cannot read it as {what}: "
                             f"{type(error).__name__}: {error}{hint}") from error
+    return _from_data(data, name, path, path.stem)
 
+
+def from_meshio(data, name: str = "mesh") -> Mesh:
+    """A :class:`~stitchmesh.Mesh` from a ``meshio.Mesh``.
+
+    The main cells are the cells of the highest dimension (one supported type);
+    node sets come from ``point_sets`` and 0/1 ``point_data`` arrays
+    ``set:NAME``, cell sets from ``cell_sets`` (of the main cells) and 0/1
+    ``cell_data`` arrays ``set:NAME``, facet sets from ``cell_data`` bit masks
+    ``facets:NAME`` (see :func:`to_meshio`); a ``cell_sets`` entry of lower
+    dimensional cells becomes a node set (and a facet set when its cells are
+    boundary facets). The space dimension is read as for VTU files.
+
+    Raises
+    ------
+    MeshFileError
+        Naming the types found when the main cells are not of one supported type,
+        or what makes the mesh invalid.
+    """
+    return _from_data(data, "meshio", Path(name), name)
+
+
+def to_meshio(mesh: Mesh):
+    """The ``meshio.Mesh`` of `mesh`, as :func:`write` writes VTU files.
+
+    Points (n, dim) as they are, one cell block, ``point_sets`` and
+    ``cell_sets`` (meshio's own set fields, which formats such as Abaqus and
+    MED write), and the data arrays of the VTU form: 0/1 ``set:NAME`` arrays,
+    the facet bit masks ``facets:NAME`` and the integer ``subarea`` array.
+    :func:`from_meshio` reads it back as the same mesh.
+    """
+    import meshio
+
+    if not isinstance(mesh, Mesh):
+        raise ParameterTypeError(field="mesh", value=type(mesh).__name__,
+                                 expected="a stitchmesh.Mesh")
+    out = _to_vtk_like(mesh, width=mesh.dim, dtype=np.uint8, native=True)
+    return meshio.Mesh(out.points, out.cells, point_data=out.point_data,
+                       cell_data=out.cell_data,
+                       point_sets={k: np.asarray(v) for k, v in mesh.node_sets.items()},
+                       cell_sets={k: [np.asarray(v)] for k, v in mesh.cell_sets.items()})
+
+
+def _check_msh22_tags(path: Path) -> None:
+    """Refuse node tags (and element node references) below 1 in an ASCII MSH 2 file.
+
+    meshio subtracts one and indexes with the result, so tag 0 or a negative
+    tag silently becomes another node.
+    """
+    with open(path, "rb") as f:
+        head = f.read(1 << 12)
+    found = re.search(rb"\$MeshFormat[ \t]*\r?\n[ \t]*(2[0-9.]*)[ \t]+0", head)
+    if not found:
+        return  # not MSH 2 in ASCII (meshio checks binary MSH 2 node tags itself)
+    version = found.group(1).decode()
+    text = path.read_bytes()
+
+    def section(word: bytes) -> list[bytes]:
+        start = text.find(b"$" + word)
+        stop = text.find(b"$End" + word, start)
+        if start < 0 or stop < 0:
+            return []
+        return text[start:stop].splitlines()[2:]
+
+    def fail(detail):
+        return MeshFileError(f"cannot read it as Gmsh MSH {version}: {detail}", file=str(path))
+
+    for number, line in enumerate(section(b"Nodes"), start=1):
+        words = line.split()
+        try:
+            tag = int(words[0])
+        except (ValueError, IndexError):
+            raise fail(f"node entry {number}: expected a node tag and 3 coordinates, got "
+                       f"{line[:60].decode(errors='replace')!r}") from None
+        if tag < 1:
+            raise fail(f"node entry {number}: node tags must be positive, got {tag}")
+    for number, line in enumerate(section(b"Elements"), start=1):
+        words = line.split()
+        try:
+            fields = [int(w) for w in words]
+            nodes = fields[3 + fields[2]:]
+        except (ValueError, IndexError):
+            raise fail(f"element entry {number}: expected integers, got "
+                       f"{line[:60].decode(errors='replace')!r}") from None
+        if nodes and min(nodes) < 1:
+            raise fail(f"element {fields[0]}: node tags must be positive, got {min(nodes)}")
+
+
+def _msh_version_of(path: Path) -> str:
+    try:
+        with open(path, "rb") as f:
+            head = f.read(1 << 12)
+    except OSError:
+        return "4.1"
+    found = re.search(rb"\$MeshFormat[ \t]*\r?\n[ \t]*([0-9.]+)", head)
+    return found.group(1).decode() if found else "4.1"
+
+
+def _from_data(data, name: str, path: Path, mesh_name: str) -> Mesh:
+    """The Mesh of what meshio read from `path` in the format `name`."""
     main = _main_blocks(data.cells, path)
     cell_type = data.cells[main[0]].type
     cells = np.concatenate([np.asarray(data.cells[k].data) for k in main])
     offsets = np.cumsum([0] + [len(data.cells[k]) for k in main])
-    mesh_name = path.stem
     dim = None
     renumber = None
     node_sets: dict[str, np.ndarray] = {}
@@ -654,7 +842,18 @@ def read(path, file_format: str | None = None) -> Mesh:
                   for k in helpers if per_block[k] is not None and len(per_block[k])]
         return np.concatenate(pieces) if pieces else np.empty(0, dtype=np.intp)
 
-    if name in ("vtu", "xdmf"):
+    if name in ("vtu", "xdmf", "meshio"):
+        for key, values in (getattr(data, "point_sets", None) or {}).items():
+            node_sets[key] = np.asarray(values, dtype=np.intp).ravel()
+        for key, per_block in (getattr(data, "cell_sets", None) or {}).items():
+            per_block = list(per_block) + [None] * (len(data.cells) - len(per_block))
+            members = gather(per_block, main)
+            if members.size or not helpers:
+                cell_sets[key] = members
+            else:
+                node_sets[key] = np.unique(helper_nodes(per_block))
+                if data.cells[main[0]].dim >= 2:
+                    facet_groups[key] = helper_rows(per_block)
         for key, values in data.point_data.items():
             if key.startswith(_SET_PREFIX) and len(key) > len(_SET_PREFIX):
                 node_sets[key[len(_SET_PREFIX):]] = np.flatnonzero(np.asarray(values).ravel())
