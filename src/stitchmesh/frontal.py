@@ -71,10 +71,12 @@ by degree; ``"nearest"`` (meshes only), by the number of the nearest numbered
 neighbour (in space; the smallest number on ties), then by degree."""
 
 PATTERN_MAX_FRONTS = 64
-"""Default number of start nodes per component tried by :func:`renumber_pattern`."""
+"""Default number of start nodes per component tried by
+:func:`stitchmesh.renumber.renumber_pattern`."""
 
 PATTERN_FINALISTS = 16
-"""Default number of best finished candidates that :func:`renumber_pattern` refines."""
+"""Default number of best finished candidates that
+:func:`stitchmesh.renumber.renumber_pattern` refines."""
 
 REFINE_SWEEPS = 40
 """Default number of midpoint sweeps applied to each finalist of a pattern."""
@@ -83,7 +85,8 @@ MESH_ORDERS = ("nearest", "cm", "found")
 """The orders each initial front is run with by the default method on a mesh."""
 
 MESH_FINALISTS = 1
-"""Default number of best finished candidates that :func:`renumber` refines (candidates
+"""Default number of best finished candidates that :func:`stitchmesh.renumber.renumber`
+refines (candidates
 are abandoned as soon as they cannot beat the best one, so only it is sure to finish)."""
 
 MESH_REFINE_SWEEPS = 40
@@ -120,7 +123,18 @@ class SearchOptions:
 
 
 def search_options(method, graph_mode, order, reverse, peripheral, refine, finalists,
-             order_fronts=None) -> SearchOptions:
+                   order_fronts=None) -> SearchOptions:
+    """The options of a search: the method's defaults, with every argument that is not
+    None in their place (the tuning arguments of :func:`stitchmesh.renumber.renumber`).
+
+    `graph_mode` is True for a pattern without elements. `peripheral` switches the
+    extra start nodes and the RCM candidate together.
+
+    Raises
+    ------
+    ParameterError
+        On an unknown method or order, or a bad `refine` or `finalists`.
+    """
     if method not in METHODS:
         raise ParameterError(f"method: expected one of {list(METHODS)}, got {method!r}")
     if method == "paper":
@@ -130,8 +144,9 @@ def search_options(method, graph_mode, order, reverse, peripheral, refine, final
     else:
         # Ties in bandwidth are not run to the end to compare profiles: a tie (the other
         # end face of a box) costs a whole run.
-        defaults = SearchOptions(MESH_ORDERS, True, True, MESH_REFINE_SWEEPS, MESH_FINALISTS, True,
-                            profile_ties=False, rcm=True, patience=MESH_REFINE_PATIENCE)
+        defaults = SearchOptions(MESH_ORDERS, True, True, MESH_REFINE_SWEEPS, MESH_FINALISTS,
+                                 True, profile_ties=False, rcm=True,
+                                 patience=MESH_REFINE_PATIENCE)
     if order is not None:
         orders = (order,) if isinstance(order, str) else tuple(order)
         allowed = [o for o in ORDERS if not (graph_mode and o == "nearest")]
@@ -143,7 +158,7 @@ def search_options(method, graph_mode, order, reverse, peripheral, refine, final
     if reverse is not None:
         defaults.reverse = bool(reverse)
     if peripheral is not None:
-        defaults.peripheral = bool(peripheral)
+        defaults.peripheral = defaults.rcm = bool(peripheral)
     if order_fronts is not None:
         defaults.order_fronts = bool(order_fronts)
     for name, value in (("refine", refine), ("finalists", finalists)):
