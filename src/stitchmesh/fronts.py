@@ -40,11 +40,11 @@ from scipy.sparse.csgraph import breadth_first_order
 from .errors import ParameterError
 from .mesh import Mesh
 from .topology import (
-    _float_pattern,
-    _unit_pattern,
+    float_pattern,
     node_adjacency,
     pattern_components,
     shape_hierarchy,
+    unit_pattern,
 )
 
 __all__ = [
@@ -367,7 +367,7 @@ def _levels(graph: sp.csr_matrix, root: int) -> tuple[np.ndarray, np.ndarray]:
     """
     # The pattern is symmetric: following out-edges is the undirected traversal, and
     # spares scipy a transposition.
-    order, parents = breadth_first_order(_float_pattern(graph), root, directed=True,
+    order, parents = breadth_first_order(float_pattern(graph), root, directed=True,
                                          return_predecessors=True)
     position = np.empty(graph.shape[0], dtype=np.intp)
     position[order] = np.arange(len(order))
@@ -433,7 +433,7 @@ def _check_pattern(adjacency) -> sp.csr_matrix:
     graph = sp.csr_matrix(adjacency)
     if graph.shape[0] != graph.shape[1]:
         raise ParameterError(f"adjacency: expected a square matrix, got shape {graph.shape}")
-    graph = _unit_pattern(sp.csr_matrix(
+    graph = unit_pattern(sp.csr_matrix(
         (np.ones(graph.nnz, dtype=np.int8), graph.indices, graph.indptr), shape=graph.shape))
     mirror = graph.T.tocsr()
     if not (np.array_equal(graph.indptr, mirror.indptr)

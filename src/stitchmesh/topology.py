@@ -63,12 +63,14 @@ __all__ = [
     "facet_keys",
     "feature_edges",
     "find_boundary_facets",
+    "float_pattern",
     "node_adjacency",
     "node_cell_incidence",
     "node_occurrences",
     "shape_hierarchy",
     "side_surfaces",
     "symmetric_pattern",
+    "unit_pattern",
     "vertices",
 ]
 
@@ -277,10 +279,10 @@ def pattern_components(graph: sp.csr_matrix) -> tuple[int, np.ndarray]:
     The strong components of a symmetric graph are its components, and need
     no transpose.
     """
-    return connected_components(_float_pattern(graph), directed=True, connection="strong")
+    return connected_components(float_pattern(graph), directed=True, connection="strong")
 
 
-def _float_pattern(graph: sp.csr_matrix) -> sp.csr_matrix:
+def float_pattern(graph: sp.csr_matrix) -> sp.csr_matrix:
     """`graph`'s pattern with float64 values for scipy's csgraph, without a copy.
 
     csgraph converts the values to float64 first (8 bytes per entry, 0.2 s for
@@ -291,7 +293,7 @@ def _float_pattern(graph: sp.csr_matrix) -> sp.csr_matrix:
     return sp.csr_matrix((ones, graph.indices, graph.indptr), shape=graph.shape, copy=False)
 
 
-def _unit_pattern(matrix: sp.csr_matrix) -> sp.csr_matrix:
+def unit_pattern(matrix: sp.csr_matrix) -> sp.csr_matrix:
     """`matrix` (square CSR) as unit int8 entries, canonical, without its diagonal."""
     matrix.sum_duplicates()  # sorts the indices too
     n = matrix.shape[0]
@@ -333,7 +335,7 @@ def symmetric_pattern(matrix) -> sp.csr_matrix:
         (np.ones(pattern.nnz, dtype=np.int8), pattern.indices, pattern.indptr),
         shape=pattern.shape,
     )
-    return _unit_pattern((pattern + pattern.T).tocsr())
+    return unit_pattern((pattern + pattern.T).tocsr())
 
 
 # -- points: vertices and corners ------------------------------------------------------
