@@ -90,3 +90,19 @@ def test_a_resolution_too_large_is_refused_before_rendering(tmp_path):
         with pytest.raises(ParameterError, match="dpi"):
             save_figure(figure, tmp_path / "x.png", dpi=dpi)
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("solver", ["banded", "sparse", "auto"])
+def test_a_solve_that_cannot_fit_is_refused_with_the_estimate(monkeypatch, solver):
+    import scipy.sparse as sp
+
+    from stitchmesh.fem.solvers import solve_system
+
+    matrix = sp.diags([-np.ones(999), 4 * np.ones(1000), -np.ones(999)], [-1, 0, 1]).tocsr()
+    monkeypatch.setenv("STITCHMESH_MEMORY_LIMIT", "1000")
+    with pytest.raises(ResourceError, match="more than the limit of 1 kB") as caught:
+        solve_system(matrix, np.ones(1000), solver)
+    assert caught.value.field == "solver" and caught.value.estimate > 1000
+    monkeypatch.delenv("STITCHMESH_MEMORY_LIMIT")
+    x, _ = solve_system(matrix, np.ones(1000), solver)
+    assert np.allclose(matrix @ x, 1.0)

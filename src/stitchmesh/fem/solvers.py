@@ -48,7 +48,7 @@ import scipy.linalg as la
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from ..errors import InputError, ParameterError, SingularSystemError
+from ..errors import InputError, ParameterError, ResourceError, SingularSystemError
 from ..tolerances import AMG_RELATIVE_RESIDUAL, SINGULAR_PIVOT_RELATIVE
 
 __all__ = [
@@ -729,6 +729,24 @@ def choose_solver(dofs: int, half_bandwidth: int, nnz: int, dim: int = 3,
     return Choice(best.solver, reason, estimates, available)
 
 
+def refuse_if_too_big(solver: str, estimates) -> None:
+    """Raise :class:`~stitchmesh.errors.ResourceError` before solving if `solver`'s
+    estimated memory exceeds :func:`stitchmesh.limits.memory_limit`, naming a solver
+    that fits, if one does."""
+    from ..limits import format_bytes, memory_limit
+
+    chosen = next(e for e in estimates if e.solver == solver)
+    limit = memory_limit()
+    if chosen.bytes <= limit:
+        return
+    fits = [e.solver for e in estimates if e.installed and e.bytes <= limit]
+    hint = (f"; --solver {fits[0]} needs less" if fits else
+            "; no solver fits: a coarser mesh, or a machine with more memory")
+    raise ResourceError(f"the {solver} solver needs about {format_bytes(chosen.bytes)} of "
+                        f"memory, more than the limit of {format_bytes(limit)}{hint}",
+                        field="solver", estimate=chosen.bytes, limit=limit)
+
+
 def solve_system(matrix, rhs, solver: str = "auto", *, points=None, free=None,
                  dofs_per_node: int = 1) -> tuple[np.ndarray, SolverReport]:
     """Solve with the solver named `solver` (one of :data:`SOLVERS`).
@@ -756,13 +774,15 @@ def solve_system(matrix, rhs, solver: str = "auto", *, points=None, free=None,
     """
     if solver not in SOLVERS:
         raise ParameterError(f"solver: expected one of {list(SOLVERS)}, got {solver!r}")
-    if solver != "auto":
-        x, report = _run(solver, matrix, rhs, points, free, dofs_per_node)
-        return x, replace(report, requested=solver)
     matrix = _square(matrix)
     dim = 3 if points is None else np.shape(points)[1]
-    choice = choose_solver(matrix.shape[0], matrix_half_bandwidth(matrix), matrix.nnz, dim,
-                           dofs_per_node)
+    size = (matrix.shape[0], matrix_half_bandwidth(matrix), matrix.nnz, dim, dofs_per_node)
+    if solver != "auto":
+        refuse_if_too_big(solver, estimate_costs(*size))
+        x, report = _run(solver, matrix, rhs, points, free, dofs_per_node)
+        return x, replace(report, requested=solver)
+    choice = choose_solver(*size)
+    refuse_if_too_big(choice.solver, choice.estimates)
     reason = choice.reason
     try:
         x, report = _run(choice.solver, matrix, rhs, points, free, dofs_per_node)
