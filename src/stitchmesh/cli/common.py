@@ -46,13 +46,12 @@ class _Null:
 def _bar(desc: str, total: int | None, stream, unit: str):
     from tqdm import tqdm
 
-    if total is not None:
-        with tqdm(total=total, desc=desc, delay=DELAY, leave=False, file=stream,
-                  unit=unit, dynamic_ncols=True) as bar:
-            yield bar
-        return
-    bar = tqdm(total=None, desc=desc, delay=DELAY, leave=False, file=stream,
-               bar_format="{desc}: {elapsed}", dynamic_ncols=True)
+    if total is not None:  # refreshed below too: one long step still shows its time
+        bar = tqdm(total=total, desc=desc, delay=DELAY, leave=False, file=stream,
+                   unit=unit, dynamic_ncols=True)
+    else:
+        bar = tqdm(total=None, desc=desc, delay=DELAY, leave=False, file=stream,
+                   bar_format="{desc}: {elapsed}", dynamic_ncols=True)
     stop = threading.Event()
 
     def refresh():
@@ -65,7 +64,7 @@ def _bar(desc: str, total: int | None, stream, unit: str):
     thread = threading.Thread(target=refresh, daemon=True)
     thread.start()
     try:
-        yield _Null()
+        yield bar if total is not None else _Null()
     finally:
         stop.set()
         thread.join()
