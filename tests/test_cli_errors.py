@@ -317,3 +317,16 @@ def test_a_solve_too_large_for_the_memory_is_refused_with_the_estimate(tmp_path,
     line = assert_clean_error(status, err, match="plate.toml: solver: the banded solver needs")
     assert "more than the limit of 100 kB" in line
     assert sorted(p.name for p in tmp_path.iterdir()) == ["plate.toml"]
+
+
+@pytest.mark.parametrize("tail, words", [
+    ("1, 1, 2, 3, 99999999999999999999\n", "out of range"),
+    ("1, 1, 2, 3, 4\n*NSET, NSET=a, GENERATE\n1, 999999999999999, 1\n", "more than the limit"),
+])
+def test_an_abaqus_file_with_huge_numbers_is_refused(tmp_path, tail, words):
+    (tmp_path / "m.inp").write_text("*NODE\n1, 0, 0\n2, 1, 0\n3, 1, 1\n4, 0, 1\n"
+                                    "*ELEMENT, TYPE=CPS4\n" + tail)
+    start = time.monotonic()
+    status, _, err = run_cli("info", "m.inp", cwd=tmp_path)
+    assert_clean_error(status, err, match=words)
+    assert time.monotonic() - start < 30

@@ -57,6 +57,7 @@ import numpy as np
 
 from .cells import CELL_TYPES, cell_type_info
 from .errors import InputError, MeshFileError
+from .limits import check_memory
 
 __all__ = ["DEFAULT_ELEMENTS", "ELEMENTS", "read_inp", "write_inp"]
 
@@ -252,6 +253,18 @@ def write_inp(mesh, stream, element_type: str | None = None, plane: str | None =
 
 
 # -- reading ------------------------------------------------------------------------
+_LARGEST_NUMBER = 2**62
+"""Node and element numbers beyond this do not fit the int64 arrays they are read into."""
+
+
+def _number(word: str) -> int:
+    """A node or element number, or a ValueError naming it if it is out of range."""
+    number = int(word)
+    if abs(number) > _LARGEST_NUMBER:
+        raise ValueError(f"the number {word} is out of range")
+    return number
+
+
 def _parameters(line: str, path) -> tuple[str, dict[str, str | None]]:
     words = [w.strip() for w in line[1:].split(",")]
     options = {}
@@ -327,15 +340,15 @@ def read_inp(path):
         words = [w.strip() for w in line.split(",") if w.strip()]
         try:
             if keyword == "NODE":
-                node_ids.append(int(words[0]))
+                node_ids.append(_number(words[0]))
                 coords.append([float(w) for w in words[1:]])
             elif keyword == "ELEMENT":
-                numbers = [int(w) for w in words]
+                numbers = [_number(w) for w in words]
                 cell_type = blocks[-1][0]
                 need = cell_type_info(cell_type).nodes_per_cell + 1
                 while len(numbers) < need and k < len(lines) and \
                         not lines[k].lstrip().startswith("*"):
-                    numbers += [int(w) for w in lines[k].split(",") if w.strip()]
+                    numbers += [_number(w) for w in lines[k].split(",") if w.strip()]
                     k += 1
                 if len(numbers) != need:
                     raise fail(k, f"expected {need} numbers (element and nodes) for "
@@ -351,10 +364,13 @@ def read_inp(path):
                     raise fail(start, f"*{keyword} without a {keyword}= name")
                 entries = raw.setdefault(name, [])
                 if "GENERATE" in options:
-                    first, last, *step = (int(w) for w in words)
-                    entries += list(range(first, last + 1, step[0] if step else 1))
+                    first, last, *step = (_number(w) for w in words)
+                    numbers = range(first, last + 1, step[0] if step else 1)
+                    check_memory(64 * len(numbers), f"*{keyword} GENERATE of {len(numbers):,} "
+                                                    "numbers")
+                    entries += list(numbers)
                 else:
-                    entries += [int(w) if re.fullmatch(r"[+-]?\d+", w) else w for w in words]
+                    entries += [_number(w) if re.fullmatch(r"[+-]?\d+", w) else w for w in words]
             elif keyword == "SURFACE":
                 name = options.get("NAME")
                 kind = (options.get("TYPE") or "ELEMENT").upper()
