@@ -3,6 +3,8 @@
 Each test checks counts, sets and numbering as the client itself sees them.
 """
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -78,3 +80,69 @@ def test_gmsh_files_survive_a_meshio_round_trip(tmp_path, file_format):
     np.testing.assert_array_equal(back.points, mesh.points)
     assert {k: v.tolist() for k, v in back.facet_sets.items()} == {
         k: v.tolist() for k, v in mesh.facet_sets.items()}
+
+
+@pytest.mark.parametrize("make", [
+    lambda: _two_boxes(),
+    lambda: sm.box(divisions=(2, 2, 1), order=2),
+    lambda: sm.notched_rectangle(2.0, 1.0, (0.3, 0.2), (4, 3, 3), order=2, serendipity=True),
+], ids=["hexahedron", "hexahedron27", "quad8"])
+def test_scikit_fem_boundaries_are_the_facet_sets(make):
+    pytest.importorskip("skfem")
+    from stitchmesh.fem.interop import to_skfem
+
+    mesh = make()
+    converted = to_skfem(mesh)
+    assert set(converted.boundaries) == set(mesh.facet_sets)
+    on_boundary = set(np.asarray(converted.boundary_facets()).tolist())
+    corners = 4 if mesh.cell_type.startswith("hex") else 2
+    for name, rows in mesh.facet_sets.items():
+        found = np.asarray(converted.boundaries[name])
+        assert set(found.tolist()) <= on_boundary and len(found) == len(rows)
+        theirs = converted.p[:, converted.facets[:, found]].mean(axis=1).T
+        ours = mesh.points[facet_nodes(mesh.cells, mesh.cell_type, rows)[:, :corners]].mean(1)
+        np.testing.assert_allclose(theirs, ours, atol=1e-12)
+
+
+def test_vtk_reads_results_with_component_names(tmp_path):
+    vtk = pytest.importorskip("vtk")
+    from stitchmesh.cli import main
+
+    model = Path(__file__).parents[1] / "examples" / "plate_hole_tension.toml"
+    assert main(["solve", str(model), "-o", str(tmp_path / "r.vtu"), "--quiet"]) == 0
+    reader = vtk.vtkXMLUnstructuredGridReader()
+    reader.SetFileName(str(tmp_path / "r.vtu"))
+    reader.Update()
+    grid = reader.GetOutput()
+    stress = grid.GetPointData().GetArray("stress")
+    assert grid.GetNumberOfPoints() == 153 and grid.GetNumberOfCells() == 128
+    assert [stress.GetComponentName(k) for k in range(6)] == ["xx", "yy", "zz", "xy", "yz",
+                                                              "xz"]
+    cells = grid.GetCellData()
+    assert cells.GetArray("subarea").GetRange() == (1.0, 1.0)
+    back = smio.read(tmp_path / "r.vtu")
+    assert set(back.facet_sets) == {"bottom", "right", "notch", "left", "top"}
+
+
+def test_solve_writes_xdmf_that_meshio_and_h5py_clients_read(tmp_path):
+    import meshio
+
+    from stitchmesh.cli import main
+
+    model = Path(__file__).parents[1] / "examples" / "plate_hole_tension.toml"
+    assert main(["solve", str(model), "-o", str(tmp_path / "r.xdmf"), "--quiet"]) == 0
+    data = meshio.read(tmp_path / "r.xdmf")
+    assert len(data.points) == 153 and data.point_data["stress"].shape == (153, 6)
+    np.testing.assert_array_equal(data.point_data["stress_xy"], data.point_data["stress"][:, 3])
+    assert smio.read(tmp_path / "r.xdmf").n == 153
+
+
+def test_global_options_anywhere(tmp_path, capsys):
+    from stitchmesh.cli import main
+
+    mesh = tmp_path / "m.vtu"
+    smio.write(sm.box(divisions=(2, 2, 2)), mesh)
+    assert main(["info", str(mesh), "--quiet", "--json"]) == 0
+    assert '"n": 27' in capsys.readouterr().out
+    with pytest.raises(FileNotFoundError):  # --debug after the subcommand shows the error
+        main(["info", str(tmp_path / "missing.vtu"), "--debug"])

@@ -107,7 +107,13 @@ from pathlib import Path
 import numpy as np
 
 from .cells import CELL_TYPES
-from .errors import InputError, MeshFileError, ParameterError, ParameterTypeError
+from .errors import (
+    InputError,
+    MeshFileError,
+    OutputPathError,
+    ParameterError,
+    ParameterTypeError,
+)
 from .files import atomic_output
 from .mesh import Mesh
 
@@ -330,6 +336,78 @@ def _facet_rows(bits: np.ndarray, cell_type: str, path: Path) -> np.ndarray:
                             f"{cell_type!r} cells", file=str(path))
     cell, local = np.nonzero((bits[:, None] >> np.arange(facets)) & 1)
     return np.column_stack([cell, local])
+
+
+RESULT_FORMATS = {".vtu": "vtu", ".xdmf": "xdmf", ".xmf": "xdmf"}
+"""The formats of result files (:func:`write_results`) by extension."""
+
+
+def write_results(mesh: Mesh, path, point_data=None, cell_data=None,
+                  component_names=None) -> None:
+    """Write `mesh` with result arrays as VTU or XDMF (by the extension), atomically.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    path : str or os.PathLike
+        ``.vtu`` (ParaView, VTK) or ``.xdmf``/``.xmf`` (inline XML data).
+    point_data : dict of str to (n,) or (n, k) array, optional
+    cell_data : dict of str to (m,) or (m, k) array, optional
+    component_names : dict of str to sequence of str, optional
+        Names of the components of a point data array (e.g. ``"stress"``:
+        ``["xx", "yy", ...]``), written as VTK's ``ComponentName`` attributes in
+        VTU files (ParaView shows them); XDMF has no such field and also gets
+        one scalar array per component, ``stress_xx`` etc.
+
+    The mesh's node, cell and facet sets and the ``subarea`` array are written
+    as :func:`write` writes them, so :func:`read` reads the file as the mesh.
+    """
+    import meshio
+
+    path = Path(os.fspath(path))
+    name = RESULT_FORMATS.get(path.suffix.lower())
+    if name is None:
+        raise OutputPathError(f"results are written as {', '.join(RESULT_FORMATS)}, got the "
+                              f"extension {path.suffix or '(none)'!r}", file=str(path),
+                              value=str(path))
+    check_set_names(mesh)
+    if name == "xdmf":
+        _require_h5py("writing XDMF")
+    base = _to_vtk_like(mesh, width=3 if name == "vtu" else max(mesh.dim, 2),
+                        dtype=np.uint8 if name == "vtu" else np.int32, native=name == "xdmf")
+    extra = dict(point_data or {})
+    names = dict(component_names or {})
+    if name == "xdmf":
+        for key, labels in names.items():
+            values = np.asarray(extra[key])
+            extra.update({f"{key}_{label}": values[:, k] for k, label in enumerate(labels)})
+    rename = _xml_name if name == "vtu" else (lambda k: k)
+    out = meshio.Mesh(base.points, base.cells,
+                      point_data={**base.point_data, **{rename(k): v for k, v in extra.items()}},
+                      cell_data={**base.cell_data, **{rename(k): [np.asarray(v)] for k, v in
+                                                      (cell_data or {}).items()}})
+    with atomic_output(path) as output:
+        with quiet_meshio():
+            meshio.write(output.temp, out, file_format=name, **(
+                {"data_format": "XML"} if name == "xdmf" else {}))
+        if name == "vtu" and names:
+            output.final = output.new_temp()
+            _name_components(output.temp, output.final,
+                             {rename(k): v for k, v in names.items()})
+
+
+def _name_components(source: Path, target: Path, names: dict[str, list[str]]) -> None:
+    """Copy a VTU file, adding ``ComponentName<k>`` attributes to the named arrays."""
+    data = source.read_bytes()
+    for key, labels in names.items():
+        tag = f'Name="{key}"'.encode()
+        start = data.find(tag)
+        if start < 0:
+            continue
+        attributes = "".join(f' ComponentName{k}="{_xml_name(label)}"'
+                             for k, label in enumerate(labels)).encode()
+        data = data[:start + len(tag)] + attributes + data[start + len(tag):]
+    target.write_bytes(data)
 
 
 def _write_xdmf_hdf(out, path: Path, options: dict) -> None:

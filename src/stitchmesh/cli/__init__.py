@@ -121,13 +121,25 @@ def _quiet_stdout() -> None:
         pass
 
 
+GLOBAL_OPTIONS = ("--debug", "-q", "--quiet")
+"""Options of the command itself, accepted anywhere on the command line."""
+
+
+def global_options_first(argv: list[str]) -> list[str]:
+    """`argv` with the :data:`GLOBAL_OPTIONS` moved before the subcommand (up to ``--``)."""
+    argv = list(argv)
+    end = argv.index("--") if "--" in argv else len(argv)
+    found = [a for a in argv[:end] if a in GLOBAL_OPTIONS]
+    return found + [a for a in argv[:end] if a not in GLOBAL_OPTIONS] + argv[end:]
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line with `argv` (default ``sys.argv[1:]``); return the exit status."""
     from ..files import remove_temporaries
 
     parser = build_parser()
     try:
-        args = parser.parse_args(argv)
+        args = parser.parse_args(global_options_first(sys.argv[1:] if argv is None else argv))
     except SystemExit as exit_:
         return int(exit_.code or 0)
     command = f"stitchmesh {args.command}"

@@ -36,7 +36,7 @@ def add_parser(subparsers) -> None:
     )
     parser.add_argument("model", type=Path, metavar="MODEL.toml", help="the model file")
     parser.add_argument("-o", "--output", type=Path, required=True, metavar="RESULT.vtu",
-                        help="the result file (.vtu, for ParaView)")
+                        help="the result file (.vtu or .xdmf, for ParaView)")
     parser.add_argument("--solver", choices=SOLVERS, default="auto",
                         help="auto (default: by estimated time and memory), banded Cholesky, "
                              "sparse (SuperLU), pardiso or amg (extra stitchmesh[solvers])")
@@ -55,9 +55,10 @@ def add_parser(subparsers) -> None:
 
 def _check_output(path: Path, model: Path) -> None:
     from ..files import check_outputs
+    from ..io import RESULT_FORMATS
 
-    if path.suffix.lower() != ".vtu":
-        raise OutputPathError(f"results are written as .vtu, got the "
+    if path.suffix.lower() not in RESULT_FORMATS:
+        raise OutputPathError(f"results are written as {', '.join(RESULT_FORMATS)}, got the "
                               f"extension {path.suffix or '(none)'!r}",
                               field="-o", value=str(path), file=str(path))
     check_outputs({"-o": path}, inputs=[model])

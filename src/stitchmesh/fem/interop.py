@@ -128,8 +128,9 @@ def to_skfem(mesh: Mesh):
     Linear meshes keep their node and cell numbers. Meshes with mid nodes
     become quadratic scikit-fem meshes (serendipity ones completed with their
     face and cell centres, see the module notes), numbered by scikit-fem;
-    cell numbers are kept. Cell sets become scikit-fem ``subdomains``; node
-    sets have no counterpart there and are left out.
+    cell numbers are kept. Cell sets become scikit-fem ``subdomains``, facet
+    sets its ``boundaries`` (indices into ``facets``); node sets have no
+    counterpart there and are left out.
     """
     skfem = _skfem()
     if mesh.cell_type not in _CLASSES or mesh.dim != cell_type_info(mesh.cell_type).dim:
@@ -145,7 +146,30 @@ def to_skfem(mesh: Mesh):
     if mesh.cell_sets:
         converted = converted.with_subdomains(
             {name: np.asarray(c, dtype=np.int64) for name, c in mesh.cell_sets.items()})
+    if mesh.facet_sets:
+        converted = converted.with_boundaries(_skfem_boundaries(mesh, converted, cells))
     return converted
+
+
+def _skfem_boundaries(mesh: Mesh, converted, cells: np.ndarray) -> dict[str, np.ndarray]:
+    """The facet sets as indices into scikit-fem's ``facets`` (its ``boundaries``)."""
+    from ..cells import facet_nodes
+    from ..topology import facet_keys
+
+    t = np.asarray(converted.t).T  # (m, corners) in scikit-fem's vertex numbers
+    vertex = np.full(int(cells.max()) + 1, -1, dtype=np.int64)
+    vertex[cells[:, :t.shape[1]]] = t  # the first columns of the permuted cells are corners
+    corners = cell_type_info(mesh.cell_type).facet_corners
+    count = int(t.max()) + 1
+    keys = facet_keys(np.asarray(converted.facets).T, count)
+    order = np.argsort(keys, kind="stable")
+    out = {}
+    for name, rows in mesh.facet_sets.items():
+        ours = vertex[facet_nodes(mesh.cells, mesh.cell_type, rows)[:, :corners]]
+        wanted = facet_keys(ours, count)
+        where = order[np.searchsorted(keys, wanted, sorter=order)]
+        out[name] = where.astype(np.int64)
+    return out
 
 
 def skfem_dofs(mesh: Mesh, basis) -> np.ndarray:

@@ -17,7 +17,6 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import OutputPathError
-from ..files import atomic_output
 from .analysis import Solution
 
 __all__ = ["cell_data", "point_data", "write_solution"]
@@ -53,40 +52,27 @@ def cell_data(solution: Solution) -> dict[str, np.ndarray]:
     return {"error_estimate": np.asarray(solution.estimate.cell_errors, dtype=float)}
 
 
-def _masks(sets, size: int) -> dict[str, np.ndarray]:
-    out = {}
-    for name, members in sets.items():
-        mask = np.zeros(size, dtype=np.uint8)
-        mask[members] = 1
-        out[f"set:{name}"] = mask
-    return out
-
-
 def write_solution(solution: Solution, path) -> None:
-    """Write `solution` and its mesh to the ``.vtu`` file `path`, atomically.
+    """Write `solution` and its mesh to `path`, a ``.vtu`` or ``.xdmf`` file, atomically.
 
-    The data goes to a temporary file in the same directory, which then
-    replaces `path`; on any failure `path` is left as it was. A replaced file
-    keeps its permission bits.
+    Through :func:`stitchmesh.io.write_results`: the mesh's sets as
+    :func:`stitchmesh.io.write` writes them, the result arrays, and the names
+    of the stress components (:data:`~stitchmesh.fem.VOIGT`). The data goes
+    to a temporary file in the same directory, which then replaces `path`; on
+    any failure `path` is left as it was.
 
     Raises
     ------
-    ValueError
-        If `path` does not end in ``.vtu`` or its directory does not exist.
+    OutputPathError
+        If `path` does not end in ``.vtu`` or ``.xdmf`` or its directory does
+        not exist.
     """
-    import meshio
+    from ..io import write_results
+    from .recovery import VOIGT
 
     path = Path(os.fspath(path))
-    if path.suffix.lower() != ".vtu":
-        raise OutputPathError(f"{str(path)!r}: results are written as .vtu, got the extension "
-                              f"{path.suffix or '(none)'!r}")
     directory = path.parent if str(path.parent) else Path(".")
     if not directory.is_dir():
         raise OutputPathError(f"{str(path)!r}: the directory {str(directory)!r} does not exist")
-    mesh = solution.mesh
-    data = {**_masks(mesh.node_sets, mesh.n), **point_data(solution)}
-    cells = {**_masks(mesh.cell_sets, mesh.m), **cell_data(solution)}
-    out = meshio.Mesh(_padded(mesh.points), [(mesh.cell_type, np.asarray(mesh.cells))],
-                      point_data=data, cell_data={key: [value] for key, value in cells.items()})
-    with atomic_output(path) as output:
-        meshio.write(output.temp, out, file_format="vtu")
+    names = {"stress": list(VOIGT)} if solution.kind == "elasticity" else {}
+    write_results(solution.mesh, path, point_data(solution), cell_data(solution), names)
