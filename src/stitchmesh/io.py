@@ -20,17 +20,17 @@ format       extensions         what it keeps besides points and cells
                                 each node set a group of ``vertex`` elements; the
                                 mesh name. Overlapping and empty sets are kept.
 ``gmsh22``   (``.msh``)         Gmsh 2.2, chosen with ``file_format="gmsh22"``. The
-                                same groups as 4.1; an element that is in several
-                                groups is stored once per group, as Gmsh itself does.
+                                same groups as 4.1, each element once, with its
+                                first cell set (overlaps: a FormatWarning).
 ``abaqus``   ``.inp``           ``*NSET``, ``*ELSET`` and ``*SURFACE`` (facet sets as
                                 element faces), plus ``NALL`` and ``EALL``; empty
                                 sets are not written (with a warning). Written and
                                 read by :mod:`stitchmesh.abaqus` so that CalculiX
                                 runs the file unchanged. The dimension is native.
-``xdmf``     ``.xdmf``,         XDMF 3 with the data inline in the XML file (a single
-             ``.xmf``           file; the HDF5 variant is refused because it writes a
-                                second file). Sets as for ``vtu``. meshio needs
-                                ``h5py`` to be importable even for this variant.
+``xdmf``     ``.xdmf``,         XDMF 3 with the data inline in the XML file, or with
+             ``.xmf``           ``data_format="HDF"`` in a ``.h5`` file beside it
+                                (both atomic). Sets as for ``vtu``. meshio needs
+                                ``h5py`` even for the XML variant.
 ===========  =================  =========================================================
 
 Gmsh 4.1 or 2.2
@@ -57,10 +57,16 @@ Details of the Gmsh files
   (64,000 hexahedra: 4 s to write, 10 s to read, against 0.2 s and 0.1 s).
 * meshio cannot read MSH 4.1 files in which only some entities belong to
   physical groups (Gmsh's ``Mesh.SaveAll=1``); the error says so.
-* Gmsh 2.2 has one physical tag per element: a cell is written once in the
-  domain group and once more for every cell set that holds it; on reading,
-  identical cells are merged into the first one. A mesh with two identical cells
+* Gmsh 2.2 has one physical tag per element: each cell is written once, with
+  its first cell set (or the domain group). A mesh with two identical cells
   cannot be written in 2.2 (``ValueError``).
+* Facet sets are physical groups of boundary elements of dimension d - 1; the
+  groups come in the order cell sets, facet sets, node sets, domain group.
+
+Facet sets in VTU and XDMF are cell arrays ``facets:NAME`` (bit k set when
+local facet k of the cell is in the set); an integer cell array ``subarea``
+numbers each cell's first cell set from 1. docs/io.md has the details and the
+table of the clients tested on these files.
 
 Cells with mid nodes
 --------------------
