@@ -208,9 +208,9 @@ def plane_by_plane(divisions) -> tuple[int, int]:
 def composition(size: int, count: int = 2):
     from stitchmesh.stitch import stitch
 
-    mesh = box((0, 0, 0), (size, size, size), (size, size, size), name="box 0")
+    mesh = box((size, size, size), (size, size, size), origin=(0, 0, 0), name="box 0")
     for k in range(1, count):
-        mesh = stitch(mesh, box((k * size, 0, 0), (size, size, size), (size, size, size),
+        mesh = stitch(mesh, box((size, size, size), (size, size, size), origin=(k * size, 0, 0),
                                 name=f"box {k}"))
     return mesh
 

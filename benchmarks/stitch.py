@@ -76,16 +76,16 @@ def main(argv=None) -> int:
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args(argv)
     d = args.divisions
-    a = stitchmesh.box((0, 0, 0), (1, 1, 1), (d, d, d), name="left")
-    b = stitchmesh.box((1, 0, 0), (1, 1, 1), (d, d, d), name="right")
+    a = stitchmesh.box((1, 1, 1), (d, d, d), origin=(0, 0, 0), name="left")
+    b = stitchmesh.box((1, 1, 1), (d, d, d), origin=(1, 0, 0), name="right")
     expected = 2 * (d + 1) ** 3 - (d + 1) ** 2
 
     # Fresh parts for every run, so that nothing a previous run cached helps;
     # the boundary facets that `box` records while building count as input.
     ours, mesh = np.inf, None
     for _ in range(args.repeat):
-        fresh_a = stitchmesh.box((0, 0, 0), (1, 1, 1), (d, d, d), name="left")
-        fresh_b = stitchmesh.box((1, 0, 0), (1, 1, 1), (d, d, d), name="right")
+        fresh_a = stitchmesh.box((1, 1, 1), (d, d, d), origin=(0, 0, 0), name="left")
+        fresh_b = stitchmesh.box((1, 1, 1), (d, d, d), origin=(1, 0, 0), name="right")
         start = time.perf_counter()
         mesh = stitchmesh.stitch(fresh_a, fresh_b)
         ours = min(ours, time.perf_counter() - start)

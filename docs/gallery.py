@@ -67,10 +67,10 @@ def subarea(mesh: Mesh, name: str) -> Mesh:
 def cavity_plate() -> Mesh:
     """A 6 x 4 plate with a 2.4 x 1.6 elliptic cavity, from four corner-notched rectangles."""
     width, height, radii, divisions = 3.0, 2.0, (1.2, 0.8), (3, 2, 3)
-    lower_left = notched_rectangle(width, height, radii, divisions, center=width,
-                                   name="lower left")
-    lower_right = notched_rectangle(width, height, radii, divisions, center=0.0,
-                                    origin=(width, 0.0), name="lower right")
+    lower_left = notched_rectangle((width, height), radii, divisions, name="lower left",
+                                   notch_x=width)
+    lower_right = notched_rectangle((width, height), radii, divisions, origin=(width, 0.0),
+                                    name="lower right", notch_x=0.0)
     upper_left = lower_left.mirrored("y", point=(0.0, height))
     upper_right = lower_left.rotated(180.0, center=(width, height))
     mesh, _ = compose([lower_left, lower_right, subarea(upper_left, "upper left"),
@@ -80,9 +80,9 @@ def cavity_plate() -> Mesh:
 
 def ellipse_and_ring() -> Mesh:
     """A quarter ellipse (semi-axes 2, 1.5) inside a quarter elliptic ring."""
-    ellipse = quarter_ellipse((0.0, 0.0), (2.0, 1.5), (3, 3, 2), name="quarter ellipse")
-    ring = quarter_annulus((0.0, 0.0), (2.0, 1.5), (3.5, 2.8), (3, 6),
-                           name="quarter elliptic ring")
+    ellipse = quarter_ellipse((2.0, 1.5), (3, 3, 2), name="quarter ellipse", origin=(0.0, 0.0))
+    ring = quarter_annulus((2.0, 1.5), (3.5, 2.8), (6, 3), name="quarter elliptic ring",
+                           origin=(0.0, 0.0))
     mesh, _ = compose([ellipse, ring], name="ellipse and ring")
     return mesh
 
@@ -90,7 +90,7 @@ def ellipse_and_ring() -> Mesh:
 def table1_rows_1_to_4() -> Mesh:
     """The first four subareas of the paper's Table 1 (244 + 125 + 208 + 100 = 677 nodes)."""
     notched = box_with_spherical_notch((1.0, 1.0, 1.0), 0.5, (4, 3), name="notched box")
-    plain = box((1.0, 0.0, 0.0), (1.25, 1.0, 1.0), (5, 4, 4), name="box")
+    plain = box((1.25, 1.0, 1.0), (5, 4, 4), origin=(1.0, 0.0, 0.0), name="box")
     mesh, _ = compose([notched, plain,
                        subarea(notched.mirrored("y"), "notched box, mirrored"),
                        subarea(plain.mirrored("y"), "box, mirrored")],
@@ -98,12 +98,12 @@ def table1_rows_1_to_4() -> Mesh:
     return mesh
 
 
-NOTCH = {"width": 3.6, "height": 2.0, "notch_radii": (1.1, 1.0), "divisions": (2, 1, 2)}
+NOTCH = {"size": (3.6, 2.0), "notch_radii": (1.1, 1.0), "divisions": (2, 1, 2)}
 
 
 def quadratic_notch():
     """A quad8 rectangle with an elliptic notch, numbered, with the true ellipse dashed."""
-    mesh = notched_rectangle(**NOTCH, order=2, serendipity=True, name="quadratic notch")
+    mesh = notched_rectangle(order=2, serendipity=True, name="quadratic notch", **NOTCH)
     ax = plot_mesh(mesh, numbers=True,
                    title=f"order=2, serendipity: n = {mesh.n} nodes, m = {mesh.m} quad8 cells, "
                          "mid nodes on the notch")
@@ -137,7 +137,7 @@ def main(argv=None) -> int:
                                             labels=("stitched", "renumbered")),
         "sparsity.png": plot_sparsity(solid, renumber(solid).mesh,
                                       labels=("stitched", "renumbered")),
-        "node_sets.png": plot_node_sets(notched_rectangle(3.0, 2.0, (1.0, 0.8), (6, 4, 4))),
+        "node_sets.png": plot_node_sets(notched_rectangle((3.0, 2.0), (1.0, 0.8), (6, 4, 4))),
         "quadratic_notch.png": quadratic_notch(),
     }
     for name, picture in pictures.items():

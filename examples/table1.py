@@ -44,9 +44,9 @@ def _recess_part(layout: str, depth: float, layers: int, x0: float, name: str) -
     """
     if layout == "edge":
         local = box_with_cylindrical_recess((C, RECESS_WIDTH, depth), RECESS_RADIUS,
-                                            (4, 12, 3, layers), center=0.0, name=name)
+                                            (4, 12, layers, 3), name=name, recess_x=0.0)
         return local.rotated(-90.0, axis="y").translated((x0 + depth, B, 0.0))
-    local = box_with_cylindrical_recess((B, 1.5, depth), 0.35, (4, 6, 3, layers), name=name)
+    local = box_with_cylindrical_recess((B, 1.5, depth), 0.35, (4, 6, layers, 3), name=name)
     return local.rotated(120.0, axis=(1.0, 1.0, 1.0)).translated((x0, 0.0, C))
 
 
@@ -59,9 +59,8 @@ def subareas(layout: str = "edge") -> list[Mesh]:
     """
     if layout not in LAYOUTS:
         raise ValueError(f"layout: expected one of {list(LAYOUTS)}, got {layout!r}")
-    notched = box_with_spherical_notch((A, B, C), NOTCH_RADIUS, (4, 3),
-                                       name="2: notched box")
-    plain = box((A, 0.0, 0.0), (LENGTH, B, C), (5, 4, 4), name="1: box")
+    notched = box_with_spherical_notch((A, B, C), NOTCH_RADIUS, (4, 3), name="2: notched box")
+    plain = box((LENGTH, B, C), (5, 4, 4), origin=(A, 0.0, 0.0), name="1: box")
     return [
         notched,  # row 1
         plain,  # row 2: on the notched box's far face x = A

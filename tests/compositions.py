@@ -30,8 +30,8 @@ def _compose(parts, name):
 
 def _hole_pieces(cx, cy, a, radii, n, nr, grading, order, serendipity):
     """Four corner-notched rectangles (a x a each) around an elliptic hole centred at (cx, cy)."""
-    piece = sm.notched_rectangle(a, a, radii, (n, n, nr), center=0.0, grading=grading,
-                                 order=order, serendipity=serendipity)
+    piece = sm.notched_rectangle((a, a), radii, (n, n, nr), grading=grading, order=order,
+                                 serendipity=serendipity, notch_x=0.0)
     return [piece.translated((cx, cy - a)),
             piece.mirrored("x", (a / 2, 0.0)).translated((cx - a, cy - a)),
             piece.mirrored("y", (0.0, a)).translated((cx, cy - a)),
@@ -87,7 +87,7 @@ def cavity_solid(n=3, nr=2, boxes=1, order=1, serendipity=False, mirror_z=False,
         for p in pieces:
             lo = p.points.min(axis=0)
             size = p.points.max(axis=0) - lo
-            parts.append(sm.box((1.0 + k, lo[1], lo[2]), (1.0, size[1], size[2]), (n, n, n),
+            parts.append(sm.box((1.0, size[1], size[2]), (n, n, n), origin=(1.0 + k, lo[1], lo[2]),
                                 order=order, serendipity=serendipity))
     return _compose(parts, name)
 

@@ -7,10 +7,10 @@ name = "plate"
 
 [[subarea]]
 shape = "notched_rectangle"
-width = 5.0
-height = 5.0
+size = [5.0, 5.0]
+origin = [0.0, 0.0]
 notch_radii = [1.0, 1.0]
-center = 0.0
+notch_x = 0.0
 divisions = [{divisions}, {divisions}, {divisions}]
 grading = 1.3
 {subarea_extra}

@@ -96,8 +96,8 @@ S
 
 def _plate_3d(order: int):
     """A quarter plate with a hole: 4 x 4 x 1, hole radius 1, graded toward the hole."""
-    return sm.box_with_cylindrical_recess((4.0, 4.0, 1.0), 1.0, (4, 4, 4, 2), center=0.0,
-                                          grading=1.2, order=order, serendipity=order == 2)
+    return sm.box_with_cylindrical_recess((4.0, 4.0, 1.0), 1.0, (4, 4, 2, 4), grading=1.2,
+                                          order=order, serendipity=order == 2, recess_x=0.0)
 
 
 def _gauss_von_mises(mesh, displacement, points_per_axis: int) -> np.ndarray:
@@ -146,7 +146,7 @@ def test_ccx_solves_a_plane_stress_plate_close_to_stitchmesh(tmp_path):
     examples/plate_hole_tension.toml) the brick layer is a thick 3D body and the peaks
     differ by 1.3 % and 11 % (sigma_zz reaches 80 MPa at the hole).
     """
-    mesh = sm.notched_rectangle(5.0, 5.0, (1.0, 1.0), (8, 8, 8), center=0.0, grading=1.3)
+    mesh = sm.notched_rectangle((5.0, 5.0), (1.0, 1.0), (8, 8, 8), grading=1.3, notch_x=0.0)
     body = """*SOLID SECTION, ELSET=EALL, MATERIAL=STEEL
 0.05
 *STEP

@@ -168,7 +168,7 @@ divisions = {divisions}
 EXTRUSION = """[[subarea]]
 shape = "extrude"
 height = 1
-layers = 100000000
+divisions = 100000000
 [subarea.section]
 shape = "quadrilateral"
 vertices = [[0, 0], [1, 0], [1, 1], [0, 1]]
@@ -178,7 +178,7 @@ divisions = [2, 2]
 
 @pytest.mark.parametrize("text, where", [
     (BOX.format(divisions="[9223372036854775807, 1, 1]"), ":4: subarea[1].divisions:"),
-    (EXTRUSION, ":4: subarea[1].layers:"),
+    (EXTRUSION, ":4: subarea[1].divisions:"),
 ])
 def test_a_model_too_large_is_refused_at_once(tmp_path, text, where):
     (tmp_path / "big.toml").write_text(text)

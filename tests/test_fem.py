@@ -224,7 +224,7 @@ def test_support_errors(support, match):
 def test_symmetry_needs_a_plane_normal_to_an_axis():
     from stitchmesh import quarter_annulus
 
-    ring = quarter_annulus((0, 0), (1, 1), (2, 2), (2, 4))
+    ring = quarter_annulus((1, 1), (2, 2), (4, 2), origin=(0, 0))
     with pytest.raises(FieldError, match=r"node set 'inner' does not lie on one plane"):
         solve(ring, Material(1, 0.3), [Symmetry("inner")])
     assert Symmetry("start").axis(ring, "s") == 1 and Symmetry("end").axis(ring, "s") == 0

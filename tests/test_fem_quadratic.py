@@ -161,8 +161,8 @@ def test_chunks_are_sized_by_the_element_matrix(monkeypatch):
     import stitchmesh.fem.assembly as assembly
 
     linear = sm.box(divisions=(1, 1, 1))
-    assert chunk_size(linear) == CHUNK_CELLS == chunk_size(sm.quadrilateral(
-        [[0, 0], [1, 0], [1, 1], [0, 1]], (1, 1), order=2))
+    square = sm.quadrilateral([[0, 0], [1, 0], [1, 1], [0, 1]], (1, 1), order=2)
+    assert chunk_size(linear) == CHUNK_CELLS == chunk_size(square)
     assert chunk_size(sm.box(divisions=(1, 1, 1), order=2)) == CHUNK_CELLS * 576 // 81 ** 2
     mesh = CURVED[("lagrange", "notched box + slab")]
     whole = assemble_system(mesh, Material(1.0, 0.3), [], [BodyForce([0, 0, 1.0])])
@@ -292,8 +292,8 @@ def test_flux_through_a_curved_hole_sees_the_arc_length(order):
     radius, q = 1.0, 2.0
     errors = []
     for serendipity in (False, True) if order == 2 else (False,):
-        ring = sm.quarter_annulus((0, 0), (radius, radius), (3, 3), (2, 4), order=order,
-                                  serendipity=serendipity)
+        ring = sm.quarter_annulus((radius, radius), (3, 3), (4, 2), order=order,
+                                  serendipity=serendipity, origin=(0, 0))
         solution = solve(ring, ThermalMaterial(1.0), [Support("outer")], [Flux("inner", q)])
         # the heat put in through the quarter circle leaves through the outer side
         errors.append(abs(-solution.reactions.sum() / (q * np.pi * radius / 2) - 1.0))

@@ -59,7 +59,7 @@ def test_rectangle_box_and_l_prism_counts():
 
 
 def test_quarter_annulus_and_notched_box_counts():
-    annulus = shapes.quarter_annulus((0, 0), (1, 1), (2, 2), (3, 8))
+    annulus = shapes.quarter_annulus((1, 1), (2, 2), (8, 3), origin=(0, 0))
     assert counts(fronts.candidate_fronts(annulus)) == (4, 4, 0)
     notched = shapes.box_with_spherical_notch((2, 2, 2), 1.0, (4, 3))
     search = fronts.find_fronts(notched, kinds=("vertex", "edge", "surface"))

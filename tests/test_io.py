@@ -63,7 +63,7 @@ MESHES = {
     "quad_3d": _quad_in_3d,
     "quad_3d_in_plane_z0": lambda: _flat_in_3d(
         stitchmesh.quadrilateral([[0, 0], [1, 0], [1, 1], [0, 1]], (2, 2))),
-    "hexahedron": lambda: stitchmesh.box((0.5, -1.0, 2.0), (1.0, 2.0, 0.7), (3, 2, 2)),
+    "hexahedron": lambda: stitchmesh.box((1.0, 2.0, 0.7), (3, 2, 2), origin=(0.5, -1.0, 2.0)),
 }
 
 

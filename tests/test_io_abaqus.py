@@ -16,8 +16,8 @@ def _data_lines(text: str) -> list[str]:
 
 
 @pytest.mark.parametrize("mesh", [
-    sm.box((0.1, -1 / 3, 1e-7), (np.pi, 2 / 3, 1.0), (2, 2, 2), order=2, serendipity=True),
-    sm.notched_rectangle(2.0, 1.0, (0.3, 0.2), (4, 3, 3), order=2, serendipity=True),
+    sm.box((np.pi, 2 / 3, 1.0), (2, 2, 2), origin=(0.1, -1 / 3, 1e-7), order=2, serendipity=True),
+    sm.notched_rectangle((2.0, 1.0), (0.3, 0.2), (4, 3, 3), order=2, serendipity=True),
 ], ids=["hexahedron20", "quad8"])
 def test_fields_fit_f20_and_lines_hold_at_most_16_entries(tmp_path, mesh):
     path = tmp_path / "m.inp"
@@ -38,8 +38,7 @@ def test_fields_fit_f20_and_lines_hold_at_most_16_entries(tmp_path, mesh):
 
 
 def test_element_names_and_defaults(tmp_path):
-    quad8 = sm.quadrilateral([[0, 0], [1, 0], [1, 1], [0, 1]], (2, 2), order=2,
-                             serendipity=True)
+    quad8 = sm.quadrilateral([[0, 0], [1, 0], [1, 1], [0, 1]], (2, 2), order=2, serendipity=True)
     path = tmp_path / "q.inp"
     sm.write(quad8, path)
     assert "*ELEMENT, TYPE=CPS8, ELSET=EALL" in path.read_text()  # not a shell

@@ -21,7 +21,7 @@ def square(divisions):
     lambda: sm.extrude(square((2, 2)), 1.0, 100_000_000),
     lambda: sm.box_with_spherical_notch((1, 1, 1), 0.5, (10**6, 10**3)),
     lambda: sm.line([0, 0], [1, 0], 10**12),
-    lambda: sm.quarter_annulus((0, 0), (1, 1), (2, 2), (10**6, 10**6)),
+    lambda: sm.quarter_annulus((1, 1), (2, 2), (10**6, 10**6), origin=(0, 0)),
 ])
 def test_huge_shapes_are_refused_at_once_with_the_estimate_and_the_limit(build):
     start = time.perf_counter()

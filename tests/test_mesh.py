@@ -162,10 +162,10 @@ def _facet_set_nodes(mesh, name):
 @pytest.mark.parametrize("make", [
     lambda: sm.box(divisions=(2, 3, 4)),
     lambda: sm.box(divisions=(2, 2, 2), order=2, serendipity=True),
-    lambda: sm.notched_rectangle(2, 2, (0.5, 0.5), (4, 4, 4), order=2),
-    lambda: sm.quarter_ellipse((0, 0), (1, 1), (4, 4, 2)),
+    lambda: sm.notched_rectangle((2, 2), (0.5, 0.5), (4, 4, 4), order=2),
+    lambda: sm.quarter_ellipse((1, 1), (4, 4, 2), origin=(0, 0)),
     lambda: sm.box_with_spherical_notch((1, 1, 1), 0.5, (4, 3)),
-    lambda: sm.box_with_cylindrical_recess((2, 2, 1), 0.5, (4, 4, 3, 2)),
+    lambda: sm.box_with_cylindrical_recess((2, 2, 1), 0.5, (4, 4, 2, 3)),
 ])
 def test_shapes_name_their_sides_as_facet_sets_through_transforms(make):
     mesh = make()

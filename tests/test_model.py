@@ -263,9 +263,8 @@ def test_doc_describes_every_shape_and_parameter():
 def test_shape_parameters_match_the_functions():
     for name, spec in SHAPES.items():
         signature = inspect.signature(spec.function).parameters
-        given = {k: p for k, p in signature.items() if k not in ("name", "mesh2d")}
-        expected = set(given) | ({"section"} if name == "extrude" else set())
-        assert set(spec.params) == expected, name
+        given = {k: p for k, p in signature.items() if k != "name"}
+        assert set(spec.params) == set(given), name
         for key, parameter in given.items():
             required = parameter.default is inspect.Parameter.empty
             assert spec.params[key].required == required, f"{name}.{key}"
@@ -310,9 +309,9 @@ NOTCHED = """\
 [[subarea]]
 shape = "notched_rectangle"
 name = "web"
-width = 2.0
-height = 1.0
+size = [2.0, 1.0]
 notch_radii = [0.5, 0.4]
+notch_x = 1.0
 divisions = [4, 0, 2]
 """
 
@@ -390,7 +389,7 @@ def test_reserved_tables_are_accepted_and_kept():
 
 
 def test_section_of_extrude_must_be_2d():
-    text = ('[[subarea]]\nshape = "extrude"\nheight = 1.0\nlayers = 1\n\n'
+    text = ('[[subarea]]\nshape = "extrude"\nheight = 1.0\ndivisions = 1\n\n'
             '[subarea.section]\nshape = "box"\n')
     with pytest.raises(ModelError, match=r"^m.toml:7: subarea\[1\]\.section\.shape: the "
                                          "section of an extrude must be a 2D shape"):
@@ -398,7 +397,7 @@ def test_section_of_extrude_must_be_2d():
 
 
 def test_error_in_a_section_names_the_section_field():
-    text = ('[[subarea]]\nshape = "extrude"\nheight = 1.0\nlayers = 1\n\n'
+    text = ('[[subarea]]\nshape = "extrude"\nheight = 1.0\ndivisions = 1\n\n'
             '[subarea.section]\nshape = "quadrilateral"\n'
             "vertices = [[0, 0], [1, 0], [1, 1], [0, 1]]\ndivisions = [0, 1]\n")
     with pytest.raises(ModelError, match=r"^m.toml:9: subarea\[1\]\.section\.divisions: "
@@ -470,14 +469,14 @@ def test_method_is_checked():
 def test_cells_with_mid_nodes():
     if "order" not in SHAPES["quarter_ellipse"].params:
         pytest.skip("the shapes of this version have no order parameter")
-    text = ('[[subarea]]\nshape = "quarter_ellipse"\ncenter = [0, 0]\nradii = [1, 1]\n'
+    text = ('[[subarea]]\nshape = "quarter_ellipse"\norigin = [0, 0]\nradii = [1, 1]\n'
             'divisions = [2, 2, 2]\norder = 2\n\n[[subarea]]\nshape = "quarter_annulus"\n'
-            'center = [0, 0]\ninner_radii = [1, 1]\nouter_radii = [2, 2]\ndivisions = [2, 4]\n'
+            'origin = [0, 0]\ninner_radii = [1, 1]\nouter_radii = [2, 2]\ndivisions = [4, 2]\n'
             'order = 2\n')
     result = build_model(parse_model(text))
     assert result.mesh.cell_type == "quad9" and result.mesh.m == 20
     assert result.report.steps[1].stitched == 9 and result.conformity.ok
-    mixed = text.replace("divisions = [2, 4]\norder = 2", "divisions = [2, 4]")
+    mixed = text.replace("divisions = [4, 2]\norder = 2", "divisions = [4, 2]")
     with pytest.raises(ModelError, match=r"subarea\[2\] \('quarter_annulus_2'\): cannot "
                                          "stitch"):
         build_model(parse_model(mixed))

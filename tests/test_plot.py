@@ -35,8 +35,8 @@ def rectangle(nx=4, ny=3, name="plate"):
 
 def two_subareas():
     """A quarter ellipse inside a quarter elliptic ring: 51 nodes, two cell sets."""
-    ellipse = sm.quarter_ellipse((0, 0), (2.0, 1.5), (3, 3, 2), name="ellipse")
-    ring = sm.quarter_annulus((0, 0), (2.0, 1.5), (3.5, 2.8), (3, 6), name="ring")
+    ellipse = sm.quarter_ellipse((2.0, 1.5), (3, 3, 2), name="ellipse", origin=(0, 0))
+    ring = sm.quarter_annulus((2.0, 1.5), (3.5, 2.8), (6, 3), name="ring", origin=(0, 0))
     mesh, _ = sm.compose([ellipse, ring])
     return mesh
 
@@ -100,9 +100,9 @@ def test_numbers_automatic_below_the_threshold_and_off_on_request():
 def cavity_plate():
     """A plate with an elliptic cavity from four corner-notched rectangles (112 nodes)."""
     width, height, radii, divisions = 3.0, 2.0, (1.2, 0.8), (4, 3, 3)
-    lower_left = sm.notched_rectangle(width, height, radii, divisions, center=width)
-    lower_right = sm.notched_rectangle(width, height, radii, divisions, center=0.0,
-                                       origin=(width, 0.0))
+    lower_left = sm.notched_rectangle((width, height), radii, divisions, notch_x=width)
+    lower_right = sm.notched_rectangle((width, height), radii, divisions, origin=(width, 0.0),
+                                       notch_x=0.0)
     mesh, _ = sm.compose([lower_left, lower_right,
                           lower_left.mirrored("y", point=(0.0, height)),
                           lower_left.rotated(180.0, center=(width, height))])
@@ -111,7 +111,7 @@ def cavity_plate():
 
 def notched(order=2, serendipity=True, name="notched"):
     """A rectangle with an elliptic notch: 61 nodes (quad8), 75 (quad9), 33 (quad)."""
-    return sm.notched_rectangle(3.0, 2.0, (1.2, 0.9), (3, 2, 2), order=order,
+    return sm.notched_rectangle((3.0, 2.0), (1.2, 0.9), (3, 2, 2), order=order,
                                 serendipity=serendipity, name=name)
 
 
@@ -249,7 +249,7 @@ def unique_boundary_edges(mesh):
 
 
 @pytest.mark.parametrize("mesh", [
-    sm.box((0, 0, 0), (3.0, 2.0, 1.0), (3, 3, 3)),
+    sm.box((3.0, 2.0, 1.0), (3, 3, 3), origin=(0, 0, 0)),
     sm.box_with_spherical_notch((1, 1, 1), 0.5, (3, 2)),
 ], ids=["box", "notched box"])
 def test_3d_shows_boundary_nodes_and_edges_only(mesh):
@@ -274,7 +274,7 @@ def test_3d_numbers_on_request_label_the_boundary_nodes():
 
 def test_3d_composition_legend_names_each_subarea():
     notched = sm.box_with_spherical_notch((1, 1, 1), 0.5, (2, 2), name="notched")
-    plain = sm.box((1, 0, 0), (1, 1, 1), (2, 2, 2), name="plain")
+    plain = sm.box((1, 1, 1), (2, 2, 2), origin=(1, 0, 0), name="plain")
     mesh, _ = sm.compose([notched, plain])
     assert legend_labels(plot_mesh(mesh)) == ["notched", "plain"]
 
@@ -331,7 +331,7 @@ def test_plot_renumbering_without_numbers_colours_the_nodes_by_number(mesh):
 
 
 def test_3d_title_sits_just_above_the_drawn_box():
-    mesh = sm.box((0, 0, 0), (4.0, 2.0, 1.0), (4, 2, 1))
+    mesh = sm.box((4.0, 2.0, 1.0), (4, 2, 1), origin=(0, 0, 0))
     ax = plot_mesh(mesh, title="a long flat box")
     figure = ax.get_figure()
     figure.draw_without_rendering()
@@ -414,8 +414,7 @@ def self_intersecting(polygons):
 
 def bent_quad8():
     """Two quad8 cells whose mid nodes are off the chords (a curved shared side)."""
-    mesh = sm.quadrilateral([(0, 0), (2, 0), (2, 1), (0, 1)], (2, 1), order=2,
-                            serendipity=True)
+    mesh = sm.quadrilateral([(0, 0), (2, 0), (2, 1), (0, 1)], (2, 1), order=2, serendipity=True)
     points = mesh.points.copy()
     shared = np.intersect1d(mesh.cells[0, 4:], mesh.cells[1, 4:])  # the mid node of x = 1
     points[shared, 0] += 0.2
@@ -574,7 +573,7 @@ def test_save_figure_palette_png_is_smaller(tmp_path):
 def test_save_figure_3d_is_trimmed_to_its_content(tmp_path):
     from PIL import Image
 
-    mesh = sm.box((0, 0, 0), (4.0, 1.0, 0.5), (8, 2, 1))  # long and flat
+    mesh = sm.box((4.0, 1.0, 0.5), (8, 2, 1), origin=(0, 0, 0))  # long and flat
     path = save_figure(plot_mesh(mesh, legend=False), tmp_path / "flat.png")
     with Image.open(path) as image:
         width, height = image.size

@@ -27,8 +27,8 @@ from stitchmesh.stitch import (
 # -- the shapes, each at order 1, 2 (Lagrange) and 2 (serendipity) ---------------------
 def _cavity(order=1, serendipity=False):
     """Four corner-notched rectangles around an elliptic cavity (example 1 of the paper)."""
-    piece = sm.notched_rectangle(2.0, 1.5, (1.0, 0.6), (3, 2, 2), center=0.0, grading=1.3,
-                                 name="piece", order=order, serendipity=serendipity)
+    piece = sm.notched_rectangle((2.0, 1.5), (1.0, 0.6), (3, 2, 2), grading=1.3, name="piece",
+                                 order=order, serendipity=serendipity, notch_x=0.0)
     # the notch centre is (0, 1.5): move it to the origin, then mirror into the 4 quadrants
     piece = piece.translated((0.0, -1.5)).mirrored("y")
     parts = [piece, piece.mirrored("x"), piece.mirrored("y"), piece.mirrored("x").mirrored("y")]
@@ -36,26 +36,29 @@ def _cavity(order=1, serendipity=False):
 
 
 SHAPES = {
-    "quadrilateral": lambda **k: sm.quadrilateral([[0, 0], [2, 0.2], [2.5, 1.4], [0.1, 1]],
-                                                  (3, 2), grading=(1.4, 0.8), **k),
-    "notched_rectangle": lambda **k: sm.notched_rectangle(4.0, 2.0, (1.2, 0.7), (4, 2, 3),
+    "quadrilateral": lambda **k: sm.quadrilateral([[0, 0], [2, 0.2], [2.5, 1.4], [0.1, 1]], (3, 2),
+                                                  grading=(1.4, 0.8), **k),
+    "notched_rectangle": lambda **k: sm.notched_rectangle((4.0, 2.0), (1.2, 0.7), (4, 2, 3),
                                                           grading=1.5, **k),
-    "notched_corner": lambda **k: sm.notched_rectangle(3.0, 2.0, (1.2, 0.7), (3, 2, 2),
-                                                       center=3.0, **k),
-    "quarter_annulus": lambda **k: sm.quarter_annulus((0.5, -1), (1, 0.6), (2.5, 2), (3, 5),
-                                                      grading=1.3, **k),
-    "quarter_ellipse": lambda **k: sm.quarter_ellipse((0, 0), (2.0, 1.2), (2, 3, 2),
-                                                      grading=1.2, **k),
+    "notched_corner": lambda **k: sm.notched_rectangle((3.0, 2.0), (1.2, 0.7), (3, 2, 2),
+                                                       notch_x=3.0, **k),
+    "quarter_annulus": lambda **k: sm.quarter_annulus((1, 0.6), (2.5, 2), (5, 3), grading=1.3,
+                                                      origin=(0.5, -1), **k),
+    "quarter_ellipse": lambda **k: sm.quarter_ellipse((2.0, 1.2), (2, 3, 2), grading=1.2,
+                                                      origin=(0, 0), **k),
     "cavity": lambda **k: _cavity(**k),
-    "box": lambda **k: sm.box((0.5, -1, 2), (1, 2, 0.7), (3, 2, 2), grading=(1, 1.5, 0.7), **k),
+    "box": lambda **k: sm.box((1, 2, 0.7), (3, 2, 2), origin=(0.5, -1, 2), grading=(1, 1.5, 0.7),
+                              **k),
     "spherical_notch": lambda **k: sm.box_with_spherical_notch((1.0, 1.2, 0.9), 0.5, (3, 2),
                                                                grading=1.2, **k),
-    "cylindrical_recess": lambda **k: sm.box_with_cylindrical_recess(
-        (2.0, 1.0, 0.8), 0.4, (3, 2, 2, 2), grading=1.3, **k),
-    "cylindrical_recess_edge": lambda **k: sm.box_with_cylindrical_recess(
-        (2.0, 1.0, 0.8), 0.6, (3, 2, 2, 2), center=0.0, **k),
-    "extruded_annulus": lambda **k: sm.extrude(
-        sm.quarter_annulus((0, 0), (1, 1), (2, 2), (2, 3), **k), 0.5, 2, grading=1.5),
+    "cylindrical_recess": lambda **k: sm.box_with_cylindrical_recess((2.0, 1.0, 0.8), 0.4,
+                                                                     (3, 2, 2, 2), grading=1.3,
+                                                                     **k),
+    "cylindrical_recess_edge": lambda **k: sm.box_with_cylindrical_recess((2.0, 1.0, 0.8), 0.6,
+                                                                          (3, 2, 2, 2),
+                                                                          recess_x=0.0, **k),
+    "extruded_annulus": lambda **k: sm.extrude(sm.quarter_annulus((1, 1), (2, 2), (3, 2), **k),
+                                               0.5, 2, grading=1.5),
 }
 EXPECTED_TYPES = {2: ("quad9", "quad8"), 3: ("hexahedron27", "hexahedron20")}
 
@@ -169,8 +172,8 @@ def test_order_parameters_are_checked(kwargs, message):
 
 def test_extrude_follows_the_order_of_the_section():
     for serendipity, solid in ((False, "hexahedron27"), (True, "hexahedron20")):
-        section = sm.quarter_annulus((0, 0), (1, 1), (2, 2), (2, 3), order=2,
-                                     serendipity=serendipity)
+        section = sm.quarter_annulus((1, 1), (2, 2), (3, 2), order=2, serendipity=serendipity,
+                                     origin=(0, 0))
         prism = sm.extrude(section, 1.0, 3)
         assert prism.cell_type == solid and prism.m == 3 * section.m
         levels = np.unique(prism.points[:, 2])
@@ -178,7 +181,7 @@ def test_extrude_follows_the_order_of_the_section():
         # every node set is the section's set on every level (the corners only at mid levels)
         np.testing.assert_array_equal(prism.node_sets["zmin"], np.arange(section.n))
         assert len(prism.node_sets["zmax"]) == section.n
-    with pytest.raises(ValueError, match="mesh2d: expected a 'quad', 'quad8' or 'quad9' mesh"):
+    with pytest.raises(ValueError, match="section: expected a 'quad', 'quad8' or 'quad9' mesh"):
         sm.extrude(sm.box(order=2), 1.0, 1)
 
 
@@ -191,29 +194,29 @@ def _ellipse_gap(points, center, radii):
 
 CURVED = {
     # name: (builder, node set, gap function, scale)
-    "notched_rectangle": (lambda **k: sm.notched_rectangle(4.0, 2.0, (1.2, 0.7), (4, 2, 3),
+    "notched_rectangle": (lambda **k: sm.notched_rectangle((4.0, 2.0), (1.2, 0.7), (4, 2, 3),
                                                            origin=(1, 1), **k),
                           "notch", lambda p: _ellipse_gap(p, (3.0, 3.0), (1.2, 0.7))),
-    "notched_corner": (lambda **k: sm.notched_rectangle(3.0, 2.0, (1.2, 0.7), (3, 2, 2),
-                                                        center=0.0, **k),
+    "notched_corner": (lambda **k: sm.notched_rectangle((3.0, 2.0), (1.2, 0.7), (3, 2, 2),
+                                                        notch_x=0.0, **k),
                        "notch", lambda p: _ellipse_gap(p, (0.0, 2.0), (1.2, 0.7))),
-    "quarter_annulus_inner": (lambda **k: sm.quarter_annulus((0.5, -1), (1, 0.6), (2.5, 2),
-                                                             (3, 5), **k),
+    "quarter_annulus_inner": (lambda **k: sm.quarter_annulus((1, 0.6), (2.5, 2), (5, 3),
+                                                             origin=(0.5, -1), **k),
                               "inner", lambda p: _ellipse_gap(p, (0.5, -1), (1, 0.6))),
-    "quarter_annulus_outer": (lambda **k: sm.quarter_annulus((0.5, -1), (1, 0.6), (2.5, 2),
-                                                             (3, 5), **k),
+    "quarter_annulus_outer": (lambda **k: sm.quarter_annulus((1, 0.6), (2.5, 2), (5, 3),
+                                                             origin=(0.5, -1), **k),
                               "outer", lambda p: _ellipse_gap(p, (0.5, -1), (2.5, 2))),
-    "quarter_ellipse": (lambda **k: sm.quarter_ellipse((1, 2), (2.0, 1.2), (2, 3, 2), **k),
+    "quarter_ellipse": (lambda **k: sm.quarter_ellipse((2.0, 1.2), (2, 3, 2), origin=(1, 2), **k),
                         "arc", lambda p: _ellipse_gap(p, (1.0, 2.0), (2.0, 1.2))),
-    "spherical_notch": (lambda **k: sm.box_with_spherical_notch((1.0, 1.2, 0.9), 0.5, (3, 2),
-                                                                **k),
+    "spherical_notch": (lambda **k: sm.box_with_spherical_notch((1.0, 1.2, 0.9), 0.5, (3, 2), **k),
                         "notch", lambda p: np.abs(np.linalg.norm(p, axis=1) - 0.5)),
     "cylindrical_recess": (lambda **k: sm.box_with_cylindrical_recess((2.0, 1.0, 0.8), 0.4,
                                                                       (3, 2, 2, 2), **k),
                            "recess",
                            lambda p: np.abs(np.hypot(p[:, 0] - 1.0, p[:, 1] - 1.0) - 0.4)),
-    "cylindrical_recess_edge": (lambda **k: sm.box_with_cylindrical_recess(
-        (2.0, 1.0, 0.8), 0.6, (3, 2, 2, 2), center=2.0, **k),
+    "cylindrical_recess_edge": (lambda **k: sm.box_with_cylindrical_recess((2.0, 1.0, 0.8), 0.6,
+                                                                           (3, 2, 2, 2),
+                                                                           recess_x=2.0, **k),
         "recess", lambda p: np.abs(np.hypot(p[:, 0] - 2.0, p[:, 1] - 1.0) - 0.6)),
 }
 
@@ -365,8 +368,7 @@ def test_theorems_1_and_2_for_quadratic_parts(parts):
 @pytest.mark.parametrize(("serendipity", "q"), [(False, 9 * 5), (True, 9 * 5 - 4 * 2)])
 def test_boxes_sharing_a_face_stitch_every_face_node(serendipity, q):
     a = sm.box(divisions=(3, 4, 2), order=2, serendipity=serendipity, name="a")
-    b = sm.box(origin=(1, 0, 0), divisions=(2, 4, 2), order=2, serendipity=serendipity,
-               name="b")
+    b = sm.box(origin=(1, 0, 0), divisions=(2, 4, 2), order=2, serendipity=serendipity, name="b")
     coincidence = find_coincident_nodes(a, b)
     assert coincidence.q == q  # (2*4+1)(2*2+1) face nodes, less the face centres for hex20
     mesh = stitch(a, b)
@@ -383,8 +385,7 @@ def test_boxes_sharing_a_face_stitch_every_face_node(serendipity, q):
 def test_mixing_orders_across_an_interface_is_a_clear_error(first, second):
     for build in (
         lambda name, k: sm.box(divisions=(2, 2, 2), name=name, **k),
-        lambda name, k: sm.quadrilateral([[1, 0], [2, 0], [2, 1], [1, 1]], (2, 2), name=name,
-                                         **k),
+        lambda name, k: sm.quadrilateral([[1, 0], [2, 0], [2, 1], [1, 1]], (2, 2), name=name, **k),
     ):
         a, b = build("left", first), build("right", second)
         expected = (rf"cannot stitch 'left' \({a.cell_type}, dim {a.dim}\) to 'right' "
@@ -401,18 +402,18 @@ def test_non_conforming_quadratic_interface_is_detected():
     b = sm.box(origin=(1, 0, 0), divisions=(2, 3, 2), order=2, name="right")
     with pytest.raises(NonConformingInterfaceError, match="'left' and 'right' do not conform"):
         stitch(a, b)
-    curved_a = sm.quarter_annulus((0, 0), (1, 1), (2, 2), (2, 4), order=2, name="inner")
-    curved_b = sm.quarter_annulus((0, 0), (2, 2), (3, 3), (2, 5), order=2, name="outer")
+    curved_a = sm.quarter_annulus((1, 1), (2, 2), (4, 2), order=2, name="inner", origin=(0, 0))
+    curved_b = sm.quarter_annulus((2, 2), (3, 3), (5, 2), order=2, name="outer", origin=(0, 0))
     with pytest.raises(NonConformingInterfaceError):
         stitch(curved_a, curved_b)
 
 
 def test_quarter_ellipse_and_annulus_stitch_along_the_curved_arc():
     for serendipity in (False, True):
-        core = sm.quarter_ellipse((0, 0), (1.0, 0.8), (2, 3, 2), order=2,
-                                  serendipity=serendipity, name="core")
-        ring = sm.quarter_annulus((0, 0), (1.0, 0.8), (2.0, 1.5), (2, 5), order=2,
-                                  serendipity=serendipity, name="ring")
+        core = sm.quarter_ellipse((1.0, 0.8), (2, 3, 2), order=2, serendipity=serendipity,
+                                  name="core", origin=(0, 0))
+        ring = sm.quarter_annulus((1.0, 0.8), (2.0, 1.5), (5, 2), order=2, serendipity=serendipity,
+                                  name="ring", origin=(0, 0))
         coincidence = find_coincident_nodes(core, ring)
         assert coincidence.q == 2 * 5 + 1  # corners and mid nodes of the arc
         stitch(core, ring).validate()
@@ -423,7 +424,7 @@ def test_table_1_composition_with_mid_nodes():
     size = (1.0, 1.0, 1.0)
     notched = sm.box_with_spherical_notch(size, 0.5, (4, 3), order=2, serendipity=True,
                                           name="notched")
-    on_far_face = sm.box((1, 0, 0), (1, 1, 1), (4, 4, 4), order=2, serendipity=True,
+    on_far_face = sm.box((1, 1, 1), (4, 4, 4), origin=(1, 0, 0), order=2, serendipity=True,
                          name="box")
     mirrored = notched.mirrored("x").with_name("mirrored")
     mesh, report = compose([notched, on_far_face, mirrored])
@@ -498,7 +499,8 @@ def test_planar_topology_with_mid_nodes(serendipity):
     assert (np.diff(plate.points[bottom, 0]) > 0).all()
     assert counts_of(fronts.candidate_fronts(plate)) == (4, 4, 0)
     # a ring of four quarter annuli: two closed rims, no vertex
-    quarter = sm.quarter_annulus((0, 0), (1, 1), (2, 2), (2, 4), order=2, serendipity=serendipity)
+    quarter = sm.quarter_annulus((1, 1), (2, 2), (4, 2), order=2, serendipity=serendipity,
+                                 origin=(0, 0))
     ring = quarter
     for k in (1, 2, 3):
         ring = stitch(ring, quarter.rotated(90 * k))
@@ -512,15 +514,15 @@ def test_coarse_quadratic_arcs_break_only_at_corner_nodes():
     # 2 elements on a quarter arc: 45 degrees each, more than the feature angle, so the
     # linear mesh's chords break the arcs at their middle node; with mid nodes the
     # half chords turn by 22.5 degrees and the arcs stay whole: the true 4 corners
-    annulus = sm.quarter_annulus((0, 0), (1, 1), (2, 2), (1, 2), order=2)
+    annulus = sm.quarter_annulus((1, 1), (2, 2), (2, 1), order=2, origin=(0, 0))
     found = topology.corners(annulus)
     assert np.isin(found, np.unique(annulus.cells[:, :4])).all()
     assert len(found) == 4 and len(topology.boundary_edges(annulus)) == 4
-    linear = sm.quarter_annulus((0, 0), (1, 1), (2, 2), (1, 2))
+    linear = sm.quarter_annulus((1, 1), (2, 2), (2, 1), origin=(0, 0))
     assert len(topology.corners(linear)) == 6
     # a single element on a quarter arc: the half chords turn by 45 degrees at the mid
     # node, which is inside the curved edge and never a corner
-    single = sm.quarter_annulus((0, 0), (1, 1), (2, 2), (1, 1), order=2)
+    single = sm.quarter_annulus((1, 1), (2, 2), (1, 1), order=2, origin=(0, 0))
     assert len(topology.corners(single)) == 4
 
 
@@ -539,7 +541,7 @@ def test_adjacency_joins_every_node_of_a_cell(name):
     builders = {
         "quad8": lambda: sm.quadrilateral([[0, 0], [1, 0], [1, 1], [0, 1]], (2, 2), order=2,
                                           serendipity=True),
-        "quad9": lambda: sm.quarter_annulus((0, 0), (1, 1), (2, 2), (2, 2), order=2),
+        "quad9": lambda: sm.quarter_annulus((1, 1), (2, 2), (2, 2), order=2, origin=(0, 0)),
         "hexahedron20": lambda: sm.box(divisions=(2, 1, 2), order=2, serendipity=True),
         "line3": lambda: sm.polyline([[0, 0], [1, 0], [1, 1]], [2, 1], order=2),
     }
@@ -554,13 +556,12 @@ def test_adjacency_joins_every_node_of_a_cell(name):
 IO_MESHES = {
     "line3": lambda: sm.polyline([[0, 0], [1, 0], [1, 1]], [2, 3], grading=1.3, order=2),
     "line3_3d": lambda: sm.line([0, 0, 0], [1, 2, 3], 3, order=2),
-    "quad8": lambda: sm.quarter_annulus((0, 0), (1, 2), (2, 3), (2, 3), order=2,
-                                        serendipity=True),
-    "quad9": lambda: sm.notched_rectangle(4, 2, (1, 0.5), (3, 2, 2), order=2),
+    "quad8": lambda: sm.quarter_annulus((1, 2), (2, 3), (3, 2), order=2, serendipity=True,
+                                        origin=(0, 0)),
+    "quad9": lambda: sm.notched_rectangle((4, 2), (1, 0.5), (3, 2, 2), order=2),
     "hexahedron20": lambda: sm.box_with_spherical_notch((1, 1, 1), 0.4, (2, 2), order=2,
                                                         serendipity=True),
-    "hexahedron27": lambda: sm.box_with_cylindrical_recess((2, 1, 1), 0.4, (2, 1, 2, 2),
-                                                           order=2),
+    "hexahedron27": lambda: sm.box_with_cylindrical_recess((2, 1, 1), 0.4, (2, 1, 2, 2), order=2),
 }
 FORMATS = [("vtu", ".vtu"), ("gmsh", ".msh"), ("gmsh22", ".msh"), ("abaqus", ".inp"),
            ("xdmf", ".xdmf")]

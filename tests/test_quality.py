@@ -61,10 +61,10 @@ def test_a_mid_node_at_a_quarter_of_its_edge_degenerates_the_cell(name):
 
 
 @pytest.mark.parametrize("order_one, order_two", [
-    (sm.notched_rectangle(3.0, 2.0, (1.0, 0.8), (3, 2, 2)),
-     sm.notched_rectangle(3.0, 2.0, (1.0, 0.8), (3, 2, 2), order=2, serendipity=True)),
-    (sm.notched_rectangle(3.0, 2.0, (1.0, 0.8), (3, 2, 2)),
-     sm.notched_rectangle(3.0, 2.0, (1.0, 0.8), (3, 2, 2), order=2)),
+    (sm.notched_rectangle((3.0, 2.0), (1.0, 0.8), (3, 2, 2)),
+     sm.notched_rectangle((3.0, 2.0), (1.0, 0.8), (3, 2, 2), order=2, serendipity=True)),
+    (sm.notched_rectangle((3.0, 2.0), (1.0, 0.8), (3, 2, 2)),
+     sm.notched_rectangle((3.0, 2.0), (1.0, 0.8), (3, 2, 2), order=2)),
     (sm.box_with_spherical_notch((1, 1, 1), 0.5, (2, 2)),
      sm.box_with_spherical_notch((1, 1, 1), 0.5, (2, 2), order=2, serendipity=True)),
 ], ids=["quad8", "quad9", "hexahedron20"])
@@ -103,9 +103,9 @@ def test_every_linear_type_has_an_order_two_type():
 
 # -- as stitchmesh info reports it ---------------------------------------------------------
 @pytest.mark.parametrize("mesh, suffix, counts", [
-    (sm.notched_rectangle(3.0, 2.0, (1.0, 0.8), (3, 2, 2), order=2, serendipity=True),
+    (sm.notched_rectangle((3.0, 2.0), (1.0, 0.8), (3, 2, 2), order=2, serendipity=True),
      ".vtu", (24, 37, 8, True)),
-    (sm.notched_rectangle(3.0, 2.0, (1.0, 0.8), (3, 2, 2), order=2), ".msh", (24, 51, 9, False)),
+    (sm.notched_rectangle((3.0, 2.0), (1.0, 0.8), (3, 2, 2), order=2), ".msh", (24, 51, 9, False)),
     (sm.box(divisions=(2, 1, 1), order=2, serendipity=True), ".inp", (12, 20, 20, True)),
     (sm.box(divisions=(2, 1, 1), order=2), ".vtu", (12, 33, 27, False)),
     (sm.polyline([(0, 0), (1, 0), (1, 1)], [3, 2], order=2), ".msh", (6, 5, 3, False)),

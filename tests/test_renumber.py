@@ -227,8 +227,8 @@ def test_single_box_is_numbered_plane_by_plane_from_its_smallest_face(divisions)
 def test_two_boxes_sharing_a_face_beat_rcm_by_half():
     from stitchmesh.stitch import stitch
 
-    a = box((0, 0, 0), (6, 6, 6), (6, 6, 6))
-    b = box((6, 0, 0), (6, 6, 6), (6, 6, 6))
+    a = box((6, 6, 6), (6, 6, 6), origin=(0, 0, 0))
+    b = box((6, 6, 6), (6, 6, 6), origin=(6, 0, 0))
     mesh = stitch(a, b)
     graph = node_adjacency(mesh)
     rcm = reverse_cuthill_mckee(graph, symmetric_mode=True)
@@ -240,8 +240,8 @@ def test_two_boxes_sharing_a_face_beat_rcm_by_half():
 
 
 def test_disconnected_mesh_numbers_each_component_in_turn():
-    left = box((0, 0, 0), (2, 1, 1), (4, 2, 2))
-    right = box((5, 0, 0), (1, 1, 1), (2, 2, 2))
+    left = box((2, 1, 1), (4, 2, 2), origin=(0, 0, 0))
+    right = box((1, 1, 1), (2, 2, 2), origin=(5, 0, 0))
     mesh = Mesh(np.vstack([right.points, left.points]),
                 np.vstack([right.cells, left.cells + right.n]), "hexahedron",
                 {"right_xmin": right.node_sets["xmin"]}, name="two bodies")
@@ -258,8 +258,8 @@ def test_disconnected_mesh_numbers_each_component_in_turn():
 
 
 def test_fronts_that_miss_a_component_fall_back_to_a_peripheral_start():
-    left = box((0, 0, 0), (2, 1, 1), (4, 2, 2))
-    right = box((5, 0, 0), (1, 1, 1), (2, 2, 2))
+    left = box((2, 1, 1), (4, 2, 2), origin=(0, 0, 0))
+    right = box((1, 1, 1), (2, 2, 2), origin=(5, 0, 0))
     mesh = Mesh(np.vstack([left.points, right.points]),
                 np.vstack([left.cells, right.cells + left.n]), "hexahedron")
     fronts = {"xmin of the left box": left.node_sets["xmin"]}
@@ -415,7 +415,8 @@ def test_two_boxes_beat_gmsh_rcmk_by_half():
     gmsh = pytest.importorskip("gmsh")
     from stitchmesh.stitch import stitch
 
-    mesh = stitch(box((0, 0, 0), (8, 8, 8), (8, 8, 8)), box((8, 0, 0), (8, 8, 8), (8, 8, 8)))
+    mesh = stitch(box((8, 8, 8), (8, 8, 8), origin=(0, 0, 0)),
+                  box((8, 8, 8), (8, 8, 8), origin=(8, 0, 0)))
     gmsh.initialize(["-noenv"])
     gmsh.option.setNumber("General.Terminal", 0)
     try:

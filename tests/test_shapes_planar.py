@@ -135,7 +135,7 @@ W, H, A, B = 4.0, 2.0, 1.0, 0.8
                                            (W, 8 + 3)])
 def test_notched_rectangle_counts(center, outer):
     nx, ny, nr = 8, 3, 4
-    mesh = notched_rectangle(W, H, (A, B), (nx, ny, nr), center=center)
+    mesh = notched_rectangle((W, H), (A, B), (nx, ny, nr), notch_x=center)
     assert (mesh.n, mesh.m, mesh.cell_type) == ((outer + 1) * (nr + 1), outer * nr, "quad")
     assert len(mesh.node_sets["notch"]) == outer + 1
     assert len(mesh.node_sets["bottom"]) == nx + 1
@@ -147,7 +147,7 @@ def test_notched_rectangle_counts(center, outer):
 def test_notched_rectangle_node_sets_are_the_named_boundary_parts(center):
     nx, ny, nr = 6, 3, 4
     origin = np.array([10.0, -3.0])
-    mesh = notched_rectangle(W, H, (A, B), (nx, ny, nr), center=center, origin=origin)
+    mesh = notched_rectangle((W, H), (A, B), (nx, ny, nr), origin=origin, notch_x=center)
     xc = W / 2 if center is None else center
     local = mesh.points - origin
     sets = mesh.node_sets
@@ -175,7 +175,7 @@ def test_notched_rectangle_node_sets_are_the_named_boundary_parts(center):
 
 @pytest.mark.parametrize("center, removed", [(None, 0.5), (1.3, 0.5), (0.0, 0.25), (W, 0.25)])
 def test_notched_rectangle_area_is_exact_up_to_the_chords(center, removed):
-    mesh = notched_rectangle(W, H, (A, B), (8, 4, 3), center=center, grading=1.4)
+    mesh = notched_rectangle((W, H), (A, B), (8, 4, 3), grading=1.4, notch_x=center)
     xc = W / 2 if center is None else center
     assert (cell_areas(mesh) > 0).all()
     angles = parametric_angles(arc_nodes(mesh, "notch"), (xc, H), (A, B), np.pi)
@@ -187,7 +187,7 @@ def test_notched_rectangle_area_is_exact_up_to_the_chords(center, removed):
 
 def test_notched_rectangle_area_converges_at_second_order():
     exact = W * H - 0.5 * np.pi * A * B
-    errors = [abs(cell_areas(notched_rectangle(W, H, (A, B), (4 * k, 2 * k, 2 * k))).sum()
+    errors = [abs(cell_areas(notched_rectangle((W, H), (A, B), (4 * k, 2 * k, 2 * k))).sum()
                   - exact) for k in (1, 2, 4, 8)]
     slopes = -np.diff(np.log(errors)) / np.log(2)
     assert errors[-1] < 2e-3
@@ -196,20 +196,20 @@ def test_notched_rectangle_area_converges_at_second_order():
 
 def test_notched_rectangle_grading_compacts_at_the_notch():
     nx, ny, nr, ratio = 6, 3, 5, 1.3
-    mesh = notched_rectangle(W, H, (A, B), (nx, ny, nr), grading=ratio)
+    mesh = notched_rectangle((W, H), (A, B), (nx, ny, nr), grading=ratio)
     # the radial line from the middle of the bottom goes straight up to the notch
     column = ny + nx // 2 + (nx + 2 * ny + 1) * np.arange(nr + 1)
     np.testing.assert_allclose(mesh.points[column, 0], W / 2, atol=1e-14)
     sizes = np.diff(mesh.points[column, 1])  # from the bottom (outer) up to the notch
     np.testing.assert_allclose(sizes[:-1] / sizes[1:], ratio, rtol=1e-12)
     assert mesh.points[column[-1], 1] == pytest.approx(H - B)
-    uniform = notched_rectangle(W, H, (A, B), (nx, ny, nr))
+    uniform = notched_rectangle((W, H), (A, B), (nx, ny, nr))
     np.testing.assert_allclose(np.diff(uniform.points[column, 1]), (H - B) / nr, rtol=1e-12)
 
 
 def test_notched_rectangle_stitches_to_a_quadrilateral_below():
     nx, ny, nr = 6, 3, 4
-    notched = notched_rectangle(W, H, (A, B), (nx, ny, nr), origin=(0, 1))
+    notched = notched_rectangle((W, H), (A, B), (nx, ny, nr), origin=(0, 1))
     below = quadrilateral([(0, 0), (W, 0), (W, 1), (0, 1)], (nx, 2))
     mesh = stitch(below, notched)
     assert mesh.n == below.n + notched.n - (nx + 1)
@@ -219,10 +219,10 @@ def test_notched_rectangle_stitches_to_a_quadrilateral_below():
 
 def cavity_pieces(width, height, radii, divisions, grading=None):
     """Four corner-notched rectangles around an elliptic cavity at (width, height)."""
-    bottom_left = notched_rectangle(width, height, radii, divisions, center=width,
-                                    grading=grading, name="bl")
-    bottom_right = notched_rectangle(width, height, radii, divisions, center=0.0,
-                                     grading=grading, origin=(width, 0.0), name="br")
+    bottom_left = notched_rectangle((width, height), radii, divisions, grading=grading, name="bl",
+                                    notch_x=width)
+    bottom_right = notched_rectangle((width, height), radii, divisions, grading=grading,
+                                     origin=(width, 0.0), name="br", notch_x=0.0)
     top_left = bottom_left.mirrored("y", point=(0.0, height)).with_name("tl")
     top_right = bottom_left.rotated(180.0, center=(width, height)).with_name("tr")
     return [bottom_left, bottom_right, top_left, top_right]
@@ -254,15 +254,15 @@ def test_four_corner_notches_form_a_rectangle_with_a_cavity(grading):
 @pytest.mark.parametrize("kwargs, message", [
     ({"notch_radii": (2.0, 0.5)}, "notch_radii"),  # a = distance to the sides
     ({"notch_radii": (1.0, 2.0)}, "notch_radii"),  # b = height
-    ({"notch_radii": (1.6, 0.5), "center": 1.5}, "notch_radii"),
-    ({"notch_radii": (4.0, 0.5), "center": 0.0}, "notch_radii"),
+    ({"notch_radii": (1.6, 0.5), "notch_x": 1.5}, "notch_radii"),
+    ({"notch_radii": (4.0, 0.5), "notch_x": 0.0}, "notch_radii"),
     ({"notch_radii": (-1.0, 0.5)}, "notch_radii"),
     ({"notch_radii": (1.0,)}, "notch_radii"),
-    ({"center": 4.5}, "center"),
-    ({"center": -0.1}, "center"),
-    ({"center": float("nan")}, "center"),
-    ({"width": 0.0}, "width"),
-    ({"height": float("inf")}, "height"),
+    ({"notch_x": 4.5}, "notch_x"),
+    ({"notch_x": -0.1}, "notch_x"),
+    ({"notch_x": float("nan")}, "notch_x"),
+    ({"size": (0.0, H)}, "size"),
+    ({"size": (W, float("inf"))}, "size"),
     ({"divisions": (4, 0, 2)}, "divisions"),
     ({"divisions": (4, 2)}, "divisions"),
     ({"divisions": (-4, 2, 2)}, "divisions"),
@@ -271,8 +271,7 @@ def test_four_corner_notches_form_a_rectangle_with_a_cavity(grading):
     ({"origin": (0.0, np.nan)}, "origin"),
 ])
 def test_notched_rectangle_rejects_bad_parameters(kwargs, message):
-    arguments = {"width": W, "height": H, "notch_radii": (A, B), "divisions": (4, 2, 2),
-                 **kwargs}
+    arguments = {"size": (W, H), "notch_radii": (A, B), "divisions": (4, 2, 2), **kwargs}
     with pytest.raises(ValueError, match=message):
         notched_rectangle(**arguments)
 
@@ -291,7 +290,7 @@ def test_notched_rectangle_random_parameters_give_positive_cells(
         xc = 0.0 if where == "left" else width
         room = width
     radii = (fa * room, fb * height)
-    mesh = notched_rectangle(width, height, radii, divisions, center=xc, grading=grading)
+    mesh = notched_rectangle((width, height), radii, divisions, grading=grading, notch_x=xc)
     assert min_scaled_jacobian(mesh) > 0
     assert ellipse_residual(arc_nodes(mesh, "notch"), (xc, height), radii).max() < ARC_TOLERANCE
     angles = parametric_angles(arc_nodes(mesh, "notch"), (xc, height), radii, np.pi)
@@ -306,7 +305,7 @@ INNER, OUTER = np.array([1.0, 0.6]), np.array([2.5, 2.0])
 
 def test_quarter_annulus_counts_and_sets():
     nr, nc = 4, 7
-    mesh = quarter_annulus(C, INNER, OUTER, (nr, nc))
+    mesh = quarter_annulus(INNER, OUTER, (nc, nr), origin=C)
     assert (mesh.n, mesh.m) == ((nr + 1) * (nc + 1), nr * nc)
     assert {k: len(v) for k, v in mesh.node_sets.items()} == {
         "inner": nc + 1, "outer": nc + 1, "start": nr + 1, "end": nr + 1}
@@ -321,18 +320,18 @@ def test_quarter_annulus_counts_and_sets():
 
 
 def test_quarter_annulus_area_exact_up_to_chords_and_converging():
-    mesh = quarter_annulus(C, INNER, OUTER, (3, 5), grading=1.3)
+    mesh = quarter_annulus(INNER, OUTER, (5, 3), grading=1.3, origin=C)
     angles = np.linspace(0, np.pi / 2, 6)
     polygon = inscribed_fan_area(angles, OUTER) - inscribed_fan_area(angles, INNER)
     assert cell_areas(mesh).sum() == pytest.approx(polygon, rel=1e-13)
     exact = np.pi / 4 * (OUTER.prod() - INNER.prod())
-    errors = [abs(cell_areas(quarter_annulus(C, INNER, OUTER, (k, 2 * k))).sum() - exact)
+    errors = [abs(cell_areas(quarter_annulus(INNER, OUTER, (2 * k, k), origin=C)).sum() - exact)
               for k in (2, 4, 8, 16)]
     np.testing.assert_allclose(-np.diff(np.log(errors)) / np.log(2), 2.0, atol=0.1)
 
 
 def test_quarter_annulus_grading_compacts_at_the_inner_ellipse():
-    mesh = quarter_annulus((0, 0), INNER, OUTER, (5, 3), grading=1.4)
+    mesh = quarter_annulus(INNER, OUTER, (3, 5), grading=1.4, origin=(0, 0))
     start = mesh.points[mesh.node_sets["start"], 0]  # along the x axis, inner to outer
     sizes = np.diff(np.sort(start))
     np.testing.assert_allclose(sizes[1:] / sizes[:-1], 1.4, rtol=1e-12)
@@ -343,13 +342,13 @@ def test_quarter_annulus_grading_compacts_at_the_inner_ellipse():
     ({"outer_radii": (2.0, 0.5)}, "outer_radii"),  # b2 < b1
     ({"inner_radii": (0.0, 0.6)}, "inner_radii"),
     ({"inner_radii": (1.0, -0.6)}, "inner_radii"),
-    ({"center": (np.inf, 0.0)}, "center"),
+    ({"origin": (np.inf, 0.0)}, "origin"),
     ({"divisions": (0, 3)}, "divisions"),
     ({"divisions": (3, -3)}, "divisions"),
     ({"grading": -1.0}, "grading"),
 ])
 def test_quarter_annulus_rejects_bad_parameters(kwargs, message):
-    arguments = {"center": C, "inner_radii": INNER, "outer_radii": OUTER, "divisions": (2, 3),
+    arguments = {"origin": C, "inner_radii": INNER, "outer_radii": OUTER, "divisions": (3, 2),
                  **kwargs}
     with pytest.raises(ValueError, match=message):
         quarter_annulus(**arguments)
@@ -360,7 +359,7 @@ def test_quarter_annulus_rejects_bad_parameters(kwargs, message):
        st.integers(1, 8), st.integers(1, 10), st.floats(0.5, 2.0))
 def test_quarter_annulus_random_parameters_give_positive_cells(a1, b1, fa, fb, nr, nc, grading):
     inner, outer = np.array([a1, b1]), np.array([a1 * (1 + fa), b1 * (1 + fb)])
-    mesh = quarter_annulus((0.0, 0.0), inner, outer, (nr, nc), grading=grading)
+    mesh = quarter_annulus(inner, outer, (nc, nr), grading=grading, origin=(0.0, 0.0))
     assert min_scaled_jacobian(mesh) > 0
     assert ellipse_residual(arc_nodes(mesh, "inner"), (0, 0), inner).max() < ARC_TOLERANCE
     assert ellipse_residual(arc_nodes(mesh, "outer"), (0, 0), outer).max() < ARC_TOLERANCE
@@ -373,7 +372,7 @@ RADII = np.array([2.0, 1.2])
 @pytest.mark.parametrize("divisions", [(1, 1, 1), (4, 4, 3), (6, 2, 3), (2, 7, 1)])
 def test_quarter_ellipse_counts_sets_and_conformity(divisions):
     nx, ny, nr = divisions
-    mesh = quarter_ellipse(C, RADII, divisions)
+    mesh = quarter_ellipse(RADII, divisions, origin=C)
     assert mesh.n == (nx + 1) * (ny + 1) + nr * (nx + ny + 1)
     assert mesh.m == nx * ny + nr * (nx + ny)
     assert {k: len(v) for k, v in mesh.node_sets.items()} == {
@@ -389,18 +388,18 @@ def test_quarter_ellipse_counts_sets_and_conformity(divisions):
 
 
 def test_quarter_ellipse_area_exact_up_to_chords_and_converging():
-    mesh = quarter_ellipse(C, RADII, (3, 5, 2), grading=1.5)
+    mesh = quarter_ellipse(RADII, (3, 5, 2), grading=1.5, origin=C)
     angles = np.linspace(0, np.pi / 2, 9)
     assert cell_areas(mesh).sum() == pytest.approx(inscribed_fan_area(angles, RADII), rel=1e-13)
     exact = np.pi / 4 * RADII.prod()
-    errors = [abs(cell_areas(quarter_ellipse(C, RADII, (k, k, k))).sum() - exact)
+    errors = [abs(cell_areas(quarter_ellipse(RADII, (k, k, k), origin=C)).sum() - exact)
               for k in (2, 4, 8, 16)]
     np.testing.assert_allclose(-np.diff(np.log(errors)) / np.log(2), 2.0, atol=0.1)
 
 
 def test_quarter_ellipse_grading_compacts_at_the_arc():
     nx, ny, nr = 3, 3, 5
-    mesh = quarter_ellipse((0, 0), RADII, (nx, ny, nr), grading=1.4)
+    mesh = quarter_ellipse(RADII, (nx, ny, nr), grading=1.4, origin=(0, 0))
     x = np.sort(mesh.points[mesh.node_sets["xaxis"], 0])
     core, radial = np.diff(x[: nx + 1]), np.diff(x[nx:])
     np.testing.assert_allclose(core, core[0], rtol=1e-12)  # the core is uniform
@@ -408,21 +407,21 @@ def test_quarter_ellipse_grading_compacts_at_the_arc():
 
 
 def test_quarter_ellipse_core_parameter():
-    small = quarter_ellipse((0, 0), (1, 1), (2, 2, 2), core=0.3)
-    large = quarter_ellipse((0, 0), (1, 1), (2, 2, 2), core=0.7)
+    small = quarter_ellipse((1, 1), (2, 2, 2), core=0.3, origin=(0, 0))
+    large = quarter_ellipse((1, 1), (2, 2, 2), core=0.7, origin=(0, 0))
     # with nx = ny the core's far corner is at radius `core` on the diagonal
     for mesh, rho in ((small, 0.3), (large, 0.7)):
         corner = mesh.points[8]  # core node (2, 2), numbered i fastest
         np.testing.assert_allclose(corner, rho * np.sqrt(0.5) * np.ones(2), rtol=1e-12)
     for bad in (0.0, 1.0, -0.5, float("nan")):
         with pytest.raises(ValueError, match="core"):
-            quarter_ellipse((0, 0), (1, 1), (2, 2, 2), core=bad)
+            quarter_ellipse((1, 1), (2, 2, 2), core=bad, origin=(0, 0))
 
 
 def test_quarter_ellipse_and_quarter_annulus_stitch_along_the_arc():
     nx, ny, nr = 3, 4, 2
-    inside = quarter_ellipse(C, RADII, (nx, ny, nr))
-    ring = quarter_annulus(C, RADII, 1.6 * RADII, (3, nx + ny))
+    inside = quarter_ellipse(RADII, (nx, ny, nr), origin=C)
+    ring = quarter_annulus(RADII, 1.6 * RADII, (nx + ny, 3), origin=C)
     mesh = stitch(inside, ring)
     assert mesh.n == inside.n + ring.n - (nx + ny + 1)
     assert boundary_edge_count(mesh) == (nx + nr + 3) + (ny + nr + 3) + (nx + ny)
@@ -432,13 +431,13 @@ def test_quarter_ellipse_and_quarter_annulus_stitch_along_the_arc():
     ({"radii": (0.0, 1.0)}, "radii"),
     ({"radii": (1.0, np.nan)}, "radii"),
     ({"radii": (1.0, 2.0, 3.0)}, "radii"),
-    ({"center": (0.0,)}, "center"),
+    ({"origin": (0.0,)}, "origin"),
     ({"divisions": (2, 2)}, "divisions"),
     ({"divisions": (2, 0, 2)}, "divisions"),
     ({"grading": "steep"}, "grading"),
 ])
 def test_quarter_ellipse_rejects_bad_parameters(kwargs, message):
-    arguments = {"center": C, "radii": RADII, "divisions": (2, 3, 2), **kwargs}
+    arguments = {"origin": C, "radii": RADII, "divisions": (2, 3, 2), **kwargs}
     with pytest.raises(ValueError, match=message):
         quarter_ellipse(**arguments)
 
@@ -448,7 +447,7 @@ def test_quarter_ellipse_rejects_bad_parameters(kwargs, message):
        st.tuples(st.integers(1, 12), st.integers(1, 12), st.integers(1, 8)),
        st.floats(0.5, 2.0))
 def test_quarter_ellipse_random_parameters_give_positive_cells(a, b, divisions, grading):
-    mesh = quarter_ellipse((0.0, 0.0), (a, b), divisions, grading=grading)
+    mesh = quarter_ellipse((a, b), divisions, grading=grading, origin=(0.0, 0.0))
     assert min_scaled_jacobian(mesh) > 0
     assert ellipse_residual(arc_nodes(mesh, "arc"), (0, 0), (a, b)).max() < ARC_TOLERANCE
     nx, ny, nr = divisions

@@ -176,7 +176,7 @@ def test_notched_box_far_faces_match_box_faces_node_for_node():
         extent[axis] = 0.7
         divisions = [n, n, n]
         divisions[axis] = 5
-        neighbour = box(origin, extent, divisions)
+        neighbour = box(extent, divisions, origin=origin)
         far = notched.points[notched.node_sets[f"{letter}max"]]
         face = neighbour.points[neighbour.node_sets[f"{letter}min"]]
         np.testing.assert_array_equal(sorted_rows(far), sorted_rows(face))
@@ -203,10 +203,10 @@ def test_mirrored_notched_boxes_stitch_on_flat_sides(axis):
 @pytest.mark.parametrize(
     ("kwargs", "parameter"),
     [
-        ({"radius": 0.96}, "radius"),
-        ({"radius": 1.5}, "radius"),
-        ({"radius": -0.1}, "radius"),
-        ({"radius": float("nan")}, "radius"),
+        ({"notch_radius": 0.96}, "notch_radius"),
+        ({"notch_radius": 1.5}, "notch_radius"),
+        ({"notch_radius": -0.1}, "notch_radius"),
+        ({"notch_radius": float("nan")}, "notch_radius"),
         ({"size": (1.0, 0.0, 1.0)}, "size"),
         ({"size": (1.0, 1.0)}, "size"),
         ({"divisions": (4, 0)}, "divisions"),
@@ -217,14 +217,14 @@ def test_mirrored_notched_boxes_stitch_on_flat_sides(axis):
     ],
 )
 def test_notched_box_bad_parameters(kwargs, parameter):
-    arguments = {"size": (1.0, 1.0, 1.0), "radius": 0.5, "divisions": (4, 3), **kwargs}
+    arguments = {"size": (1.0, 1.0, 1.0), "notch_radius": 0.5, "divisions": (4, 3), **kwargs}
     with pytest.raises(ValueError, match=rf"^{parameter}:"):
         box_with_spherical_notch(**arguments)
 
 
 def test_notched_box_radius_limit_is_relative_to_the_smallest_size():
     box_with_spherical_notch((2.0, 1.0, 3.0), 0.94, (2, 2))
-    with pytest.raises(ValueError, match=r"^radius: .*0\.95"):
+    with pytest.raises(ValueError, match=r"^notch_radius: .*0\.95"):
         box_with_spherical_notch((2.0, 1.0, 3.0), 0.951, (2, 2))
 
 
@@ -299,13 +299,13 @@ def test_extrude_name_and_cell_sets():
 @pytest.mark.parametrize(
     ("arguments", "parameter"),
     [
-        ((box((0, 0, 0), (1, 1, 1), (1, 1, 1)), 1.0, 1), "mesh2d"),
-        (("not a mesh", 1.0, 1), "mesh2d"),
-        ((stitchmesh.line([0, 0], [1, 0], 2), 1.0, 1), "mesh2d"),
+        ((box((1, 1, 1), (1, 1, 1), origin=(0, 0, 0)), 1.0, 1), "section"),
+        (("not a mesh", 1.0, 1), "section"),
+        ((stitchmesh.line([0, 0], [1, 0], 2), 1.0, 1), "section"),
         ((None, 0.0, 1), "height"),
         ((None, -1.0, 1), "height"),
-        ((None, 1.0, 0), "layers"),
-        ((None, 1.0, 2.5), "layers"),
+        ((None, 1.0, 0), "divisions"),
+        ((None, 1.0, 2.5), "divisions"),
     ],
 )
 def test_extrude_bad_parameters(arguments, parameter):
@@ -324,7 +324,7 @@ def test_extrude_bad_parameters(arguments, parameter):
 def test_recess_counts_and_surfaces(center, count):
     size, radius = np.array([2.0, 1.5, 1.2]), 0.6
     nx, ny, nr, nz = 4, 6, 3, 5
-    mesh = box_with_cylindrical_recess(size, radius, (nx, ny, nr, nz), center=center)
+    mesh = box_with_cylindrical_recess(size, radius, (nx, ny, nz, nr), recess_x=center)
     assert (mesh.m, mesh.n) == (count * nr * nz, (count + 1) * (nr + 1) * (nz + 1))
     xc = size[0] / 2 if center is None else center
     recess = mesh.points[mesh.node_sets["recess"]]
@@ -342,8 +342,8 @@ def test_recess_counts_and_surfaces(center, count):
 
 
 def test_recess_is_the_extruded_notched_rectangle():
-    section = notched_rectangle(2.0, 1.5, (0.6, 0.6), (4, 6, 3), grading=1.3)
-    mesh = box_with_cylindrical_recess((2.0, 1.5, 1.2), 0.6, (4, 6, 3, 5), grading=1.3)
+    section = notched_rectangle((2.0, 1.5), (0.6, 0.6), (4, 6, 3), grading=1.3)
+    mesh = box_with_cylindrical_recess((2.0, 1.5, 1.2), 0.6, (4, 6, 5, 3), grading=1.3)
     expected = extrude(section, 1.2, 5)
     np.testing.assert_array_equal(mesh.points, expected.points)
     np.testing.assert_array_equal(mesh.cells, expected.cells)
@@ -352,9 +352,9 @@ def test_recess_is_the_extruded_notched_rectangle():
 
 def test_recess_outer_faces_match_boxes():
     size, (nx, ny, nr, nz) = np.array([2.0, 1.5, 1.2]), (4, 6, 3, 5)
-    mesh = box_with_cylindrical_recess(size, 0.6, (nx, ny, nr, nz))
-    below = box((0.0, -0.5, 0.0), (2.0, 0.5, 1.2), (nx, 2, nz))
-    beside = box((2.0, 0.0, 0.0), (0.7, 1.5, 1.2), (3, ny, nz))
+    mesh = box_with_cylindrical_recess(size, 0.6, (nx, ny, nz, nr))
+    below = box((2.0, 0.5, 1.2), (nx, 2, nz), origin=(0.0, -0.5, 0.0))
+    beside = box((0.7, 1.5, 1.2), (3, ny, nz), origin=(2.0, 0.0, 0.0))
     for other, shared in ((below, (nx + 1) * (nz + 1)), (beside, (ny + 1) * (nz + 1))):
         joined = stitch(mesh, other)
         assert joined.n == mesh.n + other.n - shared
@@ -366,7 +366,7 @@ def test_recess_volume_converges():
     exact = np.prod(size) - 0.5 * np.pi * radius**2 * size[2]
     errors = []
     for k in (1, 2, 4, 8):
-        mesh = box_with_cylindrical_recess(size, radius, (2 * k, 2 * k, k, 1))
+        mesh = box_with_cylindrical_recess(size, radius, (2 * k, 2 * k, 1, k))
         errors.append(hex_volumes(mesh).sum() - exact)
     errors = np.array(errors)
     assert (errors > 0).all()  # chords of the circle cut off less than the cylinder
@@ -389,19 +389,19 @@ def test_recess_cells_positive_for_valid_parameters(size, where, fraction, divis
     xc = a / 2 if center is None else center
     room = a if where in ("left", "right") else min(xc, a - xc)
     radius = fraction * min(room, b)
-    mesh = box_with_cylindrical_recess(size, radius, divisions, center=center, grading=grading)
+    mesh = box_with_cylindrical_recess(size, radius, divisions, recess_x=center, grading=grading)
     assert_positive(mesh)
 
 
 @pytest.mark.parametrize(
     ("kwargs", "parameter"),
     [
-        ({"radius": 1.0}, "radius"),  # wider than the distance to the side faces
-        ({"radius": 1.6}, "radius"),  # deeper than the box
-        ({"radius": 1.6, "center": 0.0}, "radius"),
-        ({"radius": 0.0}, "radius"),
-        ({"center": 2.5}, "center"),
-        ({"center": -0.1}, "center"),
+        ({"recess_radius": 1.0}, "recess_radius"),  # wider than the distance to the side faces
+        ({"recess_radius": 1.6}, "recess_radius"),  # deeper than the box
+        ({"recess_radius": 1.6, "recess_x": 0.0}, "recess_radius"),
+        ({"recess_radius": 0.0}, "recess_radius"),
+        ({"recess_x": 2.5}, "recess_x"),
+        ({"recess_x": -0.1}, "recess_x"),
         ({"size": (2.0, -1.5, 1.0)}, "size"),
         ({"divisions": (4, 6, 3)}, "divisions"),
         ({"divisions": (4, 6, 3, 0)}, "divisions"),
@@ -409,7 +409,7 @@ def test_recess_cells_positive_for_valid_parameters(size, where, fraction, divis
     ],
 )
 def test_recess_bad_parameters(kwargs, parameter):
-    arguments = {"size": (2.0, 1.5, 1.2), "radius": 0.6, "divisions": (4, 6, 3, 5), **kwargs}
+    arguments = {"size": (2.0, 1.5, 1.2), "recess_radius": 0.6, "divisions": (4, 6, 5, 3), **kwargs}
     with pytest.raises(ValueError, match=rf"^{parameter}:"):
         box_with_cylindrical_recess(**arguments)
 
@@ -417,7 +417,7 @@ def test_recess_bad_parameters(kwargs, parameter):
 # -- Table 1 of the paper -----------------------------------------------------------------
 def test_table_1_rows_1_to_4():
     notched = box_with_spherical_notch((1.0, 1.0, 1.0), 0.5, (4, 3), name="notched box")
-    prism = box((1.0, 0.0, 0.0), (1.25, 1.0, 1.0), (5, 4, 4), name="box")
+    prism = box((1.25, 1.0, 1.0), (5, 4, 4), origin=(1.0, 0.0, 0.0), name="box")
     parts = [notched, prism, notched.mirrored("y"), prism.mirrored("y")]
     mesh, report = compose(parts)
     rows = [(s.elements, s.nodes, s.stitched, s.new_nodes, s.total_nodes) for s in report.steps]

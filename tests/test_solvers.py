@@ -63,8 +63,8 @@ def stitched_2d():
 
 def stitched_3d():
     """Two boxes stitched along z = 1, clamped at z = 0, sheared at z = 2."""
-    a = box((0, 0, 0), (1, 1, 1), (3, 3, 4), name="lower")
-    b = box((0, 0, 1), (1, 1, 1), (3, 3, 4), name="upper")
+    a = box((1, 1, 1), (3, 3, 4), origin=(0, 0, 0), name="lower")
+    b = box((1, 1, 1), (3, 3, 4), origin=(0, 0, 1), name="upper")
     mesh, _ = compose([a, b])
     z = mesh.points[:, 2]
     sets = {"clamp": np.flatnonzero(z < 1e-9), "end": np.flatnonzero(z > 2 - 1e-9)}
@@ -115,7 +115,7 @@ def test_every_solver_gives_the_banded_displacements(dim, solver):
 
 @pytest.mark.parametrize("solver", OTHERS)
 def test_every_solver_solves_heat(solver):
-    mesh = renumber(box((0, 0, 0), (1, 2, 1), (4, 6, 3))).mesh
+    mesh = renumber(box((1, 2, 1), (4, 6, 3), origin=(0, 0, 0))).mesh
     supports, loads = [Support("ymin", value=1.0)], [Source(2.0)]
     reference = solve(mesh, ThermalMaterial(3.0), supports, loads, solver="banded")
     other = solve(mesh, ThermalMaterial(3.0), supports, loads, solver=solver)

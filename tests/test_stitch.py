@@ -184,11 +184,11 @@ def test_anisotropic_neighbours_are_not_mistaken_for_touching():
 
 
 def test_curved_interface_with_different_divisions_is_detected():
-    inner = sm.quarter_annulus((0, 0), (1, 1), (2, 2), (2, 4), name="inner")
-    outer = sm.quarter_annulus((0, 0), (2, 2), (3, 3), (2, 5), name="outer")
+    inner = sm.quarter_annulus((1, 1), (2, 2), (4, 2), name="inner", origin=(0, 0))
+    outer = sm.quarter_annulus((2, 2), (3, 3), (5, 2), name="outer", origin=(0, 0))
     with pytest.raises(NonConformingInterfaceError, match="'inner' and 'outer'"):
         stitch(inner, outer)
-    matching = sm.quarter_annulus((0, 0), (2, 2), (3, 3), (2, 4), name="outer")
+    matching = sm.quarter_annulus((2, 2), (3, 3), (4, 2), name="outer", origin=(0, 0))
     assert stitch(inner, matching).n == 15 + 15 - 5
 
 
@@ -196,7 +196,7 @@ def test_skewed_thin_layers_near_a_face_are_not_mistaken_for_touching():
     # regression: the notched box's flat-side nodes lie 0.03 from the face x = 0.4
     # that a box is stitched onto; they are near it but not on it
     notched = sm.box_with_spherical_notch((0.4, 3.5, 1.8), 0.3, (4, 4))
-    plain = sm.box((0.4, 0, 0), (1.0, 3.5, 1.8), (3, 4, 4))
+    plain = sm.box((1.0, 3.5, 1.8), (3, 4, 4), origin=(0.4, 0, 0))
     assert stitch(notched, plain).n == notched.n + plain.n - 25
 
 
@@ -293,8 +293,8 @@ def test_a_curved_interface_divided_differently_is_not_stitched(inner, outer, ex
     # Two quarter rings sharing the arc r = 2. The chords of an arc divided in two ways
     # lie apart by up to a fifth of their length: coarse divisions went undetected
     # (stitched with hanging nodes) before the check of facets that share a node.
-    a = sm.quarter_annulus((0, 0), (1, 1), (2, 2), (2, inner), name="inner")
-    b = sm.quarter_annulus((0, 0), (2, 2), (3, 3), (2, outer), name="outer")
+    a = sm.quarter_annulus((1, 1), (2, 2), (inner, 2), name="inner", origin=(0, 0))
+    b = sm.quarter_annulus((2, 2), (3, 3), (outer, 2), name="outer", origin=(0, 0))
     if extruded:
         a, b = sm.extrude(a, 1.0, 3), sm.extrude(b, 1.0, 3)
     with pytest.raises(NonConformingInterfaceError, match="'inner' and 'outer' do not conform"):
@@ -303,8 +303,8 @@ def test_a_curved_interface_divided_differently_is_not_stitched(inner, outer, ex
 
 @pytest.mark.parametrize("divisions", [1, 2, 5])
 def test_a_curved_interface_divided_alike_is_stitched(divisions):
-    a = sm.quarter_annulus((0, 0), (1, 1), (2, 2), (2, divisions), name="inner", order=2)
-    b = sm.quarter_annulus((0, 0), (2, 2), (3, 3), (3, divisions), name="outer", order=2)
+    a = sm.quarter_annulus((1, 1), (2, 2), (divisions, 2), name="inner", order=2, origin=(0, 0))
+    b = sm.quarter_annulus((2, 2), (3, 3), (divisions, 3), name="outer", order=2, origin=(0, 0))
     assert stitch(a, b).n == a.n + b.n - (2 * divisions + 1)
 
 
@@ -312,7 +312,7 @@ def test_the_far_side_of_a_thin_part_is_not_taken_for_a_mismatch():
     # A flat quarter ellipse in one element per block: the arc block's chord and the
     # core's bottom edge face each other across the part, closer than 0.3 of their
     # length; they share no node, so the wide limit does not apply.
-    mesh = sm.quarter_ellipse((0.0, 0.0), (2.0, 0.25), (1, 1, 1))
+    mesh = sm.quarter_ellipse((2.0, 0.25), (1, 1, 1), origin=(0.0, 0.0))
     assert mesh.m == 3
 
 
@@ -323,8 +323,8 @@ def test_a_coarse_deep_notch_cavity_is_not_taken_for_a_mismatch():
     # facets also lie along each other (found by a random sweep).
     width, height, radii = 1.9195914062702017, 2.9489041073831945, (0.43486834393593543,
                                                                     2.343074488803006)
-    p = sm.notched_rectangle(width, height, radii, (1, 3, 5), center=0.0,
-                             grading=1.418539375017731, name="p")
+    p = sm.notched_rectangle((width, height), radii, (1, 3, 5), grading=1.418539375017731,
+                             name="p", notch_x=0.0)
     q = p.mirrored("x", point=(0.0, 0.0)).with_name("q")
     r = p.mirrored("y", point=(0.0, height)).with_name("r")
     s = q.mirrored("y", point=(0.0, height)).with_name("s")
@@ -351,8 +351,8 @@ def test_a_thin_wedge_next_to_a_shared_node_is_refused(degrees, refused):
 
 # -- parts that touch only along a line or at a point -------------------------------------
 def test_parts_sharing_an_edge_but_no_face_are_stitched_with_a_hinge_warning():
-    a = sm.box((0, 0, 0), (1, 1, 1), (2, 2, 2), name="a")
-    b = sm.box((1, 1, 0), (1, 1, 1), (2, 2, 2), name="b")  # touches a along x = y = 1
+    a = sm.box((1, 1, 1), (2, 2, 2), origin=(0, 0, 0), name="a")
+    b = sm.box((1, 1, 1), (2, 2, 2), origin=(1, 1, 0), name="b")  # touches a along x = y = 1
     with pytest.warns(HingeWarning, match=r"'a' and 'b' share 3 node\(s\) but no face"):
         mesh = stitch(a, b)
     assert mesh.n == a.n + b.n - 3
@@ -378,16 +378,16 @@ def unit_square(x, y, size=1.0, divisions=(2, 2), name="q"):
 
 
 @pytest.mark.parametrize("a, b, inner, outer", [
-    (sm.box((0, 0, 0), (1, 1, 1), (2, 2, 2), name="a"),
-     sm.box((0.3, 0, 0), (1, 1, 1), (2, 2, 2), name="b"), "'b'", "'a'"),
-    (sm.box((0, 0, 0), (3, 3, 3), (3, 3, 3), name="a"),  # b wholly inside, no common node
-     sm.box((1, 1, 1), (1, 1, 1), (1, 1, 1), name="b"), "'b'", "'a'"),
-    (sm.box((1, 1, 1), (1, 1, 1), (1, 1, 1), name="a"),  # a wholly inside b
-     sm.box((0, 0, 0), (3, 3, 3), (3, 3, 3), name="b"), "'a'", "'b'"),
+    (sm.box((1, 1, 1), (2, 2, 2), origin=(0, 0, 0), name="a"),
+     sm.box((1, 1, 1), (2, 2, 2), origin=(0.3, 0, 0), name="b"), "'b'", "'a'"),
+    (sm.box((3, 3, 3), (3, 3, 3), origin=(0, 0, 0), name="a"),  # b wholly inside, no common node
+     sm.box((1, 1, 1), (1, 1, 1), origin=(1, 1, 1), name="b"), "'b'", "'a'"),
+    (sm.box((1, 1, 1), (1, 1, 1), origin=(1, 1, 1), name="a"),  # a wholly inside b
+     sm.box((3, 3, 3), (3, 3, 3), origin=(0, 0, 0), name="b"), "'a'", "'b'"),
     (unit_square(0, 0, name="a"), unit_square(0.5, 0.5, name="b"), "'b'", "'a'"),
     (unit_square(0, 0, name="a"), unit_square(0.3, 0.3, name="b"), "'b'", "'a'"),
-    (sm.box((0, 0, 0), (1, 1, 1), (2, 2, 2), name="a", order=2, serendipity=True),
-     sm.box((0.3, 0, 0), (1, 1, 1), (2, 2, 2), name="b", order=2, serendipity=True),
+    (sm.box((1, 1, 1), (2, 2, 2), origin=(0, 0, 0), name="a", order=2, serendipity=True),
+     sm.box((1, 1, 1), (2, 2, 2), origin=(0.3, 0, 0), name="b", order=2, serendipity=True),
      "'b'", "'a'"),
 ])
 def test_parts_that_overlap_without_common_facets_are_refused(a, b, inner, outer):
@@ -408,8 +408,8 @@ def test_parts_side_by_side_or_apart_are_not_taken_for_overlaps():
     with pytest.warns(DisconnectedWarning):
         assert stitch(unit_square(0, 0), unit_square(1.5, 0)).n == 18
     assert stitch(unit_square(0, 0), unit_square(1, 0)).n == 15
-    ring = sm.quarter_annulus((0, 0), (1, 1), (3, 3), (2, 4), name="ring")
-    core = sm.quarter_ellipse((0, 0), (1, 1), (2, 2, 2), name="core")  # in the ring's hole
+    ring = sm.quarter_annulus((1, 1), (3, 3), (4, 2), name="ring", origin=(0, 0))
+    core = sm.quarter_ellipse((1, 1), (2, 2, 2), name="core", origin=(0, 0))  # in the ring's hole
     assert stitch(ring, core).n == ring.n + core.n - 5  # the 5 nodes of the arc
 
 
@@ -465,8 +465,7 @@ def several_touching_parts(draw):
         elif flaw == "divisions":
             counts[axis] += 1
         if dim == 3:
-            part = sm.box(origin=tuple(origin), size=tuple(size), divisions=counts,
-                          name=f"p{k}")
+            part = sm.box(origin=tuple(origin), size=tuple(size), divisions=counts, name=f"p{k}")
         else:
             (x, y), (w, h) = origin, size
             part = sm.quadrilateral([[x, y], [x + w, y], [x + w, y + h], [x, y + h]], counts,

@@ -37,7 +37,7 @@ def l_prism(k=2):
 
 def ring(nc=4):
     """A full annulus of four stitched quarter annuli (no vertices at all)."""
-    quarter = shapes.quarter_annulus((0, 0), (1, 1), (2, 2), (2, nc))
+    quarter = shapes.quarter_annulus((1, 1), (2, 2), (nc, 2), origin=(0, 0))
     mesh = quarter
     for k in (1, 2, 3):
         mesh = stitch(mesh, quarter.rotated(90 * k))
@@ -221,12 +221,12 @@ def test_ring_has_two_closed_edges_with_the_domain_on_the_left():
 
 
 def test_quarter_annulus_and_the_feature_angle():
-    fine = shapes.quarter_annulus((0, 0), (1, 1), (2, 2), (3, 8))
+    fine = shapes.quarter_annulus((1, 1), (2, 2), (8, 3), origin=(0, 0))
     h = topology.shape_hierarchy(fine)
     assert (len(h.vertices), len(h.edges), len(h.surfaces)) == (4, 4, 0)
     assert sorted(len(e) for e in h.edges) == [4, 4, 9, 9]
     # Two segments per arc turn by 45 degrees at the arc's middle: a corner there ...
-    coarse = shapes.quarter_annulus((0, 0), (1, 1), (2, 2), (3, 2))
+    coarse = shapes.quarter_annulus((1, 1), (2, 2), (2, 3), origin=(0, 0))
     assert len(topology.boundary_edges(coarse)) == 6
     # ... unless the feature angle is larger.
     assert len(topology.boundary_edges(coarse, feature_angle=60)) == 4
@@ -240,7 +240,7 @@ def test_bad_feature_angle(angle):
 
 
 def test_notched_shapes():
-    notch = shapes.notched_rectangle(4, 2, (1, 0.5), (8, 4, 3))
+    notch = shapes.notched_rectangle((4, 2), (1, 0.5), (8, 4, 3))
     h = topology.shape_hierarchy(notch)
     # left, bottom, right, two pieces of the top, and the notch arc
     assert (len(h.vertices), len(h.edges), len(h.surfaces)) == (4, 6, 0)
@@ -358,7 +358,7 @@ def test_boundary_facets_are_read_only(make):
 @pytest.mark.parametrize("mesh", [
     shapes.box(size=(1, 2, 1), divisions=(2, 3, 2)),
     shapes.box(size=(1, 2, 1), divisions=(2, 3, 2), order=2, serendipity=True),
-    shapes.notched_rectangle(4, 2, (1, 1), (4, 2, 2)).mirrored("x"),
+    shapes.notched_rectangle((4, 2), (1, 1), (4, 2, 2)).mirrored("x"),
     stitch(shapes.box(size=(1, 1, 1), divisions=(2, 2, 2)),
            shapes.box(size=(1, 1, 1), divisions=(2, 2, 2)).translated((0, 1, 0))),
 ])

@@ -27,7 +27,7 @@ def demo_parts():
     from .. import box, box_with_spherical_notch
 
     notched = box_with_spherical_notch((1.0, 1.0, 1.0), 0.5, (4, 3), name="notched box")
-    plain = box((1.0, 0.0, 0.0), (1.25, 1.0, 1.0), (5, 4, 4), name="box")
+    plain = box((1.25, 1.0, 1.0), (5, 4, 4), origin=(1.0, 0.0, 0.0), name="box")
     return [
         notched,
         plain,

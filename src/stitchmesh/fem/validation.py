@@ -134,8 +134,8 @@ def kirsch_mesh(n: int = 8, a: float = 1.0, side: float = 5.0, grading: float = 
     ``outer_x`` (x = side), ``outer_y`` (y = side).
     """
     ratio = grading ** (8.0 / n)
-    corner = notched_rectangle(side, side, (a, a), (n, n, n), center=0.0, grading=ratio,
-                               name="kirsch", order=order, serendipity=serendipity)
+    corner = notched_rectangle((side, side), (a, a), (n, n, n), grading=ratio, name="kirsch",
+                               order=order, serendipity=serendipity, notch_x=0.0)
     plate = corner.translated((0.0, -side)).mirrored("y")
     sets = plate.node_sets
     return Mesh(plate.points, plate.cells, plate.cell_type,
@@ -228,8 +228,8 @@ def goodier_mesh(n: int = 6, nr: int = 6, m: int = 3, a: float = 1.0, inner: flo
     with ``serendipity=True``), mid nodes on the sphere.
     """
     kinds = {"order": order, "serendipity": serendipity}
-    notched = box_with_spherical_notch((inner,) * 3, a, (n, nr), grading=grading,
-                                       name="cavity", **kinds)
+    notched = box_with_spherical_notch((inner,) * 3, a, (n, nr), grading=grading, name="cavity",
+                                       **kinds)
     parts = [notched]
     span, layer = (0.0, inner), (inner, side - inner)
     for corner in ((1, 0, 0), (0, 1, 0), (0, 0, 1), (1, 1, 0), (1, 0, 1), (0, 1, 1), (1, 1, 1)):
@@ -237,7 +237,8 @@ def goodier_mesh(n: int = 6, nr: int = 6, m: int = 3, a: float = 1.0, inner: flo
         size = [layer[1] if c else span[1] for c in corner]
         divisions = [m if c else n for c in corner]
         gradings = [outer_grading if c else 1.0 for c in corner]
-        parts.append(box(origin, size, divisions, gradings, name=f"box{corner}", **kinds))
+        parts.append(box(size, divisions, origin=origin, grading=gradings, name=f"box{corner}",
+                         **kinds))
     mesh, _ = compose(parts, name="goodier")
     sets = {"cavity": mesh.node_sets["notch"]}
     for axis, label in enumerate("xyz"):
@@ -292,8 +293,8 @@ def lame_mesh(nr: int = 14, nc: int = 8, a: float = LAME_RADII[0], b: float = LA
     Node sets: ``bore`` (r = a), ``outer`` (r = b), ``symmetry_y`` (y = 0, both
     ends), ``symmetry_x`` (x = 0, the seam between the two rings).
     """
-    quarter = quarter_annulus((0.0, 0.0), (a, a), (b, b), (nr, nc), name="ring",
-                              order=order, serendipity=serendipity)
+    quarter = quarter_annulus((a, a), (b, b), (nc, nr), name="ring", order=order,
+                              serendipity=serendipity, origin=(0.0, 0.0))
     half = stitch(quarter, quarter.mirrored("x").with_name("ring 2"))
     sets = half.node_sets
     return Mesh(half.points, half.cells, half.cell_type,
@@ -428,11 +429,13 @@ def patch_meshes(order: int = 1, serendipity: bool = False) -> dict[str, Mesh]:
     right = quadrilateral([[2.0, 0.0], [4.1, 0.4], [3.9, 2.0], [2.3, 1.6]], (5, 5),
                           grading=(0.7, 0.8), name="right", **kinds)
     quads = stitch(left, right)
-    ellipse = quarter_ellipse((0.5, -0.3), (1.5, 0.8), (3, 2, 3), grading=1.4, **kinds)
-    ring = quarter_annulus((0.5, -0.3), (1.5, 0.8), (2.6, 2.0), (4, 5), grading=1.3, **kinds)
+    ellipse = quarter_ellipse((1.5, 0.8), (3, 2, 3), grading=1.4, origin=(0.5, -0.3), **kinds)
+    ring = quarter_annulus((1.5, 0.8), (2.6, 2.0), (5, 4), grading=1.3, origin=(0.5, -0.3),
+                           **kinds)
     oval = stitch(ellipse, ring)
     notched = box_with_spherical_notch((2.0, 1.5, 1.8), 0.9, (3, 3), grading=1.4, **kinds)
-    slab = box((2.0, 0.0, 0.0), (1.2, 1.5, 1.8), (3, 3, 3), grading=(1.5, 1.0, 1.0), **kinds)
+    slab = box((1.2, 1.5, 1.8), (3, 3, 3), origin=(2.0, 0.0, 0.0), grading=(1.5, 1.0, 1.0),
+               **kinds)
     solid = stitch(notched, slab)
     # a smooth distortion that keeps the cells valid but makes every face warped
     p = solid.points
@@ -524,13 +527,11 @@ def quadratic_patch_meshes(serendipity: bool = False) -> dict[str, Mesh]:
     else:
         left_corners = [[0.0, 0.0], [2.0, 0.0], [2.3, 1.6], [-0.2, 1.2]]
         right_corners = [[2.0, 0.0], [4.1, 0.4], [3.9, 2.0], [2.3, 1.6]]
-    quads = stitch(quadrilateral(left_corners, (3, 3), grading=(1.3, 0.8), name="left",
-                                 **kinds),
-                   quadrilateral(right_corners, (3, 3), grading=(0.7, 0.8), name="right",
-                                 **kinds))
-    boxes = stitch(box((0.0, 0.0, 0.0), (0.5, 1.0, 1.0), (2, 2, 3), grading=(1.4, 1.0, 0.7),
+    quads = stitch(quadrilateral(left_corners, (3, 3), grading=(1.3, 0.8), name="left", **kinds),
+                   quadrilateral(right_corners, (3, 3), grading=(0.7, 0.8), name="right", **kinds))
+    boxes = stitch(box((0.5, 1.0, 1.0), (2, 2, 3), origin=(0.0, 0.0, 0.0), grading=(1.4, 1.0, 0.7),
                        name="left", **kinds),
-                   box((0.5, 0.0, 0.0), (0.5, 1.0, 1.0), (2, 2, 3), grading=(0.8, 1.0, 0.7),
+                   box((0.5, 1.0, 1.0), (2, 2, 3), origin=(0.5, 0.0, 0.0), grading=(0.8, 1.0, 0.7),
                        name="right", **kinds))
     if serendipity:
         shear = np.array([[2.0, 0.3, 0.1], [0.2, 1.5, -0.2], [0.1, 0.25, 1.8]])

@@ -51,7 +51,7 @@ def mesh_subarea(model: Model, subarea: Subarea, refine: int = 1) -> Mesh:
     spec = SHAPES[subarea.shape]
     kwargs = refined_params(spec, subarea.params, refine)
     if subarea.section is not None:
-        kwargs["mesh2d"] = mesh_subarea(model, subarea.section, refine)
+        kwargs["section"] = mesh_subarea(model, subarea.section, refine)
     try:
         mesh = spec.function(**kwargs, name=subarea.name)
     except InputError as error:

@@ -17,7 +17,7 @@ naming other parameters in any order (a cycle is an error naming it). In
 every numeric field of the model (shape parameters, transforms, set boxes,
 ``[model]`` options, the numbers of ``[material]``, ``[[support]]`` and
 ``[[load]]``) a string is such an expression, also inside arrays. An
-expression in an integer field (divisions, layers) must give a whole number.
+expression in an integer field (divisions) must give a whole number.
 The values then go through the same checks as numbers written out.
 """
 

@@ -81,7 +81,7 @@ class Model:
         ``None``: the space dimension.
     renumber : bool
     refine : int
-        Every subarea's divisions (and layers) multiplied by this factor when
+        Every subarea's divisions multiplied by this factor when
         built (:mod:`stitchmesh.model.refine`); default 1.
     method : str or None
         Renumbering method, ``None`` for the default of :mod:`stitchmesh.renumber`.

@@ -89,9 +89,12 @@ def _p(kind, count=None, required=False, positive=False, doc=""):
     return Param(kind, count, required, positive, doc)
 
 
-_GRADING = "ratio of successive element sizes (geometric progression); default uniform"
-_RADIAL_GRADING = ("radial grading: ratio of each radial element's size to that of its "
-                   "neighbour nearer the curved side; above 1 compacts the mesh there")
+_GRADING = ("ratio of successive element sizes along each axis, from origin (geometric "
+            "progression); default uniform")
+_RADIAL_GRADING = ("radial grading: ratio of successive element sizes going away from the "
+                   "curved side; above 1 compacts the mesh there; default uniform")
+_SIZE = "edge lengths along x, y[, z]"
+_ORIGIN = "the corner with the smallest coordinates; default 0"
 
 SHAPES: Mapping[str, ShapeSpec] = MappingProxyType({
     "quadrilateral": ShapeSpec(quadrilateral, {
@@ -100,59 +103,64 @@ SHAPES: Mapping[str, ShapeSpec] = MappingProxyType({
         "grading": _p("number|numbers", 2, positive=True, doc=_GRADING),
     }, 2, "an arbitrary convex quadrilateral (Fig. 2(a))"),
     "notched_rectangle": ShapeSpec(notched_rectangle, {
-        "width": _p("number", required=True, positive=True, doc="side along x"),
-        "height": _p("number", required=True, positive=True, doc="side along y"),
+        "size": _p("number|numbers", 2, True, True, doc=_SIZE),
         "notch_radii": _p("numbers", 2, True, True, doc="semi-axes (a, b) of the notch"),
         "divisions": _p("integers", 3, True, True,
                         doc="(nx, ny, nr): along the bottom, each outer vertical side, radially"),
-        "center": _p("number", doc="x of the notch centre in [0, width]; default width/2; "
-                                   "0 or width: a corner notch"),
+        "notch_x": _p("number", doc="x of the notch centre relative to origin, in [0, size[0]]; "
+                                    "default size[0]/2; 0 or size[0]: a corner notch"),
+        "origin": _p("numbers", 2, doc=_ORIGIN),
         "grading": _p("number", positive=True, doc=_RADIAL_GRADING),
-        "origin": _p("numbers", 2, doc="bottom-left corner; default [0, 0]"),
     }, 2, "a rectangle with an elliptic notch in its top edge (Fig. 2(b))"),
     "quarter_annulus": ShapeSpec(quarter_annulus, {
-        "center": _p("numbers", 2, True, doc="centre of both ellipses"),
         "inner_radii": _p("numbers", 2, True, True, doc="semi-axes of the inner ellipse"),
         "outer_radii": _p("numbers", 2, True, True, doc="semi-axes of the outer ellipse"),
-        "divisions": _p("integers", 2, True, True, doc="(nr, nc): radially, along each arc"),
+        "divisions": _p("integers", 2, True, True, doc="(nc, nr): along each arc, radially"),
+        "origin": _p("numbers", 2, doc=_ORIGIN + " (the centre of both ellipses)"),
         "grading": _p("number", positive=True, doc=_RADIAL_GRADING),
     }, 2, "a quarter of an elliptic ring, the paper's 1/4 torus (Fig. 2(c))"),
     "quarter_ellipse": ShapeSpec(quarter_ellipse, {
-        "center": _p("numbers", 2, True, doc="centre of the ellipse"),
         "radii": _p("numbers", 2, True, True, doc="semi-axes (a, b)"),
         "divisions": _p("integers", 3, True, True,
                         doc="(nx, ny, nr): core nx x ny, nr radially to the arc"),
+        "origin": _p("numbers", 2, doc=_ORIGIN + " (the centre of the ellipse)"),
         "grading": _p("number", positive=True, doc=_RADIAL_GRADING),
         "core": _p("number", doc="relative size of the core in (0, 1)"),
     }, 2, "a quarter of an ellipse as an O-grid of three blocks (Fig. 2(d))"),
     "box": ShapeSpec(box, {
-        "origin": _p("numbers", 3, doc="corner with the smallest coordinates; default [0, 0, 0]"),
-        "size": _p("number|numbers", 3, positive=True, doc="edge lengths; default [1, 1, 1]"),
-        "divisions": _p("integers", 3, positive=True, doc="elements along x, y, z; "
-                                                          "default [1, 1, 1]"),
+        "size": _p("number|numbers", 3, positive=True, doc=_SIZE + "; default [1, 1, 1]"),
+        "divisions": _p("integers", 3, positive=True, doc="(nx, ny, nz): elements along x, y, "
+                                                          "z; default [1, 1, 1]"),
+        "origin": _p("numbers", 3, doc=_ORIGIN),
         "grading": _p("number|numbers", 3, positive=True, doc=_GRADING),
     }, 3, "a rectangular prism (type 1 of section 5)"),
     "box_with_spherical_notch": ShapeSpec(box_with_spherical_notch, {
-        "size": _p("number|numbers", 3, True, True, doc="edge lengths of the box at the origin"),
-        "radius": _p("number", required=True, positive=True,
-                     doc="radius of the sphere octant cut away at the origin"),
+        "size": _p("number|numbers", 3, True, True, doc=_SIZE),
+        "notch_radius": _p("number", required=True, positive=True,
+                           doc="radius of the sphere octant cut away at origin"),
         "divisions": _p("integers", 2, True, True, doc="(n, nr): per patch edge, radially"),
-        "grading": _p("number", positive=True, doc="ratio of successive radial sizes from "
-                                                   "the sphere outwards"),
+        "origin": _p("numbers", 3, doc=_ORIGIN + " (the centre of the sphere)"),
+        "grading": _p("number", positive=True, doc=_RADIAL_GRADING),
     }, 3, "a prism with a spherical notch at the apex (type 2 of section 5)"),
     "box_with_cylindrical_recess": ShapeSpec(box_with_cylindrical_recess, {
-        "size": _p("number|numbers", 3, True, True, doc="edge lengths of the box at the origin"),
-        "radius": _p("number", required=True, positive=True, doc="radius of the recess"),
-        "divisions": _p("integers", 4, True, True, doc="(nx, ny, nr, nz)"),
-        "center": _p("number", doc="x of the recess axis in [0, a]; default a/2; "
-                                   "0 or a: a quarter cylinder along that edge"),
+        "size": _p("number|numbers", 3, True, True, doc=_SIZE),
+        "recess_radius": _p("number", required=True, positive=True,
+                            doc="radius of the recess"),
+        "divisions": _p("integers", 4, True, True,
+                        doc="(nx, ny, nz, nr): along the bottom, each outer side face, z, "
+                            "radially"),
+        "recess_x": _p("number", doc="x of the recess axis relative to origin, in "
+                                     "[0, size[0]]; default size[0]/2; 0 or size[0]: a "
+                                     "quarter cylinder along that edge"),
+        "origin": _p("numbers", 3, doc=_ORIGIN),
         "grading": _p("number", positive=True, doc=_RADIAL_GRADING),
     }, 3, "a prism with a lateral cylindrical recess (type 3 of section 5)"),
     "extrude": ShapeSpec(extrude, {
         "section": _p("section", required=True,
                       doc="a 2D subarea table (shape, parameters, transforms, sets)"),
         "height": _p("number", required=True, positive=True, doc="thickness along z"),
-        "layers": _p("integer", required=True, positive=True, doc="element layers along z"),
+        "divisions": _p("integer", required=True, positive=True,
+                        doc="element layers along z"),
         "grading": _p("number", positive=True, doc="ratio of successive layer thicknesses"),
     }, 3, "hexahedra swept along z from a 2D section"),
     "line": ShapeSpec(line, {
@@ -217,7 +225,7 @@ MODEL_OPTIONS: Mapping[str, tuple[str, str]] = MappingProxyType({
     "dofs_per_node": ("integer", "degrees of freedom per node V of eq. (15); default the "
                                  "space dimension"),
     "renumber": ("boolean", "renumber the nodes after stitching; default true"),
-    "refine": ("integer", "multiply every subarea's divisions (and layers) by this factor, "
+    "refine": ("integer", "multiply every subarea's divisions by this factor, "
                           "gradings becoming their roots, so that the meshes nest and stay "
                           "conforming; default 1"),
     "method": ("string", "renumbering method of stitchmesh.renumber, \"frontal\" (default) "

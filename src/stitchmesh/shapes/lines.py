@@ -19,7 +19,7 @@ from ._grid import (
 __all__ = ["line", "polyline"]
 
 
-def line(start, end, divisions, grading=None, name: str = "line", *, order: int = 1,
+def line(start, end, divisions, *, grading=None, name: str = "line", order: int = 1,
          serendipity: bool = False) -> Mesh:
     """A straight bar from `start` to `end` divided into `divisions` line cells.
 
@@ -46,11 +46,11 @@ def line(start, end, divisions, grading=None, name: str = "line", *, order: int 
         ``divisions + 1`` nodes numbered from `start` (``2 divisions + 1``
         with ``order=2``, in order along the bar), node sets ``start`` and ``end``.
     """
-    return polyline([start, end], [divisions], None if grading is None else [grading], name,
-                    order=order, serendipity=serendipity)
+    return polyline([start, end], [divisions], grading=None if grading is None else [grading],
+                    name=name, order=order, serendipity=serendipity)
 
 
-def polyline(points, divisions, grading=None, name: str = "polyline", *, order: int = 1,
+def polyline(points, divisions, *, grading=None, name: str = "polyline", order: int = 1,
              serendipity: bool = False) -> Mesh:
     """A chain of straight bars through `points`, each segment divided on its own.
 

@@ -24,7 +24,7 @@ __all__ = ["notched_rectangle", "quadrilateral", "quarter_annulus", "quarter_ell
 _HALF_PI = 0.5 * np.pi
 
 
-def quadrilateral(vertices, divisions, grading=None, name: str = "quadrilateral", *,
+def quadrilateral(vertices, divisions, *, grading=None, name: str = "quadrilateral",
                   order: int = 1, serendipity: bool = False) -> Mesh:
     """An arbitrary convex quadrilateral, meshed by a bilinear map of a grid (Fig. 2(a)).
 
@@ -36,8 +36,8 @@ def quadrilateral(vertices, divisions, grading=None, name: str = "quadrilateral"
     divisions : (2,) sequence of int
         Elements along the bottom/top edges and along the left/right edges.
     grading : float or (2,) sequence of float, optional
-        Geometric ratio of successive element sizes along each direction
-        (see :func:`stitchmesh.shapes.spacing`); default uniform.
+        Ratio of successive element sizes along each direction of `divisions`,
+        from vertex 0 (see :func:`stitchmesh.shapes.spacing`); default uniform.
     name : str
         Name of the mesh and of its cell set.
     order : int
@@ -118,18 +118,18 @@ def _scalar(value, name: str) -> float:
 
 
 # -- rectangle with an elliptic notch at the top (Fig. 2(b)) ------------------------------
-def notched_rectangle(width, height, notch_radii, divisions, center=None, grading=None,
-                      origin=(0.0, 0.0), name: str = "notched_rectangle", *,
-                      order: int = 1, serendipity: bool = False) -> Mesh:
+def notched_rectangle(size, notch_radii, divisions, *, notch_x=None, origin=(0.0, 0.0),
+                      grading=None, name: str = "notched_rectangle", order: int = 1,
+                      serendipity: bool = False) -> Mesh:
     """A rectangle with an elliptic notch in its top edge, as one C-grid block (Fig. 2(b)).
 
-    The rectangle is ``[0, width] x [0, height]`` shifted by `origin`; the
-    notch is the part inside the rectangle of the ellipse centred at
-    ``(center, height)`` with semi-axes ``notch_radii = (a, b)``. The block's
+    The rectangle is ``[0, w] x [0, h]`` with ``size = (w, h)``, shifted by
+    `origin`; the notch is the part inside the rectangle of the ellipse
+    centred at ``(notch_x, h)`` with semi-axes ``notch_radii = (a, b)``. The block's
     inner side is the notch arc, its outer side the rest of the rectangle's
     boundary, its two radial sides straight::
 
-        notch in the middle               notch in the top-left corner (center=0)
+        notch in the middle               notch in the top-left corner (notch_x=0)
 
         +--top--.         .--top--+       .          .--top--+
         |        `-notch-'        |        `-notch-'         |
@@ -145,7 +145,7 @@ def notched_rectangle(width, height, notch_radii, divisions, center=None, gradin
     grid are the rays of the ellipse's normalized frame and every cell is
     convex.
 
-    With the centre at a top corner (``center`` 0 or `width`) the notch is a
+    With the centre at a top corner (`notch_x` 0 or ``w``) the notch is a
     quarter ellipse in that corner, the outer side is the bottom and the far
     vertical side, and the part of the near vertical side below the notch is a
     radial side. Four such corner pieces, rotated or mirrored, form a
@@ -153,28 +153,28 @@ def notched_rectangle(width, height, notch_radii, divisions, center=None, gradin
 
     Parameters
     ----------
-    width, height : float
-        Sides of the rectangle, positive.
+    size : (2,) array_like of float
+        Sides ``(w, h)`` of the rectangle along x and y, positive.
     notch_radii : (2,) array_like of float
         Semi-axes ``(a, b)`` of the notch along x and y, positive; the notch
-        must fit: ``b < height``, and ``a`` smaller than the distances from the
+        must fit: ``b < h``, and ``a`` smaller than the distances from the
         centre to both vertical sides (to the far side for a corner notch).
     divisions : (3,) sequence of int
         ``(nx, ny, nr)``: elements along the bottom, along each vertical side
         that is part of the outer side, and radially between the outer side
         and the notch. The outer sides have uniform node spacing, so they
         conform to a :func:`quadrilateral` with the same divisions.
-    center : float, optional
-        x of the notch centre relative to the rectangle, in ``[0, width]``;
-        default ``width / 2``. 0 or `width` put the notch in a corner.
+    notch_x : float, optional
+        x of the notch centre relative to `origin`, in ``[0, w]``; default
+        ``w / 2``. 0 or ``w`` put the notch in a corner.
+    origin : (2,) array_like of float
+        Position of the rectangle's bottom-left corner; default ``(0, 0)``.
     grading : float, optional
         Radial grading: ratio of each radial element's size to that of its
         neighbour nearer the notch (a geometric progression along every radial
         line). Above 1 the mesh is compacted at the notch (section 3.1 of the
         paper), below 1 at the outer side; default 1, uniform. The outer side
         is always uniform.
-    origin : (2,) array_like of float
-        Position of the rectangle's bottom-left corner.
     name : str
         Name of the mesh and of its cell set.
     order : int
@@ -201,28 +201,27 @@ def notched_rectangle(width, height, notch_radii, divisions, center=None, gradin
     ------
     ValueError
         Naming the parameter: non-positive sizes or radii, a notch that does
-        not fit (``notch_radii``), a centre outside ``[0, width]``, bad
-        divisions or grading.
+        not fit (``notch_radii``), a centre outside ``[0, w]`` (``notch_x``),
+        bad divisions or grading.
     """
-    width = float(check_positive(width, 1, "width")[0])
-    height = float(check_positive(height, 1, "height")[0])
+    width, height = (float(s) for s in check_positive(size, 2, "size"))
     a, b = (float(r) for r in check_positive(notch_radii, 2, "notch_radii"))
     nx, ny, nr = check_divisions(divisions, 3)
     (ratio,) = check_grading(grading, 1)
     origin = check_points(origin, (2,), "origin")
     order, serendipity = check_order(order, serendipity)
     check_size((nx + 2 * ny) * nr, 2, order, "a notched rectangle")
-    xc = 0.5 * width if center is None else _scalar(center, "center")
+    xc = 0.5 * width if notch_x is None else _scalar(notch_x, "notch_x")
     if not 0.0 <= xc <= width:
-        raise ParameterError(field="center", value=xc,
-                             expected=f"a number in [0, width] = [0, {width:g}]")
+        raise ParameterError(field="notch_x", value=xc,
+                             expected=f"a number in [0, size[0]] = [0, {width:g}]")
     corner_left, corner_right = xc == 0.0, xc == width
     room = width if corner_left or corner_right else min(xc, width - xc)
     if not (a < room and b < height):
         where = "the far side" if corner_left or corner_right else "both vertical sides"
         raise ParameterError(
             f"expected a notch that fits in the rectangle (a < {room:g}, the "
-            f"distance from the centre to {where}, and b < height = {height:g}), "
+            f"distance from the centre to {where}, and b < size[1] = {height:g}), "
             f"got {[a, b]}", field="notch_radii"
         )
 
@@ -265,30 +264,30 @@ def notched_rectangle(width, height, notch_radii, divisions, center=None, gradin
 
 
 # -- quarter of an elliptic ring (Fig. 2(c)) ----------------------------------------------
-def quarter_annulus(center, inner_radii, outer_radii, divisions, grading=None,
-                    name: str = "quarter_annulus", *, order: int = 1,
+def quarter_annulus(inner_radii, outer_radii, divisions, *, origin=(0.0, 0.0), grading=None,
+                    name: str = "quarter_annulus", order: int = 1,
                     serendipity: bool = False) -> Mesh:
     """A quarter of an elliptic ring, angles 0 to 90 degrees (the paper's 1/4 torus, Fig. 2(c)).
 
-    The region between the ellipses ``((x - xc) / a1)^2 + ((y - yc) / b1)^2 = 1``
-    and ``((x - xc) / a2)^2 + ((y - yc) / b2)^2 = 1`` with ``x >= xc`` and
-    ``y >= yc``. Block index ``i`` runs radially from the inner to the outer
-    ellipse, ``j`` counter-clockwise from the x axis to the y axis. The nodes
-    lie on straight radial lines at parametric angles ``φ_j = (π/2) j / nc``,
-    node ``(i, j)`` at ``(xc + A_i cos φ_j, yc + B_i sin φ_j)`` with ``A_i``
-    and ``B_i`` going from the inner to the outer radii, so both arcs' nodes lie
-    on the true ellipses and match the arc of a :func:`quarter_ellipse` with
-    ``nx + ny = nc`` and the same radii.
+    The region between the ellipses ``((x - xc) / a1)^2 + ((y - yc) / b1)^2 = 1`` and
+    ``((x - xc) / a2)^2 + ((y - yc) / b2)^2 = 1`` with ``x >= xc`` and ``y >= yc``,
+    where ``(xc, yc)`` is `origin`. Block index ``i`` runs radially from the inner to
+    the outer ellipse, ``j`` counter-clockwise from the x axis to the y axis. The nodes
+    lie on straight radial lines at parametric angles ``φ_j = (π/2) j / nc``, node ``(i,
+    j)`` at ``(xc + A_i cos φ_j, yc + B_i sin φ_j)`` with ``A_i`` and ``B_i`` going from
+    the inner to the outer radii, so both arcs' nodes lie on the true ellipses and match
+    the arc of a :func:`quarter_ellipse` with ``nx + ny = nc`` and the same radii.
 
     Parameters
     ----------
-    center : (2,) array_like of float
-        Centre of both ellipses.
     inner_radii, outer_radii : (2,) array_like of float
         Semi-axes ``(a1, b1)`` and ``(a2, b2)`` along x and y, positive, with
         ``a1 < a2`` and ``b1 < b2``.
     divisions : (2,) sequence of int
-        ``(nr, nc)``: elements radially and along each arc.
+        ``(nc, nr)``: elements along each arc, then radially.
+    origin : (2,) array_like of float
+        Centre of both ellipses (the corner of the quarter with the smallest
+        coordinates); default ``(0, 0)``.
     grading : float, optional
         Radial grading: ratio of each radial element's size to that of its
         neighbour nearer the inner ellipse. Above 1 the mesh is compacted at
@@ -318,11 +317,11 @@ def quarter_annulus(center, inner_radii, outer_radii, divisions, grading=None,
     Raises
     ------
     ValueError
-        Naming the parameter: a non-finite centre, non-positive radii, an outer
+        Naming the parameter: a non-finite origin, non-positive radii, an outer
         ellipse not enclosing the inner one (``outer_radii``), bad divisions or
         grading.
     """
-    center = check_points(center, (2,), "center")
+    center = check_points(origin, (2,), "origin")
     inner = check_positive(inner_radii, 2, "inner_radii")
     outer = check_positive(outer_radii, 2, "outer_radii")
     if not (outer > inner).all():
@@ -330,7 +329,7 @@ def quarter_annulus(center, inner_radii, outer_radii, divisions, grading=None,
             f"expected both radii greater than inner_radii {inner.tolist()}, "
             f"got {outer.tolist()}", field="outer_radii"
         )
-    nr, nc = check_divisions(divisions, 2)
+    nc, nr = check_divisions(divisions, 2)
     (ratio,) = check_grading(grading, 1)
     order, serendipity = check_order(order, serendipity)
     check_size(nr * nc, 2, order, "a quarter annulus")
@@ -342,13 +341,14 @@ def quarter_annulus(center, inner_radii, outer_radii, divisions, grading=None,
 
 
 # -- quarter of an ellipse (Fig. 2(d)) ----------------------------------------------------
-def quarter_ellipse(center, radii, divisions, grading=None, name: str = "quarter_ellipse",
-                    *, core=None, order: int = 1, serendipity: bool = False) -> Mesh:
+def quarter_ellipse(radii, divisions, *, origin=(0.0, 0.0), grading=None,
+                    name: str = "quarter_ellipse", core=None, order: int = 1,
+                    serendipity: bool = False) -> Mesh:
     """A quarter of an ellipse meshed with quads only, as an O-grid quarter (Fig. 2(d)).
 
-    The region ``((x - xc) / a)^2 + ((y - yc) / b)^2 <= 1`` with ``x >= xc``
-    and ``y >= yc``, split into three structured blocks with no degenerate
-    cell::
+    The region ``((x - xc) / a)^2 + ((y - yc) / b)^2 <= 1`` with ``x >= xc`` and ``y >=
+    yc``, where ``(xc, yc)`` is `origin`, split into three structured blocks with no
+    degenerate cell::
 
         yaxis
           |
@@ -364,7 +364,7 @@ def quarter_ellipse(center, radii, divisions, grading=None, name: str = "quarter
     disc) the arc is split at the parametric angle ``θ = (π/2) ny / (nx + ny)``,
     so that its ``nx + ny`` elements are all uniform in parametric angle
     (they match the inner arc of a :func:`quarter_annulus` with
-    ``nc = nx + ny``). The core is a rectangle with uniform nodes; its far
+    ``nx + ny`` arc elements). The core is a rectangle with uniform nodes; its far
     corner ``Q`` lies on the 45-degree line through the split point
     ``S = (cos θ, sin θ)``, ``Q = S - (1 - core) min(cos θ, sin θ) (1, 1)``,
     so that the segment QS bisects the corner (for ``nx = ny``, ``Q`` is the
@@ -374,8 +374,6 @@ def quarter_ellipse(center, radii, divisions, grading=None, name: str = "quarter
 
     Parameters
     ----------
-    center : (2,) array_like of float
-        Centre of the ellipse.
     radii : (2,) array_like of float
         Semi-axes ``(a, b)`` along x and y, positive.
     divisions : (3,) sequence of int
@@ -384,6 +382,9 @@ def quarter_ellipse(center, radii, divisions, grading=None, name: str = "quarter
         there are ``nr`` elements radially between the core and the arc. The
         side on the x axis has ``nx + nr`` elements, the one on the y axis
         ``ny + nr``.
+    origin : (2,) array_like of float
+        Centre of the ellipse (the corner of the quarter with the smallest
+        coordinates); default ``(0, 0)``.
     grading : float, optional
         Radial grading between the core and the arc: ratio of each radial
         element's size to that of its neighbour nearer the arc. Above 1 the
@@ -418,12 +419,12 @@ def quarter_ellipse(center, radii, divisions, grading=None, name: str = "quarter
     Raises
     ------
     ValueError
-        Naming the parameter: a non-finite centre, non-positive radii, bad
+        Naming the parameter: a non-finite origin, non-positive radii, bad
         divisions, grading or core.
     """
     from ..stitch import stitch
 
-    center = check_points(center, (2,), "center")
+    center = check_points(origin, (2,), "origin")
     radii = check_positive(radii, 2, "radii")
     nx, ny, nr = check_divisions(divisions, 3)
     (ratio,) = check_grading(grading, 1)

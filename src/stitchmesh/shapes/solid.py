@@ -29,20 +29,20 @@ __all__ = ["box", "box_with_cylindrical_recess", "box_with_spherical_notch", "ex
 _BOX_FACES = {"i0": "xmin", "i1": "xmax", "j0": "ymin", "j1": "ymax", "k0": "zmin", "k1": "zmax"}
 
 
-def box(origin=(0.0, 0.0, 0.0), size=(1.0, 1.0, 1.0), divisions=(1, 1, 1), grading=None,
-        name: str = "box", *, order: int = 1, serendipity: bool = False) -> Mesh:
+def box(size=(1.0, 1.0, 1.0), divisions=(1, 1, 1), *, origin=(0.0, 0.0, 0.0), grading=None,
+        name: str = "box", order: int = 1, serendipity: bool = False) -> Mesh:
     """A rectangular box (the paper's rectangular prism) meshed with hexahedra.
 
     Parameters
     ----------
-    origin : (3,) array_like of float
-        The corner with the smallest coordinates.
     size : (3,) array_like of float
         Edge lengths along x, y and z, all positive.
     divisions : (3,) sequence of int
         Elements along x, y and z.
+    origin : (3,) array_like of float
+        The corner with the smallest coordinates; default ``(0, 0, 0)``.
     grading : float or (3,) sequence of float, optional
-        Geometric ratio of successive element sizes along each axis
+        Ratio of successive element sizes along each axis, from `origin`
         (see :func:`stitchmesh.shapes.spacing`); default uniform.
     name : str
         Name of the mesh and of its cell set.
@@ -118,14 +118,15 @@ def _notch_block(size: np.ndarray, radius: float, n: int, t: np.ndarray,
     return (1.0 - t) * sphere[:, :, None, :] + t * far[:, :, None, :]
 
 
-def box_with_spherical_notch(size, radius, divisions, grading=None,
-                             name: str = "box_with_spherical_notch", *, order: int = 1,
-                             serendipity: bool = False) -> Mesh:
+def box_with_spherical_notch(size, notch_radius, divisions, *, origin=(0.0, 0.0, 0.0),
+                             grading=None, name: str = "box_with_spherical_notch",
+                             order: int = 1, serendipity: bool = False) -> Mesh:
     r"""A box with a sphere octant cut away at a corner (the paper's prism with a
     spherical notch at the apex, subarea type 2 of section 5).
 
     The body is the box ``[0, a] x [0, b] x [0, c]`` without the ball of
-    `radius` centred at the origin. It is meshed by three structured blocks,
+    radius `notch_radius` centred at its corner ``(0, 0, 0)``, shifted by
+    `origin`. It is meshed by three structured blocks,
     stitched by Theorem 2's rule (:func:`stitchmesh.stitch.join`); block X runs from
     the sphere patch nearest the x axis to the face x = a, Y to y = b, Z to
     z = c. The section z = 0 (block Z lies above it)::
@@ -153,12 +154,15 @@ def box_with_spherical_notch(size, radius, divisions, grading=None,
     ----------
     size : (3,) array_like of float
         Edge lengths ``a, b, c`` of the box, all positive.
-    radius : float
+    notch_radius : float
         Radius of the notch, below ``MAX_NOTCH_FRACTION`` (0.95) times the
         smallest edge length.
     divisions : (2,) sequence of int
         ``(n, nr)``: elements along each edge of a sphere patch (and of a far
         face), and elements from the sphere to the far faces.
+    origin : (3,) array_like of float
+        The corner with the smallest coordinates, the centre of the sphere;
+        default ``(0, 0, 0)``.
     grading : float, optional
         Ratio of successive radial element sizes from the sphere outwards
         (see :func:`stitchmesh.shapes.spacing`); above 1 the mesh is compacted
@@ -193,13 +197,14 @@ def box_with_spherical_notch(size, radius, divisions, grading=None,
     Raises
     ------
     ValueError
-        If a size is not positive, `radius` is not positive or too large,
+        If a size is not positive, `notch_radius` is not positive or too large,
         `divisions` are not two positive integers, or `grading` is not a
         positive ratio.
     """
     size = check_positive(size, 3, "size")
-    radius = float(check_positive(radius, 1, "radius")[0])
+    radius = float(check_positive(notch_radius, 1, "notch_radius")[0])
     n, nr = check_divisions(divisions, 2)
+    origin = check_points(origin, (3,), "origin")
     (ratio,) = check_grading(grading, 1)
     order, serendipity = check_order(order, serendipity)
     check_size(3 * n * n * nr, 3, order, "a box with a spherical notch")
@@ -208,7 +213,7 @@ def box_with_spherical_notch(size, radius, divisions, grading=None,
         raise ParameterError(
             f"expected a positive number below {MAX_NOTCH_FRACTION} * min(size) = "
             f"{limit:g} (the notch must leave room for the elements), got {radius:g}",
-            field="radius"
+            field="notch_radius"
         )
     t = node_parameters(nr, ratio, order)
     blocks = []
@@ -219,7 +224,12 @@ def box_with_spherical_notch(size, radius, divisions, grading=None,
         blocks.append(block_mesh(_notch_block(size, radius, n, t, axis, order), name, sides,
                                  order))
     joined = _join_notch_blocks(blocks, order * n, order * nr).with_name(name)
-    return finish_order(joined, serendipity)
+    return _placed(finish_order(joined, serendipity), origin)
+
+
+def _placed(mesh: Mesh, origin: np.ndarray) -> Mesh:
+    """`mesh`, built with its smallest corner at 0, moved to `origin`."""
+    return mesh.translated(origin) if origin.any() else mesh
 
 
 def _join_notch_blocks(blocks: list[Mesh], n: int, nr: int) -> Mesh:
@@ -250,12 +260,13 @@ def _join_notch_blocks(blocks: list[Mesh], n: int, nr: int) -> Mesh:
     return join(joined, block_z, xyz)
 
 
-def extrude(mesh2d: Mesh, height, layers, grading=None, name: str | None = None) -> Mesh:
+def extrude(section: Mesh, height, divisions, *, grading=None, name: str | None = None
+            ) -> Mesh:
     """Quadrangular prisms (hexahedra) swept from a 2D quad mesh along z.
 
     Parameters
     ----------
-    mesh2d : Mesh
+    section : Mesh
         A ``"quad"``, ``"quad8"`` or ``"quad9"`` mesh with dim 2 points,
         positively oriented (every :class:`~stitchmesh.Mesh` of quads in the
         plane is). The order of the prisms follows it: ``hexahedron``,
@@ -263,22 +274,22 @@ def extrude(mesh2d: Mesh, height, layers, grading=None, name: str | None = None)
     height : float
         Thickness of the extrusion, positive; the prisms fill
         ``0 <= z <= height``.
-    layers : int
+    divisions : int
         Number of element layers along z.
     grading : float, optional
         Ratio of successive layer thicknesses (see
         :func:`stitchmesh.shapes.spacing`); default uniform. With mid nodes,
         the mid level of each layer is halfway through it.
     name : str, optional
-        Name of the mesh; default the name of `mesh2d`.
+        Name of the mesh; default the name of `section`.
 
     Returns
     -------
     Mesh
-        For linear quads, ``n2d (layers + 1)`` nodes numbered layer by layer
-        (node ``i`` of layer ``k`` is ``i + k n2d``) and ``m2d layers``
+        For linear quads, ``n2d (nz + 1)`` nodes (``nz = divisions``) numbered
+        layer by layer (node ``i`` of layer ``k`` is ``i + k n2d``) and ``m2d nz``
         hexahedra likewise (cell ``j`` of layer ``k`` is ``j + k m2d``),
-        bottom face the 2D quad. With mid nodes there are ``2 layers + 1``
+        bottom face the 2D quad. With mid nodes there are ``2 nz + 1``
         node levels, numbered level by level; a ``quad9`` mesh is copied whole
         to every level, a ``quad8`` mesh keeps only its corner nodes at the
         mid levels (the mid nodes of the vertical edges). Each 2D node set
@@ -289,37 +300,37 @@ def extrude(mesh2d: Mesh, height, layers, grading=None, name: str | None = None)
     Raises
     ------
     ValueError
-        If `mesh2d` is not a 2D quad mesh, `height` is not positive,
-        `layers` is not a positive integer or `grading` is not a positive ratio.
+        If `section` is not a 2D quad mesh, `height` is not positive,
+        `divisions` is not a positive integer or `grading` is not a positive ratio.
     """
-    solid_type = _EXTRUDED.get(mesh2d.cell_type) if isinstance(mesh2d, Mesh) else None
-    if solid_type is None or mesh2d.dim != 2:
-        got = (f"a {mesh2d.cell_type!r} mesh with dim {mesh2d.dim} points"
-               if isinstance(mesh2d, Mesh) else type(mesh2d).__name__)
+    solid_type = _EXTRUDED.get(section.cell_type) if isinstance(section, Mesh) else None
+    if solid_type is None or section.dim != 2:
+        got = (f"a {section.cell_type!r} mesh with dim {section.dim} points"
+               if isinstance(section, Mesh) else type(section).__name__)
         raise ParameterError(f"expected a 'quad', 'quad8' or 'quad9' mesh with dim 2 "
-                             f"points, got {got}", field="mesh2d")
+                             f"points, got {got}", field="section")
     height = float(check_positive(height, 1, "height")[0])
-    (nz,) = check_divisions(layers, 1, "layers")
+    (nz,) = check_divisions(divisions, 1)
     (ratio,) = check_grading(grading, 1)
-    order = cell_type_info(mesh2d.cell_type).order
-    n2d, m2d = mesh2d.n, mesh2d.m
-    check_size(m2d * nz, 3, order, "an extrusion", field="layers")
+    order = cell_type_info(section.cell_type).order
+    n2d, m2d = section.n, section.m
+    check_size(m2d * nz, 3, order, "an extrusion", field="divisions")
     z = height * node_parameters(nz, ratio, order)
     levels = len(z)
     points = np.empty((levels, n2d, 3))
-    points[..., :2] = mesh2d.points
+    points[..., :2] = section.points
     points[..., 2] = z[:, None]
     # local node k of the prism: the 2D node at its (xi, eta), on level order * zeta
     solid = cell_type_info(solid_type)
-    flat = cell_type_info(mesh2d.cell_type).reference
+    flat = cell_type_info(section.cell_type).reference
     planar = solid.reference[:, :2]
     source = np.argmax((planar[:, None, :] == flat[None, :, :]).all(axis=-1), axis=1)
     level = np.rint(order * solid.reference[:, 2]).astype(np.intp)
     first_level = order * np.arange(nz)[:, None, None]  # (nz, 1, 1)
-    cells = (mesh2d.cells[None, :, source] + (first_level + level) * n2d).reshape(-1, len(level))
+    cells = (section.cells[None, :, source] + (first_level + level) * n2d).reshape(-1, len(level))
     points = points.reshape(-1, 3)
     node_sets = {k: (v[None, :] + (n2d * np.arange(levels))[:, None]).ravel()
-                 for k, v in mesh2d.node_sets.items()}
+                 for k, v in section.node_sets.items()}
     node_sets["zmin"] = np.arange(n2d)
     node_sets["zmax"] = np.arange((levels - 1) * n2d, levels * n2d)
     used = np.zeros(len(points), dtype=bool)
@@ -329,11 +340,11 @@ def extrude(mesh2d: Mesh, height, layers, grading=None, name: str | None = None)
         points, cells = points[used], number[cells]
         node_sets = {k: number[v[used[v]]] for k, v in node_sets.items()}
     layer_cells = (m2d * np.arange(nz))[:, None]
-    cell_sets = {k: (v[None, :] + layer_cells).ravel() for k, v in mesh2d.cell_sets.items()}
+    cell_sets = {k: (v[None, :] + layer_cells).ravel() for k, v in section.cell_sets.items()}
     # Positive by construction: a counter-clockwise quad below its copy shifted up (with
     # mid nodes: the 2D map, positive at the corner and mid-edge nodes, times dz/dzeta > 0).
     return with_side_facets(Mesh._trusted(points, cells, solid_type, node_sets, cell_sets,
-                                          mesh2d.name if name is None else name))
+                                          section.name if name is None else name))
 
 
 _EXTRUDED = {"quad": "hexahedron", "quad8": "hexahedron20", "quad9": "hexahedron27"}
@@ -343,20 +354,22 @@ _RECESS_SETS = {"left": "xmin", "right": "xmax", "bottom": "ymin", "top": "ymax"
                 "notch": "recess"}
 
 
-def box_with_cylindrical_recess(size, radius, divisions, center=None, grading=None,
-                                name: str = "box_with_cylindrical_recess", *,
-                                order: int = 1, serendipity: bool = False) -> Mesh:
+def box_with_cylindrical_recess(size, recess_radius, divisions, *, recess_x=None,
+                                origin=(0.0, 0.0, 0.0), grading=None,
+                                name: str = "box_with_cylindrical_recess", order: int = 1,
+                                serendipity: bool = False) -> Mesh:
     r"""A box with a cylindrical recess along z cut into its top face (the paper's
     rectangular prism with a lateral cylindrical recess, subarea type 3 of section 5).
 
-    The body is the box ``[0, a] x [0, b] x [0, c]`` without the cylinder of
-    `radius` whose axis is the line ``x = center, y = b`` parallel to z: a
-    half cylinder along the middle of the face y = b, or, with the centre at
-    0 or `a`, a quarter cylinder along that lateral edge. It is one structured
+    The body is the box ``[0, a] x [0, b] x [0, c]`` (shifted by `origin`)
+    without the cylinder of radius `recess_radius` whose axis is the line
+    ``x = recess_x, y = b`` parallel to z: a half cylinder along the middle of
+    the face y = b, or, with `recess_x` 0 or ``a``, a quarter cylinder along
+    that lateral edge. It is one structured
     block, the extrusion (:func:`extrude`) of the 2D C-grid
     :func:`~stitchmesh.shapes.notched_rectangle` of the section z = 0::
 
-          y                    half cylinder             quarter cylinder (center=0)
+          y                    half cylinder             quarter cylinder (recess_x=0)
           |
         b +------.     .------+          .------------+
           |       `---'       |           `--.        |
@@ -368,18 +381,21 @@ def box_with_cylindrical_recess(size, radius, divisions, center=None, grading=No
     ----------
     size : (3,) array_like of float
         Edge lengths ``a, b, c`` of the box, all positive.
-    radius : float
+    recess_radius : float
         Radius of the recess, positive, below ``b`` and below the distance
         from the axis to both faces x = 0 and x = a (to the far one for an
         edge recess).
     divisions : (4,) sequence of int
-        ``(nx, ny, nr, nz)``: elements along the bottom (y = 0), along each
-        side face (x = 0, x = a) that is not cut by the recess, radially
-        between those faces and the recess, and along z. The outer faces
-        have uniform node grids, so they conform to a :func:`box`.
-    center : float, optional
-        x of the recess axis, in ``[0, a]``; default ``a / 2`` (half
-        cylinder); 0 or `a` put a quarter cylinder along that edge.
+        ``(nx, ny, nz, nr)``: elements along the bottom (y = 0), along each
+        side face (x = 0, x = a) that is not cut by the recess, along z, and
+        radially between those faces and the recess. The outer faces have
+        uniform node grids, so they conform to a :func:`box`.
+    recess_x : float, optional
+        x of the recess axis relative to `origin`, in ``[0, a]``; default
+        ``a / 2`` (half cylinder); 0 or ``a`` put a quarter cylinder along that
+        edge.
+    origin : (3,) array_like of float
+        The corner with the smallest coordinates; default ``(0, 0, 0)``.
     grading : float, optional
         Radial grading as in :func:`~stitchmesh.shapes.notched_rectangle`:
         above 1 the mesh is compacted toward the recess. The z layers are
@@ -409,26 +425,31 @@ def box_with_cylindrical_recess(size, radius, divisions, center=None, grading=No
     ------
     ValueError
         Naming the parameter: non-positive sizes, a radius that does not fit
-        (``radius``), a centre outside ``[0, a]``, bad divisions or grading.
+        (``recess_radius``), an axis outside ``[0, a]`` (``recess_x``), bad
+        divisions or grading.
     """
     a, b, c = (float(s) for s in check_positive(size, 3, "size"))
-    radius = float(check_positive(radius, 1, "radius")[0])
-    nx, ny, nr, nz = check_divisions(divisions, 4)
-    xc = 0.5 * a if center is None else center
-    if isinstance(xc, numbers.Real) and not isinstance(xc, bool) and np.isfinite(xc) and (
-            0.0 <= xc <= a):
-        room = a - xc if xc == 0.0 else xc if xc == a else min(xc, a - xc)
-        if not (radius < room and radius < b):
-            raise ParameterError(
-                f"expected a recess that fits in the box (radius < {min(room, b):g}: "
-                f"below b = {b:g} and the distance {room:g} from the axis to the "
-                f"{'far side face' if xc in (0.0, a) else 'side faces'}), got {radius:g}",
-                field="radius"
-            )
-    section = notched_rectangle(a, b, (radius, radius), (nx, ny, nr), center=center,
+    radius = float(check_positive(recess_radius, 1, "recess_radius")[0])
+    nx, ny, nz, nr = check_divisions(divisions, 4)
+    origin = check_points(origin, (3,), "origin")
+    xc = 0.5 * a if recess_x is None else recess_x
+    if not (isinstance(xc, numbers.Real) and not isinstance(xc, bool) and np.isfinite(xc)
+            and 0.0 <= xc <= a):
+        raise ParameterError(field="recess_x", value=recess_x,
+                             expected=f"a number in [0, size[0]] = [0, {a:g}]")
+    room = a - xc if xc == 0.0 else xc if xc == a else min(xc, a - xc)
+    if not (radius < room and radius < b):
+        raise ParameterError(
+            f"expected a recess that fits in the box (radius < {min(room, b):g}: "
+            f"below b = {b:g} and the distance {room:g} from the axis to the "
+            f"{'far side face' if xc in (0.0, a) else 'side faces'}), got {radius:g}",
+            field="recess_radius"
+        )
+    section = notched_rectangle((a, b), (radius, radius), (nx, ny, nr), notch_x=recess_x,
                                 grading=grading, name=name, order=order,
                                 serendipity=serendipity)
     solid = extrude(section, c, nz, name=name)
     node_sets = {_RECESS_SETS.get(k, k): v for k, v in solid.node_sets.items()}
-    return with_side_facets(Mesh._trusted(solid.points, solid.cells, solid.cell_type,
-                                          node_sets, dict(solid.cell_sets), name))
+    return _placed(with_side_facets(Mesh._trusted(solid.points, solid.cells, solid.cell_type,
+                                                  node_sets, dict(solid.cell_sets), name)),
+                   origin)
