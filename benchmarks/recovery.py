@@ -33,8 +33,8 @@ def _meshes(size: int):
     side = max(2, round((size + 1) ** (2 / 3)) - 1)
     quadratic = max(1, side // 2)
     return [quadrilateral([[0, 0], [1, 0], [1, 1], [0, 1]], (size, size)),
-            box((0, 0, 0), (1, 1, 1), (side,) * 3),
-            box((0, 0, 0), (1, 1, 1), (quadratic,) * 3, order=2)]
+            box((1, 1, 1), (side,) * 3, origin=(0, 0, 0)),
+            box((1, 1, 1), (quadratic,) * 3, origin=(0, 0, 0), order=2)]
 
 
 def _best(function, repeat: int) -> float:

@@ -34,17 +34,17 @@ def test_refined_examples_are_conforming_nested_and_k_to_the_d_times_larger(name
 
 def test_refined_params_use_the_shape_specs():
     spec = SHAPES["notched_rectangle"]
-    params = {"width": 5.0, "height": 4.0, "notch_radii": [1.0, 1.0], "divisions": [4, 3, 5],
+    params = {"size": [5.0, 4.0], "notch_radii": [1.0, 1.0], "divisions": [4, 3, 5],
               "grading": 1.44, "order": 2}
     out = refined_params(spec, params, 2)
     assert out["divisions"] == [8, 6, 10]
     assert out["grading"] == pytest.approx(1.2)
-    assert out["order"] == 2 and out["width"] == 5.0
+    assert out["order"] == 2 and out["size"] == [5.0, 4.0]
     assert params["divisions"] == [4, 3, 5]  # not changed in place
     # a left-out division takes the shape's default: a box has [1, 1, 1]
     assert refined_params(SHAPES["box"], {"size": 1.0}, 3)["divisions"] == [3, 3, 3]
     # the layers of an extrusion are divisions too
-    assert refined_params(SHAPES["extrude"], {"height": 1.0, "layers": 2}, 2)["layers"] == 4
+    assert refined_params(SHAPES["extrude"], {"height": 1.0, "divisions": 2}, 2)["divisions"] == 4
     assert refined_params(spec, params, 1) == params
     with pytest.raises(ParameterError, match="refine: expected a positive integer, got 0"):
         refined_params(spec, params, 0)
