@@ -16,7 +16,9 @@ resident size when the solve starts; the optional packages and MKL are
 loaded once before, their load time reported apart), ``--repeat`` rounds with the solvers
 interleaved within each round, best time of the rounds. Printed: DOFs, half
 bandwidth, seconds and peak MB per solver, auto's choice, its time and its
-ratio to the best solver of the row, and the largest difference of each
+ratio to the best solver of the row, the ratio of the chosen solver's own
+time to the best (the quality of the choice, apart from the noise of auto's
+own runs on a busy machine), and the largest difference of each
 solver's displacements from the banded ones (relative to the largest).
 
 Threads: every solver runs on one core. OpenBLAS (the banded factor) and
@@ -45,11 +47,13 @@ os.environ.setdefault("MKL_NUM_THREADS", os.environ["OPENBLAS_NUM_THREADS"])
 os.environ.setdefault("OMP_NUM_THREADS", os.environ["OPENBLAS_NUM_THREADS"])
 
 import argparse
+import ctypes
 import json
 import multiprocessing
 import platform
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import scipy
@@ -100,6 +104,10 @@ def _peak_rss_kib() -> tuple[int, int]:
 
 
 def _child(connection, solver, matrix, rhs, points, free, dofs_per_node):
+    try:  # give the heap's free pages back, so that what the solve allocates is counted
+        ctypes.CDLL("libc.so.6").malloc_trim(0)
+    except (OSError, AttributeError):
+        pass
     try:
         with open("/proc/self/clear_refs", "w", encoding="ascii") as refs:
             refs.write("5")  # resets VmHWM to the current resident size
@@ -219,13 +227,13 @@ LABELS = {"banded": "banded Cholesky", "pardiso": "PARDISO", "amg": "AMG-CG",
 
 def table(result: dict) -> str:
     threads = ", ".join(f"{k}={v}" for k, v in result["threads"].items())
-    loads = ", ".join(f"{k} {v:.2g} s" for k, v in result["load_seconds"].items())
+    loads = ", ".join(f"{k} {v:.2g} s" for k, v in result.get("load_seconds", {}).items())
     lines = [f"best of {result['repeat']} rounds, each solver in its own process, {threads}; "
              f"loaded once before (not in the times): {loads or 'nothing'}",
              "",
              "| model | DOFs | l | " + " | ".join(LABELS.values()) +
-             " | auto's choice | auto | auto / best |",
-             "|---|---:|---:|" + "---:|" * len(LABELS) + "---|---:|---:|"]
+             " | auto's choice | auto | auto / best | choice / best |",
+             "|---|---:|---:|" + "---:|" * len(LABELS) + "---|---:|---:|---:|"]
     for row in result["rows"]:
         solvers = row["solvers"]
         kind, _, size = row["row"].partition(":")
@@ -236,7 +244,8 @@ def table(result: dict) -> str:
         lines.append(f"| {model} | {row['dofs']:,} | {row['half_bandwidth']:,} | "
                      + " | ".join(cells) +
                      f" | {row.get('auto_choice', 'failed')} | {_cell(auto)} | "
-                     f"{row.get('auto_ratio', float('nan')):.2f} |")
+                     f"{row.get('auto_ratio', float('nan')):.2f} | "
+                     f"{row.get('choice_ratio', float('nan')):.2f} |")
     lines += ["", "largest difference from the banded displacements (relative to the largest):"]
     for row in result["rows"]:
         diffs = ", ".join(f"{k} {v['difference_to_banded']:.1e}"
@@ -395,7 +404,12 @@ def main(argv=None) -> int:
                              "outer layer)")
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--json", action="store_true")
+    parser.add_argument("--table", type=Path, metavar="RESULT.json",
+                        help="print the table of a saved --json result instead of measuring")
     args = parser.parse_args(argv)
+    if args.table:
+        print(table(json.loads(args.table.read_text(encoding="utf-8"))))
+        return 0
     if args.numberings:
         result = numbering_run(args.size, args.repeat)
         print(json.dumps(result, indent=2) if args.json else numbering_table(result))
