@@ -14,7 +14,9 @@ by ``auto``, each in a fresh forked process (so that each one's peak
 resident memory can be measured: the growth of VmHWM over the process's
 resident size when the solve starts; the optional packages and MKL are
 loaded once before, their load time reported apart), ``--repeat`` rounds with the solvers
-interleaved within each round, best time of the rounds. Printed: DOFs, half
+interleaved within each round, each round starting with the next solver (a
+solve right after PARDISO's was measured up to 1.5x slower), best time of
+the rounds. Printed: DOFs, half
 bandwidth, seconds and peak MB per solver, auto's choice, its time and its
 ratio to the best solver of the row, the ratio of the chosen solver's own
 time to the best (the quality of the choice, apart from the noise of auto's
@@ -175,8 +177,9 @@ def run(rows, repeat: int, superlu_max: int, solvers=None) -> dict:
         dofs = matrix.shape[0]
         names = [s for s in solvers if s != "sparse" or dofs <= superlu_max] + ["auto"]
         best: dict[str, dict] = {}
-        for _ in range(repeat):
-            for name in names:
+        for round_ in range(repeat):  # each round starts with the next solver
+            shift = round_ % len(names)
+            for name in names[shift:] + names[:shift]:
                 result = measure(name, system, matrix, rhs)
                 if "error" in result or name not in best or \
                         result["seconds"] < best[name]["seconds"]:
