@@ -96,8 +96,8 @@ MESH_REFINE_PATIENCE = 10
 """Refinement of a mesh's finalist stops after this many sweeps that gain nothing."""
 
 LARGE_COMPONENT = 50_000
-"""Components of more nodes get 2 peripheral starts (the ends of RCM) and stop refining
-after 1 idle sweep: there each extra run or sweep costs about as much as RCM itself."""
+"""Components of more nodes get 2 peripheral starts (the ends of RCM) and no midpoint
+sweeps on a mesh: there each extra run or sweep costs about as much as RCM itself."""
 
 PERIPHERAL_STARTS = 8
 """Start nodes added per component when ``peripheral`` is on: the two ends of scipy's
@@ -533,10 +533,10 @@ def _search(comp: _Component, runs_of: list[tuple[Front, np.ndarray, str]], opti
     if options.refine:
         target = (band, prof)
         for _, _, index in finalists:
-            patience = options.patience
-            if patience is not None and comp.n > LARGE_COMPONENT:
-                patience = 1
-            improved = _refine(comp, results[index][3], options.refine, target, patience)
+            if options.patience is not None and comp.n > LARGE_COMPONENT:
+                break  # a mesh's large component: no sweeps
+            improved = _refine(comp, results[index][3], options.refine, target,
+                               options.patience)
             if improved is not None:
                 refined[index] = improved[:2]
                 target = improved[:2]
