@@ -85,7 +85,7 @@ def test_gmsh_files_survive_a_meshio_round_trip(tmp_path, file_format):
 @pytest.mark.parametrize("make", [
     lambda: _two_boxes(),
     lambda: sm.box(divisions=(2, 2, 1), order=2),
-    lambda: sm.notched_rectangle(2.0, 1.0, (0.3, 0.2), (4, 3, 3), order=2, serendipity=True),
+    lambda: sm.notched_rectangle((2.0, 1.0), (0.3, 0.2), (4, 3, 3), order=2, serendipity=True),
 ], ids=["hexahedron", "hexahedron27", "quad8"])
 def test_scikit_fem_boundaries_are_the_facet_sets(make):
     pytest.importorskip("skfem")
