@@ -542,9 +542,10 @@ def amg_cg(matrix, rhs, near_nullspace=None, *, free=None, dofs_per_node: int = 
         total = len(modes) if modes is not None else int(free.max(initial=-1)) + 1
         total = -(-total // dofs_per_node) * dofs_per_node
         fixed = np.setdiff1d(np.arange(total), free)
-        rows = np.concatenate([free[matrix.tocoo().row], fixed])
-        cols = np.concatenate([free[matrix.tocoo().col], fixed])
-        data = np.concatenate([matrix.tocoo().data, np.ones(len(fixed))])
+        coo = matrix.tocoo()
+        rows = np.concatenate([free[coo.row], fixed])
+        cols = np.concatenate([free[coo.col], fixed])
+        data = np.concatenate([coo.data, np.ones(len(fixed))])
         system = sp.csr_matrix((data, (rows, cols)), shape=(total, total))
         load = np.zeros(total)
         load[free] = rhs
