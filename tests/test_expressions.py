@@ -363,3 +363,10 @@ def test_vocabulary_is_fixed():
     assert set(CONSTANTS) == {"pi", "e", "tau"}
     assert {"sqrt", "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "exp", "log",
             "abs", "min", "max", "radians", "degrees"} <= set(FUNCTIONS)
+
+
+def test_vocabulary_cannot_be_extended_at_run_time():
+    with pytest.raises(TypeError):
+        FUNCTIONS["system"] = (print, 1, 1)
+    with pytest.raises(TypeError):
+        CONSTANTS["x"] = 1.0

@@ -36,6 +36,7 @@ import math
 import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from types import MappingProxyType
 
 from .errors import InputError
 
@@ -71,7 +72,7 @@ def _real(function: Callable) -> Callable:
     return lambda *args: float(function(*args))
 
 
-FUNCTIONS: Mapping[str, tuple[Callable[..., float], int, int | None]] = {
+FUNCTIONS: Mapping[str, tuple[Callable[..., float], int, int | None]] = MappingProxyType({
     "sqrt": (math.sqrt, 1, 1),
     "sin": (math.sin, 1, 1),
     "cos": (math.cos, 1, 1),
@@ -91,12 +92,13 @@ FUNCTIONS: Mapping[str, tuple[Callable[..., float], int, int | None]] = {
     "ceil": (_real(math.ceil), 1, 1),
     "radians": (math.radians, 1, 1),
     "degrees": (math.degrees, 1, 1),
-}
+})
 """Name -> (function, fewest arguments, most arguments or None). Angles are in
 radians; ``log(x)`` is natural, ``log(x, base)`` any base; ``floor`` and ``ceil``
 round to whole numbers (e.g. ``ceil(length / size)`` for divisions)."""
 
-CONSTANTS: Mapping[str, float] = {"pi": math.pi, "e": math.e, "tau": math.tau}
+CONSTANTS: Mapping[str, float] = MappingProxyType({"pi": math.pi, "e": math.e,
+                                                   "tau": math.tau})
 """Names with a fixed value; no parameter may take these names or those of
 :data:`FUNCTIONS`."""
 
