@@ -139,7 +139,7 @@ def test_stitch_and_info_read_other_meshio_formats(tmp_path, capsys):
     assert (data["name"], data["n"], data["dim"]) == ("b", 9, 2)
     (tmp_path / "empty.obj").write_text("x\n")
     assert main(["info", str(tmp_path / "empty.obj")]) == 2
-    assert "meshio found no points or no cells" in capsys.readouterr().err
+    assert "the file has no cells" in capsys.readouterr().err
 
 
 def test_stitch_bad_inputs(tmp_path, capsys):

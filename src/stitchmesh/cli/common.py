@@ -22,7 +22,7 @@ import threading
 from contextlib import contextmanager
 from pathlib import Path
 
-from ..errors import InputError, MeshFileError, OutputPathError
+from ..errors import InputError, OutputPathError
 
 DELAY = 1.0
 """Seconds a stage must last before its bar is shown."""
@@ -169,26 +169,7 @@ def library_warnings(caught) -> list[str]:
 
 
 def read_mesh(path: Path):
-    """Read a mesh file of any format meshio reads (see the module docstring)."""
-    import tempfile
+    """Read a mesh file of any format meshio reads (:func:`stitchmesh.io.read`)."""
+    from ..io import read
 
-    from ..io import EXTENSIONS, read
-
-    path = Path(path)
-    if path.suffix.lower() in EXTENSIONS:
-        return read(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"{str(path)!r}: no such file")
-    import meshio
-
-    try:
-        data = meshio.read(str(path))
-    except Exception as error:  # meshio raises many kinds on unknown or malformed files
-        raise MeshFileError(f"{str(path)!r}: cannot read it with meshio: "
-                            f"{type(error).__name__}: {error}") from error
-    if len(data.points) == 0 or not data.cells:
-        raise MeshFileError(f"{str(path)!r}: meshio found no points or no cells in it")
-    with tempfile.TemporaryDirectory() as directory:
-        converted = Path(directory) / f"{path.stem}.vtu"
-        meshio.Mesh(data.points, data.cells).write(str(converted))
-        return read(converted).with_name(path.stem)
+    return read(Path(path))
