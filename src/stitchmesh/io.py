@@ -53,8 +53,8 @@ Details of the Gmsh files
   into consecutive runs with the same set membership, one entity per run, so the
   element order is unchanged. Every node lies on the first entity. Sets that are
   ranges of cells (as parts stitched one after another give) make few entities;
-  a set of every other cell makes one entity per cell, which meshio reads slowly
-  (64,000 hexahedra: 4 s to write, 10 s to read, against 0.2 s and 0.1 s).
+  a set of every other cell makes one entity per cell, which meshio writes and
+  reads much more slowly.
 * meshio cannot read MSH 4.1 files in which only some entities belong to
   physical groups (Gmsh's ``Mesh.SaveAll=1``); the error says so.
 * Gmsh 2.2 has one physical tag per element: each cell is written once, with

@@ -52,6 +52,7 @@ __all__ = [
     "plot_node_sets",
     "plot_renumbering",
     "plot_sparsity",
+    "require_matplotlib",
     "save_figure",
 ]
 
@@ -74,7 +75,7 @@ _MID_NODE_SCALE = 0.6  # diameter of a mid node's marker over a corner node's
 
 
 # -- matplotlib, imported on use --------------------------------------------------------
-def _matplotlib():
+def require_matplotlib():
     """The matplotlib module, or an ImportError that says how to install it."""
     try:
         import matplotlib
@@ -89,7 +90,7 @@ def _matplotlib():
 
 def _new_figure(figsize):
     """A Figure on an Agg canvas, with constrained layout (no pyplot)."""
-    _matplotlib()
+    require_matplotlib()
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -107,7 +108,7 @@ def _axes(ax, three_d: bool, figsize):
     if ax is None:
         figure = _new_figure(figsize)
         return figure.add_subplot(projection="3d" if three_d else None)
-    _matplotlib()
+    require_matplotlib()
     if three_d != _is_3d(ax):
         want = "a 3D Axes (projection='3d')" if three_d else "a 2D Axes"
         got = "a 3D Axes" if _is_3d(ax) else "a 2D Axes"
@@ -744,7 +745,7 @@ def _two_panels(axes, three_d: bool, figsize):
         figure = _new_figure(figsize)
         kind = "3d" if three_d else None
         return figure, [figure.add_subplot(1, 2, k, projection=kind) for k in (1, 2)]
-    _matplotlib()
+    require_matplotlib()
     axes = list(np.ravel(np.asarray(axes, dtype=object)))
     if len(axes) != 2:
         raise ParameterError(f"axes: expected two Axes (before, after), got {len(axes)}")
@@ -1097,7 +1098,7 @@ def save_figure(figure, path, *, dpi: float = _DPI, colors: int | None = None,
     OutputPathError
         If the directory does not exist.
     """
-    _matplotlib()
+    require_matplotlib()
     path = Path(path)
     file_format = FORMATS.get(path.suffix.lower())
     if file_format is None:

@@ -238,10 +238,9 @@ def node_adjacency(mesh: Mesh) -> sp.csr_matrix:
     -----
     Computed as the sparse product ``B @ B.T`` of the incidence
     :func:`node_cell_incidence` (compiled two-pass SpGEMM) with the diagonal
-    removed. On a 101^3-node box this takes about 0.3 s and peaks at about
-    0.36 GB, against 0.7 s and 1.2 GB for one COO construction from all
-    ``nu (nu - 1)`` node pairs of each cell (which must then sum the
-    duplicate pairs shared by neighbouring cells).
+    removed, rather than one COO construction from all ``nu (nu - 1)`` node
+    pairs of each cell, which must then sum the duplicate pairs shared by
+    neighbouring cells (slower, and several times the memory).
     """
     m, nu = mesh.cells.shape
     itype = _index_dtype(max(mesh.n, m * nu))
@@ -285,9 +284,9 @@ def pattern_components(graph: sp.csr_matrix) -> tuple[int, np.ndarray]:
 def float_pattern(graph: sp.csr_matrix) -> sp.csr_matrix:
     """`graph`'s pattern with float64 values for scipy's csgraph, without a copy.
 
-    csgraph converts the values to float64 first (8 bytes per entry, 0.2 s for
-    26 million entries); one float64 broadcast over the entries has that type
-    already and costs nothing. The pattern shares `graph`'s index arrays.
+    csgraph converts the values to float64 first (a copy of 8 bytes per
+    entry); one float64 broadcast over the entries has that type already and
+    costs nothing. The pattern shares `graph`'s index arrays.
     """
     ones = np.broadcast_to(np.float64(1.0), (graph.nnz,))
     return sp.csr_matrix((ones, graph.indices, graph.indptr), shape=graph.shape, copy=False)

@@ -117,7 +117,7 @@ def run(args) -> int:
     from .. import plot
 
     try:
-        plot._matplotlib()
+        plot.require_matplotlib()
     except ImportError as error:
         print(f"stitchmesh plot: error: {error}", file=sys.stderr)
         return EXIT_FAILURE

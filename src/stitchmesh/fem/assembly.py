@@ -17,10 +17,10 @@ and the 3-point Gauss rule (:mod:`.reference`); their element matrices are
 larger, so fewer of them are held at once (:func:`chunk_size`).
 
 Why not scikit-fem: the same matrix (equal to round-off, see
-``tests/test_fem.py``) assembled by ``skfem.asm(linear_elasticity(...))`` on a
-box of 20 x 20 x 20 hexahedra (27 783 DOFs) takes 2.5 s there and 0.24 s here,
-because scikit-fem evaluates the form once per pair of local basis functions
-(576 Python-level evaluations for a trilinear hexahedron). See ``docs/solve.md``.
+``tests/test_fem.py``) assembled by ``skfem.asm(linear_elasticity(...))`` is
+several times slower, because scikit-fem evaluates the form once per pair of
+local basis functions (576 Python-level evaluations for a trilinear
+hexahedron). The measured times are in ``docs/solve.md``.
 """
 
 from __future__ import annotations

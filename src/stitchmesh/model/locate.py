@@ -74,19 +74,27 @@ class Locator:
     def _table(self, name: str, occurrence: int = 1, array: bool = False):
         """(header line, end, first child header) of a table and its sub-tables."""
         seen = 0
-        for position, (number, header, is_array) in enumerate(self.headers):
+        for position, (_, header, is_array) in enumerate(self.headers):
             if header == name and is_array == array:
                 seen += 1
                 if seen == occurrence:
-                    end, child = len(self.lines), None
-                    for later, header2, _ in self.headers[position + 1:]:
-                        if header2.startswith(name + "."):
-                            child = later if child is None else child
-                            continue
-                        end = later
-                        break
-                    return number, end, end if child is None else child
+                    return self._extent(position, name, len(self.lines))
         return None
+
+    def _extent(self, position: int, name: str, limit: int):
+        """(header line, end, first child header) of the table whose header is
+        ``self.headers[position]``, looking no further than line `limit`."""
+        number = self.headers[position][0]
+        end, child = limit, None
+        for later, header, _ in self.headers[position + 1:]:
+            if later >= limit:
+                break
+            if header.startswith(name + "."):
+                child = later if child is None else child
+                continue
+            end = later
+            break
+        return number, end, end if child is None else child
 
     def line(self, field_path: str) -> int | None:
         """1-based line of `field_path` (``"model.eps"``, ``"subarea[2].transforms[1]"``)."""
@@ -135,17 +143,7 @@ class Locator:
     def _sub_table(self, name: str, start: int, end: int):
         for position, (number, header, _) in enumerate(self.headers):
             if start < number < end and header == name:
-                stop = end
-                child = None
-                for later, header2, _ in self.headers[position + 1:]:
-                    if later >= end:
-                        break
-                    if header2.startswith(name + "."):
-                        child = later if child is None else child
-                        continue
-                    stop = later
-                    break
-                return number, stop, stop if child is None else child
+                return self._extent(position, name, end)
         return None
 
     def _transform_line(self, name, start, end, own_end, index: int) -> int:

@@ -1,0 +1,103 @@
+"""The layout stays as documented: no module reaches into another's private names."""
+
+import ast
+from pathlib import Path
+
+import pytest
+
+SRC = Path(__file__).parents[1] / "src"
+PACKAGE = "stitchmesh"
+MODULES = sorted((SRC / PACKAGE).rglob("*.py"))
+
+ALLOWED = {
+    # The Mesh's trusted constructor: code that built valid arrays (structured blocks,
+    # stitching, renumbering) hands them, and the boundary record it knows, to the Mesh
+    # without the checks of Mesh(...). It is the one private name others may use.
+    "stitchmesh.mesh.Mesh._trusted",
+}
+# conformity.py takes three geometry helpers from stitch.py until helper "stitch"'s
+# geometry.py lands (it gives them public names there)
+PENDING = {"stitchmesh.conformity"}
+
+
+def _module_name(path: Path) -> str:
+    parts = list(path.relative_to(SRC).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _package_of(path: Path) -> str:
+    name = _module_name(path)
+    return name if path.name == "__init__.py" else name.rpartition(".")[0]
+
+
+def _resolve(path: Path, node: ast.ImportFrom) -> str:
+    """The absolute module an ``from ... import`` names."""
+    if node.level == 0:
+        return node.module or ""
+    base = _package_of(path).split(".")
+    base = base[: len(base) - (node.level - 1)]
+    return ".".join(base + ([node.module] if node.module else []))
+
+
+def _private(name: str) -> bool:
+    return name.startswith("_") and not (name.startswith("__") and name.endswith("__"))
+
+
+def private_imports(path: Path, source: str | None = None) -> list[str]:
+    """Every private name of another stitchmesh module that `path` imports or uses.
+
+    A private name is one with a leading underscore (not a dunder). A module may
+    use its own private names, and a package's private modules (``shapes._grid``)
+    may be imported by the modules of that package only.
+    """
+    tree = ast.parse(source if source is not None else path.read_text(encoding="utf-8"))
+    own = _module_name(path)
+    package = _package_of(path)
+    found = []
+    aliases = {}  # local name -> stitchmesh module it stands for
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom):
+            target = _resolve(path, node)
+            if not target.startswith(PACKAGE):
+                continue
+            hidden = [p for p in target.split(".") if _private(p)]
+            if hidden and not (target.rpartition(".")[0] == package or target == own):
+                found.append(f"{own}:{node.lineno} imports the private module {target}")
+            for alias in node.names:
+                if _private(alias.name) and target != own:
+                    found.append(f"{own}:{node.lineno} imports {target}.{alias.name}")
+                aliases[alias.asname or alias.name] = f"{target}.{alias.name}"
+        elif isinstance(node, ast.Import):
+            for alias in node.names:
+                if alias.name.startswith(PACKAGE):
+                    aliases[alias.asname or alias.name.split(".")[0]] = alias.name
+    for node in ast.walk(tree):
+        if (isinstance(node, ast.Attribute) and _private(node.attr)
+                and isinstance(node.value, ast.Name) and node.value.id in aliases):
+            target = aliases[node.value.id]
+            if target != own and f"{target}.{node.attr}" not in ALLOWED:
+                found.append(f"{own}:{node.lineno} uses {target}.{node.attr}")
+    return found
+
+
+@pytest.mark.parametrize("path", [
+    pytest.param(p, marks=pytest.mark.xfail(reason="geometry.py not landed yet"))
+    if _module_name(p) in PENDING else p for p in MODULES], ids=_module_name)
+def test_no_module_imports_another_modules_private_names(path):
+    assert private_imports(path) == []
+
+
+def test_the_check_finds_private_imports():
+    stitch = SRC / PACKAGE / "conformity.py"
+    assert private_imports(stitch, "from .stitch import _ball_pairs, default_eps\n") == [
+        "stitchmesh.conformity:1 imports stitchmesh.stitch._ball_pairs"]
+    assert private_imports(stitch, "from . import quality\nquality._CHUNK\n") == [
+        "stitchmesh.conformity:2 uses stitchmesh.quality._CHUNK"]
+    assert private_imports(stitch, "from .shapes._grid import block_mesh\n") == [
+        "stitchmesh.conformity:1 imports the private module stitchmesh.shapes._grid"]
+    planar = SRC / PACKAGE / "shapes" / "planar.py"
+    assert private_imports(planar, "from ._grid import block_mesh\n") == []  # its own package
+    assert private_imports(stitch, "from .mesh import Mesh\nMesh.__name__\n") == []
+    assert private_imports(stitch, "from .mesh import Mesh\nMesh._trusted\n") == []  # ALLOWED
+    assert private_imports(stitch, "from .mesh import Mesh\nMesh._set_fields\n") == [
+        "stitchmesh.conformity:2 uses stitchmesh.mesh.Mesh._set_fields"]
