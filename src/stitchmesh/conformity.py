@@ -9,8 +9,9 @@ from scipy.spatial import cKDTree
 
 from .cells import cell_type_info
 from .checks import mesh_argument, optional_eps
+from .geometry import ball_pairs, point_facet_distance, shortest_edge_at_nodes
 from .mesh import Mesh
-from .stitch import _ball_pairs, _point_facet_distance, _shortest_edge_at_nodes, default_eps
+from .stitch import default_eps
 from .tolerances import TOUCH_RELATIVE
 from .topology import boundary_facets
 
@@ -120,15 +121,15 @@ def check_conformity(mesh: Mesh, eps: float | None = None) -> Conformity:
         # each node's shortest boundary edge: on curved or graded boundaries nodes
         # are close to the facets next to theirs, but never within a tenth of that
         ends = np.stack([corner_facets, np.roll(corner_facets, -1, axis=1)], axis=-1)
-        node_size = _shortest_edge_at_nodes(mesh.n, ends, edges)
-        counts, facet_index = _ball_pairs(cKDTree(centroids), points[nodes],
+        node_size = shortest_edge_at_nodes(mesh.n, ends, edges)
+        counts, facet_index = ball_pairs(cKDTree(centroids), points[nodes],
                                           float((radii * (1 + TOUCH_RELATIVE)).max()))
         node_index = np.repeat(nodes, counts)
         own = (facets[facet_index] == node_index[:, None]).any(axis=1)
         near = np.abs(points[facets[facet_index]] - points[node_index][:, None, :]).max(axis=2)
         keep = ~own & ~(near < eps).any(axis=1)
         node_index, facet_index = node_index[keep], facet_index[keep]
-        distance = _point_facet_distance(points[node_index], corners[facet_index])
+        distance = point_facet_distance(points[node_index], corners[facet_index])
         limit = TOUCH_RELATIVE * np.minimum(sizes[facet_index], node_size[node_index])
         hanging = np.unique(node_index[distance < limit])
     return Conformity(float(eps), pairs, coincident_facets, hanging)

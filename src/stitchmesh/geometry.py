@@ -1,0 +1,430 @@
+"""Flat geometry of points, segments and straight facets: distances, rays, searches.
+
+Pure array functions with no mesh in them: the distance from points to
+segments, triangles and straight facets (segments in 2D, quads as two
+triangles in 3D), ray parity against facets, the shape of straight facets,
+and the spatial searches of stitching and of the conformity checks (pairs of
+close points, points within each centre's own radius, boxes holding points,
+facets that face each other).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from .tolerances import JOINED_FACING_COSINE
+
+__all__ = [
+    "ball_pairs",
+    "boxes_holding",
+    "close_pairs",
+    "distance_to_facets",
+    "facet_shape",
+    "facing_pairs",
+    "point_facet_distance",
+    "point_segment_distance",
+    "point_triangle_distance",
+    "ray_crossings",
+    "rotated",
+    "shortest_edge_at_nodes",
+    "size_classes",
+]
+
+# Two facets face each other at most this far apart in normals: |n1 + n2| below it.
+_FACING_NORMAL_GAP = float(np.sqrt(2 - 2 * JOINED_FACING_COSINE)) * (1 + 1e-9)
+
+
+# A generic direction for the rays of the inside test: never along a grid line or plane.
+_RAY = np.array([0.8143, 0.3727, 0.4451])
+_RAY /= np.linalg.norm(_RAY)
+_ACROSS = np.linalg.svd(_RAY[None])[2][1:]  # two unit vectors normal to it
+
+
+def ray_crossings(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
+    """How often a ray from each point crosses the straight facets: (k,) ints.
+
+    `points` (k, dim), `corners` (f, c, dim): segments in 2D, quads (two
+    triangles) in 3D. The rays run in one generic direction, so that they meet
+    no edge or vertex but by chance. Only the facets in the tube that the rays
+    sweep are kept, and for each point only those whose extent across the ray
+    holds it are intersected, all at once.
+    """
+    dim = points.shape[1]
+    direction = _RAY[:dim] / np.linalg.norm(_RAY[:dim])
+    if dim == 2:
+        across = np.array([[-direction[1], direction[0]]])
+    else:
+        across = _ACROSS  # two unit vectors normal to the ray
+    seen = points @ across.T  # (k, dim - 1)
+    # The facets in the tube: some corner ahead of the points, and across the ray
+    # overlapping their extent (corner by corner: numpy reduces short axes slowly).
+    flat = corners.reshape(-1, dim)  # a 2D product is much faster than a stacked one
+    ahead = (flat @ direction).reshape(len(corners), -1) > (points @ direction).min()
+    tube = ahead[:, 0].copy()
+    for k in range(1, corners.shape[1]):
+        tube |= ahead[:, k]
+    for axis, lowest, highest in zip(across, seen.min(axis=0), seen.max(axis=0), strict=True):
+        values = (flat @ axis).reshape(len(corners), -1)  # (f, c)
+        below, above = values[:, 0] < lowest, values[:, 0] > highest
+        for k in range(1, corners.shape[1]):
+            below &= values[:, k] < lowest
+            above &= values[:, k] > highest
+        tube &= ~below & ~above
+    corners = corners[tube]
+    pieces = corners if dim == 2 else np.concatenate([corners[:, [0, 1, 2]],
+                                                      corners[:, [0, 2, 3]]])
+    projected = pieces @ across.T
+    low, high = projected.min(axis=1), projected.max(axis=1)  # (t, dim - 1)
+    counts = np.zeros(len(points), dtype=np.intp)
+    chunk = max(1, 4_000_000 // max(len(pieces), 1))
+    for first in range(0, len(points), chunk):
+        part = seen[first:first + chunk, None, :]
+        point_index, piece_index = np.nonzero(((low <= part) & (high >= part)).all(axis=2))
+        hits = _ray_hits(points[first + point_index], direction, pieces[piece_index])
+        counts[first:first + chunk] = np.bincount(point_index[hits],
+                                                  minlength=len(part))
+    return counts
+
+
+def _ray_hits(points, direction, pieces) -> np.ndarray:
+    """Whether the ray from each point crosses its segment (2D) or triangle (3D).
+
+    `points` (p, dim), `pieces` (p, 2 or 3, dim): one piece per point.
+    """
+    origin = pieces[:, 0]
+    offset = origin - points
+    if points.shape[1] == 2:
+        side = pieces[:, 1] - origin
+        det = side[:, 0] * direction[1] - side[:, 1] * direction[0]
+        usable = np.abs(det) > 1e-300
+        det = np.where(usable, det, 1.0)
+        t = (side[:, 0] * offset[:, 1] - side[:, 1] * offset[:, 0]) / det  # along the ray
+        u = (direction[0] * offset[:, 1] - direction[1] * offset[:, 0]) / det  # along the side
+        return usable & (t > 0) & (u >= 0) & (u < 1)
+    edge1, edge2 = pieces[:, 1] - origin, pieces[:, 2] - origin  # Moller-Trumbore
+    pvec = np.cross(direction, edge2)
+    det = np.einsum("ij,ij->i", edge1, pvec)
+    usable = np.abs(det) > 1e-300
+    inverse = 1.0 / np.where(usable, det, 1.0)
+    tvec = -offset
+    u = np.einsum("ij,ij->i", tvec, pvec) * inverse
+    qvec = np.cross(tvec, edge1)
+    v = (qvec @ direction) * inverse
+    t = np.einsum("ij,ij->i", qvec, edge2) * inverse
+    return usable & (u >= 0) & (v >= 0) & (u + v < 1) & (t > 0)
+
+
+def ball_pairs(tree: cKDTree, points: np.ndarray, radius) -> tuple[np.ndarray, np.ndarray]:
+    """The tree's points within `radius` of each of `points`, as flat pairs.
+
+    Returns ``counts`` (k,), how many each point has, and ``index`` (counts.sum(),),
+    the tree's indices of all of them, point after point.
+    """
+    near = tree.query_ball_point(points, r=radius)
+    counts = np.fromiter((len(x) for x in near), dtype=np.intp, count=len(points))
+    if counts.sum() == 0:
+        return counts, np.empty(0, dtype=np.intp)
+    return counts, np.concatenate([np.asarray(x, dtype=np.intp) for x in near])
+
+
+def shortest_edge_at_nodes(n: int, ends: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+    """Each node's shortest edge: (n,) floats, inf for nodes on no edge.
+
+    `ends` (..., 2) are the edges' node pairs and `lengths` (...) their lengths.
+    """
+    shortest = np.full(n, np.inf)
+    np.minimum.at(shortest, ends[..., 0].ravel(), lengths.ravel())
+    np.minimum.at(shortest, ends[..., 1].ravel(), lengths.ravel())
+    return shortest
+
+
+def distance_to_facets(points: np.ndarray, corners: np.ndarray):
+    """Distance from each point to the nearest straight facet, and that facet: (k,), (k,)."""
+    centroids = corners.mean(axis=1)
+    radius = float(np.linalg.norm(corners - centroids[:, None], axis=-1).max())
+    tree = cKDTree(centroids)
+    closest, _ = tree.query(points)
+    counts, index = ball_pairs(tree, points, closest + 2 * radius)
+    distance = point_facet_distance(np.repeat(points, counts, axis=0), corners[index])
+    starts = np.cumsum(counts) - counts
+    best = np.minimum.reduceat(distance, starts)
+    # the facet that attains it, for the error's cells
+    is_best = distance == np.repeat(best, counts)
+    first = np.maximum.reduceat(np.where(is_best, np.arange(len(index)), -1), starts)
+    return best, index[first]
+
+
+def facet_shape(points: np.ndarray, corners: np.ndarray):
+    """Centroids (f, dim), unit normals (f, dim), radii (f,) and longest sides (f,) of
+    straight facets with corner nodes `corners` (f, c), as :func:`_facet_geometry`
+    computes them, axis by axis."""
+    dim = points.shape[1]
+    count = corners.shape[1]
+    coordinates = [axis[corners] for axis in points.T]  # dim arrays (f, c)
+    centroids = np.stack([c.mean(axis=1) for c in coordinates], axis=1)
+    if dim == 2:
+        x, y = coordinates
+        normals = np.stack([y[:, 1] - y[:, 0], x[:, 0] - x[:, 1]], axis=1)
+    else:
+        d1 = [c[:, 2] - c[:, 0] for c in coordinates]
+        d2 = [c[:, 3] - c[:, 1] for c in coordinates]
+        normals = np.stack([d1[1] * d2[2] - d1[2] * d2[1], d1[2] * d2[0] - d1[0] * d2[2],
+                            d1[0] * d2[1] - d1[1] * d2[0]], axis=1)
+    normals /= np.maximum(np.sqrt((normals * normals).sum(axis=1)), 1e-300)[:, None]
+    radii = np.zeros(len(corners))
+    lengths = np.zeros(len(corners))
+    for k in range(count):
+        to_centroid = sum((c[:, k] - centroids[:, i]) ** 2 for i, c in enumerate(coordinates))
+        radii = np.maximum(radii, to_centroid)
+        side = sum((c[:, (k + 1) % count] - c[:, k]) ** 2 for c in coordinates)
+        lengths = np.maximum(lengths, side)
+    return centroids, normals, np.sqrt(radii), np.sqrt(lengths)
+
+
+def point_segment_distance(p, a, b):
+    ab = b - a
+    t = np.einsum("ij,ij->i", p - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
+    t = np.clip(t, 0.0, 1.0)
+    return np.linalg.norm(p - (a + t[:, None] * ab), axis=1)
+
+
+def point_triangle_distance(p, a, b, c):
+    normal = np.cross(b - a, c - a)
+    area2 = np.maximum(np.linalg.norm(normal, axis=1), 1e-300)
+    normal = normal / area2[:, None]
+    height = np.einsum("ij,ij->i", p - a, normal)
+    foot = p - height[:, None] * normal
+    # barycentric signs of the foot point: inside when all three sub-areas agree
+    inside = np.ones(len(p), dtype=bool)
+    for u, v in ((a, b), (b, c), (c, a)):
+        inside &= np.einsum("ij,ij->i", np.cross(v - u, foot - u), normal) >= 0
+    edge = np.minimum.reduce([
+        point_segment_distance(p, a, b),
+        point_segment_distance(p, b, c),
+        point_segment_distance(p, c, a),
+    ])
+    return np.where(inside, np.abs(height), edge)
+
+
+def point_facet_distance(points, corners):
+    """Distance from each point to its facet: (f, dim) and (f, k, dim) -> (f,)."""
+    if corners.shape[1] == 2:
+        return point_segment_distance(points, corners[:, 0], corners[:, 1])
+    # a quad face as two triangles (exact for planar faces)
+    return np.minimum(
+        point_triangle_distance(points, corners[:, 0], corners[:, 1], corners[:, 2]),
+        point_triangle_distance(points, corners[:, 0], corners[:, 2], corners[:, 3]),
+    )
+
+
+def boxes_holding(points: np.ndarray, lower: np.ndarray, upper: np.ndarray):
+    """Which boxes hold which points, strictly inside: two (p,) int arrays.
+
+    `points` (n, dim); `lower`, `upper` (k, dim) the boxes' corners (a box with
+    a lower corner above its upper one is empty). The boxes are registered in
+    the cells of a grid as fine as a typical box, and each point meets only the
+    boxes of its own cell.
+    """
+    nothing = (np.empty(0, dtype=np.intp), np.empty(0, dtype=np.intp))
+    valid = np.flatnonzero((upper > lower).all(axis=1))
+    if len(valid) == 0 or len(points) == 0:
+        return nothing
+    lower, upper = lower[valid], upper[valid]
+    # an odd cell size, so that the cells' sides do not fall on the grid lines of blocks
+    size = float(np.median((upper - lower).max(axis=1))) * 1.0737
+    origin = np.minimum(lower.min(axis=0), points.min(axis=0)) - 0.5 * size
+    first = np.floor((lower - origin) / size).astype(np.int64)
+    last = np.floor((upper - origin) / size).astype(np.int64)
+    span = last - first + 1  # (k, dim) cells per axis
+    top = int(max(last.max(), np.floor((points.max(axis=0) - origin) / size).max())) + 2
+    bits = max(top.bit_length(), 1)
+    if bits * points.shape[1] > 62:
+        return _boxes_holding_directly(points, lower, upper, valid)
+    count = span.prod(axis=1)
+    big = count > 4096  # boxes over thousands of cells: each against every point
+    if big.any():
+        near = boxes_holding(points, lower[~big], upper[~big])
+        far = _boxes_holding_directly(points, lower[big], upper[big], np.flatnonzero(big))
+        kept = np.flatnonzero(~big)
+        return (np.concatenate([near[0], far[0]]),
+                valid[np.concatenate([kept[near[1]], far[1]])])
+    box = np.repeat(np.arange(len(lower)), count)
+    local = np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count)
+    key = np.zeros(len(box), dtype=np.int64)
+    for axis in range(points.shape[1]):
+        digit = local % span[box, axis]
+        local //= span[box, axis]
+        key = (key << bits) | (first[box, axis] + digit)
+    order = np.argsort(key, kind="stable")
+    key, box = key[order], box[order]
+    cell = np.floor((points - origin) / size).astype(np.int64)
+    point_key = np.zeros(len(points), dtype=np.int64)
+    for axis in range(points.shape[1]):
+        point_key = (point_key << bits) | cell[:, axis]
+    start = np.searchsorted(key, point_key, side="left")
+    stop = np.searchsorted(key, point_key, side="right")
+    hits = stop - start
+    point = np.repeat(np.arange(len(points)), hits)
+    at = np.arange(int(hits.sum())) - np.repeat(np.cumsum(hits) - hits, hits) + np.repeat(
+        start, hits)
+    candidate = box[at]
+    for axis in range(points.shape[1]):  # axis by axis, keeping the candidates left
+        coordinate = points[point, axis]
+        inside = (coordinate > lower[candidate, axis]) & (coordinate < upper[candidate, axis])
+        point, candidate = point[inside], candidate[inside]
+    return point, valid[candidate]
+
+
+def _boxes_holding_directly(points, lower, upper, valid):
+    """:func:`boxes_holding` box by box, for boxes too unlike in size to share a grid."""
+    point, box = [], []
+    for b in range(len(lower)):
+        inside = np.flatnonzero(((points > lower[b]) & (points < upper[b])).all(axis=1))
+        point.append(inside)
+        box.append(np.full(len(inside), valid[b]))
+    return np.concatenate(point), np.concatenate(box)
+
+
+def size_classes(sizes: np.ndarray) -> list[np.ndarray]:
+    """Indices grouped by size within factors of two, smallest first."""
+    scale = float(sizes[sizes > 0].min()) if (sizes > 0).any() else 1.0
+    level = np.floor(np.log2(np.maximum(sizes, scale) / scale)).astype(np.intp)
+    order = np.argsort(level, kind="stable")
+    cuts = np.flatnonzero(np.diff(level[order])) + 1
+    return np.split(order, cuts)
+
+
+def _generic_rotation(dim: int) -> np.ndarray:
+    """A fixed rotation that puts no grid line or plane along a coordinate axis: (dim, dim).
+
+    KD-trees split at coordinates; the nodes of structured blocks sit on those
+    splits by the thousand, which makes every query search both sides.
+    Euclidean distances do not change.
+    """
+    if dim == 2:
+        angle = 0.6154797
+        return np.array([[np.cos(angle), -np.sin(angle)], [np.sin(angle), np.cos(angle)]])
+    axis = np.array([0.3, 0.5, 0.7]) / np.linalg.norm([0.3, 0.5, 0.7])
+    cross = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    angle = 0.9121
+    return np.eye(3) + np.sin(angle) * cross + (1 - np.cos(angle)) * cross @ cross
+
+
+def rotated(points: np.ndarray) -> np.ndarray:
+    """`points` (n, dim) turned by :func:`_generic_rotation` (column by column: a
+    product with so short an inner dimension is slow in BLAS on a busy machine)."""
+    rotation = _generic_rotation(points.shape[1])
+    out = np.zeros(points.shape)
+    for i in range(points.shape[1]):
+        for j in range(points.shape[1]):
+            out[:, i] += rotation[i, j] * points[:, j]
+    return out
+
+
+def close_pairs(points: np.ndarray, radius: float) -> np.ndarray:
+    """Pairs of points less than `radius` apart in the L-infinity distance: (p, 2) ints,
+    each pair once, the smaller index first.
+
+    A sweep along one generic direction (no grid line of a block lies across
+    it): the points whose projections lie within ``sqrt(dim) * radius`` of each
+    other are compared. A KD-tree does the search instead when the sweep would
+    compare too many.
+    """
+    dim = points.shape[1]
+    reach = radius * np.sqrt(dim)  # the L-infinity ball lies in this Euclidean ball
+    projection = rotated(points)[:, 0]
+    order = np.argsort(projection, kind="stable")
+    ordered = projection[order]
+    stop = np.searchsorted(ordered, ordered + reach, side="right")
+    count = stop - np.arange(1, len(ordered) + 1)
+    if count.sum() > 8 * len(points) + 1000:
+        tree = cKDTree(rotated(points), balanced_tree=False, compact_nodes=False)
+        pairs = tree.query_pairs(reach, output_type="ndarray")
+        if len(pairs) == 0:
+            return np.empty((0, 2), dtype=np.intp)
+    else:
+        first = np.repeat(np.arange(len(ordered)), count)
+        second = np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count)
+        second += first + 1
+        pairs = np.sort(np.stack([order[first], order[second]], axis=1), axis=1)
+    close = np.abs(points[pairs[:, 0]] - points[pairs[:, 1]]).max(axis=1) < radius
+    pairs = pairs[close]
+    return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
+
+
+def _normal_groups(normals: np.ndarray, spread: float) -> tuple[np.ndarray, np.ndarray]:
+    """Each unit normal's group (its largest component's axis and sign, 2 * dim groups),
+    and which groups hold some direction within `spread` radians of it.
+
+    Returns ``group`` (f,) ints and ``reach`` (f, 2 * dim) bool.
+    """
+    f, dim = normals.shape
+    axis = np.argmax(np.abs(normals), axis=1)
+    sign = normals[np.arange(f), axis] < 0
+    group = 2 * axis + sign
+    reach = np.zeros((f, 2 * dim), dtype=bool)
+    reach[np.arange(f), group] = True
+    dominant = np.abs(normals[np.arange(f), axis])
+    limit = np.sqrt(2) * np.sin(spread)
+    for other in range(dim):
+        for negative in (False, True):
+            component = -normals[:, other] if negative else normals[:, other]
+            # the angle to the boundary plane between the two groups
+            near = (dominant - component < limit) & (axis != other)
+            reach[:, 2 * other + negative] |= near
+    return group, reach
+
+
+def facing_pairs(centroids, normals, reach, eps: float) -> np.ndarray:
+    """Pairs of facets whose centroids lie within the larger reach (plus `eps`) of each
+    other and whose normals are opposite within ``JOINED_FACING_COSINE``: (p, 2) ints,
+    each pair once, the smaller index first.
+
+    Facets are grouped by the direction of their normals and by reach (within
+    factors of two); each facet is looked for only among the facets of the
+    groups that hold the reverse of a normal facing it, within the larger reach
+    of the two classes.
+    """
+    dim = centroids.shape[1]
+    turned = rotated(centroids)
+    spread = float(np.arccos(JOINED_FACING_COSINE)) + 1e-6
+    group, _ = _normal_groups(normals, spread)
+    _, wanted = _normal_groups(-normals, spread)  # groups a facing normal may lie in
+    classes = size_classes(reach)
+    size_class = np.empty(len(reach), dtype=np.intp)
+    for level, members in enumerate(classes):
+        size_class[members] = level
+    largest = [float(reach[members].max()) for members in classes]
+    trees: dict = {}
+
+    def tree(kind, g, level):
+        key = (kind, g, level)
+        if key not in trees:
+            members = np.flatnonzero((group == g if kind == "target" else wanted[:, g])
+                                     & (size_class == level))
+            trees[key] = (members, cKDTree(turned[members], balanced_tree=False,
+                                            compact_nodes=False) if len(members) else None)
+        return trees[key]
+
+    found = []
+    for g in range(2 * dim):
+        for a in range(len(classes)):
+            queries, query_tree = tree("query", g, a)
+            if query_tree is None:
+                continue
+            for b in range(len(classes)):
+                targets, target_tree = tree("target", g, b)
+                if target_tree is None:
+                    continue
+                radius = max(largest[a], largest[b]) + eps
+                pairs = query_tree.sparse_distance_matrix(target_tree, radius,
+                                                          output_type="ndarray")
+                if len(pairs):
+                    found.append(np.stack([queries[pairs["i"]], targets[pairs["j"]]], axis=1))
+    if not found:
+        return np.empty((0, 2), dtype=np.intp)
+    pairs = np.sort(np.concatenate(found), axis=1)
+    pairs = pairs[pairs[:, 0] != pairs[:, 1]]
+    keys = np.unique(pairs[:, 0] * len(reach) + pairs[:, 1])
+    return np.stack([keys // len(reach), keys % len(reach)], axis=1)
