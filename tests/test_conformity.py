@@ -1,6 +1,7 @@
 """The conformity check of a finished mesh: unstitched parts and hanging nodes."""
 
 import numpy as np
+import pytest
 
 from stitchmesh import quadrilateral
 from stitchmesh.conformity import check_conformity
@@ -33,3 +34,67 @@ def test_conformity_finds_hanging_nodes():
     conformity = check_conformity(mesh)
     np.testing.assert_allclose(mesh.points[conformity.hanging_nodes], [[1, 0.25], [1, 0.75]])
     assert conformity.to_dict()["coincident_nodes"] == 2  # the nodes at (1, 0.5)
+
+
+def test_intact_thin_and_flat_shapes_are_not_called_hanging():
+    # nodes across a thin wall, along a flat ellipse, or next to a notch that nearly
+    # touches a side lie near facets of the same body: none of them hangs
+    from stitchmesh import box_with_spherical_notch, notched_rectangle, quarter_ellipse
+
+    for mesh in (box_with_spherical_notch(size=(10, 0.1, 10), radius=0.09, divisions=(4, 3)),
+                 quarter_ellipse((0, 0), (100, 0.001), (2, 2, 2)),
+                 quarter_ellipse((0, 0), (100, 0.001), (1, 8, 4)),
+                 notched_rectangle(1, 1, (0.99999, 0.99999), (8, 2, 1), center=0.0)):
+        conformity = check_conformity(mesh)
+        assert conformity.ok, (mesh.name, conformity.summary())
+
+
+def test_hanging_nodes_of_boxes_stitched_at_their_corners_only():
+    from stitchmesh import box
+
+    coarse = box((0, 0, 0), (1, 1, 1), (2, 2, 2))
+    fine = box((1, 0, 0), (1, 1, 1), (2, 4, 4))
+    corners = [(i, j) for i in range(coarse.n) for j in range(fine.n)
+               if np.array_equal(coarse.points[i], fine.points[j])
+               and fine.points[j][1] in (0, 1) and fine.points[j][2] in (0, 1)]
+    a, b = (np.array(x) for x in zip(*corners, strict=True))
+    order = np.argsort(b)
+    mesh = join(coarse, fine, Coincidence(a[order], b[order], 0))
+    conformity = check_conformity(mesh)
+    assert len(conformity.hanging_nodes) > 0 and not conformity.ok
+
+
+def test_a_duplicated_hexahedron_is_not_conforming():
+    from stitchmesh import Mesh, box
+
+    block = box((0, 0, 0), (1, 1, 1), (2, 2, 2))
+    doubled = Mesh(block.points, np.vstack([block.cells, block.cells[3:4]]), block.cell_type)
+    conformity = check_conformity(doubled)
+    assert not conformity.ok
+    # the two copies, and the cells whose faces they share
+    assert {3, 8} <= set(conformity.overlapping_cells.tolist())
+    assert "overlapping cells" in conformity.summary()
+    assert check_conformity(block).overlapping_cells.size == 0
+
+
+@pytest.mark.slow
+def test_graded_and_stretched_meshes_cost_about_what_uniform_ones_do():
+    import time
+
+    from stitchmesh import box
+
+    def best(mesh):
+        times = []
+        for _ in range(3):
+            start = time.perf_counter()
+            check_conformity(mesh)
+            times.append(time.perf_counter() - start)
+        return min(times)
+
+    uniform = best(box((0, 0, 0), (1, 1, 1), (16, 16, 16)))
+    graded = best(box((0, 0, 0), (1, 1, 1), (16, 16, 16), grading=1.3))
+    # one search radius for all facets (the longest) made graded boxes 10-20 times
+    # slower, and a strip's cost grow with the square of its length
+    assert graded < 4 * uniform
+    short, long = best(_unit_square(0, (1, 800))), best(_unit_square(0, (1, 3200)))
+    assert long < 8 * short

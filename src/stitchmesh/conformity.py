@@ -2,18 +2,23 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from .cells import cell_type_info
 from .checks import mesh_argument, optional_eps
-from .geometry import ball_pairs, point_facet_distance, shortest_edge_at_nodes
+from .geometry import (
+    close_pairs,
+    facet_shape,
+    pairs_within,
+    point_facet_distance,
+    shortest_edge_at_nodes,
+)
 from .mesh import Mesh
 from .stitch import default_eps
 from .tolerances import TOUCH_RELATIVE
-from .topology import boundary_facets
+from .topology import boundary_facets, facet_keys
 
 __all__ = ["Conformity", "check_conformity"]
 
@@ -35,17 +40,22 @@ class Conformity:
     hanging_nodes : (h,) int ndarray
         Boundary nodes lying on a boundary facet they are not a node of (a
         T-junction of a non-conforming interface).
+    overlapping_cells : (c,) int ndarray
+        Cells with the same corner nodes as another cell (a duplicated cell), or
+        with a facet that more than two cells share: cells lying on each other.
     """
 
     eps: float
     coincident_pairs: np.ndarray
     coincident_facets: np.ndarray
     hanging_nodes: np.ndarray
+    overlapping_cells: np.ndarray = field(default_factory=lambda: np.empty(0, dtype=np.intp))
 
     @property
     def ok(self) -> bool:
-        """True when no sign of an unstitched or non-conforming interface was found."""
-        return not (len(self.coincident_pairs) or len(self.hanging_nodes))
+        """True when no sign of an unstitched, non-conforming or overlapping part was found."""
+        return not (len(self.coincident_pairs) or len(self.hanging_nodes)
+                    or len(self.overlapping_cells))
 
     def to_dict(self) -> dict:
         """JSON-ready counts."""
@@ -55,6 +65,7 @@ class Conformity:
             "coincident_nodes": int(np.unique(self.coincident_pairs).size),
             "coincident_facets": len(self.coincident_facets),
             "hanging_nodes": len(self.hanging_nodes),
+            "overlapping_cells": len(self.overlapping_cells),
         }
 
     def summary(self) -> str:
@@ -62,9 +73,11 @@ class Conformity:
         if self.ok:
             return f"conforming (no coincident or hanging boundary nodes, eps = {self.eps:g})"
         counts = self.to_dict()
+        overlapping = (f", {counts['overlapping_cells']} overlapping cells"
+                       if counts["overlapping_cells"] else "")
         return (f"NOT conforming: {counts['coincident_nodes']} coincident boundary nodes "
                 f"({counts['coincident_facets']} facets), {counts['hanging_nodes']} hanging "
-                f"nodes (eps = {self.eps:g})")
+                f"nodes{overlapping} (eps = {self.eps:g})")
 
 
 def check_conformity(mesh: Mesh, eps: float | None = None) -> Conformity:
@@ -85,10 +98,16 @@ def check_conformity(mesh: Mesh, eps: float | None = None) -> Conformity:
     -----
     A node is hanging when its distance to a boundary facet it is not a node
     of is below ``TOUCH_RELATIVE`` (0.1) times the shorter of the facet's
-    shortest edge and the node's shortest boundary edge, and it coincides with
-    none of that facet's nodes. Frames (line cells) are only
-    checked for coincident nodes. Facets of cells with mid nodes are taken as
-    the straight facets through their corners.
+    shortest edge and the node's shortest boundary edge, it coincides with
+    none of that facet's nodes, and it does not lie behind the facet (inside
+    the facet's own cell's side by more than `eps`): a node across a thin
+    wall or a thin wedge of the same body is not hanging, and its own facets
+    face that facet (the sum of their normals points against it): a node of
+    the same surface near a skewed neighbour is not hanging. Each facet is
+    searched only within its own reach (its radius plus that limit), so graded
+    and stretched meshes cost what uniform ones do. Frames (line cells) are
+    only checked for coincident nodes. Facets of cells with mid nodes are
+    taken as the straight facets through their corners.
     """
     mesh_argument(mesh, "mesh")
     eps = optional_eps(eps)
@@ -102,9 +121,7 @@ def check_conformity(mesh: Mesh, eps: float | None = None) -> Conformity:
         facets, _ = boundary_facets(mesh)
         nodes = np.unique(facets)
     points = mesh.points
-    pairs = cKDTree(points[nodes]).query_pairs(eps * (1 - 1e-12), p=np.inf,
-                                               output_type="ndarray")
-    pairs = nodes[pairs] if len(pairs) else np.empty((0, 2), dtype=np.intp)
+    pairs = nodes[close_pairs(points[nodes], eps * (1 - 1e-12))]
     partnered = np.zeros(mesh.n, dtype=bool)
     partnered[pairs.ravel()] = True
     coincident_facets = np.flatnonzero(partnered[facets].all(axis=1)) if len(pairs) \
@@ -122,9 +139,22 @@ def check_conformity(mesh: Mesh, eps: float | None = None) -> Conformity:
         # are close to the facets next to theirs, but never within a tenth of that
         ends = np.stack([corner_facets, np.roll(corner_facets, -1, axis=1)], axis=-1)
         node_size = shortest_edge_at_nodes(mesh.n, ends, edges)
-        counts, facet_index = ball_pairs(cKDTree(centroids), points[nodes],
-                                          float((radii * (1 + TOUCH_RELATIVE)).max()))
-        node_index = np.repeat(nodes, counts)
+        shape_centroids, normals, _, _ = facet_shape(points, corner_facets)
+        facet_index, node_index = pairs_within(centroids, radii + TOUCH_RELATIVE * sizes,
+                                               points[nodes])
+        node_index = nodes[node_index]
+        # Behind the facet (on its cell's side, as across a thin wall of one body) or
+        # not facing it (a T-junction's node lies on facets that face the facet it
+        # hangs on; a node of the same surface near a skewed neighbour does not):
+        # not hanging. These cheap tests first.
+        height = np.einsum("ij,ij->i", points[node_index] - shape_centroids[facet_index],
+                           normals[facet_index])
+        facing = np.zeros((mesh.n, points.shape[1]))
+        for column in range(corner_facets.shape[1]):
+            np.add.at(facing, corner_facets[:, column], normals)
+        against = np.einsum("ij,ij->i", facing[node_index], normals[facet_index])
+        keep = (height >= -eps) & (against < 0)
+        node_index, facet_index = node_index[keep], facet_index[keep]
         own = (facets[facet_index] == node_index[:, None]).any(axis=1)
         near = np.abs(points[facets[facet_index]] - points[node_index][:, None, :]).max(axis=2)
         keep = ~own & ~(near < eps).any(axis=1)
@@ -132,5 +162,24 @@ def check_conformity(mesh: Mesh, eps: float | None = None) -> Conformity:
         distance = point_facet_distance(points[node_index], corners[facet_index])
         limit = TOUCH_RELATIVE * np.minimum(sizes[facet_index], node_size[node_index])
         hanging = np.unique(node_index[distance < limit])
-    return Conformity(float(eps), pairs, coincident_facets, hanging)
+    return Conformity(float(eps), pairs, coincident_facets, hanging, _overlapping_cells(mesh))
+
+
+def _overlapping_cells(mesh: Mesh) -> np.ndarray:
+    """Cells that repeat another cell's corners or share a facet with two other cells."""
+    info = cell_type_info(mesh.cell_type)
+    if info.dim == 1:
+        ends = np.sort(mesh.cells[:, :2], axis=1)
+        keys = facet_keys(ends, mesh.n)
+        _, inverse, counts = np.unique(keys, return_inverse=True, return_counts=True)
+        return np.flatnonzero(counts[inverse] > 1)
+    corners = np.sort(mesh.cells[:, :info.corners], axis=1)
+    _, inverse, counts = np.unique(corners, axis=0, return_inverse=True, return_counts=True)
+    repeated = counts[inverse.ravel()] > 1
+    local = info.facets[:, :info.facet_corners]
+    facets = mesh.cells[:, local].reshape(-1, local.shape[1])
+    _, inverse, counts = np.unique(facet_keys(facets, mesh.n), return_inverse=True,
+                                   return_counts=True)
+    crowded = (counts[inverse.ravel()] > 2).reshape(mesh.m, -1).any(axis=1)
+    return np.flatnonzero(repeated | crowded)
 

@@ -22,6 +22,7 @@ __all__ = [
     "distance_to_facets",
     "facet_shape",
     "facing_pairs",
+    "pairs_within",
     "point_facet_distance",
     "point_segment_distance",
     "point_triangle_distance",
@@ -428,3 +429,40 @@ def facing_pairs(centroids, normals, reach, eps: float) -> np.ndarray:
     pairs = pairs[pairs[:, 0] != pairs[:, 1]]
     keys = np.unique(pairs[:, 0] * len(reach) + pairs[:, 1])
     return np.stack([keys // len(reach), keys % len(reach)], axis=1)
+
+
+def pairs_within(centers: np.ndarray, radii: np.ndarray, points: np.ndarray):
+    """Every point closer to a centre than that centre's own radius (Euclidean).
+
+    Parameters
+    ----------
+    centers : (c, dim) float ndarray
+    radii : (c,) float ndarray
+    points : (n, dim) float ndarray
+
+    Returns
+    -------
+    center, point : (p,) int ndarrays
+        The pairs, centre by centre.
+
+    Notes
+    -----
+    One search per class of radii (within factors of two), so that a few large
+    radii do not widen the search around every centre.
+    """
+    center, point = [], []
+    if len(centers) and len(points):
+        tree = cKDTree(rotated(points), balanced_tree=False, compact_nodes=False)
+        turned = rotated(centers)
+        for members in size_classes(radii):
+            found = cKDTree(turned[members], balanced_tree=False, compact_nodes=False
+                            ).sparse_distance_matrix(tree, float(radii[members].max()),
+                                                     output_type="ndarray")
+            close = found["v"] < radii[members[found["i"]]]
+            center.append(members[found["i"][close]])
+            point.append(found["j"][close])
+    if not center:
+        return np.empty(0, dtype=np.intp), np.empty(0, dtype=np.intp)
+    center, point = np.concatenate(center), np.concatenate(point)
+    order = np.argsort(center, kind="stable")
+    return center[order], point[order]
