@@ -544,3 +544,22 @@ def test_boundary_sets_of_the_bracket_hold_no_interior_node():
     for name in mesh.facet_sets:
         assert on_boundary[mesh.node_sets[name]].all(), name
     assert len(mesh.node_sets["left"]) == 51
+
+
+def test_join_refuses_a_coincidence_it_did_not_compute_when_it_is_wrong():
+    from stitchmesh.errors import ParameterError
+
+    a = sm.quadrilateral([[0, 0], [1, 0], [1, 1], [0, 1]], (2, 2))
+    b = sm.quadrilateral([[1, 0], [2, 0], [2, 1], [1, 1]], (2, 2))
+    right = find_coincident_nodes(a, b)
+    for made_up, words in [
+        (Coincidence(np.array([0, 5, 8]), right.b_nodes, right.eps), "do not coincide"),
+        (Coincidence(right.a_nodes, right.b_nodes[::-1], right.eps), "increasing"),
+        (Coincidence(np.array([2, 2, 8]), right.b_nodes, right.eps), "two partners"),
+        (Coincidence(right.a_nodes, np.array([0, 3, 9]), right.eps), "is not a node"),
+        (Coincidence(right.a_nodes[:2], right.b_nodes, right.eps), "one length"),
+    ]:
+        with pytest.raises(ParameterError, match=words) as info:
+            join(a, b, made_up)
+        assert info.value.field == "coincidence"
+    assert join(a, b, right).n == 15

@@ -553,7 +553,58 @@ def join(a: Mesh, b: Mesh, coincidence: Coincidence, name: str | None = None) ->
     Mesh
         n = n1 + n2 - q nodes and m = m1 + m2 cells; `a`'s nodes and cells
         first and unchanged. Node and cell sets of the same name are joined.
+
+    Raises
+    ------
+    ParameterError
+        If `coincidence` is not one of these two parts': its node numbers out
+        of range or repeated, B not increasing, or a pair of nodes farther
+        apart than its ``eps`` (L-infinity; ``eps = 0``: the same point).
     """
+    _check_compatible(a, b)
+    _check_coincidence(a, b, coincidence)
+    return _join(a, b, coincidence, name)
+
+
+def _check_coincidence(a: Mesh, b: Mesh, coincidence) -> None:
+    if not isinstance(coincidence, Coincidence):
+        raise ParameterTypeError(f"expected a Coincidence, got {type(coincidence).__name__}",
+                                 field="coincidence")
+    a_nodes, b_nodes = np.asarray(coincidence.a_nodes), np.asarray(coincidence.b_nodes)
+    eps = coincidence.eps
+
+    def refuse(detail):
+        raise ParameterError(detail, field="coincidence")
+
+    if a_nodes.ndim != 1 or a_nodes.shape != b_nodes.shape:
+        refuse(f"expected two node lists of one length, got shapes {a_nodes.shape} and "
+               f"{b_nodes.shape}")
+    if len(a_nodes) == 0:
+        return
+    if not (np.issubdtype(a_nodes.dtype, np.integer) and np.issubdtype(b_nodes.dtype,
+                                                                      np.integer)):
+        refuse("expected integer node numbers")
+    if not (np.isfinite(eps) and eps >= 0):
+        refuse(f"expected eps >= 0, got {eps!r}")
+    for nodes, mesh, label in ((a_nodes, a, "a_nodes"), (b_nodes, b, "b_nodes")):
+        bad = np.flatnonzero((nodes < 0) | (nodes >= mesh.n))
+        if len(bad):
+            refuse(f"{label}[{bad[0]}] = {nodes[bad[0]]} is not a node (expected 0 to "
+                   f"{mesh.n - 1})")
+    if (np.diff(b_nodes) <= 0).any():
+        refuse("b_nodes: expected increasing node numbers (the set B in order)")
+    if len(np.unique(a_nodes)) != len(a_nodes):
+        refuse("a_nodes: a node of the first part has two partners")
+    gap = np.abs(a.points[a_nodes] - b.points[b_nodes]).max(axis=1)
+    far = np.flatnonzero(gap >= eps if eps > 0 else gap > 0)
+    if len(far):
+        i = far[0]
+        refuse(f"nodes {a_nodes[i]} and {b_nodes[i]} do not coincide: they are {gap[i]:g} "
+               f"apart (eps = {eps:g})")
+
+
+def _join(a: Mesh, b: Mesh, coincidence: Coincidence, name: str | None = None) -> Mesh:
+    """:func:`join` of a coincidence known to be valid."""
     n1 = a.n
     a_nodes, b_nodes = coincidence.a_nodes, coincidence.b_nodes
     kept = np.ones(b.n, dtype=bool)
@@ -653,7 +704,7 @@ def stitch(a: Mesh, b: Mesh, eps: float | None = None) -> Mesh:
     HingeWarning
         If they share nodes but no facet (they touch at points or along a line).
     """
-    return join(a, b, find_coincident_nodes(a, b, eps))
+    return _join(a, b, find_coincident_nodes(a, b, eps))
 
 
 @dataclass(frozen=True)
