@@ -54,3 +54,21 @@ def test_recovery_benchmark_on_small_meshes():
     rows = json.loads(run("recovery.py", "--size", "20", "--repeat", "1", "--json"))
     assert [r["cell_type"] for r in rows] == ["quad", "hexahedron", "hexahedron27"]
     assert all(r["spr_seconds"] > 0 and r["ratio"] > 0 for r in rows)
+
+
+@pytest.mark.slow
+def test_compose_benchmark_on_small_grids():
+    for dim in ("2", "3"):
+        data = json.loads(run("compose.py", "--dim", dim, "--sizes", "8", "27", "--repeat", "1",
+                              "--json"))
+        for row in data["rows"]:
+            assert row["stitchmesh_nodes"] == row["nodes"]
+            assert row["pyvista"] is None or row["pyvista_nodes"] == row["nodes"]
+            assert row["gmsh"] is None or row["gmsh_nodes"] == row["nodes"]
+        assert data["exponent_stitchmesh"] is not None
+
+
+@pytest.mark.slow
+def test_conformity_benchmark_runs():
+    rows = json.loads(run("conformity.py", "--repeat", "1", "--json"))
+    assert all(row["conforming"] for row in rows)

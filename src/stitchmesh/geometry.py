@@ -323,9 +323,10 @@ def rotated(points: np.ndarray) -> np.ndarray:
     return out
 
 
-def close_pairs(points: np.ndarray, radius: float) -> np.ndarray:
+def close_pairs(points: np.ndarray, radius: float, ordered: bool = True):
     """Pairs of points less than `radius` apart in the L-infinity distance: (p, 2) ints,
-    each pair once, the smaller index first.
+    each pair once, the smaller index first (in increasing order unless `ordered`
+    is False).
 
     A sweep along one generic direction (no grid line of a block lies across
     it): the points whose projections lie within ``sqrt(dim) * radius`` of each
@@ -336,22 +337,24 @@ def close_pairs(points: np.ndarray, radius: float) -> np.ndarray:
     reach = radius * np.sqrt(dim)  # the L-infinity ball lies in this Euclidean ball
     projection = rotated(points)[:, 0]
     order = np.argsort(projection, kind="stable")
-    ordered = projection[order]
-    stop = np.searchsorted(ordered, ordered + reach, side="right")
-    count = stop - np.arange(1, len(ordered) + 1)
+    along = projection[order]
+    stop = np.searchsorted(along, along + reach, side="right")
+    count = stop - np.arange(1, len(along) + 1)
     if count.sum() > 8 * len(points) + 1000:
         tree = cKDTree(rotated(points), balanced_tree=False, compact_nodes=False)
         pairs = tree.query_pairs(reach, output_type="ndarray")
         if len(pairs) == 0:
             return np.empty((0, 2), dtype=np.intp)
     else:
-        first = np.repeat(np.arange(len(ordered)), count)
+        first = np.repeat(np.arange(len(along)), count)
         second = np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count)
         second += first + 1
         pairs = np.sort(np.stack([order[first], order[second]], axis=1), axis=1)
-    close = np.abs(points[pairs[:, 0]] - points[pairs[:, 1]]).max(axis=1) < radius
+    close = np.ones(len(pairs), dtype=bool)
+    for axis in points.T:  # axis by axis: single-value gathers are fast
+        close &= np.abs(axis[pairs[:, 0]] - axis[pairs[:, 1]]) < radius
     pairs = pairs[close]
-    return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
+    return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))] if ordered else pairs
 
 
 def _normal_groups(normals: np.ndarray, spread: float) -> tuple[np.ndarray, np.ndarray]:

@@ -1012,7 +1012,7 @@ class _Composition:
         bpoints = self.points[self.bnodes]
         if k == 1:
             return np.arange(total), new, None
-        pairs = geometry.close_pairs(bpoints, float(self.eps[1:].max()))
+        pairs = geometry.close_pairs(bpoints, float(self.eps[1:].max()), ordered=False)
         low, high = pairs[:, 0], pairs[:, 1]  # low < high: low's part comes first
         step = np.maximum(part[high], 1)
         distance = np.abs(bpoints[low] - bpoints[high]).max(axis=1)
@@ -1421,6 +1421,10 @@ def _merge_named_sets(parts, node_numbers, cell_offsets, cells=None, boundary=No
             continue
         facet_sets[key] = every[kept]
         if not kept.all() and key in node_sets:
-            glued = np.setdiff1d(nodes[~kept].ravel(), nodes[kept].ravel())
-            node_sets[key] = np.setdiff1d(node_sets[key], glued)
+            # the nodes only glued facets of the set have leave it (a mask: O(n))
+            glued = np.zeros(n, dtype=bool)
+            glued[nodes[~kept].ravel()] = True
+            glued[nodes[kept].ravel()] = False
+            members = node_sets[key]
+            node_sets[key] = sorted_unique(members[~glued[members]])
     return node_sets, cell_sets, facet_sets
