@@ -153,7 +153,8 @@ def check_conformity(mesh: Mesh, eps: float | None = None) -> Conformity:
         for column in range(corner_facets.shape[1]):
             np.add.at(facing, corner_facets[:, column], normals)
         against = np.einsum("ij,ij->i", facing[node_index], normals[facet_index])
-        keep = (height >= -eps) & (against < 0)
+        has_normal = (normals[facet_index] != 0).any(axis=1)  # not the edges of shells
+        keep = ((height >= -eps) & (against < 0)) | ~has_normal
         node_index, facet_index = node_index[keep], facet_index[keep]
         own = (facets[facet_index] == node_index[:, None]).any(axis=1)
         near = np.abs(points[facets[facet_index]] - points[node_index][:, None, :]).max(axis=2)

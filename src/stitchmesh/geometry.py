@@ -158,13 +158,16 @@ def distance_to_facets(points: np.ndarray, corners: np.ndarray):
 
 def facet_shape(points: np.ndarray, corners: np.ndarray):
     """Centroids (f, dim), unit normals (f, dim), radii (f,) and longest sides (f,) of
-    straight facets with corner nodes `corners` (f, c), as :func:`_facet_geometry`
-    computes them, axis by axis."""
+    straight facets with corner nodes `corners` (f, c), axis by axis: outward for
+    the edges of counter-clockwise quads and for quads counter-clockwise seen from
+    outside; zero for segments in space, which have no normal."""
     dim = points.shape[1]
     count = corners.shape[1]
     coordinates = [axis[corners] for axis in points.T]  # dim arrays (f, c)
     centroids = np.stack([c.mean(axis=1) for c in coordinates], axis=1)
-    if dim == 2:
+    if count == 2 and dim == 3:  # edges in space (of shells): no normal, zeros
+        normals = np.zeros((len(corners), 3))
+    elif dim == 2:
         x, y = coordinates
         normals = np.stack([y[:, 1] - y[:, 0], x[:, 0] - x[:, 1]], axis=1)
     else:
