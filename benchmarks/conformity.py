@@ -20,11 +20,11 @@ from stitchmesh.conformity import check_conformity
 
 SQUARE = [[0, 0], [1, 0], [1, 1], [0, 1]]
 CASES = [
-    ("box 30x30x30, uniform", lambda: sm.box((0, 0, 0), (1, 1, 1), (30, 30, 30))),
-    ("box 30x30x30, grading 1.3", lambda: sm.box((0, 0, 0), (1, 1, 1), (30, 30, 30),
+    ("box 30x30x30, uniform", lambda: sm.box((1, 1, 1), (30, 30, 30))),
+    ("box 30x30x30, grading 1.3", lambda: sm.box((1, 1, 1), (30, 30, 30),
                                                    grading=1.3)),
-    ("box 50x50x50, uniform", lambda: sm.box((0, 0, 0), (1, 1, 1), (50, 50, 50))),
-    ("box 50x50x50, grading 1.15", lambda: sm.box((0, 0, 0), (1, 1, 1), (50, 50, 50),
+    ("box 50x50x50, uniform", lambda: sm.box((1, 1, 1), (50, 50, 50))),
+    ("box 50x50x50, grading 1.15", lambda: sm.box((1, 1, 1), (50, 50, 50),
                                                     grading=1.15)),
     ("quadrilateral [141, 141], uniform", lambda: sm.quadrilateral(SQUARE, (141, 141))),
     ("quadrilateral [1, 10000]", lambda: sm.quadrilateral(SQUARE, (1, 10000))),

@@ -41,10 +41,10 @@ def test_intact_thin_and_flat_shapes_are_not_called_hanging():
     # touches a side lie near facets of the same body: none of them hangs
     from stitchmesh import box_with_spherical_notch, notched_rectangle, quarter_ellipse
 
-    for mesh in (box_with_spherical_notch(size=(10, 0.1, 10), radius=0.09, divisions=(4, 3)),
-                 quarter_ellipse((0, 0), (100, 0.001), (2, 2, 2)),
-                 quarter_ellipse((0, 0), (100, 0.001), (1, 8, 4)),
-                 notched_rectangle(1, 1, (0.99999, 0.99999), (8, 2, 1), center=0.0)):
+    for mesh in (box_with_spherical_notch(size=(10, 0.1, 10), notch_radius=0.09, divisions=(4, 3)),
+                 quarter_ellipse((100, 0.001), (2, 2, 2)),
+                 quarter_ellipse((100, 0.001), (1, 8, 4)),
+                 notched_rectangle((1, 1), (0.99999, 0.99999), (8, 2, 1), notch_x=0.0)):
         conformity = check_conformity(mesh)
         assert conformity.ok, (mesh.name, conformity.summary())
 
@@ -52,8 +52,8 @@ def test_intact_thin_and_flat_shapes_are_not_called_hanging():
 def test_hanging_nodes_of_boxes_stitched_at_their_corners_only():
     from stitchmesh import box
 
-    coarse = box((0, 0, 0), (1, 1, 1), (2, 2, 2))
-    fine = box((1, 0, 0), (1, 1, 1), (2, 4, 4))
+    coarse = box((1, 1, 1), (2, 2, 2), origin=(0, 0, 0))
+    fine = box((1, 1, 1), (2, 4, 4), origin=(1, 0, 0))
     corners = [(i, j) for i in range(coarse.n) for j in range(fine.n)
                if np.array_equal(coarse.points[i], fine.points[j])
                and fine.points[j][1] in (0, 1) and fine.points[j][2] in (0, 1)]
@@ -67,7 +67,7 @@ def test_hanging_nodes_of_boxes_stitched_at_their_corners_only():
 def test_a_duplicated_hexahedron_is_not_conforming():
     from stitchmesh import Mesh, box
 
-    block = box((0, 0, 0), (1, 1, 1), (2, 2, 2))
+    block = box((1, 1, 1), (2, 2, 2), origin=(0, 0, 0))
     doubled = Mesh(block.points, np.vstack([block.cells, block.cells[3:4]]), block.cell_type)
     conformity = check_conformity(doubled)
     assert not conformity.ok
@@ -91,8 +91,8 @@ def test_graded_and_stretched_meshes_cost_about_what_uniform_ones_do():
             times.append(time.perf_counter() - start)
         return min(times)
 
-    uniform = best(box((0, 0, 0), (1, 1, 1), (16, 16, 16)))
-    graded = best(box((0, 0, 0), (1, 1, 1), (16, 16, 16), grading=1.3))
+    uniform = best(box((1, 1, 1), (16, 16, 16), origin=(0, 0, 0)))
+    graded = best(box((1, 1, 1), (16, 16, 16), origin=(0, 0, 0), grading=1.3))
     # one search radius for all facets (the longest) made graded boxes 10-20 times
     # slower, and a strip's cost grow with the square of its length
     assert graded < 4 * uniform
