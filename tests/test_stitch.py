@@ -489,9 +489,12 @@ def test_compose_in_one_pass_numbers_as_stitching_part_after_part(parts):
             except CompositionError as error:
                 step, cause = error.step, type(error.cause)
             else:
-                # The known difference: compose tests a node against each earlier part,
-                # not against their union, so a node on the side two earlier parts share
-                # (inside the union, on the boundary of each) is not seen as inside.
+                step, cause = len(parts), None
+            if step > failure[0]:
+                # The known difference: compose tests only nodes without any partner, each
+                # against each earlier part rather than their union, so a node on the side
+                # two earlier parts share (inside the union, on the boundary of each), or
+                # one with a partner elsewhere, is not seen as inside.
                 assert failure[1] is OverlappingPartsError
                 assert "lie inside" in failure[2]
                 return
