@@ -17,7 +17,7 @@ ALLOWED = {
 }
 # conformity.py takes three geometry helpers from stitch.py until helper "stitch"'s
 # geometry.py lands (it gives them public names there)
-PENDING = {"stitchmesh.conformity"}
+PENDING: set[str] = set()  # modules still importing private names (none)
 
 
 def _module_name(path: Path) -> str:
