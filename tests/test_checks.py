@@ -54,6 +54,14 @@ def test_finite_number():
     (lambda: BOX.translated("abc"), ParameterTypeError, "vector", "'abc'"),
     (lambda: sm.polyline([[0, 0], [1, 0, 3], [2, 1]], 2), ParameterError, "points",
      "(p, dim) coordinates"),
+    # found by tests/test_fuzz.py: integers beyond the float range, numbers as strings
+    (lambda: sm.box_with_cylindrical_recess((1, 1, 1), 0.2, (2, 2, 2, 2),
+                                            center=99999999999999999999),
+     ParameterError, "center", "[0, width]"),
+    (lambda: sm.notched_rectangle(2, 1, (0.5, 0.5), (2, 2, 2), center=10**400),
+     ParameterError, "center", "finite number"),
+    (lambda: sm.notched_rectangle(2, 1, (0.5, 0.5), (2, 2, 2), center="1"),
+     ParameterTypeError, "center", "'1' (str)"),
 ])
 def test_bad_arguments_are_input_errors_naming_the_argument(call, error, field, words):
     with pytest.raises(error) as caught:

@@ -15,7 +15,7 @@ import numpy as np
 
 from .errors import ParameterError, ParameterTypeError
 
-__all__ = ["finite_number", "mesh_argument", "optional_eps"]
+__all__ = ["finite_number", "is_finite_real", "mesh_argument", "optional_eps"]
 
 
 def _type_name(value) -> str:
@@ -33,11 +33,25 @@ def finite_number(value, field: str, *, positive: bool = False) -> float:
         raise ParameterTypeError(
             f"expected a{' positive' if positive else ''} number, got {value!r} "
             f"({_type_name(value)})", field=field, value=value)
-    number = float(value)
+    try:
+        number = float(value)
+    except OverflowError:  # an int beyond the float range
+        number = math.inf
     if not math.isfinite(number) or (positive and number <= 0):
         raise ParameterError(field=field, value=value,
                              expected=f"a{' positive' if positive else ''} finite number")
     return number
+
+
+def is_finite_real(value) -> bool:
+    """Whether `value` is a real number (not a bool) whose float is finite; an int too
+    large for a float is not."""
+    if isinstance(value, bool | np.bool_) or not isinstance(value, Real):
+        return False
+    try:
+        return math.isfinite(float(value))
+    except OverflowError:
+        return False
 
 
 def optional_eps(eps, field: str = "eps") -> float | None:

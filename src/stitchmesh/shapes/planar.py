@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..checks import finite_number
 from ..errors import ParameterError
 from ..mesh import Mesh
 from ._grid import (
@@ -107,14 +108,8 @@ def _quarter_directions(divisions: int, order: int = 1) -> np.ndarray:
 
 
 def _scalar(value, name: str) -> float:
-    """`value` as a finite float, or a ``ValueError`` naming it."""
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        number = np.nan
-    if not np.isfinite(number):
-        raise ParameterError(f"expected a finite number, got {value!r}", field=name)
-    return number
+    """`value` as a finite float, or an InputError naming it (a string is not a number)."""
+    return finite_number(value, name)
 
 
 # -- rectangle with an elliptic notch at the top (Fig. 2(b)) ------------------------------

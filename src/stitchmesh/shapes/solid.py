@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-import numbers
-
 import numpy as np
 
 from ..cells import cell_type_info
+from ..checks import is_finite_real
 from ..errors import ParameterError
 from ..mesh import Mesh
 from ..stitch import Coincidence, join
@@ -433,8 +432,7 @@ def box_with_cylindrical_recess(size, recess_radius, divisions, *, recess_x=None
     nx, ny, nz, nr = check_divisions(divisions, 4)
     origin = check_points(origin, (3,), "origin")
     xc = 0.5 * a if recess_x is None else recess_x
-    if not (isinstance(xc, numbers.Real) and not isinstance(xc, bool) and np.isfinite(xc)
-            and 0.0 <= xc <= a):
+    if not (is_finite_real(xc) and 0.0 <= xc <= a):
         raise ParameterError(field="recess_x", value=recess_x,
                              expected=f"a number in [0, size[0]] = [0, {a:g}]")
     room = a - xc if xc == 0.0 else xc if xc == a else min(xc, a - xc)
