@@ -62,6 +62,9 @@ def test_finite_number():
      ParameterError, "center", "finite number"),
     (lambda: sm.notched_rectangle(2, 1, (0.5, 0.5), (2, 2, 2), center="1"),
      ParameterTypeError, "center", "'1' (str)"),
+    (lambda: sm.extrude(sm.quadrilateral([[0, 0], [1, 0], [1, 1], [0, 1]], (1, 1)), 1e308, 2),
+     ParameterError, "height", "at most 1e+150"),
+    (lambda: sm.box(size=[1e308, 1, 1]), MeshError, "points", "beyond 1e+150"),
 ])
 def test_bad_arguments_are_input_errors_naming_the_argument(call, error, field, words):
     with pytest.raises(error) as caught:

@@ -212,6 +212,7 @@ def test_boundary_record_is_one_layout_for_frames_too():
 # -- transforms check their result (rounding can break a valid mesh) --------------------------
 @pytest.mark.parametrize("transform, field", [
     (lambda m: m.scaled(1e308).scaled(1e308), "factor"),
+    (lambda m: m.scaled(1e200), "factor"),
     (lambda m: m.scaled(1e-200).scaled(1e-200), "factor"),
     (lambda m: m.translated([1e17, 0, 0]), "vector"),
     (lambda m: m.rotated(45, axis="x").scaled([1, 1, 1e-300]), "factor"),
@@ -227,6 +228,6 @@ def test_a_transform_that_breaks_the_mesh_in_floating_point_names_its_parameter(
 
 def test_extreme_but_representable_transforms_are_kept():
     mesh = sm.box(divisions=(2, 2, 2))
-    for moved in (mesh.scaled(1e308), mesh.scaled(1e-200), mesh.translated([1e12, 0, 0])):
+    for moved in (mesh.scaled(1e150), mesh.scaled(1e-200), mesh.translated([1e12, 0, 0])):
         assert np.isfinite(moved.points).all()
         moved.validate()

@@ -21,6 +21,7 @@ __all__ = [
     "BYTES_PER_CELL_NODE",
     "BYTES_PER_MATRIX_ENTRY",
     "BYTES_PER_MATRIX_ROW",
+    "MAX_COORDINATE",
     "MAX_GRADING_RATIO",
     "MAX_NUMBERED_NODES",
     "MAX_PIXELS",
@@ -44,6 +45,11 @@ with 3 entries peaks at 0.52 GB in ``stitchmesh renumber``."""
 BYTES_PER_MATRIX_ENTRY = 64
 """Peak bytes per stored entry of renumbering a sparsity pattern (COO and CSR
 copies of both triangles)."""
+
+MAX_COORDINATE = 1e150
+"""Largest coordinate magnitude of a mesh: squared distances, areas and the
+products of the stiffness stay finite (a coordinate of 1e308 made the stitching's
+geometry overflow)."""
 
 MAX_GRADING_RATIO = 1e12
 """Largest ratio of the largest to the smallest element a grading may make along one

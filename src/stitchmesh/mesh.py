@@ -10,6 +10,7 @@ import numpy as np
 
 from .cells import cell_type_info
 from .errors import MeshError, ParameterError, ParameterTypeError
+from .limits import MAX_COORDINATE
 from .quality import node_jacobians, scaled_corner_jacobians
 from .tolerances import MIN_SCALED_JACOBIAN
 
@@ -332,6 +333,11 @@ class Mesh:
         bad = np.flatnonzero(~np.isfinite(points).all(axis=1))
         if bad.size:
             raise MeshError(f"non-finite coordinates at nodes {_listing(bad)}", field="points")
+        bad = np.flatnonzero((np.abs(points) > MAX_COORDINATE).any(axis=1))
+        if bad.size:
+            raise MeshError(f"coordinates beyond {MAX_COORDINATE:g} in magnitude at nodes "
+                            f"{_listing(bad)}: distances and areas would overflow; use "
+                            "another unit of length", field="points")
         out = np.flatnonzero(((cells < 0) | (cells >= n)).any(axis=1))
         if out.size:
             raise MeshError(
@@ -447,10 +453,11 @@ class Mesh:
         by at most a factor :data:`_PRECISION_GROWTH`. The error names the
         transform's parameter `field`.
         """
-        bad = np.flatnonzero(~np.isfinite(points).all(axis=1))
+        bad = np.flatnonzero(~(np.abs(points) <= MAX_COORDINATE).all(axis=1))
         if bad.size:
-            raise ParameterError(f"the transformed mesh has non-finite coordinates at nodes "
-                                 f"{_listing(bad)} (they overflow)", field=field)
+            raise ParameterError(f"the transformed mesh has coordinates beyond "
+                                 f"{MAX_COORDINATE:g} in magnitude (or not finite) at nodes "
+                                 f"{_listing(bad)}", field=field)
         mesh = self._unchecked_with_points(points, flip)
         before, after = np.abs(self.points).max(), np.abs(points).max()
         if (uniform and before / _PRECISION_GROWTH <= after <= _PRECISION_GROWTH * before

@@ -7,6 +7,7 @@ import numpy as np
 from ..cells import cell_type_info
 from ..checks import is_finite_real
 from ..errors import ParameterError
+from ..limits import MAX_COORDINATE
 from ..mesh import Mesh
 from ..stitch import Coincidence, join
 from ._grid import (
@@ -309,6 +310,9 @@ def extrude(section: Mesh, height, divisions, *, grading=None, name: str | None 
         raise ParameterError(f"expected a 'quad', 'quad8' or 'quad9' mesh with dim 2 "
                              f"points, got {got}", field="section")
     height = float(check_positive(height, 1, "height")[0])
+    if height > MAX_COORDINATE:
+        raise ParameterError(field="height", value=height,
+                             expected=f"at most {MAX_COORDINATE:g} (distances would overflow)")
     (nz,) = check_divisions(divisions, 1)
     (ratio,) = check_grading(grading, 1)
     order = cell_type_info(section.cell_type).order
