@@ -632,7 +632,8 @@ def _join(a: Mesh, b: Mesh, coincidence: Coincidence, name: str | None = None) -
             len(points), cell_type_info(a.cell_type).facet_corners,
         ), len(points))
     node_sets, cell_sets, facet_sets = _merge_named_sets(
-        (a, b), (None, new_number), (0, a.m), cells, boundary)
+        (a, b), np.concatenate([np.arange(n1), new_number]), (0, n1), (0, a.m), cells,
+        boundary)
     return Mesh._trusted(points, cells, a.cell_type, node_sets, cell_sets, name, boundary,
                          facet_sets)
 
@@ -831,15 +832,12 @@ def compose(parts, eps: float | None = None, name: str | None = None, progress=N
     final_name = name if name is not None else "+".join(p.name for p in parts if p.name)
     plan = _Composition(parts, labels, eps)
     try:
-        mesh, steps = plan.run(progress)
+        mesh, steps = plan.run(progress, final_name)
     except _StepFailure as failure:
         plan.warn(failure.step)
         raise failure.error from None
     plan.warn(len(parts))
-    named = Mesh._trusted(mesh.points, mesh.cells, mesh.cell_type, dict(mesh.node_sets),
-                          dict(mesh.cell_sets), final_name, mesh.boundary,
-                          dict(mesh.facet_sets))
-    return named, CompositionReport(steps)
+    return mesh, CompositionReport(steps)
 
 
 class _StepFailure(Exception):
@@ -938,8 +936,8 @@ class _Composition:
                 warnings.warn(message, category, stacklevel=3)
 
     # -- the pass ---------------------------------------------------------------------------
-    def run(self, progress):
-        """Number, check and join; return the mesh and the report's steps.
+    def run(self, progress, name: str = ""):
+        """Number, check and join; return the mesh (named `name`) and the report's steps.
 
         Raises _StepFailure for the first step that fails.
         """
@@ -981,7 +979,7 @@ class _Composition:
                     "parts before it: a hinge", (self.labels[step],), int(q[step]), step)))
         if failures:
             raise min(failures, key=lambda f: (f[0], f[1]))[2]
-        mesh = self.assemble(numbers, new, facets, glued_to)
+        mesh = self.assemble(numbers, new, facets, glued_to, name)
         if tick:
             tick(k - 2 * (k // 3))
         steps, total = [], 0
@@ -1337,31 +1335,32 @@ class _Composition:
             "the parts so that they only share boundaries", np.array(cells))
         return [(s, order, self.overlap_failure(s, error))]
 
-    def assemble(self, numbers, new, facets, glued_to) -> Mesh:
+    def assemble(self, numbers, new, facets, glued_to, name: str = "") -> Mesh:
         """The composed mesh: new nodes in order, cells renumbered, sets merged."""
         points = self.points[new]
         cells = numbers[self.cells]
-        node_numbers = [numbers[self.node_offset[i]:self.node_offset[i + 1]]
-                        for i in range(self.k)]
         boundary = None
         if not self.frame:
             unglued = glued_to < 0
             boundary = Boundary.of(np.ascontiguousarray(facets[unglued]), self.owners[unglued],
                                    len(points))
         node_sets, cell_sets, facet_sets = _merge_named_sets(
-            self.parts, node_numbers, self.cell_offset, cells, boundary)
-        return Mesh._trusted(points, cells, self.parts[0].cell_type, node_sets, cell_sets, "",
+            self.parts, numbers, self.node_offset, self.cell_offset, cells, boundary)
+        return Mesh._trusted(points, cells, self.parts[0].cell_type, node_sets, cell_sets, name,
                              boundary, facet_sets)
 
 
-def _merge_named_sets(parts, node_numbers, cell_offsets, cells=None, boundary=None):
+def _merge_named_sets(parts, numbers, node_offsets, cell_offsets, cells=None, boundary=None):
     """The named node, cell and facet sets of stitched parts, in the numbers of the result.
 
     Parameters
     ----------
     parts : sequence of Mesh
-    node_numbers : sequence of (n_i,) int ndarray or None
-        Each part's nodes' numbers in the result (None: unchanged).
+    numbers : (sum n_i,) int ndarray
+        The result's number of every node of the parts, part after part (part
+        i's node j is ``numbers[node_offsets[i] + j]``).
+    node_offsets : sequence of int
+        Where each part's nodes start in `numbers`.
     cell_offsets : sequence of int
         Where each part's cells start in the result.
     cells : (m, nu) int ndarray, optional
@@ -1382,37 +1381,52 @@ def _merge_named_sets(parts, node_numbers, cell_offsets, cells=None, boundary=No
         kept as it was: an explicit interface set (its nodes are inside the
         body now).
     """
-    merged = []
-    for kind in ("node", "cell"):
-        members: dict[str, list] = {}
+    node_offsets = np.asarray(node_offsets, dtype=np.intp)
+    cell_offsets = np.asarray(cell_offsets, dtype=np.intp)
+
+    def gathered(kind):
+        """Each name's sets over the parts: (part indices, arrays), in part order."""
+        members: dict[str, tuple[list, list]] = {}
         for i, part in enumerate(parts):
-            if kind == "node":
-                numbers = node_numbers[i]
-                sets = {key: value if numbers is None else numbers[value]
-                        for key, value in part.node_sets.items()}
-            else:
-                offset = int(cell_offsets[i])
-                sets = {key: value + offset if offset else value
-                        for key, value in part.cell_sets.items()}
-            for key, value in sets.items():
-                members.setdefault(key, []).append(value)
-        merged.append({key: values[0] if len(values) == 1
-                       else sorted_unique(np.concatenate(values))
-                       for key, values in members.items()})
-    node_sets, cell_sets = merged
+            for key, value in getattr(part, kind).items():
+                owners, values = members.setdefault(key, ([], []))
+                owners.append(i)
+                values.append(value)
+        return members
+
+    def stacked(owners, values, offsets):
+        """The sets of one name concatenated, each shifted by its part's offset."""
+        if len(values) == 1:
+            every, shift = values[0], offsets[owners[0]]
+            if every.ndim == 2:
+                return every + np.array([shift, 0])
+            return every + shift
+        every = np.concatenate(values)
+        counts = np.fromiter(map(len, values), dtype=np.intp, count=len(values))
+        shift = np.repeat(offsets[owners], counts)
+        if every.ndim == 2:
+            every = every.astype(np.intp)  # a new array
+            every[:, 0] += shift
+            return every
+        return every.astype(np.intp, copy=False) + shift
+
+    node_sets, cell_sets = {}, {}
+    for key, (owners, values) in gathered("node_sets").items():
+        every = numbers[stacked(owners, values, node_offsets)]
+        node_sets[key] = every if len(values) == 1 else sorted_unique(every)
+    for key, (owners, values) in gathered("cell_sets").items():
+        every = stacked(owners, values, cell_offsets)
+        cell_sets[key] = every if len(values) == 1 else sorted_unique(every)
     facet_sets: dict[str, np.ndarray] = {}
     if cells is None or boundary is None or not any(p.facet_sets for p in parts):
         return node_sets, cell_sets, facet_sets
-    rows: dict[str, list] = {}
-    for part, offset in zip(parts, cell_offsets[:len(parts)], strict=True):
-        for key, value in part.facet_sets.items():
-            rows.setdefault(key, []).append(value + np.array([int(offset), 0]))
+    rows = {key: stacked(owners, values, cell_offsets)
+            for key, (owners, values) in gathered("facet_sets").items()}
     cell_type = parts[0].cell_type
     corners = cell_type_info(cell_type).facet_corners
     n = int(cells.max()) + 1 if cells.size else 0
     outside = np.sort(facet_keys(boundary.facets[:, :corners], n))
-    for key, pieces in rows.items():
-        every = np.concatenate(pieces)
+    for key, every in rows.items():
         nodes = facet_nodes(cells, cell_type, every)
         wanted = facet_keys(nodes[:, :corners], n)
         at = np.minimum(np.searchsorted(outside, wanted), max(len(outside) - 1, 0))
