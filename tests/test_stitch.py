@@ -1,6 +1,7 @@
 """Stitching: Theorems 1-3, the numbering rule, eps, non-conforming interfaces."""
 
 import json
+import re
 import warnings
 from pathlib import Path
 
@@ -139,6 +140,26 @@ def test_coincident_nodes_of_one_part_are_named_even_with_the_default_eps():
     with pytest.raises(ValueError, match=r"would merge nodes 2 and 7 of the same part 'slit' "
                                          r"\(they are 0 apart\)"):
         stitch(slit, lid)
+
+
+def test_compose_words_an_eps_that_merges_nodes_of_one_part_as_stitch_does():
+    a = sm.box(divisions=(4, 4, 4), name="a")
+    b = sm.box(origin=(1, 0, 0), divisions=(4, 4, 4), name="b")
+    points = [(0, 0), (1, 0), (1, 1), (0, 1), (1, 0), (2, 0), (2, 1), (1, 1)]
+    slit = sm.Mesh(points, [[0, 1, 2, 3], [4, 5, 6, 7]], "quad", name="slit")
+    lid = sm.quadrilateral([(0, 1), (2, 1), (2, 2), (0, 2)], (2, 1), name="lid")
+    fine = sm.quadrilateral([(0, 2), (2, 2), (2, 2.5), (0, 2.5)], (2, 1), name="fine")
+    # one eps for every step, and a smaller one for the last step
+    for parts, eps in (([a, b], 0.3), ([slit, lid], None), ([lid, slit, fine], None)):
+        with pytest.raises(ValueError) as stitched:
+            mesh = parts[0]
+            for part in parts[1:]:
+                mesh = stitch(mesh, part, eps=eps)
+        with pytest.raises(CompositionError) as composed:
+            compose(parts, eps=eps)
+        # (the pair named may differ: compose names the first pair it finds)
+        apart = re.search(r"they are \S+ apart", str(stitched.value)).group()
+        assert apart in str(composed.value.cause)
 
 
 def test_an_eps_between_half_and_one_spacing_is_caught_as_ambiguous():

@@ -1010,12 +1010,14 @@ class _Composition:
         bpoints = self.points[self.bnodes]
         if k == 1:
             return np.arange(total), new, None
-        pairs = geometry.close_pairs(bpoints, float(self.eps[1:].max()), ordered=False)
+        largest = float(self.eps[1:].max())
+        pairs = geometry.close_pairs(bpoints, largest, ordered=False)
         low, high = pairs[:, 0], pairs[:, 1]  # low < high: low's part comes first
         step = np.maximum(part[high], 1)
-        distance = np.abs(bpoints[low] - bpoints[high]).max(axis=1)
-        kept = distance < self.eps[step]
-        low, high, step, distance = low[kept], high[kept], step[kept], distance[kept]
+        if (self.eps[1:] < largest).any():  # the pairs are within the largest eps only
+            distance = np.abs(bpoints[low] - bpoints[high]).max(axis=1)
+            kept = distance < self.eps[step]
+            low, high, step = low[kept], high[kept], step[kept]
         failures = []
         same = part[low] == part[high]
         if same.any():
@@ -1027,7 +1029,8 @@ class _Composition:
             failures.append(self.eps_failure(
                 s, 0 if owner < s else 1,
                 f"{self.eps[s]:g} would merge nodes {a} and {b} of the same part {label} "
-                f"(they are {distance[i]:g} apart); choose a smaller eps"))
+                f"(they are {np.abs(bpoints[low[i]] - bpoints[high[i]]).max():g} apart); "
+                "choose a smaller eps"))
         low, high = low[~same], high[~same]
         first = np.arange(len(self.bnodes))
         np.minimum.at(first, high, low)
