@@ -430,9 +430,9 @@ def test_any_expression_in_a_model_is_built_or_refused_as_bad_input(divisions, w
     assert result.mesh.m > 0
 
 
-@pytest.mark.xfail(strict=True, reason="known: coordinates near 1e154 overflow the squared "
-                                       "distances of check_conformity (a scipy ValueError)")
 def test_huge_coordinates_are_bad_input():
+    # Coordinates near 1e154 overflowed the squared distances of check_conformity (a scipy
+    # ValueError, exit 1); Mesh now refuses coordinates beyond limits.MAX_COORDINATE.
     text = BIG.replace("[1, 0], [1, 1]", "[1e154, 0], [1e154, 1]")
     with pytest.raises(InputError):
         build_model(parse_model(text, "m.toml"))
