@@ -13,7 +13,7 @@ import pytest
 from plate_models import plate_toml
 
 from stitchmesh.cli import main
-from stitchmesh.cli.solve import SOLVERS as CLI_SOLVERS
+from stitchmesh.cli.common import SOLVERS as CLI_SOLVERS
 from stitchmesh.fem.solvers import SOLVERS
 
 MODEL = plate_toml(divisions=6)

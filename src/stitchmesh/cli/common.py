@@ -95,6 +95,22 @@ def progress_factory(quiet: bool = False, stream=None):
     return progress
 
 
+SOLVERS = ("auto", "banded", "sparse", "pardiso", "amg")
+"""``stitchmesh.fem.solvers.SOLVERS``, written out so that ``--help`` imports no scipy."""
+
+
+def check_output_file(path: Path, formats, expected: str, inputs) -> None:
+    """Check an output path before the work: its extension is one of `formats` (else an
+    :class:`~stitchmesh.errors.OutputPathError` saying `expected`), and it is no input, is
+    writable and has a name that fits (:func:`stitchmesh.files.check_outputs`)."""
+    from ..files import check_outputs
+
+    if path.suffix.lower() not in formats:
+        raise OutputPathError(f"{expected}, got the extension {path.suffix or '(none)'!r}",
+                              field="-o", value=str(path), file=str(path))
+    check_outputs({"-o": path}, inputs=list(inputs))
+
+
 def check_mesh_output(path: Path, what: str = "-o") -> None:
     """Raise :class:`~stitchmesh.errors.OutputPathError` unless `path`'s extension names a
     format :mod:`stitchmesh.io` writes."""

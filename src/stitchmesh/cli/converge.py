@@ -17,10 +17,7 @@ import sys
 import warnings
 from pathlib import Path
 
-from .common import add_set_option
-
-SOLVERS = ("auto", "banded", "sparse", "pardiso", "amg")
-"""``stitchmesh.fem.solvers.SOLVERS``, written out so that ``--help`` imports no scipy."""
+from .common import SOLVERS, add_set_option, check_output_file
 
 
 def add_parser(subparsers) -> None:
@@ -58,16 +55,14 @@ def add_parser(subparsers) -> None:
 
 
 def _plot_path(args) -> Path | None:
-    from ..errors import OutputPathError
     from ..plot import FORMATS
 
     path = args.output
     if path is None and args.plot:
         path = Path(f"{args.model.stem}-convergence.png")
-    if path is not None and path.suffix.lower() not in FORMATS:
-        raise OutputPathError(f"the plot is written as {', '.join(FORMATS)}, got the "
-                              f"extension {path.suffix or '(none)'!r}", field="-o",
-                              value=str(path), file=str(path))
+    if path is not None:
+        check_output_file(path, FORMATS, f"the plot is written as {', '.join(FORMATS)}",
+                          [args.model])
     return path
 
 

@@ -16,7 +16,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from ..errors import OutputPathError
+from .common import check_output_file
 
 EXIT_FAILURE = 1
 _COLOR_BY = {"cell-set": "cell_set", "quality": "quality", "none": None}
@@ -51,17 +51,6 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--title", default=None, help="title of the picture (default: the mesh "
                         "name and size; '' for none)")
     parser.set_defaults(func=run)
-
-
-def _check_output(path: Path, source: Path) -> None:
-    from ..files import check_outputs
-    from ..plot import FORMATS
-
-    if path.suffix.lower() not in FORMATS:
-        raise OutputPathError(f"expected a .png, .svg or .pdf file, "
-                              f"got the extension {path.suffix or '(none)'!r}",
-                              field="-o", value=str(path), file=str(path))
-    check_outputs({"-o": path}, inputs=[source])
 
 
 def _check_dpi(dpi: float) -> None:
@@ -121,7 +110,10 @@ def run(args) -> int:
     except ImportError as error:
         print(f"stitchmesh plot: error: {error}", file=sys.stderr)
         return EXIT_FAILURE
-    _check_output(args.output, args.source)
+    from ..plot import FORMATS
+
+    check_output_file(args.output, FORMATS, "expected a .png, .svg or .pdf file",
+                      [args.source])
     _check_dpi(args.dpi)
     mesh, stitched = load_mesh(args.source, args.quiet)
     style = {} if args.color_by is None else {"color_by": _COLOR_BY[args.color_by]}

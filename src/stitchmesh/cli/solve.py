@@ -22,11 +22,7 @@ import sys
 import warnings
 from pathlib import Path
 
-from ..errors import OutputPathError
-from .common import add_set_option
-
-SOLVERS = ("auto", "banded", "sparse", "pardiso", "amg")
-"""``stitchmesh.fem.solvers.SOLVERS``, written out so that ``--help`` imports no scipy."""
+from .common import SOLVERS, add_set_option, check_output_file
 
 
 def add_parser(subparsers) -> None:
@@ -53,17 +49,6 @@ def add_parser(subparsers) -> None:
     parser.set_defaults(func=run)
 
 
-def _check_output(path: Path, model: Path) -> None:
-    from ..files import check_outputs
-    from ..io import RESULT_FORMATS
-
-    if path.suffix.lower() not in RESULT_FORMATS:
-        raise OutputPathError(f"results are written as {', '.join(RESULT_FORMATS)}, got the "
-                              f"extension {path.suffix or '(none)'!r}",
-                              field="-o", value=str(path), file=str(path))
-    check_outputs({"-o": path}, inputs=[model])
-
-
 def _megabytes(count: int) -> str:
     return f"{count / 1e6:.3g} MB"
 
@@ -71,9 +56,11 @@ def _megabytes(count: int) -> str:
 def run(args) -> int:
     from ..fem.modelfile import load_problem, solve_problem
     from ..fem.output import write_solution
+    from ..io import RESULT_FORMATS
     from .common import json_text, parameter_overrides, progress_factory
 
-    _check_output(args.output, args.model)
+    check_output_file(args.output, RESULT_FORMATS,
+                      f"results are written as {', '.join(RESULT_FORMATS)}", [args.model])
     progress = progress_factory(args.quiet)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
