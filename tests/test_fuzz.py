@@ -78,8 +78,7 @@ OPS = st.lists(
 # -- the promise -------------------------------------------------------------------------------
 def check_promise(status: int, stderr: str, directory: Path, outputs) -> None:
     """Exit 0 or 2; one error line on 2; no traceback; nothing partial; outputs readable."""
-    # meshio prints its own "Warning: ..." lines (issue 11 item 9, helper io's): not ours
-    lines = [line for line in stderr.splitlines() if not line.startswith("Warning: ")]
+    lines = stderr.splitlines()
     assert status in (0, 2), stderr
     assert "Traceback" not in stderr and "internal error" not in stderr, stderr
     if status == 2:
