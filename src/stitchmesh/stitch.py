@@ -898,11 +898,12 @@ class _Composition:
             rows, segments, row_offset = self.cells, info.segments, self.cell_offset
         else:
             rows, segments, row_offset = self.facets, info.facet_segments, self.facet_offset
-        squared = 0.0
+        squared = np.zeros((len(rows), len(segments)))
         for axis in self.points.T:
             coordinates = axis[rows]
-            step = coordinates[:, segments[:, 1]] - coordinates[:, segments[:, 0]]
-            squared = squared + step * step
+            for j, (start, end) in enumerate(segments):  # column by column: plain slices
+                step = coordinates[:, end] - coordinates[:, start]
+                squared[:, j] += step * step
         self.shortest = np.sqrt(np.minimum.reduceat(squared.min(axis=1), row_offset[:-1]))
         self.longest = np.sqrt(np.maximum.reduceat(squared.max(axis=1), row_offset[:-1]))
         if eps is None:
