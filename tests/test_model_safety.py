@@ -335,7 +335,7 @@ def test_docs_show_every_refusal_with_its_actual_message(tmp_path, monkeypatch):
     assert len(examples) >= 5
     models = tmp_path / "models"
     models.mkdir()
-    os.symlink(tmp_path, models / "shared")  # the doc's symbolic link leads out
+    os.symlink(tmp_path, models / "linked")  # the doc's symbolic link leads out
     monkeypatch.chdir(models)
     for text, message in examples:
         Path("hostile.toml").write_text(text, encoding="utf-8")
