@@ -26,6 +26,15 @@ from scipy.spatial import cKDTree
 from . import geometry
 from .cells import cell_type_info, facet_nodes
 from .checks import mesh_argument, optional_eps
+from .conformity import (
+    check_not_inside,
+    facet_geometry,
+    glued_facets,
+    member,
+    overlapping_facets,
+    take_geometry,
+    touching,
+)
 from .errors import (
     CompositionError,
     DisconnectedWarning,
@@ -38,8 +47,6 @@ from .errors import (
 from .mesh import Boundary, Mesh, sorted_unique
 from .tolerances import (
     CURVED_TOUCH_RELATIVE,
-    FACING_COSINE,
-    JOINED_FACING_COSINE,
     STITCH_EPS_RELATIVE,
     TOUCH_RELATIVE,
 )
@@ -239,9 +246,9 @@ def find_coincident_nodes(a: Mesh, b: Mesh, eps: float | None = None) -> Coincid
     empty = np.empty(0, dtype=np.intp)
     if candidates_a.size == 0 or candidates_b.size == 0:
         # No node in common; but one part may still lie inside the other.
-        _check_not_inside((b, facets_b, owners_b, candidates_b, np.full(b.n, -1)),
+        check_not_inside((b, facets_b, owners_b, candidates_b, np.full(b.n, -1)),
                           (a, facets_a, owners_a), (label_a, label_b), False, a.m)
-        _check_not_inside((a, facets_a, owners_a, candidates_a, np.full(a.n, -1)),
+        check_not_inside((a, facets_a, owners_a, candidates_a, np.full(a.n, -1)),
                           (b, facets_b, owners_b), (label_a, label_b), True, a.m)
         _warn_disconnected(label_a, label_b)
         return Coincidence(empty, empty, eps)
@@ -258,11 +265,11 @@ def find_coincident_nodes(a: Mesh, b: Mesh, eps: float | None = None) -> Coincid
     near_a[candidates_a] = True
     near_b = np.zeros(b.n, dtype=bool)
     near_b[candidates_b] = True
-    glued_a, glued_b = _glued_facets(a, facets_a, partner_a, b, facets_b, partner_b)
+    glued_a, glued_b = glued_facets(a, facets_a, partner_a, b, facets_b, partner_b)
     part_a = (a, facets_a, owners_a, near_a, partner_a, glued_a)
     part_b = (b, facets_b, owners_b, near_b, partner_b, glued_b)
-    hits_b, cells_a, gap_b = _overlaps(part_b, part_a, eps)
-    hits_a, cells_b, gap_a = _overlaps(part_a, part_b, eps)
+    hits_b, cells_a, gap_b = overlapping_facets(part_b, part_a, eps)
+    hits_a, cells_b, gap_a = overlapping_facets(part_a, part_b, eps)
     unmatched = hits_a + hits_b
     if unmatched or len(cells_a) or len(cells_b):
         gap = max((g for g in (gap_a, gap_b) if g is not None), default=0.0)
@@ -278,9 +285,9 @@ def find_coincident_nodes(a: Mesh, b: Mesh, eps: float | None = None) -> Coincid
             "on shared faces (or a larger eps if the gap is round-off).",
             unmatched, gap, cells_a, cells_b, eps,
         )
-    _check_not_inside((b, facets_b, owners_b, candidates_b, partner_b), (a, facets_a, owners_a),
+    check_not_inside((b, facets_b, owners_b, candidates_b, partner_b), (a, facets_a, owners_a),
                       (label_a, label_b), False, a.m)
-    _check_not_inside((a, facets_a, owners_a, candidates_a, partner_a), (b, facets_b, owners_b),
+    check_not_inside((a, facets_a, owners_a, candidates_a, partner_a), (b, facets_b, owners_b),
                       (label_a, label_b), True, a.m)
     if coincidence.q == 0:
         _warn_disconnected(label_a, label_b)
@@ -295,230 +302,10 @@ def find_coincident_nodes(a: Mesh, b: Mesh, eps: float | None = None) -> Coincid
     return coincidence
 
 
-def _check_not_inside(inner, outer, labels: tuple[str, str], inner_is_a: bool,
-                      cells_of_a: int) -> None:
-    """Raise if a boundary node of one part without partner lies inside the other part.
-
-    `inner` is ``(mesh, facets, owners, candidates, partner)`` of the part whose nodes are
-    tested (its boundary nodes near the other part that found no partner),
-    `outer` is ``(mesh, facets, owners)`` of the part they may lie in; `labels`
-    names the two parts in the order of stitching. A node is inside when a ray
-    from it crosses the outer part's boundary (the straight facets through
-    their corners) an odd number of times, deeper than ``TOUCH_RELATIVE`` times
-    its own shortest boundary edge: a node on the other part's boundary, or
-    within round-off of it, is not inside. Such a node means that the parts
-    overlap (a subarea placed wrongly), which stitching would turn into
-    overlapping cells.
-    """
-    mesh, facets, owners, candidates, partner = inner
-    other, other_facets, other_owners = outer
-    if cell_type_info(mesh.cell_type).dim != mesh.dim:  # frames, shells: no inside
-        return
-    tested = candidates[partner[candidates] < 0]
-    if len(tested) == 0:
-        return
-    corners = other.points[other_facets[:, : cell_type_info(other.cell_type).facet_corners]]
-    points = mesh.points[tested]
-    inside = np.flatnonzero(geometry.ray_crossings(points, corners) % 2 == 1)
-    if len(inside) == 0:
-        return
-    # Deeper than a tenth of the node's own boundary edges: not merely touching.
-    segments = facets[:, cell_type_info(mesh.cell_type).facet_segments]  # (f, s, 2)
-    lengths = np.linalg.norm(mesh.points[segments[..., 1]] - mesh.points[segments[..., 0]],
-                             axis=-1)
-    node_size = geometry.shortest_edge_at_nodes(mesh.n, segments, lengths)
-    depth, nearest = geometry.distance_to_facets(points[inside], corners)
-    deep = np.flatnonzero(depth > TOUCH_RELATIVE * node_size[tested[inside]])
-    if len(deep) == 0:
-        return
-    node, first = int(tested[inside[deep[0]]]), deep[0]
-    # The cells of the union on either side: the node's own and the other part's nearest.
-    own_cell = int(owners[np.flatnonzero((facets == node).any(axis=1))[0]])
-    other_cell = int(other_owners[nearest[first]])
-    cells = [own_cell, other_cell + cells_of_a] if inner_is_a else [other_cell,
-                                                                     own_cell + cells_of_a]
-    inner_label, outer_label = labels if inner_is_a else labels[::-1]
-    raise OverlappingPartsError(
-        f"parts {labels[0]} and {labels[1]} overlap: {len(deep)} boundary node(s) of "
-        f"{inner_label} lie inside {outer_label} (node {node} at "
-        f"{np.round(mesh.points[node], 6).tolist()}, {float(depth[first]):g} deep); place "
-        "the parts so that they only share boundaries", np.array(cells))
-
-
-def _glued_facets(a: Mesh, facets_a, partner_a, b: Mesh, facets_b, partner_b):
-    """Which boundary facets of each part the coincidence glues to a facet of the other.
-
-    A facet is glued when all its corners have partners (`partner_a`, `partner_b`:
-    each node's partner in the other part, or -1) and the partners are the
-    corners of a boundary facet of the other part. Returns two (f,) bool
-    arrays (all False for frames, whose joints are nodes).
-    """
-    glued_a = np.zeros(len(facets_a), dtype=bool)
-    glued_b = np.zeros(len(facets_b), dtype=bool)
-    if facets_a.shape[1] == 1:
-        return glued_a, glued_b
-    corners = cell_type_info(a.cell_type).facet_corners
-    full_a = np.flatnonzero((partner_a[facets_a[:, :corners]] >= 0).all(axis=1))
-    full_b = np.flatnonzero((partner_b[facets_b[:, :corners]] >= 0).all(axis=1))
-    if len(full_a) == 0 or len(full_b) == 0:
-        return glued_a, glued_b
-    keys_a = facet_keys(partner_a[facets_a[full_a, :corners]], b.n)
-    keys_b = facet_keys(facets_b[full_b, :corners], b.n)
-    glued_a[full_a] = _member(keys_a, keys_b)
-    glued_b[full_b] = _member(keys_b, keys_a)
-    return glued_a, glued_b
-
-
-def _member(values: np.ndarray, pool: np.ndarray) -> np.ndarray:
-    """``np.isin(values, pool)`` by a sort of `pool` and a binary search (faster here)."""
-    if values.dtype.kind == "V":  # the packed keys of very large meshes
-        return np.isin(values, pool)
-    ordered = np.sort(pool)
-    at = np.minimum(np.searchsorted(ordered, values), len(ordered) - 1)
-    return ordered[at] == values
-
-
 def _warn_disconnected(label_a: str, label_b: str) -> None:
     warnings.warn(DisconnectedWarning(
         f"parts {label_a} and {label_b} share no node: the stitched mesh is disconnected",
         (label_a, label_b)), stacklevel=3)
-
-
-def _facet_geometry(points: np.ndarray, cells: np.ndarray, info, facets: np.ndarray,
-                    owners: np.ndarray):
-    """Corners, centroids, unit outward normals, sizes, radii and lengths of boundary facets.
-
-    `points` (n, dim) and `cells` (m, nu) hold the facets' nodes and their owner
-    cells; `info` is the cell type's :class:`~stitchmesh.cells.CellType`. The
-    size is the smaller of the facet's shortest side and the thickness of its
-    cell (twice the distance from the facet's centroid to the cell's centroid
-    along the normal): the finest local length. The length is the facet's
-    longest side (along a curved surface, the side that spans the curvature).
-    Only the corner nodes of facets and cells with mid nodes are used (the
-    straight facet).
-    """
-    corners = points[facets[:, : info.facet_corners]]  # (f, k, dim)
-    centroids = corners.mean(axis=1)
-    if corners.shape[2] == 2:  # edges of counter-clockwise quads: outward is to the right
-        side = corners[:, 1] - corners[:, 0]
-        normals = np.stack([side[:, 1], -side[:, 0]], axis=1)
-    else:  # counter-clockwise seen from outside
-        normals = np.cross(corners[:, 2] - corners[:, 0], corners[:, 3] - corners[:, 1])
-    normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
-    cell_centroids = points[cells[owners][:, : info.corners]].mean(axis=1)
-    heights = 2 * np.abs(np.einsum("ij,ij->i", centroids - cell_centroids, normals))
-    all_sides = np.linalg.norm(np.roll(corners, -1, axis=1) - corners, axis=-1)
-    sides = all_sides.min(axis=1)
-    radii = np.linalg.norm(corners - centroids[:, None, :], axis=-1).max(axis=1)
-    return corners, centroids, normals, np.minimum(heights, sides), radii, all_sides.max(axis=1)
-
-
-def _touching(mine, theirs, joined, eps):
-    """Which pairs of facets lie against each other (the test of :func:`_overlaps`).
-
-    `mine` and `theirs` are the :func:`_facet_geometry` tuples of the two facets
-    of each pair, row by row (p rows each); `joined` (p,) bool says whether the
-    two share a node; `eps` is a float or (p,) floats. Returns (p,) bool.
-    """
-    my_corners, centroids, normals, heights, _, lengths = mine
-    corners, other_centroids, other_normals, other_heights, _, other_lengths = theirs
-    cosine = np.einsum("ij,ij->i", normals, other_normals)
-    facing = cosine < -np.where(joined, JOINED_FACING_COSINE, FACING_COSINE)
-    on = np.zeros(len(joined), dtype=bool)
-    rows = np.flatnonzero(facing)
-    if len(rows) == 0:
-        return on
-    joined = joined[rows]
-    distance = geometry.point_facet_distance(centroids[rows], corners[rows])
-    limit = TOUCH_RELATIVE * np.minimum(heights[rows], other_heights[rows])
-    shorter = np.minimum(lengths[rows], other_lengths[rows])
-    # The wide limit only for a facet lying over the other (its centroid projects into
-    # it): not for facets side by side in one plane, as where two parts meet at an edge.
-    offset = np.abs(np.einsum("ij,ij->i", centroids[rows] - other_centroids[rows],
-                              other_normals[rows]))
-    over = distance**2 - offset**2 <= (TOUCH_RELATIVE * shorter) ** 2
-    # ... and lying along it: every corner within CURVED_TOUCH_RELATIVE of the longer
-    # facet's length. Chords of one arc divided in two ways do (the arc's nodes are
-    # within a fifth of a chord spanning up to 90 degrees of it); the two sides of a
-    # wedge opening from the shared node do not, unless it is thinner than about 17
-    # degrees (its far corner is sin(angle) of a length away).
-    longer = np.maximum(lengths[rows], other_lengths[rows])
-    along = np.ones(len(rows), dtype=bool)
-    for k in range(my_corners.shape[1]):
-        along &= (geometry.point_facet_distance(my_corners[rows, k], corners[rows])
-                  <= CURVED_TOUCH_RELATIVE * longer)
-    wide = joined & over & along
-    limit = np.where(wide, np.maximum(limit, CURVED_TOUCH_RELATIVE * shorter), limit)
-    eps = eps[rows] if np.ndim(eps) else eps
-    on[rows] = distance < np.maximum(limit, eps)
-    return on
-
-
-def _take_geometry(geometry, index):
-    return tuple(array[index] for array in geometry)
-
-
-def _overlaps(own, other, eps):
-    """Boundary facets of one part lying on the other's boundary without partners.
-
-    `own` and `other` are ``(mesh, facets, owners, near, partner, glued)``,
-    with `near` marking the nodes close to the overlap of the two parts,
-    `partner` each node's partner in the other part (or -1) and `glued` the
-    facets glued to a facet of the other part. A facet of `own` that is not
-    glued overlaps the other part when it faces a facet of the other part
-    (normals opposite within ``FACING_COSINE``) and its centroid is closer to
-    it than ``TOUCH_RELATIVE`` times the finest local length of the two (facet
-    sides, cell thickness) or, when the two facets share a node (one of them
-    has a node whose partner is a node of the other), ``CURVED_TOUCH_RELATIVE``
-    times the shorter of their longest sides, with normals opposite within
-    ``JOINED_FACING_COSINE``, if the centroid projects into the other facet (not
-    beside it): the parts then share a surface whose node grids differ.
-
-    Returns
-    -------
-    count : int
-        Unpartnered nodes of the overlapping facets.
-    cells : (k,) int ndarray
-        Cells of `other` that own the facets overlapped.
-    gap : float or None
-        Largest distance from those nodes to the nearest boundary node of `other`.
-    """
-    nothing = (0, np.empty(0, dtype=np.intp), None)
-    mesh, facets, owners, near, partner, glued = own
-    other_mesh, other_facets, other_owners, other_near, _, other_glued = other
-    if facets.shape[1] == 1:  # frames: joints are nodes, and coinciding is all there is
-        return nothing
-    mine = np.flatnonzero(near[facets].all(axis=1) & ~glued)
-    theirs = np.flatnonzero(other_near[other_facets].any(axis=1) & ~other_glued)
-    if len(mine) == 0 or len(theirs) == 0:
-        return nothing
-    info = cell_type_info(mesh.cell_type)
-    my_geometry = _facet_geometry(mesh.points, mesh.cells, info, facets[mine], owners[mine])
-    their_geometry = _facet_geometry(other_mesh.points, other_mesh.cells, info,
-                                     other_facets[theirs], other_owners[theirs])
-    _, centroids, _, heights, _, lengths = my_geometry
-    radii = their_geometry[4]
-    reach = float(radii.max() + eps
-                  + max(TOUCH_RELATIVE * heights.max(), CURVED_TOUCH_RELATIVE * lengths.max()))
-    counts, their_index = geometry.ball_pairs(cKDTree(their_geometry[1]), centroids, reach)
-    if len(their_index) == 0:
-        return nothing
-    mine_index = np.repeat(np.arange(len(mine)), counts)
-    # Pairs of facets that share a node: where the parts are already joined.
-    partners = partner[facets[mine[mine_index], :info.facet_corners]]
-    their_nodes = other_facets[theirs[their_index], :info.facet_corners]
-    joined = (partners[:, :, None] == their_nodes[:, None, :]).any(axis=(1, 2))
-    on = _touching(_take_geometry(my_geometry, mine_index),
-                   _take_geometry(their_geometry, their_index), joined, eps)
-    if not on.any():
-        return nothing
-    nodes = sorted_unique(facets[mine[mine_index[on]]])
-    nodes = nodes[partner[nodes] < 0]
-    cells = sorted_unique(other_owners[theirs[their_index[on]]])
-    if len(nodes) == 0:  # facets whose corners all have partners, glued to nothing
-        return 0, cells, None
-    gaps, _ = cKDTree(other_mesh.points[sorted_unique(other_facets)]).query(mesh.points[nodes])
-    return len(nodes), cells, float(gaps.max())
 
 
 def _check_compatible(a: Mesh, b: Mesh) -> None:
@@ -1140,7 +927,9 @@ class _Composition:
                             error)
 
     def check_touching(self, numbers, new, glued_to) -> list:
-        """The non-conforming interfaces of every step (:func:`_overlaps`, all at once).
+        """The non-conforming interfaces of every step.
+
+        The test of :func:`~stitchmesh.conformity.overlapping_facets`, on all steps at once.
 
         A facet pair of two parts is checked at the step of the later part when
         neither is glued by then, with the search boxes of that step; the pairs
@@ -1167,7 +956,7 @@ class _Composition:
         if len(step) == 0:
             return []
         involved = np.unique(np.concatenate([union, added]))
-        facet_data = _facet_geometry(self.points, self.cells, info, self.facets[involved],
+        facet_data = facet_geometry(self.points, self.cells, info, self.facets[involved],
                                    self.owners[involved])
         position = np.empty(len(self.facets), dtype=np.intp)
         position[involved] = np.arange(len(involved))
@@ -1180,8 +969,8 @@ class _Composition:
         corners = info.facet_corners
         joined = (numbers[self.facets[mine, :corners]][:, :, None]
                   == numbers[self.facets[theirs, :corners]][:, None, :]).any(axis=(1, 2))
-        on = _touching(_take_geometry(facet_data, position[mine]),
-                       _take_geometry(facet_data, position[theirs]), joined, self.eps[steps])
+        on = touching(take_geometry(facet_data, position[mine]),
+                       take_geometry(facet_data, position[theirs]), joined, self.eps[steps])
         if not on.any():
             return []
         s = int(steps[on].min())
@@ -1252,7 +1041,8 @@ class _Composition:
         Each boundary node is tested against the parts whose boxes hold it
         (shrunk by a tenth of its part's shortest boundary edge), at the step of
         the later of its first part and that part, by ray parity against that
-        part's boundary and the depth of :func:`_check_not_inside`.
+        part's boundary and the depth of
+        :func:`~stitchmesh.conformity.check_not_inside`.
         """
         k, info = self.k, self.info
         if k == 1:
@@ -1278,7 +1068,7 @@ class _Composition:
         # one test per node of the result and part; none where the node is one of its own
         number = numbers[self.bnodes[node]]
         members = np.unique(numbers[self.bnodes] * k + bnode_part)
-        kept = ~_member(number * k + owner, members)
+        kept = ~member(number * k + owner, members)
         pair = np.unique((number * k + owner)[kept])
         if len(pair) == 0:
             return []
