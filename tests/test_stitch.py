@@ -381,6 +381,14 @@ def test_parts_sharing_an_edge_but_no_face_are_stitched_with_a_hinge_warning():
         compose([a, b])
 
 
+def test_the_hinge_warning_points_at_the_code_that_called_stitch():
+    a = sm.box((1, 1, 1), (2, 2, 2), origin=(0, 0, 0), name="a")
+    b = sm.box((1, 1, 1), (2, 2, 2), origin=(1, 1, 0), name="b")
+    with pytest.warns(HingeWarning) as record:
+        stitch(a, b)
+    assert [Path(w.filename).name for w in record] == [Path(__file__).name]
+
+
 def test_quads_meeting_at_a_corner_warn_and_quads_sharing_a_side_do_not():
     a = sm.quadrilateral([(0, 0), (1, 0), (1, 1), (0, 1)], (2, 2), name="a")
     corner = sm.quadrilateral([(1, 1), (2, 1), (2, 2), (1, 2)], (2, 2), name="corner")

@@ -6,11 +6,13 @@ joins live here too: :func:`glued_facets` (the facets a coincidence glues),
 :func:`overlapping_facets` and :func:`touching` (boundary facets that lie on the
 other part's boundary without partners: a non-conforming interface, built on
 :func:`facet_geometry`), and :func:`check_not_inside` (a part whose boundary
-nodes lie inside the other: overlapping parts).
+nodes lie inside the other: overlapping parts); :func:`warn_hinge` warns of
+parts that share nodes but no facet.
 """
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -19,7 +21,7 @@ from scipy.spatial import cKDTree
 from . import geometry
 from .cells import cell_type_info
 from .checks import mesh_argument, optional_eps
-from .errors import OverlappingPartsError
+from .errors import HingeWarning, OverlappingPartsError
 from .geometry import (
     close_pairs,
     facet_shape,
@@ -46,6 +48,7 @@ __all__ = [
     "overlapping_facets",
     "take_geometry",
     "touching",
+    "warn_hinge",
 ]
 
 
@@ -431,3 +434,20 @@ def overlapping_facets(own, other, eps):
         return 0, cells, None
     gaps, _ = cKDTree(other_mesh.points[sorted_unique(other_facets)]).query(mesh.points[nodes])
     return len(nodes), cells, float(gaps.max())
+
+
+def warn_hinge(label_a: str, label_b: str, q: int, dim: int) -> None:
+    """Warn (:class:`~stitchmesh.errors.HingeWarning`) that two parts share only nodes.
+
+    `label_a` and `label_b` name the parts, `q` is the number of nodes they
+    share and `dim` the dimension of their cells (2: they share no edge, 3: no
+    face). The warning points at the caller of the function that called
+    :func:`~stitchmesh.stitch.find_coincident_nodes`.
+    """
+    side = "edge" if dim == 2 else "face"
+    warnings.warn(HingeWarning(
+        f"parts {label_a} and {label_b} share {q} node(s) but no {side}: "
+        "they are joined only at those nodes (a hinge or a point contact); check that "
+        "the parts are placed as intended",
+        (label_a, label_b), q), stacklevel=4,
+    )

@@ -34,6 +34,7 @@ from .conformity import (
     overlapping_facets,
     take_geometry,
     touching,
+    warn_hinge,
 )
 from .errors import (
     CompositionError,
@@ -247,9 +248,9 @@ def find_coincident_nodes(a: Mesh, b: Mesh, eps: float | None = None) -> Coincid
     if candidates_a.size == 0 or candidates_b.size == 0:
         # No node in common; but one part may still lie inside the other.
         check_not_inside((b, facets_b, owners_b, candidates_b, np.full(b.n, -1)),
-                          (a, facets_a, owners_a), (label_a, label_b), False, a.m)
+                         (a, facets_a, owners_a), (label_a, label_b), False, a.m)
         check_not_inside((a, facets_a, owners_a, candidates_a, np.full(a.n, -1)),
-                          (b, facets_b, owners_b), (label_a, label_b), True, a.m)
+                         (b, facets_b, owners_b), (label_a, label_b), True, a.m)
         _warn_disconnected(label_a, label_b)
         return Coincidence(empty, empty, eps)
 
@@ -286,19 +287,13 @@ def find_coincident_nodes(a: Mesh, b: Mesh, eps: float | None = None) -> Coincid
             unmatched, gap, cells_a, cells_b, eps,
         )
     check_not_inside((b, facets_b, owners_b, candidates_b, partner_b), (a, facets_a, owners_a),
-                      (label_a, label_b), False, a.m)
+                     (label_a, label_b), False, a.m)
     check_not_inside((a, facets_a, owners_a, candidates_a, partner_a), (b, facets_b, owners_b),
-                      (label_a, label_b), True, a.m)
+                     (label_a, label_b), True, a.m)
     if coincidence.q == 0:
         _warn_disconnected(label_a, label_b)
     elif facets_a.shape[1] > 1 and not glued_a.any():
-        side = "edge" if cell_type_info(a.cell_type).dim == 2 else "face"
-        warnings.warn(HingeWarning(
-            f"parts {label_a} and {label_b} share {coincidence.q} node(s) but no {side}: "
-            "they are joined only at those nodes (a hinge or a point contact); check that "
-            "the parts are placed as intended",
-            (label_a, label_b), coincidence.q), stacklevel=3,
-        )
+        warn_hinge(label_a, label_b, coincidence.q, cell_type_info(a.cell_type).dim)
     return coincidence
 
 
