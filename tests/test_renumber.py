@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import re
 from pathlib import Path
 
@@ -22,7 +23,7 @@ from stitchmesh.renumber import renumber, renumber_pattern
 from stitchmesh.topology import node_adjacency, symmetric_pattern
 
 MATRICES = Path(__file__).parent / "data"  # public Harwell-Boeing patterns (see its README)
-SHARED = Path(__file__).parents[1] / ".." / "shared" / "data" / "matrices"  # the full set
+FULL_SET = os.environ.get("STITCHMESH_MATRICES")  # folder of the 46 DWT/CAN/BCSSTK patterns
 
 
 # -- helpers -----------------------------------------------------------------------------
@@ -401,13 +402,14 @@ def test_never_worse_than_scipy_rcm_on_the_bundled_matrices():
 
 
 @pytest.mark.slow
-def test_never_worse_than_scipy_rcm_on_the_46_shared_matrices():
-    if not SHARED.is_dir():
-        pytest.skip(f"the 46-matrix reference set is not at {SHARED.resolve()} (it sits beside "
-                    "the repository in the project's workspace, not in a clone)")
-    files = sorted(SHARED.glob("*.mtx"))
+def test_never_worse_than_scipy_rcm_on_the_46_matrices():
+    if not FULL_SET or not Path(FULL_SET).is_dir():
+        pytest.skip("set STITCHMESH_MATRICES to the folder of the 46 reference matrices (not in "
+                    "the repository; tests/data holds 28 of them)")
+    full_set = Path(FULL_SET)
+    files = sorted(full_set.glob("*.mtx"))
     assert len(files) == 46
-    assert set(_readme_rcm(SHARED)) == {path.stem for path in files}
+    assert set(_readme_rcm(full_set)) == {path.stem for path in files}
     assert _never_worse_than_rcm(files) <= 0.75
 
 
