@@ -19,6 +19,7 @@ import json
 import time
 
 import numpy as np
+from compose import time_gmsh  # this folder: the same Gmsh merge, timed
 
 import stitchmesh
 
@@ -30,31 +31,6 @@ def best_time(function, repeat: int) -> tuple[float, object]:
         result = function()
         best = min(best, time.perf_counter() - start)
     return best, result
-
-
-def with_gmsh(a, b, repeat: int):
-    import gmsh
-
-    points = np.concatenate([a.points, b.points])
-    cells = np.concatenate([a.cells, b.cells + a.n])
-    times, count = [], None
-    gmsh.initialize(["-noenv"])
-    gmsh.option.setNumber("General.Terminal", 0)
-    try:
-        for _ in range(repeat):
-            gmsh.clear()
-            gmsh.model.add("two boxes")
-            gmsh.model.addDiscreteEntity(3, 1)
-            gmsh.model.mesh.addNodes(3, 1, np.arange(1, len(points) + 1), points.ravel())
-            gmsh.model.mesh.addElementsByType(1, 5, np.arange(1, len(cells) + 1),
-                                              (cells + 1).ravel())
-            start = time.perf_counter()
-            gmsh.model.mesh.removeDuplicateNodes()
-            times.append(time.perf_counter() - start)
-            count = len(gmsh.model.mesh.getNodes()[0])
-    finally:
-        gmsh.finalize()
-    return min(times), count
 
 
 def with_pyvista(a, b, repeat: int, tolerance: float):
@@ -91,7 +67,7 @@ def main(argv=None) -> int:
         ours = min(ours, time.perf_counter() - start)
     rows = [{"tool": "stitchmesh.stitch", "seconds": ours, "nodes": mesh.n}]
     tolerance = 1e-4 / d
-    for tool, run in (("gmsh removeDuplicateNodes", lambda: with_gmsh(a, b, args.repeat)),
+    for tool, run in (("gmsh removeDuplicateNodes", lambda: time_gmsh([a, b], args.repeat)),
                       ("pyvista clean", lambda: with_pyvista(a, b, args.repeat, tolerance))):
         try:
             seconds, nodes = run()

@@ -15,9 +15,6 @@ ALLOWED = {
     # without the checks of Mesh(...). It is the one private name others may use.
     "stitchmesh.mesh.Mesh._trusted",
 }
-# conformity.py takes three geometry helpers from stitch.py until helper "stitch"'s
-# geometry.py lands (it gives them public names there)
-PENDING: set[str] = set()  # modules still importing private names (none)
 
 
 def _module_name(path: Path) -> str:
@@ -80,9 +77,7 @@ def private_imports(path: Path, source: str | None = None) -> list[str]:
     return found
 
 
-@pytest.mark.parametrize("path", [
-    pytest.param(p, marks=pytest.mark.xfail(reason="geometry.py not landed yet"))
-    if _module_name(p) in PENDING else p for p in MODULES], ids=_module_name)
+@pytest.mark.parametrize("path", MODULES, ids=_module_name)
 def test_no_module_imports_another_modules_private_names(path):
     assert private_imports(path) == []
 
