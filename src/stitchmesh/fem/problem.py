@@ -333,6 +333,21 @@ class Symmetry:
 
 
 # -- loads --------------------------------------------------------------------------------
+def _at_facet_points(value, geometry, width: int, item: str) -> np.ndarray:
+    """(f, q, width) values of a load at the quadrature points of its facets.
+
+    `value` is a constant or a function of the (k, d) points (see
+    :func:`_values_at`); a bad value is a :class:`FieldError` of `item`'s
+    ``value``.
+    """
+    f, q, d = geometry.points.shape
+    try:
+        values = _values_at(value, geometry.points.reshape(f * q, d), width)
+    except ValueError as error:
+        raise FieldError(item, "value", str(error)) from None
+    return values.reshape(f, q, width)
+
+
 def _vector_value(value, width: int, item: str):
     if callable(value):
         return value
@@ -368,18 +383,14 @@ class Traction:
         """(FacetGeometry, (f, q, d) traction at the facet points)."""
         value = _vector_value(self.value, mesh.dim, item)
         geometry = _facets(mesh, self.set, item)
-        f, q, d = geometry.points.shape
         if callable(value) and _arity(value) >= 2:
+            f, q, d = geometry.points.shape
             normals = geometry.normals.reshape(f * q, d).copy()
             function = value
 
             def value(x):
                 return function(x, normals)
-        try:
-            t = _values_at(value, geometry.points.reshape(f * q, d), d)
-        except ValueError as error:
-            raise FieldError(item, "value", str(error)) from None
-        return geometry, t.reshape(f, q, d)
+        return geometry, _at_facet_points(value, geometry, mesh.dim, item)
 
 
 @dataclass(frozen=True)
@@ -400,14 +411,9 @@ class Pressure:
 
     def density(self, mesh: Mesh, item: str):
         """(FacetGeometry, (f, q, d) traction at the facet points)."""
-        value = _vector_value(self.value, 1, item)
         geometry = _facets(mesh, self.set, item)
-        f, q, d = geometry.points.shape
-        try:
-            p = _values_at(value, geometry.points.reshape(f * q, d), 1)
-        except ValueError as error:
-            raise FieldError(item, "value", str(error)) from None
-        return geometry, -p.reshape(f, q, 1) * geometry.normals
+        p = _at_facet_points(_vector_value(self.value, 1, item), geometry, 1, item)
+        return geometry, -p * geometry.normals
 
 
 @dataclass(frozen=True)
@@ -444,14 +450,8 @@ class Flux:
 
     def density(self, mesh: Mesh, item: str):
         """(FacetGeometry, (f, q, 1) flux at the facet points)."""
-        value = _vector_value(self.value, 1, item)
         geometry = _facets(mesh, self.set, item)
-        f, q, d = geometry.points.shape
-        try:
-            flux = _values_at(value, geometry.points.reshape(f * q, d), 1)
-        except ValueError as error:
-            raise FieldError(item, "value", str(error)) from None
-        return geometry, flux.reshape(f, q, 1)
+        return geometry, _at_facet_points(_vector_value(self.value, 1, item), geometry, 1, item)
 
 
 @dataclass(frozen=True)
