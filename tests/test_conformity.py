@@ -4,8 +4,9 @@ import numpy as np
 import pytest
 
 from stitchmesh import quadrilateral
+from stitchmesh.composition import compose
 from stitchmesh.conformity import check_conformity
-from stitchmesh.stitch import Coincidence, compose, join
+from stitchmesh.stitch import Coincidence, join
 
 
 def _unit_square(x0, divisions):

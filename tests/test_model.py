@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from stitchmesh.cli import main
+from stitchmesh.composition import compose
 from stitchmesh.metrics import bandwidth, half_bandwidth, profile
 from stitchmesh.model import (
     ELEMENT_ORDER_PARAMS,
@@ -23,7 +24,6 @@ from stitchmesh.model import (
     mesh_subarea,
     parse_model,
 )
-from stitchmesh.stitch import compose
 
 ROOT = Path(__file__).parents[1]
 EXAMPLES = ROOT / "examples"

@@ -15,10 +15,10 @@ import stitchmesh as sm
 from stitchmesh import Mesh, fronts, topology
 from stitchmesh import io as smio
 from stitchmesh.cells import cell_type_info
+from stitchmesh.composition import compose
 from stitchmesh.quality import node_jacobians, scaled_jacobians
 from stitchmesh.stitch import (
     NonConformingInterfaceError,
-    compose,
     find_coincident_nodes,
     stitch,
 )

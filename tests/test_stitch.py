@@ -1,25 +1,23 @@
 """Stitching: Theorems 1-3, the numbering rule, eps, non-conforming interfaces."""
 
-import json
-import re
 import warnings
 from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import example, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 from theorems import stitch_checking_theorems, unique_rows
 
 import stitchmesh as sm
+from stitchmesh.composition import compose
+from stitchmesh.errors import CompositionError
 from stitchmesh.stitch import (
     Coincidence,
-    CompositionError,
     DisconnectedWarning,
     HingeWarning,
     NonConformingInterfaceError,
     OverlappingPartsError,
-    compose,
     default_eps,
     find_coincident_nodes,
     join,
@@ -142,26 +140,6 @@ def test_coincident_nodes_of_one_part_are_named_even_with_the_default_eps():
         stitch(slit, lid)
 
 
-def test_compose_words_an_eps_that_merges_nodes_of_one_part_as_stitch_does():
-    a = sm.box(divisions=(4, 4, 4), name="a")
-    b = sm.box(origin=(1, 0, 0), divisions=(4, 4, 4), name="b")
-    points = [(0, 0), (1, 0), (1, 1), (0, 1), (1, 0), (2, 0), (2, 1), (1, 1)]
-    slit = sm.Mesh(points, [[0, 1, 2, 3], [4, 5, 6, 7]], "quad", name="slit")
-    lid = sm.quadrilateral([(0, 1), (2, 1), (2, 2), (0, 2)], (2, 1), name="lid")
-    fine = sm.quadrilateral([(0, 2), (2, 2), (2, 2.5), (0, 2.5)], (2, 1), name="fine")
-    # one eps for every step, and a smaller one for the last step
-    for parts, eps in (([a, b], 0.3), ([slit, lid], None), ([lid, slit, fine], None)):
-        with pytest.raises(ValueError) as stitched:
-            mesh = parts[0]
-            for part in parts[1:]:
-                mesh = stitch(mesh, part, eps=eps)
-        with pytest.raises(CompositionError) as composed:
-            compose(parts, eps=eps)
-        # (the pair named may differ: compose names the first pair it finds)
-        apart = re.search(r"they are \S+ apart", str(stitched.value)).group()
-        assert apart in str(composed.value.cause)
-
-
 def test_an_eps_between_half_and_one_spacing_is_caught_as_ambiguous():
     a = sm.box(divisions=(1, 4, 1), name="a")
     b = sm.box(origin=(1, 0.13, 0), divisions=(1, 4, 1), name="b")
@@ -255,43 +233,6 @@ def test_frames_join_at_any_node():
     column = sm.line((1, 0), (1, 1), 2, name="column")
     frame = stitch(beam, column)
     assert frame.n == 5 + 3 - 1 and frame.m == 6
-
-
-def test_compose_report_matches_table_columns():
-    parts = [
-        sm.box(divisions=(4, 4, 4), name="a"),
-        sm.box(origin=(1, 0, 0), divisions=(3, 4, 4), name="b"),
-        sm.box(origin=(0, 1, 0), divisions=(4, 4, 4), name="c"),
-        sm.box(origin=(1, 1, 0), divisions=(3, 4, 4), name="d"),
-    ]
-    mesh, report = compose(parts)
-    rows = [(s.subarea, s.elements, s.nodes, s.stitched, s.new_nodes, s.total_nodes)
-            for s in report.steps]
-    assert rows == [("a", 64, 125, 0, 125, 125), ("b", 48, 100, 25, 75, 200),
-                    ("c", 64, 125, 25, 100, 300), ("d", 48, 100, 40, 60, 360)]
-    assert (report.n, report.m) == (mesh.n, mesh.m) == (360, 224)
-    data = json.loads(report.to_json())
-    assert data["steps"][3]["stitched"] == 40 and data["n"] == 360
-    table = report.table()
-    assert "total" in table and "360" in table and str(report) == table
-    assert mesh.name == "a+b+c+d"
-
-
-def test_compose_names_the_parts_of_a_non_conforming_step():
-    parts = [
-        sm.box(divisions=(4, 4, 4), name="a"),
-        sm.box(origin=(1, 0, 0), divisions=(3, 4, 4), name="b"),
-        sm.box(origin=(1, 1, 0), divisions=(3, 4, 5), name="c"),
-    ]
-    # c shares a face with b (z divisions 5 against 4) and only an edge with a
-    with pytest.raises(CompositionError, match="subarea 3 'c' does not conform to 'b'") as info:
-        compose(parts)
-    assert (info.value.step, info.value.touched) == (2, (1,))
-    assert isinstance(info.value.cause, NonConformingInterfaceError)
-    with pytest.raises(CompositionError, match="subarea 2 'b': eps: 0.3 would merge"):
-        compose(parts[:2], eps=0.3)
-    with pytest.raises(ValueError, match="parts: expected at least one mesh"):
-        compose([])
 
 
 def test_join_with_an_explicit_coincidence():
@@ -426,13 +367,6 @@ def test_parts_that_overlap_without_common_facets_are_refused(a, b, inner, outer
         stitch(a, b)
 
 
-def test_an_overlap_in_a_composition_names_the_subareas():
-    parts = [unit_square(0, 0, name="first"), unit_square(1, 0, name="second"),
-             unit_square(1.5, 0.5, name="misplaced")]
-    with pytest.raises(CompositionError, match="subarea 3 'misplaced' overlaps 'second'"):
-        compose(parts)
-
-
 def test_parts_side_by_side_or_apart_are_not_taken_for_overlaps():
     with pytest.warns(DisconnectedWarning):
         assert stitch(unit_square(0, 0), unit_square(1.5, 0)).n == 18
@@ -440,117 +374,6 @@ def test_parts_side_by_side_or_apart_are_not_taken_for_overlaps():
     ring = sm.quarter_annulus((1, 1), (3, 3), (4, 2), name="ring", origin=(0, 0))
     core = sm.quarter_ellipse((1, 1), (2, 2, 2), name="core", origin=(0, 0))  # in the ring's hole
     assert stitch(ring, core).n == ring.n + core.n - 5  # the 5 nodes of the arc
-
-
-# -- compose in one pass equals stitching part after part ----------------------------------
-def _stitch_one_by_one(parts):
-    """The reference: :func:`stitch` applied part after part, as Theorem 3 reads.
-
-    Returns the mesh, each step's q, each step's warning categories, or the
-    (step, error type) of the first step that fails.
-    """
-    mesh, stitched, caught_steps = parts[0], [0], [[]]
-    for step, part in enumerate(parts[1:], start=1):
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always")
-            try:
-                coincidence = find_coincident_nodes(mesh, part)
-                mesh = join(mesh, part, coincidence, name="")
-            except ValueError as error:
-                return None, stitched, caught_steps, (step, type(error), str(error))
-        stitched.append(coincidence.q)
-        caught_steps.append(sorted(w.category.__name__ for w in caught))
-    return mesh, stitched, caught_steps, None
-
-
-def _q(x, y, width, height, divisions, name):
-    return sm.quadrilateral([[x, y], [x + width, y], [x + width, y + height], [x, y + height]],
-                            divisions, name=name)
-
-
-@st.composite
-def several_touching_parts(draw):
-    """Lattice blocks in a random order (each may touch several earlier ones), some two
-    cells long, some with a shifted origin or other divisions (which must fail alike)."""
-    dim = draw(st.sampled_from([2, 3]))
-    extent = 3
-    divisions = [draw(st.lists(st.integers(1, 3), min_size=extent, max_size=extent))
-                 for _ in range(dim)]
-    cells = [tuple(int(c) for c in np.unravel_index(i, (extent,) * dim))
-             for i in range(extent**dim)]
-    chosen = draw(st.lists(st.sampled_from(cells), min_size=2, max_size=8, unique=True))
-    parts = []
-    for k, cell in enumerate(chosen):
-        counts = [divisions[axis][cell[axis]] for axis in range(dim)]
-        size = [1.0] * dim
-        axis = draw(st.integers(0, dim - 1))
-        if (draw(st.booleans()) and cell[axis] + 1 < extent
-                and divisions[axis][cell[axis]] == divisions[axis][cell[axis] + 1]):
-            size[axis], counts[axis] = 2.0, 2 * counts[axis]  # two lattice cells long
-        origin = np.array(cell, dtype=float)
-        flaw = draw(st.sampled_from(["none"] * 8 + ["shift", "divisions"]))
-        if flaw == "shift":
-            origin[axis] += 0.25
-        elif flaw == "divisions":
-            counts[axis] += 1
-        if dim == 3:
-            part = sm.box(origin=tuple(origin), size=tuple(size), divisions=counts, name=f"p{k}")
-        else:
-            (x, y), (w, h) = origin, size
-            part = sm.quadrilateral([[x, y], [x + w, y], [x + w, y + h], [x, y + h]], counts,
-                                    name=f"p{k}")
-        parts.append(part)
-    return parts
-
-
-@settings(max_examples=150, deadline=None)
-@given(several_touching_parts())
-@example([_q(2, 2, 1, 1, (1, 1), "p0"), _q(0, 2, 2, 1, (7, 1), "p1"), _q(2, 1, 1, 1, (1, 3), "p2"),
-          _q(1, 0, 1, 1, (3, 3), "p3"), _q(2, 0, 1, 1, (1, 3), "p4"), _q(1, 2, 1, 1, (3, 1), "p5"),
-          _q(0, 0, 1, 1, (3, 3), "p6"), _q(0, 1, 1, 1, (3, 3), "p7")])
-def test_compose_in_one_pass_numbers_as_stitching_part_after_part(parts):
-    reference, stitched, caught, failure = _stitch_one_by_one(parts)
-    with warnings.catch_warnings(record=True) as got:
-        warnings.simplefilter("always")
-        if failure is not None:
-            try:
-                compose(parts)
-            except CompositionError as error:
-                step, cause = error.step, type(error.cause)
-            else:
-                step, cause = len(parts), None
-            if step > failure[0]:
-                # The known difference: compose tests only nodes without any partner, each
-                # against each earlier part rather than their union, so a node on the side
-                # two earlier parts share (inside the union, on the boundary of each), or
-                # one with a partner elsewhere, is not seen as inside.
-                assert failure[1] is OverlappingPartsError
-                assert "lie inside" in failure[2]
-                return
-            if step < failure[0]:
-                # A facet that matches one two earlier cells already share: an overlap
-                # that stitching part after part misses (that facet is no longer on the
-                # union's boundary).
-                assert cause is OverlappingPartsError
-            else:
-                assert (step, cause) == failure[:2]
-            return
-        mesh, report = compose(parts)
-    np.testing.assert_array_equal(mesh.points, reference.points)
-    np.testing.assert_array_equal(mesh.cells, reference.cells)
-    assert [s.stitched for s in report.steps] == stitched
-    assert [s.total_nodes for s in report.steps][-1] == reference.n
-    for kind in ("node_sets", "cell_sets", "facet_sets"):
-        ours, theirs = getattr(mesh, kind), getattr(reference, kind)
-        assert list(ours) == list(theirs)
-        for key in theirs:
-            np.testing.assert_array_equal(ours[key], theirs[key])
-    np.testing.assert_array_equal(mesh.boundary.facets, reference.boundary.facets)
-    np.testing.assert_array_equal(mesh.boundary.owners, reference.boundary.owners)
-    steps = [[] for _ in parts]
-    for warning in got:
-        steps[int(str(warning.message).split()[1]) - 1].append(warning.category.__name__)
-    assert steps == caught
 
 
 # -- facet sets through stitching ------------------------------------------------------------

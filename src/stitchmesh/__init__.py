@@ -1,5 +1,6 @@
 """stitchmesh: finite element meshes of multiply-connected bodies by stitching subareas."""
 
+from .composition import CompositionReport, compose
 from .errors import (
     CompositionError,
     DisconnectedWarning,
@@ -35,7 +36,7 @@ from .shapes import (
     quarter_ellipse,
     spacing,
 )
-from .stitch import CompositionReport, compose, stitch
+from .stitch import stitch
 
 __version__ = "0.1.0"
 

@@ -45,6 +45,7 @@ __all__ = [
     "facet_geometry",
     "glued_facets",
     "member",
+    "opposite",
     "overlapping_facets",
     "take_geometry",
     "touching",
@@ -297,6 +298,20 @@ def member(values: np.ndarray, pool: np.ndarray) -> np.ndarray:
     ordered = np.sort(pool)
     at = np.minimum(np.searchsorted(ordered, values), len(ordered) - 1)
     return ordered[at] == values
+
+
+def opposite(f: np.ndarray, g: np.ndarray) -> np.ndarray:
+    """Whether each facet of `f` runs the other way round from the same facet of `g`.
+
+    `f` and `g` are (k, c) corner nodes of facets with the same node sets; two
+    cells meeting at a facet see it with opposite orientations (cells lying on
+    the same side of it see it the same way round). Returns (k,) bool.
+    """
+    if f.shape[1] == 2:
+        return f[:, 0] == g[:, 1]
+    position = np.argmax(g == f[:, :1], axis=1)
+    before = g[np.arange(len(g)), (position - 1) % g.shape[1]]
+    return before == f[:, 1]
 
 
 def facet_geometry(points: np.ndarray, cells: np.ndarray, info, facets: np.ndarray,

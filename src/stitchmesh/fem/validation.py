@@ -19,6 +19,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from ..composition import compose
 from ..errors import ParameterError
 from ..mesh import Mesh
 from ..shapes import (
@@ -29,7 +30,7 @@ from ..shapes import (
     quarter_annulus,
     quarter_ellipse,
 )
-from ..stitch import compose, stitch
+from ..stitch import stitch
 from ..topology import boundary_nodes
 from .analysis import Solution, solve
 from .estimate import energy_error
@@ -220,7 +221,7 @@ def goodier_mesh(n: int = 6, nr: int = 6, m: int = 3, a: float = 1.0, inner: flo
     (divisions ``(n, nr)``, graded toward the cavity) and seven boxes filling
     ``[0, side]^3`` around it (``m`` elements across the layer from `inner` to
     `side`, growing by `outer_grading`), stitched with
-    :func:`~stitchmesh.stitch.compose`.
+    :func:`~stitchmesh.composition.compose`.
 
     Node sets: ``cavity``, ``symmetry_x``, ``symmetry_y``, ``symmetry_z`` (the
     planes through the centre) and ``outer_x``, ``outer_y``, ``outer_z`` (the

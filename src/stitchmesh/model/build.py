@@ -10,6 +10,8 @@ from types import MappingProxyType
 
 import numpy as np
 
+from ..composition import CompositionReport, compose
+from ..composition_checks import describe_mismatch
 from ..conformity import Conformity, check_conformity
 from ..errors import (
     CompositionError,
@@ -22,7 +24,7 @@ from ..errors import (
 )
 from ..mesh import Mesh
 from ..metrics import mesh_metrics
-from ..stitch import CompositionReport, compose, default_eps, describe_mismatch
+from ..stitch import default_eps
 from .parse import Model, Subarea, Transform
 from .refine import check_refine, refined_params
 from .spec import SHAPES, TRANSFORM_PARAMETERS
@@ -289,7 +291,7 @@ def build_model(model: Model, *, renumber: bool | None = None, refine: int | Non
 
 
 def _compose(model: Model, parts: list[Mesh], bar, messages: list[str]):
-    """:func:`stitch.compose` with its errors and warnings naming the model's subareas."""
+    """:func:`~stitchmesh.composition.compose`, its errors and warnings naming the subareas."""
     subareas = model.subareas
     try:
         with warnings.catch_warnings(record=True) as caught:

@@ -1,0 +1,422 @@
+"""The checks of every step of a one-pass composition.
+
+Each step of a composition (:func:`~stitchmesh.composition.compose`)
+stitches one part onto the union of the parts before it; these functions run
+:func:`~stitchmesh.stitch.stitch`'s checks for every step at once on a
+:class:`~stitchmesh.composition.Stack` of the parts, and only where parts come
+near each other: :func:`eps_failure` (an eps that
+merges nodes of one part, or pairs nodes ambiguously), :func:`glue_failures`
+(glued facets that face the same way: overlapping parts), :func:`check_touching`
+(facets lying against another part's without partners: a non-conforming
+interface, the test of :func:`~stitchmesh.conformity.overlapping_facets`),
+:func:`check_inside` (boundary nodes deep inside another part: overlapping
+parts) and :func:`step_warnings` (a part that shares no node, or nodes but no
+facet, with those before it).
+
+A failure is ``(step, order, StepFailure)``: the composition reports the
+failure of the first step, and at that step the one with the smallest order,
+the error that :func:`~stitchmesh.stitch.stitch` would raise first.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from . import geometry
+from .conformity import facet_geometry, member, opposite, take_geometry, touching
+from .errors import (
+    DisconnectedWarning,
+    HingeWarning,
+    NonConformingInterfaceError,
+    OverlappingPartsError,
+    ParameterError,
+)
+from .mesh import sorted_unique
+from .tolerances import CURVED_TOUCH_RELATIVE, TOUCH_RELATIVE
+
+__all__ = [
+    "StepFailure",
+    "check_inside",
+    "check_touching",
+    "describe_mismatch",
+    "eps_failure",
+    "glue_failures",
+    "mismatch_failure",
+    "near",
+    "overlap_failure",
+    "step_warnings",
+]
+
+
+class StepFailure(Exception):
+    """Step `step` of a composition failed with `error` (a CompositionError).
+
+    Raised and caught inside :func:`~stitchmesh.composition.compose`, which
+    raises `error` itself.
+    """
+
+    def __init__(self, step: int, error: Exception):
+        super().__init__(str(error))
+        self.step = step
+        self.error = error
+
+
+def describe_mismatch(names: str, error: NonConformingInterfaceError) -> str:
+    """How a composition words a non-conforming interface with the parts `names`."""
+    return (f"does not conform to {names}: {error.unmatched} boundary node(s) lie on the "
+            f"other's boundary with no partner within eps={error.eps:g} (largest gap "
+            f"{error.max_gap:g}); use the same divisions and grading on the shared side")
+
+
+def _eps_error(stack, step, order, message) -> tuple:
+    error = ParameterError(message, field="eps", value=float(stack.eps[step]))
+    return (step, order, stack.failure(step, f"{stack.subject(step)}: {error}", (), error))
+
+
+def eps_failure(stack, low, high, first, numbers):
+    """The first step whose eps merges nodes of one part, or pairs nodes ambiguously.
+
+    Parameters
+    ----------
+    stack : Stack
+    low, high : (p,) int ndarrays
+        The pairs of boundary nodes (rows of ``stack.bnodes``) within their
+        step's eps, ``low < high``.
+    first : (B,) int ndarray
+        Each boundary node's earliest coincident node (itself if none).
+    numbers : (N,) int ndarray
+        Every stacked node's number in the result.
+
+    Returns
+    -------
+    StepFailure or None
+    """
+    part, bnodes = stack.bnode_part, stack.bnodes
+    bpoints = stack.points[bnodes]
+    step = np.maximum(part[high], 1)
+    failures = []
+    same = part[low] == part[high]
+    if same.any():
+        order = np.lexsort((low[same], step[same]))
+        i = np.flatnonzero(same)[order[0]]
+        s, owner = int(step[i]), int(part[low[i]])
+        label = stack.labels_of(owner, s)
+        a, b = bnodes[[low[i], high[i]]] - stack.node_offset[owner]
+        failures.append(_eps_error(
+            stack, s, 0 if owner < s else 1,
+            f"{stack.eps[s]:g} would merge nodes {a} and {b} of the same part {label} "
+            f"(they are {np.abs(bpoints[low[i]] - bpoints[high[i]]).max():g} apart); "
+            "choose a smaller eps"))
+    low, high = low[~same], high[~same]
+    joined = np.flatnonzero(first != np.arange(len(first)))
+    total = len(stack.points)
+    # a node of the union within eps of two nodes of the part being added
+    union_number = numbers[bnodes[joined]]
+    keys = part[joined] * (total + 1) + union_number
+    order = np.argsort(keys, kind="stable")
+    twice = np.flatnonzero(keys[order][1:] == keys[order][:-1])
+    if len(twice):
+        steps_twice = part[joined[order[twice]]]
+        j = twice[np.argmin(steps_twice)]
+        s = int(part[joined[order[j]]])
+        a, b = bnodes[joined[order[[j, j + 1]]]] - stack.node_offset[s]
+        failures.append(_eps_error(
+            stack, s, 2, f"{stack.eps[s]:g} is too large: node {union_number[order[j]]} of "
+            f"{stack.union_label(s)} is within eps of both nodes {a} and {b} of "
+            f"{stack.labels_of(s, s)}; choose a smaller eps"))
+    # a node of the part being added within eps of two nodes of the union
+    differ = np.flatnonzero(numbers[bnodes[low]] != numbers[bnodes[high]])
+    if len(differ):
+        i = differ[np.argmin(part[high[differ]])]
+        s = int(part[high[i]])
+        a, b = sorted((int(numbers[bnodes[low[i]]]), int(numbers[bnodes[high[i]]])))
+        node = bnodes[high[i]] - stack.node_offset[s]
+        failures.append(_eps_error(
+            stack, s, 3, f"{stack.eps[s]:g} is too large: nodes {a} and {b} of "
+            f"{stack.union_label(s)} are both within eps of node {node} of "
+            f"{stack.labels_of(s, s)}; choose a smaller eps"))
+    # a chain: a node merged with an earlier node eps or more away
+    far = np.abs(bpoints[joined] - bpoints[first[joined]]).max(axis=1) >= stack.eps[
+        part[joined]]
+    if far.any():
+        i = joined[np.flatnonzero(far)[np.argmin(part[joined[far]])]]
+        s = int(part[i])
+        failures.append(_eps_error(
+            stack, s, 3, f"{stack.eps[s]:g} is too large: it chains node "
+            f"{bnodes[i] - stack.node_offset[s]} of {stack.labels_of(s, s)} to node "
+            f"{numbers[bnodes[i]]} of {stack.union_label(s)} through nodes within eps "
+            "of each other; choose a smaller eps"))
+    return min(failures, key=lambda f: (f[0], f[1]))[2] if failures else None
+
+
+def glue_failures(stack, facets, order, same) -> list:
+    """Overlaps among the glued facets: two that coincide facing the same way, or three
+    facets with the same nodes.
+
+    `facets` (F, nf) are the stacked facets in the result's numbers, `order`
+    sorts them by their corner nodes and `same` (F - 1,) bool marks the sorted
+    neighbours with the same corners.
+    """
+    corners = stack.info.facet_corners
+    first, second = order[:-1][same], order[1:][same]
+    bad = ~opposite(facets[first, :corners], facets[second, :corners])
+    triple = np.flatnonzero(same[1:] & same[:-1])  # three facets with the same nodes
+    if not (bad.any() or len(triple)):
+        return []
+    facet_part = stack.facet_part
+    steps = np.concatenate([facet_part[second[bad]], facet_part[order[triple + 2]]])
+    s = int(steps.min())
+    chosen = bad & (facet_part[second] == s)
+    cells = np.unique(stack.owners[np.concatenate([first[chosen], second[chosen]])])
+    third = order[triple + 2][facet_part[order[triple + 2]] == s]
+    cells = np.unique(np.concatenate([cells, stack.owners[third]]))
+    if chosen.any():
+        message = (f"{int(chosen.sum())} boundary facet(s) of one part coincide with "
+                   "facets of the other that face the same way: the parts overlap (lie "
+                   "on the same side of their shared surface) instead of meeting at it")
+    else:
+        message = (f"{len(third)} boundary facet(s) of it coincide with facets that two "
+                   "cells of the parts before it already share: the parts overlap")
+    return [(s, 4, overlap_failure(stack, s, OverlappingPartsError(message, cells)))]
+
+
+def overlap_failure(stack, step, error) -> StepFailure:
+    touched = tuple(int(i) for i in np.unique(stack.part_of_cells(error.cells)) if i < step)
+    names = ", ".join(repr(stack.labels[i]) for i in touched)
+    return stack.failure(step, f"{stack.subject(step)} overlaps {names}: {error}", touched,
+                        error)
+
+
+def check_touching(stack, numbers, new, glued_to) -> list:
+    """The non-conforming interfaces of every step.
+
+    The test of :func:`~stitchmesh.conformity.overlapping_facets`, on all steps at once.
+
+    A facet pair of two parts is checked at the step of the later part when
+    neither is glued by then, with the search boxes of that step; the pairs
+    come from one search for facing facets within each facet's own reach.
+    """
+    k, info, part = stack.k, stack.info, stack.facet_part
+    partner_part = np.where(glued_to >= 0, part[np.maximum(glued_to, 0)], k)
+    active = np.flatnonzero(partner_part > part)  # not glued to an earlier part
+    if len(active) < 2:
+        return []
+    centroids, normals, radii, lengths = geometry.facet_shape(stack.points,
+                                                      stack.facets[active, :info.facet_corners])
+    # the touching test's reach: its limit is at most CURVED_TOUCH_RELATIVE of the
+    # longest side (the size, TOUCH_RELATIVE of the finest length, is smaller)
+    reach = radii + CURVED_TOUCH_RELATIVE * lengths
+    pairs = geometry.facing_pairs(centroids, normals, reach, float(stack.eps[1:].max()))
+    f, g = active[pairs[:, 0]], active[pairs[:, 1]]
+    later = part[g] > part[f]
+    union = np.where(later, f, g)  # the facet of the earlier part
+    added = np.where(later, g, f)
+    step = part[added]
+    kept = (part[f] != part[g]) & (partner_part[union] > step)
+    union, added, step = union[kept], added[kept], step[kept]
+    if len(step) == 0:
+        return []
+    involved = np.unique(np.concatenate([union, added]))
+    facet_data = facet_geometry(stack.points, stack.cells, info, stack.facets[involved],
+                               stack.owners[involved])
+    position = np.empty(len(stack.facets), dtype=np.intp)
+    position[involved] = np.arange(len(involved))
+    near_union, near_added = near(stack, union, step), near(stack, added, step)
+    forward = near_added.all(axis=1) & near_union.any(axis=1)  # the added part's facets
+    backward = near_union.all(axis=1) & near_added.any(axis=1)  # the union's facets
+    mine = np.concatenate([added[forward], union[backward]])
+    theirs = np.concatenate([union[forward], added[backward]])
+    steps = np.concatenate([step[forward], step[backward]])
+    corners = info.facet_corners
+    joined = (numbers[stack.facets[mine, :corners]][:, :, None]
+              == numbers[stack.facets[theirs, :corners]][:, None, :]).any(axis=(1, 2))
+    on = touching(take_geometry(facet_data, position[mine]),
+                   take_geometry(facet_data, position[theirs]), joined, stack.eps[steps])
+    if not on.any():
+        return []
+    s = int(steps[on].min())
+    here = on & (steps == s)
+    forward_rows = here.copy()
+    forward_rows[np.count_nonzero(forward):] = False
+    backward_rows = here & ~forward_rows
+    return [(s, 1, mismatch_failure(stack, s, numbers, new, glued_to, partner_part,
+                                         mine, theirs, forward_rows, backward_rows))]
+
+
+def near(stack, facets, steps) -> np.ndarray:
+    """Which nodes of each facet lie in the search box of its step: (p, nf) bool."""
+    coordinates = stack.points[stack.facets[facets]]  # (p, nf, dim)
+    lower = stack.near_lower[steps][:, None, :]
+    upper = stack.near_upper[steps][:, None, :]
+    return ((coordinates >= lower) & (coordinates <= upper)).all(axis=2)
+
+
+def mismatch_failure(stack, s, numbers, new, glued_to, partner_part, mine, theirs,
+                     forward, backward) -> StepFailure:
+    """The NonConformingInterfaceError of step `s`, as
+    :func:`~stitchmesh.stitch.find_coincident_nodes` words it, wrapped for
+    :func:`~stitchmesh.composition.compose`."""
+    first, last = stack.node_offset[s], stack.node_offset[s + 1]
+    # the union's boundary nodes at step s, and the added part's
+    on_union = (stack.facet_part < s) & (partner_part >= s)
+    union_nodes = np.unique(stack.facets[on_union])
+    part_nodes = stack.bnodes[stack.bnode_part == s]
+    gaps = []
+    # forward: nodes of the added part without partner, against the union's nodes
+    nodes = sorted_unique(stack.facets[mine[forward]])
+    nodes = nodes[new[nodes]]
+    hits_b = len(nodes)
+    if hits_b:
+        distance, _ = cKDTree(stack.points[union_nodes]).query(stack.points[nodes])
+        gaps.append(float(distance.max()))
+    # backward: nodes of the union without partner in the added part
+    nodes = sorted_unique(stack.facets[mine[backward]])
+    _, unique = np.unique(numbers[nodes], return_index=True)
+    nodes = nodes[unique]
+    nodes = nodes[~np.isin(numbers[nodes], numbers[first:last])]
+    hits_a = len(nodes)
+    if hits_a:
+        distance, _ = cKDTree(stack.points[part_nodes]).query(stack.points[nodes])
+        gaps.append(float(distance.max()))
+    cells_a = sorted_unique(stack.owners[theirs[forward]])
+    cells_b = sorted_unique(stack.owners[theirs[backward]]) - stack.cell_offset[s]
+    unmatched = hits_a + hits_b
+    gap = max(gaps, default=0.0)
+    eps = float(stack.eps[s])
+    if unmatched:
+        what = (f"{unmatched} boundary node(s) lie on the other part's boundary but have "
+                f"no partner within eps={eps:g}; the largest gap to the nearest node of "
+                f"the other part is {gap:g}")
+    else:
+        what = ("boundary facets lie against the other part's with partnered corners "
+                "that make no facet of the other part")
+    error = NonConformingInterfaceError(
+        f"parts {stack.union_label(s)} and {stack.labels_of(s, s)} do not conform: {what}. "
+        "Use the same divisions on shared faces (or a larger eps if the gap is round-off).",
+        unmatched, gap, cells_a, cells_b, eps)
+    touched = tuple(int(i) for i in np.unique(stack.part_of_cells(cells_a)))
+    names = ", ".join(repr(stack.labels[i]) for i in touched) or "the parts before it"
+    return stack.failure(s, f"{stack.subject(s)} {describe_mismatch(names, error)}",
+                        touched, error)
+
+
+def check_inside(stack, numbers, new) -> list:
+    """Boundary nodes of one part without partner in another, deep inside it.
+
+    Each boundary node is tested against the parts whose boxes hold it
+    (shrunk by a tenth of its part's shortest boundary edge), at the step of
+    the later of its first part and that part, by ray parity against that
+    part's boundary and the depth of
+    :func:`~stitchmesh.conformity.check_not_inside`.
+    """
+    k, info = stack.k, stack.info
+    if k == 1:
+        return []
+    # Nodes with a partner lie on another part's boundary: their parts meet there
+    # (a part that covers them is found through its own nodes or its facets).
+    number_count = np.bincount(numbers[stack.bnodes])
+    lonely = np.flatnonzero(number_count[numbers[stack.bnodes]] == 1)
+    shrink = TOUCH_RELATIVE * float(stack.shortest.min())
+    node, owner = geometry.boxes_holding(stack.points[stack.bnodes[lonely]], stack.lower + shrink,
+                                 stack.upper - shrink)
+    if len(node) == 0:
+        return []
+    node = lonely[node]
+    bnode_part = stack.bnode_part
+    x = stack.points[stack.bnodes[node]]
+    delta = TOUCH_RELATIVE * stack.shortest[bnode_part[node]][:, None]
+    kept = ((x > stack.lower[owner] + delta) & (x < stack.upper[owner] - delta)).all(axis=1)
+    kept &= bnode_part[node] != owner
+    node, owner = node[kept], owner[kept]
+    if len(node) == 0:
+        return []
+    # one test per node of the result and part; none where the node is one of its own
+    number = numbers[stack.bnodes[node]]
+    members = np.unique(numbers[stack.bnodes] * k + bnode_part)
+    kept = ~member(number * k + owner, members)
+    pair = np.unique((number * k + owner)[kept])
+    if len(pair) == 0:
+        return []
+    number, owner = pair // k, pair % k
+    first = stack.bnodes[new[stack.bnodes]]  # the first stacked node of each number
+    by_number = np.empty(int(numbers.max()) + 1, dtype=np.intp)
+    by_number[numbers[first]] = first
+    stacked = by_number[number]
+    node_part = np.searchsorted(stack.node_offset, stacked, side="right") - 1
+    failures = []
+    segments = info.facet_segments
+    corners = info.facet_corners
+    for b in np.unique(owner):
+        rows = np.flatnonzero(owner == b)
+        facets = stack.facets[stack.facet_offset[b]:stack.facet_offset[b + 1]]
+        facet_corners = stack.points[facets[:, :corners]]
+        points = stack.points[stacked[rows]]
+        odd = np.flatnonzero(geometry.ray_crossings(points, facet_corners) % 2 == 1)
+        if len(odd) == 0:
+            continue
+        rows = rows[odd]
+        # each tested node's shortest boundary edge in its own part
+        size = np.empty(len(rows))
+        for i, row in enumerate(rows):
+            p = node_part[row]
+            own = stack.facets[stack.facet_offset[p]:stack.facet_offset[p + 1]]
+            ends = own[:, segments]  # (f, s, 2)
+            at = (ends == stacked[row]).any(axis=2)
+            lengths = np.linalg.norm(stack.points[ends[..., 1]] - stack.points[ends[..., 0]],
+                                     axis=-1)
+            size[i] = lengths[at].min()
+        depth, nearest = geometry.distance_to_facets(points[odd], facet_corners)
+        deep = depth > TOUCH_RELATIVE * size
+        for row, d, facet in zip(rows[deep], depth[deep], nearest[deep], strict=True):
+            p = int(node_part[row])
+            failures.append((max(p, int(b)), 2 if p > b else 3, row, float(d),
+                             int(stack.owners[stack.facet_offset[b] + facet])))
+    if not failures:
+        return []
+    s, order = min((f[0], f[1]) for f in failures)
+    chosen = [f for f in failures if (f[0], f[1]) == (s, order)]
+    _, _, row, depth, other_cell = min(chosen, key=lambda f: (f[2]))
+    p = int(node_part[row])
+    own_facets = stack.facets[stack.facet_offset[p]:stack.facet_offset[p + 1]]
+    own_cell = int(stack.owners[stack.facet_offset[p]
+                               + np.flatnonzero((own_facets == stacked[row]).any(axis=1))[0]])
+    union_label, part_label = stack.union_label(s), stack.labels_of(s, s)
+    if order == 2:  # a node of the added part inside the union
+        shown, inner, outer = stacked[row] - stack.node_offset[s], part_label, union_label
+        cells = [other_cell, own_cell]
+    else:
+        shown, inner, outer = number[row], union_label, part_label
+        cells = [own_cell, other_cell]
+    error = OverlappingPartsError(
+        f"parts {union_label} and {part_label} overlap: {len(chosen)} boundary node(s) of "
+        f"{inner} lie inside {outer} (node {shown} at "
+        f"{np.round(stack.points[stacked[row]], 6).tolist()}, {depth:g} deep); place "
+        "the parts so that they only share boundaries", np.array(cells))
+    return [(s, order, overlap_failure(stack, s, error))]
+
+
+def step_warnings(stack, q, glued_to) -> list:
+    """The warnings of every step: ``(step, category, warning)`` in step order.
+
+    A part with ``q`` (k,) = 0 shared nodes is disconnected from those before
+    it; one that shares nodes but has no facet glued to an earlier part's
+    (`glued_to` (F,): each facet's glued partner or -1) is a hinge.
+    """
+    k, facet_part = stack.k, stack.facet_part
+    glued_early = np.zeros(k, dtype=bool)
+    if not stack.frame:
+        later = facet_part[glued_to >= 0]
+        earlier = facet_part[glued_to[glued_to >= 0]]
+        glued_early[later[earlier < later]] = True
+    found = []
+    for step in range(1, k):
+        if q[step] == 0:
+            found.append((step, DisconnectedWarning, DisconnectedWarning(
+                f"{stack.subject(step)} shares no node with the parts before it: the mesh "
+                "is disconnected", (stack.labels[step],), 0, step)))
+        elif not stack.frame and not glued_early[step]:
+            found.append((step, HingeWarning, HingeWarning(
+                f"{stack.subject(step)} shares {q[step]} node(s) but no facet with the "
+                "parts before it: a hinge", (stack.labels[step],), int(q[step]), step)))
+    return found
