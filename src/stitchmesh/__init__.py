@@ -34,6 +34,7 @@ from .shapes import (
     quadrilateral,
     quarter_annulus,
     quarter_ellipse,
+    revolve,
     spacing,
 )
 from .stitch import stitch
@@ -79,6 +80,7 @@ __all__ = [
     "read",
     "renumber",
     "renumber_pattern",
+    "revolve",
     "spacing",
     "stitch",
     "write",

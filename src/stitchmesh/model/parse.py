@@ -51,7 +51,7 @@ class Subarea:
     rename_sets, add_sets, drop_sets
         Changes to the node sets, applied after the transforms in that order.
     section : Subarea or None
-        The 2D section of an ``extrude``.
+        The 2D section of an ``extrude`` or a ``revolve``.
     """
 
     index: int
@@ -302,7 +302,7 @@ def _shape_dim(subarea: Subarea) -> int:
 
 
 def _parse_subarea(table: dict, index: int, path: str, fail, values: Mapping[str, float],
-                   section_of: str | None = None) -> Subarea:
+                   section_of: str | None = None, parent: str = "") -> Subarea:
     if "shape" not in table:
         fail(path, "missing key 'shape'; expected one of " + ", ".join(SHAPES))
     shape = table["shape"]
@@ -313,7 +313,8 @@ def _parse_subarea(table: dict, index: int, path: str, fail, values: Mapping[str
                               f"one of {', '.join(SHAPES)}")
     spec = SHAPES[shape]
     if section_of is not None and spec.dim != 2:
-        fail(f"{path}.shape", f"the section of an extrude must be a 2D shape "
+        article = "an" if parent[:1] in tuple("aeiou") else "a"
+        fail(f"{path}.shape", f"the section of {article} {parent} must be a 2D shape "
                               f"({', '.join(k for k, s in SHAPES.items() if s.dim == 2)}), "
                               f"got {shape!r}")
     allowed = (*SUBAREA_KEYS, *spec.params)
@@ -337,7 +338,7 @@ def _parse_subarea(table: dict, index: int, path: str, fail, values: Mapping[str
             if not isinstance(value, dict):
                 fail(f"{path}.{key}", f"expected a table with a 2D shape, got {show(value)}")
             section = _parse_subarea(value, index, f"{path}.{key}", fail, values,
-                                     section_of=name)
+                                     section_of=name, parent=shape)
             continue
         value = substitute(value, param.kind, values, f"{path}.{key}", fail)
         problem = type_problem(value, param.kind)

@@ -60,6 +60,9 @@ def _param_schema(param: Param) -> dict:
     elif kind == "points":
         schema = _array(coordinates if param.count is None else
                         _array(_NUMBER, 2), param.count, 2)
+    elif kind == "axis":
+        schema = {"anyOf": [{"enum": ["x", "y", "z", "X", "Y", "Z"]},
+                            coordinates if param.count is None else _array(number, param.count)]}
     else:
         schema = {"$ref": "#/$defs/section"}
     return {**schema, "description": param.doc}

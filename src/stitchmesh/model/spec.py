@@ -26,6 +26,7 @@ from ..shapes import (
     quadrilateral,
     quarter_annulus,
     quarter_ellipse,
+    revolve,
 )
 
 __all__ = [
@@ -57,8 +58,8 @@ class Param:
     kind : str
         The TOML type: ``"number"``, ``"integer"``, ``"numbers"`` (an array of
         numbers), ``"integers"``, ``"number|numbers"``, ``"integer|integers"``,
-        ``"points"`` (an array of arrays of numbers), ``"boolean"`` or
-        ``"section"`` (a subarea table).
+        ``"points"`` (an array of arrays of numbers), ``"axis"`` (a letter or an
+        array of numbers), ``"boolean"`` or ``"section"`` (a subarea table).
     count : int or None
         Length of the arrays, if fixed.
     required : bool
@@ -163,6 +164,19 @@ SHAPES: Mapping[str, ShapeSpec] = MappingProxyType({
                         doc="element layers along z"),
         "grading": _p("number", positive=True, doc="ratio of successive layer thicknesses"),
     }, 3, "hexahedra swept along z from a 2D section"),
+    "revolve": ShapeSpec(revolve, {
+        "section": _p("section", required=True,
+                      doc="a 2D subarea table (shape, parameters, transforms, sets), on one "
+                          "side of the axis and off it"),
+        "angle": _p("number", required=True, positive=True,
+                    doc="degrees to turn about the axis, at most 360 (a closed full turn)"),
+        "divisions": _p("integer", required=True, positive=True,
+                        doc="element layers around the axis, each below 180 degrees"),
+        "axis": _p("axis", doc="direction of the axis in the section's plane: 'x', 'y' or "
+                               "[dx, dy]; default 'y' (the section's x becomes the radius)"),
+        "center": _p("numbers", 2, doc="a point [x, y] of the axis; default [0, 0]"),
+        "grading": _p("number", positive=True, doc="ratio of successive layer angles"),
+    }, 3, "hexahedra swept about an axis in the plane of a 2D section"),
     "line": ShapeSpec(line, {
         "start": _p("numbers", required=True, doc="first end point (1 to 3 coordinates)"),
         "end": _p("numbers", required=True, doc="last end point"),

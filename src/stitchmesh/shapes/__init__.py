@@ -7,12 +7,13 @@ Every shape takes the keyword arguments ``order=1`` (linear cells: ``line``,
 order-2 mesh are the nodes of the order-1 mesh with the same parameters, bit for
 bit; the mid nodes come from the shape's own mapping at the parameter midpoints,
 so they lie on its curved boundaries (ellipse, sphere, cylinder).
-:func:`extrude` follows the order of the 2D mesh it is given.
+:func:`extrude` and :func:`revolve` follow the order of the 2D mesh they are given.
 """
 
 from ._grid import spacing
 from .lines import line, polyline
 from .planar import notched_rectangle, quadrilateral, quarter_annulus, quarter_ellipse
+from .revolve import revolve
 from .solid import box, box_with_cylindrical_recess, box_with_spherical_notch, extrude
 
 __all__ = [
@@ -26,5 +27,6 @@ __all__ = [
     "quadrilateral",
     "quarter_annulus",
     "quarter_ellipse",
+    "revolve",
     "spacing",
 ]

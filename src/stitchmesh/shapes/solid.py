@@ -22,6 +22,7 @@ from ._grid import (
     node_parameters,
     with_side_facets,
 )
+from .layers import layered, solid_type_of
 from .planar import notched_rectangle
 
 __all__ = ["box", "box_with_cylindrical_recess", "box_with_spherical_notch", "extrude"]
@@ -303,12 +304,7 @@ def extrude(section: Mesh, height, divisions, *, grading=None, name: str | None 
         If `section` is not a 2D quad mesh, `height` is not positive,
         `divisions` is not a positive integer or `grading` is not a positive ratio.
     """
-    solid_type = _EXTRUDED.get(section.cell_type) if isinstance(section, Mesh) else None
-    if solid_type is None or section.dim != 2:
-        got = (f"a {section.cell_type!r} mesh with dim {section.dim} points"
-               if isinstance(section, Mesh) else type(section).__name__)
-        raise ParameterError(f"expected a 'quad', 'quad8' or 'quad9' mesh with dim 2 "
-                             f"points, got {got}", field="section")
+    solid_type_of(section)
     height = float(check_positive(height, 1, "height")[0])
     if height > MAX_COORDINATE:
         raise ParameterError(field="height", value=height,
@@ -316,41 +312,16 @@ def extrude(section: Mesh, height, divisions, *, grading=None, name: str | None 
     (nz,) = check_divisions(divisions, 1)
     (ratio,) = check_grading(grading, 1)
     order = cell_type_info(section.cell_type).order
-    n2d, m2d = section.n, section.m
-    check_size(m2d * nz, 3, order, "an extrusion", field="divisions")
+    check_size(section.m * nz, 3, order, "an extrusion", field="divisions")
     z = height * node_parameters(nz, ratio, order)
-    levels = len(z)
-    points = np.empty((levels, n2d, 3))
-    points[..., :2] = section.points
-    points[..., 2] = z[:, None]
-    # local node k of the prism: the 2D node at its (xi, eta), on level order * zeta
-    solid = cell_type_info(solid_type)
-    flat = cell_type_info(section.cell_type).reference
-    planar = solid.reference[:, :2]
-    source = np.argmax((planar[:, None, :] == flat[None, :, :]).all(axis=-1), axis=1)
-    level = np.rint(order * solid.reference[:, 2]).astype(np.intp)
-    first_level = order * np.arange(nz)[:, None, None]  # (nz, 1, 1)
-    cells = (section.cells[None, :, source] + (first_level + level) * n2d).reshape(-1, len(level))
-    points = points.reshape(-1, 3)
-    node_sets = {k: (v[None, :] + (n2d * np.arange(levels))[:, None]).ravel()
-                 for k, v in section.node_sets.items()}
-    node_sets["zmin"] = np.arange(n2d)
-    node_sets["zmax"] = np.arange((levels - 1) * n2d, levels * n2d)
-    used = np.zeros(len(points), dtype=bool)
-    used[cells.ravel()] = True
-    if not used.all():  # quad8: the mid levels hold only the corner nodes
-        number = np.cumsum(used) - 1
-        points, cells = points[used], number[cells]
-        node_sets = {k: number[v[used[v]]] for k, v in node_sets.items()}
-    layer_cells = (m2d * np.arange(nz))[:, None]
-    cell_sets = {k: (v[None, :] + layer_cells).ravel() for k, v in section.cell_sets.items()}
+    levels = np.empty((len(z), section.n, 3))
+    levels[..., :2] = section.points
+    levels[..., 2] = z[:, None]
     # Positive by construction: a counter-clockwise quad below its copy shifted up (with
     # mid nodes: the 2D map, positive at the corner and mid-edge nodes, times dz/dzeta > 0).
-    return with_side_facets(Mesh._trusted(points, cells, solid_type, node_sets, cell_sets,
-                                          section.name if name is None else name))
+    return layered(section, levels, level_sets={"zmin": 0, "zmax": -1}, name=name)
 
 
-_EXTRUDED = {"quad": "hexahedron", "quad8": "hexahedron20", "quad9": "hexahedron27"}
 
 
 _RECESS_SETS = {"left": "xmin", "right": "xmax", "bottom": "ymin", "top": "ymax",
