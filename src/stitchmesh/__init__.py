@@ -25,7 +25,9 @@ from .metrics import bandwidth, half_bandwidth, profile
 from .renumber import PatternRenumberResult, RenumberResult, renumber, renumber_pattern
 from .shapes import (
     box,
+    box_with_cylindrical_hole,
     box_with_cylindrical_recess,
+    box_with_spherical_cavity,
     box_with_spherical_notch,
     extrude,
     line,
@@ -34,6 +36,7 @@ from .shapes import (
     quadrilateral,
     quarter_annulus,
     quarter_ellipse,
+    rectangle_with_hole,
     revolve,
     spacing,
 )
@@ -65,7 +68,9 @@ __all__ = [
     "__version__",
     "bandwidth",
     "box",
+    "box_with_cylindrical_hole",
     "box_with_cylindrical_recess",
+    "box_with_spherical_cavity",
     "box_with_spherical_notch",
     "compose",
     "extrude",
@@ -78,6 +83,7 @@ __all__ = [
     "quarter_annulus",
     "quarter_ellipse",
     "read",
+    "rectangle_with_hole",
     "renumber",
     "renumber_pattern",
     "revolve",

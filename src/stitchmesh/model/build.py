@@ -26,10 +26,11 @@ from ..mesh import Mesh
 from ..metrics import mesh_metrics
 from ..stitch import default_eps
 from .parse import Model, Subarea, Transform
+from .patterns import PATTERN_KEYS, pattern_copies
 from .refine import check_refine, refined_params
 from .spec import SHAPES, TRANSFORM_PARAMETERS
 
-__all__ = ["BuildResult", "build_model", "mesh_subarea"]
+__all__ = ["BuildResult", "build_model", "mesh_subarea", "subarea_parts"]
 
 
 def _field_error(model: Model, subarea: Subarea, error: InputError,
@@ -49,19 +50,45 @@ def _field_error(model: Model, subarea: Subarea, error: InputError,
 
 def mesh_subarea(model: Model, subarea: Subarea, refine: int = 1) -> Mesh:
     """The mesh of one subarea: the shape (its divisions times `refine`,
-    :func:`~stitchmesh.model.refine.refined_params`), its transforms, its node sets."""
+    :func:`~stitchmesh.model.refine.refined_params`), its transforms, its node sets;
+    the parts of a composite shape or the copies of a pattern stitched into one."""
+    parts = subarea_parts(model, subarea, refine)
+    if len(parts) == 1:
+        return parts[0]
+    return compose(parts, model.eps, name=subarea.name)[0]
+
+
+def subarea_parts(model: Model, subarea: Subarea, refine: int = 1) -> tuple[Mesh, ...]:
+    """The meshes one subarea adds to the composition, in the order of stitching: its
+    mesh, the elementary parts of a composite shape, or the copies of its pattern
+    (:mod:`.patterns`), each placed and with its node sets."""
     spec = SHAPES[subarea.shape]
     kwargs = refined_params(spec, subarea.params, refine)
+    sections = [None]
     if subarea.section is not None:
-        kwargs["section"] = mesh_subarea(model, subarea.section, refine)
-    try:
-        mesh = spec.function(**kwargs, name=subarea.name)
-    except InputError as error:
-        raise _field_error(model, subarea, error, {k: k for k in spec.params},
-                           subarea.path) from None
+        sections = subarea_parts(model, subarea.section, refine)
+    meshes = []
+    for section in sections:
+        if section is not None:
+            kwargs["section"] = section
+        name = subarea.name if len(sections) == 1 else section.name
+        try:
+            made = spec.function(**kwargs, name=name)
+        except InputError as error:
+            raise _field_error(model, subarea, error, {k: k for k in spec.params},
+                               subarea.path) from None
+        meshes.extend(made if spec.composite else (made,))
     for j, transform in enumerate(subarea.transforms, start=1):
-        mesh = _transformed(model, subarea, mesh, transform, f"{subarea.path}.transforms[{j}]")
-    return _with_node_sets(model, subarea, mesh)
+        meshes = [_transformed(model, subarea, mesh, transform,
+                               f"{subarea.path}.transforms[{j}]") for mesh in meshes]
+    meshes = _with_node_sets(model, subarea, meshes)
+    if subarea.pattern is None:
+        return tuple(meshes)
+    try:
+        return tuple(pattern_copies(meshes, subarea.pattern, subarea.name))
+    except InputError as error:
+        raise _field_error(model, subarea, error, {k: k for k in PATTERN_KEYS},
+                           f"{subarea.path}.pattern") from None
 
 
 def _transformed(model: Model, subarea: Subarea, mesh: Mesh, transform: Transform,
@@ -84,68 +111,86 @@ def _transformed(model: Model, subarea: Subarea, mesh: Mesh, transform: Transfor
                            where) from None
 
 
-def _with_node_sets(model: Model, subarea: Subarea, mesh: Mesh) -> Mesh:
+def _with_node_sets(model: Model, subarea: Subarea, meshes: list[Mesh]) -> list[Mesh]:
+    """The subarea's rename_sets, add_sets and drop_sets applied to each of its meshes
+    (one, or a composite's parts: a set must be in one of them at least)."""
     if not (subarea.rename_sets or subarea.add_sets or subarea.drop_sets):
-        return mesh
-    sets = dict(mesh.node_sets)
+        return meshes
+    all_sets = [dict(mesh.node_sets) for mesh in meshes]
 
     def missing(where, name):
-        have = ", ".join(sorted(sets)) or "none"
+        have = ", ".join(sorted(set().union(*all_sets))) or "none"
         return model.error(where, f"no node set {name!r} in subarea {subarea.name!r} "
                                   f"(it has: {have})")
 
-    renamed: dict[str, np.ndarray] = {}
     for old in subarea.rename_sets:
-        if old not in sets:
+        if not any(old in sets for sets in all_sets):
             raise missing(f"{subarea.path}.rename_sets.{old}", old)
-    for name, members in sets.items():
-        target = subarea.rename_sets.get(name, name)
-        renamed[target] = (np.union1d(renamed[target], members) if target in renamed
-                           else members)
-    sets = renamed
+    for k, sets in enumerate(all_sets):
+        renamed: dict[str, np.ndarray] = {}
+        for name, members in sets.items():
+            target = subarea.rename_sets.get(name, name)
+            renamed[target] = (np.union1d(renamed[target], members) if target in renamed
+                               else members)
+        all_sets[k] = renamed
     for set_name, definition in subarea.add_sets.items():
         where = f"{subarea.path}.add_sets.{set_name}"
-        if set_name in sets:
+        if any(set_name in sets for sets in all_sets):
             raise model.error(where, f"subarea {subarea.name!r} already has a node set "
                                      f"{set_name!r}; choose another name or rename it first")
         (kind, value), = definition.items()
         if kind == "union":
             for member in value:
-                if member not in sets:
+                if not any(member in sets for sets in all_sets):
                     raise missing(f"{where}.union", member)
-            sets[set_name] = np.unique(np.concatenate([sets[m] for m in value]))
-        else:
-            lower, upper = (np.asarray(v, dtype=float) for v in value)
-            if lower.shape != (mesh.dim,) or upper.shape != (mesh.dim,):
-                raise model.error(f"{where}.box", f"expected two corners of {mesh.dim} "
-                                                  f"coordinates, got {value!r}")
+            for sets in all_sets:
+                found = [sets[m] for m in value if m in sets]
+                if found:
+                    sets[set_name] = np.unique(np.concatenate(found))
+            continue
+        dim = meshes[0].dim
+        lower, upper = (np.asarray(v, dtype=float) for v in value)
+        if lower.shape != (dim,) or upper.shape != (dim,):
+            raise model.error(f"{where}.box", f"expected two corners of {dim} "
+                                              f"coordinates, got {value!r}")
+        for mesh, sets in zip(meshes, all_sets, strict=True):
             tolerance = default_eps(mesh, mesh)
             inside = ((mesh.points >= lower - tolerance) &
                       (mesh.points <= upper + tolerance)).all(axis=1)
-            if not inside.any():
-                low, high = mesh.bounding_box
-                raise model.error(f"{where}.box", f"selects no node of subarea "
-                                                  f"{subarea.name!r} (its bounding box is "
-                                                  f"{low.tolist()} to {high.tolist()})")
-            sets[set_name] = np.flatnonzero(inside)
+            if inside.any():
+                sets[set_name] = np.flatnonzero(inside)
+        if not any(set_name in sets for sets in all_sets):
+            low = np.min([m.bounding_box[0] for m in meshes], axis=0)
+            high = np.max([m.bounding_box[1] for m in meshes], axis=0)
+            raise model.error(f"{where}.box", f"selects no node of subarea "
+                                              f"{subarea.name!r} (its bounding box is "
+                                              f"{low.tolist()} to {high.tolist()})")
+    named = [set(sets) for sets in all_sets]
     for name in subarea.drop_sets:
-        if name not in sets:
+        if not any(name in sets for sets in all_sets):
             raise missing(f"{subarea.path}.drop_sets", name)
-        del sets[name]
-    return mesh.with_sets(sets, facet_sets=_renamed_facet_sets(subarea, mesh), replace=True)
+        for sets in all_sets:
+            sets.pop(name, None)
+    return [mesh.with_sets(sets, facet_sets=_renamed_facet_sets(subarea, mesh, names),
+                           replace=True)
+            for mesh, sets, names in zip(meshes, all_sets, named, strict=True)]
 
 
-def _renamed_facet_sets(subarea: Subarea, mesh: Mesh) -> dict[str, np.ndarray]:
-    """The facet sets after the subarea's rename_sets, add_sets (unions of facet sets;
-    a box selects nodes only) and drop_sets."""
+def _renamed_facet_sets(subarea: Subarea, mesh: Mesh, named) -> dict[str, np.ndarray]:
+    """The facet sets after the subarea's rename_sets, add_sets (unions of facet sets,
+    of the members in `named`, the mesh's node sets before the drops; a box selects
+    nodes only) and drop_sets."""
     facets: dict[str, np.ndarray] = {}
     for name, rows in mesh.facet_sets.items():
         target = subarea.rename_sets.get(name, name)
         facets[target] = np.concatenate([facets[target], rows]) if target in facets else rows
     for set_name, definition in subarea.add_sets.items():
         (kind, value), = definition.items()
-        if kind == "union" and all(member in facets for member in value):
-            facets[set_name] = np.concatenate([facets[member] for member in value])
+        if kind != "union":
+            continue
+        present = [m for m in value if m in named]
+        if present and all(member in facets for member in present):
+            facets[set_name] = np.concatenate([facets[member] for member in present])
     for name in subarea.drop_sets:
         facets.pop(name, None)
     return facets
@@ -261,13 +306,15 @@ def build_model(model: Model, *, renumber: bool | None = None, refine: int | Non
     do_renumber = model.renumber if renumber is None else bool(renumber)
     factor = check_refine(model.refine if refine is None else refine)
     messages: list[str] = []
-    parts = []
+    parts, owners = [], []
     with progress("meshing", len(model.subareas)) as bar:
         for subarea in model.subareas:
-            parts.append(mesh_subarea(model, subarea, factor))
+            made = subarea_parts(model, subarea, factor)
+            parts.extend(made)
+            owners.extend([subarea] * len(made))
             bar.update(1)
     with progress("stitching", len(parts)) as bar:
-        composed, report = _compose(model, parts, bar, messages)
+        composed, report = _compose(model, parts, owners, bar, messages)
     conformity = check_conformity(composed, model.eps)
     if not conformity.ok:
         messages.append(f"the stitched mesh is {conformity.summary()}")
@@ -290,9 +337,12 @@ def build_model(model: Model, *, renumber: bool | None = None, refine: int | Non
                        MappingProxyType(before), MappingProxyType(after), tuple(messages))
 
 
-def _compose(model: Model, parts: list[Mesh], bar, messages: list[str]):
-    """:func:`~stitchmesh.composition.compose`, its errors and warnings naming the subareas."""
-    subareas = model.subareas
+def _compose(model: Model, parts: list[Mesh], owners: list[Subarea], bar,
+             messages: list[str]):
+    """:func:`~stitchmesh.composition.compose`, its errors and warnings naming the model's
+    subareas (`owners[k]` is the subarea of part k; a part of a composite or a pattern copy is
+    named by its own name)."""
+    subareas = owners
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", DisconnectedWarning)
@@ -300,10 +350,10 @@ def _compose(model: Model, parts: list[Mesh], bar, messages: list[str]):
             composed, report = compose(parts, model.eps, name=model.name, progress=bar)
     except CompositionError as error:
         subarea = subareas[error.step]
-        subject = f"{subarea.path} ({subarea.name!r})"
+        subject = f"{subarea.path} ({parts[error.step].name!r})"
         cause = error.cause
         if isinstance(cause, NonConformingInterfaceError):
-            touched = ", ".join(f"{subareas[i].path} ({subareas[i].name!r})"
+            touched = ", ".join(f"{subareas[i].path} ({parts[i].name!r})"
                                 for i in error.touched) or "the subareas before it"
             detail = describe_mismatch(touched, cause)
             raise model.error(subarea.path, subject=subject, detail=detail) from None
@@ -313,11 +363,11 @@ def _compose(model: Model, parts: list[Mesh], bar, messages: list[str]):
     for warning in caught:
         if issubclass(warning.category, DisconnectedWarning):
             step = warning.message.step
-            messages.append(f"{subareas[step].path} ({subareas[step].name!r}) shares no node "
+            messages.append(f"{subareas[step].path} ({parts[step].name!r}) shares no node "
                             "with the subareas before it: the mesh is disconnected")
         elif issubclass(warning.category, HingeWarning):
             step = warning.message.step
-            messages.append(f"{subareas[step].path} ({subareas[step].name!r}) touches the "
+            messages.append(f"{subareas[step].path} ({parts[step].name!r}) touches the "
                             "subareas before it only at nodes, sharing no side: a hinge")
         else:
             warnings.warn(warning.message, warning.category, stacklevel=3)

@@ -15,6 +15,7 @@ from ..errors import ModelError
 from ..paths import UnsafePathError, resolve_inside
 from .locate import Locator
 from .parameters import read_parameters, substitute, substitute_problem
+from .patterns import Pattern, parse_pattern
 from .spec import MODEL_OPTIONS, RESERVED_TABLES, SHAPES, SUBAREA_KEYS, TRANSFORMS, renumber_methods
 from .values import describe, show, suggest, type_problem
 
@@ -52,6 +53,8 @@ class Subarea:
         Changes to the node sets, applied after the transforms in that order.
     section : Subarea or None
         The 2D section of an ``extrude`` or a ``revolve``.
+    pattern : Pattern or None
+        Copies of the placed subarea (:mod:`.patterns`).
     """
 
     index: int
@@ -64,6 +67,7 @@ class Subarea:
     add_sets: Mapping[str, Mapping[str, object]] = field(default_factory=dict)
     drop_sets: tuple[str, ...] = ()
     section: Subarea | None = None
+    pattern: Pattern | None = None
 
 
 @dataclass(frozen=True)
@@ -362,9 +366,15 @@ def _parse_subarea(table: dict, index: int, path: str, fail, values: Mapping[str
     drop = table.get("drop_sets", [])
     if not isinstance(drop, list) or not all(isinstance(d, str) for d in drop):
         fail(f"{path}.drop_sets", f"expected an array of set names, got {show(drop)}")
+    pattern = None
+    if "pattern" in table:
+        if section_of is not None:
+            fail(f"{path}.pattern", "a section takes no pattern; put it on the subarea "
+                                    "that extrudes or revolves the section")
+        pattern = parse_pattern(table["pattern"], f"{path}.pattern", fail, values)
     return Subarea(index, path, shape, name, MappingProxyType(params), transforms,
                    MappingProxyType(dict(rename)), MappingProxyType(dict(add)), tuple(drop),
-                   section)
+                   section, pattern)
 
 
 def _parse_transforms(raw, path: str, fail, values: Mapping[str, float]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from ..expressions import CONSTANTS, FUNCTIONS, MAX_LENGTH, NAME
+from .patterns import pattern_schema
 from .spec import MODEL_OPTIONS, RESERVED_TABLES, SHAPES, Param, ShapeSpec, renumber_methods
 
 __all__ = ["json_schema"]
@@ -81,11 +82,18 @@ def _subarea_schema(name: str, spec: ShapeSpec) -> dict:
                      "description": "new node sets"},
         "drop_sets": {"type": "array", "items": {"type": "string"},
                       "description": "node sets to remove"},
+        "pattern": {"$ref": "#/$defs/pattern"},
     }
     properties.update({key: _param_schema(param) for key, param in spec.params.items()})
     required = ["shape", *(k for k, p in spec.params.items() if p.required)]
     return {"type": "object", "title": name, "properties": properties, "required": required,
             "additionalProperties": False}
+
+
+def _section_schema(name: str, spec: ShapeSpec) -> dict:
+    schema = _subarea_schema(name, spec)
+    del schema["properties"]["pattern"]  # a section is extruded once
+    return schema
 
 
 def json_schema() -> dict:
@@ -159,7 +167,9 @@ def json_schema() -> dict:
             "transforms": {"type": "array", "items": {"oneOf": transform_schemas},
                            "description": "applied in order"},
             "selector": selector,
-            "section": {"oneOf": [_subarea_schema(k, s)
+            "pattern": pattern_schema(_NUMBER, _numeric({"type": "integer", "minimum": 1}),
+                                      vector, axis),
+            "section": {"oneOf": [_section_schema(k, s)
                                   for k, s in SHAPES.items() if s.dim == 2]},
         },
     }

@@ -28,6 +28,7 @@ from ..shapes import (
     quarter_ellipse,
     revolve,
 )
+from ..shapes.composite import PARTS as COMPOSITE_PARTS
 
 __all__ = [
     "ELEMENT_ORDER_PARAMS",
@@ -84,6 +85,9 @@ class ShapeSpec:
     params: Mapping[str, Param]
     dim: int
     doc: str
+    composite: bool = False
+    """Whether `function` returns the shape's elementary parts (a tuple of meshes),
+    each stitched as a step of its own, so that the report shows them."""
 
 
 def _p(kind, count=None, required=False, positive=False, doc=""):
@@ -189,6 +193,36 @@ SHAPES: Mapping[str, ShapeSpec] = MappingProxyType({
                         doc="bars per segment (one number for all)"),
         "grading": _p("number|numbers", positive=True, doc="per segment, or one for all"),
     }, 1, "a chain of straight bars"),
+    # -- composite shapes: elementary subareas around a hole, one report row each
+    "rectangle_with_hole": ShapeSpec(COMPOSITE_PARTS["rectangle_with_hole"], {
+        "size": _p("number|numbers", 2, True, True, doc=_SIZE),
+        "hole_radii": _p("number|numbers", 2, True, True,
+                         doc="semi-axes (a, b) of the hole at the centre (one number: a "
+                             "circle)"),
+        "divisions": _p("integers", 3, True, True,
+                        doc="(nx, ny, nr): along the bottom/top and left/right sides (even), "
+                            "radially"),
+        "origin": _p("numbers", 2, doc=_ORIGIN),
+        "grading": _p("number", positive=True, doc=_RADIAL_GRADING),
+    }, 2, "a rectangle with an elliptic hole: four corner-notched rectangles", True),
+    "box_with_cylindrical_hole": ShapeSpec(COMPOSITE_PARTS["box_with_cylindrical_hole"], {
+        "size": _p("number|numbers", 3, True, True, doc=_SIZE),
+        "hole_radius": _p("number", required=True, positive=True,
+                          doc="radius of the hole along z through the centre"),
+        "divisions": _p("integers", 4, True, True,
+                        doc="(nx, ny, nz, nr): along x and y (even), z, radially"),
+        "origin": _p("numbers", 3, doc=_ORIGIN),
+        "grading": _p("number", positive=True, doc=_RADIAL_GRADING),
+    }, 3, "a plate with a cylindrical hole through it: four recessed boxes", True),
+    "box_with_spherical_cavity": ShapeSpec(COMPOSITE_PARTS["box_with_spherical_cavity"], {
+        "size": _p("number|numbers", 3, True, True, doc=_SIZE),
+        "cavity_radius": _p("number", required=True, positive=True,
+                            doc="radius of the spherical cavity at the centre"),
+        "divisions": _p("integers", 2, True, True,
+                        doc="(n, nr): along each edge of the box (even), radially"),
+        "origin": _p("numbers", 3, doc=_ORIGIN),
+        "grading": _p("number", positive=True, doc=_RADIAL_GRADING),
+    }, 3, "a box with a spherical cavity: eight spherically notched boxes", True),
 })
 """Every shape a model file may name, by its ``shape`` value."""
 
@@ -204,13 +238,14 @@ ELEMENT_ORDER_PARAMS: Mapping[str, Param] = MappingProxyType({
 def _with_element_order(spec: ShapeSpec) -> ShapeSpec:
     accepted = inspect.signature(spec.function).parameters
     extra = {k: v for k, v in ELEMENT_ORDER_PARAMS.items() if k in accepted}
-    return ShapeSpec(spec.function, {**spec.params, **extra}, spec.dim, spec.doc) if extra \
-        else spec
+    return ShapeSpec(spec.function, {**spec.params, **extra}, spec.dim, spec.doc,
+                     spec.composite) if extra else spec
 
 
 SHAPES = MappingProxyType({k: _with_element_order(v) for k, v in SHAPES.items()})
 
-SUBAREA_KEYS = ("shape", "name", "transforms", "rename_sets", "add_sets", "drop_sets")
+SUBAREA_KEYS = ("shape", "name", "transforms", "rename_sets", "add_sets", "drop_sets",
+                "pattern")
 """Keys every subarea table may have besides its shape's parameters."""
 
 TRANSFORMS: Mapping[str, tuple[str, ...]] = MappingProxyType({

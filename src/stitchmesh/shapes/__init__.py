@@ -11,6 +11,7 @@ so they lie on its curved boundaries (ellipse, sphere, cylinder).
 """
 
 from ._grid import spacing
+from .composite import box_with_cylindrical_hole, box_with_spherical_cavity, rectangle_with_hole
 from .lines import line, polyline
 from .planar import notched_rectangle, quadrilateral, quarter_annulus, quarter_ellipse
 from .revolve import revolve
@@ -18,7 +19,9 @@ from .solid import box, box_with_cylindrical_recess, box_with_spherical_notch, e
 
 __all__ = [
     "box",
+    "box_with_cylindrical_hole",
     "box_with_cylindrical_recess",
+    "box_with_spherical_cavity",
     "box_with_spherical_notch",
     "extrude",
     "line",
@@ -27,6 +30,7 @@ __all__ = [
     "quadrilateral",
     "quarter_annulus",
     "quarter_ellipse",
+    "rectangle_with_hole",
     "revolve",
     "spacing",
 ]

@@ -1,0 +1,207 @@
+"""Patterns in model files: linear and polar copies of a subarea, stitched in order."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from cli_promise import run_main
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import stitchmesh as sm
+from stitchmesh.errors import ModelError
+from stitchmesh.model import build_model, json_schema, parse_model
+from stitchmesh.model.patterns import Pattern, pattern_copies
+
+ROW = """\
+[parameters]
+w = 1.0
+
+[[subarea]]
+shape = "quadrilateral"
+name = "tile"
+vertices = [[0, 0], ["w", 0], ["w", 1], [0, 1]]
+divisions = [2, 2]
+pattern = { kind = "linear", count = 3, step = ["w", 0] }
+"""
+
+HUB = """\
+[[subarea]]
+shape = "quadrilateral"
+name = "hub"
+vertices = [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]]
+divisions = [2, 2]
+
+[[subarea]]
+shape = "quadrilateral"
+name = "arm"
+vertices = [[1.0, -1.0], [3.0, -1.0], [3.0, 1.0], [1.0, 1.0]]
+divisions = [4, 2]
+rename_sets = { right = "end" }
+pattern = { kind = "polar", count = 4, angle = 90.0, center = [0.0, 0.0], numbered_sets = ["end"] }
+"""
+
+
+def sorted_rows(points):
+    return points[np.lexsort(np.round(points, 9).T[::-1])]
+
+
+def test_linear_pattern_is_the_long_strip_with_copies_named_and_counted():
+    result = build_model(parse_model(ROW))
+    steps = result.report.steps
+    assert [s.subarea for s in steps] == ["tile_1", "tile_2", "tile_3"]
+    # Theorem 1 step by step: each copy shares its left side (3 nodes) with the one before
+    assert [(s.elements, s.nodes, s.stitched) for s in steps] == [(4, 9, 0), (4, 9, 3),
+                                                                  (4, 9, 3)]
+    strip = sm.quadrilateral([[0, 0], [3, 0], [3, 1], [0, 1]], (6, 2))
+    assert (result.mesh.n, result.mesh.m) == (strip.n, strip.m)
+    np.testing.assert_allclose(sorted_rows(result.composed.points), sorted_rows(strip.points),
+                               atol=1e-12)
+    cells = result.composed.cell_sets
+    assert len(cells["tile"]) == 12 and all(len(cells[f"tile_{k}"]) == 4 for k in (1, 2, 3))
+    sets = result.composed.node_sets
+    assert len(sets["bottom"]) == 7  # joined over the copies
+    assert len(sets["bottom_2"]) == 3 and sets["bottom_2"].tolist() != sets["bottom_1"].tolist()
+    assert result.conformity.ok and not result.warnings
+
+
+def test_polar_pattern_turns_the_copies_about_the_centre():
+    result = build_model(parse_model(HUB))
+    names = [s.subarea for s in result.report.steps]
+    assert names == ["hub", "arm_1", "arm_2", "arm_3", "arm_4"]
+    mesh = result.composed
+    assert mesh.m == 4 + 4 * 8
+    # each arm shares its side with the hub (3 nodes; the corners it shares with the arms
+    # before it are the hub's)
+    assert [s.stitched for s in result.report.steps] == [0, 3, 3, 3, 3]
+    assert mesh.n == 9 + 4 * (15 - 3)
+    ends = {k: mesh.points[mesh.node_sets[f"end_{k}"]] for k in range(1, 5)}
+    np.testing.assert_allclose(ends[1][:, 0], 3.0)
+    np.testing.assert_allclose(ends[2][:, 1], 3.0, atol=1e-12)
+    np.testing.assert_allclose(ends[3][:, 0], -3.0, atol=1e-12)
+    np.testing.assert_allclose(ends[4][:, 1], -3.0, atol=1e-12)
+    assert len(mesh.node_sets["end"]) == 12
+    assert "left_1" not in mesh.node_sets  # only the sets asked for are numbered
+    assert result.conformity.ok and not result.warnings
+
+
+def test_polar_pattern_in_3d_about_an_axis():
+    text = """\
+[[subarea]]
+shape = "box"
+name = "sector"
+origin = [0.0, 1.0, -0.5]
+size = [1.0, 1.0, 1.0]
+divisions = [2, 2, 2]
+pattern = { kind = "polar", count = 3, angle = 90.0, axis = "x", center = [0.0, 0.0, 0.0] }
+"""
+    result = build_model(parse_model(text))
+    boxes = [sm.box(origin=(0, 1, -0.5), size=1, divisions=(2, 2, 2)).rotated(a, axis="x")
+             for a in (0, 90, 180)]
+    np.testing.assert_allclose(result.composed.points,
+                               sm.compose(boxes)[0].points, atol=1e-12)
+    assert result.warnings  # the copies are apart: reported, not refused
+
+
+def test_pattern_of_a_composite_shape_names_copy_and_part():
+    text = """\
+[[subarea]]
+shape = "rectangle_with_hole"
+name = "cell"
+size = [2.0, 2.0]
+hole_radii = 0.5
+divisions = [4, 4, 2]
+pattern = { kind = "linear", count = 2, step = [2.0, 0.0], numbered_sets = ["hole"] }
+"""
+    result = build_model(parse_model(text))
+    assert [s.subarea for s in result.report.steps] == [
+        f"cell_{k}_{q}" for k in (1, 2) for q in ("ll", "lr", "ur", "ul")]
+    mesh = result.composed
+    assert len(mesh.node_sets["hole_1"]) == len(mesh.node_sets["hole_2"]) == 16
+    assert len(mesh.cell_sets["cell_2"]) == len(mesh.cell_sets["cell"]) // 2
+    assert result.conformity.ok and not result.warnings
+
+
+def test_pattern_copies_refuse_a_step_of_the_wrong_dimension():
+    tile = sm.quadrilateral([[0, 0], [1, 0], [1, 1], [0, 1]], (1, 1), name="t")
+    with pytest.raises(sm.ParameterError) as caught:
+        pattern_copies([tile], Pattern("linear", 2, step=(1.0, 0.0, 0.0)), "t")
+    assert caught.value.field == "step"
+    copies = pattern_copies([tile], Pattern("linear", 2, step=(1.0, 0.0)), "t")
+    assert [c.name for c in copies] == ["t_1", "t_2"]
+    assert tile.name == "t" and tile.points[:, 0].max() == 1.0  # the input is unchanged
+
+
+@given(count=st.integers(1, 6), gap=st.sampled_from([0.0, 0.5]), nx=st.integers(1, 3),
+       ny=st.integers(1, 3))
+@settings(max_examples=20)
+def test_linear_pattern_counts_follow_theorem_1(count, gap, nx, ny):
+    text = ROW.replace("count = 3", f"count = {count}").replace(
+        'step = ["w", 0]', f'step = ["w + {gap}", 0]').replace(
+        "divisions = [2, 2]", f"divisions = [{nx}, {ny}]")
+    result = build_model(parse_model(text))
+    shared = ny + 1 if gap == 0.0 else 0
+    tile = (nx + 1) * (ny + 1)
+    assert result.mesh.m == count * nx * ny
+    assert result.mesh.n == count * tile - (count - 1) * shared
+    assert [s.stitched for s in result.report.steps] == [0] + [shared] * (count - 1)
+    assert bool(result.warnings) == (gap > 0 and count > 1)
+    assert result.conformity.ok
+
+
+BAD = [
+    ('step = ["w", 0]', 'step = ["w", 0, 0]',
+     "subarea[1].pattern.step: expected 2 coordinates for a 2D subarea"),
+    ('kind = "linear"', 'kind = "linaer"', "subarea[1].pattern.kind: expected kind"),
+    ('count = 3', 'count = 0', "subarea[1].pattern.count: expected a positive integer"),
+    ('count = 3', 'count = "w / 2"', "subarea[1].pattern.count: expected an integer"),
+    ('step = ["w", 0]', 'stp = ["w", 0]', "subarea[1].pattern.stp: unknown key"),
+    ('step = ["w", 0]', 'angle = 30', "subarea[1].pattern.angle: unknown key"),
+    ('step = ["w", 0]', 'step = ["ww", 0]', "subarea[1].pattern.step: unknown name 'ww'"),
+    ('count = 3', 'count = 3, numbered_sets = ["hole"]',
+     "subarea[1].pattern.numbered_sets: no node set 'hole'"),
+    ('count = 3', 'count = 9223372036854775807', "subarea[1].pattern.count: "),
+    ('pattern = { kind = "linear", count = 3, step = ["w", 0] }', 'pattern = 3',
+     "subarea[1].pattern: expected a table"),
+]
+
+
+@pytest.mark.parametrize("old, new, message", BAD)
+def test_bad_patterns_exit_2_with_one_line_naming_the_field(tmp_path, old, new, message):
+    model = tmp_path / "bad.toml"
+    model.write_text(ROW.replace(old, new))
+    status, _, err = run_main("build", model, "-o", tmp_path / "out.vtu")
+    assert status == 2, err
+    assert len(err.strip().splitlines()) == 1
+    assert message in err
+    assert not (tmp_path / "out.vtu").exists()
+
+
+def test_polar_axis_in_2d_and_a_pattern_in_a_section_are_refused():
+    with pytest.raises(ModelError, match=r"subarea\[2\].pattern.axis: a 2D subarea turns"):
+        build_model(parse_model(HUB.replace("center = [0.0, 0.0]", 'axis = "x"')))
+    text = """\
+[[subarea]]
+shape = "extrude"
+height = 1.0
+divisions = 1
+
+[subarea.section]
+shape = "quadrilateral"
+vertices = [[0, 0], [1, 0], [1, 1], [0, 1]]
+divisions = [1, 1]
+pattern = { kind = "linear", count = 2, step = [1, 0] }
+"""
+    with pytest.raises(ModelError, match=r"subarea\[1\].section.pattern: a section takes no"):
+        parse_model(text)
+
+
+def test_schema_knows_patterns():
+    import tomllib
+
+    jsonschema = pytest.importorskip("jsonschema")
+    validator = jsonschema.Draft202012Validator(json_schema())
+    for text in (ROW, HUB):
+        assert list(validator.iter_errors(tomllib.loads(text))) == []
+    bad = tomllib.loads(ROW.replace('step = ["w", 0]', 'angle = 3'))
+    assert not validator.is_valid(bad)
