@@ -21,6 +21,9 @@ order with :func:`stitchmesh.compose`:
 * ``sparsity.png``: the sparsity pattern of the 3D composition before and after
   renumbering;
 * ``node_sets.png``: the named node sets of a rectangle with a middle notch;
+* ``composite_plate.png``: ``rectangle_with_hole``, one call, and its four parts
+  (corner-notched rectangles) coloured; ``pattern_hub.png``: a polar ``pattern`` of four
+  arms about a hub, each copy a subarea of its own;
 * ``quadratic_notch.png``: a rectangle with an elliptic notch made of 8-node
   serendipity quads (``order=2, serendipity=True``), every node numbered, the
   mid nodes (small dots) on the true ellipse, drawn dashed.
@@ -41,6 +44,7 @@ from stitchmesh import (
     notched_rectangle,
     quarter_annulus,
     quarter_ellipse,
+    rectangle_with_hole,
 )
 from stitchmesh.plot import (
     plot_mesh,
@@ -120,6 +124,38 @@ def quadratic_notch():
     return ax
 
 
+def composite_plate() -> Mesh:
+    """``rectangle_with_hole``: a 4 x 3 plate with an elliptic hole, its four parts coloured."""
+    return rectangle_with_hole((4.0, 3.0), (1.1, 0.7), (8, 6, 4), grading=1.2,
+                               name="rectangle_with_hole")
+
+
+HUB_MODEL = """\
+[[subarea]]
+shape = "quadrilateral"
+name = "hub"
+vertices = [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]]
+divisions = [4, 4]
+
+[[subarea]]
+shape = "rectangle_with_hole"
+name = "arm"
+origin = [1.0, -1.0]
+size = [2.0, 2.0]
+hole_radii = 0.5
+divisions = [4, 4, 2]
+pattern = { kind = "polar", count = 4, angle = 90.0 }
+"""
+
+
+def pattern_hub() -> Mesh:
+    """A hub and a polar pattern of four arms, each a ``rectangle_with_hole``."""
+    from stitchmesh.model import build_model, parse_model
+
+    return build_model(parse_model(HUB_MODEL, default_name="polar pattern"),
+                       renumber=False).composed
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=IMAGES, help="directory of the pictures")
@@ -139,6 +175,8 @@ def main(argv=None) -> int:
                                       labels=("stitched", "renumbered")),
         "node_sets.png": plot_node_sets(notched_rectangle((3.0, 2.0), (1.0, 0.8), (6, 4, 4))),
         "quadratic_notch.png": quadratic_notch(),
+        "composite_plate.png": plot_mesh(composite_plate(), numbers=False),
+        "pattern_hub.png": plot_mesh(pattern_hub(), numbers=False),
     }
     for name, picture in pictures.items():
         path = save_figure(picture, args.out / name, colors=256)
