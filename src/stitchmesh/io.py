@@ -123,8 +123,8 @@ from .errors import (
 from .files import atomic_output
 from .mesh import Mesh
 
-__all__ = ["EXTENSIONS", "FORMATS", "FormatWarning", "from_meshio", "read", "to_meshio",
-           "write"]
+__all__ = ["EXTENSIONS", "FORMATS", "FormatWarning", "from_meshio", "gmsh_entities_section",
+           "gmsh_model", "read", "to_meshio", "write", "write_gmsh_model"]
 
 
 class FormatWarning(UserWarning):
@@ -309,6 +309,42 @@ def write(mesh: Mesh, path, file_format: str | None = None, **options) -> None:
         if name == "gmsh":
             output.final = output.new_temp()
             _replace_entities(output.temp, output.final, _entities_section(entities, binary))
+
+
+def gmsh_model(mesh: Mesh, path) -> tuple:
+    """What :func:`write` writes to a Gmsh 4.1 file, before it is written.
+
+    Returns
+    -------
+    out : meshio.Mesh
+        Points (n, 3); one cell block per entity (the main cells first, in the
+        mesh's order, then facet-set and node-set elements), with per-block
+        ``cell_data`` ``gmsh:physical`` and ``gmsh:geometrical`` (the entity
+        tag), ``point_data["gmsh:dim_tags"]`` (n, 2) the entity of each node,
+        and ``field_data`` the physical names.
+    entities : list of (dim, tag, low, high, physicals)
+        Every entity with its bounding box corners (3,) float and its physical
+        tags, for :func:`gmsh_entities_section`.
+    """
+    check_set_names(mesh)
+    return _to_gmsh(mesh, Path(os.fspath(path)), version="gmsh")
+
+
+def gmsh_entities_section(entities, binary: bool = True) -> bytes:
+    """The ``$Entities`` section of `entities` (as :func:`gmsh_model` returns them)."""
+    return _entities_section(entities, binary)
+
+
+def write_gmsh_model(out, path, sections: bytes, binary: bool = True) -> None:
+    """Write the meshio mesh `out` as Gmsh 4.1 with `sections` in place of meshio's
+    ``$Entities`` section (e.g. ``$Entities`` and ``$PartitionedEntities``), atomically."""
+    import meshio
+
+    with atomic_output(Path(os.fspath(path))) as output:
+        with quiet_meshio():
+            meshio.write(output.temp, out, file_format="gmsh", binary=binary)
+        output.final = output.new_temp()
+        _replace_entities(output.temp, output.final, sections)
 
 
 def facet_bitmasks(mesh: Mesh) -> dict[str, np.ndarray]:

@@ -1,0 +1,120 @@
+"""``stitchmesh partition``: split a mesh into K parts for a distributed solver.
+
+MESH|MODEL is a mesh file (any format :func:`stitchmesh.io.read` knows) or a
+``.toml`` model file, built as ``stitchmesh build`` does. The cells are split
+by METIS (pymetis: ``pip install 'stitchmesh[partition]'``) on the dual graph,
+each part's nodes are renumbered by the frontal method with its interface
+nodes last, and OUT is written: ``.msh`` (Gmsh 4.1 with partitioned entities),
+``.vtu`` or ``.xdmf`` (with the cell array ``partition``). The report gives the
+edge cut, the imbalance and, per part, the cells, nodes (interior and
+interface) and bandwidths; ``--json`` prints it as one JSON object.
+:mod:`stitchmesh.partition` says how the numbering is laid out.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from ..errors import ParameterError
+from .common import add_set_option
+
+EXIT_FAILURE = 1
+
+
+def add_parser(subparsers) -> None:
+    parser = subparsers.add_parser(
+        "partition", help="split a mesh or model into K parts (METIS) for distributed solvers",
+        description=__doc__.splitlines()[0],
+    )
+    parser.add_argument("source", metavar="MESH|MODEL", type=Path,
+                        help="a mesh file or a .toml model file")
+    parser.add_argument("-n", "--parts", type=int, required=True, metavar="K",
+                        help="the number of parts, 1 to the number of cells")
+    parser.add_argument("-o", "--output", type=Path, required=True, metavar="OUT",
+                        help="the partitioned mesh: .msh (Gmsh 4.1), .vtu or .xdmf")
+    parser.add_argument("--ascii", action="store_true",
+                        help="write a .msh file as text instead of binary")
+    parser.add_argument("--json", action="store_true", help="print the report as JSON")
+    add_set_option(parser)
+    parser.set_defaults(func=run)
+
+
+def load(source: Path, parameters: dict, progress):
+    """The mesh of a mesh file, or of a model file built without renumbering."""
+    if source.suffix.lower() != ".toml":
+        if parameters:
+            raise ParameterError("--set applies to model files (.toml) only",
+                                 field="--set", value=next(iter(parameters)))
+        from ..io import read
+
+        with progress("reading", None):
+            return read(source)
+    from ..model import build_model, load_model
+
+    return build_model(load_model(source, parameters=parameters), renumber=False,
+                       progress=progress).mesh
+
+
+def run(args) -> int:
+    from ..partition import PARTITION_FORMATS, partition, require_pymetis, write_partitioned
+    from .common import check_output_file, json_text, parameter_overrides, progress_factory
+
+    try:
+        require_pymetis()
+    except ImportError as error:
+        print(f"stitchmesh partition: error: {error}", file=sys.stderr)
+        return EXIT_FAILURE
+    if args.parts < 1:
+        raise ParameterError(field="-n", value=args.parts,
+                             expected="a positive number of parts")
+    check_output_file(args.output, PARTITION_FORMATS, "expected a .msh, .vtu or .xdmf file",
+                      [args.source])
+    progress = progress_factory(args.quiet)
+    mesh = load(args.source, parameter_overrides(args.parameters), progress)
+    if args.parts > mesh.m:
+        raise ParameterError(field="-n", value=args.parts,
+                             expected=f"at most the number of cells, {mesh.m}")
+    result = partition(mesh, args.parts, progress=progress)
+    with progress("writing", None):
+        write_partitioned(result, args.output, binary=not args.ascii)
+    report = result.to_dict()
+    report.update(input=str(args.source), output=str(args.output))
+    if args.json:
+        print(json_text(report), end="")
+        return 0
+    print(summary(report))
+    print(f"wrote {args.output}")
+    return 0
+
+
+def summary(report: dict) -> str:
+    """The text report: sizes, edge cut, imbalance, and one row per part."""
+    lines = [
+        f"{report['input']}: n = {report['n']} nodes, m = {report['m']} elements "
+        f"({report['cell_type']})",
+        f"{report['k']} parts ({report['method']}): edge cut {report['edge_cut']} (facets "
+        f"between parts), imbalance {100 * report['imbalance']:.1f} % (cells per part "
+        f"{report['smallest_part']} to {report['largest_part']})",
+        f"interface: {report['interface_nodes']} nodes, numbered last "
+        f"({report['interface_first']} to {report['n'] - 1}); part p's local numbering is its "
+        "nodes in increasing number",
+        "",
+        f"{'part':>4} {'cells':>8} {'nodes':>8} {'interior':>9} {'interface':>9} "
+        f"{'interior numbers':>17} {'pieces':>6} {'bandwidth':>9} {'interior bw':>11} "
+        f"{'frontal bw':>10}",
+    ]
+    for row in report["parts"]:
+        numbers = ("-" if row["interior_first"] is None
+                   else f"{row['interior_first']}-{row['interior_last']}")
+        lines.append(
+            f"{row['part']:>4} {row['cells']:>8} {row['nodes']:>8} {row['interior']:>9} "
+            f"{row['interface']:>9} {numbers:>17} {row['components']:>6} "
+            f"{row['bandwidth']:>9} {row['interior_bandwidth']:>11} "
+            f"{row['frontal_bandwidth']:>10}")
+    if report["disconnected_parts"]:
+        lines.append(f"{report['disconnected_parts']} parts are in more than one piece "
+                     "(pieces > 1)")
+    lines.append(f"METIS {report['seconds_partition']:.2f} s, renumbering "
+                 f"{report['seconds_renumber']:.2f} s")
+    return "\n".join(lines)

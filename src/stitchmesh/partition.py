@@ -1,0 +1,585 @@
+"""k-way partitions of a mesh's elements for distributed solvers, numbered for substructuring.
+
+:func:`partition` splits the cells of a mesh into `k` parts with METIS (through
+pymetis, ``pip install 'stitchmesh[partition]'``) on the *dual graph*
+(:func:`dual_graph`: two cells are adjacent when they share a facet, for bars a
+node), and renumbers the nodes for substructuring:
+
+* **Interior nodes** (in the cells of one part only) are numbered part after
+  part: part ``p``'s are the contiguous range ``interior_offsets[p] ..
+  interior_offsets[p + 1] - 1``, in the order the frontal method
+  (:func:`stitchmesh.renumber.renumber`) gives the part's own mesh.
+* **Interface nodes** (shared by two or more parts) come last,
+  ``interior_offsets[k] .. n - 1``, ordered by their *owner* (the lowest part
+  that holds them) and, within it, by the owner's frontal order.
+* **Part p's local numbering** is its nodes (those of its cells) in increasing
+  global number: its interior nodes first, in frontal order, then its
+  interface nodes. A solver reads it off the global numbering (sort the part's
+  node numbers) — no other array is needed; :meth:`PartitionResult.local_nodes`
+  returns it.
+* The cells are ordered by part, then by their first cell set (subarea), then
+  by their smallest node number; the named sets follow the renumbering.
+
+:func:`write_partitioned` writes the result: Gmsh 4.1 (``.msh``) with a
+``$PartitionedEntities`` section (every entity split into one partitioned
+entity per part, elements grouped by them, each node on an entity of its
+owner; partition tags ``1 .. k``), or VTU/XDMF with the integer cell array
+``partition`` (``1 .. k``, beside ``subarea``) and the point arrays
+``partition_owner`` (``1 .. k``) and ``partition_shared`` (how many parts hold
+the node: 1 inside a part, 2 or more on an interface).
+
+Measured figures (edge cut, imbalance and time against Gmsh's own METIS
+partitioning): ``benchmarks/partition.py`` and ``docs/scale.md``.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import connected_components
+
+from .cells import cell_type_info
+from .checks import mesh_argument
+from .errors import OutputPathError, ParameterError, ParameterTypeError
+from .mesh import Mesh, remap_facet_sets
+from .metrics import cell_extremes, cells_bandwidth_profile
+
+__all__ = [
+    "IMBALANCE_TOLERANCE",
+    "METIS_SEEDS",
+    "OWNER_ARRAY",
+    "PARTITION_ARRAY",
+    "PARTITION_FORMATS",
+    "SHARED_ARRAY",
+    "PartitionResult",
+    "dual_graph",
+    "edge_cut",
+    "imbalance",
+    "metis_parts",
+    "partition",
+    "require_pymetis",
+    "write_partitioned",
+]
+
+IMBALANCE_TOLERANCE = 0.03
+"""The largest imbalance ``max part cells / mean part cells - 1`` METIS is asked for."""
+
+PARTITION_ARRAY = "partition"
+"""The cell array of VTU/XDMF files: each cell's part, ``1 .. k``."""
+
+OWNER_ARRAY = "partition_owner"
+"""The point array of VTU/XDMF files: each node's owner, the lowest part holding it."""
+
+SHARED_ARRAY = "partition_shared"
+"""The point array of VTU/XDMF files: how many parts hold each node (> 1: interface)."""
+
+PARTITION_FORMATS = {".msh": "gmsh", ".vtu": "vtu", ".xdmf": "xdmf", ".xmf": "xdmf"}
+"""The formats :func:`write_partitioned` writes, by extension."""
+
+METIS_SEEDS = (1, 2, 3)
+"""The METIS seeds :func:`metis_parts` runs each algorithm with (seed 0 repeats seed 1)."""
+
+
+def require_pymetis():
+    """The ``pymetis`` module, or an ImportError saying how to install it."""
+    try:
+        import pymetis
+    except ModuleNotFoundError as error:
+        raise ImportError("partitioning needs pymetis: pip install 'stitchmesh[partition]'") \
+            from error
+    return pymetis
+
+
+# -- the dual graph and the measures of a partition --------------------------------------
+def dual_graph(mesh: Mesh) -> sp.csr_matrix:
+    """The dual graph of `mesh`: cells adjacent when they share a facet.
+
+    Facets are matched by their corner nodes (:func:`stitchmesh.topology.facet_keys`),
+    so cells with mid nodes give the graph of their linear counterparts; the
+    facets of bars are their end nodes, so bars meeting at a joint are all
+    adjacent to each other.
+
+    Returns
+    -------
+    (m, m) scipy.sparse.csr_matrix of int32
+        Symmetric, 1 where two cells share a facet, no diagonal.
+    """
+    from .topology import facet_keys
+
+    mesh_argument(mesh, "mesh")
+    info = cell_type_info(mesh.cell_type)
+    local = info.facets[:, : info.facet_corners]
+    facets = mesh.cells[:, local].reshape(-1, local.shape[1])
+    _, facet = np.unique(facet_keys(facets, mesh.n), return_inverse=True)
+    facet = facet.ravel()
+    owner = np.repeat(np.arange(mesh.m), local.shape[0])
+    incidence = sp.csr_matrix((np.ones(len(owner), dtype=np.int32), (owner, facet)),
+                              shape=(mesh.m, int(facet.max()) + 1 if len(facet) else 0))
+    graph = (incidence @ incidence.T).tocsr()
+    graph.setdiag(0)
+    graph.eliminate_zeros()
+    graph.data[:] = 1
+    return graph.astype(np.int32)
+
+
+def edge_cut(graph: sp.csr_matrix, parts) -> int:
+    """The number of edges of `graph` (each counted once) between cells of different parts.
+
+    Parameters
+    ----------
+    graph : (m, m) sparse matrix
+        Symmetric, e.g. :func:`dual_graph`.
+    parts : (m,) int array_like
+    """
+    graph = sp.coo_matrix(graph)
+    parts = np.asarray(parts)
+    upper = graph.row < graph.col
+    return int((parts[graph.row[upper]] != parts[graph.col[upper]]).sum())
+
+
+def imbalance(parts, k: int) -> float:
+    """``max part size / mean part size - 1`` of (m,) part numbers ``0 .. k - 1``."""
+    parts = np.asarray(parts)
+    counts = np.bincount(parts, minlength=k)
+    return float(counts.max() * k / len(parts) - 1) if len(parts) else 0.0
+
+
+def _check_k(k, m: int) -> int:
+    if isinstance(k, bool) or not isinstance(k, int | np.integer):
+        raise ParameterTypeError(field="k", value=k, expected="an integer number of parts")
+    if not 1 <= k <= m:
+        raise ParameterError(field="k", value=int(k),
+                             expected=f"a number of parts from 1 to the number of cells, {m}")
+    return int(k)
+
+
+def metis_parts(graph: sp.csr_matrix, k: int, *, tolerance: float = IMBALANCE_TOLERANCE,
+                seeds=METIS_SEEDS) -> tuple[np.ndarray, str]:
+    """A k-way partition of the vertices of `graph` by METIS: the best of several runs.
+
+    METIS runs k-way (with contiguous parts when the graph is connected) and by
+    recursive bisection, each with every seed in `seeds` (so the edge cut does
+    not hang on one seed's luck: it varies by about 10 % between seeds on the
+    example meshes); of the runs whose
+    imbalance is at most `tolerance`, the one with the smallest edge cut is
+    kept (ties: the first), or the most balanced run if none is.
+
+    Parameters
+    ----------
+    graph : (m, m) sparse matrix
+        Symmetric, no diagonal.
+    k : int
+        1 <= k <= m.
+
+    Returns
+    -------
+    parts : (m,) intp ndarray
+        The part of each vertex, ``0 .. k - 1``.
+    method : str
+        Which run won, e.g. ``"metis k-way contiguous, seed 0"``.
+    """
+    graph = sp.csr_matrix(graph)
+    m = graph.shape[0]
+    k = _check_k(k, m)
+    if k == 1:
+        return np.zeros(m, dtype=np.intp), "one part"
+    pymetis = require_pymetis()
+    adjacency = pymetis.CSRAdjacency(graph.indptr.astype(np.int32),
+                                     graph.indices.astype(np.int32))
+    connected = connected_components(graph, directed=False)[0] == 1
+    ufactor = max(1, round(1000 * tolerance))
+    runs = [("k-way contiguous" if connected else "k-way", False, connected),
+            ("recursive bisection", True, False)]
+    best = None
+    for name, recursive, contiguous in runs:
+        for seed in seeds:
+            options = pymetis.Options(ufactor=ufactor, seed=seed)
+            if contiguous:
+                options.contig = 1
+            _, membership = pymetis.part_graph(k, adjacency, recursive=recursive,
+                                               options=options)
+            parts = np.asarray(membership, dtype=np.intp)
+            off = imbalance(parts, k)
+            score = (off > tolerance + 1e-12, edge_cut(graph, parts) if off <= tolerance
+                     else off)
+            if best is None or score < best[0]:
+                best = (score, parts, f"metis {name}, seed {seed}")
+    return best[1], best[2]
+
+
+# -- the result ----------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class PartitionResult:
+    """The outcome of :func:`partition`.
+
+    Attributes
+    ----------
+    mesh : Mesh
+        The mesh in the substructuring numbering (see the module docstring):
+        ``mesh.points == old.points[old_of_new]``, ``mesh.cells ==
+        new_of_old[old.cells[cell_old_of_new]]``, sets mapped the same way.
+    k : int
+        The number of parts.
+    parts : (m,) intp ndarray
+        The part ``0 .. k - 1`` of each cell of `mesh`, non-decreasing.
+    owner : (n,) intp ndarray
+        The lowest part holding each node of `mesh`.
+    shared : (n,) intp ndarray
+        How many parts hold each node (1: interior, > 1: interface).
+    interior_offsets : (k + 1,) intp ndarray
+        Part p's interior nodes are ``interior_offsets[p] .. interior_offsets[p + 1] - 1``;
+        the interface nodes are ``interior_offsets[k] .. n - 1``.
+    new_of_old, old_of_new : (n,) intp ndarray
+        The node permutation and its inverse.
+    cell_new_of_old, cell_old_of_new : (m,) intp ndarray
+        The cell permutation and its inverse.
+    edge_cut : int
+        Edges of the dual graph (:func:`dual_graph`) between cells of different parts.
+    imbalance : float
+        ``max part cells / mean part cells - 1``.
+    method : str
+        The METIS run that won (:func:`metis_parts`).
+    parts_table : tuple of dict
+        One row per part: ``part`` (1 .. k), ``cells``, ``nodes``, ``interior``,
+        ``interface``, ``interior_first``, ``interior_last`` (its global range,
+        or None), ``components`` (connected pieces of the part's cells in the
+        dual graph), ``bandwidth`` (of the part's local numbering, interface
+        nodes last), ``interior_bandwidth`` (among its interior nodes: the band
+        of the matrix block the part factorizes), ``frontal_bandwidth`` (the
+        frontal renumbering of the whole part, before its interface nodes were
+        moved last).
+    seconds_partition, seconds_renumber, seconds : float
+        Wall time of METIS (all runs), of the per-part renumbering, of the whole call.
+    """
+
+    mesh: Mesh
+    k: int
+    parts: np.ndarray
+    owner: np.ndarray
+    shared: np.ndarray
+    interior_offsets: np.ndarray
+    new_of_old: np.ndarray
+    old_of_new: np.ndarray
+    cell_new_of_old: np.ndarray
+    cell_old_of_new: np.ndarray
+    edge_cut: int
+    imbalance: float
+    method: str
+    parts_table: tuple
+    seconds_partition: float
+    seconds_renumber: float
+    seconds: float
+
+    @property
+    def interface(self) -> np.ndarray:
+        """(n,) bool: the nodes shared by two or more parts."""
+        return self.shared > 1
+
+    def local_nodes(self, part: int) -> np.ndarray:
+        """The global numbers of part `part`'s nodes (0-based part) in its local order:
+        (n_p,) intp ndarray, increasing, interior nodes first."""
+        if not 0 <= part < self.k:
+            raise ParameterError(field="part", value=part, expected=f"0 .. {self.k - 1}")
+        return np.unique(self.mesh.cells[self.parts == part])
+
+    def to_dict(self) -> dict:
+        """The report as plain Python values (what ``--json`` prints)."""
+        counts = np.bincount(self.parts, minlength=self.k)
+        return {
+            "k": self.k,
+            "n": int(self.mesh.n),
+            "m": int(self.mesh.m),
+            "cell_type": self.mesh.cell_type,
+            "method": self.method,
+            "edge_cut": self.edge_cut,
+            "imbalance": self.imbalance,
+            "largest_part": int(counts.max()),
+            "smallest_part": int(counts.min()),
+            "interface_nodes": int(self.interface.sum()),
+            "interface_first": int(self.interior_offsets[-1]),
+            "disconnected_parts": sum(1 for row in self.parts_table if row["components"] > 1),
+            "parts": [dict(row) for row in self.parts_table],
+            "seconds_partition": self.seconds_partition,
+            "seconds_renumber": self.seconds_renumber,
+            "seconds": self.seconds,
+        }
+
+
+def _node_parts(cells: np.ndarray, parts: np.ndarray, n: int, k: int) -> sp.csr_matrix:
+    """(n, k) bool CSR: which parts hold each node."""
+    rows = cells.ravel()
+    cols = np.repeat(parts, cells.shape[1])
+    incidence = sp.csr_matrix((np.ones(len(rows), dtype=bool), (rows, cols)), shape=(n, k))
+    incidence.sum_duplicates()
+    return incidence
+
+
+def _interior_bandwidth(local_cells: np.ndarray, interior: int) -> int:
+    """The bandwidth among local nodes ``< interior`` of (c, nu) local cells."""
+    low = np.where(local_cells < interior, local_cells, np.iinfo(local_cells.dtype).max).min(1)
+    high = np.where(local_cells < interior, local_cells, -1).max(1)
+    inside = high >= 0
+    return int((high[inside] - low[inside]).max()) if inside.any() else 0
+
+
+class _NoBar:
+    def update(self, n: int = 1) -> None:
+        pass
+
+
+@contextmanager
+def _no_progress(desc: str, total: int | None = None, unit: str = ""):
+    yield _NoBar()
+
+
+def partition(mesh: Mesh, k: int, *, tolerance: float = IMBALANCE_TOLERANCE,
+              seeds=METIS_SEEDS, progress=None) -> PartitionResult:
+    """Split the cells of `mesh` into `k` parts and number the nodes for substructuring.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    k : int
+        The number of parts, 1 <= k <= mesh.m.
+    tolerance : float
+        The imbalance METIS is asked to keep (default 3 %).
+    seeds : sequence of int
+        The METIS seeds of :func:`metis_parts`.
+    progress : callable, optional
+        ``progress(desc, total, unit=...)`` as the command line's progress bars
+        take it (a context manager whose value has ``update()``).
+
+    Returns
+    -------
+    PartitionResult
+
+    Raises
+    ------
+    ParameterError
+        If `k` is not in ``1 .. mesh.m``.
+    ImportError
+        If pymetis is not installed (``pip install 'stitchmesh[partition]'``).
+    """
+    from .io import subarea_ids
+    from .renumber import renumber
+
+    began = time.perf_counter()
+    mesh_argument(mesh, "mesh")
+    k = _check_k(k, mesh.m)
+    progress = _no_progress if progress is None else progress
+    with progress("partitioning", None):
+        graph = dual_graph(mesh)
+        parts, method = metis_parts(graph, k, tolerance=tolerance, seeds=seeds)
+    seconds_partition = time.perf_counter() - began
+
+    incidence = _node_parts(mesh.cells, parts, mesh.n, k)
+    shared = np.diff(incidence.indptr).astype(np.intp)
+    owner = incidence.indices[incidence.indptr[:-1]].astype(np.intp)
+    interface = shared > 1
+
+    began_renumber = time.perf_counter()
+    orders, rows = [], []
+    with progress("renumbering parts", k, unit="part") as bar:
+        for p in range(k):
+            members = np.flatnonzero(parts == p)
+            nodes, local = np.unique(mesh.cells[members], return_inverse=True)
+            sub = Mesh(mesh.points[nodes], local.reshape(len(members), -1), mesh.cell_type)
+            result = renumber(sub)
+            orders.append(nodes[result.old_of_new])
+            pieces = connected_components(graph[members][:, members], directed=False)[0]
+            rows.append({"part": p + 1, "cells": len(members), "nodes": len(nodes),
+                         "components": int(pieces),
+                         "frontal_bandwidth": int(result.bandwidth_after)})
+            bar.update()
+    seconds_renumber = time.perf_counter() - began_renumber
+
+    interiors = [order[~interface[order]] for order in orders]
+    offsets = np.concatenate([[0], np.cumsum([len(i) for i in interiors])]).astype(np.intp)
+    boundary = [order[interface[order] & (owner[order] == p)] for p, order in enumerate(orders)]
+    old_of_new = np.concatenate([*interiors, *boundary]).astype(np.intp)
+    new_of_old = np.empty(mesh.n, dtype=np.intp)
+    new_of_old[old_of_new] = np.arange(mesh.n)
+
+    new_cells = new_of_old[mesh.cells]
+    low, high = cell_extremes(new_cells)
+    cell_old_of_new = np.lexsort((np.arange(mesh.m), high, low, subarea_ids(mesh), parts))
+    cell_new_of_old = np.empty(mesh.m, dtype=np.intp)
+    cell_new_of_old[cell_old_of_new] = np.arange(mesh.m)
+    renumbered = Mesh(
+        mesh.points[old_of_new], new_cells[cell_old_of_new], mesh.cell_type,
+        {name: np.sort(new_of_old[nodes]) for name, nodes in mesh.node_sets.items()},
+        {name: np.sort(cell_new_of_old[c]) for name, c in mesh.cell_sets.items()}, mesh.name,
+        remap_facet_sets(mesh.facet_sets, cell_new_of_old))
+    new_parts = parts[cell_old_of_new]
+
+    for p, row in enumerate(rows):
+        cells = renumbered.cells[new_parts == p]
+        nodes, local = np.unique(cells, return_inverse=True)
+        local = local.reshape(cells.shape)
+        inside = int(offsets[p + 1] - offsets[p])
+        row.update(interior=inside, interface=len(nodes) - inside,
+                   interior_first=int(offsets[p]) if inside else None,
+                   interior_last=int(offsets[p + 1]) - 1 if inside else None,
+                   bandwidth=cells_bandwidth_profile(local, len(nodes))[0],
+                   interior_bandwidth=_interior_bandwidth(local, inside))
+    order = ("part", "cells", "nodes", "interior", "interface", "interior_first",
+             "interior_last", "components", "bandwidth", "interior_bandwidth",
+             "frontal_bandwidth")
+    return PartitionResult(
+        mesh=renumbered, k=k, parts=new_parts, owner=owner[old_of_new],
+        shared=shared[old_of_new], interior_offsets=offsets, new_of_old=new_of_old,
+        old_of_new=old_of_new, cell_new_of_old=cell_new_of_old,
+        cell_old_of_new=cell_old_of_new, edge_cut=edge_cut(graph, parts),
+        imbalance=imbalance(parts, k), method=method,
+        parts_table=tuple({key: row[key] for key in order} for row in rows),
+        seconds_partition=seconds_partition, seconds_renumber=seconds_renumber,
+        seconds=time.perf_counter() - began)
+
+
+# -- writing ------------------------------------------------------------------------------
+def write_partitioned(result: PartitionResult, path, *, binary: bool = True) -> None:
+    """Write a partitioned mesh, atomically, in the format of `path`'s extension.
+
+    ``.msh``: Gmsh 4.1 with partitioned entities (Gmsh reads the partitions:
+    ``gmsh.model.getNumberOfPartitions()``, ``gmsh.model.getPartitions(dim,
+    tag)``), with the physical groups :func:`stitchmesh.io.write` writes.
+    ``.vtu``, ``.xdmf``: the mesh as :func:`stitchmesh.io.write_results` writes it,
+    with the cell array ``partition`` and the point arrays ``partition_owner``
+    and ``partition_shared``. In every format the node order is the
+    substructuring numbering of `result`.
+
+    Parameters
+    ----------
+    result : PartitionResult
+    path : str or os.PathLike
+    binary : bool
+        Gmsh only: binary (default) or ASCII.
+
+    Raises
+    ------
+    OutputPathError
+        If the extension is not one of :data:`PARTITION_FORMATS` or the
+        directory does not exist.
+    """
+    from .io import write_results
+
+    if not isinstance(result, PartitionResult):
+        raise ParameterTypeError(field="result", value=type(result).__name__,
+                                 expected="a PartitionResult")
+    path = Path(os.fspath(path))
+    name = PARTITION_FORMATS.get(path.suffix.lower())
+    if name is None:
+        raise OutputPathError(f"partitioned meshes are written as {', '.join(PARTITION_FORMATS)}"
+                              f", got the extension {path.suffix or '(none)'!r}",
+                              file=str(path), value=str(path))
+    if name == "gmsh":
+        _write_msh(result, path, binary)
+        return
+    write_results(result.mesh, path,
+                  point_data={OWNER_ARRAY: (result.owner + 1).astype(np.int32),
+                              SHARED_ARRAY: result.shared.astype(np.int32)},
+                  cell_data={PARTITION_ARRAY: (result.parts + 1).astype(np.int32)})
+
+
+def _element_parts(blocks, result: PartitionResult) -> list[tuple[np.ndarray, bool]]:
+    """The part of each element of each block, and whether the block holds main cells.
+
+    The main cells (the first blocks, in the mesh's order) keep their own part;
+    a lower element (a facet, a vertex) goes to the lowest part whose cells
+    hold all its nodes.
+    """
+    mesh = result.mesh
+    incidence = _node_parts(mesh.cells, result.parts, mesh.n, result.k).astype(np.int32)
+    out, start = [], 0
+    for block in blocks:
+        data = np.asarray(block.data)
+        if start < mesh.m:
+            out.append((result.parts[start:start + len(data)], True))
+            start += len(data)
+            continue
+        rows = np.repeat(np.arange(len(data)), data.shape[1])
+        elements = sp.csr_matrix((np.ones(data.size, dtype=np.int32), (rows, data.ravel())),
+                                 shape=(len(data), mesh.n))
+        counts = (elements @ incidence).toarray()
+        out.append((np.argmax(counts == data.shape[1], axis=1), False))
+    return out
+
+
+def _write_msh(result: PartitionResult, path: Path, binary: bool) -> None:
+    """Gmsh 4.1: each entity of :func:`stitchmesh.io.gmsh_model` split by part."""
+    import meshio
+
+    from .io import gmsh_entities_section, gmsh_model, write_gmsh_model
+
+    out, entities = gmsh_model(result.mesh, path)
+    parent = {(e[0], e[1]): e for e in entities}
+    last_tag = {}
+    for dim, tag, *_ in entities:
+        last_tag[dim] = max(last_tag.get(dim, 0), tag)
+    blocks, physicals, tags = [], [], []
+    split = []  # (dim, tag, parent tag, part, low, high) of each partitioned entity
+    node_entity = {}  # part -> (dim, tag) of its first main entity, where its nodes go
+    for block, geo, phys, (owner, main) in zip(
+            out.cells, out.cell_data["gmsh:geometrical"], out.cell_data["gmsh:physical"],
+            _element_parts(out.cells, result), strict=True):
+        order = np.argsort(owner, kind="stable")
+        data, owner, phys = np.asarray(block.data)[order], owner[order], np.asarray(phys)[order]
+        for piece in np.split(np.arange(len(data)), np.flatnonzero(np.diff(owner)) + 1):
+            dim, part = block.dim, int(owner[piece[0]])
+            last_tag[dim] += 1
+            where = out.points[data[piece].ravel()]
+            split.append((dim, last_tag[dim], int(geo[0]), part, where.min(0), where.max(0)))
+            blocks.append((block.type, data[piece]))
+            physicals.append(phys[piece])
+            tags.append(np.full(len(piece), last_tag[dim], dtype=np.int32))
+            if main:
+                node_entity.setdefault(part, (dim, last_tag[dim]))
+    dim_tags = np.array([node_entity[p] for p in range(result.k)], dtype=np.int64)[result.owner]
+    partitioned = meshio.Mesh(out.points, blocks, point_data={"gmsh:dim_tags": dim_tags},
+                              cell_data={"gmsh:physical": physicals, "gmsh:geometrical": tags},
+                              field_data=out.field_data)
+    sections = (gmsh_entities_section(entities, binary)
+                + _partitioned_section(split, parent, result.k, binary))
+    write_gmsh_model(partitioned, path, sections, binary)
+
+
+_SIZE_T = np.dtype("P")  # meshio writes Gmsh 4.1 with the native size_t
+
+
+def _partitioned_section(split, parent, k: int, binary: bool) -> bytes:
+    """The ``$PartitionedEntities`` section: `k` partitions, no ghost entities, and every
+    (dim, tag, parent tag, part, low, high) of `split` with its parent's physical tags."""
+    split = sorted(split, key=lambda e: (e[0], e[1]))
+    counts = np.bincount([e[0] for e in split], minlength=4)
+    if binary:
+        parts = [b"$PartitionedEntities\n", np.array([k, 0], dtype=_SIZE_T).tobytes(),
+                 counts.astype(_SIZE_T).tobytes()]
+        for dim, tag, parent_tag, part, low, high in split:
+            physicals = parent[(dim, parent_tag)][4]
+            box = low if dim == 0 else np.concatenate([low, high])
+            parts += [np.array([tag, dim, parent_tag], dtype=np.int32).tobytes(),
+                      np.array([1], dtype=_SIZE_T).tobytes(),
+                      np.array([part + 1], dtype=np.int32).tobytes(),
+                      np.asarray(box, dtype=np.float64).tobytes(),
+                      np.array([len(physicals)], dtype=_SIZE_T).tobytes(),
+                      np.array(physicals, dtype=np.int32).tobytes()]
+            if dim > 0:
+                parts.append(np.array([0], dtype=_SIZE_T).tobytes())
+        parts.append(b"\n$EndPartitionedEntities\n")
+        return b"".join(parts)
+    lines = ["$PartitionedEntities", str(k), "0", " ".join(str(int(c)) for c in counts)]
+    for dim, tag, parent_tag, part, low, high in split:
+        physicals = parent[(dim, parent_tag)][4]
+        box = low if dim == 0 else np.concatenate([low, high])
+        words = [str(tag), str(dim), str(parent_tag), "1", str(part + 1),
+                 *(f"{x:.16e}" for x in box), str(len(physicals)),
+                 *(str(p) for p in physicals)]
+        lines.append(" ".join(words + (["0"] if dim > 0 else [])))
+    lines.append("$EndPartitionedEntities\n")
+    return "\n".join(lines).encode()

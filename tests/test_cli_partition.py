@@ -1,0 +1,108 @@
+"""Tests of ``stitchmesh partition`` (run through ``stitchmesh.cli.main``)."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from cli_promise import assert_clean_error, hidden_files, run_main
+
+import stitchmesh as sm
+
+pytest.importorskip("pymetis")
+EXAMPLES = Path(__file__).parents[1] / "examples"
+MODEL = EXAMPLES / "paper_example2.toml"
+
+
+def test_model_to_gmsh_with_the_text_report(tmp_path):
+    gmsh = pytest.importorskip("gmsh")
+    out = tmp_path / "parts.msh"
+    status, stdout, stderr = run_main("partition", MODEL, "-n", 4, "-o", out)
+    assert status == 0, stderr
+    assert "n = 1307 nodes, m = 880 elements" in stdout
+    assert "4 parts (metis" in stdout and "edge cut" in stdout and "imbalance" in stdout
+    assert stdout.count("\n   ") >= 4 and f"wrote {out}" in stdout
+    gmsh.initialize()
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.open(str(out))
+        assert gmsh.model.getNumberOfPartitions() == 4
+    finally:
+        gmsh.finalize()
+
+
+def test_json_report(tmp_path):
+    out = tmp_path / "parts.vtu"
+    status, stdout, stderr = run_main("partition", MODEL, "-n", 3, "-o", out, "--json")
+    assert status == 0, stderr
+    report = json.loads(stdout)
+    assert report["k"] == 3 and report["m"] == 880 and report["output"] == str(out)
+    assert report["imbalance"] <= 0.03 and report["edge_cut"] > 0
+    assert [row["part"] for row in report["parts"]] == [1, 2, 3]
+    assert sum(row["cells"] for row in report["parts"]) == 880
+    for row in report["parts"]:
+        assert row["interior"] + row["interface"] == row["nodes"]
+        assert {"bandwidth", "interior_bandwidth", "frontal_bandwidth", "components"} <= set(row)
+    assert report["interface_first"] == sum(row["interior"] for row in report["parts"])
+
+
+def test_mesh_file_to_vtu_and_set_on_a_model(tmp_path):
+    import meshio
+
+    source = tmp_path / "plate.vtu"
+    sm.write(sm.quadrilateral([(0, 0), (4, 0), (4, 2), (0, 2)], (8, 4)), source)
+    out = tmp_path / "parts.vtu"
+    status, _, stderr = run_main("partition", source, "-n", 2, "-o", out)
+    assert status == 0, stderr
+    parts = np.asarray(meshio.read(out).cell_data["partition"][0])
+    assert sorted(np.unique(parts)) == [1, 2] and len(parts) == 32
+    holes = EXAMPLES / "plate_with_holes.toml"
+    status, stdout, stderr = run_main("partition", holes, "-n", 2, "-o", tmp_path / "p.xdmf",
+                                      "--set", "n=3", "--json")
+    assert status == 0, stderr
+    assert json.loads(stdout)["m"] < 624  # the model's 624 cells with n = 6
+    status, _, stderr = run_main("partition", holes, "-n", 2, "-o", tmp_path / "q.xdmf",
+                                 "--set", "hole_d=0.3")
+    assert_clean_error(status, stderr, match="hole_d")
+    assert not (tmp_path / "q.xdmf").exists()
+
+
+@pytest.mark.parametrize(("args", "match"), [
+    (["-n", "0"], "-n: expected a positive number of parts"),
+    (["-n", "-3"], "-n: expected a positive number of parts"),
+    (["-n", "881"], "at most the number of cells, 880"),
+])
+def test_bad_k_exits_2_and_writes_nothing(tmp_path, args, match):
+    out = tmp_path / "parts.msh"
+    status, _stdout, stderr = run_main("partition", MODEL, *args, "-o", out)
+    assert_clean_error(status, stderr, match=match)
+    assert not out.exists() and not hidden_files(tmp_path)
+
+
+def test_bad_inputs_and_outputs_exit_2(tmp_path):
+    garbage = tmp_path / "garbage.msh"
+    garbage.write_text("$MeshFormat\nthis is not a mesh\n")
+    cases = [
+        ([garbage, "-n", 2, "-o", tmp_path / "a.msh"], "garbage.msh"),
+        ([tmp_path / "missing.vtu", "-n", 2, "-o", tmp_path / "b.msh"], "no such file"),
+        ([MODEL, "-n", 2, "-o", tmp_path / "c.inp"], "expected a .msh, .vtu or .xdmf file"),
+        ([MODEL, "-n", 2, "-o", tmp_path / "nowhere" / "d.msh"], "does not exist"),
+        ([MODEL, "-n", 2, "-o", MODEL.with_suffix(".msh").parent], "expected a .msh"),
+        ([garbage, "-n", 2, "-o", garbage], "garbage.msh"),
+        ([tmp_path / "x.vtu", "-n", 2, "-o", tmp_path / "e.vtu", "--set", "a=1"], "--set"),
+    ]
+    for args, match in cases:
+        status, _, stderr = run_main("partition", *args)
+        assert_clean_error(status, stderr, match=match)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["garbage.msh"]
+    assert garbage.read_text() == "$MeshFormat\nthis is not a mesh\n"
+
+
+def test_missing_pymetis_is_one_line(tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "pymetis", None)
+    status, _, stderr = run_main("partition", MODEL, "-n", 2, "-o", tmp_path / "p.msh")
+    assert_clean_error(status, stderr, match="pip install 'stitchmesh[partition]'", code=1)
+    assert not list(tmp_path.iterdir())
