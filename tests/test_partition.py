@@ -20,6 +20,7 @@ from stitchmesh.partition import (
     dual_graph,
     edge_cut,
     imbalance,
+    largest_balanced,
     partition,
     write_partitioned,
 )
@@ -174,7 +175,26 @@ def test_partition_invariants_hold_on_any_grid(nx, ny, nz, k, solid):
     result = partition(mesh, k)
     check_invariants(mesh, result, k)
     counts = np.bincount(result.parts, minlength=k)
-    assert counts.sum() == mesh.m
+    assert counts.sum() == mesh.m and counts.min() > 0  # METIS alone leaves some empty
+    assert counts.max() <= largest_balanced(mesh.m, k)
+
+
+def test_largest_balanced_part():
+    assert largest_balanced(880, 4) == 226  # 1.03 * 220 = 226.6
+    assert largest_balanced(4, 3) == 2  # ceil(4 / 3): 3 % of 1.33 cells is no cell
+    assert largest_balanced(100, 100) == 1
+
+
+def test_a_partition_with_empty_or_large_parts_is_rebalanced():
+    from stitchmesh.partition import _rebalanced
+
+    path = sp.diags([np.ones(8), np.ones(8)], [-1, 1], shape=(9, 9), format="csr")
+    for start in ([0] * 9, [0, 0, 0, 0, 0, 0, 0, 1, 1], [2] * 8 + [0]):
+        parts = _rebalanced(path, np.array(start), 3, 3)
+        assert np.bincount(parts, minlength=3).tolist() == [3, 3, 3]
+    # the k-way run that METIS leaves a part empty is not kept (m = 4, k = 3)
+    mesh = sm.box(size=(1, 2, 2), divisions=(1, 2, 2))
+    assert sorted(row["cells"] for row in partition(mesh, 3).parts_table) == [1, 1, 2]
 
 
 # -- files ---------------------------------------------------------------------------------

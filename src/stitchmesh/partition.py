@@ -61,6 +61,7 @@ __all__ = [
     "dual_graph",
     "edge_cut",
     "imbalance",
+    "largest_balanced",
     "metis_parts",
     "partition",
     "require_pymetis",
@@ -159,6 +160,13 @@ def _check_k(k, m: int) -> int:
     return int(k)
 
 
+def largest_balanced(m: int, k: int, tolerance: float = IMBALANCE_TOLERANCE) -> int:
+    """The most cells a part of a balanced partition of `m` cells into `k` parts may hold:
+    ``(1 + tolerance) m / k`` rounded down, but at least ``ceil(m / k)`` (which some
+    part must hold)."""
+    return max(-(-m // k), int(np.floor((1 + tolerance) * m / k + 1e-9)))
+
+
 def metis_parts(graph: sp.csr_matrix, k: int, *, tolerance: float = IMBALANCE_TOLERANCE,
                 seeds=METIS_SEEDS) -> tuple[np.ndarray, str]:
     """A k-way partition of the vertices of `graph` by METIS: the best of several runs.
@@ -166,9 +174,12 @@ def metis_parts(graph: sp.csr_matrix, k: int, *, tolerance: float = IMBALANCE_TO
     METIS runs k-way (with contiguous parts when the graph is connected) and by
     recursive bisection, each with every seed in `seeds` (so the edge cut does
     not hang on one seed's luck: it varies by about 10 % between seeds on the
-    example meshes); of the runs whose
-    imbalance is at most `tolerance`, the one with the smallest edge cut is
-    kept (ties: the first), or the most balanced run if none is.
+    example meshes). Of the balanced runs (no part larger than
+    :func:`largest_balanced`, none empty) the one with the smallest edge cut is
+    kept (ties: the first). If no run is balanced (METIS leaves parts empty
+    on very small graphs), the most balanced one is repaired by moving
+    vertices from the largest part to its lightest neighbouring part (or, with
+    none below the bound, to the smallest part) until it is.
 
     Parameters
     ----------
@@ -176,13 +187,18 @@ def metis_parts(graph: sp.csr_matrix, k: int, *, tolerance: float = IMBALANCE_TO
         Symmetric, no diagonal.
     k : int
         1 <= k <= m.
+    tolerance : float
+        The imbalance allowed, ``max part / mean part - 1``.
+    seeds : sequence of int
+        METIS seeds.
 
     Returns
     -------
     parts : (m,) intp ndarray
         The part of each vertex, ``0 .. k - 1``.
     method : str
-        Which run won, e.g. ``"metis k-way contiguous, seed 0"``.
+        Which run won, e.g. ``"metis k-way contiguous, seed 1"`` (with
+        ``", rebalanced"`` when it was repaired).
     """
     graph = sp.csr_matrix(graph)
     m = graph.shape[0]
@@ -194,6 +210,7 @@ def metis_parts(graph: sp.csr_matrix, k: int, *, tolerance: float = IMBALANCE_TO
                                      graph.indices.astype(np.int32))
     connected = connected_components(graph, directed=False)[0] == 1
     ufactor = max(1, round(1000 * tolerance))
+    cap = largest_balanced(m, k, tolerance)
     runs = [("k-way contiguous" if connected else "k-way", False, connected),
             ("recursive bisection", True, False)]
     best = None
@@ -205,12 +222,41 @@ def metis_parts(graph: sp.csr_matrix, k: int, *, tolerance: float = IMBALANCE_TO
             _, membership = pymetis.part_graph(k, adjacency, recursive=recursive,
                                                options=options)
             parts = np.asarray(membership, dtype=np.intp)
-            off = imbalance(parts, k)
-            score = (off > tolerance + 1e-12, edge_cut(graph, parts) if off <= tolerance
-                     else off)
+            counts = np.bincount(parts, minlength=k)
+            balanced = counts.max() <= cap and counts.min() > 0
+            score = (not balanced, edge_cut(graph, parts) if balanced else counts.max(),
+                     -counts.min())
             if best is None or score < best[0]:
                 best = (score, parts, f"metis {name}, seed {seed}")
-    return best[1], best[2]
+    _, parts, method = best
+    if best[0][0]:
+        parts, method = _rebalanced(graph, parts, k, cap), method + ", rebalanced"
+    return parts, method
+
+
+def _rebalanced(graph: sp.csr_matrix, parts: np.ndarray, k: int, cap: int) -> np.ndarray:
+    """`parts` with no part above `cap` cells and none empty, by single moves."""
+    parts = parts.copy()
+    counts = np.bincount(parts, minlength=k)
+    while counts.max() > cap or counts.min() == 0:
+        source = int(np.argmax(counts))
+        members = np.flatnonzero(parts == source)
+        sub = graph[members]
+        rows = np.repeat(np.arange(len(members)), np.diff(sub.indptr))
+        targets = parts[sub.indices]
+        usable = (targets != source) & (counts[targets] < cap) & (counts[targets] + 1
+                                                                   < counts[source])
+        if counts.min() == 0 or not usable.any():  # fill the smallest part from the largest
+            target = int(np.argmin(counts))
+            outside = np.bincount(rows, weights=targets != source, minlength=len(members))
+            vertex = members[int(np.argmax(outside))]
+        else:
+            lightest = np.flatnonzero(usable)[np.argmin(counts[targets[usable]])]
+            vertex, target = members[rows[lightest]], int(targets[lightest])
+        parts[vertex] = target
+        counts[source] -= 1
+        counts[target] += 1
+    return parts
 
 
 # -- the result ----------------------------------------------------------------------------
