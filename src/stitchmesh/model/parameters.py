@@ -30,7 +30,7 @@ from ..expressions import ExpressionError, parse_expression, resolve_parameters
 __all__ = ["NUMERIC_KINDS", "read_parameters", "substitute", "substitute_problem"]
 
 NUMERIC_KINDS = frozenset({"number", "integer", "numbers", "integers", "number|numbers",
-                           "integer|integers", "points", "axis"})
+                           "integer|integers", "points", "axis", "edges"})
 """The field kinds (:class:`~stitchmesh.model.Param`) whose strings are expressions;
 the string of an ``axis`` is its name (``"x"``), its array items are expressions."""
 
@@ -100,6 +100,8 @@ def substitute(value, kind: str, parameters: Mapping[str, float], field: str, fa
     def one(item):
         if isinstance(item, list):
             return [one(v) for v in item]
+        if isinstance(item, dict) and kind == "edges":  # {"a-b": {curve: points}}
+            return {key: one(v) for key, v in item.items()}
         if not isinstance(item, str):
             return item
         try:

@@ -38,7 +38,7 @@ def _array(items: dict, count: int | None, minimum: int | None = None,
     return schema
 
 
-def _param_schema(param: Param) -> dict:
+def _param_schema(param: Param, dim: int) -> dict:
     integer = _numeric({"type": "integer", "minimum": 1} if param.positive
                        else {"type": "integer"})
     number = _number(param.positive)
@@ -60,10 +60,18 @@ def _param_schema(param: Param) -> dict:
         schema = {"anyOf": [integer, _array(integer, param.count, 1)]}
     elif kind == "points":
         schema = _array(coordinates if param.count is None else
-                        _array(_NUMBER, 2), param.count, 2)
+                        _array(_NUMBER, dim), param.count, 2)
     elif kind == "axis":
         schema = {"anyOf": [{"enum": ["x", "y", "z", "X", "Y", "Z"]},
                             coordinates if param.count is None else _array(number, param.count)]}
+    elif kind == "edges":
+        point = _array(_NUMBER, dim)
+        curves = [{"type": "object", "properties": {curve: value}, "required": [curve],
+                   "additionalProperties": False, "title": curve}
+                  for curve, value in (("arc", point), ("polyline", _array(point, None, 1)),
+                                       ("spline", _array(point, None, 1)))]
+        schema = {"type": "object", "propertyNames": {"pattern": r"^\s*\d+\s*-\s*\d+\s*$"},
+                  "additionalProperties": {"oneOf": curves}}
     else:
         schema = {"$ref": "#/$defs/section"}
     return {**schema, "description": param.doc}
@@ -84,7 +92,7 @@ def _subarea_schema(name: str, spec: ShapeSpec) -> dict:
                       "description": "node sets to remove"},
         "pattern": {"$ref": "#/$defs/pattern"},
     }
-    properties.update({key: _param_schema(param) for key, param in spec.params.items()})
+    properties.update({key: _param_schema(param, spec.dim) for key, param in spec.params.items()})
     required = ["shape", *(k for k, p in spec.params.items() if p.required)]
     return {"type": "object", "title": name, "properties": properties, "required": required,
             "additionalProperties": False}

@@ -20,6 +20,7 @@ from ..shapes import (
     box_with_cylindrical_recess,
     box_with_spherical_notch,
     extrude,
+    hexahedron,
     line,
     notched_rectangle,
     polyline,
@@ -60,7 +61,8 @@ class Param:
         The TOML type: ``"number"``, ``"integer"``, ``"numbers"`` (an array of
         numbers), ``"integers"``, ``"number|numbers"``, ``"integer|integers"``,
         ``"points"`` (an array of arrays of numbers), ``"axis"`` (a letter or an
-        array of numbers), ``"boolean"`` or ``"section"`` (a subarea table).
+        array of numbers), ``"edges"`` (a table of curved edges,
+        :mod:`stitchmesh.shapes.blocks`), ``"boolean"`` or ``"section"`` (a subarea table).
     count : int or None
         Length of the arrays, if fixed.
     required : bool
@@ -99,14 +101,18 @@ _GRADING = ("ratio of successive element sizes along each axis, from origin (geo
 _RADIAL_GRADING = ("radial grading: ratio of successive element sizes going away from the "
                    "curved side; above 1 compacts the mesh there; default uniform")
 _SIZE = "edge lengths along x, y[, z]"
+_EDGES = ("curved edges keyed \"a-b\" by the vertices they join, each {arc = point on it}, "
+          "{polyline = points} or {spline = points}, the points from a to b; default straight")
 _ORIGIN = "the corner with the smallest coordinates; default 0"
 
 SHAPES: Mapping[str, ShapeSpec] = MappingProxyType({
     "quadrilateral": ShapeSpec(quadrilateral, {
-        "vertices": _p("points", 4, True, doc="4 corners [x, y], counter-clockwise, convex"),
+        "vertices": _p("points", 4, True, doc="4 corners [x, y], counter-clockwise (convex "
+                                              "when every side is straight)"),
         "divisions": _p("integers", 2, True, True, doc="elements along bottom/top, left/right"),
         "grading": _p("number|numbers", 2, positive=True, doc=_GRADING),
-    }, 2, "an arbitrary convex quadrilateral (Fig. 2(a))"),
+        "edges": _p("edges", doc=_EDGES),
+    }, 2, "a quadrilateral with straight or curved sides (Fig. 2(a))"),
     "notched_rectangle": ShapeSpec(notched_rectangle, {
         "size": _p("number|numbers", 2, True, True, doc=_SIZE),
         "notch_radii": _p("numbers", 2, True, True, doc="semi-axes (a, b) of the notch"),
@@ -139,6 +145,16 @@ SHAPES: Mapping[str, ShapeSpec] = MappingProxyType({
         "origin": _p("numbers", 3, doc=_ORIGIN),
         "grading": _p("number|numbers", 3, positive=True, doc=_GRADING),
     }, 3, "a rectangular prism (type 1 of section 5)"),
+    "hexahedron": ShapeSpec(hexahedron, {
+        "vertices": _p("points", 8, True, doc="8 corners [x, y, z] in blockMesh's order: 0-3 "
+                                              "counter-clockwise seen from 4-7, 4 above 0"),
+        "divisions": _p("integers", 3, True, True,
+                        doc="(ni, nj, nk): elements along 0->1, 0->3, 0->4"),
+        "grading": _p("number|numbers", 3, positive=True,
+                      doc="ratio of successive element sizes along each direction of "
+                          "divisions, from vertex 0; default uniform"),
+        "edges": _p("edges", doc=_EDGES),
+    }, 3, "a hexahedral block from 8 vertices with straight or curved edges"),
     "box_with_spherical_notch": ShapeSpec(box_with_spherical_notch, {
         "size": _p("number|numbers", 3, True, True, doc=_SIZE),
         "notch_radius": _p("number", required=True, positive=True,

@@ -26,6 +26,8 @@ KIND_TEXT = {
     "integer|integers": "an integer or an array of integers",
     "points": "an array of arrays of numbers",
     "axis": "'x', 'y', 'z' or an array of numbers",
+    "edges": "a table of edges \"a-b\" = { arc = point }, { polyline = points } or "
+             "{ spline = points }",
     "string": "a string",
     "boolean": "true or false",
     "section": "a table",
@@ -43,6 +45,11 @@ def _matches(value, kind: str) -> bool:
         return isinstance(value, list) and all(_is_integer(v) for v in value)
     if kind == "points":
         return isinstance(value, list) and all(_matches(v, "numbers") for v in value)
+    if kind == "edges":
+        return isinstance(value, dict) and all(
+            isinstance(curve, dict) and all(_matches(v, "numbers") or _matches(v, "points")
+                                            for v in curve.values())
+            for curve in value.values())
     if kind == "axis":
         return isinstance(value, str) or _matches(value, "numbers")
     if kind == "string":

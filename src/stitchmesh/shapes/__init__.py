@@ -11,9 +11,10 @@ so they lie on its curved boundaries (ellipse, sphere, cylinder).
 """
 
 from ._grid import spacing
+from .blocks import hexahedron, quadrilateral
 from .composite import box_with_cylindrical_hole, box_with_spherical_cavity, rectangle_with_hole
 from .lines import line, polyline
-from .planar import notched_rectangle, quadrilateral, quarter_annulus, quarter_ellipse
+from .planar import notched_rectangle, quarter_annulus, quarter_ellipse
 from .revolve import revolve
 from .solid import box, box_with_cylindrical_recess, box_with_spherical_notch, extrude
 
@@ -24,6 +25,7 @@ __all__ = [
     "box_with_spherical_cavity",
     "box_with_spherical_notch",
     "extrude",
+    "hexahedron",
     "line",
     "notched_rectangle",
     "polyline",

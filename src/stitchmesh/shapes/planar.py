@@ -1,4 +1,5 @@
-"""Two-dimensional elementary subareas meshed with quadrilaterals (Fig. 2 of the paper)."""
+"""Two-dimensional elementary subareas with elliptic sides (Figs. 2(b)-(d) of the paper); the
+quadrilateral of Fig. 2(a) is :func:`stitchmesh.shapes.blocks.quadrilateral`."""
 
 from __future__ import annotations
 
@@ -15,79 +16,13 @@ from ._grid import (
     check_points,
     check_positive,
     check_size,
-    coons_patch,
     finish_order,
     node_parameters,
 )
 
-__all__ = ["notched_rectangle", "quadrilateral", "quarter_annulus", "quarter_ellipse"]
+__all__ = ["notched_rectangle", "quarter_annulus", "quarter_ellipse"]
 
 _HALF_PI = 0.5 * np.pi
-
-
-def quadrilateral(vertices, divisions, *, grading=None, name: str = "quadrilateral",
-                  order: int = 1, serendipity: bool = False) -> Mesh:
-    """An arbitrary convex quadrilateral, meshed by a bilinear map of a grid (Fig. 2(a)).
-
-    Parameters
-    ----------
-    vertices : (4, 2) array_like of float
-        Corners, counter-clockwise. The edge from vertex 0 to 1 is ``bottom``,
-        1 to 2 ``right``, 2 to 3 ``top`` and 3 to 0 ``left``.
-    divisions : (2,) sequence of int
-        Elements along the bottom/top edges and along the left/right edges.
-    grading : float or (2,) sequence of float, optional
-        Ratio of successive element sizes along each direction of `divisions`,
-        from vertex 0 (see :func:`stitchmesh.shapes.spacing`); default uniform.
-    name : str
-        Name of the mesh and of its cell set.
-    order : int
-        1 for ``quad`` cells, 2 for cells with mid nodes: ``quad9``
-        (Lagrange), or ``quad8`` with ``serendipity=True``. Mid nodes are
-        placed by the shape's own mapping at the parameter midpoints of the
-        elements, so they lie on the curved boundaries.
-    serendipity : bool
-        With ``order=2``, ``quad8`` cells (no centre node) instead of ``quad9``.
-
-    Returns
-    -------
-    Mesh
-        ``(nx + 1) * (ny + 1)`` nodes and ``nx * ny`` quads, with node sets
-        ``bottom``, ``right``, ``top`` and ``left``. With ``order=2``,
-        ``(2 nx + 1)(2 ny + 1)`` nodes (``quad9``), or ``nx ny`` fewer
-        (``quad8``), numbered along the rows of the doubled grid.
-
-    Raises
-    ------
-    ValueError
-        If the vertices are not finite, not counter-clockwise or not convex.
-    """
-    vertices = check_points(vertices, (4, 2), "vertices")
-    nx, ny = check_divisions(divisions, 2)
-    gx, gy = check_grading(grading, 2)
-    order, serendipity = check_order(order, serendipity)
-    check_size(nx * ny, 2, order, "a quadrilateral")
-    edge = np.roll(vertices, -1, axis=0) - vertices
-    following = np.roll(edge, -1, axis=0)
-    turn = edge[:, 0] * following[:, 1] - edge[:, 1] * following[:, 0]
-    if not (turn > 0).all():
-        raise ParameterError(
-            f"expected a convex quadrilateral with counter-clockwise corners, "
-            f"got {vertices.tolist()}", field="vertices"
-        )
-    u, v = node_parameters(nx, gx, order), node_parameters(ny, gy, order)
-    v0, v1, v2, v3 = vertices
-    grid = coons_patch(
-        bottom=v0 + u[:, None] * (v1 - v0),
-        right=v1 + v[:, None] * (v2 - v1),
-        top=v3 + u[:, None] * (v2 - v3),
-        left=v0 + v[:, None] * (v3 - v0),
-        u=u,
-        v=v,
-    )
-    mesh = block_mesh(grid, name, {"j0": "bottom", "i1": "right", "j1": "top", "i0": "left"},
-                      order)
-    return finish_order(mesh, serendipity)
 
 
 # -- helpers --------------------------------------------------------------------------

@@ -1,0 +1,566 @@
+"""General blocks: a quadrilateral with curved sides, a hexahedron with curved edges.
+
+Both are one structured block given by its corners (``vertices``) and, optionally,
+curved edges between them (``edges``), meshed by transfinite (Coons) interpolation
+of the edges' nodes (:func:`~stitchmesh.shapes._grid.coons_patch` on each side;
+:func:`transfinite_block` inside a hexahedron). An edge is straight unless
+``edges`` gives it a curve, keyed ``"a-b"`` by the two vertices it joins (the
+convention of OpenFOAM's blockMesh, ``arc 0 1 (x y z)``):
+
+=============== =================================== ==========================================
+curve           value                               the edge from vertex a to vertex b is
+=============== =================================== ==========================================
+``arc``         a point ``[x, y(, z)]``             the arc of the circle through a, the point
+                                                    and b, passing through the point
+``polyline``    points ``[[x, y(, z)], ...]``       the straight segments a, p1, ..., pk, b
+``spline``      points ``[[x, y(, z)], ...]``       the cubic spline through a, p1, ..., pk, b
+                                                    (not-a-knot ends, chord-length parameter)
+=============== =================================== ==========================================
+
+The points run from a to b: ``"1-0"`` is the edge ``"0-1"`` with its points in
+the other order. Nodes are placed along every edge by arc length, at the
+fractions of :func:`~stitchmesh.shapes._grid.node_parameters` (the grading of
+the edge's direction; with ``order=2`` the parameter midpoints too, so mid nodes
+lie on the curve). The interior blends the edges with the same parameters, so a
+block whose edges are all straight is the bilinear (trilinear) block of its
+corners, and two blocks that give a shared edge the same curve and divisions
+conform along it.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Mapping
+
+import numpy as np
+
+from ..errors import MeshError, ParameterError, ParameterTypeError
+from ..mesh import Mesh
+from ._grid import (
+    block_mesh,
+    check_divisions,
+    check_grading,
+    check_order,
+    check_points,
+    check_size,
+    coons_patch,
+    finish_order,
+    is_numeric,
+    node_parameters,
+)
+
+__all__ = [
+    "EDGE_KINDS",
+    "HEXAHEDRON_EDGES",
+    "QUADRILATERAL_EDGES",
+    "curve_points",
+    "hexahedron",
+    "quadrilateral",
+    "transfinite_block",
+]
+
+EDGE_KINDS = ("arc", "polyline", "spline")
+"""The curves an edge of a block may follow (see the module's table)."""
+
+QUADRILATERAL_EDGES = ((0, 1), (3, 2), (0, 3), (1, 2))
+"""The edges of a :func:`quadrilateral` as (first, last) vertex, in the block's
+directions: bottom and top along ``i`` (divisions[0]), left and right along ``j``."""
+
+HEXAHEDRON_EDGES = ((0, 1), (3, 2), (4, 5), (7, 6),
+                    (0, 3), (1, 2), (4, 7), (5, 6),
+                    (0, 4), (1, 5), (3, 7), (2, 6))
+"""The edges of a :func:`hexahedron` as (first, last) vertex, in the block's
+directions: four along ``i`` (at (j, k) = (0, 0), (1, 0), (0, 1), (1, 1)), four
+along ``j`` (at (i, k) likewise), four along ``k`` (at (i, j) likewise)."""
+
+_QUADRILATERAL_SIDES = {"j0": "bottom", "i1": "right", "j1": "top", "i0": "left"}
+_HEXAHEDRON_SIDES = {"i0": "xmin", "i1": "xmax", "j0": "ymin", "j1": "ymax", "k0": "zmin",
+                     "k1": "zmax"}
+_KEY = re.compile(r"\s*(\d+)\s*-\s*(\d+)\s*")
+_SPLINE_SAMPLES = 64  # per spline segment (and 16 per node), for its arc length
+_STRAIGHT = 1e-9  # an arc point closer than this (relative) to the chord is on it
+
+
+# -- curves along an edge --------------------------------------------------------------
+def curve_points(kind: str, points: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Points of an edge curve at fractions `t` of its arc length.
+
+    Parameters
+    ----------
+    kind : str
+        ``"arc"``, ``"polyline"`` or ``"spline"`` (:data:`EDGE_KINDS`).
+    points : (k + 2, dim) float ndarray
+        The first end, the curve's points, the last end. For an arc, ``k = 1``:
+        the point the arc passes through. Checked by the caller (distinct
+        consecutive points; an arc point off the chord).
+    t : (m,) float ndarray
+        Increasing fractions of the arc length in [0, 1].
+
+    Returns
+    -------
+    (m, dim) float ndarray
+        On the curve; the ends (``t`` 0 and 1) are ``points[0]`` and
+        ``points[-1]`` exactly.
+    """
+    t = np.asarray(t, dtype=float)
+    start, end = points[0], points[-1]
+    if kind == "arc":
+        result = _arc(start, points[1], end, t)
+    elif kind == "polyline":
+        lengths = np.linalg.norm(np.diff(points, axis=0), axis=1)
+        along = np.concatenate([[0.0], np.cumsum(lengths)])
+        result = np.stack([np.interp(t * along[-1], along, points[:, d])
+                           for d in range(points.shape[1])], axis=1)
+    else:
+        result = _spline(points, t)
+    result[t == 0.0] = start
+    result[t == 1.0] = end
+    return result
+
+
+def _arc(start, through, end, t):
+    """The arc from `start` through `through` to `end`, at fractions `t` of its angle."""
+    chord = end - start
+    length = np.linalg.norm(chord)
+    e1 = chord / length
+    offset = through - start
+    px = offset @ e1
+    perpendicular = offset - px * e1
+    py = np.linalg.norm(perpendicular)
+    e2 = perpendicular / py
+    cy = (px * px + py * py - length * px) / (2.0 * py)  # the centre is (length / 2, cy)
+    radius = np.hypot(0.5 * length, cy)
+    first = np.arctan2(-cy, -0.5 * length)
+    sweep = (first - np.arctan2(-cy, 0.5 * length)) % (2.0 * np.pi)
+    phi = first - t * sweep
+    x = 0.5 * length + radius * np.cos(phi)
+    y = cy + radius * np.sin(phi)
+    return start + x[:, None] * e1 + y[:, None] * e2
+
+
+def _spline(points, t):
+    from scipy.interpolate import CubicSpline
+
+    knots = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
+    spline = CubicSpline(knots, points, bc_type="not-a-knot")  # 3 points: a parabola
+    samples = max(_SPLINE_SAMPLES * (len(points) - 1), 16 * len(t))
+    dense = np.linspace(0.0, knots[-1], samples + 1)
+    along = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(spline(dense), axis=0),
+                                                            axis=1))])
+    return spline(np.interp(t * along[-1], along, dense))
+
+
+def _show(value) -> str:
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    text = repr(list(value) if isinstance(value, tuple) else value)
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
+def _edge_key(key, allowed) -> tuple[tuple[int, int], bool]:
+    """The (first, last) vertex of the edge named `key` and whether it is given reversed."""
+    listing = ", ".join(f"{a}-{b}" for a, b in allowed)
+    match = _KEY.fullmatch(key) if isinstance(key, str) else None
+    if match is None:
+        raise ParameterTypeError(f"expected edge keys 'a-b' naming two vertices ({listing}), "
+                                 f"got {_show(key)}", field="edges", value=key)
+    pair = (int(match[1]), int(match[2]))
+    if pair in allowed:
+        return pair, False
+    if pair[::-1] in allowed:
+        return pair[::-1], True
+    raise ParameterError(f"{key!r} is not an edge of the block; expected one of {listing}",
+                         field="edges", value=key)
+
+
+def check_edges(edges, vertices: np.ndarray, allowed) -> dict:
+    """The curved edges of a block, checked, in the block's directions.
+
+    Parameters
+    ----------
+    edges : mapping or None
+        ``{"a-b": {kind: value}}`` as the shape takes it (module docstring).
+    vertices : (corners, dim) float ndarray
+    allowed : sequence of (int, int)
+        The block's edges, (first, last) in its directions.
+
+    Returns
+    -------
+    dict of (int, int) to (str, ndarray)
+        For each curved edge of `allowed`, its kind and its (k + 2, dim)
+        points from the edge's first vertex to its last (see :func:`curve_points`).
+
+    Raises
+    ------
+    ParameterError
+        With ``field="edges"``, naming the edge: a key that is no edge, an edge
+        given twice, not exactly one curve kind, points of the wrong shape, two
+        consecutive points that coincide, an arc point on the straight line
+        through the edge's ends.
+    """
+    if edges is None:
+        return {}
+    if not isinstance(edges, Mapping):
+        raise ParameterTypeError(f"expected a mapping of edges 'a-b' to curves, got "
+                                 f"{_show(edges)}", field="edges", value=edges)
+    dim = vertices.shape[1]
+    curves: dict = {}
+    for key, curve in edges.items():
+        pair, backwards = _edge_key(key, allowed)
+        if pair in curves:
+            raise ParameterError(f"edge {key!r} is given twice (as {pair[0]}-{pair[1]} and "
+                                 f"{pair[1]}-{pair[0]}); expected each edge once",
+                                 field="edges", value=key)
+        if not (isinstance(curve, Mapping) and len(curve) == 1 and next(iter(curve)) in
+                EDGE_KINDS):
+            raise ParameterError(f"edge {key}: expected one curve, {{arc = point}}, "
+                                 f"{{polyline = points}} or {{spline = points}}, got "
+                                 f"{_show(curve)}", field="edges", value=curve)
+        (kind, value), = curve.items()
+        array = np.asarray(value, dtype=float) if is_numeric(value) else None
+        if kind == "arc":
+            good = array is not None and array.shape == (dim,)
+            array = None if not good else array[None, :]
+            expected = f"a point of {dim} numbers"
+        else:
+            good = array is not None and array.ndim == 2 and array.shape[1] == dim and len(array)
+            expected = f"an array of points of {dim} numbers each, at least one"
+        if not good or not np.isfinite(array).all():
+            raise ParameterError(f"edge {key}: {kind}: expected {expected}, got {_show(value)}",
+                                 field="edges", value=value)
+        if backwards:
+            array = array[::-1]
+        points = np.concatenate([vertices[pair[0]][None], array, vertices[pair[1]][None]])
+        steps = np.linalg.norm(np.diff(points, axis=0), axis=1)
+        scale = np.ptp(vertices, axis=0).max()
+        if (steps <= _STRAIGHT * scale).any():
+            raise ParameterError(f"edge {key}: {kind}: two consecutive points (the vertices "
+                                 f"{pair[0]}, {pair[1]} included) coincide, got "
+                                 f"{_show(value)}; expected distinct points",
+                                 field="edges", value=value)
+        if kind == "arc":
+            chord = points[2] - points[0]
+            offset = points[1] - points[0]
+            off = offset - (offset @ chord) / (chord @ chord) * chord
+            if np.linalg.norm(off) <= _STRAIGHT * np.linalg.norm(chord):
+                raise ParameterError(f"edge {key}: arc: the point {_show(value)} is on the "
+                                     f"straight line through vertices {pair[0]} and "
+                                     f"{pair[1]}; expected a point off it (or leave the edge "
+                                     f"straight)", field="edges", value=value)
+        curves[pair] = (kind, points)
+    return curves
+
+
+def _edge_nodes(vertices: np.ndarray, curves: dict, pair: tuple[int, int],
+                t: np.ndarray) -> np.ndarray:
+    """(len(t), dim) nodes of the edge `pair` at arc-length fractions `t`."""
+    start, end = vertices[pair[0]], vertices[pair[1]]
+    if pair not in curves:
+        nodes = start + t[:, None] * (end - start)
+        nodes[t == 1.0] = end
+        return nodes
+    kind, points = curves[pair]
+    return curve_points(kind, points, t)
+
+
+# -- checks of the whole block -----------------------------------------------------------
+def _meshed(grid: np.ndarray, name: str, sides: dict, order: int, field: str,
+            what: str) -> Mesh:
+    """:func:`block_mesh` of `grid`, an inverted or degenerate cell an error naming `field`."""
+    try:
+        return block_mesh(grid, name, sides, order)
+    except MeshError as error:
+        if error.field != "cells":
+            raise
+        found = error.detail.split(" (check")[0]
+        raise ParameterError(f"the {what} folds over: {found}; expected {field} that keep "
+                             f"every cell positively oriented", field=field) from None
+
+
+def _segments_cross(polygon: np.ndarray):
+    """Two non-adjacent edges of the closed `polygon` ((n, 2)) that meet, or None.
+
+    Returns
+    -------
+    tuple (int, int, (2,) float ndarray) or None
+        The numbers of the two edges (edge k from vertex k to k + 1) and a
+        point where they meet.
+    """
+    from scipy.spatial import cKDTree
+
+    a, b = polygon, np.roll(polygon, -1, axis=0)
+    n = len(a)
+    lengths = np.linalg.norm(b - a, axis=1)
+    pairs = cKDTree(0.5 * (a + b)).query_pairs(float(lengths.max()) * (1 + 1e-9),
+                                               output_type="ndarray")
+    i, j = pairs.min(axis=1), pairs.max(axis=1)
+    keep = (j - i > 1) & ~((i == 0) & (j == n - 1))
+    i, j = i[keep], j[keep]
+
+    def orient(p, q, r):
+        return (q[:, 0] - p[:, 0]) * (r[:, 1] - p[:, 1]) - (q[:, 1] - p[:, 1]) * (r[:, 0] - p[:, 0])
+
+    d1, d2 = orient(a[j], b[j], a[i]), orient(a[j], b[j], b[i])
+    d3, d4 = orient(a[i], b[i], a[j]), orient(a[i], b[i], b[j])
+    low_i, high_i = np.minimum(a[i], b[i]), np.maximum(a[i], b[i])
+    low_j, high_j = np.minimum(a[j], b[j]), np.maximum(a[j], b[j])
+    boxes = ((low_i <= high_j) & (low_j <= high_i)).all(axis=1)
+    meet = np.flatnonzero((d1 * d2 <= 0) & (d3 * d4 <= 0) & boxes)
+    if not meet.size:
+        return None
+    k = meet[0]
+    share = d1[k] / (d1[k] - d2[k]) if d1[k] != d2[k] else 0.0
+    return int(i[k]), int(j[k]), a[i[k]] + share * (b[i[k]] - a[i[k]])
+
+
+# -- the quadrilateral ------------------------------------------------------------------
+def quadrilateral(vertices, divisions, *, edges=None, grading=None,
+                  name: str = "quadrilateral", order: int = 1,
+                  serendipity: bool = False) -> Mesh:
+    """A quadrilateral with straight or curved sides, one structured block (Fig. 2(a)).
+
+    With straight sides (no `edges`) the block is the bilinear map of a grid
+    onto a convex quadrilateral. With curved sides the nodes of each side are
+    placed along its curve by arc length, and the interior by transfinite
+    (Coons) interpolation of the four sides::
+
+        3 ---- top ---- 2
+        |               |         i: vertex 0 to 1 (divisions[0], grading[0])
+        left          right       j: vertex 0 to 3 (divisions[1], grading[1])
+        |               |
+        0 --- bottom -- 1
+
+    Parameters
+    ----------
+    vertices : (4, 2) array_like of float
+        Corners, counter-clockwise. The edge from vertex 0 to 1 is ``bottom``,
+        1 to 2 ``right``, 2 to 3 ``top`` and 3 to 0 ``left``.
+    divisions : (2,) sequence of int
+        Elements along the bottom/top edges and along the left/right edges.
+    edges : mapping of str to mapping, optional
+        Curved sides, keyed ``"a-b"`` by their vertices (``"0-1"`` is the
+        bottom, ``"1-2"`` the right, ``"3-2"`` or ``"2-3"`` the top, ``"0-3"``
+        or ``"3-0"`` the left), each ``{"arc": point}``, ``{"polyline":
+        points}`` or ``{"spline": points}`` with points from a to b (see
+        :mod:`stitchmesh.shapes.blocks`). Sides not named are straight.
+    grading : float or (2,) sequence of float, optional
+        Ratio of successive element sizes along each direction of `divisions`,
+        from vertex 0 (see :func:`stitchmesh.shapes.spacing`); default uniform.
+        On a curved side the sizes are arc lengths.
+    name : str
+        Name of the mesh and of its cell set.
+    order : int
+        1 for ``quad`` cells, 2 for cells with mid nodes: ``quad9``
+        (Lagrange), or ``quad8`` with ``serendipity=True``. Mid nodes are
+        placed by the shape's own mapping at the parameter midpoints of the
+        elements, so they lie on the curved sides.
+    serendipity : bool
+        With ``order=2``, ``quad8`` cells (no centre node) instead of ``quad9``.
+
+    Returns
+    -------
+    Mesh
+        ``(nx + 1) * (ny + 1)`` nodes and ``nx * ny`` quads, with node sets
+        ``bottom``, ``right``, ``top`` and ``left`` (and facet sets of the same
+        names). With ``order=2``, ``(2 nx + 1)(2 ny + 1)`` nodes (``quad9``),
+        or ``nx ny`` fewer (``quad8``), numbered along the rows of the doubled grid.
+
+    Raises
+    ------
+    ParameterError
+        Naming the parameter: vertices not finite, not counter-clockwise or
+        (with straight sides) not convex (``vertices``); a bad curve, curved
+        sides that cross each other or fold a cell over (``edges``); bad
+        divisions, grading or order.
+    """
+    vertices = check_points(vertices, (4, 2), "vertices")
+    nx, ny = check_divisions(divisions, 2)
+    gx, gy = check_grading(grading, 2)
+    order, serendipity = check_order(order, serendipity)
+    check_size(nx * ny, 2, order, "a quadrilateral")
+    curves = check_edges(edges, vertices, QUADRILATERAL_EDGES)
+    edge = np.roll(vertices, -1, axis=0) - vertices
+    following = np.roll(edge, -1, axis=0)
+    turn = edge[:, 0] * following[:, 1] - edge[:, 1] * following[:, 0]
+    if not (turn > 0).all() and (not curves or _area(vertices) <= 0):
+        raise ParameterError(
+            f"expected a convex quadrilateral with counter-clockwise corners, "
+            f"got {vertices.tolist()}", field="vertices"
+        )
+    u, v = node_parameters(nx, gx, order), node_parameters(ny, gy, order)
+    rows = [_edge_nodes(vertices, curves, pair, t)
+            for pair, t in zip(QUADRILATERAL_EDGES, (u, u, v, v), strict=True)]
+    bottom, top, left, right = rows
+    if curves:
+        outline = np.concatenate([bottom[:-1], right[:-1], top[::-1][:-1], left[::-1][:-1]])
+        crossing = _segments_cross(outline)
+        if crossing is not None:
+            counts = [len(bottom) - 1, len(right) - 1, len(top) - 1, len(left) - 1]
+            names = ["bottom (0-1)", "right (1-2)", "top (2-3)", "left (3-0)"]
+            first, second = (names[int(np.searchsorted(np.cumsum(counts), k, side="right"))]
+                             for k in crossing[:2])
+            where = np.round(crossing[2], 6)
+            what = (f"the side {first} crosses itself" if first == second else
+                    f"the sides {first} and {second} cross each other")
+            raise ParameterError(f"{what} near {where.tolist()}; expected curved sides that "
+                                 f"bound one region", field="edges")
+        if _area(outline) <= 0:
+            raise ParameterError(f"the curved sides turn the boundary clockwise (vertices "
+                                 f"{vertices.tolist()}); expected curves that keep it "
+                                 f"counter-clockwise", field="edges")
+    grid = coons_patch(bottom=bottom, right=right, top=top, left=left, u=u, v=v)
+    mesh = _meshed(grid, name, _QUADRILATERAL_SIDES, order, "edges" if curves else "vertices",
+                   "quadrilateral")
+    return finish_order(mesh, serendipity)
+
+
+def _area(polygon: np.ndarray) -> float:
+    """Signed area of a closed (n, 2) polygon, positive counter-clockwise."""
+    x, y = polygon[:, 0], polygon[:, 1]
+    return 0.5 * float(x @ np.roll(y, -1) - y @ np.roll(x, -1))
+
+
+# -- the hexahedron ---------------------------------------------------------------------
+def transfinite_block(edges_i, edges_j, edges_k, u, v, w) -> np.ndarray:
+    """Transfinite interpolation of a hexahedral block from its twelve edges.
+
+    Parameters
+    ----------
+    edges_i : (2, 2, nu, 3) float ndarray
+        The four edges along ``i``, indexed by the (j, k) end they lie at.
+    edges_j : (2, 2, nv, 3) float ndarray
+        The four edges along ``j``, indexed by (i, k).
+    edges_k : (2, 2, nw, 3) float ndarray
+        The four edges along ``k``, indexed by (i, j).
+    u, v, w : (nu,), (nv,), (nw,) float ndarray
+        Blending parameters in [0, 1] along ``i``, ``j``, ``k``.
+
+    Returns
+    -------
+    (nu, nv, nw, 3) float ndarray
+        ``sum over the edges of (linear blends in the other two directions)
+        times the edge, minus twice the trilinear map of the corners``. Each
+        face is the :func:`~stitchmesh.shapes._grid.coons_patch` of its four
+        edges (computed so, to the bit), each edge the given nodes.
+    """
+    phi_u = np.stack([1.0 - u, u])  # (2, nu)
+    phi_v = np.stack([1.0 - v, v])
+    phi_w = np.stack([1.0 - w, w])
+    corners = edges_i[:, :, [0, -1]]  # (j, k, i-end, 3)
+    grid = (np.einsum("bv,cw,bcux->uvwx", phi_v, phi_w, edges_i)
+            + np.einsum("au,cw,acvx->uvwx", phi_u, phi_w, edges_j)
+            + np.einsum("au,bv,abwx->uvwx", phi_u, phi_v, edges_k)
+            - 2.0 * np.einsum("au,bv,cw,bcax->uvwx", phi_u, phi_v, phi_w, corners))
+    for c, end in ((0, 0), (1, -1)):  # faces k = 0 and k = end: edges i at (j, c), j at (i, c)
+        grid[:, :, end] = coons_patch(edges_i[0, c], edges_j[1, c], edges_i[1, c],
+                                      edges_j[0, c], u, v)
+    for b, end in ((0, 0), (1, -1)):  # faces j = const: edges i at (b, k), k at (i, b)
+        grid[:, end, :] = coons_patch(edges_i[b, 0], edges_k[1, b], edges_i[b, 1],
+                                      edges_k[0, b], u, w)
+    for a, end in ((0, 0), (1, -1)):  # faces i = const: edges j at (a, k), k at (a, j)
+        grid[end, :, :] = coons_patch(edges_j[a, 0], edges_k[a, 1], edges_j[a, 1],
+                                      edges_k[a, 0], v, w)
+    return grid
+
+
+_CORNER_INDEX = np.array([[[0, 4], [3, 7]], [[1, 5], [2, 6]]])  # vertex at (i, j, k) ends
+
+
+def hexahedron(vertices, divisions, *, edges=None, grading=None, name: str = "hexahedron",
+               order: int = 1, serendipity: bool = False) -> Mesh:
+    """A hexahedral block from 8 vertices with straight or curved edges.
+
+    The vertices are numbered as in OpenFOAM's blockMesh: 0, 1, 2, 3 the face
+    ``zmin`` of the block, counter-clockwise seen from the side of 4, 5, 6, 7
+    (the face ``zmax``), vertex 4 above 0, 5 above 1, and so on::
+
+              7 --------- 6
+             /|          /|        i: vertex 0 to 1 (divisions[0], grading[0])
+            4 --------- 5 |        j: vertex 0 to 3 (divisions[1], grading[1])
+            | 3 --------|-2        k: vertex 0 to 4 (divisions[2], grading[2])
+            |/          |/
+            0 --------- 1
+
+    so that (0->1, 0->3, 0->4) is right-handed. With straight edges the block
+    is the trilinear map of a grid onto the corners; with curved edges the
+    nodes of each edge are placed along its curve by arc length, each face is
+    the Coons patch of its four edges and the inside their transfinite
+    interpolation (:func:`transfinite_block`). Two blocks that share a face
+    with the same edges and divisions conform.
+
+    Parameters
+    ----------
+    vertices : (8, 3) array_like of float
+        Corners in the order above.
+    divisions : (3,) sequence of int
+        Elements along ``i``, ``j`` and ``k``.
+    edges : mapping of str to mapping, optional
+        Curved edges, keyed ``"a-b"`` by the vertices they join (any of the
+        twelve: ``0-1``, ``1-2``, ``2-3``, ``3-0``, ``4-5``, ``5-6``, ``6-7``,
+        ``7-4``, ``0-4``, ``1-5``, ``2-6``, ``3-7``, in either order), each
+        ``{"arc": point}``, ``{"polyline": points}`` or ``{"spline": points}``
+        with points from a to b (see :mod:`stitchmesh.shapes.blocks`). Edges
+        not named are straight.
+    grading : float or (3,) sequence of float, optional
+        Ratio of successive element sizes along each direction, from vertex 0
+        (see :func:`stitchmesh.shapes.spacing`); default uniform. On a curved
+        edge the sizes are arc lengths.
+    name : str
+        Name of the mesh and of its cell set.
+    order : int
+        1 for ``hexahedron`` cells, 2 for cells with mid nodes:
+        ``hexahedron27`` (Lagrange), or ``hexahedron20`` with
+        ``serendipity=True``; the mid nodes of a curved edge lie on it.
+    serendipity : bool
+        With ``order=2``, ``hexahedron20`` cells (no face or cell centres)
+        instead of ``hexahedron27``.
+
+    Returns
+    -------
+    Mesh
+        ``(ni + 1)(nj + 1)(nk + 1)`` nodes numbered with ``i`` fastest,
+        ``ni nj nk`` hexahedra, node (and facet) sets named as :func:`box`'s
+        in the block's frame: ``xmin`` (i = 0, vertices 0, 3, 7, 4), ``xmax``
+        (1, 2, 6, 5), ``ymin`` (j = 0: 0, 1, 5, 4), ``ymax`` (3, 2, 6, 7),
+        ``zmin`` (k = 0: 0, 1, 2, 3), ``zmax`` (4, 5, 6, 7). With ``order=2``,
+        the ``(2ni+1)(2nj+1)(2nk+1)`` nodes of the doubled grid
+        (``hexahedron27``), without the face and cell centres for
+        ``hexahedron20``. With the corners of a box, the mesh is that
+        :func:`box` (to rounding).
+
+    Raises
+    ------
+    ParameterError
+        Naming the parameter: vertices not finite or not in the order above
+        (a corner of the straight block with a non-positive Jacobian,
+        ``vertices``); a bad curve, or curved edges that fold a cell over
+        (``edges``); bad divisions, grading or order.
+    """
+    vertices = check_points(vertices, (8, 3), "vertices")
+    counts = check_divisions(divisions, 3)
+    gradings = check_grading(grading, 3)
+    order, serendipity = check_order(order, serendipity)
+    check_size(counts[0] * counts[1] * counts[2], 3, order, "a hexahedron")
+    curves = check_edges(edges, vertices, HEXAHEDRON_EDGES)
+    corners = vertices[_CORNER_INDEX]  # (2, 2, 2, 3) at (i, j, k) ends
+    jacobians = np.linalg.det(np.stack([
+        np.broadcast_to(corners[1] - corners[0], (2, 2, 2, 3)),
+        np.broadcast_to((corners[:, 1] - corners[:, 0])[:, None], (2, 2, 2, 3)),
+        np.broadcast_to((corners[:, :, 1] - corners[:, :, 0])[:, :, None], (2, 2, 2, 3)),
+    ], axis=-2))
+    if not (jacobians > 0).all():
+        bad = sorted(int(k) for k in _CORNER_INDEX[jacobians <= 0])
+        raise ParameterError(
+            f"the corners {bad} of the block have a non-positive Jacobian, got "
+            f"{vertices.tolist()}; expected blockMesh's order: 0, 1, 2, 3 counter-clockwise "
+            f"seen from 4, 5, 6, 7, with 4 above 0, and a convex block", field="vertices")
+    u, v, w = (node_parameters(d, g, order) for d, g in zip(counts, gradings, strict=True))
+    nodes = [_edge_nodes(vertices, curves, pair, t)
+             for pair, t in zip(HEXAHEDRON_EDGES, [u] * 4 + [v] * 4 + [w] * 4, strict=True)]
+    edges_i = np.stack(nodes[0:4]).reshape(2, 2, len(u), 3, order="F")
+    edges_j = np.stack(nodes[4:8]).reshape(2, 2, len(v), 3, order="F")
+    edges_k = np.stack(nodes[8:12]).reshape(2, 2, len(w), 3, order="F")
+    grid = transfinite_block(edges_i, edges_j, edges_k, u, v, w)
+    mesh = _meshed(grid, name, _HEXAHEDRON_SIDES, order, "edges" if curves else "vertices",
+                   "hexahedron")
+    return finish_order(mesh, serendipity)
