@@ -205,3 +205,54 @@ def test_schema_knows_patterns():
         assert list(validator.iter_errors(tomllib.loads(text))) == []
     bad = tomllib.loads(ROW.replace('step = ["w", 0]', 'angle = 3'))
     assert not validator.is_valid(bad)
+
+
+VARIED = """\
+[parameters]
+r = 0.5
+
+[[subarea]]
+shape = "rectangle_with_hole"
+name = "block"
+size = 2.0
+hole_radii = "r"
+divisions = [4, 4, 2]
+
+[subarea.pattern]
+kind = "linear"
+count = 3
+step = [2.0, 0.0]
+vary = { hole_radii = ["r", "r + 0.3", [0.4, 0.6]] }
+numbered_sets = ["hole"]
+"""
+
+
+def test_vary_gives_each_copy_its_own_parameter_value():
+    result = build_model(parse_model(VARIED))
+    mesh = result.composed
+    for k, (a, b, cx) in enumerate([(0.5, 0.5, 1.0), (0.8, 0.8, 3.0), (0.4, 0.6, 5.0)], 1):
+        hole = mesh.points[mesh.node_sets[f"hole_{k}"]]
+        np.testing.assert_allclose(((hole[:, 0] - cx) / a) ** 2 + ((hole[:, 1] - 1) / b) ** 2,
+                                   1.0, atol=1e-12)
+    assert [s.subarea for s in result.report.steps][4:6] == ["block_2_ll", "block_2_lr"]
+    assert result.conformity.ok and not result.warnings
+    refined = build_model(parse_model(VARIED), refine=2)
+    assert refined.mesh.m == 4 * result.mesh.m and refined.conformity.ok
+
+
+@pytest.mark.parametrize("old, new, message", [
+    ('[0.4, 0.6]] }', '[0.4, 0.6], 0.7] }',
+     "subarea[1].pattern.vary.hole_radii: expected an array of 3 values (one per copy)"),
+    ('vary = { hole_radii', 'vary = { hole_radius',
+     "subarea[1].pattern.vary.hole_radius: not a parameter of the shape (did you mean"),
+    ('"r + 0.3"', '"r + 0.6"', "subarea[1].pattern.vary.hole_radii: the hole must fit"),
+    ('"r + 0.3"', '"rr"', "subarea[1].pattern.vary.hole_radii: unknown name 'rr'"),
+    ('"r + 0.3"', 'true', "subarea[1].pattern.vary.hole_radii: expected a number or an array"),
+])
+def test_bad_vary_names_the_field(tmp_path, old, new, message):
+    model = tmp_path / "bad.toml"
+    model.write_text(VARIED.replace(old, new))
+    status, _, err = run_main("build", model, "-o", tmp_path / "out.vtu")
+    assert status == 2, err
+    assert len(err.strip().splitlines()) == 1
+    assert message in err

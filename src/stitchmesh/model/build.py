@@ -62,11 +62,38 @@ def subarea_parts(model: Model, subarea: Subarea, refine: int = 1) -> tuple[Mesh
     """The meshes one subarea adds to the composition, in the order of stitching: its
     mesh, the elementary parts of a composite shape, or the copies of its pattern
     (:mod:`.patterns`), each placed and with its node sets."""
+    pattern = subarea.pattern
+    if pattern is None:
+        return tuple(_placed_meshes(model, subarea, refine, subarea.params))
+    try:
+        if not pattern.vary:
+            return tuple(pattern_copies(_placed_meshes(model, subarea, refine,
+                                                       subarea.params),
+                                        pattern, subarea.name))
+        copies = []
+        for k in range(1, pattern.count + 1):
+            params = {**subarea.params, **{key: v[k - 1] for key, v in pattern.vary.items()}}
+            copies += pattern_copies(_placed_meshes(model, subarea, refine, params, pattern),
+                                     pattern, subarea.name, copy=k)
+        return tuple(copies)
+    except InputError as error:
+        if isinstance(error, ModelError):
+            raise
+        raise _field_error(model, subarea, error, {k: k for k in PATTERN_KEYS},
+                           f"{subarea.path}.pattern") from None
+
+
+def _placed_meshes(model: Model, subarea: Subarea, refine: int, params,
+                   pattern=None) -> list[Mesh]:
+    """The subarea's meshes with `params`: shaped, transformed, with their node sets."""
     spec = SHAPES[subarea.shape]
-    kwargs = refined_params(spec, subarea.params, refine)
+    kwargs = refined_params(spec, params, refine)
     sections = [None]
     if subarea.section is not None:
         sections = subarea_parts(model, subarea.section, refine)
+    fields = {k: k for k in spec.params}
+    if pattern is not None:
+        fields.update({k: f"pattern.vary.{k}" for k in pattern.vary})
     meshes = []
     for section in sections:
         if section is not None:
@@ -75,20 +102,12 @@ def subarea_parts(model: Model, subarea: Subarea, refine: int = 1) -> tuple[Mesh
         try:
             made = spec.function(**kwargs, name=name)
         except InputError as error:
-            raise _field_error(model, subarea, error, {k: k for k in spec.params},
-                               subarea.path) from None
+            raise _field_error(model, subarea, error, fields, subarea.path) from None
         meshes.extend(made if spec.composite else (made,))
     for j, transform in enumerate(subarea.transforms, start=1):
         meshes = [_transformed(model, subarea, mesh, transform,
                                f"{subarea.path}.transforms[{j}]") for mesh in meshes]
-    meshes = _with_node_sets(model, subarea, meshes)
-    if subarea.pattern is None:
-        return tuple(meshes)
-    try:
-        return tuple(pattern_copies(meshes, subarea.pattern, subarea.name))
-    except InputError as error:
-        raise _field_error(model, subarea, error, {k: k for k in PATTERN_KEYS},
-                           f"{subarea.path}.pattern") from None
+    return _with_node_sets(model, subarea, meshes)
 
 
 def _transformed(model: Model, subarea: Subarea, mesh: Mesh, transform: Transform,

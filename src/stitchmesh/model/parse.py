@@ -371,7 +371,7 @@ def _parse_subarea(table: dict, index: int, path: str, fail, values: Mapping[str
         if section_of is not None:
             fail(f"{path}.pattern", "a section takes no pattern; put it on the subarea "
                                     "that extrudes or revolves the section")
-        pattern = parse_pattern(table["pattern"], f"{path}.pattern", fail, values)
+        pattern = parse_pattern(table["pattern"], f"{path}.pattern", fail, values, spec.params)
     return Subarea(index, path, shape, name, MappingProxyType(params), transforms,
                    MappingProxyType(dict(rename)), MappingProxyType(dict(add)), tuple(drop),
                    section, pattern)

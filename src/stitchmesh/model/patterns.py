@@ -9,13 +9,15 @@ the same rule as any two subareas. Copy k is named ``<name>_k`` (the parts of a
 composite shape ``<name>_k_<part>``); its cells are in the cell sets
 ``<name>_k`` and ``<name>``; each node set is kept under its own name (joined
 over the copies) and also named ``<set>_k`` for the sets in ``numbered_sets``
-(default: every set).
+(default: every set). ``vary`` gives shape parameters one value per copy
+(``vary = { hole_radii = [0.6, 0.9, 0.6] }``): copy k is meshed with the k-th.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from types import MappingProxyType
 
 import numpy as np
 
@@ -23,6 +25,7 @@ from ..errors import ParameterError
 from ..limits import check_mesh_size
 from ..mesh import Mesh
 from .parameters import substitute
+from .spec import Param
 from .values import show, suggest, type_problem
 
 __all__ = ["PATTERN_KEYS", "Pattern", "parse_pattern", "pattern_copies", "pattern_schema"]
@@ -35,6 +38,7 @@ PATTERN_KEYS: Mapping[str, tuple[str, str]] = {
     "center": ("numbers", "polar: a point of the axis; default the origin"),
     "axis": ("axis", 'polar, 3D: "x", "y", "z" or a vector; default "z"'),
     "numbered_sets": ("strings", "node sets also named <set>_k in copy k; default every set"),
+    "vary": ("table", "shape parameters that differ between the copies: one value per copy"),
 }
 """The keys of a ``pattern`` table: (kind of value, meaning)."""
 
@@ -61,6 +65,8 @@ class Pattern:
         The polar pattern's axis in 3D.
     numbered_sets : tuple of str or None
         The node sets named ``<set>_k`` in copy k; None for every set.
+    vary : mapping of str to tuple
+        Shape parameters with one value per copy (``count`` values each).
     """
 
     kind: str
@@ -70,13 +76,16 @@ class Pattern:
     center: tuple[float, ...] | None = None
     axis: object = "z"
     numbered_sets: tuple[str, ...] | None = None
+    vary: Mapping[str, tuple] = field(default_factory=dict)
 
 
-def parse_pattern(raw, path: str, fail, values: Mapping[str, float]) -> Pattern:
+def parse_pattern(raw, path: str, fail, values: Mapping[str, float],
+                  params: Mapping[str, Param] | None = None) -> Pattern:
     """Check the ``pattern`` table `raw` of the subarea at `path`.
 
     Numbers may be expressions of the ``[parameters]`` (`values`); `fail(field,
-    detail)` raises the model's error naming ``<path>.<key>``.
+    detail)` raises the model's error naming ``<path>.<key>``; `params` are the
+    shape's parameters, which ``vary`` may name.
     """
     if not isinstance(raw, dict):
         fail(path, 'expected a table such as { kind = "linear", count = 3, step = [1.0, 0.0] }, '
@@ -87,7 +96,7 @@ def parse_pattern(raw, path: str, fail, values: Mapping[str, float]) -> Pattern:
              f"expected kind = \"linear\" or \"polar\", got {show(kind)}"
              f"{suggest(kind, _REQUIRED) if isinstance(kind, str) else ''}")
     allowed = (*_REQUIRED[kind], *(("center", "axis") if kind == "polar" else ()),
-               "numbered_sets")
+               "numbered_sets", "vary")
     for key in raw:
         if key not in allowed:
             fail(f"{path}.{key}", f"unknown key for a {kind} pattern{suggest(key, allowed)}; "
@@ -98,7 +107,7 @@ def parse_pattern(raw, path: str, fail, values: Mapping[str, float]) -> Pattern:
                        f"({PATTERN_KEYS[key][1]})")
     given = {}
     for key, value in raw.items():
-        if key in ("kind", "numbered_sets"):
+        if key in ("kind", "numbered_sets", "vary"):
             continue
         kind_of = PATTERN_KEYS[key][0]
         value = substitute(value, kind_of, values, f"{path}.{key}", fail)
@@ -119,12 +128,40 @@ def parse_pattern(raw, path: str, fail, values: Mapping[str, float]) -> Pattern:
                                      all(isinstance(s, str) and s for s in numbered)):
         fail(f"{path}.numbered_sets", f"expected an array of node set names, got "
                                       f"{show(numbered)}")
+    vary = _parse_vary(raw.get("vary", {}), int(given["count"]), f"{path}.vary", fail, values,
+                       params or {})
     return Pattern(kind, int(given["count"]),
                    tuple(given["step"]) if "step" in given else None,
                    float(given["angle"]) if "angle" in given else None,
                    tuple(given["center"]) if "center" in given else None,
                    given.get("axis", "z"),
-                   None if numbered is None else tuple(numbered))
+                   None if numbered is None else tuple(numbered), MappingProxyType(vary))
+
+
+def _parse_vary(raw, count: int, path: str, fail, values, params) -> dict:
+    if not isinstance(raw, dict):
+        fail(path, f"expected a table of shape parameters, each an array of {count} values, "
+                   f"got {show(raw)}")
+    allowed = [k for k, p in params.items() if p.kind != "section"]
+    vary = {}
+    for key, items in raw.items():
+        where = f"{path}.{key}"
+        if key not in allowed:
+            fail(where, f"not a parameter of the shape{suggest(key, allowed)}; expected one "
+                        f"of {', '.join(allowed)}")
+        if not isinstance(items, list) or len(items) != count:
+            fail(where, f"expected an array of {count} values (one per copy), got "
+                        f"{show(items)}")
+        kind_of = params[key].kind
+        checked = []
+        for item in items:
+            item = substitute(item, kind_of, values, where, fail)
+            problem = type_problem(item, kind_of)
+            if problem:
+                fail(where, problem)
+            checked.append(item)
+        vary[key] = tuple(checked)
+    return vary
 
 
 def _copy_name(part: str, name: str, k: int) -> str:
@@ -135,7 +172,8 @@ def _copy_name(part: str, name: str, k: int) -> str:
     return f"{part}_{k}"
 
 
-def pattern_copies(parts: Sequence[Mesh], pattern: Pattern, name: str) -> list[Mesh]:
+def pattern_copies(parts: Sequence[Mesh], pattern: Pattern, name: str,
+                   copy: int | None = None) -> list[Mesh]:
     """The copies of a placed subarea's `parts` (one mesh, or a composite's parts).
 
     Parameters
@@ -145,11 +183,15 @@ def pattern_copies(parts: Sequence[Mesh], pattern: Pattern, name: str) -> list[M
     pattern : Pattern
     name : str
         The subarea's name.
+    copy : int, optional
+        Make copy `copy` (from 1) of `parts` only (its own meshes, for a
+        pattern that varies parameters).
 
     Returns
     -------
     list of Mesh
-        ``pattern.count * len(parts)`` meshes, copy after copy.
+        ``pattern.count * len(parts)`` meshes, copy after copy (``len(parts)``
+        with `copy`).
 
     Raises
     ------
@@ -163,6 +205,8 @@ def pattern_copies(parts: Sequence[Mesh], pattern: Pattern, name: str) -> list[M
     dim = parts[0].dim
     check_mesh_size(pattern.count * sum(p.m for p in parts), parts[0].nodes_per_cell,
                     f"a pattern of {pattern.count} copies", field="count")
+    if copy is not None and not 1 <= copy <= pattern.count:
+        raise ParameterError(field="copy", value=copy, expected=f"1 to {pattern.count}")
     names = set().union(*(p.node_sets for p in parts))
     numbered = sorted(names) if pattern.numbered_sets is None else pattern.numbered_sets
     for set_name in numbered:
@@ -181,7 +225,7 @@ def pattern_copies(parts: Sequence[Mesh], pattern: Pattern, name: str) -> list[M
         raise ParameterError(f"a 2D subarea turns in its plane; omit axis or give 'z', got "
                              f"{pattern.axis!r}", field="axis", value=pattern.axis)
     copies = []
-    for k in range(1, pattern.count + 1):
+    for k in range(1, pattern.count + 1) if copy is None else (copy,):
         for part in parts:
             if pattern.kind == "linear":
                 moved = part.translated(np.asarray(pattern.step, dtype=float) * (k - 1))
@@ -215,7 +259,9 @@ def _numbered(part: Mesh, name: str, k: int, numbered: Sequence[str]) -> Mesh:
 def pattern_schema(number: dict, integer: dict, vector: dict, axis: dict) -> dict:
     """The JSON Schema of a ``pattern`` table, from the schemas of its kinds of value."""
     common = {"count": integer, "numbered_sets": {"type": "array", "items": {
-        "type": "string", "minLength": 1}, "description": PATTERN_KEYS["numbered_sets"][1]}}
+        "type": "string", "minLength": 1}, "description": PATTERN_KEYS["numbered_sets"][1]},
+        "vary": {"type": "object", "additionalProperties": {"type": "array"},
+                 "description": PATTERN_KEYS["vary"][1]}}
     described = {key: {**schema, "description": PATTERN_KEYS[key][1]}
                  for key, schema in (("step", vector), ("angle", number), ("center", vector),
                                      ("axis", axis))}
