@@ -43,6 +43,7 @@ EXPECTED_ROWS = {
                 (36, 84, 12, 72), (36, 84, 24, 60), (84, 168, 21, 147), (36, 84, 12, 72),
                 (36, 84, 12, 72), (36, 84, 12, 72), (36, 84, 33, 51)],
     "plate_hole_tension": [(128, 153, 0, 153)],
+    "thick_cylinder": [(192, 1221, 0, 1221)],
 }
 EXPECTED_SIZE = {  # n, m, cell type
     "paper_example1": (365, 312, "quad"),
@@ -50,6 +51,7 @@ EXPECTED_SIZE = {  # n, m, cell type
     "plate_with_holes": (746, 624, "quad"),
     "bracket": (1227, 672, "hexahedron"),
     "plate_hole_tension": (153, 128, "quad"),
+    "thick_cylinder": (1221, 192, "hexahedron20"),
 }
 EXPECTED_SETS = {
     "paper_example1": {"cavity": 40, "hole": 9, "support": 13},
@@ -57,6 +59,8 @@ EXPECTED_SETS = {
     "plate_with_holes": {"clamped": 13, "load": 13, "hole_1": 48, "hole_2": 48, "hole_3": 48},
     "bracket": {"fillet": 57, "bolt_hole_1": 72, "bolt_hole_2": 72, "zmin": 409, "zmax": 409},
     "plate_hole_tension": {"notch": 17, "left": 9, "top": 9, "right": 9},
+    "thick_cylinder": {"bore": 101, "outside": 101, "bottom": 329, "top": 329, "start": 69,
+                       "end": 69},
 }
 
 

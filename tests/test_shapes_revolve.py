@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from cli_promise import assert_clean_error, hidden_files, run_main
@@ -424,3 +426,43 @@ def test_bad_revolve_through_the_cli_exits_2_with_one_line(tmp_path, change, mat
     assert_clean_error(status, stderr, match=match)
     assert not out.exists() and hidden_files(tmp_path) == []
     assert sorted(p.name for p in tmp_path.iterdir()) == ["pipe.toml"]
+
+
+# -- the example: Lamé's thick cylinder -------------------------------------------------------
+CYLINDER = Path(__file__).parents[1] / "examples" / "thick_cylinder.toml"
+
+
+def lame_radial_displacement(r, a=50.0, b=100.0, p=100.0, E=210e3, nu=0.3):
+    """Lamé's radial displacement of a thick cylinder under internal pressure, plane strain."""
+    return (1 + nu) * p * a**2 / (E * (b**2 - a**2)) * ((1 - 2 * nu) * r + b**2 / r)
+
+
+def test_thick_cylinder_example_matches_lame_at_every_node():
+    from stitchmesh.fem.modelfile import solve_model
+
+    build, solution = solve_model(CYLINDER)
+    mesh = build.mesh
+    x = mesh.points
+    r = radius(x)
+    u = solution.displacement
+    radial = (u[:, 0] * x[:, 0] + u[:, 2] * x[:, 2]) / r
+    hoop = (u[:, 0] * x[:, 2] - u[:, 2] * x[:, 0]) / r
+    exact = lame_radial_displacement(r)
+    assert np.abs(radial - exact).max() < 1e-4 * exact.max()
+    assert np.abs(hoop).max() < 1e-6 * exact.max() and np.abs(u[:, 1]).max() < 1e-12
+
+
+def test_thick_cylinder_example_solves_through_the_cli(tmp_path):
+    import json
+
+    out = tmp_path / "cylinder.vtu"
+    status, stdout, stderr = run_main("solve", CYLINDER, "-o", out, "--json", "--quiet")
+    assert status == 0, stderr
+    report = json.loads(stdout)
+    assert (report["n"], report["m"]) == (1221, 192)
+    assert abs(report["max_displacement"] / lame_radial_displacement(50.0) - 1) < 1e-5
+    # von Mises at the bore, plane strain: sigma_r = -p, sigma_t = 5/3 p, sigma_z = nu (sum)
+    sr, st_, sz = -100.0, 500.0 / 3.0, 0.3 * (500.0 / 3.0 - 100.0)
+    exact = np.sqrt(0.5 * ((sr - st_) ** 2 + (st_ - sz) ** 2 + (sz - sr) ** 2))
+    assert abs(report["max_von_mises"] / exact - 1) < 0.01
+    assert out.is_file()
