@@ -26,7 +26,10 @@ order with :func:`stitchmesh.compose`:
   arms about a hub, each copy a subarea of its own;
 * ``quadratic_notch.png``: a rectangle with an elliptic notch made of 8-node
   serendipity quads (``order=2, serendipity=True``), every node numbered, the
-  mid nodes (small dots) on the true ellipse, drawn dashed.
+  mid nodes (small dots) on the true ellipse, drawn dashed;
+* ``revolution.png``: a flanged pipe, the full turn (:func:`stitchmesh.revolve`)
+  of a section composed of the wall and the flange, beside that section and its
+  axis.
 """
 
 from __future__ import annotations
@@ -42,15 +45,18 @@ from stitchmesh import (
     box_with_spherical_notch,
     compose,
     notched_rectangle,
+    quadrilateral,
     quarter_annulus,
     quarter_ellipse,
     rectangle_with_hole,
+    revolve,
 )
 from stitchmesh.plot import (
     plot_mesh,
     plot_node_sets,
     plot_renumbering,
     plot_sparsity,
+    require_matplotlib,
     save_figure,
 )
 from stitchmesh.renumber import renumber
@@ -156,6 +162,34 @@ def pattern_hub() -> Mesh:
                        renumber=False).composed
 
 
+def revolution():
+    """A flanged pipe: a section of two quadrilaterals turned a full turn about its y axis."""
+    require_matplotlib()
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    wall = quadrilateral([[1.0, 0.0], [1.25, 0.0], [1.25, 2.0], [1.0, 2.0]], (2, 10),
+                         name="wall")
+    flange = quadrilateral([[1.25, 0.0], [2.0, 0.0], [2.0, 0.4], [1.25, 0.4]], (3, 2),
+                           name="flange")
+    section, _ = compose([wall, flange], name="section")
+    layers = 24
+    solid = revolve(section, 360.0, layers, name="flanged pipe")
+    figure = Figure(figsize=(11.0, 5.2), layout="constrained")
+    FigureCanvasAgg(figure)
+    left = figure.add_subplot(1, 2, 1)
+    plot_mesh(section, ax=left, numbers=False, legend=False,
+              title=f"the section: n2d = {section.n}, m2d = {section.m}")
+    left.axvline(0.0, color="tab:red", linestyle="-.", linewidth=1.0)
+    left.annotate("axis", (0.04, 1.0), color="tab:red", rotation=90.0, va="center")
+    left.set_xlim(-0.3, 2.2)
+    right = figure.add_subplot(1, 2, 2, projection="3d")
+    plot_mesh(solid.rotated(90.0, axis="x"), ax=right, elev=28.0, azim=-60.0,
+              title=f"revolve(section, 360, {layers}), axis upright: n = {solid.n} = "
+                    f"{layers} n2d, m = {solid.m}")
+    return figure
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=IMAGES, help="directory of the pictures")
@@ -177,6 +211,7 @@ def main(argv=None) -> int:
         "quadratic_notch.png": quadratic_notch(),
         "composite_plate.png": plot_mesh(composite_plate(), numbers=False),
         "pattern_hub.png": plot_mesh(pattern_hub(), numbers=False),
+        "revolution.png": revolution(),
     }
     for name, picture in pictures.items():
         path = save_figure(picture, args.out / name, colors=256)
