@@ -118,9 +118,10 @@ def quadratic_notch():
                    title=f"order=2, serendipity: n = {mesh.n} nodes, m = {mesh.m} quad8 cells, "
                          "mid nodes on the notch")
     a, b = NOTCH["notch_radii"]
+    width, height = NOTCH["size"]
     angle = np.linspace(np.pi, 2.0 * np.pi, 400)
-    ellipse, = ax.plot(0.5 * NOTCH["width"] + a * np.cos(angle),
-                       NOTCH["height"] + b * np.sin(angle), "--", color="tab:red",
+    ellipse, = ax.plot(0.5 * width + a * np.cos(angle),
+                       height + b * np.sin(angle), "--", color="tab:red",
                        linewidth=0.9, zorder=1.5)
     corners, mids = (next(line for line in ax.lines if line.get_label() == label)
                      for label in ("nodes", "mid nodes"))
