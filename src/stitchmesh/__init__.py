@@ -4,6 +4,7 @@ from .composition import CompositionReport, compose
 from .errors import (
     CompositionError,
     DisconnectedWarning,
+    DivisionConflictError,
     HingeWarning,
     InputError,
     MeshError,
@@ -49,6 +50,7 @@ __all__ = [
     "CompositionError",
     "CompositionReport",
     "DisconnectedWarning",
+    "DivisionConflictError",
     "HingeWarning",
     "InputError",
     "Mesh",

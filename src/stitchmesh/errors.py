@@ -14,6 +14,7 @@ class                           raised for
 :class:`ParameterError`         an argument of a library function with a bad value
 :class:`ParameterTypeError`     an argument of the wrong type (also a ``TypeError``)
 :class:`ModelError`             a model file that cannot be read or built
+:class:`DivisionConflictError`  glued sides whose divisions cannot be matched
 :class:`MeshError`              arrays or sets that do not make a valid ``Mesh``
 :class:`MeshFileError`          a mesh or matrix file that cannot be read
 :class:`OutputPathError`        an output path that cannot be written
@@ -30,6 +31,7 @@ from __future__ import annotations
 __all__ = [
     "CompositionError",
     "DisconnectedWarning",
+    "DivisionConflictError",
     "HingeWarning",
     "InputError",
     "MeshError",
@@ -145,6 +147,26 @@ class ModelError(InputError):
                  subject: str | None = None, step: int | None = None):
         super().__init__(detail, file=file, line=line, field=field, subject=subject,
                          step=step)
+
+
+class DivisionConflictError(ModelError):
+    """Sides of a model that must have the same number of elements and cannot.
+
+    Raised by matched divisions (:mod:`stitchmesh.model.divisions`): given
+    divisions that differ on glued sides, or a sum of counts no counts of at
+    least 1 meet.
+
+    Attributes
+    ----------
+    sides : tuple of (str, str, str)
+        The two glued sides: (subarea path, subarea name, side), e.g.
+        ``("subarea[2]", "web", "bottom")``.
+    """
+
+    def __init__(self, file: str, line: int | None, field: str | None, detail: str,
+                 sides: tuple = ()):
+        self.sides = tuple(sides)
+        super().__init__(file, line, field, detail)
 
 
 class MeshError(InputError):

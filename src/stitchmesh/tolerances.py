@@ -8,6 +8,14 @@ STITCH_EPS_RELATIVE = 1e-4
 """Default coincidence radius ``eps`` of criterion (2), as a fraction of the
 smallest element edge length of the two parts being stitched."""
 
+SIDE_MATCH_RELATIVE = 0.05
+"""Matched divisions (:mod:`stitchmesh.model.divisions`): two sides of different
+subareas with coincident end points are the same side (glued) when the points
+at half their lengths lie closer than this fraction of the longer one. Trial
+meshes of a curved side at different counts differ by far less (a quarter
+circle in four chords: 1 %); a straight side and an arc between the same ends
+differ by far more (20 % for a quarter circle)."""
+
 TOUCH_RELATIVE = 0.1
 """A boundary facet with a node that found no partner, lying on a facet of the
 other part that faces it, closer than this fraction of the finest local length

@@ -81,6 +81,12 @@ def run(args) -> int:
         return 0
     print(result.report.table())
     print()
+    if result.divisions:
+        from ..model.divisions import divisions_table
+
+        print("divisions chosen from the element sizes (all shared sides conform):")
+        print(divisions_table(result.divisions))
+        print()
     print(summary(result))
     print(f"wrote {output}")
     return 0

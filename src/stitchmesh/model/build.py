@@ -25,6 +25,7 @@ from ..errors import (
 from ..mesh import Mesh
 from ..metrics import mesh_metrics
 from ..stitch import default_eps
+from .divisions import match_divisions
 from .parse import Model, Subarea, Transform
 from .patterns import PATTERN_KEYS, pattern_copies
 from .refine import check_refine, refined_params
@@ -58,22 +59,27 @@ def mesh_subarea(model: Model, subarea: Subarea, refine: int = 1) -> Mesh:
     return compose(parts, model.eps, name=subarea.name)[0]
 
 
-def subarea_parts(model: Model, subarea: Subarea, refine: int = 1) -> tuple[Mesh, ...]:
+def subarea_parts(model: Model, subarea: Subarea, refine: int = 1, *,
+                  node_sets: bool = True) -> tuple[Mesh, ...]:
     """The meshes one subarea adds to the composition, in the order of stitching: its
     mesh, the elementary parts of a composite shape, or the copies of its pattern
-    (:mod:`.patterns`), each placed and with its node sets."""
+    (:mod:`.patterns`), each placed and with its node sets (with ``node_sets=False``
+    the shapes' own, without the subarea's changes). The divisions must be given:
+    :func:`build_model` first chooses those left to an element size."""
     pattern = subarea.pattern
     if pattern is None:
-        return tuple(_placed_meshes(model, subarea, refine, subarea.params))
+        return tuple(_placed_meshes(model, subarea, refine, subarea.params,
+                                    node_sets=node_sets))
     try:
         if not pattern.vary:
             return tuple(pattern_copies(_placed_meshes(model, subarea, refine,
-                                                       subarea.params),
+                                                       subarea.params, node_sets=node_sets),
                                         pattern, subarea.name))
         copies = []
         for k in range(1, pattern.count + 1):
             params = {**subarea.params, **{key: v[k - 1] for key, v in pattern.vary.items()}}
-            copies += pattern_copies(_placed_meshes(model, subarea, refine, params, pattern),
+            copies += pattern_copies(_placed_meshes(model, subarea, refine, params, pattern,
+                                                    node_sets=node_sets),
                                      pattern, subarea.name, copy=k)
         return tuple(copies)
     except InputError as error:
@@ -84,13 +90,13 @@ def subarea_parts(model: Model, subarea: Subarea, refine: int = 1) -> tuple[Mesh
 
 
 def _placed_meshes(model: Model, subarea: Subarea, refine: int, params,
-                   pattern=None) -> list[Mesh]:
+                   pattern=None, node_sets: bool = True) -> list[Mesh]:
     """The subarea's meshes with `params`: shaped, transformed, with their node sets."""
     spec = SHAPES[subarea.shape]
     kwargs = refined_params(spec, params, refine)
     sections = [None]
     if subarea.section is not None:
-        sections = subarea_parts(model, subarea.section, refine)
+        sections = subarea_parts(model, subarea.section, refine, node_sets=node_sets)
     fields = {k: k for k in spec.params}
     if pattern is not None:
         fields.update({k: f"pattern.vary.{k}" for k in pattern.vary})
@@ -107,7 +113,7 @@ def _placed_meshes(model: Model, subarea: Subarea, refine: int, params,
     for j, transform in enumerate(subarea.transforms, start=1):
         meshes = [_transformed(model, subarea, mesh, transform,
                                f"{subarea.path}.transforms[{j}]") for mesh in meshes]
-    return _with_node_sets(model, subarea, meshes)
+    return _with_node_sets(model, subarea, meshes) if node_sets else meshes
 
 
 def _transformed(model: Model, subarea: Subarea, mesh: Mesh, transform: Transform,
@@ -238,6 +244,10 @@ class BuildResult:
     warnings : tuple of str
         One line each: subareas that share no node with those before them, a
         failed conformity check.
+    divisions : tuple of ChosenDivision
+        The divisions chosen from element sizes
+        (:func:`~stitchmesh.model.divisions.match_divisions`), times the
+        refinement factor; empty when the model gives them all.
     """
 
     model: Model
@@ -249,6 +259,7 @@ class BuildResult:
     before: Mapping[str, int]
     after: Mapping[str, int]
     warnings: tuple[str, ...] = ()
+    divisions: tuple = ()
 
     def to_dict(self) -> dict:
         """The JSON report of ``stitchmesh build``.
@@ -258,7 +269,9 @@ class BuildResult:
         ``m``, ``cell_type``, ``dofs_per_node``, ``renumbered``, ``method``,
         ``bandwidth_before``, ``bandwidth_after``, ``half_bandwidth_before``,
         ``half_bandwidth_after``, ``profile_before``, ``profile_after``,
-        ``conformity``, ``warnings``, ``parameters`` (name: value used).
+        ``conformity``, ``warnings``, ``parameters`` (name: value used),
+        ``divisions`` (those chosen from element sizes: ``subarea``, ``field``,
+        ``division``, ``target``, ``count``, ``element_size``).
         """
         report = self.report.to_dict()
         renumbered = self.renumbered
@@ -280,6 +293,7 @@ class BuildResult:
             "conformity": self.conformity.to_dict(),
             "warnings": list(self.warnings),
             "parameters": dict(self.model.parameters),
+            "divisions": [row.to_dict() for row in self.divisions],
         }
 
 
@@ -324,6 +338,7 @@ def build_model(model: Model, *, renumber: bool | None = None, refine: int | Non
     progress = progress or _no_progress
     do_renumber = model.renumber if renumber is None else bool(renumber)
     factor = check_refine(model.refine if refine is None else refine)
+    model, chosen = match_divisions(model)
     messages: list[str] = []
     parts, owners = [], []
     with progress("meshing", len(model.subareas)) as bar:
@@ -353,7 +368,8 @@ def build_model(model: Model, *, renumber: bool | None = None, refine: int | Non
         final = renumbered.mesh
         after = mesh_metrics(final, before["dofs_per_node"])
     return BuildResult(model, final, composed, report, renumbered, conformity,
-                       MappingProxyType(before), MappingProxyType(after), tuple(messages))
+                       MappingProxyType(before), MappingProxyType(after), tuple(messages),
+                       tuple(row.refined(factor) for row in chosen))
 
 
 def _compose(model: Model, parts: list[Mesh], owners: list[Subarea], bar,

@@ -55,6 +55,9 @@ class Subarea:
         The 2D section of an ``extrude`` or a ``revolve``.
     pattern : Pattern or None
         Copies of the placed subarea (:mod:`.patterns`).
+    element_size : float or None
+        Target element size for the divisions it (and its section) leaves out
+        (:mod:`stitchmesh.model.divisions`); ``None``: ``[model] element_size``.
     """
 
     index: int
@@ -68,6 +71,7 @@ class Subarea:
     drop_sets: tuple[str, ...] = ()
     section: Subarea | None = None
     pattern: Pattern | None = None
+    element_size: float | None = None
 
 
 @dataclass(frozen=True)
@@ -100,6 +104,9 @@ class Model:
         The file name used in messages.
     parameters : mapping of str to float
         The values of the ``[parameters]`` (after overrides), in file order.
+    element_size : float or None
+        Target element size of the subareas that leave out their divisions
+        (:mod:`stitchmesh.model.divisions`).
     """
 
     name: str
@@ -114,6 +121,7 @@ class Model:
     reserved: Mapping[str, object] = field(default_factory=dict)
     source: str = "<string>"
     parameters: Mapping[str, float] = field(default_factory=dict)
+    element_size: float | None = None
     _locator: Locator | None = field(default=None, repr=False, compare=False)
 
     def error(self, field_path: str | None, detail: str, subject: str | None = None
@@ -267,7 +275,11 @@ def parse_model(text: str, source: str = "<string>", directory=None,
     raw = data["subarea"]
     if not isinstance(raw, list) or not raw or not all(isinstance(t, dict) for t in raw):
         fail("subarea", f"expected an array of tables ([[subarea]]), got {show(raw)}")
-    subareas = tuple(_parse_subarea(table, k, f"subarea[{k}]", fail, values)
+    element_size = options.get("element_size")
+    if element_size is not None and not (math.isfinite(element_size) and element_size > 0):
+        fail("model.element_size", f"expected a positive finite number, got {element_size!r}")
+    subareas = tuple(_parse_subarea(table, k, f"subarea[{k}]", fail, values,
+                                    sized=element_size is not None)
                      for k, table in enumerate(raw, start=1))
     first = subareas[0]
     for s in subareas[1:]:
@@ -296,6 +308,7 @@ def parse_model(text: str, source: str = "<string>", directory=None,
         reserved=MappingProxyType(substitute_problem(
             {k: data[k] for k in RESERVED_TABLES if k in data}, values, fail)),
         parameters=MappingProxyType(values),
+        element_size=None if element_size is None else float(element_size),
         source=source,
         _locator=locator,
     )
@@ -306,7 +319,8 @@ def _shape_dim(subarea: Subarea) -> int:
 
 
 def _parse_subarea(table: dict, index: int, path: str, fail, values: Mapping[str, float],
-                   section_of: str | None = None, parent: str = "") -> Subarea:
+                   section_of: str | None = None, parent: str = "",
+                   sized: bool = False) -> Subarea:
     if "shape" not in table:
         fail(path, "missing key 'shape'; expected one of " + ", ".join(SHAPES))
     shape = table["shape"]
@@ -326,8 +340,17 @@ def _parse_subarea(table: dict, index: int, path: str, fail, values: Mapping[str
         if key not in allowed:
             fail(f"{path}.{key}", f"unknown key for shape {shape!r}{suggest(key, allowed)}; "
                                   f"expected one of {', '.join(allowed)}")
+    element_size = None
+    if "element_size" in table:
+        element_size = substitute(table["element_size"], "number", values,
+                                  f"{path}.element_size", fail)
+        if type_problem(element_size, "number") or not (math.isfinite(element_size) and
+                                                        element_size > 0):
+            fail(f"{path}.element_size", f"expected a positive finite number, got "
+                                         f"{show(element_size)}")
+        sized = True
     for key, param in spec.params.items():
-        if param.required and key not in table:
+        if param.required and key not in table and not (key == "divisions" and sized):
             fail(path, f"missing key {key!r}, required by shape {shape!r} "
                        f"({describe(param)}: {param.doc})")
     name = table.get("name", section_of if section_of is not None else f"{shape}_{index}")
@@ -342,7 +365,8 @@ def _parse_subarea(table: dict, index: int, path: str, fail, values: Mapping[str
             if not isinstance(value, dict):
                 fail(f"{path}.{key}", f"expected a table with a 2D shape, got {show(value)}")
             section = _parse_subarea(value, index, f"{path}.{key}", fail, values,
-                                     section_of=name, parent=shape)
+                                     section_of=name, parent=shape,
+                                     sized=sized)
             continue
         value = substitute(value, param.kind, values, f"{path}.{key}", fail)
         problem = type_problem(value, param.kind)
@@ -374,7 +398,8 @@ def _parse_subarea(table: dict, index: int, path: str, fail, values: Mapping[str
         pattern = parse_pattern(table["pattern"], f"{path}.pattern", fail, values, spec.params)
     return Subarea(index, path, shape, name, MappingProxyType(params), transforms,
                    MappingProxyType(dict(rename)), MappingProxyType(dict(add)), tuple(drop),
-                   section, pattern)
+                   section, pattern,
+                   None if element_size is None else float(element_size))
 
 
 def _parse_transforms(raw, path: str, fail, values: Mapping[str, float]

@@ -4,7 +4,15 @@ from __future__ import annotations
 
 from ..expressions import CONSTANTS, FUNCTIONS, MAX_LENGTH, NAME
 from .patterns import pattern_schema
-from .spec import MODEL_OPTIONS, RESERVED_TABLES, SHAPES, Param, ShapeSpec, renumber_methods
+from .spec import (
+    ELEMENT_SIZE_PARAM,
+    MODEL_OPTIONS,
+    RESERVED_TABLES,
+    SHAPES,
+    Param,
+    ShapeSpec,
+    renumber_methods,
+)
 
 __all__ = ["json_schema"]
 
@@ -93,7 +101,11 @@ def _subarea_schema(name: str, spec: ShapeSpec) -> dict:
         "pattern": {"$ref": "#/$defs/pattern"},
     }
     properties.update({key: _param_schema(param, spec.dim) for key, param in spec.params.items()})
-    required = ["shape", *(k for k, p in spec.params.items() if p.required)]
+    # divisions may be left to an element size (here or in [model]): not required
+    if "divisions" in spec.params:
+        properties["element_size"] = _param_schema(ELEMENT_SIZE_PARAM, spec.dim)
+    required = ["shape", *(k for k, p in spec.params.items()
+                           if p.required and k != "divisions")]
     return {"type": "object", "title": name, "properties": properties, "required": required,
             "additionalProperties": False}
 

@@ -33,6 +33,7 @@ from ..shapes.composite import PARTS as COMPOSITE_PARTS
 
 __all__ = [
     "ELEMENT_ORDER_PARAMS",
+    "ELEMENT_SIZE_PARAM",
     "MODEL_OPTIONS",
     "RESERVED_TABLES",
     "SHAPES",
@@ -261,7 +262,7 @@ def _with_element_order(spec: ShapeSpec) -> ShapeSpec:
 SHAPES = MappingProxyType({k: _with_element_order(v) for k, v in SHAPES.items()})
 
 SUBAREA_KEYS = ("shape", "name", "transforms", "rename_sets", "add_sets", "drop_sets",
-                "pattern")
+                "pattern", "element_size")
 """Keys every subarea table may have besides its shape's parameters."""
 
 TRANSFORMS: Mapping[str, tuple[str, ...]] = MappingProxyType({
@@ -297,9 +298,18 @@ MODEL_OPTIONS: Mapping[str, tuple[str, str]] = MappingProxyType({
                          "or \"paper\""),
     "output": ("string", "mesh file to write, relative to the model file; `build -o` "
                          "overrides it"),
+    # matched divisions (stitchmesh.model.divisions)
+    "element_size": ("number", "target element size of every subarea that leaves out its "
+                               "divisions: they are chosen so that all shared sides conform"),
 })
 """The keys of the ``[model]`` table: (TOML type, description)."""
 
+
+
+ELEMENT_SIZE_PARAM = Param("number", positive=True, doc=(
+    "target element size of this subarea (and its section): the divisions it leaves out are "
+    "chosen so that all shared sides conform; default [model] element_size"))
+"""The ``element_size`` key every subarea table may have (matched divisions)."""
 
 
 def renumber_methods() -> tuple[str, ...]:

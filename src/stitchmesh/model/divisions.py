@@ -1,0 +1,843 @@
+"""Matched divisions: element counts chosen from a target element size, conforming everywhere.
+
+A model may give ``element_size`` (in ``[model]``, or in a subarea table for
+that subarea and its section) instead of ``divisions``. :func:`match_divisions`
+then chooses every left-out count so that all shared sides conform, as
+interval matching does:
+
+1. Each subarea is meshed once at trial divisions (the given counts, the
+   others :data:`TRIAL`), placed by its transforms. Its shape's
+   :class:`Layout` (:data:`LAYOUTS`) says which divisions run along which of
+   its named sides; a side is the common nodes of one or more node sets (a
+   2D side is a node set, a 3D edge the nodes two faces share), in one or
+   more pieces, each a chain of nodes.
+2. Two chains of different subareas are **glued** when their end points
+   coincide within the stitching tolerance and their half-length points within
+   ``SIDE_MATCH_RELATIVE`` of their length (:mod:`stitchmesh.tolerances`).
+   Glued chains must get the same count: two sides of one division each
+   unite their classes (union-find over the (subarea, division) pairs); a side
+   whose count is a sum (the arc of a :func:`~stitchmesh.shapes.quarter_ellipse`,
+   ``nx + ny``) gives a linear equation between classes, solved by
+   elimination.
+3. One count per class: the integers ``n >= 1`` that minimise the sum, over
+   every chain of every sized subarea, of the squared relative deviation
+   ``(n_chain / t - 1)^2`` from its target ``t = length / element_size``.
+   When every side has one division the classes are independent and this is
+   exact (the continuous optimum of each class, rounded down or up); with
+   sums the rounding is refined by a local search.
+
+Given counts stay as given; two of them that must be equal and are not, or
+an equation that no counts ``>= 1`` meet, is a :class:`DivisionConflictError`
+naming the glued sides and their subareas.
+
+New shapes join by adding an entry to :data:`LAYOUTS` (:func:`layout` spells
+one in a line).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import inspect
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from types import MappingProxyType
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from ..cells import cell_type_info
+from ..errors import DivisionConflictError
+from ..mesh import Mesh
+from ..tolerances import SIDE_MATCH_RELATIVE, STITCH_EPS_RELATIVE
+from .parse import Model, Subarea
+from .spec import SHAPES
+
+__all__ = ["LAYOUTS", "TRIAL", "ChosenDivision", "Layout", "Side", "divisions_table",
+           "extruded", "layout", "match_divisions", "needs_matching", "subarea_layout"]
+
+TRIAL = 4
+"""Trial count of every left-out division, for finding the sides."""
+
+
+@dataclass(frozen=True)
+class Side:
+    """A named side of a shape and the divisions along it.
+
+    Attributes
+    ----------
+    sets : tuple of str
+        Node sets whose common nodes are the side (a 2D side: one set; a 3D
+        edge: two faces); it may fall into several pieces (chains).
+    counts : tuple of int
+        Indices of :attr:`Layout.names` whose sum is the number of elements
+        along each piece (an index may repeat).
+    target : bool
+        Whether its length asks for a count; False for a side whose nodes
+        follow other sides (a notch, whose nodes are the projections of the
+        outer side's): it is matched, but its element size is not aimed at.
+    """
+
+    sets: tuple[str, ...]
+    counts: tuple[int, ...]
+    target: bool = True
+
+    @property
+    def label(self) -> str:
+        """The side as messages name it: ``"bottom"``, ``"xmin&ymin"``."""
+        return "&".join(self.sets) or "the whole line"
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Which divisions of a shape run along which side.
+
+    Attributes
+    ----------
+    names : tuple of str
+        One name per division, e.g. ``("nx", "ny", "nr")``.
+    sides : tuple of Side
+    slots : tuple of (str, int or None)
+        Where each division is in the subarea table: the parameter
+        (``"divisions"``, or ``"section.divisions"`` for an extrusion's
+        section) and the index in it (``None`` for an integer parameter).
+    """
+
+    names: tuple[str, ...]
+    sides: tuple[Side, ...]
+    slots: tuple[tuple[str, int | None], ...]
+
+
+def layout(names: str, sides: Mapping[str, str], scalar: bool = False,
+           follow: Sequence[str] = ()) -> Layout:
+    """A :class:`Layout` from words.
+
+    Parameters
+    ----------
+    names : str
+        The divisions in the order of the ``divisions`` parameter,
+        space-separated: ``"nx ny nr"``.
+    sides : mapping of str to str
+        Side (its node sets, space-separated: ``"xmin ymin"``; ``""`` for
+        every node of a line) to the divisions along it (``"nx"``,
+        ``"nx + 2 ny"``).
+    scalar : bool
+        True for a shape whose ``divisions`` is one integer.
+    follow : sequence of str
+        Keys of `sides` that only follow others (:attr:`Side.target` False).
+    """
+    following = set(follow)
+    order = tuple(names.split())
+    parsed = []
+    for sets, text in sides.items():
+        counts: list[int] = []
+        for term in text.split("+"):
+            words = term.split()
+            factor, name = (int(words[0]), words[1]) if len(words) == 2 else (1, words[0])
+            counts += [order.index(name)] * factor
+        parsed.append(Side(tuple(sets.split()), tuple(counts), sets not in following))
+    slots = (("divisions", None),) if scalar else tuple(("divisions", i)
+                                                         for i in range(len(order)))
+    return Layout(order, tuple(parsed), slots)
+
+
+def _notched(params: Mapping) -> Layout:
+    size = params.get("size")
+    width = size[0] if isinstance(size, list) else size
+    where = params.get("notch_x")
+    if where is not None and where == 0:
+        return layout("nx ny nr", {"left": "nr", "bottom": "nx", "right": "ny", "top": "nr",
+                                   "notch": "nx + ny"}, follow=("notch",))
+    if where is not None and where == width:
+        return layout("nx ny nr", {"left": "ny", "bottom": "nx", "right": "nr", "top": "nr",
+                                   "notch": "nx + ny"}, follow=("notch",))
+    return layout("nx ny nr", {"left": "ny", "bottom": "nx", "right": "ny", "top": "nr",
+                               "notch": "nx + 2 ny"}, follow=("notch",))
+
+
+def extruded(section: Layout, names: Sequence[str] | None = None,
+             rename: Mapping[str, str] | None = None, z_slot: tuple[str, int | None] =
+             ("divisions", None), section_slots: Sequence | None = None) -> Layout:
+    """The layout of `section` swept along z: each side at ``zmin`` and ``zmax``,
+    and ``nz`` along the lines where two sides meet.
+
+    Parameters
+    ----------
+    section : Layout
+        The 2D section's layout.
+    names : sequence of str, optional
+        All division names, ``section.names + ("nz",)`` by default.
+    rename : mapping of str to str, optional
+        New names of the section's node sets in the solid.
+    z_slot : (str, int or None)
+        Where ``nz`` is in the table.
+    section_slots : sequence, optional
+        Where the section's divisions are; default ``section.divisions``.
+    """
+    rename = rename or {}
+    names = tuple(names) if names is not None else (*section.names, "nz")
+    index = {name: names.index(name) for name in section.names}
+    z = names.index("nz")
+    sets = [tuple(rename.get(s, s) for s in side.sets) for side in section.sides]
+    counts = [tuple(index[section.names[c]] for c in side.counts) for side in section.sides]
+    sides = [Side((*s, level), c, side.target)
+             for s, c, side in zip(sets, counts, section.sides, strict=True)
+             for level in ("zmin", "zmax")]
+    sides += [Side((*a, *b), (z,)) for i, a in enumerate(sets) for b in sets[i + 1:]]
+    slots = [None] * len(names)
+    given = section_slots or [(f"section.{p}", k) for p, k in section.slots]
+    for name, slot in zip(section.names, given, strict=True):
+        slots[index[name]] = slot
+    slots[z] = z_slot
+    return Layout(names, tuple(sides), tuple(slots))
+
+
+def _box_faces() -> dict[str, str]:
+    sides = {}
+    for axis, (u, v) in zip("xyz", ("yz", "zx", "xy"), strict=True):
+        for a in ("min", "max"):
+            for b in ("min", "max"):
+                sides[f"{u}{a} {v}{b}"] = f"n{axis}"
+    return sides
+
+
+def _spherical_notch() -> Layout:
+    far, flat = ("xmax", "ymax", "zmax"), ("xmin", "ymin", "zmin")
+    sides = {}
+    for i, a in enumerate(far):
+        for b in far[i + 1:]:
+            sides[f"{a} {b}"] = "n"
+        for b in flat:
+            if b[0] != a[0]:
+                sides[f"{a} {b}"] = "n"
+    for i, a in enumerate(flat):
+        for b in flat[i + 1:]:
+            sides[f"{a} {b}"] = "nr"
+        sides[f"{a} notch"] = "2 n"
+    return layout("n nr", sides, follow=[f"{a} notch" for a in flat])
+
+
+def _recess(params: Mapping) -> Layout:
+    section = _notched(params)
+    return extruded(section, names=("nx", "ny", "nz", "nr"),
+                    rename={"left": "xmin", "right": "xmax", "bottom": "ymin", "top": "ymax",
+                            "notch": "recess"}, z_slot=("divisions", 2),
+                    section_slots=[("divisions", 0), ("divisions", 1), ("divisions", 3)])
+
+
+LayoutEntry = Layout | Callable[..., Layout]
+
+LAYOUTS: Mapping[str, LayoutEntry] = MappingProxyType({
+    "quadrilateral": layout("nx ny", {"bottom": "nx", "top": "nx", "left": "ny",
+                                      "right": "ny"}),
+    "notched_rectangle": _notched,
+    "quarter_annulus": layout("nc nr", {"inner": "nc", "outer": "nc", "start": "nr",
+                                        "end": "nr"}),
+    "quarter_ellipse": layout("nx ny nr", {"xaxis": "nx + nr", "yaxis": "ny + nr",
+                                           "arc": "nx + ny"}),
+    "box": layout("nx ny nz", _box_faces()),
+    "box_with_spherical_notch": _spherical_notch(),
+    "box_with_cylindrical_recess": _recess,
+    "extrude": lambda _params, section: extruded(section),
+    "line": layout("n", {"": "n"}, scalar=True),
+})
+"""Each shape's :class:`Layout`, or a function of the subarea's parameters
+(and, for a shape with a ``section``, of the section's layout) returning it."""
+
+
+def subarea_layout(subarea: Subarea) -> Layout | None:
+    """The layout of `subarea` (with its section's), or None if its shape has none."""
+    entry = LAYOUTS.get(subarea.shape)
+    if entry is None or isinstance(entry, Layout):
+        return entry
+    if subarea.section is not None:
+        section = subarea_layout(subarea.section)
+        return None if section is None else entry(subarea.params, section)
+    return entry(subarea.params)
+
+
+# -- what the model asks for ----------------------------------------------------------------
+def _sizes(model: Model, subarea: Subarea, inherited: float | None):
+    own = subarea.element_size if subarea.element_size is not None else inherited
+    yield subarea, own
+    if subarea.section is not None:
+        yield from _sizes(model, subarea.section, own)
+
+
+def _missing(subarea: Subarea) -> bool:
+    return "divisions" not in subarea.params
+
+
+def needs_matching(model: Model) -> bool:
+    """Whether a subarea of `model` (or its section) leaves its divisions to an element size."""
+    return any(_missing(table) and size is not None
+               for subarea in model.subareas
+               for table, size in _sizes(model, subarea, model.element_size))
+
+
+@dataclass(frozen=True)
+class ChosenDivision:
+    """One division chosen from an element size.
+
+    Attributes
+    ----------
+    subarea : str
+        The subarea's name.
+    field : str
+        The field it fills, e.g. ``"subarea[3].divisions[2]"`` (from 1).
+    division : str
+        Its name in the shape's layout (``"nx"``, ``"nr"``, ``"nz"``).
+    target : float
+        The count the subarea alone would choose: its sides' lengths over the
+        element size (a least-squares mean when sides differ).
+    count : int
+        The count chosen (times the refinement factor, when refined).
+    element_size : float
+        The resulting mean element size along it: ``size * target / count``.
+    """
+
+    subarea: str
+    field: str
+    division: str
+    target: float
+    count: int
+    element_size: float
+
+    def to_dict(self) -> dict:
+        """The fields as a dict (the JSON report)."""
+        return dataclasses.asdict(self)
+
+    def refined(self, factor: int) -> ChosenDivision:
+        """The same division refined `factor` times."""
+        return dataclasses.replace(self, target=self.target * factor, count=self.count * factor,
+                                   element_size=self.element_size / factor)
+
+
+def divisions_table(rows: Sequence[ChosenDivision]) -> str:
+    """The chosen divisions as a text table, one row per division."""
+    header = ("subarea", "field", "division", "target", "chosen", "element size")
+    body = [(r.subarea, r.field, r.division, f"{r.target:.3g}", str(r.count),
+             f"{r.element_size:.4g}") for r in rows]
+    widths = [max(len(h), *(len(b[i]) for b in body)) for i, h in enumerate(header)]
+    lines = ["  ".join(h.ljust(w) if i < 3 else h.rjust(w)
+                       for i, (h, w) in enumerate(zip(header, widths, strict=True)))]
+    lines.append("  ".join("-" * w for w in widths))
+    lines += ["  ".join(c.ljust(w) if i < 3 else c.rjust(w)
+                        for i, (c, w) in enumerate(zip(b, widths, strict=True))) for b in body]
+    return "\n".join(lines)
+
+
+# -- the variables: one per (subarea, division) ----------------------------------------------
+@dataclass
+class _Variable:
+    subarea: int           # index in model.subareas
+    slot: tuple[str, int | None]
+    name: str
+    fixed: int | None      # the given count, or None
+    size: float | None     # the element size it is chosen from
+
+
+def _slot_table(subarea: Subarea, param: str) -> Subarea:
+    return subarea.section if param.startswith("section.") else subarea
+
+
+def _slot_value(subarea: Subarea, slot) -> int | None:
+    param, index = slot
+    table = _slot_table(subarea, param)
+    key = param.removeprefix("section.")
+    value = table.params.get(key)
+    if value is None:
+        return None
+    if index is None:
+        return int(value)
+    if isinstance(value, list | tuple):
+        return int(value[index]) if index < len(value) else None
+    return int(value)
+
+
+def _default(subarea: Subarea, slot) -> int | None:
+    """The shape function's default of a division left out without an element size."""
+    param, index = slot
+    table = _slot_table(subarea, param)
+    key = param.removeprefix("section.")
+    default = inspect.signature(SHAPES[table.shape].function).parameters[key].default
+    if default is inspect.Parameter.empty:
+        return None
+    return int(default if index is None else default[index])
+
+
+def _field(subarea: Subarea, slot) -> str:
+    param, index = slot
+    return f"{subarea.path}.{param}" + ("" if index is None else f"[{index + 1}]")
+
+
+def _check_sizes(model: Model) -> None:
+    if model.element_size is not None:
+        _check_size(model, "model.element_size", model.element_size)
+    for subarea in model.subareas:
+        for table, _ in _sizes(model, subarea, None):
+            if table.element_size is None:
+                continue
+            field = f"{table.path}.element_size"
+            _check_size(model, field, table.element_size)
+            tables = [table] + ([table.section] if table.section is not None else [])
+            if not any(_missing(t) for t in tables):
+                raise model.error(field, f"nothing to size: subarea {table.name!r} gives its "
+                                         "divisions; leave out divisions or element_size")
+
+
+def _check_size(model: Model, field: str, value) -> None:
+    if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+        raise model.error(field, f"expected a positive finite number, got {value!r}")
+
+
+# -- the sides of the trial meshes ------------------------------------------------------------
+@dataclass(frozen=True)
+class _Chain:
+    subarea: int
+    side: Side
+    piece: int
+    counts: tuple[int, ...]   # global variable ids
+    ends: np.ndarray          # (2, dim)
+    middle: np.ndarray        # (dim,) the point at half the length
+    length: float
+
+
+def _trial(model: Model, subarea: Subarea, variables: list[_Variable], ids: list[int]) -> Mesh:
+    from .build import subarea_parts
+
+    tables = {subarea.path: dict(subarea.params)}
+    if subarea.section is not None:
+        tables[subarea.section.path] = dict(subarea.section.params)
+    for gid in ids:
+        variable = variables[gid]
+        if variable.fixed is not None:
+            continue
+        table = _slot_table(subarea, variable.slot[0])
+        params = tables[table.path]
+        key, index = variable.slot[0].removeprefix("section."), variable.slot[1]
+        if index is None:
+            params[key] = TRIAL
+        else:
+            current = params.get(key)
+            values = list(current) if isinstance(current, list | tuple) else []
+            values += [TRIAL] * (index + 1 - len(values))
+            values[index] = TRIAL
+            params[key] = values
+    for params in tables.values():
+        params.pop("order", None)
+        params.pop("serendipity", None)
+    section = None
+    if subarea.section is not None:
+        section = dataclasses.replace(subarea.section,
+                                      params=MappingProxyType(tables[subarea.section.path]))
+    trial = dataclasses.replace(subarea, params=MappingProxyType(tables[subarea.path]),
+                                section=section)
+    return subarea_parts(model, trial, node_sets=False)[0]
+
+
+def _chains(mesh: Mesh, subarea_index: int, subarea: Subarea, lay: Layout, ids: list[int],
+            variables: list[_Variable]) -> list[_Chain]:
+    edges = mesh.cells[:, cell_type_info(mesh.cell_type).edges].reshape(-1, 2)
+    out = []
+    for side in lay.sides:
+        missing = [s for s in side.sets if s not in mesh.node_sets]
+        if missing:
+            raise RuntimeError(f"layout of shape {subarea.shape!r}: no node set {missing[0]!r}")
+        member = np.ones(mesh.n, dtype=bool)
+        for name in side.sets:
+            inside = np.zeros(mesh.n, dtype=bool)
+            inside[mesh.node_sets[name]] = True
+            member &= inside
+        along = edges[member[edges].all(axis=1)]
+        along = np.unique(np.sort(along, axis=1), axis=0)
+        expected = sum(variables[ids[c]].fixed or TRIAL for c in side.counts)
+        for piece, nodes in enumerate(_paths(along), start=1):
+            if len(nodes) - 1 != expected:
+                raise RuntimeError(
+                    f"layout of shape {subarea.shape!r}: side {side.label!r} has "
+                    f"{len(nodes) - 1} elements at trial divisions, expected {expected}")
+            points = mesh.points[nodes]
+            step = np.linalg.norm(np.diff(points, axis=0), axis=1)
+            cumulative = np.concatenate([[0.0], np.cumsum(step)])
+            half = 0.5 * cumulative[-1]
+            k = min(int(np.searchsorted(cumulative, half, side="right")) - 1, len(step) - 1)
+            fraction = (half - cumulative[k]) / step[k]
+            middle = points[k] + fraction * (points[k + 1] - points[k])
+            out.append(_Chain(subarea_index, side, piece,
+                              tuple(ids[c] for c in side.counts),
+                              points[[0, -1]], middle, float(cumulative[-1])))
+    return out
+
+
+def _paths(edges: np.ndarray) -> list[np.ndarray]:
+    """The node chains of a set of (k, 2) edges that form paths, each in order."""
+    if len(edges) == 0:
+        return []
+    neighbours: dict[int, list[int]] = {}
+    for a, b in edges.tolist():
+        neighbours.setdefault(a, []).append(b)
+        neighbours.setdefault(b, []).append(a)
+    if any(len(v) > 2 for v in neighbours.values()):
+        raise RuntimeError("a side of the layout is not a chain of nodes")
+    seen: set[int] = set()
+    paths = []
+    for start in sorted(n for n, v in neighbours.items() if len(v) == 1):
+        if start in seen:
+            continue
+        path, previous, node = [start], None, start
+        while True:
+            seen.add(node)
+            following = [m for m in neighbours[node] if m != previous]
+            if not following:
+                break
+            previous, node = node, following[0]
+            path.append(node)
+        paths.append(np.array(path))
+    return paths
+
+
+def _glued(chains: list[_Chain], eps: float | None) -> list[tuple[int, int]]:
+    """Pairs (i, j), i < j, of chains of different subareas that are the same curve."""
+    if len(chains) < 2:
+        return []
+    middles = np.array([c.middle for c in chains])
+    lengths = np.array([c.length for c in chains])
+    tree = cKDTree(middles)
+    radius = SIDE_MATCH_RELATIVE * float(lengths.max())
+    pairs = []
+    for i, j in sorted(tree.query_pairs(radius)):
+        a, b = chains[i], chains[j]
+        if a.subarea == b.subarea:
+            continue
+        if np.linalg.norm(a.middle - b.middle) > SIDE_MATCH_RELATIVE * max(a.length, b.length):
+            continue
+        tolerance = eps if eps is not None else STITCH_EPS_RELATIVE * min(a.length, b.length)
+        same = np.abs(a.ends - b.ends).max() < tolerance
+        swapped = np.abs(a.ends - b.ends[::-1]).max() < tolerance
+        if same or swapped:
+            pairs.append((i, j))
+    return pairs
+
+
+# -- the assignment ------------------------------------------------------------------------------
+class _Classes:
+    """Union-find over the variables, keeping each class's given count and its source."""
+
+    def __init__(self, variables: list[_Variable]):
+        self.parent = list(range(len(variables)))
+        self.fixed = [(v.fixed, gid) if v.fixed is not None else None
+                      for gid, v in enumerate(variables)]
+
+    def find(self, i: int) -> int:
+        while self.parent[i] != i:
+            self.parent[i] = self.parent[self.parent[i]]
+            i = self.parent[i]
+        return i
+
+    def union(self, i: int, j: int):
+        """Unite the classes of i and j; the two given counts if they differ, else None."""
+        a, b = self.find(i), self.find(j)
+        if a == b:
+            return None
+        fa, fb = self.fixed[a], self.fixed[b]
+        if fa is not None and fb is not None and fa[0] != fb[0]:
+            return fa, fb
+        self.parent[b] = a
+        self.fixed[a] = fa if fa is not None else fb
+        return None
+
+
+def match_divisions(model: Model) -> tuple[Model, tuple[ChosenDivision, ...]]:
+    """The model with every left-out division chosen from its element size.
+
+    Parameters
+    ----------
+    model : Model
+
+    Returns
+    -------
+    model : Model
+        `model` itself when nothing is to be sized; else a copy whose
+        subareas give all their divisions.
+    chosen : tuple of ChosenDivision
+        One row per chosen division, in the order of the subareas.
+
+    Raises
+    ------
+    ModelError
+        A bad or unused ``element_size``; a subarea without divisions and
+        without an element size; a shape without a layout.
+    DivisionConflictError
+        Glued sides whose counts cannot be equal: given counts that differ,
+        or an equation that no counts ``>= 1`` meet.
+    """
+    _check_sizes(model)
+    if not needs_matching(model):
+        return model, ()
+    variables: list[_Variable] = []
+    per_subarea: list[list[int]] = []
+    layouts: list[Layout] = []
+    for k, subarea in enumerate(model.subareas):
+        lay = subarea_layout(subarea)
+        sizes = {t.path: size for t, size in _sizes(model, subarea, model.element_size)}
+        tables = [subarea] + ([subarea.section] if subarea.section is not None else [])
+        if lay is None:
+            sized = [t for t in tables if _missing(t) and sizes[t.path] is not None]
+            if sized:
+                raise model.error(f"{subarea.path}.element_size" if subarea.element_size
+                                  is not None else subarea.path,
+                                  f"shape {subarea.shape!r} cannot choose its divisions from "
+                                  "an element size (it has no division layout); give "
+                                  "divisions")
+            lay = Layout((), (), ())
+        ids = []
+        for name, slot in zip(lay.names, lay.slots, strict=True):
+            table = _slot_table(subarea, slot[0])
+            ids.append(len(variables))
+            fixed = _slot_value(subarea, slot)
+            if fixed is None and sizes[table.path] is None:
+                fixed = _default(subarea, slot)
+            variables.append(_Variable(k, slot, name, fixed,
+                                       None if fixed is not None else sizes[table.path]))
+        per_subarea.append(ids)
+        layouts.append(lay)
+
+    chains: list[_Chain] = []
+    for k, subarea in enumerate(model.subareas):
+        if not layouts[k].names:
+            continue
+        mesh = _trial(model, subarea, variables, per_subarea[k])
+        chains += _chains(mesh, k, subarea, layouts[k], per_subarea[k], variables)
+
+    classes = _Classes(variables)
+    equations = []
+    for i, j in _glued(chains, model.eps):
+        a, b = chains[i], chains[j]
+        if len(a.counts) == 1 and len(b.counts) == 1:
+            clash = classes.union(a.counts[0], b.counts[0])
+            if clash is not None:
+                raise _conflict(model, variables, a, b, clash)
+        else:
+            equations.append((a, b))
+    counts = _solve(model, variables, classes, equations, chains)
+    return _filled(model, variables, counts), _report(model, variables, per_subarea, chains,
+                                                      counts)
+
+
+def _side_text(model: Model, chain: _Chain) -> str:
+    subarea = model.subareas[chain.subarea]
+    piece = f" (piece {chain.piece})" if chain.piece > 1 else ""
+    return f"side {chain.side.label!r}{piece} of {subarea.path} ({subarea.name!r})"
+
+
+def _conflict(model: Model, variables, a: _Chain, b: _Chain, clash) -> DivisionConflictError:
+    (_, source_a), (_, source_b) = clash
+    fields = []
+    for gid in (source_a, source_b):
+        v = variables[gid]
+        fields.append(f"{_field(model.subareas[v.subarea], v.slot)} = {v.fixed}")
+    detail = (f"{_side_text(model, a)} is glued to {_side_text(model, b)}, so they need the "
+              f"same number of elements, but the given divisions differ: {fields[0]} and "
+              f"{fields[1]}; change one, or leave one out and give an element_size")
+    return _conflict_error(model, variables[source_a], a, b, detail)
+
+
+def _conflict_error(model: Model, variable: _Variable, a: _Chain, b: _Chain,
+                    detail: str) -> DivisionConflictError:
+    subarea = model.subareas[variable.subarea]
+    base = model.error(_field(subarea, variable.slot), detail)
+    sides = tuple((model.subareas[c.subarea].path, model.subareas[c.subarea].name, c.side.label)
+                  for c in (a, b))
+    return DivisionConflictError(base.file, base.line, base.field, detail, sides=sides)
+
+
+def _solve(model: Model, variables: list[_Variable], classes: _Classes, equations,
+           chains: list[_Chain]) -> np.ndarray:
+    """The count of every variable."""
+    roots = sorted({classes.find(g) for g in range(len(variables))})
+    column = {r: k for k, r in enumerate(roots)}
+    cls = np.array([column[classes.find(g)] for g in range(len(variables))], dtype=np.intp)
+    n = len(roots)
+    # every class's value = constant + coefficients @ z over the independent free classes
+    constant = np.zeros(n)
+    coefficients = np.zeros((n, n))
+    free = np.ones(n, dtype=bool)
+    for r in roots:
+        if classes.fixed[r] is not None:
+            constant[column[r]] = classes.fixed[r][0]
+            free[column[r]] = False
+    coefficients[free, free] = 1.0
+    for a, b in equations:
+        row = np.zeros(n)
+        np.add.at(row, cls[list(a.counts)], 1.0)
+        np.add.at(row, cls[list(b.counts)], -1.0)
+        # the equation row @ value = 0, in terms of z: (row @ C) z = -(row @ c0)
+        lhs, rhs = row @ coefficients, -(row @ constant)
+        pivots = np.flatnonzero(np.abs(np.abs(lhs) - 1.0) < 1e-9)
+        if len(pivots) == 0:
+            if np.abs(lhs).max(initial=0.0) < 1e-9:
+                if abs(rhs) < 1e-9:
+                    continue
+                detail = (f"{_side_text(model, a)} is glued to {_side_text(model, b)}, whose "
+                          f"element counts ({_count_text(variables, a)} and "
+                          f"{_count_text(variables, b)}) are given and differ by "
+                          f"{abs(rhs):g}; change the divisions, or leave some out and give an "
+                          "element_size")
+            else:
+                detail = (f"{_side_text(model, a)} is glued to {_side_text(model, b)}: the "
+                          f"equation {_count_text(variables, a)} = {_count_text(variables, b)} "
+                          "cannot be solved for one count; give the divisions of one of them")
+            raise _conflict_error(model, variables[a.counts[0]], a, b, detail)
+        p = pivots[0]
+        # z_p = (rhs - sum_{q != p} lhs_q z_q) / lhs_p: substitute everywhere
+        expression = -lhs / lhs[p]
+        expression[p] = 0.0
+        shift = rhs / lhs[p]
+        constant = constant + coefficients[:, p] * shift
+        coefficients = coefficients + np.outer(coefficients[:, p], expression)
+        coefficients[:, p] = 0.0
+    independent = np.flatnonzero(np.abs(coefficients).sum(axis=0) > 0)
+    c_matrix = coefficients[:, independent]
+    rows, targets = [], []
+    for chain in chains:
+        if not chain.side.target:
+            continue
+        size = next((variables[g].size for g in chain.counts
+                     if variables[g].fixed is None and variables[g].size is not None), None)
+        if size is None:
+            continue
+        target = chain.length / size
+        vector = np.zeros(n)
+        np.add.at(vector, cls[list(chain.counts)], 1.0)
+        rows.append(vector / target)
+        targets.append(target)
+    if rows:
+        rows_array = np.array(rows)
+        a_matrix = rows_array @ c_matrix
+        b_vector = 1.0 - rows_array @ constant
+    else:
+        a_matrix, b_vector = np.zeros((0, len(independent))), np.zeros(0)
+    z = _integer_least_squares(a_matrix, b_vector, c_matrix, constant)
+    values = constant + c_matrix @ z
+    low = np.flatnonzero(values < 1.0 - 1e-9)
+    if len(low) and equations:
+        bad = next(((a, b) for a, b in equations if
+                    (cls[list(a.counts + b.counts)] == low[0]).any()), equations[0])
+        a, b = bad
+        detail = (f"{_side_text(model, a)} is glued to {_side_text(model, b)}: no counts of at "
+                  f"least 1 meet {_count_text(variables, a)} = {_count_text(variables, b)} "
+                  "with the given divisions; change them, or leave them out")
+        raise _conflict_error(model, variables[a.counts[0]], a, b, detail)
+    return np.rint(values[cls]).astype(int)
+
+
+def _count_text(variables: list[_Variable], chain: _Chain) -> str:
+    names = [variables[g].name if variables[g].fixed is None
+             else f"{variables[g].name} = {variables[g].fixed}" for g in chain.counts]
+    return " + ".join(names)
+
+
+def _integer_least_squares(a_matrix: np.ndarray, b_vector: np.ndarray, c_matrix: np.ndarray,
+                           constant: np.ndarray) -> np.ndarray:
+    """Integers z minimising ``|A z - b|^2`` with every ``constant + C z >= 1``.
+
+    The continuous least-squares solution, rounded, then improved by moves of
+    one or two components by one while the objective (with a steep penalty
+    below 1) decreases. For a diagonal problem (independent classes) this
+    ends at the exact integer optimum.
+    """
+    m = a_matrix.shape[1]
+    if m == 0:
+        return np.zeros(0)
+    z = np.linalg.lstsq(a_matrix, b_vector, rcond=None)[0] if len(b_vector) else np.ones(m)
+    z = np.maximum(np.rint(z), 1.0)
+
+    def cost(z):
+        values = constant + c_matrix @ z
+        below = np.minimum(values - 1.0, 0.0)
+        residual = a_matrix @ z - b_vector
+        return float(residual @ residual) + 1e6 * float(below @ below)
+
+    moves = [np.eye(m)[i] * s for i in range(m) for s in (1.0, -1.0)]
+    coupled = np.count_nonzero(c_matrix, axis=1).max(initial=0) > 1
+    if coupled and m <= 40:
+        moves += [np.eye(m)[i] * s - np.eye(m)[j] * t for i in range(m) for j in range(i + 1, m)
+                  for s in (1.0, -1.0) for t in (1.0, -1.0)]
+    best = cost(z)
+    for _ in range(10_000):
+        improved = False
+        for move in moves:
+            trial = z + move
+            value = cost(trial)
+            if value < best - 1e-12:
+                z, best, improved = trial, value, True
+        if not improved:
+            break
+    return z
+
+
+def _filled(model: Model, variables: list[_Variable], counts: np.ndarray) -> Model:
+    """The model with the chosen counts written into the subareas' parameters."""
+    tables: dict[str, dict] = {}
+    for gid, v in enumerate(variables):
+        if v.fixed is not None:
+            continue
+        subarea = model.subareas[v.subarea]
+        table = _slot_table(subarea, v.slot[0])
+        params = tables.setdefault(table.path, dict(table.params))
+        key, index = v.slot[0].removeprefix("section."), v.slot[1]
+        if index is None:
+            params[key] = int(counts[gid])
+        else:
+            current = params.get(key)
+            values = list(current) if isinstance(current, list | tuple) else []
+            values += [0] * (index + 1 - len(values))
+            values[index] = int(counts[gid])
+            params[key] = values
+
+    def rebuilt(table: Subarea) -> Subarea:
+        section = rebuilt(table.section) if table.section is not None else None
+        params = tables.get(table.path, table.params)
+        return dataclasses.replace(table, params=MappingProxyType(dict(params)),
+                                   section=section)
+
+    return dataclasses.replace(model, subareas=tuple(rebuilt(s) for s in model.subareas))
+
+
+def _report(model: Model, variables: list[_Variable], per_subarea: list[list[int]],
+            chains: list[_Chain], counts: np.ndarray) -> tuple[ChosenDivision, ...]:
+    rows = []
+    for k, ids in enumerate(per_subarea):
+        own = [c for c in chains if c.subarea == k]
+        local = {g: j for j, g in enumerate(ids)}
+        matrix, rhs = [], []
+        for chain in own:
+            if not chain.side.target:
+                continue
+            size = next((variables[g].size for g in chain.counts
+                         if variables[g].fixed is None and variables[g].size is not None), None)
+            if size is None:
+                continue
+            target = chain.length / size
+            row = np.zeros(len(ids))
+            fixed = 0.0
+            for g in chain.counts:
+                if variables[g].fixed is None:
+                    row[local[g]] += 1.0
+                else:
+                    fixed += variables[g].fixed
+            matrix.append(row / target)
+            rhs.append(1.0 - fixed / target)
+        alone = (np.linalg.lstsq(np.array(matrix), np.array(rhs), rcond=None)[0] if matrix
+                 else np.zeros(len(ids)))
+        subarea = model.subareas[k]
+        for j, g in enumerate(ids):
+            v = variables[g]
+            if v.fixed is not None:
+                continue
+            count = int(counts[g])
+            rows.append(ChosenDivision(subarea.name, _field(subarea, v.slot), v.name,
+                                       float(alone[j]), count, v.size * float(alone[j]) / count))
+    return tuple(rows)
+

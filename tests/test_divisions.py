@@ -1,0 +1,252 @@
+"""Matched divisions: counts chosen from element sizes so that every shared side conforms."""
+
+import math
+import tomllib
+from pathlib import Path
+
+import pytest
+from cli_promise import assert_clean_error, run_main
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from stitchmesh.conformity import check_conformity
+from stitchmesh.errors import DivisionConflictError, ModelError
+from stitchmesh.model import SHAPES, build_model, json_schema, load_model, parse_model
+from stitchmesh.model.divisions import LAYOUTS, match_divisions, subarea_layout
+
+ROOT = Path(__file__).parents[1]
+EXAMPLES = ROOT / "examples"
+
+
+def quad(name, x0, y0, x1, y1, extra=""):
+    return (f'[[subarea]]\nshape = "quadrilateral"\nname = "{name}"\n'
+            f"vertices = [[{x0}, {y0}], [{x1}, {y0}], [{x1}, {y1}], [{x0}, {y1}]]\n{extra}\n")
+
+
+def model_text(*subareas, size=0.25, head=""):
+    options = "" if size is None else f"element_size = {size}\n"
+    return f'[model]\nname = "m"\n{options}{head}\n' + "".join(subareas)
+
+
+def counts(result):
+    return {(row.subarea, row.division): row.count for row in result.divisions}
+
+
+def built(text, **kwargs):
+    result = build_model(parse_model(text), **kwargs)
+    assert result.conformity.ok, result.conformity.summary()
+    assert not result.warnings, result.warnings
+    assert check_conformity(result.composed).ok
+    return result
+
+
+# -- chosen counts on assemblies checked by hand ---------------------------------------------
+def test_two_rectangles_share_their_height():
+    # a: 2 x 1, b: 1 x 1 beside it; h = 0.25: nx 8 and 4, the shared ny 4
+    result = built(model_text(quad("a", 0, 0, 2, 1), quad("b", 2, 0, 3, 1)))
+    assert counts(result) == {("a", "nx"): 8, ("a", "ny"): 4, ("b", "nx"): 4, ("b", "ny"): 4}
+    row = result.divisions[0]
+    assert row.field == "subarea[1].divisions[1]"
+    assert math.isclose(row.target, 8.0) and math.isclose(row.element_size, 0.25)
+
+
+def test_a_class_of_sides_of_different_lengths_takes_the_least_squares_count():
+    # a trapezoid: bottom 2 (target 8), top 1 (target 4): minimise (n/8-1)^2 + (n/4-1)^2
+    text = model_text('[[subarea]]\nshape = "quadrilateral"\nname = "t"\n'
+                      "vertices = [[0, 0], [2, 0], [1.5, 1], [0.5, 1]]\n")
+    result = built(text)
+    best = min(range(1, 20), key=lambda n: (n / 8 - 1) ** 2 + (n / 4 - 1) ** 2)
+    assert best == 5 and counts(result)[("t", "nx")] == 5
+
+
+def test_a_chain_of_rectangles_ties_one_count_through_all():
+    # heights 1 (targets 4) and a strip of height 1 next to a fixed ny = 6 one
+    text = model_text(quad("a", 0, 0, 1, 1), quad("b", 1, 0, 2, 1),
+                      quad("c", 2, 0, 3, 1, "divisions = [4, 6]"))
+    result = built(text)
+    assert counts(result)[("a", "ny")] == 6 and counts(result)[("b", "ny")] == 6
+    assert ("c", "ny") not in counts(result)  # given, not chosen
+
+
+def test_the_arc_of_a_quarter_ellipse_matches_the_annulus_around_it():
+    text = model_text(
+        '[[subarea]]\nshape = "quarter_ellipse"\nname = "core"\nradii = [1.0, 1.0]\n',
+        '[[subarea]]\nshape = "quarter_annulus"\nname = "ring"\ninner_radii = [1.0, 1.0]\n'
+        "outer_radii = [2.0, 2.0]\n")
+    result = built(text)
+    chosen = counts(result)
+    assert chosen[("ring", "nc")] == chosen[("core", "nx")] + chosen[("core", "ny")]
+    assert chosen[("ring", "nr")] == 4
+
+
+def test_notched_rectangles_around_a_hole_and_a_strip():
+    pieces = []
+    for name, transform in (("ll", '{ mirror = "x", point = [0.75, 0.0] }'),
+                            ("lr", '{ translate = [1.5, 0.0] }')):
+        pieces.append(f'[[subarea]]\nshape = "notched_rectangle"\nname = "{name}"\n'
+                      "size = [1.5, 1.5]\nnotch_radii = [0.5, 0.5]\nnotch_x = 0.0\n"
+                      f"transforms = [{transform}]\n")
+    text = model_text(*pieces, quad("strip", -0.6, 0, 0, 1.5))
+    result = built(text)
+    chosen = counts(result)
+    assert chosen[("ll", "nr")] == chosen[("lr", "nr")] == 4  # radial sides: 1.0 / 0.25
+    assert chosen[("strip", "ny")] == chosen[("ll", "ny")] == 6
+    assert chosen[("strip", "nx")] == 2  # 0.6 / 0.25 = 2.4
+
+
+def test_extrusions_share_their_layers_and_faces():
+    def slab(name, x0, x1, extra=""):
+        return (f'[[subarea]]\nshape = "extrude"\nname = "{name}"\nheight = 0.5\n{extra}'
+                f'[subarea.section]\nshape = "quadrilateral"\n'
+                f"vertices = [[{x0}, 0], [{x1}, 0], [{x1}, 1], [{x0}, 1]]\n")
+    box = ('[[subarea]]\nshape = "box"\nname = "cap"\norigin = [0.0, 0.0, 0.5]\n'
+           "size = [1.0, 1.0, 0.75]\n")
+    result = built(model_text(slab("a", 0, 1), slab("b", 1, 3), box))
+    chosen = counts(result)
+    assert chosen[("a", "nz")] == chosen[("b", "nz")] == 2
+    assert chosen[("b", "nx")] == 8 and chosen[("cap", "nz")] == 3
+    assert chosen[("cap", "nx")] == chosen[("a", "nx")] == 4
+
+
+def test_a_subarea_element_size_overrides_the_models():
+    text = model_text(quad("a", 0, 0, 1, 1, "element_size = 0.5"), size=None)
+    assert counts(built(text)) == {("a", "nx"): 2, ("a", "ny"): 2}
+
+
+def test_parameters_set_and_refine():
+    text = model_text(quad("a", 0, 0, 1, 1), size='"h"', head="[parameters]\nh = 0.25\n")
+    assert counts(built(text))[("a", "nx")] == 4
+    model = parse_model(text, parameters={"h": 0.1})
+    assert counts(build_model(model))[("a", "nx")] == 10
+    refined = build_model(parse_model(text), refine=2)
+    assert counts(refined)[("a", "nx")] == 8 and refined.mesh.m == 64
+
+
+def test_the_json_report_lists_the_chosen_divisions():
+    data = built(model_text(quad("a", 0, 0, 1, 1))).to_dict()
+    assert data["divisions"][0] == {"subarea": "a", "field": "subarea[1].divisions[1]",
+                                    "division": "nx", "target": pytest.approx(4.0),
+                                    "count": 4, "element_size": pytest.approx(0.25)}
+
+
+# -- conflicts and bad input --------------------------------------------------------------------
+def test_given_divisions_that_differ_on_glued_sides_are_a_conflict_naming_them():
+    text = model_text(quad("a", 0, 0, 1, 1, "divisions = [4, 4]"),
+                      quad("b", 1, 0, 2, 1, "divisions = [4, 3]"), quad("c", 2, 0, 3, 1))
+    with pytest.raises(DivisionConflictError) as caught:
+        build_model(parse_model(text))
+    error = caught.value
+    assert isinstance(error, ModelError)
+    assert {s[:3] for s in error.sides} == {("subarea[1]", "a", "right"),
+                                            ("subarea[2]", "b", "left")}
+    assert "'right'" in str(error) and "'left'" in str(error)
+    assert "subarea[1].divisions[2] = 4" in error.detail
+    assert "subarea[2].divisions[2] = 3" in error.detail
+
+
+def test_a_sum_the_given_counts_do_not_meet_is_a_conflict():
+    text = model_text(
+        '[[subarea]]\nshape = "quarter_ellipse"\nname = "core"\nradii = [1.0, 1.0]\n'
+        "divisions = [2, 2, 1]\n",
+        '[[subarea]]\nshape = "quarter_annulus"\nname = "ring"\ninner_radii = [1.0, 1.0]\n'
+        "outer_radii = [2.0, 2.0]\ndivisions = [3, 3]\n", quad("far", 5, 5, 6, 6))
+    with pytest.raises(DivisionConflictError) as caught:
+        build_model(parse_model(text))
+    assert {s[2] for s in caught.value.sides} == {"arc", "inner"}
+
+
+@pytest.mark.parametrize(("extra", "size", "field"), [
+    ("element_size = -1.0", None, "subarea[1].element_size"),
+    ('element_size = "x"', None, "subarea[1].element_size"),
+    ("", 0.0, "model.element_size"),
+    ("divisions = [2, 2]\nelement_size = 0.5", None, "subarea[1].element_size"),
+])
+def test_bad_element_sizes_name_their_field(extra, size, field):
+    text = model_text(quad("a", 0, 0, 1, 1, extra), size=size)
+    with pytest.raises(ModelError) as caught:
+        build_model(parse_model(text))
+    assert caught.value.field == field
+
+
+def test_divisions_stay_required_without_an_element_size():
+    with pytest.raises(ModelError, match="missing key 'divisions'"):
+        parse_model(model_text(quad("a", 0, 0, 1, 1), size=None))
+
+
+def test_cli_prints_the_chosen_divisions_and_exits_2_on_a_conflict(tmp_path):
+    good = tmp_path / "good.toml"
+    good.write_text(model_text(quad("a", 0, 0, 2, 1), quad("b", 2, 0, 3, 1)))
+    status, out, _ = run_main("build", good, "-o", tmp_path / "good.vtu", "-q")
+    assert status == 0 and "divisions chosen from the element sizes" in out
+    assert "subarea[2].divisions[1]" in out
+    bad = tmp_path / "bad.toml"
+    bad.write_text(model_text(quad("a", 0, 0, 1, 1, "divisions = [4, 4]"),
+                              quad("b", 1, 0, 2, 1, "divisions = [4, 3]"),
+                              quad("c", 2, 0, 3, 1)))
+    status, _, err = run_main("build", bad, "-o", tmp_path / "bad.vtu")
+    assert_clean_error(status, err, match="same number of elements")
+    assert not (tmp_path / "bad.vtu").exists()
+
+
+# -- the table and the existing examples --------------------------------------------------------
+def test_every_layout_covers_its_divisions():
+    assert set(LAYOUTS) <= set(SHAPES)
+    for shape in ("quadrilateral", "notched_rectangle", "quarter_annulus", "quarter_ellipse",
+                  "box", "box_with_spherical_notch", "box_with_cylindrical_recess"):
+        text = {"notched_rectangle": "size = [2.0, 1.0]\nnotch_radii = [0.5, 0.5]\n",
+                "quarter_annulus": "inner_radii = [1, 1]\nouter_radii = [2, 2]\n",
+                "quarter_ellipse": "radii = [1, 1]\n",
+                "box_with_spherical_notch": "size = [1, 1, 1]\nnotch_radius = 0.5\n",
+                "box_with_cylindrical_recess": "size = [2, 1, 1]\nrecess_radius = 0.5\n",
+                "quadrilateral": "vertices = [[0, 0], [1, 0], [1, 1], [0, 1]]\n",
+                "box": ""}[shape]
+        model = parse_model(model_text(f'[[subarea]]\nshape = "{shape}"\n{text}'))
+        lay = subarea_layout(model.subareas[0])
+        used = {c for side in lay.sides for c in side.counts}
+        assert used == set(range(len(lay.names))), shape
+        filled, chosen = match_divisions(model)
+        assert len(chosen) == len(lay.names)
+        build_model(filled)
+
+
+def test_models_that_give_their_divisions_are_left_alone():
+    for path in sorted(EXAMPLES.glob("*.toml")):
+        model = load_model(path)
+        if model.element_size is None and "element_size" not in path.read_text():
+            assert match_divisions(model) == (model, ()), path.name
+
+
+def test_the_schema_knows_element_size():
+    schema = json_schema()
+    assert "element_size" in schema["properties"]["model"]["properties"]
+    quadrilateral = next(s for s in schema["properties"]["subarea"]["items"]["oneOf"]
+                         if s["title"] == "quadrilateral")
+    assert "element_size" in quadrilateral["properties"]
+    assert "divisions" not in quadrilateral["required"]
+    tomllib.loads(model_text(quad("a", 0, 0, 1, 1)))
+
+
+# -- property: random lattices of rectangles ------------------------------------------------------
+@settings(max_examples=25, deadline=None)
+@given(st.lists(st.floats(0.3, 2.0), min_size=1, max_size=4),
+       st.lists(st.floats(0.3, 2.0), min_size=1, max_size=3),
+       st.floats(0.1, 0.5))
+def test_lattices_of_rectangles_conform_with_counts_near_the_target(widths, heights, size):
+    xs = [0.0]
+    for w in widths:
+        xs.append(xs[-1] + w)
+    ys = [0.0]
+    for h in heights:
+        ys.append(ys[-1] + h)
+    pieces = [quad(f"q{i}_{j}", xs[i], ys[j], xs[i + 1], ys[j + 1])
+              for j in range(len(heights)) for i in range(len(widths))]
+    result = built(model_text(*pieces, size=size))
+    chosen = counts(result)
+    for j in range(len(heights)):
+        for i in range(len(widths)):
+            nx, ny = chosen[(f"q{i}_{j}", "nx")], chosen[(f"q{i}_{j}", "ny")]
+            # a column shares nx, a row ny: each exactly the rounded target
+            assert nx == chosen[(f"q{i}_0", "nx")] and ny == chosen[(f"q0_{j}", "ny")]
+            for count, length in ((nx, widths[i]), (ny, heights[j])):
+                target = length / size
+                assert count >= 1 and abs(count - target) <= 0.5 + 1e-9
