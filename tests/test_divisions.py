@@ -94,6 +94,25 @@ def test_notched_rectangles_around_a_hole_and_a_strip():
     assert chosen[("strip", "nx")] == 2  # 0.6 / 0.25 = 2.4
 
 
+def test_a_side_along_part_of_another_puts_its_nodes_on_the_others():
+    # web 1 wide on a flange 3 wide, h = 0.3: flange 3k, web k; k = 3 minimises
+    # 4 (3k/10 - 1)^2 for the flange's bottom and top and 2 (k/3.33 - 1)^2 for the web's
+    result = built(model_text(quad("flange", 0, 0, 3, 1), quad("web", 0, 1, 1, 2), size=0.3))
+    assert counts(result)[("flange", "nx")] == 9 and counts(result)[("web", "nx")] == 3
+    # one long side against two short ones: 2 x 1.5 along 3
+    text = model_text(quad("a", 0, 0, 1, 1.5), quad("b", 0, 1.5, 1, 3), quad("c", 1, 0, 2, 3),
+                      size=0.25)
+    chosen = counts(built(text))
+    assert chosen[("c", "ny")] == chosen[("a", "ny")] + chosen[("b", "ny")] == 12
+
+
+def test_a_side_ending_at_no_simple_fraction_of_another_is_refused():
+    text = model_text(quad("flange", 0, 0, 1, 1), quad("web", 0, 1, 0.3777, 2))
+    with pytest.raises(DivisionConflictError, match="no fraction p/q") as caught:
+        build_model(parse_model(text))
+    assert {s[1] for s in caught.value.sides} == {"flange", "web"}
+
+
 def test_extrusions_share_their_layers_and_faces():
     def slab(name, x0, x1, extra=""):
         return (f'[[subarea]]\nshape = "extrude"\nname = "{name}"\nheight = 0.5\n{extra}'
@@ -224,6 +243,22 @@ def test_the_schema_knows_element_size():
     assert "element_size" in quadrilateral["properties"]
     assert "divisions" not in quadrilateral["required"]
     tomllib.loads(model_text(quad("a", 0, 0, 1, 1)))
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.lists(st.integers(1, 4), min_size=2, max_size=4), st.floats(0.1, 0.4),
+       st.floats(0.2, 1.0))
+def test_a_row_of_rectangles_under_one_long_one_conforms(units, size, unit):
+    xs = [0.0]
+    for w in units:
+        xs.append(xs[-1] + w * unit)
+    pieces = [quad(f"q{i}", xs[i], 0.0, xs[i + 1], 1.0) for i in range(len(units))]
+    pieces.append(quad("top", 0.0, 1.0, xs[-1], 2.0))
+    result = built(model_text(*pieces, size=size))
+    chosen = counts(result)
+    assert chosen[("top", "nx")] == sum(chosen[(f"q{i}", "nx")] for i in range(len(units)))
+    for i, w in enumerate(units):  # equal spacing along the shared side
+        assert chosen[(f"q{i}", "nx")] * units[0] == chosen[("q0", "nx")] * w
 
 
 # -- property: random lattices of rectangles ------------------------------------------------------

@@ -44,6 +44,9 @@ EXPECTED_ROWS = {
                 (36, 84, 12, 72), (36, 84, 12, 72), (36, 84, 33, 51)],
     "plate_hole_tension": [(128, 153, 0, 153)],
     "thick_cylinder": [(192, 1221, 0, 1221)],
+    # divisions chosen from element sizes (stitchmesh.model.divisions)
+    "plate_sized": [(24, 39, 0, 39), (36, 52, 7, 45), (30, 44, 4, 40), (30, 44, 4, 40),
+                    (36, 52, 14, 38), (56, 72, 9, 63)],
 }
 EXPECTED_SIZE = {  # n, m, cell type
     "paper_example1": (365, 312, "quad"),
@@ -52,6 +55,7 @@ EXPECTED_SIZE = {  # n, m, cell type
     "bracket": (1227, 672, "hexahedron"),
     "plate_hole_tension": (153, 128, "quad"),
     "thick_cylinder": (1221, 192, "hexahedron20"),
+    "plate_sized": (265, 212, "quad"),
 }
 EXPECTED_SETS = {
     "paper_example1": {"cavity": 40, "hole": 9, "support": 13},
@@ -61,6 +65,7 @@ EXPECTED_SETS = {
     "plate_hole_tension": {"notch": 17, "left": 9, "top": 9, "right": 9},
     "thick_cylinder": {"bore": 101, "outside": 101, "bottom": 329, "top": 329, "start": 69,
                        "end": 69},
+    "plate_sized": {"clamped": 13, "load": 9, "hole": 44},
 }
 
 

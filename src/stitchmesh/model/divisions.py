@@ -19,6 +19,10 @@ interval matching does:
    whose count is a sum (the arc of a :func:`~stitchmesh.shapes.quarter_ellipse`,
    ``nx + ny``) gives a linear equation between classes, solved by
    elimination.
+   A straight, uniformly divided side that runs along part of another
+   puts its nodes on the other's: where it ends at a fraction ``p/q`` of the
+   other's length, the other's count is ``q k`` (``k`` a new integer) and the
+   shared stretch has the same number of elements on both.
 3. One count per class: the integers ``n >= 1`` that minimise the sum, over
    every chain of every sized subarea, of the squared relative deviation
    ``(n_chain / t - 1)^2`` from its target ``t = length / element_size``.
@@ -26,9 +30,10 @@ interval matching does:
    exact (the continuous optimum of each class, rounded down or up); with
    sums the rounding is refined by a local search.
 
-Given counts stay as given; two of them that must be equal and are not, or
-an equation that no counts ``>= 1`` meet, is a :class:`DivisionConflictError`
-naming the glued sides and their subareas.
+Given counts stay as given; two of them that must be equal and are not, an
+equation that no counts ``>= 1`` meet, or a side ending at no simple fraction
+of another is a :class:`~stitchmesh.errors.DivisionConflictError` naming the
+two sides and their subareas.
 
 New shapes join by adding an entry to :data:`LAYOUTS` (:func:`layout` spells
 one in a line).
@@ -41,6 +46,7 @@ import inspect
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from fractions import Fraction
 from types import MappingProxyType
 
 import numpy as np
@@ -401,6 +407,7 @@ class _Chain:
     ends: np.ndarray          # (2, dim)
     middle: np.ndarray        # (dim,) the point at half the length
     length: float
+    points: np.ndarray        # (k, dim) its trial nodes in order
 
 
 def _trial(model: Model, subarea: Subarea, variables: list[_Variable], ids: list[int]) -> Mesh:
@@ -466,7 +473,7 @@ def _chains(mesh: Mesh, subarea_index: int, subarea: Subarea, lay: Layout, ids: 
             middle = points[k] + fraction * (points[k + 1] - points[k])
             out.append(_Chain(subarea_index, side, piece,
                               tuple(ids[c] for c in side.counts),
-                              points[[0, -1]], middle, float(cumulative[-1])))
+                              points[[0, -1]], middle, float(cumulative[-1]), points))
     return out
 
 
@@ -611,18 +618,274 @@ def match_divisions(model: Model) -> tuple[Model, tuple[ChosenDivision, ...]]:
         chains += _chains(mesh, k, subarea, layouts[k], per_subarea[k], variables)
 
     classes = _Classes(variables)
-    equations = []
-    for i, j in _glued(chains, model.eps):
+    glued = _glued(chains, model.eps)
+    sums = []
+    for i, j in glued:
         a, b = chains[i], chains[j]
         if len(a.counts) == 1 and len(b.counts) == 1:
             clash = classes.union(a.counts[0], b.counts[0])
             if clash is not None:
                 raise _conflict(model, variables, a, b, clash)
         else:
-            equations.append((a, b))
-    counts = _solve(model, variables, classes, equations, chains)
+            sums.append((a, b))
+    roots = sorted({classes.find(g) for g in range(len(variables))})
+    column = {r: k for k, r in enumerate(roots)}
+    cls = np.array([column[classes.find(g)] for g in range(len(variables))], dtype=np.intp)
+    equations = [_Equation(_terms(cls, a.counts, b.counts), a, b,
+                           f"{_count_text(variables, a)} = {_count_text(variables, b)}")
+                 for a, b in sums]
+    aux = len(roots)
+    for overlap in _overlaps(model, variables, chains, glued):
+        new, aux = _overlap_equations(model, variables, cls, overlap, aux)
+        equations += new
+    fixed = np.zeros(len(roots))
+    free = np.ones(len(roots), dtype=bool)
+    for r in roots:
+        if classes.fixed[r] is not None:
+            fixed[column[r]] = classes.fixed[r][0]
+            free[column[r]] = False
+    counts = _solve(model, variables, cls, fixed, free, aux, equations, chains)
     return _filled(model, variables, counts), _report(model, variables, per_subarea, chains,
                                                       counts)
+
+
+@dataclass(frozen=True)
+class _Equation:
+    """``sum(coefficient * value of column) = 0`` between the counts of two sides."""
+
+    terms: Mapping[int, int]
+    a: _Chain
+    b: _Chain
+    text: str
+
+
+def _terms(cls: np.ndarray, plus, minus) -> dict[int, int]:
+    terms: dict[int, int] = {}
+    for gids, sign in ((plus, 1), (minus, -1)):
+        for g in gids:
+            terms[int(cls[g])] = terms.get(int(cls[g]), 0) + sign
+    return {k: v for k, v in terms.items() if v}
+
+
+def _straight_uniform(chain: _Chain) -> tuple[bool, bool]:
+    """Whether the chain's trial nodes lie on its chord, and at equal spacing."""
+    points = chain.points
+    ends = chain.ends
+    chord = ends[1] - ends[0]
+    length = float(np.linalg.norm(chord))
+    if length == 0.0:
+        return False, False
+    offset = points - ends[0]
+    along = offset @ chord / length
+    across = np.linalg.norm(offset - np.outer(along, chord / length), axis=1)
+    straight = bool(across.max() <= STITCH_EPS_RELATIVE * length)
+    steps = np.diff(along)
+    uniform = bool(np.abs(steps - length / len(steps)).max() <= 1e-6 * length)
+    return straight, uniform
+
+
+def _overlaps(model: Model, variables, chains: list[_Chain], glued):
+    """Straight sides of different subareas that run along parts of each other.
+
+    Yields ``(a, b, (s_a, e_a), (s_b, e_b))``: the shared stretch as fractions
+    of each side's length from its first end.
+    """
+    shape = [_straight_uniform(c) for c in chains]
+    straight = [i for i, (s, _) in enumerate(shape) if s]
+    if len(straight) < 2:
+        return
+    same = {tuple(p) for p in glued}
+    starts = np.array([chains[i].ends[0] for i in straight])
+    ends = np.array([chains[i].ends[1] for i in straight])
+    lengths = np.array([chains[i].length for i in straight])
+    units = (ends - starts) / lengths[:, None]
+    owner = np.array([chains[i].subarea for i in straight])
+    # for every pair (A, B): the distances of B's ends from A's line, their positions along A
+    first = starts[None, :, :] - starts[:, None, :]
+    last = ends[None, :, :] - starts[:, None, :]
+    t0 = np.einsum("abk,ak->ab", first, units)
+    t1 = np.einsum("abk,ak->ab", last, units)
+    d0 = np.linalg.norm(first - t0[..., None] * units[:, None, :], axis=-1)
+    d1 = np.linalg.norm(last - t1[..., None] * units[:, None, :], axis=-1)
+    small = np.minimum(lengths[:, None], lengths[None, :])
+    tolerance = model.eps if model.eps is not None else STITCH_EPS_RELATIVE * small
+    low = np.maximum(np.minimum(t0, t1), 0.0)
+    high = np.minimum(np.maximum(t0, t1), lengths[:, None])
+    on_line = (d0 < tolerance) & (d1 < tolerance) & (high - low > tolerance)
+    on_line &= owner[:, None] != owner[None, :]
+    on_line &= np.triu(np.ones(on_line.shape, dtype=bool), 1)
+    for p, q in zip(*np.nonzero(on_line), strict=True):
+        i, j = straight[p], straight[q]
+        if (i, j) in same or (j, i) in same:
+            continue
+        a, b = chains[i], chains[j]
+        if all(variables[g].fixed is not None for g in (*a.counts, *b.counts)):
+            continue  # both given: stitching checks them
+        for chain in (a, b):
+            if not shape[chains.index(chain)][1] or len(chain.counts) != 1:
+                raise _conflict_error(
+                    model, variables[chain.counts[0]], a, b,
+                    f"{_side_text(model, a)} runs along part of {_side_text(model, b)}: "
+                    f"matched divisions can put their nodes together only on straight, "
+                    f"uniformly divided sides of one division, and {_side_text(model, chain)} "
+                    "is not one (a grading or a sum of divisions); give their divisions, or "
+                    "let the sides meet end to end")
+        s_a, e_a = low[p, q] / lengths[p], high[p, q] / lengths[p]
+        point_s = starts[p] + low[p, q] * units[p]
+        point_e = starts[p] + high[p, q] * units[p]
+        along_b = sorted(float((x - starts[q]) @ units[q]) / lengths[q]
+                         for x in (point_s, point_e))
+        yield a, b, (float(s_a), float(e_a)), tuple(along_b)
+
+
+FRACTION_RELATIVE = 1e-9
+"""How close (as a fraction of a side's length) the end of another side must
+lie to a fraction p/q of it: the end points come from the same numbers, so
+they agree to rounding."""
+
+MAX_DENOMINATOR = 64
+"""Where a side runs along part of another, its ends must fall on nodes of the
+other: at fractions p/q of its length with q at most this, its count then a
+multiple of q."""
+
+
+def _overlap_equations(model: Model, variables, cls: np.ndarray, overlap, aux: int):
+    """Equations that put the nodes of the shared stretch of two uniform sides together."""
+    a, b, stretch_a, stretch_b = overlap
+    equations = []
+    nodes = []
+    for chain, (start, end) in ((a, b), stretch_a), ((b, a), stretch_b):
+        own, other = chain
+        fractions = []
+        for value in (start, end):
+            fraction = Fraction(value).limit_denominator(MAX_DENOMINATOR)
+            if abs(float(fraction) - value) > FRACTION_RELATIVE:
+                raise _conflict_error(
+                    model, variables[own.counts[0]], a, b,
+                    f"{_side_text(model, other)} ends at {value:.6g} of the length of "
+                    f"{_side_text(model, own)}, no fraction p/q with q <= {MAX_DENOMINATOR}: "
+                    "no count puts a node there; give their divisions, or let the sides "
+                    "meet end to end")
+            fractions.append(fraction)
+        denominator = math.lcm(fractions[0].denominator, fractions[1].denominator)
+        span = int((fractions[1] - fractions[0]) * denominator)
+        column = int(cls[own.counts[0]])
+        if denominator == 1:
+            nodes.append((column, span))
+            continue
+        # count = denominator * k, k a new integer
+        equations.append(_Equation({column: 1, aux: -denominator}, a, b,
+                                   f"{variables[own.counts[0]].name} = {denominator} k"))
+        nodes.append((aux, span))
+        aux += 1
+    (ka, ma), (kb, mb) = nodes
+    terms: dict[int, int] = {}
+    terms[ka] = terms.get(ka, 0) + ma
+    terms[kb] = terms.get(kb, 0) - mb
+    text = (f"the elements of {_count_text(variables, a)} and {_count_text(variables, b)} "
+            "along their shared stretch")
+    equations.append(_Equation({k: v for k, v in terms.items() if v}, a, b, text))
+    return equations, aux
+
+
+def _solve(model: Model, variables: list[_Variable], cls: np.ndarray, fixed: np.ndarray,
+           free: np.ndarray, aux: int, equations: list[_Equation],
+           chains: list[_Chain]) -> np.ndarray:
+    """The count of every variable.
+
+    Every column (a class of variables, or an integer introduced by an
+    equation) has the value ``constant + coefficients @ z`` over the free
+    columns ``z``; each equation eliminates one column with a coefficient
+    of +-1 (after dividing by the coefficients' common divisor), or, between
+    two columns ``p z_i = q z_j``, replaces both by multiples of a new one.
+    """
+    n = len(fixed)
+    width = aux + len(equations)
+    constant = np.zeros(width)
+    constant[:n] = fixed
+    coefficients = np.zeros((width, width))
+    live = np.zeros(width, dtype=bool)
+    live[:n] = free
+    live[n:aux] = True
+    coefficients[live, live] = 1.0
+    spare = aux
+    for equation in equations:
+        row = np.zeros(width)
+        for k, v in equation.terms.items():
+            row[k] += v
+        lhs = np.rint(row @ coefficients).astype(np.int64)
+        rhs = int(np.rint(-(row @ constant)))
+        nonzero = np.flatnonzero(lhs)
+        if len(nonzero) == 0:
+            if rhs == 0:
+                continue
+            raise _unmet(model, variables, equation, "the given divisions do not meet it")
+        divisor = math.gcd(*(int(v) for v in lhs[nonzero]))
+        if rhs % divisor:
+            raise _unmet(model, variables, equation, "no whole counts meet it")
+        lhs, rhs = lhs // divisor, rhs // divisor
+        pivots = np.flatnonzero(np.abs(lhs) == 1)
+        if len(pivots):
+            p = pivots[0]
+            expression = -lhs / lhs[p]
+            expression[p] = 0.0
+            constant = constant + coefficients[:, p] * (rhs / lhs[p])
+            coefficients = coefficients + np.outer(coefficients[:, p], expression)
+            coefficients[:, p] = 0.0
+            continue
+        if len(nonzero) != 2 or rhs != 0 or np.sign(lhs[nonzero[0]]) == np.sign(
+                lhs[nonzero[1]]):
+            raise _unmet(model, variables, equation, "it cannot be solved for one count")
+        i, j = nonzero
+        # lhs_i z_i + lhs_j z_j = 0, coprime, opposite signs: z_i = |lhs_j| t, z_j = |lhs_i| t
+        coefficients[:, spare] = (abs(lhs[j]) * coefficients[:, i] +
+                                  abs(lhs[i]) * coefficients[:, j])
+        coefficients[:, i] = 0.0
+        coefficients[:, j] = 0.0
+        spare += 1
+    independent = np.flatnonzero(np.abs(coefficients).sum(axis=0) > 0)
+    c_matrix = coefficients[:, independent]
+    rows = []
+    for chain in chains:
+        if not chain.side.target:
+            continue
+        size = next((variables[g].size for g in chain.counts
+                     if variables[g].fixed is None and variables[g].size is not None), None)
+        if size is None:
+            continue
+        vector = np.zeros(width)
+        np.add.at(vector, cls[list(chain.counts)], 1.0)
+        rows.append(vector * size / chain.length)
+    if rows:
+        rows_array = np.array(rows)
+        a_matrix = rows_array @ c_matrix
+        b_vector = 1.0 - rows_array @ constant
+    else:
+        a_matrix, b_vector = np.zeros((0, len(independent))), np.zeros(0)
+    z = _integer_least_squares(a_matrix, b_vector, c_matrix, constant)
+    values = constant + c_matrix @ z
+    low = np.flatnonzero(values[:n] < 1.0 - 1e-9)
+    if len(low):
+        equation = next((e for e in equations if int(low[0]) in e.terms), None)
+        if equation is None:
+            raise RuntimeError("a count below 1 with no equation")
+        raise _unmet(model, variables, equation, "no counts of at least 1 meet it with the "
+                                                 "given divisions")
+    return np.rint(values[cls]).astype(int)
+
+
+def _unmet(model: Model, variables, equation: _Equation, why: str) -> DivisionConflictError:
+    a, b = equation.a, equation.b
+    detail = (f"{_side_text(model, a)} meets {_side_text(model, b)}, so their nodes must "
+              f"coincide: {equation.text}, but {why}; change the divisions, or leave them "
+              "out and give an element_size")
+    return _conflict_error(model, variables[a.counts[0]], a, b, detail)
+
+
+def _count_text(variables: list[_Variable], chain: _Chain) -> str:
+    names = [variables[g].name if variables[g].fixed is None
+             else f"{variables[g].name} = {variables[g].fixed}" for g in chain.counts]
+    return " + ".join(names)
 
 
 def _side_text(model: Model, chain: _Chain) -> str:
@@ -650,92 +913,6 @@ def _conflict_error(model: Model, variable: _Variable, a: _Chain, b: _Chain,
     sides = tuple((model.subareas[c.subarea].path, model.subareas[c.subarea].name, c.side.label)
                   for c in (a, b))
     return DivisionConflictError(base.file, base.line, base.field, detail, sides=sides)
-
-
-def _solve(model: Model, variables: list[_Variable], classes: _Classes, equations,
-           chains: list[_Chain]) -> np.ndarray:
-    """The count of every variable."""
-    roots = sorted({classes.find(g) for g in range(len(variables))})
-    column = {r: k for k, r in enumerate(roots)}
-    cls = np.array([column[classes.find(g)] for g in range(len(variables))], dtype=np.intp)
-    n = len(roots)
-    # every class's value = constant + coefficients @ z over the independent free classes
-    constant = np.zeros(n)
-    coefficients = np.zeros((n, n))
-    free = np.ones(n, dtype=bool)
-    for r in roots:
-        if classes.fixed[r] is not None:
-            constant[column[r]] = classes.fixed[r][0]
-            free[column[r]] = False
-    coefficients[free, free] = 1.0
-    for a, b in equations:
-        row = np.zeros(n)
-        np.add.at(row, cls[list(a.counts)], 1.0)
-        np.add.at(row, cls[list(b.counts)], -1.0)
-        # the equation row @ value = 0, in terms of z: (row @ C) z = -(row @ c0)
-        lhs, rhs = row @ coefficients, -(row @ constant)
-        pivots = np.flatnonzero(np.abs(np.abs(lhs) - 1.0) < 1e-9)
-        if len(pivots) == 0:
-            if np.abs(lhs).max(initial=0.0) < 1e-9:
-                if abs(rhs) < 1e-9:
-                    continue
-                detail = (f"{_side_text(model, a)} is glued to {_side_text(model, b)}, whose "
-                          f"element counts ({_count_text(variables, a)} and "
-                          f"{_count_text(variables, b)}) are given and differ by "
-                          f"{abs(rhs):g}; change the divisions, or leave some out and give an "
-                          "element_size")
-            else:
-                detail = (f"{_side_text(model, a)} is glued to {_side_text(model, b)}: the "
-                          f"equation {_count_text(variables, a)} = {_count_text(variables, b)} "
-                          "cannot be solved for one count; give the divisions of one of them")
-            raise _conflict_error(model, variables[a.counts[0]], a, b, detail)
-        p = pivots[0]
-        # z_p = (rhs - sum_{q != p} lhs_q z_q) / lhs_p: substitute everywhere
-        expression = -lhs / lhs[p]
-        expression[p] = 0.0
-        shift = rhs / lhs[p]
-        constant = constant + coefficients[:, p] * shift
-        coefficients = coefficients + np.outer(coefficients[:, p], expression)
-        coefficients[:, p] = 0.0
-    independent = np.flatnonzero(np.abs(coefficients).sum(axis=0) > 0)
-    c_matrix = coefficients[:, independent]
-    rows, targets = [], []
-    for chain in chains:
-        if not chain.side.target:
-            continue
-        size = next((variables[g].size for g in chain.counts
-                     if variables[g].fixed is None and variables[g].size is not None), None)
-        if size is None:
-            continue
-        target = chain.length / size
-        vector = np.zeros(n)
-        np.add.at(vector, cls[list(chain.counts)], 1.0)
-        rows.append(vector / target)
-        targets.append(target)
-    if rows:
-        rows_array = np.array(rows)
-        a_matrix = rows_array @ c_matrix
-        b_vector = 1.0 - rows_array @ constant
-    else:
-        a_matrix, b_vector = np.zeros((0, len(independent))), np.zeros(0)
-    z = _integer_least_squares(a_matrix, b_vector, c_matrix, constant)
-    values = constant + c_matrix @ z
-    low = np.flatnonzero(values < 1.0 - 1e-9)
-    if len(low) and equations:
-        bad = next(((a, b) for a, b in equations if
-                    (cls[list(a.counts + b.counts)] == low[0]).any()), equations[0])
-        a, b = bad
-        detail = (f"{_side_text(model, a)} is glued to {_side_text(model, b)}: no counts of at "
-                  f"least 1 meet {_count_text(variables, a)} = {_count_text(variables, b)} "
-                  "with the given divisions; change them, or leave them out")
-        raise _conflict_error(model, variables[a.counts[0]], a, b, detail)
-    return np.rint(values[cls]).astype(int)
-
-
-def _count_text(variables: list[_Variable], chain: _Chain) -> str:
-    names = [variables[g].name if variables[g].fixed is None
-             else f"{variables[g].name} = {variables[g].fixed}" for g in chain.counts]
-    return " + ".join(names)
 
 
 def _integer_least_squares(a_matrix: np.ndarray, b_vector: np.ndarray, c_matrix: np.ndarray,
