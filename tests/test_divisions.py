@@ -127,6 +127,14 @@ def test_extrusions_share_their_layers_and_faces():
     assert chosen[("cap", "nx")] == chosen[("a", "nx")] == 4
 
 
+def test_the_copies_of_a_pattern_conform_with_their_neighbours():
+    row = quad("cell", 0, 0, 1, 1, 'pattern = { kind = "linear", count = 3, step = [1.0, 0.0] }')
+    result = built(model_text(row, quad("lid", 0, 1, 3, 1.5)))
+    chosen = counts(result)
+    assert chosen[("lid", "nx")] == 3 * chosen[("cell", "nx")] == 12
+    assert result.mesh.m == 3 * 16 + 12 * 2
+
+
 def test_a_subarea_element_size_overrides_the_models():
     text = model_text(quad("a", 0, 0, 1, 1, "element_size = 0.5"), size=None)
     assert counts(built(text)) == {("a", "nx"): 2, ("a", "ny"): 2}

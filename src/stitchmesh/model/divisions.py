@@ -398,7 +398,7 @@ def _check_size(model: Model, field: str, value) -> None:
 
 
 # -- the sides of the trial meshes ------------------------------------------------------------
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class _Chain:
     subarea: int
     side: Side
@@ -408,9 +408,13 @@ class _Chain:
     middle: np.ndarray        # (dim,) the point at half the length
     length: float
     points: np.ndarray        # (k, dim) its trial nodes in order
+    part: int = 0             # the copy of a pattern
 
 
-def _trial(model: Model, subarea: Subarea, variables: list[_Variable], ids: list[int]) -> Mesh:
+def _trial(model: Model, subarea: Subarea, variables: list[_Variable], ids: list[int]
+           ) -> tuple[Mesh, ...]:
+    """The subarea's meshes (its pattern's copies) at trial divisions, with the shape's
+    own node sets."""
     from .build import subarea_parts
 
     tables = {subarea.path: dict(subarea.params)}
@@ -440,11 +444,11 @@ def _trial(model: Model, subarea: Subarea, variables: list[_Variable], ids: list
                                       params=MappingProxyType(tables[subarea.section.path]))
     trial = dataclasses.replace(subarea, params=MappingProxyType(tables[subarea.path]),
                                 section=section)
-    return subarea_parts(model, trial, node_sets=False)[0]
+    return subarea_parts(model, trial, node_sets=False)
 
 
 def _chains(mesh: Mesh, subarea_index: int, subarea: Subarea, lay: Layout, ids: list[int],
-            variables: list[_Variable]) -> list[_Chain]:
+            variables: list[_Variable], part: int = 0) -> list[_Chain]:
     edges = mesh.cells[:, cell_type_info(mesh.cell_type).edges].reshape(-1, 2)
     out = []
     for side in lay.sides:
@@ -473,7 +477,8 @@ def _chains(mesh: Mesh, subarea_index: int, subarea: Subarea, lay: Layout, ids: 
             middle = points[k] + fraction * (points[k + 1] - points[k])
             out.append(_Chain(subarea_index, side, piece,
                               tuple(ids[c] for c in side.counts),
-                              points[[0, -1]], middle, float(cumulative[-1]), points))
+                              points[[0, -1]], middle, float(cumulative[-1]), points,
+                              part))
     return out
 
 
@@ -515,7 +520,7 @@ def _glued(chains: list[_Chain], eps: float | None) -> list[tuple[int, int]]:
     pairs = []
     for i, j in sorted(tree.query_pairs(radius)):
         a, b = chains[i], chains[j]
-        if a.subarea == b.subarea:
+        if (a.subarea, a.part) == (b.subarea, b.part):
             continue
         if np.linalg.norm(a.middle - b.middle) > SIDE_MATCH_RELATIVE * max(a.length, b.length):
             continue
@@ -614,8 +619,8 @@ def match_divisions(model: Model) -> tuple[Model, tuple[ChosenDivision, ...]]:
     for k, subarea in enumerate(model.subareas):
         if not layouts[k].names:
             continue
-        mesh = _trial(model, subarea, variables, per_subarea[k])
-        chains += _chains(mesh, k, subarea, layouts[k], per_subarea[k], variables)
+        for part, mesh in enumerate(_trial(model, subarea, variables, per_subarea[k])):
+            chains += _chains(mesh, k, subarea, layouts[k], per_subarea[k], variables, part)
 
     classes = _Classes(variables)
     glued = _glued(chains, model.eps)
@@ -699,7 +704,7 @@ def _overlaps(model: Model, variables, chains: list[_Chain], glued):
     ends = np.array([chains[i].ends[1] for i in straight])
     lengths = np.array([chains[i].length for i in straight])
     units = (ends - starts) / lengths[:, None]
-    owner = np.array([chains[i].subarea for i in straight])
+    owner = np.array([(chains[i].subarea, chains[i].part) for i in straight])
     # for every pair (A, B): the distances of B's ends from A's line, their positions along A
     first = starts[None, :, :] - starts[:, None, :]
     last = ends[None, :, :] - starts[:, None, :]
@@ -712,7 +717,7 @@ def _overlaps(model: Model, variables, chains: list[_Chain], glued):
     low = np.maximum(np.minimum(t0, t1), 0.0)
     high = np.minimum(np.maximum(t0, t1), lengths[:, None])
     on_line = (d0 < tolerance) & (d1 < tolerance) & (high - low > tolerance)
-    on_line &= owner[:, None] != owner[None, :]
+    on_line &= (owner[:, None, :] != owner[None, :, :]).any(axis=-1)
     on_line &= np.triu(np.ones(on_line.shape, dtype=bool), 1)
     for p, q in zip(*np.nonzero(on_line), strict=True):
         i, j = straight[p], straight[q]
@@ -721,8 +726,8 @@ def _overlaps(model: Model, variables, chains: list[_Chain], glued):
         a, b = chains[i], chains[j]
         if all(variables[g].fixed is not None for g in (*a.counts, *b.counts)):
             continue  # both given: stitching checks them
-        for chain in (a, b):
-            if not shape[chains.index(chain)][1] or len(chain.counts) != 1:
+        for index, chain in ((i, a), (j, b)):
+            if not shape[index][1] or len(chain.counts) != 1:
                 raise _conflict_error(
                     model, variables[chain.counts[0]], a, b,
                     f"{_side_text(model, a)} runs along part of {_side_text(model, b)}: "
@@ -891,7 +896,8 @@ def _count_text(variables: list[_Variable], chain: _Chain) -> str:
 def _side_text(model: Model, chain: _Chain) -> str:
     subarea = model.subareas[chain.subarea]
     piece = f" (piece {chain.piece})" if chain.piece > 1 else ""
-    return f"side {chain.side.label!r}{piece} of {subarea.path} ({subarea.name!r})"
+    copy = f" copy {chain.part + 1}" if getattr(subarea, "pattern", None) is not None else ""
+    return f"side {chain.side.label!r}{piece} of {subarea.path}{copy} ({subarea.name!r})"
 
 
 def _conflict(model: Model, variables, a: _Chain, b: _Chain, clash) -> DivisionConflictError:
