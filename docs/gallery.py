@@ -27,6 +27,10 @@ order with :func:`stitchmesh.compose`:
 * ``quadratic_notch.png``: a rectangle with an elliptic notch made of 8-node
   serendipity quads (``order=2, serendipity=True``), every node numbered, the
   mid nodes (small dots) on the true ellipse, drawn dashed;
+* ``matched_divisions.png``: ``examples/plate_sized.toml``, a plate with a hole given by
+  element sizes only; every division chosen by the builder so that all shared sides
+  conform (the right plate asks for coarser elements, its shared side takes the block's
+  nodes);
 * ``revolution.png``: a flanged pipe, the full turn (:func:`stitchmesh.revolve`)
   of a section composed of the wall and the flange, beside that section and its
   axis.
@@ -191,6 +195,14 @@ def revolution():
     return figure
 
 
+def matched_divisions() -> Mesh:
+    """``examples/plate_sized.toml``: no subarea gives its divisions, the builder chose them."""
+    from stitchmesh.model import build_model, load_model
+
+    model = load_model(Path(__file__).parents[1] / "examples" / "plate_sized.toml")
+    return build_model(model, renumber=False).composed
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=IMAGES, help="directory of the pictures")
@@ -213,6 +225,7 @@ def main(argv=None) -> int:
         "composite_plate.png": plot_mesh(composite_plate(), numbers=False),
         "pattern_hub.png": plot_mesh(pattern_hub(), numbers=False),
         "revolution.png": revolution(),
+        "matched_divisions.png": plot_mesh(matched_divisions(), numbers=False),
     }
     for name, picture in pictures.items():
         path = save_figure(picture, args.out / name, colors=256)

@@ -135,6 +135,26 @@ def test_the_copies_of_a_pattern_conform_with_their_neighbours():
     assert result.mesh.m == 3 * 16 + 12 * 2
 
 
+def test_hexahedra_and_revolutions_take_element_sizes():
+    hexahedron = ('[[subarea]]\nshape = "hexahedron"\nname = "block"\n'
+                  "vertices = [[0, 0, 0], [2, 0, 0], [2, 1, 0], [0, 1, 0], [0, 0, 1], [2, 0, 1], "
+                  "[2, 1, 1], [0, 1, 1]]\n")
+    box = ('[[subarea]]\nshape = "box"\nname = "cap"\norigin = [0.0, 0.0, 1.0]\n'
+           "size = [2.0, 1.0, 0.5]\n")
+    chosen = counts(built(model_text(hexahedron, box)))
+    assert chosen[("block", "nx")] == chosen[("cap", "nx")] == 8
+    assert chosen[("cap", "nz")] == 2
+    ring = ('[[subarea]]\nshape = "revolve"\nname = "ring"\nangle = 90.0\naxis = "y"\n'
+            '[subarea.section]\nshape = "quadrilateral"\n'
+            "vertices = [[1.0, 0.0], [2.0, 0.0], [2.0, 1.0], [1.0, 1.0]]\n")
+    chosen = counts(built(model_text(ring)))
+    assert chosen[("ring", "nx")] == chosen[("ring", "ny")] == 4
+    # the layers run along two arcs of radius 1 and two of radius 2 (targets 2 pi, 4 pi)
+    best = min(range(1, 30), key=lambda n: 2 * (n / (2 * math.pi) - 1) ** 2
+               + 2 * (n / (4 * math.pi) - 1) ** 2)
+    assert chosen[("ring", "nz")] == best == 8
+
+
 def test_a_subarea_element_size_overrides_the_models():
     text = model_text(quad("a", 0, 0, 1, 1, "element_size = 0.5"), size=None)
     assert counts(built(text)) == {("a", "nx"): 2, ("a", "ny"): 2}
@@ -219,13 +239,16 @@ def test_cli_prints_the_chosen_divisions_and_exits_2_on_a_conflict(tmp_path):
 def test_every_layout_covers_its_divisions():
     assert set(LAYOUTS) <= set(SHAPES)
     for shape in ("quadrilateral", "notched_rectangle", "quarter_annulus", "quarter_ellipse",
-                  "box", "box_with_spherical_notch", "box_with_cylindrical_recess"):
+                  "box", "box_with_spherical_notch", "box_with_cylindrical_recess",
+                  "hexahedron"):
         text = {"notched_rectangle": "size = [2.0, 1.0]\nnotch_radii = [0.5, 0.5]\n",
                 "quarter_annulus": "inner_radii = [1, 1]\nouter_radii = [2, 2]\n",
                 "quarter_ellipse": "radii = [1, 1]\n",
                 "box_with_spherical_notch": "size = [1, 1, 1]\nnotch_radius = 0.5\n",
                 "box_with_cylindrical_recess": "size = [2, 1, 1]\nrecess_radius = 0.5\n",
                 "quadrilateral": "vertices = [[0, 0], [1, 0], [1, 1], [0, 1]]\n",
+                "hexahedron": "vertices = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], "
+                              "[0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]]\n",
                 "box": ""}[shape]
         model = parse_model(model_text(f'[[subarea]]\nshape = "{shape}"\n{text}'))
         lay = subarea_layout(model.subareas[0])

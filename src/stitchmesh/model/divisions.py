@@ -62,7 +62,7 @@ from .spec import SHAPES
 __all__ = ["LAYOUTS", "TRIAL", "ChosenDivision", "Layout", "Side", "divisions_table",
            "extruded", "layout", "match_divisions", "needs_matching", "subarea_layout"]
 
-TRIAL = 4
+TRIAL = 8
 """Trial count of every left-out division, for finding the sides."""
 
 
@@ -163,7 +163,8 @@ def _notched(params: Mapping) -> Layout:
 
 def extruded(section: Layout, names: Sequence[str] | None = None,
              rename: Mapping[str, str] | None = None, z_slot: tuple[str, int | None] =
-             ("divisions", None), section_slots: Sequence | None = None) -> Layout:
+             ("divisions", None), section_slots: Sequence | None = None,
+             levels: tuple[str, str] = ("zmin", "zmax")) -> Layout:
     """The layout of `section` swept along z: each side at ``zmin`` and ``zmax``,
     and ``nz`` along the lines where two sides meet.
 
@@ -179,6 +180,9 @@ def extruded(section: Layout, names: Sequence[str] | None = None,
         Where ``nz`` is in the table.
     section_slots : sequence, optional
         Where the section's divisions are; default ``section.divisions``.
+    levels : (str, str)
+        The node sets of the first and the last layer (a revolution's
+        ``start`` and ``end``).
     """
     rename = rename or {}
     names = tuple(names) if names is not None else (*section.names, "nz")
@@ -188,7 +192,7 @@ def extruded(section: Layout, names: Sequence[str] | None = None,
     counts = [tuple(index[section.names[c]] for c in side.counts) for side in section.sides]
     sides = [Side((*s, level), c, side.target)
              for s, c, side in zip(sets, counts, section.sides, strict=True)
-             for level in ("zmin", "zmax")]
+             for level in levels]
     sides += [Side((*a, *b), (z,)) for i, a in enumerate(sets) for b in sets[i + 1:]]
     slots = [None] * len(names)
     given = section_slots or [(f"section.{p}", k) for p, k in section.slots]
@@ -246,6 +250,8 @@ LAYOUTS: Mapping[str, LayoutEntry] = MappingProxyType({
     "box_with_cylindrical_recess": _recess,
     "extrude": lambda _params, section: extruded(section),
     "line": layout("n", {"": "n"}, scalar=True),
+    "hexahedron": layout("nx ny nz", _box_faces()),
+    "revolve": lambda _params, section: extruded(section, levels=("start", "end")),
 })
 """Each shape's :class:`Layout`, or a function of the subarea's parameters
 (and, for a shape with a ``section``, of the section's layout) returning it."""
@@ -452,9 +458,8 @@ def _chains(mesh: Mesh, subarea_index: int, subarea: Subarea, lay: Layout, ids: 
     edges = mesh.cells[:, cell_type_info(mesh.cell_type).edges].reshape(-1, 2)
     out = []
     for side in lay.sides:
-        missing = [s for s in side.sets if s not in mesh.node_sets]
-        if missing:
-            raise RuntimeError(f"layout of shape {subarea.shape!r}: no node set {missing[0]!r}")
+        if any(s not in mesh.node_sets for s in side.sets):
+            continue  # not there in this case (the ends of a full revolution)
         member = np.ones(mesh.n, dtype=bool)
         for name in side.sets:
             inside = np.zeros(mesh.n, dtype=bool)
