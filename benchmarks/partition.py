@@ -4,8 +4,9 @@ For each mesh and each k, the same mesh is partitioned twice in one run:
 
 - ``stitchmesh``: :func:`stitchmesh.partition.metis_parts` on the dual graph
   (:func:`stitchmesh.partition.dual_graph`, built inside the timed call): the
-  best of METIS k-way (contiguous when possible) and recursive bisection over
-  a few seeds;
+  best of METIS k-way (contiguous when possible) and recursive bisection, each
+  with seeds 1 to 5 (ten METIS runs); also timed: one k-way run alone
+  (``pymetis.part_graph`` on the same graph), the cost of each try;
 - Gmsh: the mesh written by ``stitchmesh.write`` is opened in Gmsh, then
   ``gmsh.model.mesh.partition(k)`` is timed (Gmsh's defaults, with
   ``Mesh.PartitionCreateTopology = 0`` so that it builds no partition
@@ -101,6 +102,16 @@ def gmsh_parts(path: Path, k: int, m: int) -> tuple[np.ndarray, float]:
         gmsh.finalize()
 
 
+def one_run(graph, k: int) -> float:
+    """Seconds of one METIS k-way run on `graph` (seed 1, contiguous parts)."""
+    import pymetis
+
+    began = time.perf_counter()
+    adjacency = pymetis.CSRAdjacency(graph.indptr.astype(np.int32), graph.indices.astype(np.int32))
+    pymetis.part_graph(k, adjacency, options=pymetis.Options(ufactor=30, seed=1, contig=1))
+    return time.perf_counter() - began
+
+
 def measure(label: str, mesh, ks, folder: Path) -> list[dict]:
     path = folder / "mesh.msh"
     sm.write(mesh, path)
@@ -110,6 +121,7 @@ def measure(label: str, mesh, ks, folder: Path) -> list[dict]:
         began = time.perf_counter()
         parts, method = metis_parts(dual_graph(mesh), k)
         ours = time.perf_counter() - began
+        one = one_run(graph, k)
         theirs_parts, theirs = gmsh_parts(path, k, mesh.m)
         began = time.perf_counter()
         result = partition(mesh, k)
@@ -121,6 +133,7 @@ def measure(label: str, mesh, ks, folder: Path) -> list[dict]:
             "cut_ratio": cut / their_cut if their_cut else 1.0,
             "imbalance": imbalance(parts, k), "gmsh_imbalance": imbalance(theirs_parts, k),
             "seconds": ours, "gmsh_seconds": theirs, "time_ratio": ours / theirs,
+            "one_run_seconds": one, "one_run_ratio": one / theirs,
             "method": method, "partition_seconds": whole,
             "max_interior_bandwidth": max(r["interior_bandwidth"] for r in result.parts_table),
         })
@@ -129,15 +142,16 @@ def measure(label: str, mesh, ks, folder: Path) -> list[dict]:
 
 def table(rows: list[dict]) -> str:
     head = ("| mesh | m | k | edge cut | Gmsh edge cut | cut / Gmsh | imbalance | Gmsh imbalance "
-            "| METIS s | Gmsh s | time / Gmsh | partition() s | max interior bandwidth |\n"
-            "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+            "| METIS s (10 runs) | Gmsh s | time / Gmsh | 1 run / Gmsh | partition() s "
+            "| max interior bandwidth |\n"
+            "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     lines = [head]
     for r in rows:
         lines.append(
             f"| {r['mesh']} | {r['m']:,} | {r['k']} | {r['edge_cut']:,} | {r['gmsh_edge_cut']:,} "
             f"| {r['cut_ratio']:.3f} | {100 * r['imbalance']:.1f} % "
             f"| {100 * r['gmsh_imbalance']:.1f} % | {r['seconds']:.3f} | {r['gmsh_seconds']:.3f} "
-            f"| {r['time_ratio']:.2f} | {r['partition_seconds']:.2f} "
+            f"| {r['time_ratio']:.2f} | {r['one_run_ratio']:.2f} | {r['partition_seconds']:.2f} "
             f"| {r['max_interior_bandwidth']} |")
     return "\n".join(lines)
 

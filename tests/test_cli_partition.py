@@ -36,10 +36,12 @@ def test_model_to_gmsh_with_the_text_report(tmp_path):
 
 def test_json_report(tmp_path):
     out = tmp_path / "parts.vtu"
-    status, stdout, stderr = run_main("partition", MODEL, "-n", 3, "-o", out, "--json")
+    status, stdout, stderr = run_main("partition", MODEL, "-n", 3, "-o", out, "--json",
+                                      "--tries", 2)
     assert status == 0, stderr
     report = json.loads(stdout)
     assert report["k"] == 3 and report["m"] == 880 and report["output"] == str(out)
+    assert report["method"].endswith(("seed 1", "seed 2"))
     assert report["imbalance"] <= 0.03 and report["edge_cut"] > 0
     assert [row["part"] for row in report["parts"]] == [1, 2, 3]
     assert sum(row["cells"] for row in report["parts"]) == 880
@@ -74,6 +76,7 @@ def test_mesh_file_to_vtu_and_set_on_a_model(tmp_path):
     (["-n", "0"], "-n: expected a positive number of parts"),
     (["-n", "-3"], "-n: expected a positive number of parts"),
     (["-n", "881"], "at most the number of cells, 880"),
+    (["-n", "2", "--tries", "0"], "--tries: expected a positive integer"),
 ])
 def test_bad_k_exits_2_and_writes_nothing(tmp_path, args, match):
     out = tmp_path / "parts.msh"

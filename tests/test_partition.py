@@ -272,3 +272,62 @@ def test_write_partitioned_refuses_other_formats(tmp_path, plate):
     with pytest.raises(OutputPathError, match="does not exist"):
         write_partitioned(result, tmp_path / "missing" / "parts.msh")
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("binary", [True, False])
+def test_partitioned_msh_reads_back_as_the_mesh_with_its_parts(tmp_path, example2, binary):
+    from stitchmesh.partition import is_partitioned, read_partitioned
+
+    result = partition(example2, 3)
+    path = tmp_path / "parts.msh"
+    write_partitioned(result, path, binary=binary)
+    assert is_partitioned(path)
+    mesh, parts = read_partitioned(path)
+    assert np.array_equal(parts, result.parts)
+    back = sm.read(path)
+    for got in (mesh, back):
+        assert np.array_equal(got.cells, result.mesh.cells)
+        assert np.array_equal(got.points, result.mesh.points)
+        assert got.name == example2.name and set(got.cell_sets) == set(example2.cell_sets)
+        for name, nodes in result.mesh.node_sets.items():
+            assert np.array_equal(got.node_sets[name], nodes)
+    plain = tmp_path / "plain.msh"
+    sm.write(example2, plain)
+    assert not is_partitioned(plain) and read_partitioned(plain)[1] is None
+
+
+def test_gmsh_own_partitioned_file_is_read(tmp_path, example2):
+    gmsh = pytest.importorskip("gmsh")
+    from stitchmesh.partition import read_partitioned
+
+    plain, theirs = tmp_path / "plain.msh", tmp_path / "gmsh.msh"
+    sm.write(example2, plain)
+    gmsh.initialize()
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.open(str(plain))
+        gmsh.model.mesh.partition(4)  # with Gmsh's partition boundaries (topology)
+        gmsh.write(str(theirs))
+    finally:
+        gmsh.finalize()
+    mesh, parts = read_partitioned(theirs)
+    assert mesh.m == example2.m and mesh.n == example2.n
+    assert sorted(np.unique(parts)) == [0, 1, 2, 3]
+    assert set(mesh.cell_sets) == set(example2.cell_sets)
+
+
+def test_benchmark_runs_on_the_small_meshes():
+    import json
+    import subprocess
+    import sys
+
+    pytest.importorskip("gmsh")
+    script = Path(__file__).parents[1] / "benchmarks" / "partition.py"
+    done = subprocess.run([sys.executable, str(script), "--quick", "--ks", "2", "--json"],
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    rows = json.loads(done.stdout)
+    assert len(rows) == 4 and all(r["k"] == 2 for r in rows)
+    for row in rows:
+        assert row["imbalance"] <= 0.03 and row["edge_cut"] <= row["gmsh_edge_cut"]
+        assert row["time_ratio"] > 0 and row["max_interior_bandwidth"] > 0

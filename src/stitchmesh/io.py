@@ -98,6 +98,9 @@ not record the space dimension (VTU, Gmsh not written by stitchmesh), it is the
 number of coordinates up to the last one that is not zero everywhere, but at
 least the dimension of the cells: a 2D quad mesh exported with ``z = 0`` reads
 back as 2D. The mesh name is the file's stem unless the file stores one (Gmsh).
+Partitioned Gmsh 4.1 files (Gmsh's and :func:`stitchmesh.partition.write_partitioned`'s)
+are read as one mesh; :func:`stitchmesh.partition.read_partitioned` also gives each
+cell's partition.
 """
 
 from __future__ import annotations
@@ -811,6 +814,10 @@ def read(path, file_format: str | None = None) -> Mesh:
         _require_h5py("reading XDMF")
     if name in ("gmsh", "gmsh22"):
         _check_msh22_tags(path)
+        from .partition import is_partitioned, read_partitioned
+
+        if is_partitioned(path):  # meshio reads no $PartitionedEntities
+            return read_partitioned(path)[0]
     try:
         with quiet_meshio():  # meshio's messages and numpy's warnings: the errors say enough
             if name == "meshio":

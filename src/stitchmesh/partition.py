@@ -22,8 +22,11 @@ node), and renumbers the nodes for substructuring:
 
 :func:`write_partitioned` writes the result: Gmsh 4.1 (``.msh``) with a
 ``$PartitionedEntities`` section (every entity split into one partitioned
-entity per part, elements grouped by them, each node on an entity of its
-owner; partition tags ``1 .. k``), or VTU/XDMF with the integer cell array
+entity per part, elements grouped by them, partition tags ``1 .. k``; interior
+nodes on an entity of their part, interface nodes on an entity of their owner
+that holds nodes only, as Gmsh's partition boundaries do), which Gmsh reads
+back with its partitions and :func:`read_partitioned` (and so
+:func:`stitchmesh.io.read`) as the same mesh; or VTU/XDMF with the integer cell array
 ``partition`` (``1 .. k``, beside ``subarea``) and the point arrays
 ``partition_owner`` (``1 .. k``) and ``partition_shared`` (how many parts hold
 the node: 1 inside a part, 2 or more on an interface).
@@ -61,9 +64,11 @@ __all__ = [
     "dual_graph",
     "edge_cut",
     "imbalance",
+    "is_partitioned",
     "largest_balanced",
     "metis_parts",
     "partition",
+    "read_partitioned",
     "require_pymetis",
     "write_partitioned",
 ]
@@ -83,7 +88,7 @@ SHARED_ARRAY = "partition_shared"
 PARTITION_FORMATS = {".msh": "gmsh", ".vtu": "vtu", ".xdmf": "xdmf", ".xmf": "xdmf"}
 """The formats :func:`write_partitioned` writes, by extension."""
 
-METIS_SEEDS = (1, 2, 3)
+METIS_SEEDS = (1, 2, 3, 4, 5)
 """The METIS seeds :func:`metis_parts` runs each algorithm with (seed 0 repeats seed 1)."""
 
 
@@ -558,19 +563,27 @@ def _element_parts(blocks, result: PartitionResult) -> list[tuple[np.ndarray, bo
 
 
 def _write_msh(result: PartitionResult, path: Path, binary: bool) -> None:
-    """Gmsh 4.1: each entity of :func:`stitchmesh.io.gmsh_model` split by part."""
+    """Gmsh 4.1: each entity of :func:`stitchmesh.io.gmsh_model` split by part.
+
+    Interior nodes lie on their part's first entity of main cells; the
+    interface nodes of each owner on an entity of the owner's partition that
+    holds nodes only (as the partition boundaries of Gmsh's own files do), of
+    the main dimension and tagged after the others: so the node blocks, in
+    (dim, tag) order, list the nodes in increasing number, which keeps the
+    numbering for readers that number nodes in file order (meshio).
+    """
     import meshio
 
     from .io import gmsh_entities_section, gmsh_model, write_gmsh_model
 
     out, entities = gmsh_model(result.mesh, path)
-    parent = {(e[0], e[1]): e for e in entities}
     last_tag = {}
     for dim, tag, *_ in entities:
         last_tag[dim] = max(last_tag.get(dim, 0), tag)
+    physical_of = {(e[0], e[1]): e[4] for e in entities}
     blocks, physicals, tags = [], [], []
-    split = []  # (dim, tag, parent tag, part, low, high) of each partitioned entity
-    node_entity = {}  # part -> (dim, tag) of its first main entity, where its nodes go
+    split = []  # (dim, tag, parent tag, part, low, high, physicals) of each new entity
+    first = {}  # part -> the split row of its first entity of main cells
     for block, geo, phys, (owner, main) in zip(
             out.cells, out.cell_data["gmsh:geometrical"], out.cell_data["gmsh:physical"],
             _element_parts(out.cells, result), strict=True):
@@ -580,34 +593,46 @@ def _write_msh(result: PartitionResult, path: Path, binary: bool) -> None:
             dim, part = block.dim, int(owner[piece[0]])
             last_tag[dim] += 1
             where = out.points[data[piece].ravel()]
-            split.append((dim, last_tag[dim], int(geo[0]), part, where.min(0), where.max(0)))
+            split.append((dim, last_tag[dim], int(geo[0]), part, where.min(0), where.max(0),
+                          physical_of[(dim, int(geo[0]))]))
             blocks.append((block.type, data[piece]))
             physicals.append(phys[piece])
             tags.append(np.full(len(piece), last_tag[dim], dtype=np.int32))
             if main:
-                node_entity.setdefault(part, (dim, last_tag[dim]))
-    dim_tags = np.array([node_entity[p] for p in range(result.k)], dtype=np.int64)[result.owner]
+                first.setdefault(part, split[-1])
+    top = split[0][0]
+    dim_tags = np.empty((result.mesh.n, 2), dtype=np.int64)
+    dim_tags[:, 0] = top
+    for p in range(result.k):
+        dim_tags[result.interior_offsets[p]:result.interior_offsets[p + 1], 1] = first[p][1]
+    interface = np.arange(result.interior_offsets[-1], result.mesh.n)
+    owners = result.owner[interface]
+    for p in np.unique(owners):
+        last_tag[top] += 1
+        nodes = interface[owners == p]
+        where = out.points[nodes]
+        split.append((top, last_tag[top], first[p][2], int(p), where.min(0), where.max(0), []))
+        dim_tags[nodes, 1] = last_tag[top]
     partitioned = meshio.Mesh(out.points, blocks, point_data={"gmsh:dim_tags": dim_tags},
                               cell_data={"gmsh:physical": physicals, "gmsh:geometrical": tags},
                               field_data=out.field_data)
     sections = (gmsh_entities_section(entities, binary)
-                + _partitioned_section(split, parent, result.k, binary))
+                + _partitioned_section(split, result.k, binary))
     write_gmsh_model(partitioned, path, sections, binary)
 
 
 _SIZE_T = np.dtype("P")  # meshio writes Gmsh 4.1 with the native size_t
 
 
-def _partitioned_section(split, parent, k: int, binary: bool) -> bytes:
+def _partitioned_section(split, k: int, binary: bool) -> bytes:
     """The ``$PartitionedEntities`` section: `k` partitions, no ghost entities, and every
-    (dim, tag, parent tag, part, low, high) of `split` with its parent's physical tags."""
+    (dim, tag, parent tag, part, low, high, physical tags) of `split`."""
     split = sorted(split, key=lambda e: (e[0], e[1]))
     counts = np.bincount([e[0] for e in split], minlength=4)
     if binary:
         parts = [b"$PartitionedEntities\n", np.array([k, 0], dtype=_SIZE_T).tobytes(),
                  counts.astype(_SIZE_T).tobytes()]
-        for dim, tag, parent_tag, part, low, high in split:
-            physicals = parent[(dim, parent_tag)][4]
+        for dim, tag, parent_tag, part, low, high, physicals in split:
             box = low if dim == 0 else np.concatenate([low, high])
             parts += [np.array([tag, dim, parent_tag], dtype=np.int32).tobytes(),
                       np.array([1], dtype=_SIZE_T).tobytes(),
@@ -620,8 +645,7 @@ def _partitioned_section(split, parent, k: int, binary: bool) -> bytes:
         parts.append(b"\n$EndPartitionedEntities\n")
         return b"".join(parts)
     lines = ["$PartitionedEntities", str(k), "0", " ".join(str(int(c)) for c in counts)]
-    for dim, tag, parent_tag, part, low, high in split:
-        physicals = parent[(dim, parent_tag)][4]
+    for dim, tag, parent_tag, part, low, high, physicals in split:
         box = low if dim == 0 else np.concatenate([low, high])
         words = [str(tag), str(dim), str(parent_tag), "1", str(part + 1),
                  *(f"{x:.16e}" for x in box), str(len(physicals)),
@@ -629,3 +653,132 @@ def _partitioned_section(split, parent, k: int, binary: bool) -> bytes:
         lines.append(" ".join(words + (["0"] if dim > 0 else [])))
     lines.append("$EndPartitionedEntities\n")
     return "\n".join(lines).encode()
+
+
+# -- reading ------------------------------------------------------------------------------
+_BEGIN, _END = b"\n$PartitionedEntities\n", b"\n$EndPartitionedEntities\n"
+
+
+_HEAD_LIMIT = 1 << 26
+
+
+def _msh_head(path: Path) -> bytes:
+    """The bytes of a Gmsh file up to its ``$Nodes`` section (at most about 64 MB)."""
+    head = b""
+    with open(path, "rb") as stream:
+        while b"\n$Nodes" not in head and len(head) < _HEAD_LIMIT:
+            chunk = stream.read(1 << 20)
+            if not chunk:
+                break
+            head += chunk
+    return head
+
+
+def is_partitioned(path) -> bool:
+    """Whether the Gmsh 4.1 file at `path` has a ``$PartitionedEntities`` section."""
+    return _BEGIN in _msh_head(Path(os.fspath(path)))
+
+
+def _partitioned_entities(body: bytes, binary: bool, size_t: np.dtype, path: Path):
+    """``(entities, partition of each (dim, tag))`` of a ``$PartitionedEntities`` body."""
+    from .errors import MeshFileError
+
+    if binary:
+        offset = 0
+
+        def take(dtype, count=1):
+            nonlocal offset
+            values = np.frombuffer(body, dtype=dtype, count=count, offset=offset)
+            offset += values.nbytes
+            return values
+    else:
+        words = body.split()
+        position = 0
+
+        def take(dtype, count=1):
+            nonlocal position
+            values = np.array(words[position:position + count], dtype=np.float64
+                              if np.dtype(dtype).kind == "f" else np.int64)
+            position += count
+            return values
+    try:
+        take(size_t)  # the number of partitions
+        ghosts = int(take(size_t)[0])
+        if ghosts:
+            raise MeshFileError(f"ghost cells ({ghosts} ghost entities) are not read; write the "
+                                "file without them", file=str(path))
+        counts = take(size_t, 4)
+        entities, owner = [], {}
+        for dim in range(4):
+            for _ in range(int(counts[dim])):
+                tag = int(take(np.int32)[0])
+                take(np.int32, 2)  # the parent's dim and tag
+                partitions = take(np.int32, int(take(size_t)[0]))
+                box = take(np.float64, 3 if dim == 0 else 6)
+                physicals = take(np.int32, int(take(size_t)[0])).tolist()
+                if dim > 0:
+                    take(np.int32, int(take(size_t)[0]))  # bounding entities
+                entities.append((dim, tag, box[:3], box[3:] if dim else box[:3], physicals))
+                owner[(dim, tag)] = int(partitions[0]) - 1 if len(partitions) == 1 else -1
+    except (ValueError, IndexError) as error:
+        raise MeshFileError(f"cannot read its $PartitionedEntities section ({error})",
+                            file=str(path)) from None
+    return entities, owner
+
+
+def read_partitioned(path) -> tuple[Mesh, np.ndarray | None]:
+    """Read a Gmsh 4.1 file with partitioned entities (written here or by Gmsh).
+
+    meshio reads no ``$PartitionedEntities`` section: the file is copied to a
+    temporary folder with its partitioned entities as plain entities, and the
+    copy read by :func:`stitchmesh.io.read`.
+
+    Returns
+    -------
+    mesh : Mesh
+        As :func:`stitchmesh.io.read` reads it (for a file written by
+        :func:`write_partitioned`, ``result.mesh``).
+    parts : (m,) intp ndarray or None
+        The partition ``0 .. k - 1`` of each cell; None for a file without
+        partitions.
+    """
+    import shutil
+    import tempfile
+
+    import meshio
+
+    from .errors import MeshFileError
+    from .io import gmsh_entities_section, quiet_meshio, read
+
+    path = Path(os.fspath(path))
+    head = _msh_head(path)
+    start, stop = head.find(_BEGIN), head.find(_END)
+    if start < 0:
+        return read(path), None
+    found = head.split(b"$MeshFormat", 1)[-1].split(None, 3)
+    binary, size = (found[1] == b"1", int(found[2])) if len(found) > 2 else (False, 8)
+    if stop < start:
+        raise MeshFileError("its $PartitionedEntities section does not end", file=str(path))
+    size_t = np.dtype(f"u{size}")
+    entities, owner = _partitioned_entities(head[start + len(_BEGIN):stop], binary, size_t, path)
+    begin = head.find(b"\n$Entities\n")
+    with tempfile.TemporaryDirectory() as folder:
+        copy = Path(folder) / path.name
+        with open(path, "rb") as source, open(copy, "wb") as target:
+            keep = head[:begin + 1] if begin >= 0 else head[:start + 1]
+            target.write(keep + gmsh_entities_section(entities, binary))
+            target.write(head[stop + len(_END):])
+            source.seek(len(head))
+            shutil.copyfileobj(source, target)
+        try:
+            mesh = read(copy)
+            with quiet_meshio():
+                data = meshio.gmsh.read(str(copy))
+        except MeshFileError as error:
+            raise MeshFileError(str(error).replace(str(copy), str(path)),
+                                file=str(path)) from None
+    top = max(block.dim for block in data.cells)
+    parts = np.concatenate([np.full(len(block), owner.get((block.dim, int(tags[0])), -1))
+                            for block, tags in zip(data.cells, data.cell_data["gmsh:geometrical"],
+                                                   strict=True) if block.dim == top])
+    return mesh, parts.astype(np.intp)

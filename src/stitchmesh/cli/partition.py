@@ -33,6 +33,9 @@ def add_parser(subparsers) -> None:
                         help="the number of parts, 1 to the number of cells")
     parser.add_argument("-o", "--output", type=Path, required=True, metavar="OUT",
                         help="the partitioned mesh: .msh (Gmsh 4.1), .vtu or .xdmf")
+    parser.add_argument("--tries", type=int, default=None, metavar="T",
+                        help="METIS runs of each algorithm (k-way, recursive bisection), with "
+                             "seeds 1 .. T; the smallest balanced edge cut is kept (default 5)")
     parser.add_argument("--ascii", action="store_true",
                         help="write a .msh file as text instead of binary")
     parser.add_argument("--json", action="store_true", help="print the report as JSON")
@@ -57,7 +60,13 @@ def load(source: Path, parameters: dict, progress):
 
 
 def run(args) -> int:
-    from ..partition import PARTITION_FORMATS, partition, require_pymetis, write_partitioned
+    from ..partition import (
+        METIS_SEEDS,
+        PARTITION_FORMATS,
+        partition,
+        require_pymetis,
+        write_partitioned,
+    )
     from .common import check_output_file, json_text, parameter_overrides, progress_factory
 
     try:
@@ -68,6 +77,9 @@ def run(args) -> int:
     if args.parts < 1:
         raise ParameterError(field="-n", value=args.parts,
                              expected="a positive number of parts")
+    if args.tries is not None and args.tries < 1:
+        raise ParameterError(field="--tries", value=args.tries, expected="a positive integer")
+    seeds = METIS_SEEDS if args.tries is None else tuple(range(1, args.tries + 1))
     check_output_file(args.output, PARTITION_FORMATS, "expected a .msh, .vtu or .xdmf file",
                       [args.source])
     progress = progress_factory(args.quiet)
@@ -75,7 +87,7 @@ def run(args) -> int:
     if args.parts > mesh.m:
         raise ParameterError(field="-n", value=args.parts,
                              expected=f"at most the number of cells, {mesh.m}")
-    result = partition(mesh, args.parts, progress=progress)
+    result = partition(mesh, args.parts, seeds=seeds, progress=progress)
     with progress("writing", None):
         write_partitioned(result, args.output, binary=not args.ascii)
     report = result.to_dict()
