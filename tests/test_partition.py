@@ -331,3 +331,21 @@ def test_benchmark_runs_on_the_small_meshes():
     for row in rows:
         assert row["imbalance"] <= 0.03 and row["edge_cut"] <= row["gmsh_edge_cut"]
         assert row["time_ratio"] > 0 and row["max_interior_bandwidth"] > 0
+
+
+def test_vtk_reads_the_partition_array(tmp_path, plate):
+    vtk = pytest.importorskip("vtk")
+    from vtk.util.numpy_support import vtk_to_numpy
+
+    result = partition(plate, 3)
+    path = tmp_path / "parts.vtu"
+    write_partitioned(result, path)
+    reader = vtk.vtkXMLUnstructuredGridReader()
+    reader.SetFileName(str(path))
+    reader.Update()
+    grid = reader.GetOutput()
+    assert grid.GetNumberOfCells() == plate.m
+    cells = vtk_to_numpy(grid.GetCellData().GetArray(PARTITION_ARRAY))
+    assert np.array_equal(cells, result.parts + 1)
+    owners = vtk_to_numpy(grid.GetPointData().GetArray("partition_owner"))
+    assert np.array_equal(owners, result.owner + 1)
