@@ -4,10 +4,11 @@ From each candidate initial front (:mod:`stitchmesh.fronts`) the nodes are numbe
 front by front: the nodes of the first front get 0..k-1; the unnumbered neighbours of the
 current front make the next front, numbered after it. Because the paper's "previous,
 current and forming" fronts are consecutive breadth-first levels, "in none of them" is
-"not numbered yet", which is what the code tests. Each front is processed as a whole with
-numpy (one gather of the front's neighbour lists, one ``minimum.at`` for each new node's
-discoverer, one sort), never node by node; the running bandwidth and profile come from the
-entries that discover the new front (see :class:`_Run`).
+"not numbered yet". The levels are the same sets whatever order their nodes get, so the
+breadth-first search from a front is done once for all its orders (:class:`_Sweep`): each
+level's rows are gathered once, which gives the next level and, for each node, its
+neighbours in the level before; each order then numbers the level from those alone (see
+:class:`_Run`). Everything is done a level at a time with numpy, never node by node.
 
 How the nodes of a new front are ordered (:data:`ORDERS`): ``"found"``, as the paper walks
 them (the current front's nodes in order, each node's elements in element order, each
@@ -17,9 +18,14 @@ nearest numbered neighbour in space, which copies the order of a front to the ne
 structured block (plane-by-plane numbering).
 
 The candidates (front, order) are advanced level by level, always the one with the
-smallest running bandwidth first, and one is abandoned as soon as its running bandwidth
-exceeds (for meshes: reaches) the best finished one, so the first to finish has the
-smallest bandwidth and the others stop as early as possible. Options can add scipy's
+smallest lower bound of its bandwidth first, and one is abandoned as soon as that bound
+exceeds (for meshes: reaches) the best finished bandwidth, so the first to finish has the
+smallest bandwidth and the others stop as early as possible. The bound is the running
+bandwidth or the width of the widest level after the first (the last node of a level is
+that far from its smallest numbered neighbour), whichever is larger; the search of a front
+runs up to :data:`LOOKAHEAD` levels ahead of its runs to find wide levels before they are
+numbered. The bounds only decide how soon a loser stops, never which candidate wins.
+Options can add scipy's
 reverse Cuthill-McKee numbering of each component as a finished candidate, start nodes at
 both ends of it, reversal (when it lowers the profile) and midpoint sweeps of the best
 finished candidates (each sorts all the nodes by the midpoint of their smallest and
@@ -40,10 +46,12 @@ from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 from .errors import ParameterError
 from .fronts import Front
-from .topology import pattern_components
+from .metrics import cell_extremes
+from .topology import cell_positions, pattern_components
 
 __all__ = [
     "LARGE_COMPONENT",
+    "LOOKAHEAD",
     "MESH_FINALISTS",
     "MESH_ORDERS",
     "MESH_REFINE_PATIENCE",
@@ -104,7 +112,12 @@ PERIPHERAL_STARTS = 8
 RCM numbering (its pseudo-peripheral start and the far end) and low-degree nodes near
 either end."""
 
-_NONE64 = np.iinfo(np.int64).max
+LOOKAHEAD = 32
+"""Levels of an initial front's breadth-first search found ahead of its runs, for the
+lower bound of their bandwidth (the widest level)."""
+
+_UNSEEN = np.iinfo(np.int64).max // 64
+"""A cell not visited yet by the paper's walk (times the nodes per cell, still an int64)."""
 
 
 @dataclass
@@ -239,8 +252,8 @@ class _Component:
     `points` (optional, (nc, dim) floats) are the nodes' coordinates, for the
     ``"nearest"`` order (kept as float32, enough to rank the neighbours of a
     node by distance, and packed so that one gather fetches a node's
-    coordinates: see :func:`_pack`); `cells` and `incidence` (optional)
-    give the paper's order of discovery through the elements.
+    coordinates: see :func:`_pack`); `cells` and `incidence` (optional, see
+    :func:`_incidence`) give the paper's order of discovery through the elements.
     """
 
     def __init__(self, nodes, graph, points=None, cells=None, incidence=None):
@@ -252,20 +265,13 @@ class _Component:
         self.packed = None if points is None else _pack(points)
         self.cells = cells
         self.incidence = incidence
-
-    def neighbours(self, front, by_cells: bool = False):
-        """The neighbour lists of `front`, concatenated: (lengths, neighbours).
-
-        `by_cells` (needs the cells): the lists in the paper's order, each
-        node's cells in order, each cell's nodes in local order, the node
-        itself included.
-        """
-        if by_cells:
-            starts = self.incidence[0][front]
-            counts = self.incidence[0][front + 1] - starts
-            around = self.incidence[1][_ranges(starts, counts)]
-            return counts * self.cells.shape[1], self.cells[around].ravel()
-        return _row_gather(self.graph, front)
+        self.tag = np.empty(self.n, dtype=np.intp)  # scratch of the level searches
+        self.visits = None  # (m,) int64 scratch of the paper's order, _UNSEEN between uses
+        self.most_cells = 1
+        self.cell_of = None  # the cell of each incidence entry, when needed
+        if incidence is not None:
+            self.visits = np.full(len(cells), _UNSEEN, dtype=np.int64)
+            self.most_cells = max(int(np.diff(incidence[0]).max(initial=0)), 1)
 
     def squared_distances(self, nodes, front, rows):
         """Squared distance from each of `nodes` to ``front[rows]``, as float32 bits.
@@ -281,34 +287,177 @@ class _Component:
             total += step[:, column]  # the padding column adds zeros
         return total.view(np.uint32)
 
+    def extremes(self, new, lowest: bool = True):
+        """The smallest and largest number in each node's row: two (nc,) arrays.
+
+        `new` ((nc,) ints) is a local numbering; a row holds the node and its
+        neighbours. Through the cells when there are (nu numbers per cell, then
+        one per node and cell, about a third of the graph's entries on
+        hexahedra), else through the graph. Without `lowest`, the smallest is None.
+        """
+        if self.incidence is not None:
+            if self.cell_of is None:
+                self.cell_of = self.incidence[1] // self.cells.shape[1]
+            low, high = cell_extremes(new[self.cells])
+            offsets = self.incidence[0][:-1]
+            return (np.minimum.reduceat(low[self.cell_of], offsets) if lowest else None,
+                    np.maximum.reduceat(high[self.cell_of], offsets))
+        values = new[self.indices]
+        offsets = self.indptr[:-1]
+        return (np.minimum(np.minimum.reduceat(values, offsets), new) if lowest else None,
+                np.maximum(np.maximum.reduceat(values, offsets), new))
+
     def reversed_profile(self, new):
         """The profile of the reversal of the local numbering `new` ((nc,) ints)."""
-        highest = np.maximum.reduceat(new[self.indices], self.indptr[:-1])
-        return int((np.maximum(highest, new) - new).sum())
+        return int((self.extremes(new, lowest=False)[1] - new).sum())
+
+
+class _Sweep:
+    """The level structure from one initial front, shared by its runs in every order.
+
+    The levels of the breadth-first search from a front (the fronts of the frontal
+    numbering) are the same sets whatever order their nodes are numbered in, so they
+    are found once per front: ``levels[k]`` holds the nodes of level k in increasing
+    order. Gathering the rows of level k once gives both the next level (its unseen
+    neighbours) and, for each of its nodes, the positions of its neighbours in level
+    k - 1 (`back`), from which each order numbers level k (see :class:`_Run`). The
+    data of a level are dropped once every live run of the front is past it.
+    """
+
+    def __init__(self, comp: _Component, nodes: np.ndarray):
+        self.comp = comp
+        # Each node's place in the search (the levels one after the other), -1 before
+        # it is reached; level k holds places firsts[k] .. firsts[k + 1] - 1.
+        self.place = np.full(comp.n, -1, dtype=np.int32)
+        nodes = np.sort(nodes)
+        self.place[nodes] = np.arange(len(nodes), dtype=np.int32)
+        self.firsts = [0, len(nodes)]
+        self.levels: list[np.ndarray | None] = [nodes]
+        self.back: list = []  # k -> (positions in level k - 1, offsets) or, k = 0, inner
+        self.distances: dict[int, np.ndarray] = {}
+        self.cell_entries: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        self.exhausted = False  # the last level is known
+        self.bound = 0  # the widest level after the first: no run of it can be narrower
+        self.runs: list[_Run] = []
+
+    def gather(self, k: int) -> None:
+        """Gather the rows of the levels up to `k` (and so find level k + 1)."""
+        comp = self.comp
+        while len(self.back) <= k and not self.exhausted:
+            depth = len(self.back)
+            nodes = self.levels[depth]
+            lengths, found = _row_gather(comp.graph, nodes)
+            reached = self.place[found]
+            # The row of a node of level k holds nodes of levels k - 1, k and unreached
+            # ones (-1, the largest as unsigned): before firsts[k] is level k - 1.
+            first = self.firsts[max(depth - 1, 0)]
+            chosen = np.flatnonzero(reached.view(np.uint32) < self.firsts[depth + (depth == 0)])
+            positions = reached[chosen] - first
+            if depth == 0:  # the initial front's rows: their neighbours in the front
+                rows = np.repeat(np.arange(len(nodes)), lengths)[chosen]
+                self.back.append((rows, positions))
+            else:  # every node of a level has a neighbour in the one before
+                starts = np.cumsum(lengths) - lengths
+                self.back.append((positions, np.searchsorted(chosen, starts)))
+            unseen = found[reached < 0]
+            tag = comp.tag
+            tag[unseen] = np.arange(len(unseen))
+            following = np.sort(unseen[tag[unseen] == np.arange(len(unseen))])
+            if len(following) == 0:
+                self.exhausted = True
+                return
+            self.place[following] = np.arange(self.firsts[-1], self.firsts[-1] + len(following),
+                                              dtype=np.int32)
+            self.firsts.append(self.firsts[-1] + len(following))
+            self.levels.append(following)
+            self.bound = max(self.bound, len(following))
+
+    def look_ahead(self, depth: int, key: int) -> None:
+        """Find the levels ahead of a run at `depth`, while none is wider than `key`.
+
+        At most :data:`LOOKAHEAD` levels beyond the next one. A level wider
+        than the run's key raises its lower bound, so the run waits (or is
+        dropped) without numbering the levels before it.
+        """
+        while (not self.exhausted and self.bound <= key
+               and len(self.back) < depth + 2 + LOOKAHEAD):
+            self.gather(len(self.back))
+
+    def last(self, k: int) -> bool:
+        """Whether level `k` is the last one."""
+        self.gather(k)
+        return len(self.levels) == k + 1
+
+    def back_distances(self, k: int) -> np.ndarray:
+        """Squared distances (float32 bits) of the `back` entries of level `k` >= 1."""
+        if k not in self.distances:
+            positions, offsets = self.back[k]
+            counts = np.diff(offsets, append=len(positions))
+            self.distances[k] = self.comp.squared_distances(
+                np.repeat(self.levels[k], counts), self.levels[k - 1], positions)
+        return self.distances[k]
+
+    def cells_of(self, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The incidence entries of level `k`'s nodes: (flat positions, counts, offsets)."""
+        if k not in self.cell_entries:
+            indptr, flat = self.comp.incidence
+            nodes = self.levels[k]
+            starts = indptr[nodes]
+            counts = indptr[nodes + 1] - starts
+            offsets = np.cumsum(counts) - counts
+            self.cell_entries[k] = (flat[_ranges(starts, counts)], counts, offsets)
+        return self.cell_entries[k]
+
+    def drop(self, run: _Run) -> None:
+        """`run` no longer needs the sweep; free what no live run needs."""
+        self.runs.remove(run)
+        self.tidy()
+
+    def tidy(self) -> None:
+        """Free the levels every live run is past (a run at depth d next numbers
+        level d + 1 from levels d and d + 1)."""
+        if not self.runs:
+            self.place = None
+            self.levels, self.back = [], []
+            self.distances, self.cell_entries = {}, {}
+            return
+        least = min(run.depth for run in self.runs)
+        for k in range(max(least + 1, 0)):
+            if k < len(self.back):
+                self.back[k] = None
+            self.distances.pop(k, None)
+            if k < least:
+                self.levels[k] = None
+                self.cell_entries.pop(k, None)
 
 
 class _Run:
-    """The frontal numbering from one initial front, advanced one front at a time.
+    """The frontal numbering from one initial front in one order, one front at a time.
 
-    The running `bandwidth` and `profile` cover the rows of the nodes numbered
-    so far; both only grow. A node's row starts at its smallest numbered
-    neighbour: for the nodes of the initial front, one in that front; for
-    every later node, the first node of the previous front that discovered it
-    (fronts are levels of a breadth-first search, so nothing numbered later is
-    smaller). So each new front is scored from the entries that found it, and
-    the lists are scanned once per front, only to find the unnumbered nodes.
-    `backward`, the profile of the reversed numbering, needs every row's
-    largest neighbour and is computed once the run is done.
+    The levels come from the front's :class:`_Sweep`. A node of level k >= 1 is
+    numbered from its neighbours in level k - 1 (`back`): its smallest numbered
+    one (where its row of the matrix starts, so the running `bandwidth` and
+    `profile` grow by each new node's distance to it) and, by the order:
+    ``"cm"``, sorted by that neighbour, then by degree; ``"nearest"``, by the
+    nearest of them in space (the smaller number on ties), then by degree;
+    ``"found"``, by the first visit of the paper's walk (the previous level's
+    nodes in order, each node's cells in order, each cell's nodes in local
+    order) that meets it. Ties go to the smaller node number. `backward`, the
+    profile of the reversed numbering, is computed once the run is done.
     """
 
-    def __init__(self, index: int, front: Front, start: np.ndarray, rule: str):
+    def __init__(self, index: int, front: Front, start: np.ndarray, rule: str,
+                 sweep: _Sweep):
         self.index = index
         self.front = front
         self.rule = rule  # one of ORDERS
         self.start = start  # initial front in local numbers, in its order
-        self.new = None  # (nc,) int32 new local numbers, -1 = not numbered
+        self.sweep = sweep
+        sweep.runs.append(self)
         self.parts: list[np.ndarray] = []
-        self.current = None
+        self.rank = None  # numbers - base of the last numbered level, in level order
+        self.depth = -1  # the last numbered level
+        self.base = 0  # the number of its first node
         self.count = 0
         self.bandwidth = 0
         self.profile = 0
@@ -316,91 +465,112 @@ class _Run:
         self.done = False
         self.abandoned = False
 
+    def lower(self) -> int:
+        """A lower bound of the run's final bandwidth: the running bandwidth, or the
+        width of a level after the first (its last node is that far from its
+        smallest numbered neighbour, in the level before)."""
+        if self.sweep is None:
+            return self.bandwidth
+        return max(self.bandwidth, self.sweep.bound)
+
     def _score(self, gap: np.ndarray) -> None:
         if len(gap):
             self.bandwidth = max(self.bandwidth, int(gap.max()))
             self.profile += int(gap.sum())
 
-    def advance(self, comp: _Component, scratch: np.ndarray, options: SearchOptions) -> None:
-        """Number the next front (the initial one on the first call)."""
-        first_call = self.new is None
-        if first_call:
-            self.new = np.full(comp.n, -1, dtype=np.int32)
-            self.current = self.start
-            self.new[self.start] = np.arange(len(self.start), dtype=np.int32)
+    def advance(self, comp: _Component, options: SearchOptions) -> None:
+        """Number the next front (the initial one and the next on the first call)."""
+        sweep = self.sweep
+        if self.depth < 0:
+            sweep.gather(0)
+            rank = np.empty(len(self.start), dtype=np.int64)
+            rank[sweep.place[self.start]] = np.arange(len(self.start))
+            rows, positions = sweep.back[0]
+            lowest = rank.copy()
+            np.minimum.at(lowest, rows, rank[positions])
+            self._score(rank - lowest)
             self.parts.append(self.start)
-            self.count = len(self.start)
-        front = self.current
-        base = self.count - len(front)  # numbers of `front` are base .. base + w - 1
-        lengths, found = comp.neighbours(front, self.rule == "found" and comp.cells is not None)
-        ends = np.cumsum(lengths)
-        numbers = self.new[found]
-        if first_call:
-            # The initial front's rows: their numbered neighbours are in the front.
-            lowest = np.minimum.reduceat(numbers.view(np.uint32), ends - lengths)
-            own = np.arange(len(front))
-            self._score(own - np.minimum(lowest.astype(np.int64), own))
-        fresh = np.flatnonzero(numbers < 0)
-        if len(fresh) == 0:
+            self.rank, self.depth, self.count = rank, 0, len(self.start)
+        if sweep.last(self.depth):
             self.done = True
             if options.reverse:
-                self.backward = comp.reversed_profile(self.new)
+                self.backward = comp.reversed_profile(inverse_permutation(self.order(), np.int32))
             return
-        candidates = found[fresh]
-        # Each new node's first entry in the found order: its smallest numbered neighbour.
-        np.minimum.at(scratch, candidates, fresh)
-        smallest = scratch[candidates]
-        scratch[candidates] = _NONE64
-        nearest = self.rule == "nearest" and comp.packed is not None
-        if nearest:
-            # The nearest numbered neighbour in space, the smaller number on ties: one
-            # minimum.at on the float32 bits of the squared distance above the position.
-            rows = np.repeat(np.arange(len(front)), lengths)[fresh]
-            distance = comp.squared_distances(candidates, front, rows)
-            key = (distance.astype(np.int64) << 32) | fresh
-            np.minimum.at(scratch, candidates, key)
-            first = scratch[candidates] == key
-            scratch[candidates] = _NONE64
-        else:
-            first = smallest == fresh
-        new_front = candidates[first]
-        lowest = np.searchsorted(ends, smallest[first], side="right")
-        if self.rule != "found":
-            # Cuthill-McKee: by the number of the discoverer, then by degree.
-            parent = np.searchsorted(ends, fresh[first], side="right") if nearest else lowest
-            permutation = np.lexsort((comp.degree[new_front], parent))
-            new_front, lowest = new_front[permutation], lowest[permutation]
-        numbered = np.arange(self.count, self.count + len(new_front))
-        self.new[new_front] = numbered
-        self._score(numbered - (base + lowest))
-        self.count += len(new_front)
-        self.parts.append(new_front)
-        self.current = new_front
+        self._number_next(comp)
+        sweep.tidy()
+
+    def _number_next(self, comp: _Component) -> None:
+        sweep = self.sweep
+        k = self.depth + 1
+        sweep.gather(k)
+        nodes = sweep.levels[k]
+        positions, offsets = sweep.back[k]
+        numbers = self.rank[positions]
+        smallest = np.minimum.reduceat(numbers, offsets)
+        if self.rule == "found" and comp.incidence is not None:
+            permutation, smallest = self._walk_order(comp, k)
+        elif self.rule == "nearest" and comp.packed is not None:
+            key = (sweep.back_distances(k).astype(np.int64) << 32) | numbers
+            parent = np.minimum.reduceat(key, offsets) & 0xFFFFFFFF
+            permutation = np.lexsort((comp.degree[nodes], parent))
+            smallest = smallest[permutation]
+        elif self.rule == "found":  # a pattern: by the discoverer, then the node number
+            permutation = np.argsort(smallest, kind="stable")
+            smallest = smallest[permutation]
+        else:  # Cuthill-McKee: by the discoverer, then by degree
+            permutation = np.lexsort((comp.degree[nodes], smallest))
+            smallest = smallest[permutation]
+        width = len(nodes)
+        self._score(np.arange(self.count, self.count + width) - (self.base + smallest))
+        rank = np.empty(width, dtype=np.int64)
+        rank[permutation] = np.arange(width)
+        self.parts.append(nodes[permutation])
+        self.rank, self.depth, self.base = rank, k, self.count
+        self.count += width
+
+    def _walk_order(self, comp: _Component, k: int):
+        """The paper's order of level `k`: (permutation of the level, smallest numbered
+        neighbour of each node in that order, as a position in level k - 1)."""
+        sweep = self.sweep
+        nu = comp.cells.shape[1]
+        spread = comp.most_cells * nu
+        flat, counts, offsets = sweep.cells_of(k - 1)
+        # Each cell's first visit: (position of the visiting node, rank of the cell in
+        # the node's list), for the cells of the previous level's nodes.
+        visit = (np.repeat(self.rank, counts) * comp.most_cells
+                 + (np.arange(len(flat)) - np.repeat(offsets, counts)))
+        cells = flat // nu
+        np.minimum.at(comp.visits, cells, visit)
+        flat_new, _, offsets_new = sweep.cells_of(k)
+        key = comp.visits[flat_new // nu] * nu + flat_new % nu
+        comp.visits[cells] = _UNSEEN
+        first = np.minimum.reduceat(key, offsets_new)
+        permutation = np.argsort(first)
+        return permutation, first[permutation] // spread
 
     def order(self) -> np.ndarray:
         """Local nodes in new order (new -> old local)."""
         return np.concatenate(self.parts)
 
     def release(self) -> None:
-        self.new = None
         self.parts = []
-        self.current = None
+        self.rank = None
+        if self.sweep is not None:
+            self.sweep.drop(self)
+            self.sweep = None
 
 
 def _local_stats(comp: _Component, new: np.ndarray) -> tuple[int, int, int]:
     """Bandwidth, profile and profile of the reversed numbering, of a local numbering."""
-    values = new[comp.indices]
-    offsets = comp.indptr[:-1]
-    low = np.minimum(np.minimum.reduceat(values, offsets), new)
-    high = np.maximum(np.maximum.reduceat(values, offsets), new)
+    low, high = comp.extremes(new)
     band = int(max((new - low).max(), (high - new).max()))
     return band, int((new - low).sum()), int((high - new).sum())
 
 
-def inverse_permutation(order: np.ndarray) -> np.ndarray:
-    """The inverse of a permutation: (n,) ints."""
-    inverse = np.empty(len(order), dtype=np.intp)
-    inverse[order] = np.arange(len(order))
+def inverse_permutation(order: np.ndarray, dtype=np.intp) -> np.ndarray:
+    """The inverse of a permutation: (n,) ints (of `dtype`)."""
+    inverse = np.empty(len(order), dtype=dtype)
+    inverse[order] = np.arange(len(order), dtype=dtype)
     return inverse
 
 
@@ -416,16 +586,15 @@ def _refine(comp: _Component, order: np.ndarray, sweeps: int, best: tuple[int, i
     None when no sweep beats `best` ``(bandwidth, profile)``.
     """
     new = inverse_permutation(order)
-    offsets = comp.indptr[:-1]
+    low, high = comp.extremes(new)
     found = None
     idle = 0
     for _ in range(sweeps):
-        values = new[comp.indices]
-        low = np.minimum(np.minimum.reduceat(values, offsets), new)
-        high = np.maximum(np.maximum.reduceat(values, offsets), new)
         permutation = np.lexsort((new, low + high))
         new = inverse_permutation(permutation)
-        band, forward, backward = _local_stats(comp, new)
+        low, high = comp.extremes(new)
+        band = int(max((new - low).max(), (high - new).max()))
+        forward, backward = int((new - low).sum()), int((high - new).sum())
         idle += 1
         for prof, flip in ((forward, False), (backward, True)):
             if (band, prof) < best:
@@ -441,7 +610,7 @@ def _rcm_candidate(comp: _Component) -> tuple[np.ndarray, int, int, bool]:
     """scipy's reverse Cuthill-McKee numbering of a component: (order, bandwidth, profile,
     reversed), reversed back to Cuthill-McKee when that has the smaller profile."""
     order = reverse_cuthill_mckee(comp.graph, symmetric_mode=True).astype(np.intp)
-    band, forward, backward = _local_stats(comp, inverse_permutation(order))
+    band, forward, backward = _local_stats(comp, inverse_permutation(order, np.int32))
     if backward < forward:
         return order[::-1], band, backward, True
     return order, band, forward, False
@@ -477,8 +646,14 @@ def _search(comp: _Component, runs_of: list[tuple[Front, np.ndarray, str]], opti
     `options.finalists`-th best finished one. `rcm`, optional, is a finished
     candidate of its own: (front, order, bandwidth, profile, reversed).
     """
-    runs = [_Run(i, front, start, rule) for i, (front, start, rule) in enumerate(runs_of)]
-    scratch = np.full(comp.n, _NONE64, dtype=np.int64)
+    sweeps: dict[bytes, _Sweep] = {}
+    runs = []
+    for i, (front, start, rule) in enumerate(runs_of):
+        key = np.sort(start).tobytes()
+        if key not in sweeps:
+            sweeps[key] = _Sweep(comp, start)
+        runs.append(_Run(i, front, start, rule, sweeps[key]))
+    del sweeps
     heap = [(0, len(run.start), run.index) for run in runs]
     heapq.heapify(heap)
     finished: list[tuple[int, int, int]] = []  # (bandwidth, profile, index), sorted
@@ -505,14 +680,24 @@ def _search(comp: _Component, runs_of: list[tuple[Front, np.ndarray, str]], opti
     def beaten(band: int) -> bool:
         return band > limit if options.profile_ties else band >= limit
 
+    def drop(run: _Run, lower: int) -> None:
+        run.abandoned, run.bandwidth = True, lower
+        run.release()
+
+    # Keys are lower bounds of the final bandwidths that only grow, so the first
+    # candidate to finish has the smallest bandwidth whatever the bounds are.
     while heap:
-        _, _, index = heapq.heappop(heap)
+        key, _, index = heapq.heappop(heap)
         run = runs[index]
-        if beaten(run.bandwidth):
-            run.abandoned = True
-            run.release()
+        run.sweep.look_ahead(run.depth, key)
+        lower = run.lower()
+        if beaten(lower):
+            drop(run, lower)
             continue
-        run.advance(comp, scratch, options)
+        if lower > key:  # a wide level ahead: wait behind the others
+            heapq.heappush(heap, (lower, len(run.start), index))
+            continue
+        run.advance(comp, options)
         if run.done:
             order = run.order()
             band, prof, flipped = run.bandwidth, run.profile, False
@@ -520,11 +705,10 @@ def _search(comp: _Component, runs_of: list[tuple[Front, np.ndarray, str]], opti
                 prof, flipped, order = run.backward, True, order[::-1]
             run.release()
             finish(index, band, prof, flipped, order)
-        elif beaten(run.bandwidth):
-            run.abandoned = True
-            run.release()
+        elif beaten(run.lower()):
+            drop(run, run.lower())
         else:
-            heapq.heappush(heap, (run.bandwidth, len(run.start), index))
+            heapq.heappush(heap, (run.lower(), len(run.start), index))
 
     finalists = finished[:options.finalists]
     band, prof, winner = finalists[0]
@@ -571,18 +755,20 @@ def _start_order(front: Front, local_of: np.ndarray, members_mask: np.ndarray) -
 
 
 def number_components(graph: sp.csr_matrix, fronts: Sequence[Front], options: SearchOptions,
-                       cells: np.ndarray | None, points: np.ndarray | None):
+                       cells: np.ndarray | None, points: np.ndarray | None, positions=None):
     """Search every component.
 
     Returns (old_of_new, winners, rows, critical front, bandwidth, profile), the
     last two of the whole numbering.
 
     `graph` is the symmetric adjacency without diagonal; `cells` (for the
-    order "found") and `points` (for "nearest") come from the mesh.
+    order "found") and `points` (for "nearest") come from the mesh;
+    `positions`, optional, are :func:`~stitchmesh.topology.cell_positions` of
+    `cells` when already known.
     """
     n = graph.shape[0]
     count, labels = pattern_components(graph)
-    members = np.argsort(labels, kind="stable")
+    members = np.argsort(labels, kind="stable") if count > 1 else np.arange(n)
     bounds = np.searchsorted(labels[members], np.arange(count + 1))
     # Components in the order of their smallest node.
     component_order = np.argsort(members[bounds[:-1]], kind="stable")
@@ -609,7 +795,8 @@ def number_components(graph: sp.csr_matrix, fronts: Sequence[Front], options: Se
         local_points = None
         if nearest:
             local_points = points if count == 1 else points[nodes]
-        comp = _component(nodes, sub, local_points, local_cells)
+        comp = _component(nodes, sub, local_points, local_cells,
+                          positions if count == 1 else None)
         mask = labels == c
         chosen = [(front, _start_order(front, local_of, mask))
                   for front, touched in zip(fronts, front_labels, strict=True)
@@ -661,10 +848,17 @@ def _ordered_start(graph: sp.csr_matrix, start: np.ndarray, points, edges, optio
     front will be copied from level to level; a front without such edges
     starts from a pseudo-peripheral node of its own graph.
     """
-    inner = graph[start][:, start].tocsr()
-    inner.sort_indices()
-    position = np.full(graph.shape[0], -1)
+    position = np.full(graph.shape[0], -1, dtype=np.intp)
     position[start] = np.arange(len(start))
+    lengths, found = _row_gather(graph, start)
+    local = position[found]
+    inside = local >= 0
+    indptr = np.zeros(len(start) + 1, dtype=np.intp)
+    np.cumsum(np.bincount(np.repeat(np.arange(len(start)), lengths)[inside],
+                          minlength=len(start)), out=indptr[1:])
+    inner = sp.csr_matrix((np.ones(int(inside.sum()), dtype=np.int8), local[inside], indptr),
+                          shape=(len(start), len(start)))
+    inner.sort_indices()
     sides = [Front(name, "edge", position[path], path=position[path])
              for name, path in edges if bool((position[path] >= 0).all())]
     rule = "nearest" if "nearest" in options.orders else options.orders[0]
@@ -675,24 +869,9 @@ def _ordered_start(graph: sp.csr_matrix, start: np.ndarray, points, edges, optio
     return start[order]
 
 
-def _component(nodes, graph: sp.csr_matrix, points, cells) -> _Component:
-    incidence = None if cells is None else _incidence(cells, len(nodes))
-    return _Component(nodes, graph, points, cells, incidence)
-
-
-def _incidence(cells: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """(indptr, indices) of node -> cells, cells in increasing order in each row."""
-    nu = cells.shape[1]
-    flat = cells.ravel()
-    order = np.argsort(flat, kind="stable")  # stable: cells in order within each node
-    indptr = np.zeros(n + 1, dtype=np.intp)
-    np.cumsum(np.bincount(flat, minlength=n), out=indptr[1:])
-    incident = order // nu
-    # A cell that repeats a node lists it twice: keep each (node, cell) pair once.
-    node = flat[order]
-    keep = np.ones(len(order), dtype=bool)
-    keep[1:] = (node[1:] != node[:-1]) | (incident[1:] != incident[:-1])
-    if not keep.all():
-        np.cumsum(np.bincount(node[keep], minlength=n), out=indptr[1:])
-        incident = incident[keep]
-    return indptr, incident
+def _component(nodes, graph: sp.csr_matrix, points, cells, positions=None) -> _Component:
+    if cells is None:
+        positions = None
+    elif positions is None:
+        positions = cell_positions(cells, len(nodes))
+    return _Component(nodes, graph, points, cells, positions)

@@ -49,7 +49,7 @@ from .metrics import (
     check_dofs_per_node,
     pattern_bandwidth_profile,
 )
-from .topology import node_adjacency
+from .topology import node_adjacency, node_graphs
 
 __all__ = [
     "METHODS",
@@ -128,8 +128,9 @@ class RenumberResult(_Statistics):
         (name), ``kind``, ``size``, ``l``, ``bandwidth``, ``profile``,
         ``abandoned``, ``reversed``, ``refined_bandwidth``, ``refined_profile``,
         ``winner``. For an abandoned candidate ``bandwidth`` and ``l`` are the
-        running values when it was dropped (lower bounds of what it would
-        have reached) and ``profile`` is None.
+        lower bounds it was dropped at (its running bandwidth, or the width of
+        a level of its front's breadth-first search, if larger) and
+        ``profile`` is None.
     dofs_per_node : int
         ``V`` of the half bandwidth.
     bandwidth_before, bandwidth_after : int
@@ -266,13 +267,13 @@ def renumber(mesh: Mesh, *, method: str = "frontal", dofs_per_node: int | None =
     options = search_options(method, False, order, reverse, peripheral, refine, finalists,
                              order_fronts)
     fronts = candidate_fronts(mesh) if fronts is None else _check_fronts(fronts, mesh.n)
-    graph = node_adjacency(mesh)
     cells = mesh.cells if "found" in options.orders else None
+    graph, positions = node_graphs(mesh) if cells is not None else (node_adjacency(mesh), None)
     # The search scores the numbering it returns: its bandwidth and profile are those
     # of the renumbered mesh (tests recompute them from the output).
     old_of_new, winners, rows, critical, band_after, prof_after = frontal.number_components(
-        graph, fronts, options, cells, mesh.points)
-    del graph
+        graph, fronts, options, cells, mesh.points, positions)
+    del graph, positions
     new_of_old = inverse_permutation(old_of_new)
     new_cells = new_of_old[mesh.cells]
     low, high = cell_extremes(new_cells)

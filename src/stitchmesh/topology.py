@@ -47,7 +47,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.csgraph import connected_components, depth_first_order
+from scipy.sparse.csgraph import breadth_first_order, connected_components, depth_first_order
 
 from .cells import cell_type_info
 from .errors import ParameterError
@@ -59,6 +59,7 @@ __all__ = [
     "boundary_edges",
     "boundary_facets",
     "boundary_nodes",
+    "cell_positions",
     "corners",
     "facet_keys",
     "feature_edges",
@@ -66,6 +67,7 @@ __all__ = [
     "float_pattern",
     "node_adjacency",
     "node_cell_incidence",
+    "node_graphs",
     "node_occurrences",
     "shape_hierarchy",
     "side_surfaces",
@@ -242,14 +244,73 @@ def node_adjacency(mesh: Mesh) -> sp.csr_matrix:
     pairs of each cell, which must then sum the duplicate pairs shared by
     neighbouring cells (slower, and several times the memory).
     """
-    m, nu = mesh.cells.shape
-    itype = _index_dtype(max(mesh.n, m * nu))
-    # int32 values: the count of shared cells cannot wrap around to zero.
-    incidence = sp.csc_matrix(
-        (np.ones(m * nu, dtype=np.int32), mesh.cells.ravel().astype(itype),
-         np.arange(0, m * nu + 1, nu, dtype=itype)),
-        shape=(mesh.n, m),
+    return _adjacency(_incidence_csr(mesh.cells, mesh.n, None))
+
+
+def node_graphs(mesh: Mesh) -> tuple[sp.csr_matrix, tuple[np.ndarray, np.ndarray]]:
+    """The node adjacency and the node -> cell positions, built together.
+
+    Returns
+    -------
+    adjacency : (n, n) scipy.sparse.csr_matrix of int8
+        :func:`node_adjacency`.
+    positions : ((n + 1,) int ndarray, (k,) int ndarray)
+        :func:`cell_positions` of the cells, from the same transposition.
+    """
+    incidence = _incidence_csr(mesh.cells, mesh.n, True)
+    positions = _deduplicated_positions(incidence)
+    incidence.data = np.ones(len(incidence.data), dtype=np.int32)  # positions keeps its own
+    return _adjacency(incidence), positions
+
+
+def cell_positions(cells: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Where each node occurs in an (m, nu) cell table: node -> cells as CSR arrays.
+
+    Returns
+    -------
+    indptr : (n + 1,) int ndarray
+    flat : (k,) int ndarray
+        Row ``i`` (``flat[indptr[i]:indptr[i + 1]]``) holds ``c * nu + j`` for
+        each cell ``c`` that has node ``i`` as its local node ``j``, cells in
+        increasing order; a cell that repeats a node is listed once, at its
+        first local position.
+    """
+    return _deduplicated_positions(_incidence_csr(np.asarray(cells), n, True))
+
+
+def _incidence_csr(cells: np.ndarray, n: int, positions) -> sp.csr_matrix:
+    """(n, m) node -> cell CSR; values int32 ones, or (`positions`) the flat positions."""
+    m, nu = cells.shape
+    itype = _index_dtype(max(n, m * nu))
+    # Column e of the incidence is the node list of cell e: build it as CSC without
+    # sorting anything, then let scipy transpose it into CSR (a stable counting sort).
+    data = np.arange(m * nu, dtype=itype) if positions else np.ones(m * nu, dtype=np.int32)
+    return sp.csc_matrix(
+        (data, cells.ravel().astype(itype), np.arange(0, m * nu + 1, nu, dtype=itype)),
+        shape=(n, m),
     ).tocsr()
+
+
+def _deduplicated_positions(incidence: sp.csr_matrix) -> tuple[np.ndarray, np.ndarray]:
+    """(indptr, flat positions) of a positions incidence, each (node, cell) pair once."""
+    indptr, flat, cells = incidence.indptr, incidence.data, incidence.indices
+    again = np.zeros(len(cells), dtype=bool)
+    again[1:] = cells[1:] == cells[:-1]  # a cell that repeats a node, or a row boundary
+    if not again.any():
+        return indptr, flat
+    again[indptr[:-1][np.diff(indptr) > 0]] = False
+    if not again.any():
+        return indptr, flat
+    n = len(indptr) - 1
+    rows = np.repeat(np.arange(n), np.diff(indptr))
+    keep = ~again
+    indptr = np.zeros(n + 1, dtype=indptr.dtype)
+    np.cumsum(np.bincount(rows[keep], minlength=n), out=indptr[1:])
+    return indptr, flat[keep]
+
+
+def _adjacency(incidence: sp.csr_matrix) -> sp.csr_matrix:
+    # int32 values: the count of shared cells cannot wrap around to zero.
     adjacency = (incidence @ incidence.T).tocsr()
     adjacency.sort_indices()
     # Every node of a mesh is in a cell, so the diagonal is stored and this is in place.
@@ -275,10 +336,17 @@ def pattern_components(graph: sp.csr_matrix) -> tuple[int, np.ndarray]:
 
     Notes
     -----
-    The strong components of a symmetric graph are its components, and need
-    no transpose.
+    A breadth-first search from node 0 first: when it reaches every node (one
+    component, the usual case) nothing else is needed. Otherwise the strong
+    components of the symmetric graph, which are its components and need no
+    transpose.
     """
-    return connected_components(float_pattern(graph), directed=True, connection="strong")
+    pattern = float_pattern(graph)
+    n = graph.shape[0]
+    if n and len(breadth_first_order(pattern, 0, directed=True,
+                                     return_predecessors=False)) == n:
+        return 1, np.zeros(n, dtype=np.int32)
+    return connected_components(pattern, directed=True, connection="strong")
 
 
 def float_pattern(graph: sp.csr_matrix) -> sp.csr_matrix:
