@@ -155,6 +155,25 @@ def test_hexahedra_and_revolutions_take_element_sizes():
     assert chosen[("ring", "nz")] == best == 8
 
 
+@pytest.mark.parametrize(("shape", "extra", "neighbour"), [
+    ("rectangle_with_hole", "size = [2.0, 1.5]\nhole_radii = [0.4, 0.3]\n",
+     'shape = "quadrilateral"\nvertices = [[2.0, 0.0], [3.0, 0.0], [3.0, 1.5], [2.0, 1.5]]\n'),
+    ("box_with_cylindrical_hole", "size = [2.0, 1.5, 0.5]\nhole_radius = 0.4\n",
+     'shape = "box"\norigin = [2.0, 0.0, 0.0]\nsize = [1.0, 1.5, 0.5]\n'),
+    ("box_with_spherical_cavity", "size = [2.0, 1.5, 1.0]\ncavity_radius = 0.3\n",
+     'shape = "box"\norigin = [2.0, 0.0, 0.0]\nsize = [1.0, 1.5, 1.0]\n'),
+])
+def test_composite_shapes_are_matched_part_by_part(shape, extra, neighbour):
+    text = model_text(f'[[subarea]]\nshape = "{shape}"\nname = "c"\n{extra}',
+                      f'[[subarea]]\nname = "q"\n{neighbour}')
+    chosen = counts(built(text))
+    sides = [(d, c) for (name, d), c in chosen.items() if name == "c" and d != "nr"]
+    assert all(c % 2 == 0 for _, c in sides)  # each part has half
+    assert 1 <= chosen[("c", "nr")] <= 3  # from the mean distance of the hole to the sides
+    if shape == "rectangle_with_hole":
+        assert chosen[("c", "nx")] == 8 and chosen[("c", "ny")] == chosen[("q", "ny")] == 6
+
+
 def test_a_subarea_element_size_overrides_the_models():
     text = model_text(quad("a", 0, 0, 1, 1, "element_size = 0.5"), size=None)
     assert counts(built(text)) == {("a", "nx"): 2, ("a", "ny"): 2}

@@ -107,15 +107,30 @@ class Layout:
         Where each division is in the subarea table: the parameter
         (``"divisions"``, or ``"section.divisions"`` for an extrusion's
         section) and the index in it (``None`` for an integer parameter).
+    factors : tuple of int
+        The table's count is this times the division (a composite shape's
+        parts have half its counts: the division is the half); default 1.
+    lengths : callable, optional
+        ``lengths(params)`` gives ``{index: length}`` for divisions that run
+        along no named side (the radial count inside a composite shape): their
+        target is that length over the element size.
     """
 
     names: tuple[str, ...]
     sides: tuple[Side, ...]
     slots: tuple[tuple[str, int | None], ...]
+    factors: tuple[int, ...] = ()
+    lengths: Callable[[Mapping], Mapping[int, float]] | None = None
+
+    def factor(self, index: int) -> int:
+        """What division `index` is multiplied by in the table (2 for a composite
+        shape's halves)."""
+        return self.factors[index] if self.factors else 1
 
 
 def layout(names: str, sides: Mapping[str, str], scalar: bool = False,
-           follow: Sequence[str] = ()) -> Layout:
+           follow: Sequence[str] = (), factors: Sequence[int] = (),
+           lengths: Callable[[Mapping], Mapping[int, float]] | None = None) -> Layout:
     """A :class:`Layout` from words.
 
     Parameters
@@ -131,6 +146,8 @@ def layout(names: str, sides: Mapping[str, str], scalar: bool = False,
         True for a shape whose ``divisions`` is one integer.
     follow : sequence of str
         Keys of `sides` that only follow others (:attr:`Side.target` False).
+    factors, lengths
+        As :attr:`Layout.factors` and :attr:`Layout.lengths`.
     """
     following = set(follow)
     order = tuple(names.split())
@@ -144,7 +161,7 @@ def layout(names: str, sides: Mapping[str, str], scalar: bool = False,
         parsed.append(Side(tuple(sets.split()), tuple(counts), sets not in following))
     slots = (("divisions", None),) if scalar else tuple(("divisions", i)
                                                          for i in range(len(order)))
-    return Layout(order, tuple(parsed), slots)
+    return Layout(order, tuple(parsed), slots, tuple(factors), lengths)
 
 
 def _notched(params: Mapping) -> Layout:
@@ -235,6 +252,31 @@ def _recess(params: Mapping) -> Layout:
                     section_slots=[("divisions", 0), ("divisions", 1), ("divisions", 3)])
 
 
+def _numbers(value, count: int) -> list[float]:
+    """A number or an array of numbers as `count` floats."""
+    if isinstance(value, list | tuple):
+        return [float(v) for v in value] * (count if len(value) == 1 else 1)
+    return [float(value)] * count
+
+
+def _radial(radius_key: str, dim: int, index: int):
+    """The mean distance from a composite shape's hole to its sides (the radial lines run
+    between them), for its radial count."""
+    def lengths(params: Mapping) -> dict[int, float]:
+        half = [0.5 * v for v in _numbers(params.get("size", 1.0), dim)][:2]
+        radii = _numbers(params.get(radius_key, 0.0), 2)
+        return {index: float(np.mean([h - r for h, r in zip(half, radii, strict=True)]))}
+    return lengths
+
+
+def _composite_box(names: str, extra: Mapping[str, str], follow: Sequence[str],
+                   factors: Sequence[int], lengths) -> Layout:
+    sides = dict(_box_faces())
+    if names.split()[0] == "n":  # one count along every edge of the box
+        sides = {key: "n" for key in sides}
+    return layout(names, {**sides, **extra}, follow=follow, factors=factors, lengths=lengths)
+
+
 LayoutEntry = Layout | Callable[..., Layout]
 
 LAYOUTS: Mapping[str, LayoutEntry] = MappingProxyType({
@@ -252,6 +294,16 @@ LAYOUTS: Mapping[str, LayoutEntry] = MappingProxyType({
     "line": layout("n", {"": "n"}, scalar=True),
     "hexahedron": layout("nx ny nz", _box_faces()),
     "revolve": lambda _params, section: extruded(section, levels=("start", "end")),
+    # composite shapes: each part (a quarter or an eighth) has half the counts
+    "rectangle_with_hole": layout(
+        "nx ny nr", {"bottom": "nx", "top": "nx", "left": "ny", "right": "ny",
+                     "hole": "nx + ny"}, follow=("hole",), factors=(2, 2, 1),
+        lengths=_radial("hole_radii", 2, 2)),
+    "box_with_cylindrical_hole": _composite_box(
+        "nx ny nz nr", {"hole zmin": "nx + ny", "hole zmax": "nx + ny"},
+        ("hole zmin", "hole zmax"), (2, 2, 1, 1), _radial("hole_radius", 3, 3)),
+    "box_with_spherical_cavity": _composite_box("n nr", {}, (), (2, 1),
+                                                _radial("cavity_radius", 3, 1)),
 })
 """Each shape's :class:`Layout`, or a function of the subarea's parameters
 (and, for a shape with a ``section``, of the section's layout) returning it."""
@@ -347,6 +399,7 @@ class _Variable:
     name: str
     fixed: int | None      # the given count, or None
     size: float | None     # the element size it is chosen from
+    factor: int = 1        # the table's count is factor * the variable
 
 
 def _slot_table(subarea: Subarea, param: str) -> Subarea:
@@ -434,12 +487,12 @@ def _trial(model: Model, subarea: Subarea, variables: list[_Variable], ids: list
         params = tables[table.path]
         key, index = variable.slot[0].removeprefix("section."), variable.slot[1]
         if index is None:
-            params[key] = TRIAL
+            params[key] = TRIAL * variable.factor
         else:
             current = params.get(key)
             values = list(current) if isinstance(current, list | tuple) else []
             values += [TRIAL] * (index + 1 - len(values))
-            values[index] = TRIAL
+            values[index] = TRIAL * variable.factor
             params[key] = values
     for params in tables.values():
         params.pop("order", None)
@@ -612,11 +665,15 @@ def match_divisions(model: Model) -> tuple[Model, tuple[ChosenDivision, ...]]:
         for name, slot in zip(lay.names, lay.slots, strict=True):
             table = _slot_table(subarea, slot[0])
             ids.append(len(variables))
+            factor = lay.factor(len(ids) - 1)
             fixed = _slot_value(subarea, slot)
             if fixed is None and sizes[table.path] is None:
                 fixed = _default(subarea, slot)
+            if fixed is not None:
+                fixed //= factor
             variables.append(_Variable(k, slot, name, fixed,
-                                       None if fixed is not None else sizes[table.path]))
+                                       None if fixed is not None else sizes[table.path],
+                                       factor))
         per_subarea.append(ids)
         layouts.append(lay)
 
@@ -654,9 +711,26 @@ def match_divisions(model: Model) -> tuple[Model, tuple[ChosenDivision, ...]]:
         if classes.fixed[r] is not None:
             fixed[column[r]] = classes.fixed[r][0]
             free[column[r]] = False
+    chains = chains + _length_terms(model, layouts, per_subarea)
     counts = _solve(model, variables, cls, fixed, free, aux, equations, chains)
     return _filled(model, variables, counts), _report(model, variables, per_subarea, chains,
                                                       counts)
+
+
+def _length_terms(model: Model, layouts: list[Layout], per_subarea: list[list[int]]
+                  ) -> list[_Chain]:
+    """Targets of divisions along no named side (:attr:`Layout.lengths`), as chains
+    that take part in the objective only."""
+    terms = []
+    nowhere = np.zeros((2, 1))
+    for k, lay in enumerate(layouts):
+        if lay.lengths is None:
+            continue
+        for index, length in lay.lengths(model.subareas[k].params).items():
+            side = Side((lay.names[index],), (index,))
+            terms.append(_Chain(k, side, 1, (per_subarea[k][index],), nowhere, nowhere[0],
+                                float(length), nowhere))
+    return terms
 
 
 @dataclass(frozen=True)
@@ -976,12 +1050,12 @@ def _filled(model: Model, variables: list[_Variable], counts: np.ndarray) -> Mod
         params = tables.setdefault(table.path, dict(table.params))
         key, index = v.slot[0].removeprefix("section."), v.slot[1]
         if index is None:
-            params[key] = int(counts[gid])
+            params[key] = int(counts[gid]) * v.factor
         else:
             current = params.get(key)
             values = list(current) if isinstance(current, list | tuple) else []
             values += [0] * (index + 1 - len(values))
-            values[index] = int(counts[gid])
+            values[index] = int(counts[gid]) * v.factor
             params[key] = values
 
     def rebuilt(table: Subarea) -> Subarea:
@@ -1026,6 +1100,7 @@ def _report(model: Model, variables: list[_Variable], per_subarea: list[list[int
                 continue
             count = int(counts[g])
             rows.append(ChosenDivision(subarea.name, _field(subarea, v.slot), v.name,
-                                       float(alone[j]), count, v.size * float(alone[j]) / count))
+                                       float(alone[j]) * v.factor, count * v.factor,
+                                       v.size * float(alone[j]) / count))
     return tuple(rows)
 
