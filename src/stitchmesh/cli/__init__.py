@@ -40,7 +40,7 @@ from .. import __version__
 from ..errors import InputError
 
 SUBCOMMANDS = ("build", "stitch", "renumber", "info", "schema", "solve", "converge", "demo",
-               "plot", "partition")
+               "plot", "partition", "sweep")
 """Names of the subcommand modules, in the order ``--help`` lists them."""
 
 EXIT_BAD_INPUT = 2
