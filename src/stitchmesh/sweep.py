@@ -62,6 +62,7 @@ import logging
 import math
 import os
 import signal
+import socket
 import threading
 import time
 import warnings
@@ -89,6 +90,7 @@ __all__ = [
     "check_cache",
     "default_quantities",
     "error_record",
+    "local_cluster",
     "parse_quantities",
     "plan_sweep",
     "require_distributed",
@@ -125,7 +127,7 @@ TABLE_FORMATS = {".csv": "csv", ".parquet": "parquet"}
 
 _SET_QUANTITIES = ("stress", "reaction")
 _COLUMNS = ("index", "status", "error", "error_class", "error_field", "error_value",
-            "warnings", "seconds", "cached", "key")
+            "warnings", "seconds", "worker", "cached", "key")
 _INTEGER_SNAP = 1e-12
 
 
@@ -324,7 +326,8 @@ def run_variant(model, problem, text: str | None, settings: VariantSettings) -> 
         ``status`` (``"ok"``, ``"failed"`` for an InputError, ``"error"`` for
         anything else), ``values`` (quantity name to number, or None where it
         does not apply), ``error`` (:func:`error_record`, or None),
-        ``warnings`` (list of str) and ``seconds`` (wall time of the task).
+        ``warnings`` (list of str), ``seconds`` (wall time of the task) and
+        ``worker`` (``host:pid`` of the process that ran it).
     """
     started = time.perf_counter()
     values: dict[str, object] = {}
@@ -341,7 +344,8 @@ def run_variant(model, problem, text: str | None, settings: VariantSettings) -> 
                                    if issubclass(w.category, UserWarning))]
     return {"status": status, "values": values, "error": failure,
             "warnings": list(dict.fromkeys(messages)),
-            "seconds": time.perf_counter() - started}
+            "seconds": time.perf_counter() - started,
+            "worker": f"{socket.gethostname()}:{os.getpid()}"}
 
 
 def _collect(model, problem, text, settings: VariantSettings) -> tuple[dict, list[str]]:
@@ -578,8 +582,8 @@ class SweepResult:
     rows : list of dict
         Per variant: ``index``, the varied parameters, ``status``, the
         quantities, ``error`` (or None), ``warnings``, ``seconds`` (of the
-        task, when it ran), ``cached`` (taken from the cache this time) and
-        ``key``.
+        task, when it ran), ``worker`` (``host:pid`` that ran it), ``cached``
+        (taken from the cache this time) and ``key``.
     seconds : float
         Wall time of :func:`run_sweep` (cluster start included).
     where : str
@@ -649,7 +653,8 @@ def _row(plan: SweepPlan, variant: Variant, record: dict, cached: bool) -> dict:
     return {"index": variant.index, **variant.parameters, "status": record["status"],
             **{q: values.get(q) for q in plan.settings.quantities},
             "error": record.get("error"), "warnings": list(record.get("warnings", ())),
-            "seconds": record.get("seconds"), "cached": cached, "key": variant.key}
+            "seconds": record.get("seconds"), "worker": record.get("worker"),
+            "cached": cached, "key": variant.key}
 
 
 def _read_cached(cache: Path | None, key: str | None, quantities) -> dict | None:
@@ -701,6 +706,17 @@ def require_distributed():
     return distributed
 
 
+def local_cluster(workers: int = 2):
+    """A Dask LocalCluster as sweeps start it: `workers` processes of one thread on the
+    loopback interface, no dashboard, quiet logs, SIGINT ignored in the workers (use it
+    as a context manager; pass its ``scheduler_address`` to :func:`run_sweep`)."""
+    distributed = require_distributed()
+    with _interrupts_ignored():
+        return distributed.LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+            dashboard_address=None, silence_logs=logging.ERROR)
+
+
 @contextmanager
 def _dask_client(workers: int, scheduler: str | None, timeout: float):
     distributed = require_distributed()
@@ -718,11 +734,7 @@ def _dask_client(workers: int, scheduler: str | None, timeout: float):
             with client:
                 yield client, f"Dask scheduler {scheduler}"
             return
-        with _interrupts_ignored():
-            cluster = distributed.LocalCluster(
-                n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                dashboard_address=None, silence_logs=logging.ERROR)
-        with cluster, distributed.Client(cluster) as client:
+        with local_cluster(workers) as cluster, distributed.Client(cluster) as client:
             yield client, f"local Dask cluster ({workers} worker{'s' * (workers != 1)})"
     finally:
         quiet.setLevel(level)
@@ -836,7 +848,7 @@ def _run_on_dask(client, plan: SweepPlan, pending: Sequence[Variant], finished) 
                 record = future.result()
             except Exception as error:  # the task could not run: a worker died, ...
                 record = {"status": "error", "values": {}, "error": error_record(error),
-                          "warnings": [], "seconds": None}
+                          "warnings": [], "seconds": None, "worker": None}
             finished(variant, record)
     finally:
         client.cancel(list(futures))
@@ -865,7 +877,7 @@ def check_cache(path, field: str = "cache") -> Path:
 def table_columns(result: SweepResult) -> dict[str, list]:
     """The result table by column: ``index``, the varied parameters, ``status``, the
     quantities, ``error_class``, ``error``, ``error_field``, ``error_value``,
-    ``seconds``, ``cached``, ``key``; None where a value is missing."""
+    ``seconds``, ``worker``, ``cached``, ``key``; None where a value is missing."""
     plan = result.plan
     names = ["index", *plan.names, "status", *plan.settings.quantities]
     columns: dict[str, list] = {name: [row[name] for row in result.rows] for name in names}
@@ -874,7 +886,7 @@ def table_columns(result: SweepResult) -> dict[str, list]:
     columns["error"] = [e.get("message") for e in errors]
     columns["error_field"] = [e.get("field") for e in errors]
     columns["error_value"] = [e.get("value") for e in errors]
-    for name in ("seconds", "cached", "key"):
+    for name in ("seconds", "worker", "cached", "key"):
         columns[name] = [row[name] for row in result.rows]
     return columns
 

@@ -78,6 +78,7 @@ def add_parser(subparsers) -> None:
 
 
 def _check_outputs(args) -> None:
+    from ..errors import OutputPathError
     from ..files import check_outputs
     from ..plot import FORMATS
     from ..sweep import TABLE_FORMATS, require_pyarrow
@@ -88,9 +89,10 @@ def _check_outputs(args) -> None:
                           f"the table is written as {', '.join(TABLE_FORMATS)}", [args.model])
         if args.output.suffix.lower() == ".parquet":
             require_pyarrow()
-    if args.plot is not None:
-        check_output_file(args.plot, FORMATS, f"the plot is written as {', '.join(FORMATS)}",
-                          [args.model])
+    if args.plot is not None and args.plot.suffix.lower() not in FORMATS:
+        raise OutputPathError(f"the plot is written as {', '.join(FORMATS)}, got the "
+                              f"extension {args.plot.suffix or '(none)'!r}", field="--plot",
+                              value=str(args.plot), file=str(args.plot))
     check_outputs({"-o": args.output, "--plot": args.plot}, inputs=[args.model])
     if not args.no_cache:
         from ..sweep import check_cache
