@@ -371,7 +371,7 @@ def test_size_limits_apply_to_parameter_values(tmp_path, capsys):
 
 def test_solve_takes_parameters(tmp_path, capsys):
     text = (ROOT / "examples" / "plate_hole_tension.toml").read_text(encoding="utf-8")
-    text = text.replace("[model]", "[parameters]\nstress = 100.0\nE = 210000.0\n\n[model]", 1)
+    text = text.replace("[parameters]", "[parameters]\nstress = 100.0\nE = 210000.0\n", 1)
     text = text.replace("value = [100.0, 0.0]", 'value = ["stress", 0]')
     text = text.replace("E = 210000.0              # MPa (steel)", 'E = "E"')
     path = write(tmp_path, text, "plate.toml")
