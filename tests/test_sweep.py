@@ -154,8 +154,18 @@ def test_cache_key_is_the_resolved_model(tmp_path):
 def test_a_parameter_that_changes_nothing_resolves_to_the_same_key(tmp_path):
     path = tmp_path / "unused.toml"
     path.write_text(PLATE.read_text().replace("side = 5.0", "side = 5.0\nunused = 1"))
-    plan = plan_sweep(path, [Range.parse("unused=1:3:3")], ["nodes"])
+    plan = plan_sweep(path, [Range.parse("unused=1:3:3")], ["nodes"], fixed=SMALL)
     assert len({v.key for v in plan.variants}) == 1
+    result = run_sweep(plan, workers=0, cache=tmp_path / "cache")  # one build for the three
+    assert result.computed == 1 and [row["nodes"] for row in result.rows] == [45] * 3
+    assert [row["unused"] for row in result.rows] == [1, 2, 3]
+    assert len(list((tmp_path / "cache").glob("*.json"))) == 1
+
+
+def test_the_same_model_twice_is_one_dask_task(cluster):
+    plan = plan_sweep(PLATE, [Range.parse("n=4:4:2")], ["nodes"])
+    result = run_sweep(plan, scheduler=cluster.scheduler_address)
+    assert result.computed == 1 and [row["nodes"] for row in result.rows] == [45, 45]
 
 
 # -- running --------------------------------------------------------------------------------
@@ -180,6 +190,7 @@ def test_failures_are_recorded_and_the_others_go_on(tmp_path):
     assert ok["max_von_mises"] == pytest.approx(solution.summary()["max_von_mises"], rel=1e-12)
     assert ok["worker"].endswith(f":{os.getpid()}")
     assert (result.count("ok"), result.count("failed"), result.computed) == (2, 1, 3)
+    assert result.cached == 0
 
 
 def test_a_variant_that_does_not_resolve_is_a_failure_too():

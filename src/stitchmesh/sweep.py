@@ -589,12 +589,16 @@ class SweepResult:
     where : str
         ``"this process"``, ``"local Dask cluster (N workers)"`` or the
         scheduler's address.
+    tasks : int
+        Builds (and solves) run this time: one per distinct resolved model not
+        in the cache.
     """
 
     plan: SweepPlan
     rows: list[dict]
     seconds: float = 0.0
     where: str = ""
+    tasks: int = 0
 
     def count(self, status: str) -> int:
         """Rows of `status` (``"ok"``, ``"failed"``, ``"error"``)."""
@@ -602,8 +606,13 @@ class SweepResult:
 
     @property
     def computed(self) -> int:
-        """Variants run this time (not taken from the cache)."""
-        return sum(not row["cached"] for row in self.rows)
+        """Tasks run this time (:attr:`tasks`)."""
+        return self.tasks
+
+    @property
+    def cached(self) -> int:
+        """Variants taken from the cache."""
+        return sum(row["cached"] for row in self.rows)
 
     def to_dict(self) -> dict:
         """The JSON report: the sweep's settings, counts and rows."""
@@ -619,7 +628,7 @@ class SweepResult:
             "failed": self.count("failed"),
             "errors": self.count("error"),
             "computed": self.computed,
-            "cached": len(self.rows) - self.computed,
+            "cached": self.cached,
             "seconds": self.seconds,
             "where": self.where,
             "rows": self.rows,
@@ -784,7 +793,7 @@ def run_sweep(plan: SweepPlan, *, workers: int = 2, scheduler: str | None = None
     cache = None if cache is None else check_cache(cache)
     settings = plan.settings
     rows: dict[int, dict] = {}
-    pending: list[Variant] = []
+    same: dict[str, list[Variant]] = {}  # variants by key: each model is computed once
     for variant in plan.variants:
         if variant.failure is not None:
             rows[variant.index] = _row(plan, variant, {"status": "failed",
@@ -794,7 +803,8 @@ def run_sweep(plan: SweepPlan, *, workers: int = 2, scheduler: str | None = None
         if record is not None:
             rows[variant.index] = _row(plan, variant, record, True)
         else:
-            pending.append(variant)
+            same.setdefault(variant.key, []).append(variant)
+    pending = [group[0] for group in same.values()]
     counts = Counts(len(plan.variants))
     for row in rows.values():
         counts.add(row["status"])
@@ -804,9 +814,10 @@ def run_sweep(plan: SweepPlan, *, workers: int = 2, scheduler: str | None = None
     with bar_context as bar:
         def finished(variant: Variant, record: dict) -> None:
             _write_cached(cache, variant.key, record)
-            rows[variant.index] = _row(plan, variant, record, False)
-            counts.add(record["status"])
-            _advance(bar, counts, 1)
+            for twin in same[variant.key]:
+                rows[twin.index] = _row(plan, twin, record, False)
+                counts.add(record["status"])
+            _advance(bar, counts, len(same[variant.key]))
 
         _advance(bar, counts, len(rows))
         if not pending:
@@ -819,7 +830,7 @@ def run_sweep(plan: SweepPlan, *, workers: int = 2, scheduler: str | None = None
                 finished(variant, run_variant(variant.model, variant.problem, plan.text,
                                               settings))
     ordered = [rows[v.index] for v in plan.variants]
-    return SweepResult(plan, ordered, time.perf_counter() - started, where)
+    return SweepResult(plan, ordered, time.perf_counter() - started, where, len(pending))
 
 
 def _advance(bar, counts: Counts, n: int) -> None:

@@ -186,8 +186,8 @@ def run(args) -> int:
     varied = ", ".join(f"{r.name} ({r.count})" for r in plan.ranges)
     lines = [f"{args.model.stem}: {len(result.rows)} variants of {varied}: "
              f"{result.count('ok')} ok, {len(result.rows) - result.count('ok')} failed; "
-             f"{result.computed} computed, {len(result.rows) - result.computed} from the "
-             f"cache; {result.seconds:.3g} s, {result.where}"]
+             f"{result.computed} computed, {result.cached} from the cache; "
+             f"{result.seconds:.3g} s, {result.where}"]
     if args.output is None:
         lines.extend(_table(result))
     lines.extend(_failures(result))
