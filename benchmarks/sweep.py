@@ -5,29 +5,32 @@ The sweep: ``examples/plate_hole_tension.toml`` at ``n`` elements per side
 the development machine), its hole radius varied over ``--variants`` values
 (default 16) from 0.5 to 3.5; each variant is built, renumbered and solved
 (banded Cholesky), collecting nodes, elements, bandwidth, the largest
-displacement and the largest von Mises stress. Three runs of the same plan,
-in one process, one after another, without the cache:
+displacement and the largest von Mises stress. Without the cache, in one
+process, ``--repeat`` rounds (default 3) of two runs of the same plan:
 
 - ``serial``: :func:`stitchmesh.sweep.run_sweep` with ``workers=0`` (each
-  variant in this process, as a shell loop would, without the start-up);
-- ``dask W``: a local cluster of ``--workers`` processes
-  (:func:`stitchmesh.sweep.local_cluster`, timed apart as *start*), then the
-  sweep on it (*run*);
-- ``dask 1`` (unless ``--no-single``): the same with one worker, whose run
-  time less the serial time, per task, is the overhead of a Dask task
-  (submitting, pickling the resolved model, the worker's first imports,
-  collecting the result).
+  variant in this process, as a shell loop would, without its start-ups);
+- ``dask W``: a fresh local cluster of ``--workers`` processes
+  (:func:`stitchmesh.sweep.local_cluster`; its start timed apart), then the
+  sweep on it.
 
-Reported: wall seconds, the sum of the tasks' own seconds, the speed-up of
-each run over ``serial`` (with and without the cluster's start), and the
-overhead per task two ways: ``(W * run - sum of task seconds) / N`` (worker
-time not spent in tasks, including the idle tail) and, for ``dask 1``,
-``(run - serial) / N``. Every BLAS runs on one thread (as Dask's workers do).
-The machine's load average (``uptime``) is printed before and after, since
-other processes share the cores.
+The rounds alternate the two so that a change of the machine's load hits
+both; the best round of each is reported (and every round with ``--json``).
+The speed-up is serial wall time over Dask wall time, with and without the
+cluster's start; "idle" is ``(W * run - sum of task seconds) / N``, the
+worker time per task not spent in tasks (scheduling, the workers' first
+imports, the tail where one worker waits for the other).
 
-Run: ``python benchmarks/sweep.py [--variants 16] [--n 64] [--workers 2] [--json]``
-(needs the ``sweep`` extra: ``pip install -e ".[sweep]"``).
+The overhead of one Dask task is measured apart, with ``--tiny`` (default
+64) variants that only build a 45-node mesh (milliseconds each): on a warm
+one-worker cluster (one task run first, so the imports are done) against
+serial, ``(dask run - serial run) / N``: submitting, pickling the resolved
+model (a few kB), scheduling, sending the result back. Every BLAS runs on
+one thread (as in Dask's workers). The load average (``uptime``) is printed
+before and after: other processes share the cores.
+
+Run: ``python benchmarks/sweep.py [--variants 16] [--n 64] [--workers 2] [--repeat 3]
+[--json]`` (needs the ``sweep`` extra: ``pip install -e ".[sweep]"``).
 """
 
 from __future__ import annotations
@@ -67,10 +70,7 @@ def measure(plan, workers: int) -> dict:
             begun = time.perf_counter()
             result = run_sweep(plan, scheduler=cluster.scheduler_address)
             run = time.perf_counter() - begun
-    ok = result.count("ok")
-    if ok != len(plan.variants):
-        raise SystemExit(f"{len(plan.variants) - ok} variants failed: "
-                         f"{[r['error'] for r in result.rows if r['status'] != 'ok']}")
+    check(result)
     tasks = sum(row["seconds"] for row in result.rows)
     return {"run": "serial" if workers == 0 else f"dask {workers}", "workers": workers,
             "start_seconds": start, "run_seconds": run, "wall_seconds": start + run,
@@ -79,50 +79,77 @@ def measure(plan, workers: int) -> dict:
             "nodes": result.rows[0]["nodes"]}
 
 
+def check(result) -> None:
+    bad = [r["error"] for r in result.rows if r["status"] != "ok"]
+    if bad:
+        raise SystemExit(f"{len(bad)} variants failed: {bad}")
+
+
+def task_overhead(count: int) -> dict:
+    """Seconds per task of Dask over serial, on `count` build-only variants of 45 nodes."""
+    plan = plan_sweep(MODEL, [Range("radius", 0.5, 3.5, count)], ["nodes"], fixed={"n": 4})
+    warm = plan_sweep(MODEL, [Range("radius", 1.0, 1.0, 1)], ["nodes"], fixed={"n": 4})
+    started = time.perf_counter()
+    check(run_sweep(plan, workers=0))
+    serial = time.perf_counter() - started
+    with local_cluster(1) as cluster:
+        check(run_sweep(warm, scheduler=cluster.scheduler_address))
+        started = time.perf_counter()
+        check(run_sweep(plan, scheduler=cluster.scheduler_address))
+        dask = time.perf_counter() - started
+    return {"variants": count, "serial_seconds": serial, "dask_seconds": dask,
+            "overhead_per_task": (dask - serial) / count}
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--variants", type=int, default=16, help="hole radii (default 16)")
     parser.add_argument("--n", type=int, default=64, help="elements per side (default 64)")
     parser.add_argument("--workers", type=int, default=2, help="Dask workers (default 2)")
-    parser.add_argument("--no-single", action="store_true",
-                        help="skip the run on one Dask worker")
+    parser.add_argument("--repeat", type=int, default=3, help="rounds (default 3)")
+    parser.add_argument("--tiny", type=int, default=64,
+                        help="build-only variants for the overhead per task (default 64; "
+                             "0: skip)")
     parser.add_argument("--json", action="store_true", help="print the rows as JSON")
     args = parser.parse_args(argv)
 
     before = load()
     plan = plan_sweep(MODEL, [Range("radius", 0.5, 3.5, args.variants)], QUANTITIES,
                       fixed={"n": args.n})
-    runs = [measure(plan, 0), measure(plan, args.workers)]
-    if not args.no_single and args.workers != 1:
-        runs.append(measure(plan, 1))
+    rounds = []
+    for k in range(args.repeat):
+        order = (0, args.workers) if k % 2 == 0 else (args.workers, 0)
+        rounds.extend(measure(plan, workers) for workers in order)
+    overhead = task_overhead(args.tiny) if args.tiny > 0 else None
     after = load()
+    values = rounds[0]["values"]
+    if any(row["values"] != values for row in rounds):
+        raise SystemExit("the Dask runs give other results than the serial runs")
+    count, nodes = len(plan.variants), rounds[0]["nodes"]
+    runs = [min((r for r in rounds if r["workers"] == w), key=lambda r: r["wall_seconds"])
+            for w in (0, args.workers)]
     serial = runs[0]
-    count, nodes = len(plan.variants), serial["nodes"]
-    for row in runs:
-        if row["values"] != serial["values"]:
-            raise SystemExit(f"{row['run']} gives other results than the serial run")
-    for row in runs:
+    for row in rounds:
         row["speedup"] = serial["wall_seconds"] / row["wall_seconds"]
         row["speedup_without_start"] = serial["wall_seconds"] / row["run_seconds"]
         row["idle_per_task"] = (None if row["workers"] == 0 else
                                 (row["workers"] * row["run_seconds"] - row["task_seconds"])
                                 / count)
-        row["overhead_per_task"] = (None if row["workers"] != 1 else
-                                    (row["run_seconds"] - serial["run_seconds"]) / count)
         del row["values"], row["nodes"]
     command = "python benchmarks/sweep.py " + " ".join(sys.argv[1:] if argv is None else argv)
     if args.json:
         print(json.dumps({"command": command.strip(), "variants": count, "n": args.n,
                           "nodes": nodes, "load_before": before, "load_after": after,
-                          "rows": runs}, indent=2))
+                          "best": runs, "rounds": rounds, "task_overhead": overhead},
+                         indent=2))
         return 0
     print(f"{count} variants (hole radius 0.5 .. 3.5), n = {args.n} ({nodes:,} nodes), "
-          f"build + renumber + solve each")
+          f"build + renumber + solve each; best of {args.repeat} alternating rounds")
     print(f"before: {before}; after: {after}")
     print()
     print("| run | processes | cluster start | run | wall | sum of task seconds | speed-up "
-          "| speed-up without start | idle worker s / task | overhead / task |")
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+          "| speed-up without start | idle worker time / task |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|")
 
     def seconds(value):
         return "" if value is None else f"{value:.3f} s"
@@ -131,8 +158,13 @@ def main(argv=None) -> int:
         print(f"| {row['run']} | {row['processes']} | {seconds(row['start_seconds'])} | "
               f"{seconds(row['run_seconds'])} | {seconds(row['wall_seconds'])} | "
               f"{seconds(row['task_seconds'])} | {row['speedup']:.2f}x | "
-              f"{row['speedup_without_start']:.2f}x | {seconds(row['idle_per_task'])} | "
-              f"{seconds(row['overhead_per_task'])} |")
+              f"{row['speedup_without_start']:.2f}x | {seconds(row['idle_per_task'])} |")
+    if overhead is not None:
+        print()
+        print(f"overhead per Dask task: {1000 * overhead['overhead_per_task']:.1f} ms "
+              f"({overhead['variants']} build-only variants of 45 nodes: serial "
+              f"{overhead['serial_seconds']:.3f} s, one warm Dask worker "
+              f"{overhead['dask_seconds']:.3f} s)")
     print()
     print(f"command: {command.strip()}")
     return 0

@@ -368,3 +368,19 @@ def test_plot_is_a_png(swept, tmp_path):
     assert figure.axes[1].get_xlabel() == "n"
     save_figure(figure, tmp_path / "sweep.png")
     assert (tmp_path / "sweep.png").read_bytes()[:8] == PNG_MAGIC
+
+
+@pytest.mark.slow
+def test_benchmark_runs_on_a_small_sweep():
+    import subprocess
+
+    pytest.importorskip("distributed")
+    script = Path(__file__).parents[1] / "benchmarks" / "sweep.py"
+    done = subprocess.run([sys.executable, str(script), "--variants", "2", "--n", "4",
+                           "--repeat", "1", "--tiny", "4", "--json"], capture_output=True,
+                          text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    data = json.loads(done.stdout)
+    assert [row["run"] for row in data["best"]] == ["serial", "dask 2"]
+    assert data["best"][1]["processes"] >= 1 and data["best"][0]["speedup"] == 1
+    assert data["task_overhead"]["variants"] == 4

@@ -58,7 +58,7 @@ def add_parser(subparsers) -> None:
                              f"{DEFAULT_WORKERS}); 0 runs the variants in this process")
     parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
                         help="use the Dask cluster of this scheduler (tcp://host:8786) "
-                             "instead of a local one")
+                             "instead of a local one (--workers is then ignored)")
     parser.add_argument("--cache", type=Path, default=Path(DEFAULT_CACHE), metavar="DIR",
                         help=f"the cache of finished variants (default {DEFAULT_CACHE})")
     parser.add_argument("--no-cache", action="store_true",
