@@ -25,7 +25,7 @@ from ..errors import (
 from ..mesh import Mesh
 from ..metrics import mesh_metrics
 from ..stitch import default_eps
-from .divisions import match_divisions
+from .divisions import match_divisions, needs_matching
 from .parse import Model, Subarea, Transform
 from .patterns import PATTERN_KEYS, pattern_copies
 from .refine import check_refine, refined_params
@@ -322,7 +322,8 @@ def build_model(model: Model, *, renumber: bool | None = None, refine: int | Non
         ``progress(desc, total)`` returning a context manager whose value has
         ``update(n=1)`` (e.g. ``tqdm``); called for the stages "meshing",
         "stitching" (``total`` the number of subareas) and "renumbering"
-        (``total`` None). Default: silent.
+        (``total`` None), first "matching divisions" (``total`` None) when
+        the model leaves divisions to an element size. Default: silent.
 
     Returns
     -------
@@ -338,7 +339,11 @@ def build_model(model: Model, *, renumber: bool | None = None, refine: int | Non
     progress = progress or _no_progress
     do_renumber = model.renumber if renumber is None else bool(renumber)
     factor = check_refine(model.refine if refine is None else refine)
-    model, chosen = match_divisions(model)
+    if needs_matching(model):
+        with progress("matching divisions", None):
+            model, chosen = match_divisions(model)
+    else:
+        model, chosen = match_divisions(model)  # only checks the element sizes
     messages: list[str] = []
     parts, owners = [], []
     with progress("meshing", len(model.subareas)) as bar:
