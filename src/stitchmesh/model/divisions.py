@@ -784,21 +784,8 @@ def _overlaps(model: Model, variables, chains: list[_Chain], glued):
     lengths = np.array([chains[i].length for i in straight])
     units = (ends - starts) / lengths[:, None]
     owner = np.array([(chains[i].subarea, chains[i].part) for i in straight])
-    # for every pair (A, B): the distances of B's ends from A's line, their positions along A
-    first = starts[None, :, :] - starts[:, None, :]
-    last = ends[None, :, :] - starts[:, None, :]
-    t0 = np.einsum("abk,ak->ab", first, units)
-    t1 = np.einsum("abk,ak->ab", last, units)
-    d0 = np.linalg.norm(first - t0[..., None] * units[:, None, :], axis=-1)
-    d1 = np.linalg.norm(last - t1[..., None] * units[:, None, :], axis=-1)
-    small = np.minimum(lengths[:, None], lengths[None, :])
-    tolerance = model.eps if model.eps is not None else STITCH_EPS_RELATIVE * small
-    low = np.maximum(np.minimum(t0, t1), 0.0)
-    high = np.minimum(np.maximum(t0, t1), lengths[:, None])
-    on_line = (d0 < tolerance) & (d1 < tolerance) & (high - low > tolerance)
-    on_line &= (owner[:, None, :] != owner[None, :, :]).any(axis=-1)
-    on_line &= np.triu(np.ones(on_line.shape, dtype=bool), 1)
-    for p, q in zip(*np.nonzero(on_line), strict=True):
+    pairs = _collinear(chains, straight, starts, ends, lengths, units, owner, model.eps)
+    for p, q, low, high in pairs:
         i, j = straight[p], straight[q]
         if (i, j) in same or (j, i) in same:
             continue
@@ -814,12 +801,54 @@ def _overlaps(model: Model, variables, chains: list[_Chain], glued):
                     f"uniformly divided sides of one division, and {_side_text(model, chain)} "
                     "is not one (a grading or a sum of divisions); give their divisions, or "
                     "let the sides meet end to end")
-        s_a, e_a = low[p, q] / lengths[p], high[p, q] / lengths[p]
-        point_s = starts[p] + low[p, q] * units[p]
-        point_e = starts[p] + high[p, q] * units[p]
+        s_a, e_a = low / lengths[p], high / lengths[p]
+        point_s = starts[p] + low * units[p]
+        point_e = starts[p] + high * units[p]
         along_b = sorted(float((x - starts[q]) @ units[q]) / lengths[q]
                          for x in (point_s, point_e))
         yield a, b, (float(s_a), float(e_a)), tuple(along_b)
+
+
+def _collinear(chains, straight, starts, ends, lengths, units, owner, eps):
+    """Pairs (p, q, low, high), p < q indexing `straight`, of straight sides of different
+    owners on one line sharing a stretch of positive length: from ``low`` to ``high``
+    along p.
+
+    Candidates are the pairs where an end of one lies within a step of a node of the
+    other (a KD-tree of the sides' nodes), so the cost grows with the number of
+    sides, not its square."""
+    points = [chains[i].points for i in straight]
+    owners = np.repeat(np.arange(len(straight)), [len(x) for x in points])
+    points = np.concatenate(points)
+    step = max(float(np.linalg.norm(np.diff(chains[i].points, axis=0), axis=1).max())
+               for i in straight)
+    tree = cKDTree(points)
+    tips = np.concatenate([starts, ends])
+    near = tree.query_ball_point(tips, step)
+    candidates = set()
+    for tip, found in enumerate(near):
+        a = tip % len(straight)
+        for b in {int(owners[f]) for f in found}:
+            if a != b:
+                candidates.add((min(a, b), max(a, b)))
+    if not candidates:
+        return []
+    p, q = np.array(sorted(candidates)).T
+    first = starts[q] - starts[p]
+    last = ends[q] - starts[p]
+    unit = units[p]
+    t0 = (first * unit).sum(axis=1)
+    t1 = (last * unit).sum(axis=1)
+    d0 = np.linalg.norm(first - t0[:, None] * unit, axis=1)
+    d1 = np.linalg.norm(last - t1[:, None] * unit, axis=1)
+    small = np.minimum(lengths[p], lengths[q])
+    tolerance = eps if eps is not None else STITCH_EPS_RELATIVE * small
+    low = np.maximum(np.minimum(t0, t1), 0.0)
+    high = np.minimum(np.maximum(t0, t1), lengths[p])
+    keep = (d0 < tolerance) & (d1 < tolerance) & (high - low > tolerance)
+    keep &= (owner[p] != owner[q]).any(axis=1)
+    return list(zip(p[keep].tolist(), q[keep].tolist(), low[keep].tolist(),
+                    high[keep].tolist(), strict=True))
 
 
 FRACTION_RELATIVE = 1e-9
@@ -1004,38 +1033,53 @@ def _integer_least_squares(a_matrix: np.ndarray, b_vector: np.ndarray, c_matrix:
                            constant: np.ndarray) -> np.ndarray:
     """Integers z minimising ``|A z - b|^2`` with every ``constant + C z >= 1``.
 
-    The continuous least-squares solution, rounded, then improved by moves of
-    one or two components by one while the objective (with a steep penalty
-    below 1) decreases. For a diagonal problem (independent classes) this
-    ends at the exact integer optimum.
+    The continuous least-squares solution, rounded, then improved one step at a
+    time: the best move of one component by one (all of them weighed at once),
+    or, when the classes are coupled (sums, shared stretches) and few, of two,
+    while the objective (with a steep penalty below 1) decreases. For a
+    diagonal problem (independent classes) this ends at the exact integer
+    optimum.
     """
     m = a_matrix.shape[1]
     if m == 0:
         return np.zeros(0)
     z = np.linalg.lstsq(a_matrix, b_vector, rcond=None)[0] if len(b_vector) else np.ones(m)
     z = np.maximum(np.rint(z), 1.0)
+    steep = 1e6
 
     def cost(z):
         values = constant + c_matrix @ z
         below = np.minimum(values - 1.0, 0.0)
         residual = a_matrix @ z - b_vector
-        return float(residual @ residual) + 1e6 * float(below @ below)
+        return float(residual @ residual) + steep * float(below @ below)
 
-    moves = [np.eye(m)[i] * s for i in range(m) for s in (1.0, -1.0)]
-    coupled = np.count_nonzero(c_matrix, axis=1).max(initial=0) > 1
-    if coupled and m <= 40:
-        moves += [np.eye(m)[i] * s - np.eye(m)[j] * t for i in range(m) for j in range(i + 1, m)
-                  for s in (1.0, -1.0) for t in (1.0, -1.0)]
+    norms = (a_matrix * a_matrix).sum(axis=0)
+    coupled = np.count_nonzero(c_matrix, axis=1).max(initial=0) > 1 and m <= 40
+    pairs = [np.eye(m)[i] * s - np.eye(m)[j] * t for i in range(m) for j in range(i + 1, m)
+             for s in (1.0, -1.0) for t in (1.0, -1.0)] if coupled else []
     best = cost(z)
-    for _ in range(10_000):
-        improved = False
-        for move in moves:
-            trial = z + move
-            value = cost(trial)
-            if value < best - 1e-12:
-                z, best, improved = trial, value, True
-        if not improved:
+    for _ in range(100_000):
+        residual = a_matrix @ z - b_vector
+        gradient = a_matrix.T @ residual
+        values = constant + c_matrix @ z
+        fit = float(residual @ residual)
+        choices = []
+        for sign in (1.0, -1.0):
+            below = np.minimum(values[:, None] + sign * c_matrix - 1.0, 0.0)
+            choices.append(fit + 2.0 * sign * gradient + norms
+                           + steep * (below * below).sum(axis=0))
+        choices = np.array(choices)
+        k = int(np.argmin(choices))
+        sign, i = (1.0, -1.0)[k // m], k % m
+        if choices.flat[k] < best - 1e-12:
+            z[i] += sign
+            best = cost(z)
+            continue
+        moves = [(cost(z + move), move) for move in pairs]
+        value, move = min(moves, key=lambda pair: pair[0], default=(best, None))
+        if value >= best - 1e-12:
             break
+        z, best = z + move, value
     return z
 
 
@@ -1070,8 +1114,11 @@ def _filled(model: Model, variables: list[_Variable], counts: np.ndarray) -> Mod
 def _report(model: Model, variables: list[_Variable], per_subarea: list[list[int]],
             chains: list[_Chain], counts: np.ndarray) -> tuple[ChosenDivision, ...]:
     rows = []
+    by_subarea: dict[int, list[_Chain]] = {}
+    for chain in chains:
+        by_subarea.setdefault(chain.subarea, []).append(chain)
     for k, ids in enumerate(per_subarea):
-        own = [c for c in chains if c.subarea == k]
+        own = by_subarea.get(k, [])
         local = {g: j for j, g in enumerate(ids)}
         matrix, rhs = [], []
         for chain in own:
