@@ -1,6 +1,10 @@
 """Matched divisions: counts chosen from element sizes so that every shared side conforms."""
 
+import json
 import math
+import os
+import subprocess
+import sys
 import tomllib
 from pathlib import Path
 
@@ -335,3 +339,12 @@ def test_lattices_of_rectangles_conform_with_counts_near_the_target(widths, heig
             for count, length in ((nx, widths[i]), (ny, heights[j])):
                 target = length / size
                 assert count >= 1 and abs(count - target) <= 0.5 + 1e-9
+
+
+def test_the_benchmark_script_runs_on_a_small_lattice():
+    done = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "divisions.py"), "--sizes",
+                           "3", "--json"], capture_output=True, text=True, timeout=300,
+                          env={**os.environ, "PYTHONPATH": str(ROOT / "src")})
+    assert done.returncode == 0, done.stderr
+    row = json.loads(done.stdout)["rows"][0]
+    assert row["subareas"] == 9 and row["conforming"] and row["ratio"] > 0
