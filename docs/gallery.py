@@ -24,6 +24,9 @@ order with :func:`stitchmesh.compose`:
 * ``composite_plate.png``: ``rectangle_with_hole``, one call, and its four parts
   (corner-notched rectangles) coloured; ``pattern_hub.png``: a polar ``pattern`` of four
   arms about a hub, each copy a subarea of its own;
+* ``curved_blocks.png``: three quadrilaterals with curved sides (arcs, a spline, a
+  polyline; ``edges=``), stitched; ``curved_beam.png``: ``examples/curved_beam.toml``,
+  a hook-shaped bar whose bend and nose are ``hexahedron`` blocks with arcs;
 * ``quadratic_notch.png``: a rectangle with an elliptic notch made of 8-node
   serendipity quads (``order=2, serendipity=True``), every node numbered, the
   mid nodes (small dots) on the true ellipse, drawn dashed;
@@ -203,6 +206,34 @@ def matched_divisions() -> Mesh:
     return build_model(model, renumber=False).composed
 
 
+C45 = np.cos(np.pi / 4)
+
+
+def curved_blocks() -> Mesh:
+    """A ring of two arcs, with a block of a spline side below it and one of a polyline
+    side beside it: quadrilaterals with curved sides (``edges=``), stitched."""
+    ring = quadrilateral([[1, 0], [2, 0], [0, 2], [0, 1]], (3, 8), name="ring: two arcs",
+                         edges={"1-2": {"arc": [2 * C45, 2 * C45]}, "0-3": {"arc": [C45, C45]}})
+    below = quadrilateral([[1, -1.5], [2, -1.5], [2, 0], [1, 0]], (3, 6), grading=(1.0, 0.8),
+                          name="spline and arc, graded",
+                          edges={"3-0": {"spline": [[0.8, -0.5], [0.7, -1.0]]},
+                                 "0-1": {"arc": [1.5, -1.7]}})
+    beside = quadrilateral([[-1.5, 1], [0, 1], [0, 2], [-1.5, 2]], (6, 3),
+                           name="polyline and arc",
+                           edges={"3-2": {"polyline": [[-1.0, 2.3], [-0.5, 2.0]]},
+                                  "0-3": {"arc": [-1.7, 1.5]}})
+    mesh, _ = compose([ring, below, beside], name="curved blocks")
+    return mesh
+
+
+def curved_beam() -> Mesh:
+    """examples/curved_beam.toml: arms, a bend and a nose of hexahedra with arcs."""
+    from stitchmesh.model import build_model, load_model
+
+    example = Path(__file__).parents[1] / "examples" / "curved_beam.toml"
+    return build_model(load_model(example), renumber=False).composed
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=IMAGES, help="directory of the pictures")
@@ -226,6 +257,8 @@ def main(argv=None) -> int:
         "pattern_hub.png": plot_mesh(pattern_hub(), numbers=False),
         "revolution.png": revolution(),
         "matched_divisions.png": plot_mesh(matched_divisions(), numbers=False),
+        "curved_blocks.png": plot_mesh(curved_blocks(), numbers=False, title=""),
+        "curved_beam.png": plot_mesh(curved_beam(), title="", elev=60.0, azim=-75.0),
     }
     for name, picture in pictures.items():
         path = save_figure(picture, args.out / name, colors=256)

@@ -47,6 +47,7 @@ EXPECTED_ROWS = {
     # divisions chosen from element sizes (stitchmesh.model.divisions)
     "plate_sized": [(24, 39, 0, 39), (36, 52, 7, 45), (30, 44, 4, 40), (30, 44, 4, 40),
                     (36, 52, 14, 38), (56, 72, 9, 63)],
+    "curved_beam": [(32, 81, 0, 81), (24, 63, 9, 54), (32, 81, 9, 72), (8, 27, 9, 18)],
 }
 EXPECTED_SIZE = {  # n, m, cell type
     "paper_example1": (365, 312, "quad"),
@@ -56,6 +57,7 @@ EXPECTED_SIZE = {  # n, m, cell type
     "plate_hole_tension": (153, 128, "quad"),
     "thick_cylinder": (1221, 192, "hexahedron20"),
     "plate_sized": (265, 212, "quad"),
+    "curved_beam": (225, 96, "hexahedron"),
 }
 EXPECTED_SETS = {
     "paper_example1": {"cavity": 40, "hole": 9, "support": 13},
@@ -66,6 +68,7 @@ EXPECTED_SETS = {
     "thick_cylinder": {"bore": 101, "outside": 101, "bottom": 329, "top": 329, "start": 69,
                        "end": 69},
     "plate_sized": {"clamped": 13, "load": 9, "hole": 44},
+    "curved_beam": {"clamped": 9, "inner": 21, "outer": 21, "nose": 9},
 }
 
 
