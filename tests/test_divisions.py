@@ -225,6 +225,30 @@ def test_a_sum_the_given_counts_do_not_meet_is_a_conflict():
     assert {s[2] for s in caught.value.sides} == {"arc", "inner"}
 
 
+def test_a_graded_side_along_part_of_another_is_refused():
+    text = model_text(quad("flange", 0, 0, 3, 1, "grading = [1.2, 1.0]"),
+                      quad("web", 0, 1, 1, 2))
+    with pytest.raises(DivisionConflictError, match="uniformly divided") as caught:
+        build_model(parse_model(text))
+    assert {s[2] for s in caught.value.sides} == {"top", "bottom"}
+
+
+def test_a_shape_without_a_layout_needs_its_divisions():
+    text = model_text('[[subarea]]\nshape = "polyline"\npoints = [[0, 0], [1, 0], [1, 1]]\n')
+    with pytest.raises(ModelError, match="no division layout") as caught:
+        build_model(parse_model(text))
+    assert caught.value.field == "subarea[1]"
+
+
+def test_cli_set_changes_the_element_size(tmp_path):
+    path = tmp_path / "m.toml"
+    path.write_text(model_text(quad("a", 0, 0, 1, 1), size='"h"', head="[parameters]\nh = 0.25\n"))
+    status, out, _ = run_main("build", path, "-o", tmp_path / "m.vtu", "--set", "h=0.5",
+                              "--json", "-q")
+    assert status == 0
+    assert [row["count"] for row in json.loads(out)["divisions"]] == [2, 2]
+
+
 @pytest.mark.parametrize(("extra", "size", "field"), [
     ("element_size = -1.0", None, "subarea[1].element_size"),
     ('element_size = "x"', None, "subarea[1].element_size"),
