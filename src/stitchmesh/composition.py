@@ -189,6 +189,12 @@ class Stack:
         their parts.
     bnodes : (B,) int ndarray
         Every part's boundary nodes (stacked numbers); `bnode_part` (B,) their parts.
+    row_coordinates : list of dim (nf, F) float ndarrays
+        The coordinates of every node of every boundary facet (of every cell,
+        for frames), axis by axis and node by node.
+    side_bound : (F,) float ndarray
+        At least the longest side of each boundary facet (twice its longest
+        piece between nodes for cells with mid nodes).
     shortest, longest : (k,) float ndarrays
         Each part's shortest and longest boundary edge (cell edge for frames).
     eps : (k,) float ndarray
@@ -246,14 +252,18 @@ class Stack:
             rows, segments, row_offset = self.cells, info.segments, self.cell_offset
         else:
             rows, segments, row_offset = self.facets, info.facet_segments, self.facet_offset
-        squared = np.zeros((len(rows), len(segments)))
-        for axis in self.points.T:
-            coordinates = axis[rows]
-            for j, (start, end) in enumerate(segments):  # column by column: plain slices
-                step = coordinates[:, end] - coordinates[:, start]
-                squared[:, j] += step * step
-        self.shortest = np.sqrt(np.minimum.reduceat(squared.min(axis=1), row_offset[:-1]))
-        self.longest = np.sqrt(np.maximum.reduceat(squared.max(axis=1), row_offset[:-1]))
+        # each boundary facet's (or frame cell's) coordinates, axis by axis, node by
+        # node: (nf, F) each, so that a node's coordinates over the rows are contiguous
+        self.row_coordinates = [axis[rows.T] for axis in np.ascontiguousarray(self.points.T)]
+        squared = np.zeros((len(segments), len(rows)))
+        for coordinates in self.row_coordinates:
+            for j, (start, end) in enumerate(segments):
+                step = coordinates[end] - coordinates[start]
+                squared[j] += step * step
+        # a bound on each facet's longest side (of a side through a mid node: two pieces)
+        self.side_bound = info.order * np.sqrt(squared.max(axis=0))
+        self.shortest = np.sqrt(np.minimum.reduceat(squared.min(axis=0), row_offset[:-1]))
+        self.longest = np.sqrt(np.maximum.reduceat(squared.max(axis=0), row_offset[:-1]))
         if eps is None:
             self.eps = STITCH_EPS_RELATIVE * np.minimum.accumulate(self.shortest)
         else:
@@ -334,12 +344,10 @@ class Stack:
         mesh = self.assemble(numbers, new, facets, glued_to, name)
         if tick:
             tick(k - 2 * (k // 3))
-        steps, total = [], 0
-        for step, part in enumerate(self.parts):
-            added = part.n - int(q[step])
-            total += added
-            steps.append(CompositionStep(self.labels[step], part.m, part.n, int(q[step]), added,
-                                         total, int(self.cell_offset[step + 1])))
+        n = np.diff(self.node_offset)
+        columns = (np.diff(self.cell_offset), n, q, n - q, np.cumsum(n - q), self.cell_offset[1:])
+        rows = zip(self.labels[:k], *(c.tolist() for c in columns), strict=True)
+        steps = [CompositionStep(*row) for row in rows]
         return mesh, steps
 
     def number(self):
@@ -366,17 +374,20 @@ class Stack:
         # each boundary node's earliest coincident node (itself if none)
         first = np.arange(len(self.bnodes))
         np.minimum.at(first, high[other], low[other])
+        chained = False  # some node's earliest coincident node is not its own partner
         while True:
             further = first[first]
             if np.array_equal(further, first):
                 break
-            first = further
+            first, chained = further, True
         joined = np.flatnonzero(first != np.arange(len(first)))
         new[self.bnodes[joined]] = False
         numbers = np.empty(total, dtype=np.intp)
         numbers[new] = np.arange(int(new.sum()))
         numbers[self.bnodes[joined]] = numbers[self.bnodes[first[joined]]]
-        return numbers, new, checks.eps_failure(self, low, high, first, numbers)
+        failure = checks.eps_failure(self, low, high, other, first, joined,
+                                     numbers[self.bnodes], chained)
+        return numbers, new, failure
 
     def glue(self, numbers):
         """The facets in the result's numbers, each one's glued partner (or -1), and the
@@ -387,13 +398,17 @@ class Stack:
         corners = self.info.facet_corners
         facets = numbers[self.facets]
         keys = facet_keys(facets[:, :corners], int(numbers.max()) + 1)
-        order = np.argsort(keys, kind="stable")
+        order = np.argsort(keys)
         ordered = keys[order]
         same = ordered[1:] == ordered[:-1]
+        if (same[1:] & same[:-1]).any():  # three facets alike (an overlap): in facet order
+            order = np.argsort(keys, kind="stable")
+            same = keys[order][1:] == keys[order][:-1]
         first, second = order[:-1][same], order[1:][same]
+        first, second = np.minimum(first, second), np.maximum(first, second)
         glued_to[first] = second
         glued_to[second] = first
-        return facets, glued_to, checks.glue_failures(self, facets, order, same)
+        return facets, glued_to, checks.glue_failures(self, facets, first, second, order, same)
 
     def assemble(self, numbers, new, facets, glued_to, name: str = "") -> Mesh:
         """The composed mesh: new nodes in order, cells renumbered, sets merged."""

@@ -74,7 +74,7 @@ def _eps_error(stack, step, order, message) -> tuple:
     return (step, order, stack.failure(step, f"{stack.subject(step)}: {error}", (), error))
 
 
-def eps_failure(stack, low, high, first, numbers):
+def eps_failure(stack, low, high, other, first, joined, bnumbers, chained: bool):
     """The first step whose eps merges nodes of one part, or pairs nodes ambiguously.
 
     Parameters
@@ -82,39 +82,46 @@ def eps_failure(stack, low, high, first, numbers):
     stack : Stack
     low, high : (p,) int ndarrays
         The pairs of boundary nodes (rows of ``stack.bnodes``) within their
-        step's eps, ``low < high``.
+        step's eps, ``low < high``, in any order.
+    other : (p,) bool ndarray
+        Whether the two nodes of a pair belong to different parts.
     first : (B,) int ndarray
         Each boundary node's earliest coincident node (itself if none).
-    numbers : (N,) int ndarray
-        Every stacked node's number in the result.
+    joined : (j,) int ndarray
+        The boundary nodes that take an earlier node's number, increasing.
+    bnumbers : (B,) int ndarray
+        Each boundary node's number in the result.
+    chained : bool
+        Whether some node's earliest coincident node is not one of its pairs
+        (only then can a node be merged with one eps or more away).
 
     Returns
     -------
     StepFailure or None
+        When several pairs fail alike, the one of the earliest step and the
+        smallest node numbers is named.
     """
-    part, bnodes = stack.bnode_part, stack.bnodes
-    bpoints = stack.points[bnodes]
-    step = np.maximum(part[high], 1)
+    part, bnodes, points = stack.bnode_part, stack.bnodes, stack.points
     failures = []
-    same = part[low] == part[high]
-    if same.any():
-        order = np.lexsort((low[same], step[same]))
-        i = np.flatnonzero(same)[order[0]]
-        s, owner = int(step[i]), int(part[low[i]])
+    if not other.all():
+        same_low, same_high = low[~other], high[~other]
+        step = np.maximum(part[same_high], 1)
+        i = np.lexsort((same_high, same_low, step))[0]
+        s, owner = int(step[i]), int(part[same_low[i]])
         label = stack.labels_of(owner, s)
-        a, b = bnodes[[low[i], high[i]]] - stack.node_offset[owner]
+        nodes = bnodes[[same_low[i], same_high[i]]]
+        a, b = nodes - stack.node_offset[owner]
         failures.append(_eps_error(
             stack, s, 0 if owner < s else 1,
             f"{stack.eps[s]:g} would merge nodes {a} and {b} of the same part {label} "
-            f"(they are {np.abs(bpoints[low[i]] - bpoints[high[i]]).max():g} apart); "
+            f"(they are {np.abs(points[nodes[0]] - points[nodes[1]]).max():g} apart); "
             "choose a smaller eps"))
-    low, high = low[~same], high[~same]
-    joined = np.flatnonzero(first != np.arange(len(first)))
-    total = len(stack.points)
+        low, high = low[other], high[other]
+    total = len(points)
     # a node of the union within eps of two nodes of the part being added
-    union_number = numbers[bnodes[joined]]
+    union_number = bnumbers[joined]
     keys = part[joined] * (total + 1) + union_number
-    order = np.argsort(keys, kind="stable")
+    order = np.argsort(keys, kind="stable")  # nearly sorted already: joined is in part order
     twice = np.flatnonzero(keys[order][1:] == keys[order][:-1])
     if len(twice):
         steps_twice = part[joined[order[twice]]]
@@ -126,40 +133,42 @@ def eps_failure(stack, low, high, first, numbers):
             f"{stack.union_label(s)} is within eps of both nodes {a} and {b} of "
             f"{stack.labels_of(s, s)}; choose a smaller eps"))
     # a node of the part being added within eps of two nodes of the union
-    differ = np.flatnonzero(numbers[bnodes[low]] != numbers[bnodes[high]])
+    differ = np.flatnonzero(bnumbers[low] != bnumbers[high])
     if len(differ):
-        i = differ[np.argmin(part[high[differ]])]
+        i = differ[np.lexsort((low[differ], high[differ], part[high[differ]]))[0]]
         s = int(part[high[i]])
-        a, b = sorted((int(numbers[bnodes[low[i]]]), int(numbers[bnodes[high[i]]])))
+        a, b = sorted((int(bnumbers[low[i]]), int(bnumbers[high[i]])))
         node = bnodes[high[i]] - stack.node_offset[s]
         failures.append(_eps_error(
             stack, s, 3, f"{stack.eps[s]:g} is too large: nodes {a} and {b} of "
             f"{stack.union_label(s)} are both within eps of node {node} of "
             f"{stack.labels_of(s, s)}; choose a smaller eps"))
     # a chain: a node merged with an earlier node eps or more away
-    far = np.abs(bpoints[joined] - bpoints[first[joined]]).max(axis=1) >= stack.eps[
-        part[joined]]
-    if far.any():
-        i = joined[np.flatnonzero(far)[np.argmin(part[joined[far]])]]
-        s = int(part[i])
-        failures.append(_eps_error(
-            stack, s, 3, f"{stack.eps[s]:g} is too large: it chains node "
-            f"{bnodes[i] - stack.node_offset[s]} of {stack.labels_of(s, s)} to node "
-            f"{numbers[bnodes[i]]} of {stack.union_label(s)} through nodes within eps "
-            "of each other; choose a smaller eps"))
+    if chained:
+        gap = np.abs(points[bnodes[joined]] - points[bnodes[first[joined]]]).max(axis=1)
+        far = gap >= stack.eps[part[joined]]
+        if far.any():
+            i = joined[np.flatnonzero(far)[np.argmin(part[joined[far]])]]
+            s = int(part[i])
+            failures.append(_eps_error(
+                stack, s, 3, f"{stack.eps[s]:g} is too large: it chains node "
+                f"{bnodes[i] - stack.node_offset[s]} of {stack.labels_of(s, s)} to node "
+                f"{bnumbers[i]} of {stack.union_label(s)} through nodes within eps "
+                "of each other; choose a smaller eps"))
     return min(failures, key=lambda f: (f[0], f[1]))[2] if failures else None
 
 
-def glue_failures(stack, facets, order, same) -> list:
+def glue_failures(stack, facets, first, second, order, same) -> list:
     """Overlaps among the glued facets: two that coincide facing the same way, or three
     facets with the same nodes.
 
-    `facets` (F, nf) are the stacked facets in the result's numbers, `order`
-    sorts them by their corner nodes and `same` (F - 1,) bool marks the sorted
-    neighbours with the same corners.
+    `facets` (F, nf) are the stacked facets in the result's numbers; `first`
+    and `second` (g,) the pairs with the same corner nodes, the earlier facet
+    first; `order` sorts the facets by their corner nodes (facets alike in
+    increasing order) and `same` (F - 1,) bool marks the sorted neighbours
+    with the same corners.
     """
     corners = stack.info.facet_corners
-    first, second = order[:-1][same], order[1:][same]
     bad = ~opposite(facets[first, :corners], facets[second, :corners])
     triple = np.flatnonzero(same[1:] & same[:-1])  # three facets with the same nodes
     if not (bad.any() or len(triple)):
@@ -202,11 +211,13 @@ def check_touching(stack, numbers, new, glued_to) -> list:
     active = np.flatnonzero(partner_part > part)  # not glued to an earlier part
     if len(active) < 2:
         return []
-    centroids, normals, radii, lengths = geometry.facet_shape(stack.points,
-                                                      stack.facets[active, :info.facet_corners])
-    # the touching test's reach: its limit is at most CURVED_TOUCH_RELATIVE of the
-    # longest side (the size, TOUCH_RELATIVE of the finest length, is smaller)
-    reach = radii + CURVED_TOUCH_RELATIVE * lengths
+    corners = info.facet_corners
+    centroids, normals = geometry.facet_normals(
+        [axis[:corners, active] for axis in stack.row_coordinates])
+    # the touching test's reach: the facet's radius (its corners lie within its longest
+    # side of its centroid) and its limit, at most CURVED_TOUCH_RELATIVE of the longest
+    # side (the size, TOUCH_RELATIVE of the finest length, is smaller)
+    reach = (1 + CURVED_TOUCH_RELATIVE) * stack.side_bound[active]
     pairs = geometry.facing_pairs(centroids, normals, reach, float(stack.eps[1:].max()))
     f, g = active[pairs[:, 0]], active[pairs[:, 1]]
     later = part[g] > part[f]

@@ -20,7 +20,9 @@ __all__ = [
     "boxes_holding",
     "close_pairs",
     "distance_to_facets",
+    "facet_normals",
     "facet_shape",
+    "facet_shape_of",
     "facing_pairs",
     "pairs_within",
     "point_facet_distance",
@@ -31,6 +33,9 @@ __all__ = [
     "shortest_edge_at_nodes",
     "size_classes",
 ]
+
+# Facets per block of the blocked computations: their temporaries stay in cache.
+BLOCK = 4096
 
 # Two facets face each other at most this far apart in normals: |n1 + n2| below it.
 _FACING_NORMAL_GAP = float(np.sqrt(2 - 2 * JOINED_FACING_COSINE)) * (1 + 1e-9)
@@ -158,32 +163,63 @@ def distance_to_facets(points: np.ndarray, corners: np.ndarray):
 
 def facet_shape(points: np.ndarray, corners: np.ndarray):
     """Centroids (f, dim), unit normals (f, dim), radii (f,) and longest sides (f,) of
-    straight facets with corner nodes `corners` (f, c), axis by axis: outward for
-    the edges of counter-clockwise quads and for quads counter-clockwise seen from
-    outside; zero for segments in space, which have no normal."""
-    dim = points.shape[1]
-    count = corners.shape[1]
-    coordinates = [axis[corners] for axis in points.T]  # dim arrays (f, c)
-    centroids = np.stack([c.mean(axis=1) for c in coordinates], axis=1)
-    if count == 2 and dim == 3:  # edges in space (of shells): no normal, zeros
-        normals = np.zeros((len(corners), 3))
-    elif dim == 2:
-        x, y = coordinates
-        normals = np.stack([y[:, 1] - y[:, 0], x[:, 0] - x[:, 1]], axis=1)
-    else:
-        d1 = [c[:, 2] - c[:, 0] for c in coordinates]
-        d2 = [c[:, 3] - c[:, 1] for c in coordinates]
-        normals = np.stack([d1[1] * d2[2] - d1[2] * d2[1], d1[2] * d2[0] - d1[0] * d2[2],
-                            d1[0] * d2[1] - d1[1] * d2[0]], axis=1)
-    normals /= np.maximum(np.sqrt((normals * normals).sum(axis=1)), 1e-300)[:, None]
-    radii = np.zeros(len(corners))
-    lengths = np.zeros(len(corners))
-    for k in range(count):
-        to_centroid = sum((c[:, k] - centroids[:, i]) ** 2 for i, c in enumerate(coordinates))
-        radii = np.maximum(radii, to_centroid)
-        side = sum((c[:, (k + 1) % count] - c[:, k]) ** 2 for c in coordinates)
-        lengths = np.maximum(lengths, side)
+    straight facets with corner nodes `corners` (f, c): :func:`facet_shape_of` their
+    coordinates."""
+    return facet_shape_of([axis[corners.T] for axis in np.ascontiguousarray(points.T)])
+
+
+def facet_shape_of(coordinates):
+    """Centroids (f, dim), unit normals (f, dim), radii (f,) and longest sides (f,) of
+    straight facets given axis by axis, corner by corner: `coordinates` holds dim
+    arrays (c, f), the x, y (and z) of the corners in order round each facet
+    (see :func:`facet_normals`). Computed in blocks whose temporaries stay in cache.
+    """
+    count, f = coordinates[0].shape
+    centroids, normals = facet_normals(coordinates)
+    radii, lengths = np.zeros(f), np.zeros(f)
+    for start in range(0, f, BLOCK):
+        block = slice(start, start + BLOCK)
+        corners = [c[:, block] for c in coordinates]
+        middle = centroids[block].T
+        far, longest = radii[block], lengths[block]
+        for k in range(count):
+            np.maximum(far, sum((c[k] - m) ** 2 for c, m in zip(corners, middle, strict=True)),
+                       out=far)
+            np.maximum(longest, sum((c[(k + 1) % count] - c[k]) ** 2 for c in corners),
+                       out=longest)
     return centroids, normals, np.sqrt(radii), np.sqrt(lengths)
+
+
+def facet_normals(coordinates):
+    """Centroids (f, dim) and unit normals (f, dim) of straight facets given axis by
+    axis, corner by corner: `coordinates` holds dim arrays (c, f), the x, y (and z)
+    of the corners in order round each facet.
+
+    Normals are outward for the edges of counter-clockwise quads and for quads
+    counter-clockwise seen from outside; zero for segments in space, which have
+    no normal. Computed in blocks whose temporaries stay in cache.
+    """
+    dim = len(coordinates)
+    count, f = coordinates[0].shape
+    centroids, normals = np.empty((dim, f)), np.zeros((dim, f))
+    for start in range(0, f, BLOCK):
+        block = slice(start, start + BLOCK)
+        corners = [c[:, block] for c in coordinates]
+        for axis, c in enumerate(corners):
+            centroids[axis, block] = sum(c[1:], c[0].copy()) / count
+        if dim == 2:
+            x, y = corners
+            normals[0, block] = y[1] - y[0]
+            normals[1, block] = x[0] - x[1]
+        elif count > 2:  # (segments in space, the edges of shells, have no normal)
+            d1 = [c[2] - c[0] for c in corners]
+            d2 = [c[3] - c[1] for c in corners]
+            normals[0, block] = d1[1] * d2[2] - d1[2] * d2[1]
+            normals[1, block] = d1[2] * d2[0] - d1[0] * d2[2]
+            normals[2, block] = d1[0] * d2[1] - d1[1] * d2[0]
+        size = np.sqrt(sum(n * n for n in normals[:, block]))
+        normals[:, block] /= np.maximum(size, 1e-300)
+    return centroids.T.copy(), normals.T.copy()
 
 
 def point_segment_distance(p, a, b):
@@ -329,7 +365,7 @@ def rotated(points: np.ndarray) -> np.ndarray:
 def close_pairs(points: np.ndarray, radius: float, ordered: bool = True):
     """Pairs of points less than `radius` apart in the L-infinity distance: (p, 2) ints,
     each pair once, the smaller index first (in increasing order unless `ordered`
-    is False).
+    is False; then in no particular order).
 
     A sweep along one generic direction (no grid line of a block lies across
     it): the points whose projections lie within ``sqrt(dim) * radius`` of each
@@ -338,8 +374,12 @@ def close_pairs(points: np.ndarray, radius: float, ordered: bool = True):
     """
     dim = points.shape[1]
     reach = radius * np.sqrt(dim)  # the L-infinity ball lies in this Euclidean ball
-    projection = rotated(points)[:, 0]
-    order = np.argsort(projection, kind="stable")
+    axes = np.ascontiguousarray(points.T)  # (dim, n): single-value gathers are fast
+    direction = _generic_rotation(dim)[0]
+    projection = direction[0] * axes[0]
+    for weight, axis in zip(direction[1:], axes[1:], strict=True):
+        projection += weight * axis
+    order = np.argsort(projection)  # ties in any order: each pair is sorted below
     along = projection[order]
     stop = np.searchsorted(along, along + reach, side="right")
     count = stop - np.arange(1, len(along) + 1)
@@ -348,15 +388,18 @@ def close_pairs(points: np.ndarray, radius: float, ordered: bool = True):
         pairs = tree.query_pairs(reach, output_type="ndarray")
         if len(pairs) == 0:
             return np.empty((0, 2), dtype=np.intp)
+        low, high = pairs[:, 0], pairs[:, 1]
     else:
+        total = int(count.sum())
         first = np.repeat(np.arange(len(along)), count)
-        second = np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count)
+        second = np.arange(total) - np.repeat(np.cumsum(count) - count, count)
         second += first + 1
-        pairs = np.sort(np.stack([order[first], order[second]], axis=1), axis=1)
-    close = np.ones(len(pairs), dtype=bool)
-    for axis in points.T:  # axis by axis: single-value gathers are fast
-        close &= np.abs(axis[pairs[:, 0]] - axis[pairs[:, 1]]) < radius
-    pairs = pairs[close]
+        a, b = order[first], order[second]
+        low, high = np.minimum(a, b), np.maximum(a, b)
+    close = np.ones(len(low), dtype=bool)
+    for axis in axes:
+        close &= np.abs(axis[low] - axis[high]) < radius
+    pairs = np.stack([low[close], high[close]], axis=1)
     return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))] if ordered else pairs
 
 
@@ -385,13 +428,17 @@ def _normal_groups(normals: np.ndarray, spread: float) -> tuple[np.ndarray, np.n
 
 def facing_pairs(centroids, normals, reach, eps: float) -> np.ndarray:
     """Pairs of facets whose centroids lie within the larger reach (plus `eps`) of each
-    other and whose normals are opposite within ``JOINED_FACING_COSINE``: (p, 2) ints,
-    each pair once, the smaller index first.
+    other and whose normals may be opposite within ``JOINED_FACING_COSINE``: (p, 2)
+    ints, each pair once, the smaller index first (a superset of the facing pairs:
+    callers test the normals).
 
     Facets are grouped by the direction of their normals and by reach (within
     factors of two); each facet is looked for only among the facets of the
     groups that hold the reverse of a normal facing it, within the larger reach
-    of the two classes.
+    of the two classes. A facing pair is seen from both of its facets, so each
+    group is searched only against facets of its own or a later group; a set of
+    facets searched twice (the facets facing group +x are those of group -x on a
+    mesh of blocks) gets one tree.
     """
     dim = centroids.shape[1]
     turned = rotated(centroids)
@@ -405,35 +452,40 @@ def facing_pairs(centroids, normals, reach, eps: float) -> np.ndarray:
     largest = [float(reach[members].max()) for members in classes]
     trees: dict = {}
 
-    def tree(kind, g, level):
-        key = (kind, g, level)
-        if key not in trees:
-            members = np.flatnonzero((group == g if kind == "target" else wanted[:, g])
-                                     & (size_class == level))
-            trees[key] = (members, cKDTree(turned[members], balanced_tree=False,
-                                            compact_nodes=False) if len(members) else None)
-        return trees[key]
+    def tree(members):
+        key = (len(members), int(members[0]), int(members[-1]))
+        for known, built in trees.get(key, ()):
+            if np.array_equal(known, members):
+                return built
+        built = cKDTree(turned[members], balanced_tree=False, compact_nodes=False)
+        trees.setdefault(key, []).append((members, built))
+        return built
+
+    def by_class(mask):
+        members = np.flatnonzero(mask)
+        return [members[size_class[members] == level] for level in range(len(classes))]
 
     found = []
     for g in range(2 * dim):
-        for a in range(len(classes)):
-            queries, query_tree = tree("query", g, a)
-            if query_tree is None:
+        query_classes = by_class(group == g)
+        target_classes = by_class(wanted[:, g] & (group >= g))
+        for a, queries in enumerate(query_classes):
+            if len(queries) == 0:
                 continue
-            for b in range(len(classes)):
-                targets, target_tree = tree("target", g, b)
-                if target_tree is None:
+            for b, targets in enumerate(target_classes):
+                if len(targets) == 0:
                     continue
                 radius = max(largest[a], largest[b]) + eps
-                pairs = query_tree.sparse_distance_matrix(target_tree, radius,
-                                                          output_type="ndarray")
+                pairs = tree(queries).sparse_distance_matrix(tree(targets), radius,
+                                                            output_type="ndarray")
                 if len(pairs):
                     found.append(np.stack([queries[pairs["i"]], targets[pairs["j"]]], axis=1))
     if not found:
         return np.empty((0, 2), dtype=np.intp)
-    pairs = np.sort(np.concatenate(found), axis=1)
-    pairs = pairs[pairs[:, 0] != pairs[:, 1]]
-    keys = np.unique(pairs[:, 0] * len(reach) + pairs[:, 1])
+    pairs = np.concatenate(found)
+    low, high = np.minimum(pairs[:, 0], pairs[:, 1]), np.maximum(pairs[:, 0], pairs[:, 1])
+    keep = low != high
+    keys = np.unique(low[keep] * len(reach) + high[keep])
     return np.stack([keys // len(reach), keys % len(reach)], axis=1)
 
 

@@ -8,11 +8,13 @@ facets left on the boundary of the result.
 
 from __future__ import annotations
 
+from itertools import permutations
+
 import numpy as np
 
 from .cells import cell_type_info, facet_nodes
+from .conformity import member
 from .mesh import sorted_unique
-from .topology import facet_keys
 
 __all__ = ["merge_named_sets"]
 
@@ -50,62 +52,84 @@ def merge_named_sets(parts, numbers, node_offsets, cell_offsets, cells=None, bou
     """
     node_offsets = np.asarray(node_offsets, dtype=np.intp)
     cell_offsets = np.asarray(cell_offsets, dtype=np.intp)
-
-    def gathered(kind):
-        """Each name's sets over the parts: (part indices, arrays), in part order."""
-        members: dict[str, tuple[list, list]] = {}
-        for i, part in enumerate(parts):
-            for key, value in getattr(part, kind).items():
-                owners, values = members.setdefault(key, ([], []))
-                owners.append(i)
-                values.append(value)
-        return members
-
-    def stacked(owners, values, offsets):
-        """The sets of one name concatenated, each shifted by its part's offset."""
-        if len(values) == 1:
-            every, shift = values[0], offsets[owners[0]]
-            if every.ndim == 2:
-                return every + np.array([shift, 0])
-            return every + shift
-        every = np.concatenate(values)
-        counts = np.fromiter(map(len, values), dtype=np.intp, count=len(values))
-        shift = np.repeat(offsets[owners], counts)
-        if every.ndim == 2:
-            every = every.astype(np.intp)  # a new array
-            every[:, 0] += shift
-            return every
-        return every.astype(np.intp, copy=False) + shift
-
-    node_sets, cell_sets = {}, {}
-    for key, (owners, values) in gathered("node_sets").items():
-        every = numbers[stacked(owners, values, node_offsets)]
-        node_sets[key] = every if len(values) == 1 else sorted_unique(every)
-    for key, (owners, values) in gathered("cell_sets").items():
-        every = stacked(owners, values, cell_offsets)
-        cell_sets[key] = every if len(values) == 1 else sorted_unique(every)
+    node_sets = {key: _joined(pieces) for key, pieces
+                 in _gathered(parts, "node_sets", node_offsets, numbers).items()}
+    cell_sets = {key: _joined(pieces) for key, pieces
+                 in _gathered(parts, "cell_sets", cell_offsets).items()}
     facet_sets: dict[str, np.ndarray] = {}
     if cells is None or boundary is None or not any(p.facet_sets for p in parts):
         return node_sets, cell_sets, facet_sets
-    rows = {key: stacked(owners, values, cell_offsets)
-            for key, (owners, values) in gathered("facet_sets").items()}
     cell_type = parts[0].cell_type
-    corners = cell_type_info(cell_type).facet_corners
+    info = cell_type_info(cell_type)
+    count = len(info.facets)
+    # the result's boundary facets as (cell, local facet) keys
+    outside = boundary.owners * count + _local_facets(cells, info, boundary.facets,
+                                                       boundary.owners)
     n = int(cells.max()) + 1 if cells.size else 0
-    outside = np.sort(facet_keys(boundary.facets[:, :corners], n))
-    for key, every in rows.items():
-        nodes = facet_nodes(cells, cell_type, every)
-        wanted = facet_keys(nodes[:, :corners], n)
-        at = np.minimum(np.searchsorted(outside, wanted), max(len(outside) - 1, 0))
-        kept = outside[at] == wanted if len(outside) else np.zeros(len(wanted), dtype=bool)
+    for key, pieces in _gathered(parts, "facet_sets", cell_offsets).items():
+        every = pieces[0] if len(pieces) == 1 else np.concatenate(pieces)
+        kept = member(every[:, 0] * count + every[:, 1], outside)
         if every.size and not kept.any():  # wholly on the interface: an interface set
             continue
         facet_sets[key] = every[kept]
         if not kept.all() and key in node_sets:
             # the nodes only glued facets of the set have leave it (a mask: O(n))
+            nodes = facet_nodes(cells, cell_type, every)
             glued = np.zeros(n, dtype=bool)
             glued[nodes[~kept].ravel()] = True
             glued[nodes[kept].ravel()] = False
             members = node_sets[key]
             node_sets[key] = sorted_unique(members[~glued[members]])
     return node_sets, cell_sets, facet_sets
+
+
+def _gathered(parts, kind: str, offsets: np.ndarray, numbers=None) -> dict[str, list]:
+    """Each name's sets of `kind` over the parts, in part order, each shifted by its
+    part's offset (node numbers then looked up in `numbers`): name -> list of arrays.
+
+    Every set of every part is shifted in one concatenation (facet sets: their
+    cell column).
+    """
+    names: dict[str, list[int]] = {}
+    pieces, owners = [], []
+    for i, part in enumerate(parts):
+        for key, value in getattr(part, kind).items():
+            names.setdefault(key, []).append(len(pieces))
+            pieces.append(value)
+            owners.append(i)
+    if not pieces:
+        return {}
+    counts = np.fromiter(map(len, pieces), dtype=np.intp, count=len(pieces))
+    every = np.concatenate(pieces).astype(np.intp, copy=False)
+    shift = np.repeat(offsets[np.array(owners)], counts)
+    if every.ndim == 2:
+        every[:, 0] += shift
+    else:
+        every += shift
+    if numbers is not None:
+        every = numbers[every]
+    ends = np.cumsum(counts).tolist()
+    starts = [end - c for end, c in zip(ends, counts.tolist(), strict=True)]
+    return {key: [every[starts[i]:ends[i]] for i in members] for key, members in names.items()}
+
+
+def _joined(pieces: list) -> np.ndarray:
+    """One name's node or cell sets joined: sorted, without repeats (one set: as it is)."""
+    return pieces[0] if len(pieces) == 1 else sorted_unique(np.concatenate(pieces))
+
+
+def _local_facets(cells: np.ndarray, info, facets: np.ndarray, owners: np.ndarray):
+    """The local number of each facet within its owner cell: (f,) ints.
+
+    `facets` (f, k) hold corner nodes first, in any order round the facet. The
+    positions of its first corners (three at most: they fix a face) among its
+    owner's corners are looked up in a table of the cell type's facets.
+    """
+    corners = min(info.facet_corners, 3)
+    own = cells[owners, : info.corners]  # (f, c)
+    position = tuple(np.argmax(own == facets[:, j, None], axis=1) for j in range(corners))
+    table = np.full((info.corners,) * corners, -1, dtype=np.intp)
+    for number, row in enumerate(info.facets):
+        for chosen in permutations(row[: info.facet_corners].tolist(), corners):
+            table[chosen] = number
+    return table[position]
