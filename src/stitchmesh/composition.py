@@ -145,7 +145,10 @@ def compose(parts, eps: float | None = None, name: str | None = None, progress=N
     if isinstance(parts, str | bytes) or not isinstance(parts, Iterable):
         raise ParameterTypeError(f"expected a sequence of meshes, got {type(parts).__name__}",
                                  field="parts")
-    parts = [mesh_argument(part, f"parts[{k}]") for k, part in enumerate(parts)]
+    parts = list(parts)
+    for k, part in enumerate(parts):
+        if not isinstance(part, Mesh):
+            mesh_argument(part, f"parts[{k}]")  # raises, naming it
     if not parts:
         raise ParameterError("expected at least one mesh, got none", field="parts")
     eps = optional_eps(eps)
@@ -255,15 +258,11 @@ class Stack:
         # each boundary facet's (or frame cell's) coordinates, axis by axis, node by
         # node: (nf, F) each, so that a node's coordinates over the rows are contiguous
         self.row_coordinates = [axis[rows.T] for axis in np.ascontiguousarray(self.points.T)]
-        squared = np.zeros((len(segments), len(rows)))
-        for coordinates in self.row_coordinates:
-            for j, (start, end) in enumerate(segments):
-                step = coordinates[end] - coordinates[start]
-                squared[j] += step * step
+        shortest, longest = geometry.segment_range(self.row_coordinates, segments)
         # a bound on each facet's longest side (of a side through a mid node: two pieces)
-        self.side_bound = info.order * np.sqrt(squared.max(axis=0))
-        self.shortest = np.sqrt(np.minimum.reduceat(squared.min(axis=0), row_offset[:-1]))
-        self.longest = np.sqrt(np.maximum.reduceat(squared.max(axis=0), row_offset[:-1]))
+        self.side_bound = info.order * np.sqrt(longest)
+        self.shortest = np.sqrt(np.minimum.reduceat(shortest, row_offset[:-1]))
+        self.longest = np.sqrt(np.maximum.reduceat(longest, row_offset[:-1]))
         if eps is None:
             self.eps = STITCH_EPS_RELATIVE * np.minimum.accumulate(self.shortest)
         else:

@@ -30,9 +30,14 @@ __all__ = [
     "point_triangle_distance",
     "ray_crossings",
     "rotated",
+    "segment_range",
     "shortest_edge_at_nodes",
     "size_classes",
 ]
+
+# How many next neighbours along its sweep close_pairs compares each point with, whole
+# arrays at a time, before it lists the candidates instead.
+SWEEP_NEIGHBOURS = 16
 
 # Facets per block of the blocked computations: their temporaries stay in cache.
 BLOCK = 4096
@@ -166,6 +171,24 @@ def facet_shape(points: np.ndarray, corners: np.ndarray):
     straight facets with corner nodes `corners` (f, c): :func:`facet_shape_of` their
     coordinates."""
     return facet_shape_of([axis[corners.T] for axis in np.ascontiguousarray(points.T)])
+
+
+def segment_range(coordinates, segments: np.ndarray):
+    """The shortest and longest of each row's segments, squared: two (f,) arrays.
+
+    `coordinates` holds dim arrays (c, f), the x, y (and z) of c nodes per row;
+    `segments` (s, 2) pairs of those nodes. Computed in blocks of rows whose
+    temporaries stay in cache.
+    """
+    f = coordinates[0].shape[1]
+    shortest, longest = np.empty(f), np.empty(f)
+    for start in range(0, f, BLOCK):
+        block = slice(start, start + BLOCK)
+        rows = [c[:, block] for c in coordinates]
+        squared = sum((c[segments[:, 1]] - c[segments[:, 0]]) ** 2 for c in rows)
+        squared.min(axis=0, out=shortest[block])
+        squared.max(axis=0, out=longest[block])
+    return shortest, longest
 
 
 def facet_shape_of(coordinates):
@@ -369,18 +392,48 @@ def close_pairs(points: np.ndarray, radius: float, ordered: bool = True):
 
     A sweep along one generic direction (no grid line of a block lies across
     it): the points whose projections lie within ``sqrt(dim) * radius`` of each
-    other are compared. A KD-tree does the search instead when the sweep would
-    compare too many.
+    other are compared, in the order of their projections, each with its next
+    1, 2, ... neighbours (whole arrays at once) while any of them lies that close.
+    Where more than a few lie that close together the candidates are listed
+    instead, and a KD-tree does the search when there are too many.
     """
     dim = points.shape[1]
     reach = radius * np.sqrt(dim)  # the L-infinity ball lies in this Euclidean ball
-    axes = np.ascontiguousarray(points.T)  # (dim, n): single-value gathers are fast
+    axes = np.ascontiguousarray(points.T)  # (dim, n)
     direction = _generic_rotation(dim)[0]
     projection = direction[0] * axes[0]
     for weight, axis in zip(direction[1:], axes[1:], strict=True):
         projection += weight * axis
     order = np.argsort(projection)  # ties in any order: each pair is sorted below
     along = projection[order]
+    swept = axes[:, order]  # the coordinates in the order of the sweep
+    found = []
+    # the points with a next neighbour within reach; those with a second one are
+    # among them, and so on
+    first = np.flatnonzero(along[1:] - along[:-1] <= reach)
+    step = 1
+    while len(first):
+        if step > SWEEP_NEIGHBOURS:  # a crowd: list every candidate
+            return _close_pairs_listed(points, radius, reach, order, along, ordered)
+        close = np.ones(len(first), dtype=bool)
+        for axis in swept:
+            close &= np.abs(axis[first + step] - axis[first]) < radius
+        found.append((order[first[close]], order[first[close] + step]))
+        step += 1
+        first = first[first + step < len(along)]
+        first = first[along[first + step] - along[first] <= reach]
+    if not found:
+        return np.empty((0, 2), dtype=np.intp)
+    a = np.concatenate([pair[0] for pair in found])
+    b = np.concatenate([pair[1] for pair in found])
+    pairs = np.stack([np.minimum(a, b), np.maximum(a, b)], axis=1)
+    return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))] if ordered else pairs
+
+
+def _close_pairs_listed(points, radius, reach, order, along, ordered):
+    """:func:`close_pairs` from every pair of points whose projections lie within
+    `reach` (`order` sorts the points along the sweep, `along` holds their sorted
+    projections), or by a KD-tree when there are too many."""
     stop = np.searchsorted(along, along + reach, side="right")
     count = stop - np.arange(1, len(along) + 1)
     if count.sum() > 8 * len(points) + 1000:
@@ -397,7 +450,7 @@ def close_pairs(points: np.ndarray, radius: float, ordered: bool = True):
         a, b = order[first], order[second]
         low, high = np.minimum(a, b), np.maximum(a, b)
     close = np.ones(len(low), dtype=bool)
-    for axis in axes:
+    for axis in np.ascontiguousarray(points.T):
         close &= np.abs(axis[low] - axis[high]) < radius
     pairs = np.stack([low[close], high[close]], axis=1)
     return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))] if ordered else pairs

@@ -52,9 +52,9 @@ def merge_named_sets(parts, numbers, node_offsets, cell_offsets, cells=None, bou
     """
     node_offsets = np.asarray(node_offsets, dtype=np.intp)
     cell_offsets = np.asarray(cell_offsets, dtype=np.intp)
-    node_sets = {key: _joined(pieces) for key, pieces
+    node_sets = {key: _joined(entry) for key, entry
                  in _gathered(parts, "node_sets", node_offsets, numbers).items()}
-    cell_sets = {key: _joined(pieces) for key, pieces
+    cell_sets = {key: _joined(entry) for key, entry
                  in _gathered(parts, "cell_sets", cell_offsets).items()}
     facet_sets: dict[str, np.ndarray] = {}
     if cells is None or boundary is None or not any(p.facet_sets for p in parts):
@@ -66,8 +66,7 @@ def merge_named_sets(parts, numbers, node_offsets, cell_offsets, cells=None, bou
     outside = boundary.owners * count + _local_facets(cells, info, boundary.facets,
                                                        boundary.owners)
     n = int(cells.max()) + 1 if cells.size else 0
-    for key, pieces in _gathered(parts, "facet_sets", cell_offsets).items():
-        every = pieces[0] if len(pieces) == 1 else np.concatenate(pieces)
+    for key, (every, _) in _gathered(parts, "facet_sets", cell_offsets).items():
         kept = member(every[:, 0] * count + every[:, 1], outside)
         if every.size and not kept.any():  # wholly on the interface: an interface set
             continue
@@ -83,39 +82,43 @@ def merge_named_sets(parts, numbers, node_offsets, cell_offsets, cells=None, bou
     return node_sets, cell_sets, facet_sets
 
 
-def _gathered(parts, kind: str, offsets: np.ndarray, numbers=None) -> dict[str, list]:
+def _gathered(parts, kind: str, offsets: np.ndarray, numbers=None) -> dict[str, tuple]:
     """Each name's sets of `kind` over the parts, in part order, each shifted by its
-    part's offset (node numbers then looked up in `numbers`): name -> list of arrays.
+    part's offset (node numbers then looked up in `numbers`), as one array: name ->
+    (array, number of parts that have the set).
 
     Every set of every part is shifted in one concatenation (facet sets: their
-    cell column).
+    cell column), ordered by name.
     """
-    names: dict[str, list[int]] = {}
-    pieces, owners = [], []
+    names: dict[str, list] = {}
     for i, part in enumerate(parts):
         for key, value in getattr(part, kind).items():
-            names.setdefault(key, []).append(len(pieces))
-            pieces.append(value)
-            owners.append(i)
-    if not pieces:
+            names.setdefault(key, []).append((i, value))
+    if not names:
         return {}
+    entries = [entry for group in names.values() for entry in group]
+    pieces = [value for _, value in entries]
     counts = np.fromiter(map(len, pieces), dtype=np.intp, count=len(pieces))
     every = np.concatenate(pieces).astype(np.intp, copy=False)
-    shift = np.repeat(offsets[np.array(owners)], counts)
+    owners = np.fromiter((i for i, _ in entries), dtype=np.intp, count=len(entries))
+    shift = np.repeat(offsets[owners], counts)
     if every.ndim == 2:
         every[:, 0] += shift
     else:
         every += shift
     if numbers is not None:
         every = numbers[every]
-    ends = np.cumsum(counts).tolist()
-    starts = [end - c for end, c in zip(ends, counts.tolist(), strict=True)]
-    return {key: [every[starts[i]:ends[i]] for i in members] for key, members in names.items()}
+    sizes = [len(group) for group in names.values()]
+    ends = np.cumsum(np.add.reduceat(counts, np.cumsum([0, *sizes[:-1]]))).tolist()
+    starts = [0, *ends[:-1]]
+    return {key: (every[start:end], size) for key, start, end, size
+            in zip(names, starts, ends, sizes, strict=True)}
 
 
-def _joined(pieces: list) -> np.ndarray:
+def _joined(entry) -> np.ndarray:
     """One name's node or cell sets joined: sorted, without repeats (one set: as it is)."""
-    return pieces[0] if len(pieces) == 1 else sorted_unique(np.concatenate(pieces))
+    every, size = entry
+    return every if size == 1 else sorted_unique(every)
 
 
 def _local_facets(cells: np.ndarray, info, facets: np.ndarray, owners: np.ndarray):
