@@ -20,11 +20,6 @@ from stitchmesh.errors import (
 from stitchmesh.stitch import find_coincident_nodes, join, stitch
 
 
-def test_compose_and_its_report_are_public_where_they_were():
-    assert sm.compose is compose and sm.CompositionReport is CompositionReport
-    assert sm.stitch is stitch
-
-
 def _q(x, y, width, height, divisions, name):
     return sm.quadrilateral([[x, y], [x + width, y], [x + width, y + height], [x, y + height]],
                             divisions, name=name)
@@ -116,6 +111,23 @@ def _stitch_one_by_one(parts):
     return mesh, stitched, caught_steps, None
 
 
+def test_a_part_on_cells_that_earlier_parts_surround_names_the_parts_it_overlaps():
+    # p4's upper cell lies on p0, whose sides p1, p2 and p3 already share: stitching part
+    # after part does not see it (those sides are inside the union), compose does.
+    parts = [_q(1, 1, 1, 1, (1, 1), "p0"), _q(2, 1, 1, 1, (1, 1), "p1"),
+             _q(1, 2, 1, 1, (1, 1), "p2"), _q(0, 1, 1, 1, (1, 1), "p3"),
+             _q(1, 0, 1, 2, (1, 2), "p4")]
+    with pytest.raises(CompositionError, match="subarea 5 'p4' overlaps 'p0', 'p1', 'p2', "
+                                               "'p3': 3 boundary facet") as info:
+        compose(parts)
+    assert info.value.step == 4 and info.value.touched == (0, 1, 2, 3)
+
+
+def test_compose_and_its_report_are_public_where_they_were():
+    assert sm.compose is compose and sm.CompositionReport is CompositionReport
+    assert sm.stitch is stitch
+
+
 @st.composite
 def several_touching_parts(draw):
     """Lattice blocks in a random order (each may touch several earlier ones), some two
@@ -183,7 +195,14 @@ def test_compose_in_one_pass_numbers_as_stitching_part_after_part(parts):
             else:
                 assert (step, cause) == failure[:2]
             return
-        mesh, report = compose(parts)
+        try:
+            mesh, report = compose(parts)
+        except CompositionError as error:
+            # The same known difference when stitching part after part passes: the facets
+            # of a part that match facets two earlier cells share.
+            assert isinstance(error.cause, OverlappingPartsError)
+            assert "already share" in str(error.cause)
+            return
     np.testing.assert_array_equal(mesh.points, reference.points)
     np.testing.assert_array_equal(mesh.cells, reference.cells)
     assert [s.stitched for s in report.steps] == stitched

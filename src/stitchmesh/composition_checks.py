@@ -178,8 +178,11 @@ def glue_failures(stack, facets, first, second, order, same) -> list:
     s = int(steps.min())
     chosen = bad & (facet_part[second] == s)
     cells = np.unique(stack.owners[np.concatenate([first[chosen], second[chosen]])])
-    third = order[triple + 2][facet_part[order[triple + 2]] == s]
-    cells = np.unique(np.concatenate([cells, stack.owners[third]]))
+    at_step = triple[facet_part[order[triple + 2]] == s]
+    third = order[at_step + 2]
+    # the cells of the three facets alike: the two that share one and the third's
+    alike = np.concatenate([order[at_step], order[at_step + 1], third])
+    cells = np.unique(np.concatenate([cells, stack.owners[alike]]))
     if chosen.any():
         message = (f"{int(chosen.sum())} boundary facet(s) of one part coincide with "
                    "facets of the other that face the same way: the parts overlap (lie "

@@ -458,25 +458,25 @@ def _close_pairs_listed(points, radius, reach, order, along, ordered):
 
 def _normal_groups(normals: np.ndarray, spread: float) -> tuple[np.ndarray, np.ndarray]:
     """Each unit normal's group (its largest component's axis and sign, 2 * dim groups),
-    and which groups hold some direction within `spread` radians of it.
+    and which groups hold some direction within `spread` radians of the reversed
+    normal (where the normal of a facet facing it may lie).
 
-    Returns ``group`` (f,) ints and ``reach`` (f, 2 * dim) bool.
+    Returns ``group`` (f,) ints and ``wanted`` (f, 2 * dim) bool.
     """
     f, dim = normals.shape
     axis = np.argmax(np.abs(normals), axis=1)
-    sign = normals[np.arange(f), axis] < 0
-    group = 2 * axis + sign
-    reach = np.zeros((f, 2 * dim), dtype=bool)
-    reach[np.arange(f), group] = True
-    dominant = np.abs(normals[np.arange(f), axis])
+    value = np.take_along_axis(normals, axis[:, None], axis=1)[:, 0]
+    dominant = np.abs(value)
     limit = np.sqrt(2) * np.sin(spread)
+    wanted = np.zeros((f, 2 * dim), dtype=bool)
     for other in range(dim):
-        for negative in (False, True):
-            component = -normals[:, other] if negative else normals[:, other]
-            # the angle to the boundary plane between the two groups
-            near = (dominant - component < limit) & (axis != other)
-            reach[:, 2 * other + negative] |= near
-    return group, reach
+        # the angle of the reversed normal to the boundary plane between two groups
+        beside = axis != other
+        component = normals[:, other]
+        wanted[:, 2 * other] = (dominant + component < limit) & beside
+        wanted[:, 2 * other + 1] = (dominant - component < limit) & beside
+    wanted[np.arange(f), 2 * axis + (value > 0)] = True  # the reversed normal's own group
+    return 2 * axis + (value < 0), wanted
 
 
 def facing_pairs(centroids, normals, reach, eps: float) -> np.ndarray:
@@ -496,8 +496,7 @@ def facing_pairs(centroids, normals, reach, eps: float) -> np.ndarray:
     dim = centroids.shape[1]
     turned = rotated(centroids)
     spread = float(np.arccos(JOINED_FACING_COSINE)) + 1e-6
-    group, _ = _normal_groups(normals, spread)
-    _, wanted = _normal_groups(-normals, spread)  # groups a facing normal may lie in
+    group, wanted = _normal_groups(normals, spread)  # wanted: where facing normals lie
     classes = size_classes(reach)
     size_class = np.empty(len(reach), dtype=np.intp)
     for level, members in enumerate(classes):

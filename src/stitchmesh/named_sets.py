@@ -13,7 +13,6 @@ from itertools import permutations
 import numpy as np
 
 from .cells import cell_type_info, facet_nodes
-from .conformity import member
 from .mesh import sorted_unique
 
 __all__ = ["merge_named_sets"]
@@ -63,11 +62,13 @@ def merge_named_sets(parts, numbers, node_offsets, cell_offsets, cells=None, bou
     info = cell_type_info(cell_type)
     count = len(info.facets)
     # the result's boundary facets as (cell, local facet) keys
-    outside = boundary.owners * count + _local_facets(cells, info, boundary.facets,
-                                                       boundary.owners)
+    outside = np.sort(boundary.owners * count + _local_facets(cells, info, boundary.facets,
+                                                               boundary.owners))
     n = int(cells.max()) + 1 if cells.size else 0
     for key, (every, _) in _gathered(parts, "facet_sets", cell_offsets).items():
-        kept = member(every[:, 0] * count + every[:, 1], outside)
+        wanted = every[:, 0] * count + every[:, 1]
+        at = np.minimum(np.searchsorted(outside, wanted), len(outside) - 1)
+        kept = outside[at] == wanted
         if every.size and not kept.any():  # wholly on the interface: an interface set
             continue
         facet_sets[key] = every[kept]
@@ -75,8 +76,8 @@ def merge_named_sets(parts, numbers, node_offsets, cell_offsets, cells=None, bou
             # the nodes only glued facets of the set have leave it (a mask: O(n))
             nodes = facet_nodes(cells, cell_type, every)
             glued = np.zeros(n, dtype=bool)
-            glued[nodes[~kept].ravel()] = True
-            glued[nodes[kept].ravel()] = False
+            glued[nodes] = True
+            glued[nodes[kept]] = False
             members = node_sets[key]
             node_sets[key] = sorted_unique(members[~glued[members]])
     return node_sets, cell_sets, facet_sets
@@ -88,19 +89,24 @@ def _gathered(parts, kind: str, offsets: np.ndarray, numbers=None) -> dict[str, 
     (array, number of parts that have the set).
 
     Every set of every part is shifted in one concatenation (facet sets: their
-    cell column), ordered by name.
+    cell column), ordered by name; the parts' sets are listed without a Python
+    step per set.
     """
-    names: dict[str, list] = {}
-    for i, part in enumerate(parts):
-        for key, value in getattr(part, kind).items():
-            names.setdefault(key, []).append((i, value))
-    if not names:
+    keys, pieces, per_part = [], [], []
+    for part in parts:
+        sets = getattr(part, kind)
+        keys.extend(sets)
+        pieces.extend(sets.values())
+        per_part.append(len(sets))
+    if not pieces:
         return {}
-    entries = [entry for group in names.values() for entry in group]
-    pieces = [value for _, value in entries]
+    index = {key: i for i, key in enumerate(dict.fromkeys(keys))}
+    name = np.fromiter(map(index.__getitem__, keys), dtype=np.intp, count=len(keys))
+    order = np.argsort(name, kind="stable")  # by name, in part order within a name
+    pieces = [pieces[i] for i in order.tolist()]
     counts = np.fromiter(map(len, pieces), dtype=np.intp, count=len(pieces))
     every = np.concatenate(pieces).astype(np.intp, copy=False)
-    owners = np.fromiter((i for i, _ in entries), dtype=np.intp, count=len(entries))
+    owners = np.repeat(np.arange(len(parts)), per_part)[order]
     shift = np.repeat(offsets[owners], counts)
     if every.ndim == 2:
         every[:, 0] += shift
@@ -108,11 +114,11 @@ def _gathered(parts, kind: str, offsets: np.ndarray, numbers=None) -> dict[str, 
         every += shift
     if numbers is not None:
         every = numbers[every]
-    sizes = [len(group) for group in names.values()]
-    ends = np.cumsum(np.add.reduceat(counts, np.cumsum([0, *sizes[:-1]]))).tolist()
+    sizes = np.bincount(name, minlength=len(index))
+    ends = np.cumsum(np.add.reduceat(counts, np.cumsum(sizes) - sizes)).tolist()
     starts = [0, *ends[:-1]]
     return {key: (every[start:end], size) for key, start, end, size
-            in zip(names, starts, ends, sizes, strict=True)}
+            in zip(index, starts, ends, sizes.tolist(), strict=True)}
 
 
 def _joined(entry) -> np.ndarray:

@@ -100,8 +100,7 @@ def facet_keys(facets: np.ndarray, n: int) -> np.ndarray:
     ``CellType.facet_corners``): two faces of quadratic cells that share an
     edge share three nodes, its mid node among them.
     """
-    ordered = np.sort(facets, axis=1)
-    used = ordered[:, : min(3, ordered.shape[1])].astype(np.int64)
+    used = _smallest_three(facets).astype(np.int64, copy=False)
     bits = max(int(n - 1).bit_length(), 1)
     if bits * used.shape[1] <= 63:
         key = used[:, 0].copy()
@@ -111,6 +110,25 @@ def facet_keys(facets: np.ndarray, n: int) -> np.ndarray:
         return key
     used = np.ascontiguousarray(used)
     return used.view(np.dtype((np.void, used.dtype.itemsize * used.shape[1]))).ravel()
+
+
+def _smallest_three(facets: np.ndarray) -> np.ndarray:
+    """The (at most) three smallest numbers of each row, increasing: (f, min(k, 3)).
+
+    Rows of up to four by a sorting network on whole columns (faster than
+    sorting each short row); longer rows by a sort.
+    """
+    if facets.shape[1] > 4 or facets.shape[1] < 2:
+        return np.sort(facets, axis=1)[:, :3]
+    columns = [facets[:, j].copy() for j in range(facets.shape[1])]
+    pairs = [(0, 1)] if len(columns) == 2 else (
+        [(0, 1), (1, 2), (0, 1)] if len(columns) == 3 else [(0, 1), (2, 3), (0, 2), (1, 3),
+                                                            (1, 2)])
+    for i, j in pairs:
+        low = np.minimum(columns[i], columns[j])
+        np.maximum(columns[i], columns[j], out=columns[j])
+        columns[i] = low
+    return np.stack(columns[:3], axis=1)
 
 
 def boundary_facets(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
