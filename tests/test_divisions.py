@@ -372,3 +372,23 @@ def test_the_benchmark_script_runs_on_a_small_lattice():
     assert done.returncode == 0, done.stderr
     row = json.loads(done.stdout)["rows"][0]
     assert row["subareas"] == 9 and row["conforming"] and row["ratio"] > 0
+
+
+@settings(max_examples=8, deadline=None)
+@given(st.lists(st.floats(0.3, 1.5), min_size=5, max_size=5), st.floats(0.15, 0.4))
+def test_lattices_of_boxes_conform(lengths, size):
+    # a 2 x 2 lattice of boxes in the xz plane: widths a, b along x, heights c, d along z,
+    # all of depth e along y
+    a, b, c, d, e = lengths
+    boxes = [f'[[subarea]]\nshape = "box"\nname = "b{i}{k}"\n'
+             f"origin = [{x0}, 0.0, {z0}]\nsize = [{w}, {e}, {h}]\n"
+             for k, (z0, h) in enumerate(((0.0, c), (c, d)))
+             for i, (x0, w) in enumerate(((0.0, a), (a, b)))]
+    chosen = counts(built(model_text(*boxes, size=size)))
+    assert chosen[("b00", "nx")] == chosen[("b01", "nx")]  # a column shares nx
+    assert chosen[("b00", "nz")] == chosen[("b10", "nz")]  # a layer shares nz
+    assert len({chosen[(f"b{i}{k}", "ny")] for i in range(2) for k in range(2)}) == 1
+    for (name, division), count in chosen.items():
+        length = {"nx": (a, b), "ny": (e, e), "nz": (c, d)}[division]
+        target = length[int(name[1 if division == "nx" else 2])] / size
+        assert abs(count - target) <= 0.5 + 1e-9
