@@ -26,9 +26,11 @@ interval matching does:
 3. One count per class: the integers ``n >= 1`` that minimise the sum, over
    every chain of every sized subarea, of the squared relative deviation
    ``(n_chain / t - 1)^2`` from its target ``t = length / element_size``.
-   When every side has one division the classes are independent and this is
-   exact (the continuous optimum of each class, rounded down or up); with
-   sums the rounding is refined by a local search.
+   Sides whose nodes follow others (a notch: the projections of the outer
+   side's nodes) are matched but set no target. When every side has one
+   division and meets its partners end to end the classes are independent and
+   this is exact (the continuous optimum of each class, rounded down or up);
+   with sums or shared stretches the rounding is refined by a local search.
 
 Given counts stay as given; two of them that must be equal and are not, an
 equation that no counts ``>= 1`` meet, or a side ending at no simple fraction
