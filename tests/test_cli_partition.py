@@ -20,7 +20,7 @@ MODEL = EXAMPLES / "paper_example2.toml"
 def test_model_to_gmsh_with_the_text_report(tmp_path):
     gmsh = pytest.importorskip("gmsh")
     out = tmp_path / "parts.msh"
-    status, stdout, stderr = run_main("partition", MODEL, "-n", 4, "-o", out)
+    status, stdout, stderr = run_main("partition", MODEL, "-n", 4, "-o", out, "--ghosts")
     assert status == 0, stderr
     assert "n = 1307 nodes, m = 880 elements" in stdout
     assert "4 parts (metis" in stdout and "edge cut" in stdout and "imbalance" in stdout
@@ -30,6 +30,8 @@ def test_model_to_gmsh_with_the_text_report(tmp_path):
         gmsh.option.setNumber("General.Terminal", 0)
         gmsh.open(str(out))
         assert gmsh.model.getNumberOfPartitions() == 4
+        kinds = [gmsh.model.getType(d, t) for d, t in gmsh.model.getEntities(3)]
+        assert kinds.count("Ghost volume") == 4
     finally:
         gmsh.finalize()
 
@@ -96,6 +98,8 @@ def test_bad_inputs_and_outputs_exit_2(tmp_path):
         ([MODEL, "-n", 2, "-o", MODEL.with_suffix(".msh").parent], "expected a .msh"),
         ([garbage, "-n", 2, "-o", garbage], "garbage.msh"),
         ([tmp_path / "x.vtu", "-n", 2, "-o", tmp_path / "e.vtu", "--set", "a=1"], "--set"),
+        ([MODEL, "-n", 2, "-o", tmp_path / "f.vtu", "--ghosts"], "--ghosts applies to Gmsh"),
+        ([MODEL, "-n", 2, "-o", tmp_path / "g.xdmf", "--ascii"], "--ascii applies to Gmsh"),
     ]
     for args, match in cases:
         status, _, stderr = run_main("partition", *args)

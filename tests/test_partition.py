@@ -349,3 +349,40 @@ def test_vtk_reads_the_partition_array(tmp_path, plate):
     assert np.array_equal(cells, result.parts + 1)
     owners = vtk_to_numpy(grid.GetPointData().GetArray("partition_owner"))
     assert np.array_equal(owners, result.owner + 1)
+
+
+@pytest.mark.parametrize("binary", [True, False])
+def test_gmsh_reads_the_ghost_cells(tmp_path, plate, binary):
+    gmsh = pytest.importorskip("gmsh")
+    from stitchmesh.partition import ghost_cells, read_partitioned
+
+    result = partition(plate, 3)
+    path = tmp_path / "ghosts.msh"
+    write_partitioned(result, path, binary=binary, ghosts=True)
+    expected = ghost_cells(result)
+    # from scratch: the cells of other parts that share a node with part p
+    for p in range(3):
+        nodes = np.unique(result.mesh.cells[result.parts == p])
+        touching = np.isin(result.mesh.cells, nodes).any(axis=1) & (result.parts != p)
+        assert np.array_equal(np.flatnonzero(expected[:, p].toarray().ravel()),
+                              np.flatnonzero(touching))
+    gmsh.initialize()
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.open(str(path))
+        assert gmsh.model.getNumberOfPartitions() == 3
+        found = set()  # (cell, the partition it is a ghost of, its own partition)
+        for dim, tag in gmsh.model.getEntities(2):
+            if gmsh.model.getType(dim, tag) != "Ghost surface":
+                continue
+            host = int(gmsh.model.getPartitions(dim, tag)[0])
+            elements, owners = gmsh.model.mesh.getGhostElements(dim, tag)
+            found |= {(int(e) - 1, host, int(o)) for e, o in zip(elements, owners, strict=True)}
+    finally:
+        gmsh.finalize()
+    rows, cols = expected.nonzero()
+    wanted = {(int(c), int(p) + 1, int(result.parts[c]) + 1)
+              for c, p in zip(rows, cols, strict=True)}
+    assert found == wanted and found
+    mesh, parts = read_partitioned(path)  # meshio skips the ghost section
+    assert np.array_equal(parts, result.parts) and mesh.m == plate.m

@@ -338,9 +338,10 @@ def gmsh_entities_section(entities, binary: bool = True) -> bytes:
     return _entities_section(entities, binary)
 
 
-def write_gmsh_model(out, path, sections: bytes, binary: bool = True) -> None:
+def write_gmsh_model(out, path, sections: bytes, binary: bool = True, tail: bytes = b"") -> None:
     """Write the meshio mesh `out` as Gmsh 4.1 with `sections` in place of meshio's
-    ``$Entities`` section (e.g. ``$Entities`` and ``$PartitionedEntities``), atomically."""
+    ``$Entities`` section (e.g. ``$Entities`` and ``$PartitionedEntities``) and `tail`
+    (e.g. ``$GhostElements``) at the end, atomically."""
     import meshio
 
     with atomic_output(Path(os.fspath(path))) as output:
@@ -348,6 +349,9 @@ def write_gmsh_model(out, path, sections: bytes, binary: bool = True) -> None:
             meshio.write(output.temp, out, file_format="gmsh", binary=binary)
         output.final = output.new_temp()
         _replace_entities(output.temp, output.final, sections)
+        if tail:
+            with open(output.final, "ab") as stream:
+                stream.write(tail)
 
 
 def facet_bitmasks(mesh: Mesh) -> dict[str, np.ndarray]:

@@ -24,7 +24,8 @@ node), and renumbers the nodes for substructuring:
 ``$PartitionedEntities`` section (every entity split into one partitioned
 entity per part, elements grouped by them, partition tags ``1 .. k``; interior
 nodes on an entity of their part, interface nodes on an entity of their owner
-that holds nodes only, as Gmsh's partition boundaries do), which Gmsh reads
+that holds nodes only, as Gmsh's partition boundaries do; optionally each
+partition's ghost cells, :func:`ghost_cells`), which Gmsh reads
 back with its partitions and :func:`read_partitioned` (and so
 :func:`stitchmesh.io.read`) as the same mesh; or VTU/XDMF with the integer cell array
 ``partition`` (``1 .. k``, beside ``subarea``) and the point arrays
@@ -63,6 +64,7 @@ __all__ = [
     "PartitionResult",
     "dual_graph",
     "edge_cut",
+    "ghost_cells",
     "imbalance",
     "is_partitioned",
     "largest_balanced",
@@ -494,7 +496,8 @@ def partition(mesh: Mesh, k: int, *, tolerance: float = IMBALANCE_TOLERANCE,
 
 
 # -- writing ------------------------------------------------------------------------------
-def write_partitioned(result: PartitionResult, path, *, binary: bool = True) -> None:
+def write_partitioned(result: PartitionResult, path, *, binary: bool = True,
+                      ghosts: bool = False) -> None:
     """Write a partitioned mesh, atomically, in the format of `path`'s extension.
 
     ``.msh``: Gmsh 4.1 with partitioned entities (Gmsh reads the partitions:
@@ -511,6 +514,10 @@ def write_partitioned(result: PartitionResult, path, *, binary: bool = True) -> 
     path : str or os.PathLike
     binary : bool
         Gmsh only: binary (default) or ASCII.
+    ghosts : bool
+        Gmsh only: also write the ghost cells of each partition (the cells of
+        other partitions that share a node with it) in a ``$GhostElements``
+        section, as Gmsh does with ``Mesh.PartitionCreateGhostCells``.
 
     Raises
     ------
@@ -530,7 +537,7 @@ def write_partitioned(result: PartitionResult, path, *, binary: bool = True) -> 
                               f", got the extension {path.suffix or '(none)'!r}",
                               file=str(path), value=str(path))
     if name == "gmsh":
-        _write_msh(result, path, binary)
+        _write_msh(result, path, binary, ghosts)
         return
     write_results(result.mesh, path,
                   point_data={OWNER_ARRAY: (result.owner + 1).astype(np.int32),
@@ -562,7 +569,47 @@ def _element_parts(blocks, result: PartitionResult) -> list[tuple[np.ndarray, bo
     return out
 
 
-def _write_msh(result: PartitionResult, path: Path, binary: bool) -> None:
+def ghost_cells(result: PartitionResult) -> sp.csr_matrix:
+    """(m, k) bool CSR: the partitions each cell is a ghost of, i.e. the other parts
+    whose cells share a node with it."""
+    mesh = result.mesh
+    rows = np.repeat(np.arange(mesh.m), mesh.cells.shape[1])
+    incidence = sp.csr_matrix((np.ones(mesh.cells.size, dtype=np.int32),
+                               (rows, mesh.cells.ravel())), shape=(mesh.m, mesh.n))
+    touching = (incidence @ _node_parts(mesh.cells, result.parts, mesh.n,
+                                        result.k).astype(np.int32)).tocoo()
+    other = touching.col != result.parts[touching.row]
+    return sp.csr_matrix((np.ones(int(other.sum()), dtype=bool),
+                          (touching.row[other], touching.col[other])),
+                         shape=(mesh.m, result.k))
+
+
+def _ghost_section(result: PartitionResult, binary: bool) -> bytes:
+    """The ``$GhostElements`` section: each main cell that is a ghost somewhere, with its
+    partition and the partitions it is a ghost of (element tags are cell number + 1)."""
+    ghosts = ghost_cells(result)
+    counts = np.diff(ghosts.indptr)
+    cells = np.flatnonzero(counts)
+    if binary:
+        parts = [b"$GhostElements\n", np.array([len(cells)], dtype=_SIZE_T).tobytes()]
+        for c in cells:
+            others = ghosts.indices[ghosts.indptr[c]:ghosts.indptr[c + 1]] + 1
+            parts += [np.array([c + 1], dtype=_SIZE_T).tobytes(),
+                      np.array([result.parts[c] + 1], dtype=np.int32).tobytes(),
+                      np.array([len(others)], dtype=_SIZE_T).tobytes(),
+                      others.astype(np.int32).tobytes()]
+        parts.append(b"\n$EndGhostElements\n")
+        return b"".join(parts)
+    lines = ["$GhostElements", str(len(cells))]
+    for c in cells:
+        others = ghosts.indices[ghosts.indptr[c]:ghosts.indptr[c + 1]] + 1
+        lines.append(" ".join(str(int(v)) for v in (c + 1, result.parts[c] + 1, len(others),
+                                                     *others)))
+    lines.append("$EndGhostElements\n")
+    return "\n".join(lines).encode()
+
+
+def _write_msh(result: PartitionResult, path: Path, binary: bool, ghosts: bool) -> None:
     """Gmsh 4.1: each entity of :func:`stitchmesh.io.gmsh_model` split by part.
 
     Interior nodes lie on their part's first entity of main cells; the
@@ -616,22 +663,27 @@ def _write_msh(result: PartitionResult, path: Path, binary: bool) -> None:
     partitioned = meshio.Mesh(out.points, blocks, point_data={"gmsh:dim_tags": dim_tags},
                               cell_data={"gmsh:physical": physicals, "gmsh:geometrical": tags},
                               field_data=out.field_data)
+    ghost_tags = (last_tag[top] + 1 + np.arange(result.k)) if ghosts else np.empty(0, int)
     sections = (gmsh_entities_section(entities, binary)
-                + _partitioned_section(split, result.k, binary))
-    write_gmsh_model(partitioned, path, sections, binary)
+                + _partitioned_section(split, result.k, binary, ghost_tags))
+    write_gmsh_model(partitioned, path, sections, binary,
+                     tail=_ghost_section(result, binary) if ghosts else b"")
 
 
 _SIZE_T = np.dtype("P")  # meshio writes Gmsh 4.1 with the native size_t
 
 
-def _partitioned_section(split, k: int, binary: bool) -> bytes:
-    """The ``$PartitionedEntities`` section: `k` partitions, no ghost entities, and every
-    (dim, tag, parent tag, part, low, high, physical tags) of `split`."""
+def _partitioned_section(split, k: int, binary: bool, ghost_tags) -> bytes:
+    """The ``$PartitionedEntities`` section: `k` partitions, the ghost entities (tag
+    ``ghost_tags[p]`` for partition p + 1), and every (dim, tag, parent tag, part, low,
+    high, physical tags) of `split`."""
+    ghost = np.column_stack([np.asarray(ghost_tags, dtype=np.int32),
+                             np.arange(1, len(ghost_tags) + 1, dtype=np.int32)])
     split = sorted(split, key=lambda e: (e[0], e[1]))
     counts = np.bincount([e[0] for e in split], minlength=4)
     if binary:
-        parts = [b"$PartitionedEntities\n", np.array([k, 0], dtype=_SIZE_T).tobytes(),
-                 counts.astype(_SIZE_T).tobytes()]
+        parts = [b"$PartitionedEntities\n", np.array([k, len(ghost)], dtype=_SIZE_T).tobytes(),
+                 ghost.tobytes(), counts.astype(_SIZE_T).tobytes()]
         for dim, tag, parent_tag, part, low, high, physicals in split:
             box = low if dim == 0 else np.concatenate([low, high])
             parts += [np.array([tag, dim, parent_tag], dtype=np.int32).tobytes(),
@@ -644,7 +696,8 @@ def _partitioned_section(split, k: int, binary: bool) -> bytes:
                 parts.append(np.array([0], dtype=_SIZE_T).tobytes())
         parts.append(b"\n$EndPartitionedEntities\n")
         return b"".join(parts)
-    lines = ["$PartitionedEntities", str(k), "0", " ".join(str(int(c)) for c in counts)]
+    lines = ["$PartitionedEntities", str(k), str(len(ghost)),
+             *(f"{tag} {part}" for tag, part in ghost), " ".join(str(int(c)) for c in counts)]
     for dim, tag, parent_tag, part, low, high, physicals in split:
         box = low if dim == 0 else np.concatenate([low, high])
         words = [str(tag), str(dim), str(parent_tag), "1", str(part + 1),
@@ -703,10 +756,7 @@ def _partitioned_entities(body: bytes, binary: bool, size_t: np.dtype, path: Pat
             return values
     try:
         take(size_t)  # the number of partitions
-        ghosts = int(take(size_t)[0])
-        if ghosts:
-            raise MeshFileError(f"ghost cells ({ghosts} ghost entities) are not read; write the "
-                                "file without them", file=str(path))
+        take(np.int32, 2 * int(take(size_t)[0]))  # ghost entities: (tag, partition) pairs
         counts = take(size_t, 4)
         entities, owner = [], {}
         for dim in range(4):

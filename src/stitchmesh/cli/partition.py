@@ -4,7 +4,8 @@ MESH|MODEL is a mesh file (any format :func:`stitchmesh.io.read` knows) or a
 ``.toml`` model file, built as ``stitchmesh build`` does. The cells are split
 by METIS (pymetis: ``pip install 'stitchmesh[partition]'``) on the dual graph,
 each part's nodes are renumbered by the frontal method with its interface
-nodes last, and OUT is written: ``.msh`` (Gmsh 4.1 with partitioned entities),
+nodes last, and OUT is written: ``.msh`` (Gmsh 4.1 with partitioned entities,
+with ``--ghosts`` also each partition's ghost cells),
 ``.vtu`` or ``.xdmf`` (with the cell array ``partition``). The report gives the
 edge cut, the imbalance and, per part, the cells, nodes (interior and
 interface) and bandwidths; ``--json`` prints it as one JSON object.
@@ -16,7 +17,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from ..errors import ParameterError
+from ..errors import OutputPathError, ParameterError
 from .common import add_set_option
 
 EXIT_FAILURE = 1
@@ -36,6 +37,9 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--tries", type=int, default=None, metavar="T",
                         help="METIS runs of each algorithm (k-way, recursive bisection), with "
                              "seeds 1 .. T; the smallest balanced edge cut is kept (default 5)")
+    parser.add_argument("--ghosts", action="store_true",
+                        help="a .msh file also lists each partition's ghost cells (the cells "
+                             "of other parts that share a node with it)")
     parser.add_argument("--ascii", action="store_true",
                         help="write a .msh file as text instead of binary")
     parser.add_argument("--json", action="store_true", help="print the report as JSON")
@@ -80,6 +84,10 @@ def run(args) -> int:
     if args.tries is not None and args.tries < 1:
         raise ParameterError(field="--tries", value=args.tries, expected="a positive integer")
     seeds = METIS_SEEDS if args.tries is None else tuple(range(1, args.tries + 1))
+    if (args.ghosts or args.ascii) and args.output.suffix.lower() != ".msh":
+        flag = "--ghosts" if args.ghosts else "--ascii"
+        raise OutputPathError(f"{flag} applies to Gmsh files (.msh) only, not to "
+                              f"{str(args.output)!r}", field=flag, file=str(args.output))
     check_output_file(args.output, PARTITION_FORMATS, "expected a .msh, .vtu or .xdmf file",
                       [args.source])
     progress = progress_factory(args.quiet)
@@ -89,7 +97,7 @@ def run(args) -> int:
                              expected=f"at most the number of cells, {mesh.m}")
     result = partition(mesh, args.parts, seeds=seeds, progress=progress)
     with progress("writing", None):
-        write_partitioned(result, args.output, binary=not args.ascii)
+        write_partitioned(result, args.output, binary=not args.ascii, ghosts=args.ghosts)
     report = result.to_dict()
     report.update(input=str(args.source), output=str(args.output))
     if args.json:
