@@ -58,6 +58,17 @@ def quadratic_solid(refine: int):
     return mesh
 
 
+def quadratic_plate(refine: int):
+    """A plate with an elliptic cavity from four notched rectangles with quad9 cells."""
+    r = refine
+    piece = sm.notched_rectangle((2, 2), (1, 1), (8 * r, 8 * r, 6 * r), notch_x=0, order=2,
+                                 name="piece")
+    mirrored = piece.mirrored("x").with_name("piece_x")
+    parts = [piece, mirrored, piece.mirrored("y", point=(0, 2)).with_name("piece_y"),
+             mirrored.mirrored("y", point=(0, 2)).with_name("piece_xy")]
+    return sm.compose(parts)[0]
+
+
 def meshes(quick: bool):
     """(label, mesh) of the meshes the tool is for."""
     out = [
@@ -65,6 +76,7 @@ def meshes(quick: bool):
         ("bracket (hex8)", lambda: model_mesh("bracket.toml")),
         ("plate_with_holes x4 (quad4)", lambda: model_mesh("plate_with_holes.toml", 4)),
         ("Table 1 rows 1-4 x2 (hex20)", lambda: quadratic_solid(2)),
+        ("cavity plate x4 (quad9)", lambda: quadratic_plate(4)),
     ]
     if not quick:
         out += [

@@ -154,6 +154,8 @@ def test_bad_k_is_refused(plate):
         partition(plate, 2.5)
     with pytest.raises(ParameterTypeError):
         partition(plate, True)
+    with pytest.raises(ParameterError, match="tolerance"):
+        partition(plate, 2, tolerance=-0.1)
 
 
 def test_k_equal_to_the_number_of_cells():
@@ -327,7 +329,8 @@ def test_benchmark_runs_on_the_small_meshes():
                           capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
     rows = json.loads(done.stdout)
-    assert len(rows) == 4 and all(r["k"] == 2 for r in rows)
+    assert len(rows) == 5 and all(r["k"] == 2 for r in rows)
+    assert {r["cell_type"] for r in rows} == {"hexahedron", "quad", "hexahedron20", "quad9"}
     for row in rows:
         assert row["imbalance"] <= 0.03 and row["edge_cut"] <= row["gmsh_edge_cut"]
         assert row["time_ratio"] > 0 and row["max_interior_bandwidth"] > 0

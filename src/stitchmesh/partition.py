@@ -415,7 +415,7 @@ def partition(mesh: Mesh, k: int, *, tolerance: float = IMBALANCE_TOLERANCE,
     Raises
     ------
     ParameterError
-        If `k` is not in ``1 .. mesh.m``.
+        If `k` is not in ``1 .. mesh.m`` or `tolerance` not in ``[0, 1)``.
     ImportError
         If pymetis is not installed (``pip install 'stitchmesh[partition]'``).
     """
@@ -425,6 +425,9 @@ def partition(mesh: Mesh, k: int, *, tolerance: float = IMBALANCE_TOLERANCE,
     began = time.perf_counter()
     mesh_argument(mesh, "mesh")
     k = _check_k(k, mesh.m)
+    if not 0 <= tolerance < 1:
+        raise ParameterError(field="tolerance", value=tolerance,
+                             expected="an imbalance from 0 (exact) to below 1")
     progress = _no_progress if progress is None else progress
     with progress("partitioning", None):
         graph = dual_graph(mesh)
