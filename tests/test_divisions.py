@@ -12,6 +12,7 @@ import pytest
 from cli_promise import assert_clean_error, run_main
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from test_model import schema_errors
 
 from stitchmesh.conformity import check_conformity
 from stitchmesh.errors import DivisionConflictError, ModelError
@@ -320,7 +321,7 @@ def test_the_schema_knows_element_size():
                          if s["title"] == "quadrilateral")
     assert "element_size" in quadrilateral["properties"]
     assert "divisions" not in quadrilateral["required"]
-    tomllib.loads(model_text(quad("a", 0, 0, 1, 1)))
+    assert schema_errors(tomllib.loads(model_text(quad("a", 0, 0, 1, 1))), schema) == []
 
 
 @settings(max_examples=20, deadline=None)
