@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -24,7 +25,7 @@ from stitchmesh import (
 from stitchmesh.cells import cell_type_info, shape_gradients
 from stitchmesh.conformity import check_conformity
 from stitchmesh.fem.reference import gauss
-from stitchmesh.model import build_model, parse_model
+from stitchmesh.model import build_model, load_model, parse_model
 from stitchmesh.quality import node_jacobians, scaled_corner_jacobians
 from stitchmesh.shapes import spacing
 from stitchmesh.topology import boundary_facets
@@ -319,6 +320,13 @@ def test_bad_parameters_name_themselves(kwargs, parameter):
         revolve(**arguments)
 
 
+def test_an_axis_so_far_that_coordinates_would_overflow_is_refused():
+    section = quadrilateral([[1e149, 0.0], [2e149, 0.0], [2e149, 1e149], [1e149, 1e149]],
+                            (1, 1))
+    with pytest.raises(ParameterError, match=r"^center: .*within 1e\+150"):
+        revolve(section, 90.0, 2, center=(-1e150, 0.0))
+
+
 # -- a property: any convex section, any axis it stays off ---------------------------------
 @st.composite
 def sections_and_axes(draw):
@@ -404,6 +412,28 @@ def test_model_file_revolve_with_parameters():
     assert (refined.n, refined.m) == (45 * 16, 8 * 8 * 8)
 
 
+def test_model_file_revolve_of_a_composite_section():
+    """Each part of a composite section turns and closes on its own; they stitch."""
+    text = """\
+[[subarea]]
+shape = "revolve"
+name = "hollow_ring"
+angle = 360
+divisions = 24
+
+[subarea.section]
+shape = "rectangle_with_hole"
+origin = [1.0, 0.0]
+size = [2.0, 2.0]
+hole_radii = 0.5
+divisions = [4, 4, 2]
+"""
+    result = build_model(parse_model(text))
+    assert [s.stitched for s in result.report.steps] == [0, 72, 72, 144]
+    assert result.mesh.n == 24 * 48 and result.conformity.ok and not result.warnings
+    assert_no_duplicate_nodes(result.mesh)
+
+
 def test_model_file_section_of_a_revolve_must_be_2d(tmp_path):
     text = PIPE.replace('shape = "quadrilateral"', 'shape = "box"')
     with pytest.raises(Exception, match=r"the section of a revolve must be a 2D shape"):
@@ -466,3 +496,48 @@ def test_thick_cylinder_example_solves_through_the_cli(tmp_path):
     exact = np.sqrt(0.5 * ((sr - st_) ** 2 + (st_ - sz) ** 2 + (sz - sr) ** 2))
     assert abs(report["max_von_mises"] / exact - 1) < 0.01
     assert out.is_file()
+
+
+CCX_LAME = """*INCLUDE, INPUT=mesh.inp
+*MATERIAL, NAME=STEEL
+*ELASTIC
+210000.0, 0.3
+*SOLID SECTION, ELSET=EALL, MATERIAL=STEEL
+*STEP
+*STATIC
+*BOUNDARY
+start, 3, 3
+end, 1, 1
+bottom, 2, 2
+top, 2, 2
+*DLOAD
+bore, P, 100.0
+*NODE PRINT, NSET=NALL
+U
+*END STEP
+"""
+
+
+@pytest.mark.skipif(shutil.which("ccx") is None, reason="CalculiX (ccx) is not installed "
+                    "(Debian: apt-get install calculix-ccx)")
+def test_ccx_solves_the_revolved_cylinder_as_lame_does(tmp_path):
+    """CalculiX reads the revolved hexahedron20 mesh, its node sets and the bore's *SURFACE."""
+    import subprocess
+
+    import stitchmesh
+
+    mesh = build_model(load_model(CYLINDER)).mesh
+    stitchmesh.write(mesh, tmp_path / "mesh.inp")
+    assert "*SURFACE, NAME=bore" in (tmp_path / "mesh.inp").read_text()
+    (tmp_path / "lame.inp").write_text(CCX_LAME)
+    done = subprocess.run([shutil.which("ccx"), "-i", "lame"], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0 and "*ERROR" not in done.stdout, done.stdout[-3000:]
+    rows = [line.split() for line in (tmp_path / "lame.dat").read_text().splitlines()]
+    u = np.array([[float(v) for v in row[1:]] for row in rows if len(row) == 4
+                  and row[0].isdigit()])
+    assert u.shape == (mesh.n, 3)
+    x = mesh.points
+    radial = (u[:, 0] * x[:, 0] + u[:, 2] * x[:, 2]) / radius(x)
+    exact = lame_radial_displacement(radius(x))
+    assert np.abs(radial - exact).max() < 1e-4 * exact.max()

@@ -7,6 +7,7 @@ import numpy as np
 from ..cells import cell_type_info
 from ..checks import finite_number
 from ..errors import ParameterError
+from ..limits import MAX_COORDINATE
 from ..mesh import Mesh
 from ..stitch import default_eps, find_coincident_nodes, join
 from ._grid import check_divisions, check_grading, check_points, check_size, node_parameters
@@ -125,25 +126,45 @@ def revolve(section: Mesh, angle, divisions, *, axis="y", center=(0.0, 0.0), gra
             f"divisions{', uniform' if ratio != 1.0 else ''})", field="divisions",
             value=divisions)
     side = _side_of_axis(section, direction, center)
-    levels = _turned(section.points, direction, center, np.deg2rad(angle) * t)
+    theta = np.deg2rad(angle) * t
+    levels = _turned(section.points, direction, center, theta)
+    if np.abs(levels).max() > MAX_COORDINATE:
+        raise ParameterError(field="center", value=center.tolist(), expected=(
+            f"an axis whose turned section stays within {MAX_COORDINATE:g} of the origin "
+            "(distances would overflow)"))
     # Prisms from level k to k + 1 are positive when the sweep moves the section towards
     # +z (its normal): it does where the section lies left of the axis (right-hand rule).
     reverse = side < 0
+    _check_layers(section, direction, center, theta if ratio != 1.0 else theta[:order + 1],
+                  order, reverse)
     if not full:
-        return _validated(layered(section, levels, reverse=reverse,
-                                  level_sets={"start": 0, "end": -1}, name=name))
+        return layered(section, levels, reverse=reverse, level_sets={"start": 0, "end": -1},
+                       name=name)
     last = len(t) - 1 - order  # the first level of the last layer
     first_layers = layered(section, levels[: last + 1], reverse=reverse, name=name)
     last_layer = layered(section, levels[last:], reverse=reverse, name=name)
     seam = find_coincident_nodes(first_layers, last_layer)
-    closed = join(first_layers, last_layer, seam, name=section.name if name is None else name)
-    return _validated(closed)
+    return join(first_layers, last_layer, seam, name=section.name if name is None else name)
 
 
-def _validated(mesh: Mesh) -> Mesh:
-    """`mesh`, checked as the Mesh constructor checks (positive Jacobians)."""
-    mesh.validate()
-    return mesh
+def _check_layers(section: Mesh, direction: np.ndarray, center: np.ndarray,
+                  theta: np.ndarray, order: int, reverse: bool) -> None:
+    """Validate (as the Mesh constructor does: positive Jacobians) one layer of each angle.
+
+    A layer's cells are the cells of the turn of the section by that layer's
+    angle, turned further as a rigid body, which keeps every Jacobian; so one
+    layer per distinct angle stands for all (one for uniform layers).
+
+    Parameters
+    ----------
+    theta : (order * k + 1,) float ndarray
+        Node level angles, radians, of the layers to check.
+    """
+    steps = theta[order::order] - theta[:-order:order]
+    for step in steps:
+        local = step * np.linspace(0.0, 1.0, order + 1)
+        layered(section, _turned(section.points, direction, center, local),
+                reverse=reverse).validate()
 
 
 def _in_plane_axis(axis) -> np.ndarray:
