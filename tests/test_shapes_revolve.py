@@ -541,3 +541,19 @@ def test_ccx_solves_the_revolved_cylinder_as_lame_does(tmp_path):
     radial = (u[:, 0] * x[:, 0] + u[:, 2] * x[:, 2]) / radius(x)
     exact = lame_radial_displacement(radius(x))
     assert np.abs(radial - exact).max() < 1e-4 * exact.max()
+
+
+def test_the_revolve_benchmark_runs_on_a_small_section():
+    import json
+    import subprocess
+    import sys
+
+    script = Path(__file__).parents[1] / "benchmarks" / "revolve.py"
+    done = subprocess.run([sys.executable, str(script), "--divisions", "4", "--layers", "8",
+                           "--repeat", "1", "--json"], capture_output=True, text=True,
+                          timeout=300)
+    assert done.returncode == 0, done.stderr
+    data = json.loads(done.stdout)
+    assert (data["expected_n"], data["expected_m"]) == (25 * 8, 16 * 8)
+    for row in data["rows"]:  # Gmsh, when installed, makes the same closed mesh
+        assert row["seconds"] is None or row["same_counts"], row
