@@ -557,3 +557,32 @@ def test_the_revolve_benchmark_runs_on_a_small_section():
     assert (data["expected_n"], data["expected_m"]) == (25 * 8, 16 * 8)
     for row in data["rows"]:  # Gmsh, when installed, makes the same closed mesh
         assert row["seconds"] is None or row["same_counts"], row
+
+
+def test_the_same_nodes_as_gmsh_revolving_about_its_y_axis():
+    """The documented convention: Gmsh's Extrude {{0, 1, 0}, {0, 0, 0}, Pi/2} of the same
+    transfinite section puts its nodes where revolve(section, 90, 5) puts ours."""
+    gmsh = pytest.importorskip("gmsh")
+    gmsh.initialize(["-noenv"])
+    gmsh.option.setNumber("General.Terminal", 0)
+    try:
+        geo = gmsh.model.geo
+        corners = [geo.addPoint(x, y, 0.0) for x, y in ((1, 0), (2, 0), (2, 1), (1, 1))]
+        sides = [geo.addLine(corners[k], corners[(k + 1) % 4]) for k in range(4)]
+        surface = geo.addPlaneSurface([geo.addCurveLoop(sides)])
+        for side in sides:
+            geo.mesh.setTransfiniteCurve(side, 4)
+        geo.mesh.setTransfiniteSurface(surface)
+        geo.mesh.setRecombine(2, surface)
+        geo.revolve([(2, surface)], 0, 0, 0, 0, 1, 0, np.pi / 2, [5], [], recombine=True)
+        geo.synchronize()
+        gmsh.model.mesh.generate(3)
+        tags, nodes = gmsh.model.mesh.getElementsByType(5)[:2]
+        all_tags, xyz, _ = gmsh.model.mesh.getNodes()
+        theirs = xyz.reshape(-1, 3)[np.isin(all_tags, np.unique(nodes))]
+    finally:
+        gmsh.finalize()
+    ours = revolve(quadrilateral([[1, 0], [2, 0], [2, 1], [1, 1]], (3, 3)), 90.0, 5)
+    assert len(tags) == ours.m and len(theirs) == ours.n
+    distance, _ = cKDTree(ours.points).query(theirs)
+    assert distance.max() < 1e-10
