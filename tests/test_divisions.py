@@ -3,6 +3,7 @@
 import json
 import math
 import os
+import re
 import subprocess
 import sys
 import tomllib
@@ -21,6 +22,7 @@ from stitchmesh.model.divisions import LAYOUTS, match_divisions, subarea_layout
 
 ROOT = Path(__file__).parents[1]
 EXAMPLES = ROOT / "examples"
+DOCS = ROOT / "docs" / "model.md"
 
 
 def quad(name, x0, y0, x1, y1, extra=""):
@@ -284,6 +286,19 @@ def test_cli_prints_the_chosen_divisions_and_exits_2_on_a_conflict(tmp_path):
 
 
 # -- the table and the existing examples --------------------------------------------------------
+def test_the_plate_with_holes_from_sizes_is_the_plate_given_by_hand():
+    text = DOCS.read_text(encoding="utf-8")
+    section = text[text.index("## Matched divisions"):text.index("\n## Shapes")]
+    sized = next(block for block in re.findall(r"```toml\n(.*?)```", section, re.S)
+                 if "rectangle_with_hole" in block)
+    ours = built(sized)
+    theirs = build_model(load_model(EXAMPLES / "plate_with_holes.toml"))
+    assert (ours.mesh.n, ours.mesh.m) == (theirs.mesh.n, theirs.mesh.m)
+    assert ours.after["bandwidth"] == theirs.after["bandwidth"]
+    lines = [line for line in sized.splitlines() if line.strip() and not line.startswith("#")]
+    assert len(lines) <= 30
+
+
 def test_every_layout_covers_its_divisions():
     assert set(LAYOUTS) <= set(SHAPES)
     for shape in ("quadrilateral", "notched_rectangle", "quarter_annulus", "quarter_ellipse",
