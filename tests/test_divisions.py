@@ -292,11 +292,22 @@ def test_the_plate_with_holes_from_sizes_is_the_plate_given_by_hand():
     sized = next(block for block in re.findall(r"```toml\n(.*?)```", section, re.S)
                  if "rectangle_with_hole" in block)
     ours = built(sized)
-    theirs = build_model(load_model(EXAMPLES / "plate_with_holes.toml"))
-    assert (ours.mesh.n, ours.mesh.m) == (theirs.mesh.n, theirs.mesh.m)
-    assert ours.after["bandwidth"] == theirs.after["bandwidth"]
+    # the counts given by hand in the 151 lines of examples/plate_with_holes.toml
+    assert (ours.mesh.n, ours.mesh.m, ours.after["bandwidth"]) == (746, 624, 26)
     lines = [line for line in sized.splitlines() if line.strip() and not line.startswith("#")]
     assert len(lines) <= 30
+
+
+def test_the_bracket_from_sizes_is_the_bracket_given_by_hand():
+    text = DOCS.read_text(encoding="utf-8")
+    section = text[text.index("## Matched divisions"):text.index("\n## Shapes")]
+    sized = next(block for block in re.findall(r"```toml\n(.*?)```", section, re.S)
+                 if "box_with_cylindrical_hole" in block)
+    ours = built(sized)
+    # the counts given by hand in the 147 lines of examples/bracket.toml
+    assert (ours.mesh.n, ours.mesh.m, ours.after["bandwidth"]) == (1227, 672, 57)
+    lines = [line for line in sized.splitlines() if line.strip() and not line.startswith("#")]
+    assert len(lines) <= 49  # a third of bracket.toml's 147
 
 
 def test_every_layout_covers_its_divisions():
