@@ -453,3 +453,55 @@ def test_random_perturbed_hexahedron_is_valid(shifts, n, order):
     assert block.m == n * (n + 1) * 2
     assert block.n == (order * n + 1) * (order * (n + 1) + 1) * (order * 2 + 1)
     np.testing.assert_allclose(block.points.min(axis=0), vertices.min(axis=0), atol=1e-12)
+
+
+# -- blocks whose straight corners fold, blocks that wind onto themselves ---------------------
+def ring_segment(degrees, order=1):
+    """A ring of radii 1 and 1.5 from 0 to `degrees` about z, 0.4 thick, as one hexahedron:
+    the edges along the ring polylines of 40 points (any angle, even beyond a turn)."""
+    turn = np.radians(degrees)
+    angles = np.linspace(0.0, turn, 42)[1:-1]
+
+    def at(r, angle, z):
+        return [r * np.cos(angle), r * np.sin(angle), z]
+
+    def along(r, z):
+        return {"polyline": [at(r, a, z) for a in angles]}
+
+    vertices = [at(1.5, 0, 0), at(1.5, turn, 0), at(1.0, turn, 0), at(1.0, 0, 0),
+                at(1.5, 0, 0.4), at(1.5, turn, 0.4), at(1.0, turn, 0.4), at(1.0, 0, 0.4)]
+    edges = {"0-1": along(1.5, 0), "3-2": along(1.0, 0), "4-5": along(1.5, 0.4),
+             "7-6": along(1.0, 0.4)}
+    return hexahedron(vertices, (40, 2, 2), edges=edges, order=order)
+
+
+def test_a_ring_of_340_degrees_is_one_block():
+    """Its corners alone make an inverted block; its curved edges make a valid one."""
+    block = ring_segment(340.0)
+    assert_positive(block)
+    outer = radius(block.points[block.node_sets["ymin"]])  # on the polyline's chords
+    assert (outer <= 1.5 + TOLERANCE).all() and (outer > 1.5 * np.cos(np.pi / 41)).all()
+    s, c = np.sin(np.radians(340.0)), np.cos(np.radians(340.0))
+    h, hc = np.sin(np.radians(170.0)), np.cos(np.radians(170.0))
+    flat = quadrilateral([[1.0, 0.0], [1.5, 0.0], [1.5 * c, 1.5 * s], [c, s]], (2, 16),
+                         edges={"1-2": {"arc": [1.5 * hc, 1.5 * h]}, "0-3": {"arc": [hc, h]}})
+    assert_positive(flat)
+    np.testing.assert_allclose(radius(flat.points[flat.node_sets["right"]]), 1.5,
+                               atol=TOLERANCE)
+
+
+@pytest.mark.parametrize("order", [1, 2])
+@pytest.mark.parametrize("degrees", [370.0, 450.0])
+def test_a_block_that_winds_onto_itself_is_refused_naming_edges(degrees, order):
+    """Every cell positively oriented, but beyond a full turn the block covers its start
+    again: the overlap check, not the Jacobians, finds it."""
+    with pytest.raises(ParameterError, match="overlaps itself") as caught:
+        ring_segment(degrees, order)
+    assert caught.value.field == "edges"
+
+
+def test_vertices_out_of_order_with_curved_edges_still_name_vertices():
+    with pytest.raises(ParameterError, match="blockMesh's order") as caught:
+        hexahedron(UNIT_BOX[[1, 0, 3, 2, 5, 4, 7, 6]], (2, 2, 2),
+                   edges={"0-1": {"arc": [0.5, -0.2, 0.0]}})
+    assert caught.value.field == "vertices"

@@ -34,6 +34,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from .. import geometry
 from ..errors import MeshError, ParameterError, ParameterTypeError
 from ..mesh import Mesh
 from ._grid import (
@@ -370,8 +371,10 @@ def quadrilateral(vertices, divisions, *, edges=None, grading=None,
     ParameterError
         Naming the parameter: vertices not finite, not counter-clockwise or
         (with straight sides) not convex (``vertices``); a bad curve, curved
-        sides that cross each other or fold a cell over (``edges``); bad
-        divisions, grading or order.
+        sides that cross each other, turn the boundary clockwise or fold a cell
+        over (``edges``); bad divisions, grading or order. With curved sides
+        the corners need not make a convex quadrilateral (a ring of 340
+        degrees is one block).
     """
     vertices = check_points(vertices, (4, 2), "vertices")
     nx, ny = check_divisions(divisions, 2)
@@ -382,7 +385,7 @@ def quadrilateral(vertices, divisions, *, edges=None, grading=None,
     edge = np.roll(vertices, -1, axis=0) - vertices
     following = np.roll(edge, -1, axis=0)
     turn = edge[:, 0] * following[:, 1] - edge[:, 1] * following[:, 0]
-    if not (turn > 0).all() and (not curves or _area(vertices) <= 0):
+    if not curves and not (turn > 0).all():
         raise ParameterError(
             f"expected a convex quadrilateral with counter-clockwise corners, "
             f"got {vertices.tolist()}", field="vertices"
@@ -405,6 +408,9 @@ def quadrilateral(vertices, divisions, *, edges=None, grading=None,
             raise ParameterError(f"{what} near {where.tolist()}; expected curved sides that "
                                  f"bound one region", field="edges")
         if _area(outline) <= 0:
+            if _area(vertices) <= 0:
+                raise ParameterError(f"expected counter-clockwise corners, got "
+                                     f"{vertices.tolist()}", field="vertices")
             raise ParameterError(f"the curved sides turn the boundary clockwise (vertices "
                                  f"{vertices.tolist()}); expected curves that keep it "
                                  f"counter-clockwise", field="edges")
@@ -418,6 +424,52 @@ def _area(polygon: np.ndarray) -> float:
     """Signed area of a closed (n, 2) polygon, positive counter-clockwise."""
     x, y = polygon[:, 0], polygon[:, 1]
     return 0.5 * float(x @ np.roll(y, -1) - y @ np.roll(x, -1))
+
+
+_TETRAHEDRA = np.array([[0, 1, 2, 6], [0, 2, 3, 6], [0, 3, 7, 6], [0, 7, 4, 6],
+                        [0, 4, 5, 6], [0, 5, 1, 6]])  # a hexahedron's corners as six tetrahedra
+_INSIDE = 1e-6  # barycentric slack: a point on a tetrahedron's face is in it
+
+
+def _check_not_overlapping(mesh: Mesh) -> None:
+    """Refuse a hexahedral block that covers some of its space twice.
+
+    A block whose cells all have positive Jacobians can still overlap itself
+    (edges that wind more than a turn): then the boundary of the doubly covered
+    part is boundary of the block, so a cell at the boundary has its centre
+    inside another cell. Each boundary cell's centre (the mean of its corners)
+    is tested against the six corner tetrahedra of the cells whose bounding
+    boxes hold it.
+
+    Raises
+    ------
+    ParameterError
+        With ``field="edges"``, naming the two cells and the point.
+    """
+    corners = mesh.points[mesh.cells[:, :8]]  # (m, 8, 3)
+    owners = np.unique(mesh.boundary.owners)
+    centres = corners[owners].mean(axis=1)
+    point, cell = geometry.boxes_holding(centres, corners.min(axis=1), corners.max(axis=1))
+    other = owners[point] != cell
+    point, cell = point[other], cell[other]
+    if not len(point):
+        return
+    tetrahedra = corners[cell][:, _TETRAHEDRA]  # (p, 6, 4, 3)
+    base = tetrahedra[:, :, 0]
+    frame = np.swapaxes(tetrahedra[:, :, 1:] - base[:, :, None], -1, -2)  # edges as columns
+    usable = np.abs(np.linalg.det(frame)) > 1e-300
+    frame = np.where(usable[..., None, None], frame, np.eye(3))
+    weights = np.linalg.solve(frame, (centres[point][:, None, :] - base)[..., None])[..., 0]
+    inside = usable & (weights > -_INSIDE).all(axis=-1) & (weights.sum(axis=-1) < 1 + _INSIDE)
+    hit = np.flatnonzero(inside.any(axis=1))
+    if len(hit):
+        first = hit[0]
+        where = np.round(centres[point[first]], 6).tolist()
+        raise ParameterError(
+            f"the hexahedron overlaps itself: the centre {where} of cell "
+            f"{int(owners[point[first]])} lies in cell {int(cell[first])} too "
+            f"({len(np.unique(point[hit]))} boundary cells so); expected edges that bound "
+            f"one region", field="edges")
 
 
 # -- the hexahedron ---------------------------------------------------------------------
@@ -533,8 +585,11 @@ def hexahedron(vertices, divisions, *, edges=None, grading=None, name: str = "he
     ParameterError
         Naming the parameter: vertices not finite or not in the order above
         (a corner of the straight block with a non-positive Jacobian,
-        ``vertices``); a bad curve, or curved edges that fold a cell over
-        (``edges``); bad divisions, grading or order.
+        ``vertices``; with curved edges only if the block's cells fold too, so
+        that a ring of 340 degrees is one block); a bad curve, curved edges that
+        fold a cell over, or edges that make the block overlap itself (wind
+        beyond a turn; :func:`_check_not_overlapping`) (``edges``); bad
+        divisions, grading or order.
     """
     vertices = check_points(vertices, (8, 3), "vertices")
     counts = check_divisions(divisions, 3)
@@ -548,12 +603,15 @@ def hexahedron(vertices, divisions, *, edges=None, grading=None, name: str = "he
         np.broadcast_to((corners[:, 1] - corners[:, 0])[:, None], (2, 2, 2, 3)),
         np.broadcast_to((corners[:, :, 1] - corners[:, :, 0])[:, :, None], (2, 2, 2, 3)),
     ], axis=-2))
+    order_error = None
     if not (jacobians > 0).all():
         bad = sorted(int(k) for k in _CORNER_INDEX[jacobians <= 0])
-        raise ParameterError(
+        order_error = ParameterError(
             f"the corners {bad} of the block have a non-positive Jacobian, got "
             f"{vertices.tolist()}; expected blockMesh's order: 0, 1, 2, 3 counter-clockwise "
             f"seen from 4, 5, 6, 7, with 4 above 0, and a convex block", field="vertices")
+        if not curves:  # with curved edges the straight block may fold (a ring of 340°)
+            raise order_error
     u, v, w = (node_parameters(d, g, order) for d, g in zip(counts, gradings, strict=True))
     nodes = [_edge_nodes(vertices, curves, pair, t)
              for pair, t in zip(HEXAHEDRON_EDGES, [u] * 4 + [v] * 4 + [w] * 4, strict=True)]
@@ -561,6 +619,13 @@ def hexahedron(vertices, divisions, *, edges=None, grading=None, name: str = "he
     edges_j = np.stack(nodes[4:8]).reshape(2, 2, len(v), 3, order="F")
     edges_k = np.stack(nodes[8:12]).reshape(2, 2, len(w), 3, order="F")
     grid = transfinite_block(edges_i, edges_j, edges_k, u, v, w)
-    mesh = _meshed(grid, name, _HEXAHEDRON_SIDES, order, "edges" if curves else "vertices",
-                   "hexahedron")
+    try:
+        mesh = _meshed(grid, name, _HEXAHEDRON_SIDES, order, "edges" if curves else "vertices",
+                       "hexahedron")
+    except ParameterError:
+        if order_error is not None:
+            raise order_error from None
+        raise
+    if curves:
+        _check_not_overlapping(mesh)
     return finish_order(mesh, serendipity)
