@@ -447,9 +447,13 @@ def _check_not_overlapping(mesh: Mesh) -> None:
         With ``field="edges"``, naming the two cells and the point.
     """
     corners = mesh.points[mesh.cells[:, :8]]  # (m, 8, 3)
+    lower, upper = corners[:, 0].copy(), corners[:, 0].copy()
+    for k in range(1, 8):  # corner by corner: numpy reduces short axes slowly
+        np.minimum(lower, corners[:, k], out=lower)
+        np.maximum(upper, corners[:, k], out=upper)
     owners = np.unique(mesh.boundary.owners)
     centres = corners[owners].mean(axis=1)
-    point, cell = geometry.boxes_holding(centres, corners.min(axis=1), corners.max(axis=1))
+    point, cell = geometry.boxes_holding(centres, lower, upper)
     other = owners[point] != cell
     point, cell = point[other], cell[other]
     if not len(point):
