@@ -212,8 +212,8 @@ def _choose_row_gather():
         return _public_row_gather
 
     def compiled_row_gather(graph: sp.csr_matrix, rows: np.ndarray):
-        starts = graph.indptr[rows]
-        lengths = graph.indptr[rows + 1] - starts
+        starts = np.take(graph.indptr, rows)
+        lengths = np.take(graph.indptr, rows + 1) - starts
         out = np.empty(int(lengths.sum()), dtype=graph.indices.dtype)
         csr_row_index(len(rows), rows.astype(graph.indptr.dtype, copy=False), graph.indptr,
                       graph.indices, graph.data, out, np.empty(len(out), dtype=graph.data.dtype))
@@ -279,8 +279,8 @@ class _Component:
         Returns (k,) uint32 (the bits of non-negative floats sort like the floats).
         """
         width = 2 * self.packed.itemsize // 8  # float32 columns
-        step = (self.packed[nodes].view(np.float32).reshape(-1, width)
-                - self.packed[front][rows].view(np.float32).reshape(-1, width))
+        step = (np.take(self.packed, nodes).view(np.float32).reshape(-1, width)
+                - np.take(np.take(self.packed, front), rows).view(np.float32).reshape(-1, width))
         step *= step
         total = step[:, 0] + step[:, 1]
         for column in range(2, width):
@@ -347,27 +347,28 @@ class _Sweep:
             depth = len(self.back)
             nodes = self.levels[depth]
             lengths, found = _row_gather(comp.graph, nodes)
-            reached = self.place[found]
+            reached = np.take(self.place, found)
             # The row of a node of level k holds nodes of levels k - 1, k and unreached
             # ones (-1, the largest as unsigned): before firsts[k] is level k - 1.
             first = self.firsts[max(depth - 1, 0)]
             chosen = np.flatnonzero(reached.view(np.uint32) < self.firsts[depth + (depth == 0)])
-            positions = reached[chosen] - first
+            positions = np.take(reached, chosen) - first
             if depth == 0:  # the initial front's rows: their neighbours in the front
                 rows = np.repeat(np.arange(len(nodes)), lengths)[chosen]
                 self.back.append((rows, positions))
             else:  # every node of a level has a neighbour in the one before
                 starts = np.cumsum(lengths) - lengths
                 self.back.append((positions, np.searchsorted(chosen, starts)))
-            unseen = found[reached < 0]
-            tag = comp.tag
-            tag[unseen] = np.arange(len(unseen))
-            following = np.sort(unseen[tag[unseen] == np.arange(len(unseen))])
+            unseen = np.compress(reached < 0, found)
+            # Each unreached node once: the entry whose index its tag keeps.
+            entries = np.arange(len(unseen))
+            np.put(comp.tag, unseen, entries)
+            following = np.sort(np.compress(np.take(comp.tag, unseen) == entries, unseen))
             if len(following) == 0:
                 self.exhausted = True
                 return
-            self.place[following] = np.arange(self.firsts[-1], self.firsts[-1] + len(following),
-                                              dtype=np.int32)
+            np.put(self.place, following,
+                   np.arange(self.firsts[-1], self.firsts[-1] + len(following), dtype=np.int32))
             self.firsts.append(self.firsts[-1] + len(following))
             self.levels.append(following)
             self.bound = max(self.bound, len(following))
@@ -402,10 +403,10 @@ class _Sweep:
         if k not in self.cell_entries:
             indptr, flat = self.comp.incidence
             nodes = self.levels[k]
-            starts = indptr[nodes]
-            counts = indptr[nodes + 1] - starts
+            starts = np.take(indptr, nodes)
+            counts = np.take(indptr, nodes + 1) - starts
             offsets = np.cumsum(counts) - counts
-            self.cell_entries[k] = (flat[_ranges(starts, counts)], counts, offsets)
+            self.cell_entries[k] = (np.take(flat, _ranges(starts, counts)), counts, offsets)
         return self.cell_entries[k]
 
     def drop(self, run: _Run) -> None:
@@ -505,26 +506,27 @@ class _Run:
         sweep.gather(k)
         nodes = sweep.levels[k]
         positions, offsets = sweep.back[k]
-        numbers = self.rank[positions]
-        smallest = np.minimum.reduceat(numbers, offsets)
+        # (numpy's take, compress and put: several times faster than indexing on
+        # these sizes.)
         if self.rule == "found" and comp.incidence is not None:
             permutation, smallest = self._walk_order(comp, k)
-        elif self.rule == "nearest" and comp.packed is not None:
-            key = (sweep.back_distances(k).astype(np.int64) << 32) | numbers
-            parent = np.minimum.reduceat(key, offsets) & 0xFFFFFFFF
-            permutation = np.lexsort((comp.degree[nodes], parent))
-            smallest = smallest[permutation]
-        elif self.rule == "found":  # a pattern: by the discoverer, then the node number
-            permutation = np.argsort(smallest, kind="stable")
-            smallest = smallest[permutation]
-        else:  # Cuthill-McKee: by the discoverer, then by degree
-            permutation = np.lexsort((comp.degree[nodes], smallest))
-            smallest = smallest[permutation]
+        else:
+            numbers = np.take(self.rank, positions)
+            smallest = np.minimum.reduceat(numbers, offsets)
+            if self.rule == "nearest" and comp.packed is not None:
+                key = (sweep.back_distances(k).astype(np.int64) << 32) | numbers
+                parent = np.minimum.reduceat(key, offsets) & 0xFFFFFFFF
+                permutation = np.lexsort((np.take(comp.degree, nodes), parent))
+            elif self.rule == "found":  # a pattern: by the discoverer, then the node number
+                permutation = np.argsort(smallest, kind="stable")
+            else:  # Cuthill-McKee: by the discoverer, then by degree
+                permutation = np.lexsort((np.take(comp.degree, nodes), smallest))
+            smallest = np.take(smallest, permutation)
         width = len(nodes)
         self._score(np.arange(self.count, self.count + width) - (self.base + smallest))
         rank = np.empty(width, dtype=np.int64)
-        rank[permutation] = np.arange(width)
-        self.parts.append(nodes[permutation])
+        np.put(rank, permutation, np.arange(width))
+        self.parts.append(np.take(nodes, permutation))
         self.rank, self.depth, self.base = rank, k, self.count
         self.count += width
 
@@ -542,11 +544,11 @@ class _Run:
         cells = flat // nu
         np.minimum.at(comp.visits, cells, visit)
         flat_new, _, offsets_new = sweep.cells_of(k)
-        key = comp.visits[flat_new // nu] * nu + flat_new % nu
-        comp.visits[cells] = _UNSEEN
+        key = np.take(comp.visits, flat_new // nu) * nu + flat_new % nu
+        np.put(comp.visits, cells, _UNSEEN)
         first = np.minimum.reduceat(key, offsets_new)
         permutation = np.argsort(first)
-        return permutation, first[permutation] // spread
+        return permutation, np.take(first, permutation) // spread
 
     def order(self) -> np.ndarray:
         """Local nodes in new order (new -> old local)."""

@@ -39,14 +39,12 @@ def as_pattern(matrix) -> sp.csr_matrix:
 def cell_extremes(cells: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The smallest and largest node number of each cell: two (m,) arrays.
 
-    Column by column: numpy reduces the short rows of an (m, nu) table along
-    axis 1 about twice as slowly.
+    Through a transposed copy of the table: numpy reduces the short rows of an
+    (m, nu) table along axis 1, or its strided columns one by one, several
+    times more slowly than the contiguous rows of the (nu, m) transpose.
     """
-    low, high = cells[:, 0].copy(), cells[:, 0].copy()
-    for column in range(1, cells.shape[1]):
-        np.minimum(low, cells[:, column], out=low)
-        np.maximum(high, cells[:, column], out=high)
-    return low, high
+    columns = np.ascontiguousarray(cells.T)
+    return np.minimum.reduce(columns, axis=0), np.maximum.reduce(columns, axis=0)
 
 
 def cells_bandwidth_profile(cells: np.ndarray, n: int) -> tuple[int, int]:

@@ -277,10 +277,11 @@ def renumber(mesh: Mesh, *, method: str = "frontal", dofs_per_node: int | None =
     new_of_old = inverse_permutation(old_of_new)
     new_cells = new_of_old[mesh.cells]
     low, high = cell_extremes(new_cells)
-    cell_old_of_new = np.lexsort((np.arange(mesh.m), high, low))
+    # By the smallest new node, then the largest, then the old number (one stable sort).
+    cell_old_of_new = np.argsort(low.astype(np.int64) * max(mesh.n, 1) + high, kind="stable")
     cell_new_of_old = inverse_permutation(cell_old_of_new)
     renumbered = Mesh._trusted(
-        mesh.points[old_of_new], new_cells[cell_old_of_new], mesh.cell_type,
+        np.take(mesh.points, old_of_new, axis=0), new_cells[cell_old_of_new], mesh.cell_type,
         {name: new_of_old[nodes] for name, nodes in mesh.node_sets.items()},
         {name: cell_new_of_old[c] for name, c in mesh.cell_sets.items()}, mesh.name,
         facet_sets=remap_facet_sets(mesh.facet_sets, cell_new_of_old))
