@@ -25,7 +25,8 @@
 (e) ``--large``: a composition of about 1,000,000 nodes (two 79^3 boxes sharing
     a face): the whole ``renumber`` call against building the node graph
     (:func:`stitchmesh.topology.node_adjacency`) plus one scipy RCM call on it,
-    measured side by side (best of three). Target: within 5x.
+    measured side by side (best of three, wall and CPU time, with the load average:
+    on a shared machine the CPU time is the steadier). Target: within 5x (wall).
 
 Every table is markdown. A missed target is reported as such.
 
@@ -373,37 +374,50 @@ def choices_section(report: dict) -> None:
 
 
 # -- (e) speed on a million nodes --------------------------------------------------------
-def large_section(report: dict, size: int = 79, repeat: int = 2) -> None:
+def large_section(report: dict, size: int = 79, repeat: int = 3) -> None:
+    import os
+
     started = time.perf_counter()
     mesh = composition(size)
     built = time.perf_counter() - started
-    peer_times, graph_times, ours_times = [], [], []
-    for _ in range(repeat):  # side by side, alternately
-        started = time.perf_counter()
+    # Wall and CPU (process) time of each, side by side, alternately: on a shared
+    # machine the CPU time is the steadier of the two.
+    clocks = {"wall": time.perf_counter, "cpu": time.process_time}
+    peer_times = {k: [] for k in clocks}
+    graph_times, ours_times = [], {k: [] for k in clocks}
+    load_before = os.getloadavg()[0]
+    for _ in range(repeat):
+        started = {k: c() for k, c in clocks.items()}
         graph = node_adjacency(mesh)
-        graph_times.append(time.perf_counter() - started)
+        graph_times.append(time.perf_counter() - started["wall"])
         order = reverse_cuthill_mckee(graph, symmetric_mode=True)
-        peer_times.append(time.perf_counter() - started)
+        for k, c in clocks.items():
+            peer_times[k].append(c() - started[k])
         nnz = graph.nnz
         del graph
-        started = time.perf_counter()
+        started = {k: c() for k, c in clocks.items()}
         result = renumber(mesh)
-        ours_times.append(time.perf_counter() - started)
-    peer, ours = min(peer_times), min(ours_times)
+        for k, c in clocks.items():
+            ours_times[k].append(c() - started[k])
+    load = (load_before + os.getloadavg()[0]) / 2
+    peer, ours = min(peer_times["wall"]), min(ours_times["wall"])
+    ratio = ours / peer
+    cpu_ratio = min(ours_times["cpu"]) / min(peer_times["cpu"])
     new_of_old = np.empty(mesh.n, dtype=np.intp)
     new_of_old[order] = np.arange(mesh.n)
     rcm_band, rcm_profile = cells_bandwidth_profile(new_of_old[mesh.cells], mesh.n)
     finished = sum(not row["abandoned"] for row in result.candidates)
-    ratio = ours / peer
     rows = [
         ["mesh", f"{mesh.n:,} nodes, {mesh.m:,} hexahedra (two {size}^3 boxes), "
                  f"{nnz:,} adjacency entries, built in {built:.1f} s"],
         [f"peer: node graph (node_adjacency) + scipy reverse_cuthill_mckee (best of {repeat})",
-         f"{peer:.2f} s (graph {min(graph_times):.2f} s); bandwidth {rcm_band}, "
-         f"profile {rcm_profile:,}"],
+         f"{peer:.2f} s wall, {min(peer_times['cpu']):.2f} s CPU (graph "
+         f"{min(graph_times):.2f} s); bandwidth {rcm_band}, profile {rcm_profile:,}"],
         [f"whole renumber(mesh) call (best of {repeat})",
-         f"{ours:.2f} s = **{ratio:.1f}x the peer** (target <= 5x: {verdict(ratio <= 5)}); "
+         f"{ours:.2f} s wall = **{ratio:.1f}x the peer** (target <= 5x: {verdict(ratio <= 5)}); "
+         f"{min(ours_times['cpu']):.2f} s CPU = {cpu_ratio:.1f}x; "
          f"{finished} of {len(result.candidates)} candidates ran to the end"],
+        ["machine", f"{os.cpu_count()} cores, load average {load:.1f} during the runs"],
         ["bandwidth / profile", f"{result.bandwidth_after} / {result.profile_after:,} "
                                 f"(plane by plane from the smallest face: "
                                 f"{plane_by_plane((2 * size, size, size))[0]})"],
@@ -420,7 +434,8 @@ def large_section(report: dict, size: int = 79, repeat: int = 2) -> None:
     print(table(["what", "measured"], rows))
     print()
     report["large"] = {"memory": memory, "n": mesh.n, "nnz": nnz, "peer_seconds": peer_times,
-                       "renumber_seconds": ours_times, "ratio": ratio,
+                       "renumber_seconds": ours_times, "ratio": ratio, "cpu_ratio": cpu_ratio,
+                       "load_average": load,
                        "rcm_bandwidth": rcm_band, "bandwidth": result.bandwidth_after,
                        "profile": result.profile_after, "finished": finished,
                        "candidates": len(result.candidates)}

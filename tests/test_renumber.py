@@ -504,3 +504,94 @@ def test_never_wider_than_the_paper_method_or_rcm_on_compositions(seed):
     assert result.bandwidth_after <= renumber(mesh, method="paper").bandwidth_after
     assert result.bandwidth_after <= rcm_mesh_bandwidth(mesh)
     assert result.bandwidth_after <= result.bandwidth_before
+
+
+# -- the level searches shared by the orders, and the bounds from the levels --------------
+def walk_numbering(mesh: Mesh, start) -> list[int]:
+    """The paper's numbering from `start` (a list of nodes, in order), walked node by node:
+    each front's nodes in order, each node's cells in order, each cell's nodes in order."""
+    cells_of = [[] for _ in range(mesh.n)]
+    for c, cell in enumerate(mesh.cells.tolist()):
+        for v in dict.fromkeys(cell):
+            cells_of[v].append(c)
+    number = {v: i for i, v in enumerate(start)}
+    order, front = list(start), list(start)
+    while front:
+        new = []
+        for u in front:
+            for c in cells_of[u]:
+                for v in mesh.cells[c].tolist():
+                    if v not in number:
+                        number[v] = len(order)
+                        order.append(v)
+                        new.append(v)
+        front = new
+    return order
+
+
+def cuthill_mckee_numbering(graph: sp.csr_matrix, start) -> list[int]:
+    """Cuthill-McKee from `start`: each new front by (smallest numbered neighbour, degree,
+    node number)."""
+    degree = np.diff(graph.indptr)
+    number = {v: i for i, v in enumerate(start)}
+    order, front = list(start), list(start)
+    while front:
+        found = {}
+        for u in front:
+            for v in graph.indices[graph.indptr[u]:graph.indptr[u + 1]].tolist():
+                if v not in number:
+                    found[v] = min(found.get(v, len(order)), number[u])
+        front = sorted(found, key=lambda v: (found[v], degree[v], v))
+        for v in front:
+            number[v] = len(order)
+            order.append(v)
+    return order
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(0, 10**6), st.integers(1, 6))
+def test_the_orders_number_each_level_as_walked_node_by_node(seed, size):
+    # The paper's order comes from the cells of two levels and Cuthill-McKee's from each
+    # node's neighbours in the level before; both equal the node-by-node definitions.
+    mesh = random_composition(seed)
+    rng = np.random.default_rng(seed)
+    start = rng.choice(mesh.n, size=min(size, mesh.n), replace=False)
+    front = Front("start", "edge", start, path=start)  # a path keeps its order
+    paper = renumber(mesh, method="paper", fronts=[front])
+    count = sp.csgraph.connected_components(node_adjacency(mesh))[0]
+    if count == 1:
+        assert paper.old_of_new.tolist() == walk_numbering(mesh, start.tolist())
+        graph = node_adjacency(mesh)
+        cm = renumber_pattern(graph, fronts=[front], order="cm", reverse=False,
+                              refine=0, finalists=1)
+        assert cm.old_of_new.tolist() == cuthill_mckee_numbering(graph, start.tolist())
+
+
+@settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(0, 10**6))
+def test_the_level_bounds_decide_only_how_soon_a_loser_stops(seed):
+    # Without the widths of the levels found ahead (running bandwidths only, as the
+    # search was before), every numbering is the same.
+    from stitchmesh import frontal
+
+    mesh = random_composition(seed)
+    with_bounds = [renumber(mesh), renumber(mesh, method="paper"), renumber(mesh, finalists=3)]
+    lower, lookahead = frontal._Run.lower, frontal.LOOKAHEAD
+    try:
+        frontal._Run.lower = lambda run: run.bandwidth
+        frontal.LOOKAHEAD = 0
+        plain = [renumber(mesh), renumber(mesh, method="paper"), renumber(mesh, finalists=3)]
+    finally:
+        frontal._Run.lower, frontal.LOOKAHEAD = lower, lookahead
+    for a, b in zip(with_bounds, plain, strict=True):
+        assert np.array_equal(a.old_of_new, b.old_of_new)
+        assert (a.bandwidth_after, a.profile_after) == (b.bandwidth_after, b.profile_after)
+        finished = [(r["front"], r["order"]) for r in a.candidates if not r["abandoned"]]
+        assert finished == [(r["front"], r["order"]) for r in b.candidates if not r["abandoned"]]
+    # An abandoned candidate's bandwidth is a lower bound of what it would have reached.
+    exhaustive = renumber(mesh, finalists=10_000)
+    reached = {(r["front"], r["order"], r["component"]): r["bandwidth"]
+               for r in exhaustive.candidates}
+    for row in with_bounds[0].candidates:
+        if row["abandoned"]:
+            assert row["bandwidth"] <= reached[(row["front"], row["order"], row["component"])]
