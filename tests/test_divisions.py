@@ -236,11 +236,24 @@ def test_a_graded_side_along_part_of_another_is_refused():
     assert {s[2] for s in caught.value.sides} == {"top", "bottom"}
 
 
-def test_a_shape_without_a_layout_needs_its_divisions():
-    text = model_text('[[subarea]]\nshape = "polyline"\npoints = [[0, 0], [1, 0], [1, 1]]\n')
+def test_a_shape_without_a_layout_needs_its_divisions(monkeypatch):
+    from stitchmesh.model import divisions
+
+    monkeypatch.setattr(divisions, "LAYOUTS",
+                        {k: v for k, v in LAYOUTS.items() if k != "quadrilateral"})
     with pytest.raises(ModelError, match="no division layout") as caught:
-        build_model(parse_model(text))
+        build_model(parse_model(model_text(quad("a", 0, 0, 1, 1))))
     assert caught.value.field == "subarea[1]"
+
+
+def test_bars_take_their_counts_from_their_lengths():
+    text = model_text('[[subarea]]\nshape = "polyline"\nname = "p"\n'
+                      "points = [[0, 0], [1, 0], [1, 0.6]]\n",
+                      '[[subarea]]\nshape = "line"\nname = "l"\nstart = [1, 0.6]\n'
+                      "end = [2, 0.6]\n")
+    result = build_model(parse_model(text))
+    assert counts(result) == {("p", "n1"): 4, ("p", "n2"): 2, ("l", "n"): 4}
+    assert result.mesh.m == 10
 
 
 def test_cli_set_changes_the_element_size(tmp_path):

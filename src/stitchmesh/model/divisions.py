@@ -279,6 +279,16 @@ def _composite_box(names: str, extra: Mapping[str, str], follow: Sequence[str],
     return layout(names, {**sides, **extra}, follow=follow, factors=factors, lengths=lengths)
 
 
+def _polyline(params: Mapping) -> Layout:
+    """One division per segment of a polyline, its target the segment's length (bars
+    share only their end nodes: nothing to match)."""
+    points = np.asarray(params["points"], dtype=float)
+    lengths = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    names = tuple(f"n{k}" for k in range(1, len(lengths) + 1))
+    return Layout(names, (), tuple(("divisions", k) for k in range(len(names))),
+                  lengths=lambda _params: dict(enumerate(lengths.tolist())))
+
+
 LayoutEntry = Layout | Callable[..., Layout]
 
 LAYOUTS: Mapping[str, LayoutEntry] = MappingProxyType({
@@ -294,6 +304,7 @@ LAYOUTS: Mapping[str, LayoutEntry] = MappingProxyType({
     "box_with_cylindrical_recess": _recess,
     "extrude": lambda _params, section: extruded(section),
     "line": layout("n", {"": "n"}, scalar=True),
+    "polyline": _polyline,
     "hexahedron": layout("nx ny nz", _box_faces()),
     "revolve": lambda _params, section: extruded(section, levels=("start", "end")),
     # composite shapes: each part (a quarter or an eighth) has half the counts
