@@ -13,6 +13,9 @@ the same parts, already in its own data structure; only the merge is timed
 - Gmsh: all parts' nodes and elements in one discrete entity, then
   ``gmsh.model.mesh.removeDuplicateNodes()``.
 
+The tools take turns in each of the runs, so that the load of a shared machine
+falls on all of them alike.
+
 The exponent is the slope of log(time) against log(k) over the sizes run
 (least squares), for stitchmesh and for PyVista.
 
@@ -151,22 +154,33 @@ def main(argv=None) -> int:
     rows = []
     for k in sizes:
         parts = make_parts(k, dim, d)
-        row = {"k": k, "nodes": expected_nodes(k, dim, d)}
-        row["stitchmesh"], row["stitchmesh_nodes"] = time_compose(k, dim, d, args.repeat)
-        try:
-            row["pyvista_merge"], row["pyvista_clean"], row["pyvista_nodes"] = time_pyvista(
-                parts, args.repeat, 1e-4 / d)
+        row = {"k": k, "nodes": expected_nodes(k, dim, d), "stitchmesh": np.inf,
+               "pyvista_merge": np.inf, "pyvista_clean": np.inf, "gmsh": None,
+               "gmsh_nodes": None}
+        # the tools take turns, run after run, so that a change of load on a shared
+        # machine falls on all of them alike
+        for _ in range(args.repeat):
+            seconds, row["stitchmesh_nodes"] = time_compose(k, dim, d, 1)
+            row["stitchmesh"] = min(row["stitchmesh"], seconds)
+            if "pyvista_error" not in row:
+                try:
+                    merge, clean, row["pyvista_nodes"] = time_pyvista(parts, 1, 1e-4 / d)
+                    row["pyvista_merge"] = min(row["pyvista_merge"], merge)
+                    row["pyvista_clean"] = min(row["pyvista_clean"], clean)
+                except ImportError as error:
+                    row["pyvista_error"] = str(error)
+            if not args.no_gmsh and "gmsh_error" not in row:
+                try:
+                    seconds, row["gmsh_nodes"] = time_gmsh(parts, 1)
+                    row["gmsh"] = seconds if row["gmsh"] is None else min(row["gmsh"], seconds)
+                except ImportError as error:
+                    row["gmsh_error"] = str(error)
+        if "pyvista_error" in row:
+            row["pyvista"] = row["ratio_to_pyvista"] = None
+            row["pyvista_merge"] = row["pyvista_clean"] = None
+        else:
             row["pyvista"] = row["pyvista_merge"] + row["pyvista_clean"]
             row["ratio_to_pyvista"] = row["stitchmesh"] / row["pyvista"]
-        except ImportError as error:
-            row["pyvista"] = row["ratio_to_pyvista"] = None
-            row["pyvista_error"] = str(error)
-        row["gmsh"] = row["gmsh_nodes"] = None
-        if not args.no_gmsh:
-            try:
-                row["gmsh"], row["gmsh_nodes"] = time_gmsh(parts, args.repeat)
-            except ImportError as error:
-                row["gmsh_error"] = str(error)
         rows.append(row)
     ks = [r["k"] for r in rows]
     result = {

@@ -192,6 +192,11 @@ def test_compose_in_one_pass_numbers_as_stitching_part_after_part(parts):
                 # that stitching part after part misses (that facet is no longer on the
                 # union's boundary).
                 assert cause is OverlappingPartsError
+            elif (cause, failure[1]) == (OverlappingPartsError, NonConformingInterfaceError):
+                # Known difference: a part that repeats cells of the union, so that its
+                # facets coincide with the union's facing the same way, is refused at the
+                # same step as an overlap, where stitch sees unglued facets first.
+                assert step == failure[0] and "partnered corners" in failure[2]
             else:
                 assert (step, cause) == failure[:2]
             return

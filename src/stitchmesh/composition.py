@@ -192,9 +192,6 @@ class Stack:
         their parts.
     bnodes : (B,) int ndarray
         Every part's boundary nodes (stacked numbers); `bnode_part` (B,) their parts.
-    row_coordinates : list of dim (nf, F) float ndarrays
-        The coordinates of every node of every boundary facet (of every cell,
-        for frames), axis by axis and node by node.
     side_bound : (F,) float ndarray
         At least the longest side of each boundary facet (twice its longest
         piece between nodes for cells with mid nodes).
@@ -255,10 +252,7 @@ class Stack:
             rows, segments, row_offset = self.cells, info.segments, self.cell_offset
         else:
             rows, segments, row_offset = self.facets, info.facet_segments, self.facet_offset
-        # each boundary facet's (or frame cell's) coordinates, axis by axis, node by
-        # node: (nf, F) each, so that a node's coordinates over the rows are contiguous
-        self.row_coordinates = [axis[rows.T] for axis in np.ascontiguousarray(self.points.T)]
-        shortest, longest = geometry.segment_range(self.row_coordinates, segments)
+        shortest, longest = geometry.segment_range(self.points, rows, segments)
         # a bound on each facet's longest side (of a side through a mid node: two pieces)
         self.side_bound = info.order * np.sqrt(longest)
         self.shortest = np.sqrt(np.minimum.reduceat(shortest, row_offset[:-1]))

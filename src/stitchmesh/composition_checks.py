@@ -215,8 +215,7 @@ def check_touching(stack, numbers, new, glued_to) -> list:
     if len(active) < 2:
         return []
     corners = info.facet_corners
-    centroids, normals = geometry.facet_normals(
-        [axis[:corners, active] for axis in stack.row_coordinates])
+    centroids, normals = geometry.facet_normals(stack.points, stack.facets[active, :corners])
     # the touching test's reach: the facet's radius (its corners lie within its longest
     # side of its centroid) and its limit, at most CURVED_TOUCH_RELATIVE of the longest
     # side (the size, TOUCH_RELATIVE of the finest length, is smaller)

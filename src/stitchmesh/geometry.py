@@ -22,7 +22,6 @@ __all__ = [
     "distance_to_facets",
     "facet_normals",
     "facet_shape",
-    "facet_shape_of",
     "facing_pairs",
     "pairs_within",
     "point_facet_distance",
@@ -166,83 +165,67 @@ def distance_to_facets(points: np.ndarray, corners: np.ndarray):
     return best, index[first]
 
 
-def facet_shape(points: np.ndarray, corners: np.ndarray):
-    """Centroids (f, dim), unit normals (f, dim), radii (f,) and longest sides (f,) of
-    straight facets with corner nodes `corners` (f, c): :func:`facet_shape_of` their
-    coordinates."""
-    return facet_shape_of([axis[corners.T] for axis in np.ascontiguousarray(points.T)])
-
-
-def segment_range(coordinates, segments: np.ndarray):
+def segment_range(points: np.ndarray, rows: np.ndarray, segments: np.ndarray):
     """The shortest and longest of each row's segments, squared: two (f,) arrays.
 
-    `coordinates` holds dim arrays (c, f), the x, y (and z) of c nodes per row;
-    `segments` (s, 2) pairs of those nodes. Computed in blocks of rows whose
+    `points` (n, dim); `rows` (f, c) node numbers; `segments` (s, 2) pairs of
+    columns of `rows`. Computed in blocks of rows whose coordinates and
     temporaries stay in cache.
     """
-    f = coordinates[0].shape[1]
+    f = len(rows)
     shortest, longest = np.empty(f), np.empty(f)
     for start in range(0, f, BLOCK):
         block = slice(start, start + BLOCK)
-        rows = [c[:, block] for c in coordinates]
-        squared = sum((c[segments[:, 1]] - c[segments[:, 0]]) ** 2 for c in rows)
-        squared.min(axis=0, out=shortest[block])
-        squared.max(axis=0, out=longest[block])
+        corners = points[rows[block]]  # (b, c, dim)
+        step = corners[:, segments[:, 1]] - corners[:, segments[:, 0]]  # (b, s, dim)
+        squared = np.einsum("ijk,ijk->ij", step, step)
+        squared.min(axis=1, out=shortest[block])
+        squared.max(axis=1, out=longest[block])
     return shortest, longest
 
 
-def facet_shape_of(coordinates):
+def facet_shape(points: np.ndarray, corners: np.ndarray):
     """Centroids (f, dim), unit normals (f, dim), radii (f,) and longest sides (f,) of
-    straight facets given axis by axis, corner by corner: `coordinates` holds dim
-    arrays (c, f), the x, y (and z) of the corners in order round each facet
+    straight facets with corner nodes `corners` (f, c), in order round each facet
     (see :func:`facet_normals`). Computed in blocks whose temporaries stay in cache.
     """
-    count, f = coordinates[0].shape
-    centroids, normals = facet_normals(coordinates)
+    f = len(corners)
+    centroids, normals = facet_normals(points, corners)
     radii, lengths = np.zeros(f), np.zeros(f)
     for start in range(0, f, BLOCK):
         block = slice(start, start + BLOCK)
-        corners = [c[:, block] for c in coordinates]
-        middle = centroids[block].T
-        far, longest = radii[block], lengths[block]
-        for k in range(count):
-            np.maximum(far, sum((c[k] - m) ** 2 for c, m in zip(corners, middle, strict=True)),
-                       out=far)
-            np.maximum(longest, sum((c[(k + 1) % count] - c[k]) ** 2 for c in corners),
-                       out=longest)
+        xyz = points[corners[block]]  # (b, c, dim)
+        far = xyz - centroids[block, None, :]
+        radii[block] = np.einsum("ijk,ijk->ij", far, far).max(axis=1)
+        side = np.roll(xyz, -1, axis=1) - xyz
+        lengths[block] = np.einsum("ijk,ijk->ij", side, side).max(axis=1)
     return centroids, normals, np.sqrt(radii), np.sqrt(lengths)
 
 
-def facet_normals(coordinates):
-    """Centroids (f, dim) and unit normals (f, dim) of straight facets given axis by
-    axis, corner by corner: `coordinates` holds dim arrays (c, f), the x, y (and z)
-    of the corners in order round each facet.
+def facet_normals(points: np.ndarray, corners: np.ndarray):
+    """Centroids (f, dim) and unit normals (f, dim) of straight facets with corner
+    nodes `corners` (f, c), in order round each facet.
 
     Normals are outward for the edges of counter-clockwise quads and for quads
     counter-clockwise seen from outside; zero for segments in space, which have
-    no normal. Computed in blocks whose temporaries stay in cache.
+    no normal. Computed in blocks whose coordinates and temporaries stay in cache.
     """
-    dim = len(coordinates)
-    count, f = coordinates[0].shape
-    centroids, normals = np.empty((dim, f)), np.zeros((dim, f))
+    f, count = corners.shape
+    dim = points.shape[1]
+    centroids, normals = np.empty((f, dim)), np.zeros((f, dim))
     for start in range(0, f, BLOCK):
         block = slice(start, start + BLOCK)
-        corners = [c[:, block] for c in coordinates]
-        for axis, c in enumerate(corners):
-            centroids[axis, block] = sum(c[1:], c[0].copy()) / count
+        xyz = points[corners[block]]  # (b, c, dim)
+        centroids[block] = xyz.mean(axis=1)
         if dim == 2:
-            x, y = corners
-            normals[0, block] = y[1] - y[0]
-            normals[1, block] = x[0] - x[1]
+            side = xyz[:, 1] - xyz[:, 0]
+            normals[block, 0] = side[:, 1]
+            normals[block, 1] = -side[:, 0]
         elif count > 2:  # (segments in space, the edges of shells, have no normal)
-            d1 = [c[2] - c[0] for c in corners]
-            d2 = [c[3] - c[1] for c in corners]
-            normals[0, block] = d1[1] * d2[2] - d1[2] * d2[1]
-            normals[1, block] = d1[2] * d2[0] - d1[0] * d2[2]
-            normals[2, block] = d1[0] * d2[1] - d1[1] * d2[0]
-        size = np.sqrt(sum(n * n for n in normals[:, block]))
-        normals[:, block] /= np.maximum(size, 1e-300)
-    return centroids.T.copy(), normals.T.copy()
+            normals[block] = np.cross(xyz[:, 2] - xyz[:, 0], xyz[:, 3] - xyz[:, 1])
+        size = np.sqrt(np.einsum("ij,ij->i", normals[block], normals[block]))
+        normals[block] /= np.maximum(size, 1e-300)[:, None]
+    return centroids, normals
 
 
 def point_segment_distance(p, a, b):
