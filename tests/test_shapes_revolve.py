@@ -434,6 +434,25 @@ divisions = [4, 4, 2]
     assert_no_duplicate_nodes(result.mesh)
 
 
+def test_model_file_flanged_pipe_of_two_full_turns():
+    """docs/model.md: the wall and the flange as two revolve subareas, stitched."""
+    turn = "shape = \"revolve\"\nangle = 360\ndivisions = 24\n"
+    text = f"""\
+[[subarea]]
+{turn}name = "wall"
+section = {{ shape = "quadrilateral", divisions = [2, 10], vertices = [[1.0, 0.0], \
+[1.25, 0.0], [1.25, 2.0], [1.0, 2.0]] }}
+
+[[subarea]]
+{turn}name = "flange"
+section = {{ shape = "quadrilateral", divisions = [3, 2], vertices = [[1.25, 0.0], \
+[2.0, 0.0], [2.0, 0.4], [1.25, 0.4]] }}
+"""
+    result = build_model(parse_model(text))  # the backslashes join the lines
+    assert [s.stitched for s in result.report.steps] == [0, 24 * 3]
+    assert result.mesh.n == 24 * 42 and result.conformity.ok and not result.warnings
+
+
 def test_model_file_section_of_a_revolve_must_be_2d(tmp_path):
     text = PIPE.replace('shape = "quadrilateral"', 'shape = "box"')
     with pytest.raises(Exception, match=r"the section of a revolve must be a 2D shape"):
