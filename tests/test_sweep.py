@@ -384,3 +384,17 @@ def test_benchmark_runs_on_a_small_sweep():
     assert [row["run"] for row in data["best"]] == ["serial", "dask 2"]
     assert data["best"][1]["processes"] >= 1 and data["best"][0]["speedup"] == 1
     assert data["task_overhead"]["variants"] == 4
+
+
+def test_local_workers_have_one_blas_thread_and_glibcs_own_trimming(cluster):
+    from distributed import Client
+
+    def environment():
+        import os
+
+        return os.environ.get("OMP_NUM_THREADS"), os.environ.get("MALLOC_TRIM_THRESHOLD_")
+
+    with Client(cluster) as client:
+        seen = client.run(environment)
+    expected = ("1", os.environ.get("MALLOC_TRIM_THRESHOLD_"))
+    assert len(seen) == 2 and set(seen.values()) == {expected}

@@ -718,9 +718,20 @@ def require_distributed():
 def local_cluster(workers: int = 2):
     """A Dask LocalCluster as sweeps start it: `workers` processes of one thread on the
     loopback interface, no dashboard, quiet logs, SIGINT ignored in the workers (use it
-    as a context manager; pass its ``scheduler_address`` to :func:`run_sweep`)."""
+    as a context manager; pass its ``scheduler_address`` to :func:`run_sweep`).
+
+    The workers get Dask's environment (one BLAS thread each) without its
+    ``MALLOC_TRIM_THRESHOLD_=65536``, which makes glibc map and unmap every
+    large array anew: build-and-solve tasks ran about 1.3 times slower with it
+    (benchmarks/sweep.py's model, alternated runs).
+    """
     distributed = require_distributed()
-    with _interrupts_ignored():
+    import dask
+
+    environ = dict(dask.config.get("distributed.nanny.pre-spawn-environ", {}))
+    environ.pop("MALLOC_TRIM_THRESHOLD_", None)  # one set in os.environ is inherited
+    with _interrupts_ignored(), dask.config.set(
+            {"distributed.nanny.pre-spawn-environ": environ}):
         return distributed.LocalCluster(
             n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
             dashboard_address=None, silence_logs=logging.ERROR)
