@@ -27,7 +27,12 @@ one-worker cluster (one task run first, so the imports are done) against
 serial, ``(dask run - serial run) / N``: submitting, pickling the resolved
 model (a few kB), scheduling, sending the result back. Every BLAS runs on
 one thread (as in Dask's workers). The load average (``uptime``) is printed
-before and after: other processes share the cores.
+before and after: other processes share the cores. On Linux with
+``sched_autogroup_enabled`` (printed too) the scheduler shares the CPU
+between sessions, not processes: the workers, started from this session,
+share its part of the machine, so on a busy machine they cannot run faster
+than one process does; the sum of the tasks' CPU seconds against their wall
+seconds shows how much CPU they got.
 
 Run: ``python benchmarks/sweep.py [--variants 16] [--n 64] [--workers 2] [--repeat 3]
 [--json]`` (needs the ``sweep`` extra: ``pip install -e ".[sweep]"``).
@@ -57,6 +62,13 @@ def load() -> str:
     return f"load average {one:.2f}, {five:.2f}, {fifteen:.2f} on {os.cpu_count()} cores"
 
 
+def autogroup() -> str | None:
+    try:
+        return Path("/proc/sys/kernel/sched_autogroup_enabled").read_text().strip()
+    except OSError:
+        return None
+
+
 def measure(plan, workers: int) -> dict:
     """One run of `plan`: serial (workers 0) or on a fresh local cluster of `workers`."""
     if workers == 0:
@@ -74,7 +86,9 @@ def measure(plan, workers: int) -> dict:
     tasks = sum(row["seconds"] for row in result.rows)
     return {"run": "serial" if workers == 0 else f"dask {workers}", "workers": workers,
             "start_seconds": start, "run_seconds": run, "wall_seconds": start + run,
-            "task_seconds": tasks, "processes": len({r["worker"] for r in result.rows}),
+            "task_seconds": tasks,
+            "task_cpu_seconds": sum(row["cpu_seconds"] for row in result.rows),
+            "processes": len({r["worker"] for r in result.rows}),
             "values": [r["max_von_mises"] for r in result.rows],
             "nodes": result.rows[0]["nodes"]}
 
@@ -140,16 +154,17 @@ def main(argv=None) -> int:
     if args.json:
         print(json.dumps({"command": command.strip(), "variants": count, "n": args.n,
                           "nodes": nodes, "load_before": before, "load_after": after,
+                          "sched_autogroup_enabled": autogroup(),
                           "best": runs, "rounds": rounds, "task_overhead": overhead},
                          indent=2))
         return 0
     print(f"{count} variants (hole radius 0.5 .. 3.5), n = {args.n} ({nodes:,} nodes), "
           f"build + renumber + solve each; best of {args.repeat} alternating rounds")
-    print(f"before: {before}; after: {after}")
+    print(f"before: {before}; after: {after}; sched_autogroup_enabled: {autogroup()}")
     print()
-    print("| run | processes | cluster start | run | wall | sum of task seconds | speed-up "
-          "| speed-up without start | idle worker time / task |")
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|")
+    print("| run | processes | cluster start | run | wall | sum of task seconds | sum of task "
+          "CPU seconds | speed-up | speed-up without start | idle worker time / task |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
 
     def seconds(value):
         return "" if value is None else f"{value:.3f} s"
@@ -157,7 +172,8 @@ def main(argv=None) -> int:
     for row in runs:
         print(f"| {row['run']} | {row['processes']} | {seconds(row['start_seconds'])} | "
               f"{seconds(row['run_seconds'])} | {seconds(row['wall_seconds'])} | "
-              f"{seconds(row['task_seconds'])} | {row['speedup']:.2f}x | "
+              f"{seconds(row['task_seconds'])} | {seconds(row['task_cpu_seconds'])} | "
+              f"{row['speedup']:.2f}x | "
               f"{row['speedup_without_start']:.2f}x | {seconds(row['idle_per_task'])} |")
     if overhead is not None:
         print()

@@ -237,7 +237,7 @@ def test_dask_workers_give_the_serial_results(cluster, tmp_path):
     serial = run_sweep(plan, workers=0)
     parallel = run_sweep(plan, scheduler=cluster.scheduler_address, cache=tmp_path / "cache")
     assert parallel.where == f"Dask scheduler {cluster.scheduler_address}"
-    strip = ("seconds", "worker", "cached")
+    strip = ("seconds", "cpu_seconds", "worker", "cached")
     assert [{k: v for k, v in r.items() if k not in strip} for r in parallel.rows] == [
         {k: v for k, v in r.items() if k not in strip} for r in serial.rows]
     workers = {row["worker"] for row in parallel.rows if row["status"] == "ok"}
@@ -330,7 +330,7 @@ def test_csv_table(swept, tmp_path):
         rows = list(csv.DictReader(f))
     assert list(rows[0]) == ["index", "radius", "n", "status", "nodes", "max_von_mises",
                              "error_class", "error", "error_field", "error_value", "seconds",
-                             "worker", "cached", "key"]
+                             "cpu_seconds", "worker", "cached", "key"]
     assert [(r["radius"], r["n"], r["status"]) for r in rows] == [
         ("3", "4", "ok"), ("3", "6", "ok"), ("4", "4", "ok"), ("4", "6", "ok"),
         ("5", "4", "failed"), ("5", "6", "failed")]

@@ -127,7 +127,7 @@ TABLE_FORMATS = {".csv": "csv", ".parquet": "parquet"}
 
 _SET_QUANTITIES = ("stress", "reaction")
 _COLUMNS = ("index", "status", "error", "error_class", "error_field", "error_value",
-            "warnings", "seconds", "worker", "cached", "key")
+            "warnings", "seconds", "cpu_seconds", "worker", "cached", "key")
 _INTEGER_SNAP = 1e-12
 
 
@@ -326,10 +326,11 @@ def run_variant(model, problem, text: str | None, settings: VariantSettings) -> 
         ``status`` (``"ok"``, ``"failed"`` for an InputError, ``"error"`` for
         anything else), ``values`` (quantity name to number, or None where it
         does not apply), ``error`` (:func:`error_record`, or None),
-        ``warnings`` (list of str), ``seconds`` (wall time of the task) and
-        ``worker`` (``host:pid`` of the process that ran it).
+        ``warnings`` (list of str), ``seconds`` (wall time of the task),
+        ``cpu_seconds`` (CPU time of the thread that ran it) and ``worker``
+        (``host:pid`` of the process that ran it).
     """
-    started = time.perf_counter()
+    started, cpu = time.perf_counter(), time.thread_time()
     values: dict[str, object] = {}
     status, failure = "ok", None
     with warnings.catch_warnings(record=True) as caught:
@@ -345,6 +346,7 @@ def run_variant(model, problem, text: str | None, settings: VariantSettings) -> 
     return {"status": status, "values": values, "error": failure,
             "warnings": list(dict.fromkeys(messages)),
             "seconds": time.perf_counter() - started,
+            "cpu_seconds": time.thread_time() - cpu,
             "worker": f"{socket.gethostname()}:{os.getpid()}"}
 
 
@@ -581,9 +583,9 @@ class SweepResult:
     plan : SweepPlan
     rows : list of dict
         Per variant: ``index``, the varied parameters, ``status``, the
-        quantities, ``error`` (or None), ``warnings``, ``seconds`` (of the
-        task, when it ran), ``worker`` (``host:pid`` that ran it), ``cached``
-        (taken from the cache this time) and ``key``.
+        quantities, ``error`` (or None), ``warnings``, ``seconds`` and
+        ``cpu_seconds`` (of the task, when it ran), ``worker`` (``host:pid``
+        that ran it), ``cached`` (taken from the cache this time) and ``key``.
     seconds : float
         Wall time of :func:`run_sweep` (cluster start included).
     where : str
@@ -662,7 +664,8 @@ def _row(plan: SweepPlan, variant: Variant, record: dict, cached: bool) -> dict:
     return {"index": variant.index, **variant.parameters, "status": record["status"],
             **{q: values.get(q) for q in plan.settings.quantities},
             "error": record.get("error"), "warnings": list(record.get("warnings", ())),
-            "seconds": record.get("seconds"), "worker": record.get("worker"),
+            "seconds": record.get("seconds"), "cpu_seconds": record.get("cpu_seconds"),
+            "worker": record.get("worker"),
             "cached": cached, "key": variant.key}
 
 
@@ -870,7 +873,8 @@ def _run_on_dask(client, plan: SweepPlan, pending: Sequence[Variant], finished) 
                 record = future.result()
             except Exception as error:  # the task could not run: a worker died, ...
                 record = {"status": "error", "values": {}, "error": error_record(error),
-                          "warnings": [], "seconds": None, "worker": None}
+                          "warnings": [], "seconds": None, "cpu_seconds": None,
+                          "worker": None}
             finished(variant, record)
     finally:
         client.cancel(list(futures))
@@ -899,7 +903,8 @@ def check_cache(path, field: str = "cache") -> Path:
 def table_columns(result: SweepResult) -> dict[str, list]:
     """The result table by column: ``index``, the varied parameters, ``status``, the
     quantities, ``error_class``, ``error``, ``error_field``, ``error_value``,
-    ``seconds``, ``worker``, ``cached``, ``key``; None where a value is missing."""
+    ``seconds``, ``cpu_seconds``, ``worker``, ``cached``, ``key``; None where a value is
+    missing."""
     plan = result.plan
     names = ["index", *plan.names, "status", *plan.settings.quantities]
     columns: dict[str, list] = {name: [row[name] for row in result.rows] for name in names}
@@ -908,7 +913,7 @@ def table_columns(result: SweepResult) -> dict[str, list]:
     columns["error"] = [e.get("message") for e in errors]
     columns["error_field"] = [e.get("field") for e in errors]
     columns["error_value"] = [e.get("value") for e in errors]
-    for name in ("seconds", "worker", "cached", "key"):
+    for name in ("seconds", "cpu_seconds", "worker", "cached", "key"):
         columns[name] = [row[name] for row in result.rows]
     return columns
 
