@@ -398,3 +398,18 @@ def test_local_workers_have_one_blas_thread_and_glibcs_own_trimming(cluster):
         seen = client.run(environment)
     expected = ("1", os.environ.get("MALLOC_TRIM_THRESHOLD_"))
     assert len(seen) == 2 and set(seen.values()) == {expected}
+
+
+def test_a_busy_dashboard_port_gives_no_warning(recwarn):
+    import socket
+
+    pytest.importorskip("distributed")
+    with socket.socket() as busy:
+        try:
+            busy.bind(("127.0.0.1", 8787))
+        except OSError:
+            pass  # another cluster has it: the same case
+        busy.listen()
+        with local_cluster(1) as local:
+            assert local.scheduler_address.startswith("tcp://127.0.0.1:")
+    assert not [w for w in recwarn if "already in use" in str(w.message)]

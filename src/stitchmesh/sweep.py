@@ -724,9 +724,8 @@ def local_cluster(workers: int = 2):
     as a context manager; pass its ``scheduler_address`` to :func:`run_sweep`).
 
     The workers get Dask's environment (one BLAS thread each) without its
-    ``MALLOC_TRIM_THRESHOLD_=65536``, which makes glibc map and unmap every
-    large array anew: build-and-solve tasks ran about 1.3 times slower with it
-    (benchmarks/sweep.py's model, alternated runs).
+    ``MALLOC_TRIM_THRESHOLD_=65536``, with which glibc maps and unmaps every
+    large array anew (slower tasks: docs/scale.md).
     """
     distributed = require_distributed()
     import dask
@@ -737,7 +736,10 @@ def local_cluster(workers: int = 2):
             {"distributed.nanny.pre-spawn-environ": environ}):
         return distributed.LocalCluster(
             n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-            dashboard_address=None, silence_logs=logging.ERROR)
+            dashboard_address=None, silence_logs=logging.ERROR,
+            # the scheduler's HTTP server (health, metrics) on any free loopback port,
+            # not 8787 with a warning when another cluster has it
+            scheduler_kwargs={"dashboard_address": "127.0.0.1:0"})
 
 
 @contextmanager
