@@ -413,3 +413,31 @@ def test_a_busy_dashboard_port_gives_no_warning(recwarn):
         with local_cluster(1) as local:
             assert local.scheduler_address.startswith("tcp://127.0.0.1:")
     assert not [w for w in recwarn if "already in use" in str(w.message)]
+
+
+def test_the_bar_counts_done_failed_and_remaining():
+    from contextlib import nullcontext
+
+    class Bar:
+        def __init__(self):
+            self.n, self.shown = 0, []
+
+        def update(self, n=1):
+            self.n += n
+
+        def set_postfix_str(self, text):
+            self.shown.append((self.n, text))
+
+    bar = Bar()
+    asked = []
+
+    def progress(desc, total, unit):
+        asked.append((desc, total, unit))
+        return nullcontext(bar)
+
+    plan = plan_sweep(PLATE, [Range.parse("radius=4:5:2")], ["nodes"], fixed=SMALL)
+    run_sweep(plan, workers=0, progress=progress)
+    assert asked == [("sweep", 2, "variant")]
+    assert bar.shown == [(0, "done 0, failed 0, remaining 2"),
+                         (1, "done 1, failed 0, remaining 1"),
+                         (2, "done 1, failed 1, remaining 0")]

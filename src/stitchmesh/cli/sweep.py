@@ -52,7 +52,8 @@ def add_parser(subparsers) -> None:
     parser.add_argument("-o", "--output", type=Path, default=None, metavar="RESULTS.csv",
                         help="the result table (.csv, or .parquet with pyarrow)")
     parser.add_argument("--plot", type=Path, default=None, metavar="FIG.png",
-                        help="each quantity against each varied parameter (.png, .svg, .pdf)")
+                        help="each quantity against each varied parameter (.png, .svg, "
+                             ".pdf; needs matplotlib)")
     parser.add_argument("--workers", type=int, default=DEFAULT_WORKERS, metavar="N",
                         help=f"worker processes of the local Dask cluster (default "
                              f"{DEFAULT_WORKERS}); 0 runs the variants in this process")
