@@ -363,6 +363,23 @@ def test_model_expressions_and_set_reach_the_edges(tmp_path):
     assert stitchmesh.read(tmp_path / "ring.vtu").points[:, 0].max() == pytest.approx(4.0)
 
 
+def test_refined_curved_beam_keeps_its_arcs_and_conforms():
+    """[model] refine multiplies the divisions and leaves the edges: the refined bend's
+    nodes are still on its arcs, and the refined parts still conform."""
+    from pathlib import Path
+
+    example = Path(__file__).parents[1] / "examples" / "curved_beam.toml"
+    coarse = build_model(load_model(example), renumber=False)
+    fine = build_model(load_model(example), renumber=False, refine=2)
+    assert fine.mesh.m == 8 * coarse.mesh.m and fine.conformity.ok
+    bend = fine.mesh.cell_sets["bend"]
+    nodes = np.unique(fine.mesh.cells[bend])
+    r = radius(fine.mesh.points[nodes])
+    assert r.min() > 1.0 - TOLERANCE and r.max() < 1.5 + TOLERANCE
+    np.testing.assert_allclose(radius(fine.mesh.points[fine.mesh.node_sets["outer"]]), 1.5,
+                               atol=TOLERANCE)
+
+
 def test_model_hexahedron_builds():
     text = """\
 [[subarea]]
