@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
+from theorems import draw_lattice
 
 import stitchmesh as sm
 from stitchmesh.composition import CompositionReport, compose
@@ -132,12 +133,8 @@ def test_compose_and_its_report_are_public_where_they_were():
 def several_touching_parts(draw):
     """Lattice blocks in a random order (each may touch several earlier ones), some two
     cells long, some with a shifted origin or other divisions (which must fail alike)."""
-    dim = draw(st.sampled_from([2, 3]))
     extent = 3
-    divisions = [draw(st.lists(st.integers(1, 3), min_size=extent, max_size=extent))
-                 for _ in range(dim)]
-    cells = [tuple(int(c) for c in np.unravel_index(i, (extent,) * dim))
-             for i in range(extent**dim)]
+    dim, divisions, cells = draw_lattice(draw, st, extent)
     chosen = draw(st.lists(st.sampled_from(cells), min_size=2, max_size=8, unique=True))
     parts = []
     for k, cell in enumerate(chosen):

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from theorems import stitch_checking_theorems, unique_rows
+from theorems import draw_lattice, stitch_checking_theorems, unique_rows
 
 import stitchmesh as sm
 from stitchmesh.composition import compose
@@ -43,12 +43,7 @@ def lattice_parts(draw_cells, divisions, dim):
 
 @st.composite
 def lattice_compositions(draw):
-    dim = draw(st.sampled_from([2, 3]))
-    extent = 2
-    divisions = [draw(st.lists(st.integers(1, 3), min_size=extent, max_size=extent))
-                 for _ in range(dim)]
-    all_cells = [tuple(int(c) for c in np.unravel_index(i, (extent,) * dim))
-                 for i in range(extent**dim)]
+    dim, divisions, all_cells = draw_lattice(draw, st, 2)
     chosen = draw(st.lists(st.sampled_from(all_cells), min_size=2, max_size=len(all_cells),
                            unique=True))
     return dim, lattice_parts(chosen, divisions, dim)

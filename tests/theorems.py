@@ -1,5 +1,6 @@
 """Theorems 1 and 2 of the paper checked step by step on a stitching sequence (shared by
-the tests of linear and quadratic parts)."""
+the tests of linear and quadratic parts), and the lattice that random compositions of
+blocks are drawn on."""
 
 import warnings
 
@@ -55,3 +56,15 @@ def stitch_checking_theorems(parts):
     np.testing.assert_array_equal(unique_rows(mesh.points), everything)
     assert mesh.m == sum(p.m for p in parts)
     return mesh
+
+
+def draw_lattice(draw, st, extent: int):
+    """A 2D or 3D lattice of extent**dim unit cells, with 1 to 3 divisions per lattice
+    line: (dim, divisions per axis and line, every cell's integer corner), drawn with
+    hypothesis's `draw` from the strategies module `st`."""
+    dim = draw(st.sampled_from([2, 3]))
+    divisions = [draw(st.lists(st.integers(1, 3), min_size=extent, max_size=extent))
+                 for _ in range(dim)]
+    cells = [tuple(int(c) for c in np.unravel_index(i, (extent,) * dim))
+             for i in range(extent**dim)]
+    return dim, divisions, cells
