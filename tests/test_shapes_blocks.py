@@ -525,3 +525,19 @@ def test_vertices_out_of_order_with_curved_edges_still_name_vertices():
         hexahedron(UNIT_BOX[[1, 0, 3, 2, 5, 4, 7, 6]], (2, 2, 2),
                    edges={"0-1": {"arc": [0.5, -0.2, 0.0]}})
     assert caught.value.field == "vertices"
+
+
+def test_blocks_benchmark_runs_on_small_sizes():
+    import json
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = Path(__file__).parents[1] / "benchmarks" / "blocks.py"
+    done = subprocess.run([sys.executable, str(script), "--size", "4", "--size2d", "6",
+                           "--repeat", "1", "--json"], capture_output=True, text=True,
+                          timeout=300)
+    assert done.returncode == 0, done.stderr
+    rows = json.loads(done.stdout)["rows"]
+    assert [r["m"] for r in rows] == [64, 64, 64, 36, 36, 36, 64]
+    assert all(r["seconds"] > 0 and r["ratio_to_peer"] > 0 for r in rows)

@@ -54,6 +54,8 @@ __all__ = [
     "EDGE_KINDS",
     "HEXAHEDRON_EDGES",
     "QUADRILATERAL_EDGES",
+    "check_edges",
+    "check_not_overlapping",
     "curve_points",
     "hexahedron",
     "quadrilateral",
@@ -431,7 +433,7 @@ _TETRAHEDRA = np.array([[0, 1, 2, 6], [0, 2, 3, 6], [0, 3, 7, 6], [0, 7, 4, 6],
 _INSIDE = 1e-6  # barycentric slack: a point on a tetrahedron's face is in it
 
 
-def _check_not_overlapping(mesh: Mesh) -> None:
+def check_not_overlapping(mesh: Mesh) -> None:
     """Refuse a hexahedral block that covers some of its space twice.
 
     A block whose cells all have positive Jacobians can still overlap itself
@@ -592,7 +594,7 @@ def hexahedron(vertices, divisions, *, edges=None, grading=None, name: str = "he
         ``vertices``; with curved edges only if the block's cells fold too, so
         that a ring of 340 degrees is one block); a bad curve, curved edges that
         fold a cell over, or edges that make the block overlap itself (wind
-        beyond a turn; :func:`_check_not_overlapping`) (``edges``); bad
+        beyond a turn; :func:`check_not_overlapping`) (``edges``); bad
         divisions, grading or order.
     """
     vertices = check_points(vertices, (8, 3), "vertices")
@@ -631,5 +633,5 @@ def hexahedron(vertices, divisions, *, edges=None, grading=None, name: str = "he
             raise order_error from None
         raise
     if curves:
-        _check_not_overlapping(mesh)
+        check_not_overlapping(mesh)
     return finish_order(mesh, serendipity)
