@@ -392,16 +392,20 @@ def test_stitching_removes_glued_facets_from_boundary_sets():
             mesh.points[:, 0] == 1.0))
 
 
-def test_boundary_sets_of_the_bracket_hold_no_interior_node():
+@pytest.mark.parametrize("folder, sets, name, size", [
+    ("examples", {"outside", "fillet", "bolt_hole_1", "xmin"}, "outside", 57),
+    ("tests/models_before", {"left", "right", "top", "bottom"}, "left", 51),  # docs/io.md
+])
+def test_boundary_sets_of_the_bracket_hold_no_interior_node(folder, sets, name, size):
     from stitchmesh.model import build_model, load_model
 
-    mesh = build_model(load_model(Path(__file__).parents[1] / "examples" / "bracket.toml")).mesh
+    mesh = build_model(load_model(Path(__file__).parents[1] / folder / "bracket.toml")).mesh
     on_boundary = np.zeros(mesh.n, dtype=bool)
     on_boundary[mesh.boundary.nodes] = True
-    assert {"left", "right", "top", "bottom"} <= set(mesh.facet_sets)
-    for name in mesh.facet_sets:
-        assert on_boundary[mesh.node_sets[name]].all(), name
-    assert len(mesh.node_sets["left"]) == 51
+    assert sets <= set(mesh.facet_sets)
+    for facet_set in mesh.facet_sets:
+        assert on_boundary[mesh.node_sets[facet_set]].all(), facet_set
+    assert len(mesh.node_sets[name]) == size
 
 
 def test_join_refuses_a_coincidence_it_did_not_compute_when_it_is_wrong():
