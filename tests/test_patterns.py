@@ -256,3 +256,22 @@ def test_bad_vary_names_the_field(tmp_path, old, new, message):
     assert status == 2, err
     assert len(err.strip().splitlines()) == 1
     assert message in err
+
+
+def test_a_pattern_with_renamed_numbered_sets_takes_matched_divisions():
+    text = """\
+[model]
+element_size = 0.5
+
+[[subarea]]
+shape = "rectangle_with_hole"
+name = "cell"
+size = 2.0
+hole_radii = 0.5
+rename_sets = { hole = "bore" }
+pattern = { kind = "linear", count = 2, step = [2.0, 0.0], numbered_sets = ["bore"] }
+"""
+    result = build_model(parse_model(text))
+    sets = result.composed.node_sets
+    assert len(sets["bore_1"]) == len(sets["bore_2"]) == len(sets["bore"]) // 2 > 0
+    assert "hole" not in sets and result.conformity.ok and not result.warnings

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import warnings
 from collections.abc import Mapping
 from contextlib import nullcontext
@@ -70,6 +71,8 @@ def subarea_parts(model: Model, subarea: Subarea, refine: int = 1, *,
     if pattern is None:
         return tuple(_placed_meshes(model, subarea, refine, subarea.params,
                                     node_sets=node_sets))
+    if not node_sets:  # the shapes' own sets: those named_sets asks for may be renamed ones
+        pattern = dataclasses.replace(pattern, numbered_sets=())
     try:
         if not pattern.vary:
             return tuple(pattern_copies(_placed_meshes(model, subarea, refine,
