@@ -338,6 +338,7 @@ class _Sweep:
         self.cell_entries: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         self.exhausted = False  # the last level is known
         self.bound = 0  # the widest level after the first: no run of it can be narrower
+        self.freed = 0  # levels before this one are freed (see tidy)
         self.runs: list[_Run] = []
 
     def gather(self, k: int) -> None:
@@ -423,13 +424,14 @@ class _Sweep:
             self.distances, self.cell_entries = {}, {}
             return
         least = min(run.depth for run in self.runs)
-        for k in range(max(least + 1, 0)):
+        for k in range(max(self.freed - 1, 0), least + 1):  # what earlier calls left
             if k < len(self.back):
                 self.back[k] = None
             self.distances.pop(k, None)
             if k < least:
                 self.levels[k] = None
                 self.cell_entries.pop(k, None)
+        self.freed = max(self.freed, least + 1)
 
 
 class _Run:
