@@ -188,6 +188,18 @@ def test_example_builds_with_its_counts(built, name):
 
 
 @pytest.mark.parametrize("name", sorted(EXPECTED_ROWS))
+@pytest.mark.parametrize("suffix", [".vtu", ".msh", ".inp"])
+def test_example_writes_every_documented_format(built, name, suffix, tmp_path):
+    # curved_beam and plate_sized named a subarea (a cell set) as a node set: no .msh
+    from stitchmesh.io import read, write
+
+    mesh = built[name].mesh
+    write(mesh, tmp_path / f"{name}{suffix}")
+    back = read(tmp_path / f"{name}{suffix}")
+    assert (back.n, back.m) == (mesh.n, mesh.m)
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED_ROWS))
 def test_example_validates_against_the_schema(name):
     with open(EXAMPLES / f"{name}.toml", "rb") as stream:
         assert_valid(tomllib.load(stream))

@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import stitchmesh as sm
-from stitchmesh.errors import ModelError
+from stitchmesh.errors import DisconnectedWarning, ModelError
 from stitchmesh.model import build_model, json_schema, parse_model
 from stitchmesh.model.patterns import Pattern, pattern_copies
 
@@ -98,8 +98,9 @@ pattern = { kind = "polar", count = 3, angle = 90.0, axis = "x", center = [0.0, 
     result = build_model(parse_model(text))
     boxes = [sm.box(origin=(0, 1, -0.5), size=1, divisions=(2, 2, 2)).rotated(a, axis="x")
              for a in (0, 90, 180)]
-    np.testing.assert_allclose(result.composed.points,
-                               sm.compose(boxes)[0].points, atol=1e-12)
+    with pytest.warns(DisconnectedWarning):  # the copies are apart: warned, not refused
+        expected = sm.compose(boxes)[0].points
+    np.testing.assert_allclose(result.composed.points, expected, atol=1e-12)
     assert result.warnings  # the copies are apart: reported, not refused
 
 
