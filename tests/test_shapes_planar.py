@@ -91,6 +91,13 @@ def test_quadrilateral_grading_is_a_geometric_progression():
     np.testing.assert_allclose(np.diff(x)[1:] / np.diff(x)[:-1], 1.5, rtol=1e-12)
 
 
+def test_a_too_steep_grading_names_the_ratio_in_plain_powers_of_ten():
+    with pytest.raises(stitchmesh.errors.ParameterError, match="smallest") as caught:
+        quadrilateral([(0, 0), (1, 0), (1, 1), (0, 1)], (4, 2), grading=(1e6, 1.0))
+    assert " 1e18 times" in str(caught.value)  # it said 10e17
+    assert caught.value.field == "grading"
+
+
 @pytest.mark.parametrize("vertices, message", [
     ([(0, 0), (1, 0), (1, np.nan), (0, 1)], "vertices"),
     ([(0, 0), (0, 1), (1, 1), (1, 0)], "counter-clockwise"),  # clockwise

@@ -153,7 +153,10 @@ def _show(value) -> str:
 
 def _power_of_ten(natural_log: float) -> str:
     exponent = natural_log / np.log(10.0)
-    return f"{10 ** (exponent % 1):.3g}e{int(exponent // 1)}"
+    mantissa, power = 10 ** (exponent % 1), int(exponent // 1)
+    if float(f"{mantissa:.3g}") >= 10.0:  # 17.999...: 1e18, not 10e17
+        mantissa, power = mantissa / 10.0, power + 1
+    return f"{mantissa:.3g}e{power}"
 
 
 # -- spacings and maps -------------------------------------------------------------------
