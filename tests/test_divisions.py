@@ -57,6 +57,13 @@ def test_two_rectangles_share_their_height():
     assert math.isclose(row.target, 8.0) and math.isclose(row.element_size, 0.25)
 
 
+@pytest.mark.parametrize("size", [1.5, 1e9])
+def test_an_element_size_larger_than_the_sides_gives_one_element(size):
+    # 1e9 made the fit prefer counts of 0 to 1 (an internal error, exit 1)
+    result = built(model_text(quad("a", 0, 0, 1, 1), quad("b", 1, 0, 2, 1), size=size))
+    assert set(counts(result).values()) == {1}
+
+
 def test_a_class_of_sides_of_different_lengths_takes_the_least_squares_count():
     # a trapezoid: bottom 2 (target 8), top 1 (target 4): minimise (n/8-1)^2 + (n/4-1)^2
     text = model_text('[[subarea]]\nshape = "quadrilateral"\nname = "t"\n'

@@ -981,7 +981,7 @@ def _solve(model: Model, variables: list[_Variable], cls: np.ndarray, fixed: np.
             continue
         vector = np.zeros(width)
         np.add.at(vector, cls[list(chain.counts)], 1.0)
-        rows.append(vector * size / chain.length)
+        rows.append(vector * min(size, chain.length) / chain.length)  # >= 1 element
     if rows:
         rows_array = np.array(rows)
         a_matrix = rows_array @ c_matrix
