@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import re
 import sys
 from pathlib import Path
 
@@ -121,3 +122,10 @@ def test_the_solve_example_runs_and_reports_the_stress_concentration(tmp_path, c
     assert KEYS <= set(report)
     # a finite plate of width 5a: the peak is a little above Kirsch's 3 sigma
     assert 3.0 < report["max_von_mises"] / 100.0 < 3.5
+    # the figures examples/README.md and README.md show are the ones solve prints
+    root = Path(__file__).parents[1]
+    shown = re.search(r"`max_von_mises` ≈ ([\d.]+) MPa, ([\d.]+) times",
+                      (root / "examples" / "README.md").read_text(encoding="utf-8"))
+    assert float(shown[1]) == round(report["max_von_mises"], 1)
+    assert float(shown[2]) == round(report["max_von_mises"] / 100.0, 1)
+    assert f"peak von Mises {shown[2]} ×" in (root / "README.md").read_text(encoding="utf-8")
