@@ -325,7 +325,7 @@ CHOICES = [
     ("no reversal", {"reverse": False}),
     ("no RCM candidate nor peripheral starts (meshes)", {"peripheral": False}),
     ("no refinement", {"refine": 0}),
-    ("1 finalist (patterns)", {"finalists": 1}),
+    ("1 finalist", {"finalists": 1}),
     ("8 start nodes (patterns)", {"max_fronts": 8}),
 ]
 

@@ -325,7 +325,7 @@ def test_the_bracket_from_sizes_is_the_bracket_given_by_hand():
                  if "box_with_cylindrical_hole" in block)
     ours = built(sized)
     # the counts given by hand in the 147 lines of examples/bracket.toml
-    assert (ours.mesh.n, ours.mesh.m, ours.after["bandwidth"]) == (1227, 672, 57)
+    assert (ours.mesh.n, ours.mesh.m, ours.after["bandwidth"]) == (1227, 672, 55)
     lines = [line for line in sized.splitlines() if line.strip() and not line.startswith("#")]
     assert len(lines) <= 49  # a third of bracket.toml's 147
 

@@ -17,6 +17,7 @@ from scipy.sparse.csgraph import reverse_cuthill_mckee, shortest_path
 
 import stitchmesh as sm
 from stitchmesh import Mesh, box, quadrilateral
+from stitchmesh.frontal import MESH_FINALISTS
 from stitchmesh.fronts import Front
 from stitchmesh.metrics import bandwidth, half_bandwidth, profile
 from stitchmesh.renumber import renumber, renumber_pattern
@@ -200,10 +201,12 @@ def test_frontal_fronts_are_consecutive_and_the_winner_is_the_best_candidate():
             assert row["bandwidth"] >= best and row["profile"] is None
         else:
             assert row["bandwidth"] >= best
-    # Ties are abandoned, not run to the end: of the frontal runs only the winner finishes
-    # (scipy's RCM numbering is a finished candidate of its own).
+    # Candidates that cannot be among the MESH_FINALISTS best are abandoned, not run to the
+    # end (scipy's RCM numbering is a finished candidate of its own).
     finished = [row for row in result.candidates if not row["abandoned"]]
-    assert [row["order"] for row in finished if row["order"] != "rcm"] == [winner[0]["order"]]
+    frontal = [row for row in finished if row["order"] != "rcm"]
+    assert 1 <= len(frontal) <= MESH_FINALISTS < len(result.candidates)
+    assert winner[0] in finished
     # The numbering goes front by front from the winning front (or back, reversed).
     levels = levels_from(mesh, result.front.nodes)[result.old_of_new]
     steps = np.diff(levels)
@@ -465,9 +468,10 @@ def test_quadratic_cells(method, serendipity):
 
 
 def test_frontal_method_never_makes_a_numbering_worse():
-    # a 3x3 quad9 block is numbered row by row already; no candidate does better
+    # a 3x3 quad9 block is numbered row by row already; the best of one finalist's
+    # refinement does not do better (eight finalists find a smaller profile)
     plate = sm.quadrilateral([[0, 0], [1, 0], [1, 1], [0, 1]], (3, 3), order=2)
-    result = sm.renumber(plate)
+    result = sm.renumber(plate, finalists=1)
     assert result.kept_original
     assert result.mesh is plate
     assert (result.bandwidth_after, result.profile_after) == (result.bandwidth_before,

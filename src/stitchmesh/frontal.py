@@ -92,10 +92,13 @@ REFINE_SWEEPS = 40
 MESH_ORDERS = ("nearest", "cm", "found")
 """The orders each initial front is run with by the default method on a mesh."""
 
-MESH_FINALISTS = 1
+MESH_FINALISTS = 8
 """Default number of best finished candidates that :func:`stitchmesh.renumber.renumber`
-refines (candidates
-are abandoned as soon as they cannot beat the best one, so only it is sure to finish)."""
+refines on a component of at most :data:`LARGE_COMPONENT` nodes (candidates are
+abandoned as soon as they cannot beat the last of them). Candidates that tie on the
+bandwidth differ in how far the midpoint sweeps narrow them, so refining several of
+them and keeping the narrowest beats refining the first to finish. A larger component
+gets no sweeps, and so keeps one finalist."""
 
 MESH_REFINE_SWEEPS = 40
 """Default largest number of midpoint sweeps applied to each finalist of a mesh."""
@@ -647,9 +650,13 @@ def _search(comp: _Component, runs_of: list[tuple[Front, np.ndarray, str]], opti
     is advanced by one front. Running bandwidths never decrease, so the first
     candidate to finish has the smallest bandwidth of all; a candidate is
     dropped as soon as its running bandwidth exceeds the bandwidth of the
-    `options.finalists`-th best finished one. `rcm`, optional, is a finished
+    `options.finalists`-th best finished one (the best one on a mesh's component of
+    more than :data:`LARGE_COMPONENT` nodes). `rcm`, optional, is a finished
     candidate of its own: (front, order, bandwidth, profile, reversed).
     """
+    keep = options.finalists
+    if options.patience is not None and comp.n > LARGE_COMPONENT:
+        keep = 1  # a mesh's large component gets no sweeps: nothing to refine
     sweeps: dict[bytes, _Sweep] = {}
     runs = []
     for i, (front, start, rule) in enumerate(runs_of):
@@ -670,8 +677,8 @@ def _search(comp: _Component, runs_of: list[tuple[Front, np.ndarray, str]], opti
         results[index] = (band, prof, flipped, order)
         finished.append((band, prof, index))
         finished.sort()
-        if len(finished) >= options.finalists:
-            limit = finished[options.finalists - 1][0]
+        if len(finished) >= keep:
+            limit = finished[keep - 1][0]
             for key, (b, p, f, o) in results.items():
                 if b > limit and o is not None:  # can no longer be a finalist
                     results[key] = (b, p, f, None)
@@ -714,7 +721,7 @@ def _search(comp: _Component, runs_of: list[tuple[Front, np.ndarray, str]], opti
         else:
             heapq.heappush(heap, (run.lower(), len(run.start), index))
 
-    finalists = finished[:options.finalists]
+    finalists = finished[:keep]
     band, prof, winner = finalists[0]
     best_order = results[winner][3]
     refined: dict[int, tuple[int, int]] = {}

@@ -244,7 +244,9 @@ def renumber(mesh: Mesh, *, method: str = "frontal", dofs_per_node: int | None =
         Largest number of midpoint sweeps applied to the finalists (default
         :data:`~stitchmesh.frontal.MESH_REFINE_SWEEPS` for the frontal method).
     finalists : int, optional
-        How many best finished candidates are refined (default 1).
+        How many best finished candidates are refined (default
+        :data:`~stitchmesh.frontal.MESH_FINALISTS`); one on a component of more than
+        :data:`~stitchmesh.frontal.LARGE_COMPONENT` nodes, which gets no sweeps.
     order_fronts : bool, optional
         Order the nodes of each initial front of three or more nodes by a
         frontal numbering of the front itself, from the boundary edges that
