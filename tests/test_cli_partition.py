@@ -111,5 +111,6 @@ def test_bad_inputs_and_outputs_exit_2(tmp_path):
 def test_missing_pymetis_is_one_line(tmp_path, monkeypatch):
     monkeypatch.setitem(sys.modules, "pymetis", None)
     status, _, stderr = run_main("partition", MODEL, "-n", 2, "-o", tmp_path / "p.msh")
-    assert_clean_error(status, stderr, match="pip install 'stitchmesh[partition]'", code=1)
+    # a missing optional package is bad input (exit 2), as for the solvers and the sweep
+    assert_clean_error(status, stderr, match="pip install 'stitchmesh[partition]'", code=2)
     assert not list(tmp_path.iterdir())

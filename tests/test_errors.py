@@ -102,3 +102,12 @@ def test_a_subclass_may_set_its_fields_before_the_base_constructor():
     error = Custom("model.output", "/etc/x")
     assert (error.field, error.value, str(error)) == ("model.output", "/etc/x",
                                                       "model.output: '/etc/x' is refused")
+
+
+def test_a_missing_package_is_bad_input_and_an_import_error():
+    from stitchmesh.errors import InputError, MissingPackageError
+
+    error = MissingPackageError("partitioning", "pymetis", "partition")
+    assert isinstance(error, InputError) and isinstance(error, ImportError)
+    assert (error.package, error.extra) == ("pymetis", "partition")
+    assert str(error) == "partitioning needs pymetis: pip install 'stitchmesh[partition]'"

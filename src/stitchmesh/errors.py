@@ -36,6 +36,7 @@ __all__ = [
     "InputError",
     "MeshError",
     "MeshFileError",
+    "MissingPackageError",
     "ModelError",
     "NonConformingInterfaceError",
     "OutputPathError",
@@ -201,6 +202,23 @@ class OutputPathError(InputError):
     field : str or None
         The option that named it, e.g. ``"-o"`` or ``"--report"``.
     """
+
+
+class MissingPackageError(InputError, ImportError):
+    """A feature whose optional package is not installed (the CLI: exit status 2).
+
+    Attributes
+    ----------
+    package : str
+        The package to install, e.g. ``"pymetis"``.
+    extra : str
+        The stitchmesh extra that installs it, e.g. ``"partition"``.
+    """
+
+    def __init__(self, what: str, package: str, extra: str):
+        super().__init__(f"{what} needs {package}: pip install 'stitchmesh[{extra}]'")
+        self.package = package
+        self.extra = extra
 
 
 class ResourceError(InputError):

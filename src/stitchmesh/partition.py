@@ -50,7 +50,7 @@ from scipy.sparse.csgraph import connected_components
 
 from .cells import cell_type_info
 from .checks import mesh_argument
-from .errors import OutputPathError, ParameterError, ParameterTypeError
+from .errors import MissingPackageError, OutputPathError, ParameterError, ParameterTypeError
 from .mesh import Mesh, remap_facet_sets
 from .metrics import cell_extremes, cells_bandwidth_profile
 
@@ -95,12 +95,12 @@ METIS_SEEDS = (1, 2, 3, 4, 5)
 
 
 def require_pymetis():
-    """The ``pymetis`` module, or an ImportError saying how to install it."""
+    """The ``pymetis`` module, or a :class:`~stitchmesh.errors.MissingPackageError`
+    (an ImportError) saying how to install it."""
     try:
         import pymetis
-    except ModuleNotFoundError as error:
-        raise ImportError("partitioning needs pymetis: pip install 'stitchmesh[partition]'") \
-            from error
+    except ModuleNotFoundError:
+        raise MissingPackageError("partitioning", "pymetis", "partition") from None
     return pymetis
 
 

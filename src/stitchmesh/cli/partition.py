@@ -14,13 +14,10 @@ interface) and bandwidths; ``--json`` prints it as one JSON object.
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 from ..errors import OutputPathError, ParameterError
 from .common import add_set_option
-
-EXIT_FAILURE = 1
 
 
 def add_parser(subparsers) -> None:
@@ -73,11 +70,7 @@ def run(args) -> int:
     )
     from .common import check_output_file, json_text, parameter_overrides, progress_factory
 
-    try:
-        require_pymetis()
-    except ImportError as error:
-        print(f"stitchmesh partition: error: {error}", file=sys.stderr)
-        return EXIT_FAILURE
+    require_pymetis()  # a MissingPackageError: bad input, exit 2
     if args.parts < 1:
         raise ParameterError(field="-n", value=args.parts,
                              expected="a positive number of parts")
