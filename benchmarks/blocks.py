@@ -17,9 +17,9 @@ from __future__ import annotations
 
 import argparse
 import json
-import time
 
 import numpy as np
+from timing import best_time  # this folder
 
 import stitchmesh
 from stitchmesh.shapes import blocks
@@ -32,15 +32,6 @@ BEND = [[1, 0, 0], [1.5, 0, 0], [0, 1.5, 0], [0, 1, 0],
 BEND_EDGES = {"1-2": {"arc": [1.5 * C45, 1.5 * C45, 0]}, "0-3": {"arc": [C45, C45, 0]},
               "5-6": {"arc": [1.5 * C45, 1.5 * C45, 0.5]}, "4-7": {"arc": [C45, C45, 0.5]}}
 RING = [[1, 0], [2, 0], [0, 2], [0, 1]]
-
-
-def best_time(function, repeat: int) -> tuple[float, object]:
-    best, result = np.inf, None
-    for _ in range(repeat):
-        start = time.perf_counter()
-        result = function()
-        best = min(best, time.perf_counter() - start)
-    return best, result
 
 
 def main(argv=None) -> int:

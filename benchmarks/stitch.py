@@ -20,17 +20,9 @@ import time
 
 import numpy as np
 from compose import time_gmsh  # this folder: the same Gmsh merge, timed
+from timing import best_time  # this folder
 
 import stitchmesh
-
-
-def best_time(function, repeat: int) -> tuple[float, object]:
-    best, result = np.inf, None
-    for _ in range(repeat):
-        start = time.perf_counter()
-        result = function()
-        best = min(best, time.perf_counter() - start)
-    return best, result
 
 
 def with_pyvista(a, b, repeat: int, tolerance: float):
