@@ -126,7 +126,8 @@ from .errors import (
 from .files import atomic_output
 from .mesh import Mesh
 
-__all__ = ["EXTENSIONS", "FORMATS", "FormatWarning", "from_meshio", "gmsh_entities_section",
+__all__ = ["EXTENSIONS", "FORMATS", "SIZE_T", "FormatWarning", "from_meshio",
+           "gmsh_entities_section", "gmsh_entity_tail",
            "gmsh_model", "read", "to_meshio", "write", "write_gmsh_model"]
 
 
@@ -162,7 +163,9 @@ _DIM_ARRAY = "stitchmesh:dim"
 _RESERVED = "stitchmesh:"
 _DOMAIN_RE = re.compile(r"stitchmesh:dim=([123])(?::name=(.*))?", re.DOTALL)
 _GMSH_BAD_NAME = re.compile(r'["\\\r\n]')
-_SIZE_T = np.dtype("P")  # meshio writes Gmsh 4.1 with the native size_t
+SIZE_T = np.dtype("P")
+"""The integer type of the sizes in binary Gmsh 4.1 files (meshio writes the native
+``size_t``)."""
 _MAX_LISTED = 10
 
 
@@ -726,28 +729,52 @@ def _check_unique_cells(mesh: Mesh, path: Path) -> None:
         )
 
 
+def gmsh_entity_tail(dim: int, low, high, physicals, binary: bool) -> bytes | str:
+    """The end of one entity's record in a Gmsh 4.1 ``$Entities`` or
+    ``$PartitionedEntities`` section: its box, its physical tags and (above
+    dimension 0) an empty list of bounding entities.
+
+    Parameters
+    ----------
+    dim : int
+        The entity's dimension; a point (0) has one corner, ``low``.
+    low, high : (3,) array_like of float
+        The corners of its bounding box.
+    physicals : sequence of int
+        Its physical tags.
+    binary : bool
+        Bytes in the native sizes meshio writes, or the ASCII words joined by spaces.
+
+    Returns
+    -------
+    bytes or str
+    """
+    box = low if dim == 0 else np.concatenate([low, high])
+    if binary:
+        parts = [np.asarray(box, dtype=np.float64).tobytes(),
+                 np.array([len(physicals)], dtype=SIZE_T).tobytes(),
+                 np.array(physicals, dtype=np.int32).tobytes()]
+        if dim > 0:
+            parts.append(np.array([0], dtype=SIZE_T).tobytes())
+        return b"".join(parts)
+    words = [*(f"{x:.16e}" for x in box), str(len(physicals)), *(str(p) for p in physicals)]
+    return " ".join(words + (["0"] if dim > 0 else []))
+
+
 def _entities_section(entities, binary: bool) -> bytes:
     """A Gmsh 4.1 ``$Entities`` section with several physical tags per entity."""
     entities = sorted(entities, key=lambda e: (e[0], e[1]))
     counts = np.bincount([e[0] for e in entities], minlength=4)
     if binary:
-        parts = [b"$Entities\n", counts.astype(_SIZE_T).tobytes()]
+        parts = [b"$Entities\n", counts.astype(SIZE_T).tobytes()]
         for dim, tag, low, high, physicals in entities:
-            box = low if dim == 0 else np.concatenate([low, high])
             parts += [np.array([tag], dtype=np.int32).tobytes(),
-                      np.asarray(box, dtype=np.float64).tobytes(),
-                      np.array([len(physicals)], dtype=_SIZE_T).tobytes(),
-                      np.array(physicals, dtype=np.int32).tobytes()]
-            if dim > 0:
-                parts.append(np.array([0], dtype=_SIZE_T).tobytes())
+                      gmsh_entity_tail(dim, low, high, physicals, binary)]
         parts.append(b"\n$EndEntities\n")
         return b"".join(parts)
     lines = ["$Entities", " ".join(str(int(c)) for c in counts)]
     for dim, tag, low, high, physicals in entities:
-        box = low if dim == 0 else np.concatenate([low, high])
-        words = [str(tag), *(f"{x:.16e}" for x in box), str(len(physicals)),
-                 *(str(p) for p in physicals)]
-        lines.append(" ".join(words + (["0"] if dim > 0 else [])))
+        lines.append(f"{tag} {gmsh_entity_tail(dim, low, high, physicals, binary)}")
     lines.append("$EndEntities\n")
     return "\n".join(lines).encode()
 

@@ -51,6 +51,7 @@ from scipy.sparse.csgraph import connected_components
 from .cells import cell_type_info
 from .checks import mesh_argument
 from .errors import MissingPackageError, OutputPathError, ParameterError, ParameterTypeError
+from .io import SIZE_T, gmsh_entity_tail
 from .mesh import Mesh, remap_facet_sets
 from .metrics import cell_extremes, cells_bandwidth_profile
 
@@ -594,12 +595,12 @@ def _ghost_section(result: PartitionResult, binary: bool) -> bytes:
     counts = np.diff(ghosts.indptr)
     cells = np.flatnonzero(counts)
     if binary:
-        parts = [b"$GhostElements\n", np.array([len(cells)], dtype=_SIZE_T).tobytes()]
+        parts = [b"$GhostElements\n", np.array([len(cells)], dtype=SIZE_T).tobytes()]
         for c in cells:
             others = ghosts.indices[ghosts.indptr[c]:ghosts.indptr[c + 1]] + 1
-            parts += [np.array([c + 1], dtype=_SIZE_T).tobytes(),
+            parts += [np.array([c + 1], dtype=SIZE_T).tobytes(),
                       np.array([result.parts[c] + 1], dtype=np.int32).tobytes(),
-                      np.array([len(others)], dtype=_SIZE_T).tobytes(),
+                      np.array([len(others)], dtype=SIZE_T).tobytes(),
                       others.astype(np.int32).tobytes()]
         parts.append(b"\n$EndGhostElements\n")
         return b"".join(parts)
@@ -673,9 +674,6 @@ def _write_msh(result: PartitionResult, path: Path, binary: bool, ghosts: bool) 
                      tail=_ghost_section(result, binary) if ghosts else b"")
 
 
-_SIZE_T = np.dtype("P")  # meshio writes Gmsh 4.1 with the native size_t
-
-
 def _partitioned_section(split, k: int, binary: bool, ghost_tags) -> bytes:
     """The ``$PartitionedEntities`` section: `k` partitions, the ghost entities (tag
     ``ghost_tags[p]`` for partition p + 1), and every (dim, tag, parent tag, part, low,
@@ -685,28 +683,20 @@ def _partitioned_section(split, k: int, binary: bool, ghost_tags) -> bytes:
     split = sorted(split, key=lambda e: (e[0], e[1]))
     counts = np.bincount([e[0] for e in split], minlength=4)
     if binary:
-        parts = [b"$PartitionedEntities\n", np.array([k, len(ghost)], dtype=_SIZE_T).tobytes(),
-                 ghost.tobytes(), counts.astype(_SIZE_T).tobytes()]
+        parts = [b"$PartitionedEntities\n", np.array([k, len(ghost)], dtype=SIZE_T).tobytes(),
+                 ghost.tobytes(), counts.astype(SIZE_T).tobytes()]
         for dim, tag, parent_tag, part, low, high, physicals in split:
-            box = low if dim == 0 else np.concatenate([low, high])
             parts += [np.array([tag, dim, parent_tag], dtype=np.int32).tobytes(),
-                      np.array([1], dtype=_SIZE_T).tobytes(),
+                      np.array([1], dtype=SIZE_T).tobytes(),
                       np.array([part + 1], dtype=np.int32).tobytes(),
-                      np.asarray(box, dtype=np.float64).tobytes(),
-                      np.array([len(physicals)], dtype=_SIZE_T).tobytes(),
-                      np.array(physicals, dtype=np.int32).tobytes()]
-            if dim > 0:
-                parts.append(np.array([0], dtype=_SIZE_T).tobytes())
+                      gmsh_entity_tail(dim, low, high, physicals, binary)]
         parts.append(b"\n$EndPartitionedEntities\n")
         return b"".join(parts)
     lines = ["$PartitionedEntities", str(k), str(len(ghost)),
              *(f"{tag} {part}" for tag, part in ghost), " ".join(str(int(c)) for c in counts)]
     for dim, tag, parent_tag, part, low, high, physicals in split:
-        box = low if dim == 0 else np.concatenate([low, high])
-        words = [str(tag), str(dim), str(parent_tag), "1", str(part + 1),
-                 *(f"{x:.16e}" for x in box), str(len(physicals)),
-                 *(str(p) for p in physicals)]
-        lines.append(" ".join(words + (["0"] if dim > 0 else [])))
+        lines.append(f"{tag} {dim} {parent_tag} 1 {part + 1} "
+                     + gmsh_entity_tail(dim, low, high, physicals, binary))
     lines.append("$EndPartitionedEntities\n")
     return "\n".join(lines).encode()
 
