@@ -72,3 +72,16 @@ def test_compose_benchmark_on_small_grids():
 def test_conformity_benchmark_runs():
     rows = json.loads(run("conformity.py", "--repeat", "1", "--json"))
     assert all(row["conforming"] for row in rows)
+
+
+@pytest.mark.parametrize("lattice", ["square", "staggered"])
+def test_tubesheet_benchmark_makes_the_same_mesh_as_gmsh(tmp_path, lattice):
+    pytest.importorskip("gmsh", reason="the tube sheet's peer is a Gmsh script")
+    out = tmp_path / "rows.json"
+    run("tubesheet.py", "--dim", "2", "3", "--sizes", "2", "--repeat", "1", "--formats", ".vtu",
+        "--default-max", "0", "--lattice", lattice, "--json", str(out))
+    rows = json.loads(out.read_text())
+    assert [row["dim"] for row in rows] == [2, 3]
+    for row in rows:
+        assert (row["n"], row["m"]) == (row["gmsh_n"], row["gmsh_m"])
+        assert row["tools"]["gmsh"][0] > 0 and row["tools"]["stitchmesh .vtu"][0] > 0
