@@ -1,7 +1,9 @@
 """stitchmesh: finite element meshes of multiply-connected bodies by stitching subareas."""
 
+from .bodies import block_with_cavities, plate_with_holes
 from .composition import CompositionReport, compose
 from .errors import (
+    BodyLayoutError,
     CompositionError,
     DisconnectedWarning,
     DivisionConflictError,
@@ -48,6 +50,7 @@ from .stitch import stitch
 __version__ = "0.1.0"
 
 __all__ = [
+    "BodyLayoutError",
     "CompositionError",
     "CompositionReport",
     "DisconnectedWarning",
@@ -72,6 +75,7 @@ __all__ = [
     "StitchmeshError",
     "__version__",
     "bandwidth",
+    "block_with_cavities",
     "box",
     "box_with_cylindrical_hole",
     "box_with_cylindrical_recess",
@@ -83,6 +87,7 @@ __all__ = [
     "hexahedron",
     "line",
     "notched_rectangle",
+    "plate_with_holes",
     "polyline",
     "profile",
     "quadrilateral",

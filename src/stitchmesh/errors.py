@@ -23,12 +23,14 @@ class                           raised for
 :class:`NonConformingInterfaceError` parts whose boundary grids differ where they touch
 :class:`OverlappingPartsError`  parts that overlap
 :class:`CompositionError`       a step of ``compose`` that failed
+:class:`BodyLayoutError`        holes of a body that overlap, cross it or come too close
 =============================== ================================================
 """
 
 from __future__ import annotations
 
 __all__ = [
+    "BodyLayoutError",
     "CompositionError",
     "DisconnectedWarning",
     "DivisionConflictError",
@@ -308,6 +310,31 @@ class CompositionError(InputError):
         super().__init__(message, step=step)
         self.touched = touched
         self.cause = cause
+
+
+class BodyLayoutError(ParameterError):
+    """Holes (cavities) of a body that overlap, cross its outline or come closer than
+    the clearance (:data:`stitchmesh.bodies.layout.CLEARANCE`).
+
+    Attributes
+    ----------
+    holes : tuple of int
+        The holes at fault, numbered from 1 in the order given (one for the
+        outline, two for a pair).
+    gap : float
+        Their gap: to the outline, or between their extents along the axis that
+        separates them best (negative when they cross or overlap).
+    required : float
+        The smallest gap allowed there.
+    kind : str
+        ``"overlap"``, ``"clearance"`` (two holes), ``"crossing"`` or ``"outline"``
+        (a hole and the outline).
+    """
+
+    def __init__(self, detail: str, *, holes: tuple, gap: float, required: float,
+                 kind: str, field: str = "holes"):
+        self.holes, self.gap, self.required, self.kind = tuple(holes), gap, required, kind
+        super().__init__(detail, field=field, value=self.holes)
 
 
 class StitchWarning(UserWarning):
