@@ -11,7 +11,7 @@ import pytest
 
 import stitchmesh.io as smio
 from stitchmesh import quadrilateral
-from stitchmesh.cli import SUBCOMMANDS, common, main
+from stitchmesh.cli import SUBCOMMANDS, build_parser, common, main, requested_command
 from stitchmesh.model import build_model, json_schema, load_model
 from stitchmesh.stitch import Coincidence, join
 
@@ -27,6 +27,41 @@ def _square(x0, divisions, name):
 
 def test_subcommands_are_registered():
     assert {"build", "stitch", "info", "schema"} <= set(SUBCOMMANDS)
+
+
+def test_help_of_the_command_and_of_every_subcommand_imports_no_numpy_scipy_or_meshio():
+    # --help must start fast: the parsers import nothing heavy (their modules import
+    # numpy, scipy and meshio in the functions that run the command).
+    script = (
+        "import contextlib, io, sys\n"
+        "from stitchmesh.cli import SUBCOMMANDS, main\n"
+        "for argv in [['--help'], *([name, '--help'] for name in SUBCOMMANDS)]:\n"
+        "    with contextlib.redirect_stdout(io.StringIO()):\n"
+        "        assert main(argv) == 0, argv\n"
+        "heavy = {'numpy', 'scipy', 'scipy.sparse', 'meshio', 'tqdm', 'matplotlib'}\n"
+        "print(sorted(heavy & set(sys.modules)))\n"
+    )
+    result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                            check=True)
+    assert result.stdout.strip() == "[]", f"--help imported {result.stdout.strip()}"
+
+
+def test_a_subcommand_registers_only_its_own_parser():
+    parser = build_parser("info")
+    (subparsers,) = [a for a in parser._actions if a.dest == "command"]
+    assert list(subparsers.choices) == ["info"]
+    assert requested_command(["-q", "info", "x.vtu"]) == "info"
+    assert requested_command(["--help"]) is None
+    (every,) = [a for a in build_parser()._actions if a.dest == "command"]
+    assert list(every.choices) == list(SUBCOMMANDS)
+
+
+def test_the_option_choices_written_out_for_help_are_the_librarys():
+    from stitchmesh.fem.convergence import MAX_NODES
+    from stitchmesh.frontal import METHODS
+
+    assert common.RENUMBER_METHODS == METHODS
+    assert common.MAX_STUDY_NODES == MAX_NODES
 
 
 # -- build ----------------------------------------------------------------------------------

@@ -83,8 +83,8 @@ def test_cli_exit_status_2_for_bad_input_and_1_for_bugs(monkeypatch, tmp_path, c
 
     original = cli.build_parser
 
-    def patched():
-        parser = original()
+    def patched(*args):
+        parser = original(*args)
         parser._subparsers._group_actions[0].choices["info"].set_defaults(func=broken)
         return parser
 

@@ -1,104 +1,79 @@
-"""stitchmesh: finite element meshes of multiply-connected bodies by stitching subareas."""
+"""stitchmesh: finite element meshes of multiply-connected bodies by stitching subareas.
 
-from .bodies import block_with_cavities, plate_with_holes
-from .composition import CompositionReport, compose
-from .errors import (
-    BodyLayoutError,
-    CompositionError,
-    DisconnectedWarning,
-    DivisionConflictError,
-    HingeWarning,
-    InputError,
-    MeshError,
-    MeshFileError,
-    MissingPackageError,
-    ModelError,
-    NonConformingInterfaceError,
-    OutputPathError,
-    OverlappingPartsError,
-    ParameterError,
-    ParameterTypeError,
-    ResourceError,
-    SingularSystemError,
-    StitchmeshError,
-    StitchWarning,
-)
-from .io import read, write
-from .mesh import Mesh
-from .metrics import bandwidth, half_bandwidth, profile
-from .renumber import PatternRenumberResult, RenumberResult, renumber, renumber_pattern
-from .shapes import (
-    box,
-    box_with_cylindrical_hole,
-    box_with_cylindrical_recess,
-    box_with_spherical_cavity,
-    box_with_spherical_notch,
-    extrude,
-    hexahedron,
-    line,
-    notched_rectangle,
-    polyline,
-    quadrilateral,
-    quarter_annulus,
-    quarter_ellipse,
-    rectangle_with_hole,
-    revolve,
-    spacing,
-)
-from .stitch import stitch
+The public names below are resolved on first use (module ``__getattr__``), so that
+``import stitchmesh`` and ``stitchmesh --help`` do not load numpy and scipy before
+they are needed; ``from stitchmesh import box`` works as usual.
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+import types
 
 __version__ = "0.1.0"
 
-__all__ = [
-    "BodyLayoutError",
-    "CompositionError",
-    "CompositionReport",
-    "DisconnectedWarning",
-    "DivisionConflictError",
-    "HingeWarning",
-    "InputError",
-    "Mesh",
-    "MeshError",
-    "MeshFileError",
-    "MissingPackageError",
-    "ModelError",
-    "NonConformingInterfaceError",
-    "OutputPathError",
-    "OverlappingPartsError",
-    "ParameterError",
-    "ParameterTypeError",
-    "PatternRenumberResult",
-    "RenumberResult",
-    "ResourceError",
-    "SingularSystemError",
-    "StitchWarning",
-    "StitchmeshError",
-    "__version__",
-    "bandwidth",
-    "block_with_cavities",
-    "box",
-    "box_with_cylindrical_hole",
-    "box_with_cylindrical_recess",
-    "box_with_spherical_cavity",
-    "box_with_spherical_notch",
-    "compose",
-    "extrude",
-    "half_bandwidth",
-    "hexahedron",
-    "line",
-    "notched_rectangle",
-    "plate_with_holes",
-    "polyline",
-    "profile",
-    "quadrilateral",
-    "quarter_annulus",
-    "quarter_ellipse",
-    "read",
-    "rectangle_with_hole",
-    "renumber",
-    "renumber_pattern",
-    "revolve",
-    "spacing",
-    "stitch",
-    "write",
-]
+_HOMES = {
+    ".bodies": ("block_with_cavities", "plate_with_holes"),
+    ".composition": ("CompositionReport", "compose"),
+    ".errors": (
+        "BodyLayoutError", "CompositionError", "DisconnectedWarning", "DivisionConflictError",
+        "HingeWarning", "InputError", "MeshError", "MeshFileError", "MissingPackageError",
+        "ModelError", "NonConformingInterfaceError", "OutputPathError", "OverlappingPartsError",
+        "ParameterError", "ParameterTypeError", "ResourceError", "SingularSystemError",
+        "StitchmeshError", "StitchWarning",
+    ),
+    ".io": ("read", "write"),
+    ".mesh": ("Mesh",),
+    ".metrics": ("bandwidth", "half_bandwidth", "profile"),
+    ".model": ("build_model", "load_model"),
+    ".renumber": ("PatternRenumberResult", "RenumberResult", "renumber", "renumber_pattern"),
+    ".shapes": (
+        "box", "box_with_cylindrical_hole", "box_with_cylindrical_recess",
+        "box_with_spherical_cavity", "box_with_spherical_notch", "extrude", "hexahedron",
+        "line", "notched_rectangle", "polyline", "quadrilateral", "quarter_annulus",
+        "quarter_ellipse", "rectangle_with_hole", "revolve", "spacing",
+    ),
+    ".stitch": ("stitch",),
+}
+_MODULE_OF = {name: module for module, names in _HOMES.items() for name in names}
+
+__all__ = sorted([*_MODULE_OF, "__version__"])
+
+
+class _Package(types.ModuleType):
+    """The package's module type: a public function named as its module stays the attribute.
+
+    Importing a submodule sets it as an attribute of its package; ``stitch`` and
+    ``renumber`` are functions of the modules ``stitch`` and ``renumber``, so the function
+    is stored instead, as an eager ``from .stitch import stitch`` would have left it.
+    """
+
+    def __setattr__(self, name, value):
+        if (isinstance(value, types.ModuleType) and name in _MODULE_OF
+                and value.__name__ == f"{self.__name__}.{name}"):
+            value = getattr(value, name)
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package
+
+
+def __getattr__(name: str):
+    """A public name (imported from its module on first use) or a submodule."""
+    module = _MODULE_OF.get(name)
+    if module is not None:
+        value = getattr(importlib.import_module(module, __name__), name)
+    else:
+        try:
+            value = importlib.import_module(f"{__name__}.{name}")
+        except ModuleNotFoundError as error:
+            if error.name != f"{__name__}.{name}":
+                raise
+            raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__})

@@ -2,8 +2,10 @@
 
 Each subcommand module defines ``add_parser(subparsers)`` (registering its
 ``argparse`` parser, with ``run`` as the ``func`` default) and
-``run(args) -> int``. :func:`main` turns what goes wrong into one line on
-stderr and an exit status:
+``run(args) -> int``. Only the module of the subcommand that runs is imported, and
+the modules import numpy, scipy, meshio and the library in ``run``, not at the top, so
+that ``stitchmesh --help`` and a subcommand's ``--help`` start fast. :func:`main` turns
+what goes wrong into one line on stderr and an exit status:
 
 ========================================  ======  ==================================
 what                                      status  line
@@ -96,8 +98,14 @@ def _signals_raise():
             signal.signal(number, handler)
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The top-level parser with every subcommand registered."""
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The top-level parser with every subcommand registered, or only `command`'s.
+
+    With a `command` of :data:`SUBCOMMANDS`, only that subcommand's module is imported and
+    registered, so that running one subcommand does not import the others; any other value
+    registers them all (what ``stitchmesh --help`` lists and a misspelt name is checked
+    against).
+    """
     parser = argparse.ArgumentParser(
         prog="stitchmesh",
         description="Finite element meshes of multiply-connected bodies by stitching subareas.",
@@ -106,7 +114,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--debug", action="store_true", help="show tracebacks of errors")
     parser.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
-    for name in SUBCOMMANDS:
+    for name in (command,) if command in SUBCOMMANDS else SUBCOMMANDS:
         importlib.import_module(f"{__name__}.{name}").add_parser(subparsers)
     return parser
 
@@ -133,13 +141,23 @@ def global_options_first(argv: list[str]) -> list[str]:
     return found + [a for a in argv[:end] if a not in GLOBAL_OPTIONS] + argv[end:]
 
 
+def requested_command(argv: list[str]) -> str | None:
+    """The subcommand `argv` names (its first word after the :data:`GLOBAL_OPTIONS`), or
+    None."""
+    for word in argv:
+        if word not in GLOBAL_OPTIONS:
+            return None if word.startswith("-") else word
+    return None
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line with `argv` (default ``sys.argv[1:]``); return the exit status."""
     from ..files import remove_temporaries
 
-    parser = build_parser()
+    argv = global_options_first(sys.argv[1:] if argv is None else argv)
+    parser = build_parser(requested_command(argv))
     try:
-        args = parser.parse_args(global_options_first(sys.argv[1:] if argv is None else argv))
+        args = parser.parse_args(argv)
     except SystemExit as exit_:
         return int(exit_.code or 0)
     command = f"stitchmesh {args.command}"

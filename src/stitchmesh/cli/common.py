@@ -95,8 +95,16 @@ def progress_factory(quiet: bool = False, stream=None):
     return progress
 
 
+# The choices and defaults of options, written out so that ``--help`` imports no numpy or
+# scipy; tests check that they are the library's.
 SOLVERS = ("auto", "banded", "sparse", "pardiso", "amg")
-"""``stitchmesh.fem.solvers.SOLVERS``, written out so that ``--help`` imports no scipy."""
+"""``stitchmesh.fem.solvers.SOLVERS``."""
+
+RENUMBER_METHODS = ("paper", "frontal")
+"""``stitchmesh.frontal.METHODS``."""
+
+MAX_STUDY_NODES = 250_000
+"""``stitchmesh.fem.convergence.MAX_NODES``."""
 
 
 def check_output_file(path: Path, formats, expected: str, inputs) -> None:

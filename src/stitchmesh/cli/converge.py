@@ -17,12 +17,11 @@ import sys
 import warnings
 from pathlib import Path
 
+from .common import MAX_STUDY_NODES as MAX_NODES
 from .common import SOLVERS, add_set_option, check_output_file
 
 
 def add_parser(subparsers) -> None:
-    from ..fem.convergence import MAX_NODES
-
     parser = subparsers.add_parser(
         "converge", help="solve a model at refine = 1, 2, 4: order, extrapolated value, plot",
         description=__doc__.splitlines()[0],

@@ -19,8 +19,6 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import numpy as np
-
 from ..errors import ParameterError
 
 
@@ -54,6 +52,7 @@ def mesh_info(mesh, eps: float | None = None, dofs_per_node: int | None = None) 
     where they do not apply: no Jacobian for lines or for quads in 3D, no
     aspect ratio for lines), ``components`` and ``conformity``.
     """
+    import numpy as np
     from scipy.sparse.csgraph import connected_components
 
     from ..cells import cell_type_info

@@ -17,13 +17,12 @@ from pathlib import Path
 
 from ..errors import InputError, MeshFileError, OutputPathError, ParameterError
 from ..files import atomic_output, check_outputs
+from .common import RENUMBER_METHODS as METHODS
 
 _SHOWN_CANDIDATES = 12
 
 
 def add_parser(subparsers) -> None:
-    from ..renumber import METHODS
-
     parser = subparsers.add_parser(
         "renumber", help="renumber a mesh or a .mtx pattern to minimize the bandwidth",
         description=__doc__.splitlines()[0],
