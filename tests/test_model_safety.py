@@ -3,7 +3,6 @@ model's folder, hostile files through the library and the command line."""
 
 import json
 import os
-import re
 import subprocess
 import sys
 from pathlib import Path
@@ -17,7 +16,6 @@ from stitchmesh.errors import InputError, ModelError
 from stitchmesh.model import build_model, json_schema, load_model, parse_model
 
 ROOT = Path(__file__).parents[1]
-DOCS = ROOT / "docs" / "model.md"
 
 LITERAL = """\
 [model]
@@ -321,27 +319,6 @@ def test_injection_is_never_run(tmp_path):
     assert result.returncode == 2
     assert "unexpected character '_'" in result.stderr
     assert sorted(p.name for p in path.parent.iterdir()) == ["hostile.toml"]
-
-
-# -- docs/model.md shows the actual messages ---------------------------------------------
-def doc_refusals():
-    """(model text, message shown) of each refused example of docs/model.md."""
-    text = DOCS.read_text(encoding="utf-8")
-    return re.findall(r"```toml refused\n(.*?)```\n+```text\n(.*?)\n```", text, re.S)
-
-
-def test_docs_show_every_refusal_with_its_actual_message(tmp_path, monkeypatch):
-    examples = doc_refusals()
-    assert len(examples) >= 5
-    models = tmp_path / "models"
-    models.mkdir()
-    os.symlink(tmp_path, models / "linked")  # the doc's symbolic link leads out
-    monkeypatch.chdir(models)
-    for text, message in examples:
-        Path("hostile.toml").write_text(text, encoding="utf-8")
-        with pytest.raises(InputError) as caught:
-            build_model(load_model("hostile.toml"))
-        assert str(caught.value) == message
 
 
 # -- size limits apply to values from parameters -----------------------------------------

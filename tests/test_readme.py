@@ -1,4 +1,6 @@
-"""The README's Python example runs, and its first command's output is what it shows."""
+"""The README's first command prints what it shows; its examples table is what they build.
+
+(Its Python example runs in tests/test_docs.py, with those of docs/.)"""
 
 import re
 from pathlib import Path
@@ -6,20 +8,6 @@ from pathlib import Path
 from stitchmesh.cli import main
 
 README = Path(__file__).parents[1] / "README.md"
-
-
-def python_blocks():
-    return re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)
-
-
-def test_python_examples_run(tmp_path, monkeypatch, capsys):
-    monkeypatch.chdir(tmp_path)
-    blocks = python_blocks()
-    assert blocks
-    for block in blocks:
-        exec(compile(block, str(README), "exec"), {})
-    assert (tmp_path / "body.msh").exists()
-    assert "total" in capsys.readouterr().out
 
 
 def test_first_command_prints_the_table_shown(tmp_path, capsys):

@@ -30,7 +30,6 @@ so nothing partial is left on disk.
 
 from __future__ import annotations
 
-import argparse
 import importlib
 import os
 import signal
@@ -40,6 +39,7 @@ from contextlib import contextmanager
 
 from .. import __version__
 from ..errors import InputError
+from .common import ArgumentParser
 
 SUBCOMMANDS = ("build", "stitch", "renumber", "info", "schema", "solve", "converge", "demo",
                "plot", "partition", "sweep")
@@ -98,7 +98,7 @@ def _signals_raise():
             signal.signal(number, handler)
 
 
-def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+def build_parser(command: str | None = None) -> ArgumentParser:
     """The top-level parser with every subcommand registered, or only `command`'s.
 
     With a `command` of :data:`SUBCOMMANDS`, only that subcommand's module is imported and
@@ -106,14 +106,15 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     registers them all (what ``stitchmesh --help`` lists and a misspelt name is checked
     against).
     """
-    parser = argparse.ArgumentParser(
+    parser = ArgumentParser(
         prog="stitchmesh",
         description="Finite element meshes of multiply-connected bodies by stitching subareas.",
     )
     parser.add_argument("--version", action="version", version=f"stitchmesh {__version__}")
     parser.add_argument("--debug", action="store_true", help="show tracebacks of errors")
     parser.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
-    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True,
+                                       parser_class=ArgumentParser)
     for name in (command,) if command in SUBCOMMANDS else SUBCOMMANDS:
         importlib.import_module(f"{__name__}.{name}").add_parser(subparsers)
     return parser

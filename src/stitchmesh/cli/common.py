@@ -16,13 +16,41 @@ points only, no named sets).
 
 from __future__ import annotations
 
+import argparse
 import json
+import re
 import sys
 import threading
 from contextlib import contextmanager
 from pathlib import Path
 
 from ..errors import InputError, OutputPathError
+
+_RST_ROLE = re.compile(r":[a-z]+:`(~?)([^`<]*?)(?:\s*<([^`]*)>)?`")
+_RST_LITERAL = re.compile(r"``([^`]+)``|`([^`]+)`")
+
+
+def plain_text(text: str) -> str:
+    """`text` without reStructuredText markup: ``x`` and `x` become x, :class:`~a.B` becomes
+    B and :func:`a.f` a.f (what the docstrings used as help texts write)."""
+
+    def role(match: re.Match) -> str:
+        tilde, target, _ = match.groups()
+        return target.rpartition(".")[2] if tilde else target
+
+    return _RST_LITERAL.sub(lambda m: m[1] or m[2], _RST_ROLE.sub(role, text))
+
+
+class ArgumentParser(argparse.ArgumentParser):
+    """An ``argparse.ArgumentParser`` whose help and usage are plain text (the subcommands'
+    descriptions come from their module docstrings, written in reStructuredText)."""
+
+    def format_help(self) -> str:
+        return plain_text(super().format_help())
+
+    def format_usage(self) -> str:
+        return plain_text(super().format_usage())
+
 
 DELAY = 1.0
 """Seconds a stage must last before its bar is shown."""
