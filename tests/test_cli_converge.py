@@ -14,6 +14,7 @@ MODEL = str(Path(__file__).parent.parent / "examples" / "plate_hole_tension.toml
 
 
 def test_converge_prints_the_table_order_and_extrapolation(tmp_path, capsys):
+    pytest.importorskip("matplotlib")
     plot = tmp_path / "plot.png"
     assert main(["-q", "converge", MODEL, "--quantity", "max_von_mises", "-o", str(plot),
                  "--solver", "sparse"]) == 0
@@ -57,6 +58,7 @@ def test_converge_bad_input_exits_2_with_one_line(tmp_path, capsys, monkeypatch,
 
 
 def test_converge_plot_flag_names_the_file_after_the_model(tmp_path, capsys, monkeypatch):
+    pytest.importorskip("matplotlib")
     monkeypatch.chdir(tmp_path)
     assert main(["-q", "converge", MODEL, "--levels", "1", "2", "--plot"]) == 0
     assert (tmp_path / "plate_hole_tension-convergence.png").is_file()

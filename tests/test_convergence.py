@@ -102,6 +102,7 @@ def test_study_of_the_thick_cylinder_extrapolates_the_bore_stress():
     record = study.to_dict()
     assert record["stopped"] == "levels" and len(record["levels"]) == 3
     assert all(lv["error_estimate"] > 0 for lv in record["levels"])
+    pytest.importorskip("matplotlib")  # the figure of the study (the rest ran)
     figure = convergence_figure(study, "lame")
     assert len(figure.axes) == 2
 

@@ -18,6 +18,7 @@ import stitchmesh
 from stitchmesh import Mesh
 from stitchmesh import io as smio
 from stitchmesh.errors import OutputPathError
+from stitchmesh.optional import available
 
 FORMATS = [("vtu", ".vtu"), ("gmsh", ".msh"), ("gmsh22", ".msh"), ("abaqus", ".inp"),
            ("xdmf", ".xdmf")]
@@ -493,7 +494,8 @@ def test_read_a_box_meshed_by_gmsh(tmp_path, version):
     assert bottom.size == 9
     # and it goes on round-tripping through every format
     for file_format, suffix in FORMATS:
-        write_then_read(mesh, tmp_path / f"again_{file_format}{suffix}", file_format)
+        if file_format != "xdmf" or available("h5py"):  # meshio's XDMF needs h5py
+            write_then_read(mesh, tmp_path / f"again_{file_format}{suffix}", file_format)
 
 
 def test_meshio_limitation_on_gmsh41_saved_with_save_all_is_explained(tmp_path):

@@ -125,6 +125,7 @@ def test_vtk_reads_results_with_component_names(tmp_path):
 
 
 def test_solve_writes_xdmf_that_meshio_and_h5py_clients_read(tmp_path):
+    pytest.importorskip("h5py")
     import meshio
 
     from stitchmesh.cli import main
