@@ -11,12 +11,15 @@ import pytest
 from cli_promise import assert_clean_error, hidden_files, run_main
 
 import stitchmesh as sm
+from stitchmesh.optional import available
 
-pytest.importorskip("pymetis")
+needs_metis = pytest.mark.skipif(not available("pymetis"), reason="pymetis is not installed "
+                                 "(pip install 'stitchmesh[partition]')")
 EXAMPLES = Path(__file__).parents[1] / "examples"
 MODEL = EXAMPLES / "paper_example2.toml"
 
 
+@needs_metis
 def test_model_to_gmsh_with_the_text_report(tmp_path):
     gmsh = pytest.importorskip("gmsh")
     out = tmp_path / "parts.msh"
@@ -36,6 +39,7 @@ def test_model_to_gmsh_with_the_text_report(tmp_path):
         gmsh.finalize()
 
 
+@needs_metis
 def test_json_report(tmp_path):
     out = tmp_path / "parts.vtu"
     status, stdout, stderr = run_main("partition", MODEL, "-n", 3, "-o", out, "--json",
@@ -53,6 +57,7 @@ def test_json_report(tmp_path):
     assert report["interface_first"] == sum(row["interior"] for row in report["parts"])
 
 
+@needs_metis
 def test_mesh_file_to_vtu_and_set_on_a_model(tmp_path):
     import meshio
 
@@ -74,6 +79,7 @@ def test_mesh_file_to_vtu_and_set_on_a_model(tmp_path):
     assert not (tmp_path / "q.xdmf").exists()
 
 
+@needs_metis
 @pytest.mark.parametrize(("args", "match"), [
     (["-n", "0"], "-n: expected a positive number of parts"),
     (["-n", "-3"], "-n: expected a positive number of parts"),
@@ -87,6 +93,7 @@ def test_bad_k_exits_2_and_writes_nothing(tmp_path, args, match):
     assert not out.exists() and not hidden_files(tmp_path)
 
 
+@needs_metis
 def test_bad_inputs_and_outputs_exit_2(tmp_path):
     garbage = tmp_path / "garbage.msh"
     garbage.write_text("$MeshFormat\nthis is not a mesh\n")
@@ -114,3 +121,40 @@ def test_missing_pymetis_is_one_line(tmp_path, monkeypatch):
     # a missing optional package is bad input (exit 2), as for the solvers and the sweep
     assert_clean_error(status, stderr, match="pip install 'stitchmesh[partition]'", code=2)
     assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("tries", ["101", "100000000"])
+def test_tries_are_bounded_up_front(tmp_path, tries):
+    """Refused at once (before pymetis is asked for, before the mesh is read)."""
+    out = tmp_path / "parts.msh"
+    status, _, stderr = run_main("partition", MODEL, "-n", 2, "-o", out, "--tries", tries)
+    assert_clean_error(status, stderr, match=f"--tries: {tries} METIS runs of each algorithm "
+                                             "asked for; at most 100")
+    assert not list(tmp_path.iterdir())
+
+
+def test_missing_input_is_named_before_missing_pymetis(tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "pymetis", None)
+    status, _, stderr = run_main("partition", tmp_path / "missing.vtu", "-n", 2, "-o",
+                                 tmp_path / "p.msh")
+    assert_clean_error(status, stderr, match="missing.vtu': no such file")
+
+
+@needs_metis
+@pytest.mark.parametrize("suffix", [".msh", ".vtu"])
+def test_meshes_of_1d_points_are_partitioned(tmp_path, suffix):
+    """Bars on the x axis with (n, 1) points, from a mesh file and from a model file."""
+    cells = np.c_[np.arange(12), np.arange(1, 13)]
+    source = tmp_path / "bars.vtu"
+    sm.write(sm.Mesh(np.linspace(0.0, 3.0, 13)[:, None], cells, "line"), source)
+    model = tmp_path / "bars.toml"
+    model.write_text('[[subarea]]\nshape = "line"\nstart = [0.0]\nend = [3.0]\n'
+                     'divisions = 12\n')
+    for given in (source, model):
+        out = tmp_path / f"{given.stem}-parts{suffix}"
+        status, stdout, stderr = run_main("partition", given, "-n", 3, "-o", out, "--json")
+        assert status == 0, stderr
+        report = json.loads(stdout)
+        assert (report["n"], report["m"], report["k"], report["edge_cut"]) == (13, 12, 3, 2)
+        back = sm.read(out)
+        assert back.points.shape == (13, 1) and back.m == 12

@@ -15,6 +15,7 @@ from cli_promise import EXAMPLES, assert_clean_error, environment, hidden_files,
 
 from stitchmesh.cli import SUBCOMMANDS
 from stitchmesh.cli.sweep import main
+from stitchmesh.optional import available
 
 PLATE = EXAMPLES / "plate_hole_tension.toml"
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -24,7 +25,16 @@ def test_registered():
     assert "sweep" in SUBCOMMANDS
 
 
+def blocked(monkeypatch, *names):
+    """Hide packages (and their loaded submodules) from imports, as if not installed."""
+    for name in names:
+        for loaded in [m for m in sys.modules if m == name or m.startswith(name + ".")]:
+            monkeypatch.setitem(sys.modules, loaded, None)
+        monkeypatch.setitem(sys.modules, name, None)
+
+
 def test_sweep_in_this_process_writes_table_plot_and_json(tmp_path, monkeypatch, capsys):
+    pytest.importorskip("matplotlib")
     monkeypatch.chdir(tmp_path)
     status = main([str(PLATE), "--vary", "radius=3:5:3", "--set", "n=4", "--workers", "0",
                    "--quantity", "nodes,max_von_mises", "-o", "r.csv", "--plot", "r.png",
@@ -81,7 +91,13 @@ def test_sweep_on_two_local_dask_workers(tmp_path, capsys):
     (["--vary", "radius=1:2:3", "--plot", "p.gif"], "--plot: the plot is written as"),
     (["--vary", "radius=1:2:3", "-o", "same.png", "--plot", "same.png"], "-o:"),
     (["--vary", "radius=1:2:3", "--workers", "-1"], "--workers: expected a number of workers"),
-    (["--vary", "radius=1:2:3", "--scheduler", "nonsense://x"], "cannot reach the Dask"),
+    (["--vary", "radius=1:2:3", "--workers", "100000"],
+     "--workers: 100000 local worker processes asked for; at most"),
+    (["--vary", "radius=1:2:3", "--scheduler-timeout", "0"], "--scheduler-timeout: expected"),
+    pytest.param(["--vary", "radius=1:2:3", "--scheduler", "nonsense://x"],
+                 "--scheduler: cannot reach the scheduler at 'nonsense://x'",
+                 marks=pytest.mark.skipif(not available("distributed"),
+                                          reason="dask[distributed] is not installed")),
     (["--vary", "n=4:8:200000"], "200000 variants asked for"),
 ])
 def test_bad_input_exits_2_with_one_line_and_leaves_nothing(tmp_path, monkeypatch, args,
@@ -108,10 +124,11 @@ def test_cache_that_is_a_file_exits_2(tmp_path):
 
 def test_without_dask_or_pyarrow_the_line_says_what_to_install(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    monkeypatch.setitem(sys.modules, "distributed", None)
+    blocked(monkeypatch, "distributed")
     status, _, err = run_main("sweep", PLATE, "--vary", "radius=1:2:3")
-    assert_clean_error(status, err, match="pip install 'stitchmesh[sweep]'")
-    monkeypatch.setitem(sys.modules, "pyarrow.parquet", None)
+    line = assert_clean_error(status, err, match="pip install 'stitchmesh[sweep]'")
+    assert "--workers 0 runs it in this process" in line and "workers=0" not in line
+    blocked(monkeypatch, "pyarrow")
     status, _, err = run_main("sweep", PLATE, "--vary", "radius=1:2:3", "--workers", "0",
                               "-o", "r.parquet")
     assert_clean_error(status, err, match="writing Parquet needs pyarrow")
@@ -119,6 +136,53 @@ def test_without_dask_or_pyarrow_the_line_says_what_to_install(tmp_path, monkeyp
     status, _, err = run_main("sweep", PLATE, "--vary", "radius=1:2:2", "--set", "n=4",
                               "--workers", "0", "--quantity", "nodes", "--no-cache")
     assert status == 0 and list(tmp_path.iterdir()) == []  # --no-cache writes nothing
+
+
+def test_missing_packages_are_checked_after_the_arguments_and_the_model(tmp_path,
+                                                                        monkeypatch):
+    """Without Dask, a bad argument or a missing model file is named first, not Dask."""
+    monkeypatch.chdir(tmp_path)
+    blocked(monkeypatch, "distributed", "dask")
+    status, _, err = run_main("sweep", "missing.toml", "--vary", "radius=1:2:3")
+    assert_clean_error(status, err, match="missing.toml")
+    status, _, err = run_main("sweep", PLATE, "--vary", "radiu=1:2:3")
+    assert_clean_error(status, err, match="no parameter 'radiu'")
+    status, _, err = run_main("sweep", PLATE, "--vary", "radius=1:2:3", "--workers", "-1")
+    assert_clean_error(status, err, match="--workers: expected")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_plot_without_matplotlib_exits_2_before_any_variant_runs(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    blocked(monkeypatch, "matplotlib")
+    status, _, err = run_main("sweep", PLATE, "--vary", "radius=1:2:2", "--set", "n=4",
+                              "--workers", "0", "--quantity", "nodes", "--plot", "p.png")
+    assert_clean_error(status, err, match="sweep --plot needs matplotlib: pip install "
+                                          "'stitchmesh[plot]'")
+    assert list(tmp_path.iterdir()) == []  # no variant ran: no cache
+
+
+@pytest.fixture
+def silent_port():
+    """A loopback port that accepts connections and never answers."""
+    import socket
+
+    with socket.socket() as server:
+        server.bind(("127.0.0.1", 0))
+        server.listen(8)
+        yield server.getsockname()[1]
+
+
+def test_a_scheduler_that_never_answers_times_out(tmp_path, monkeypatch, silent_port):
+    pytest.importorskip("distributed")
+    monkeypatch.chdir(tmp_path)
+    began = time.monotonic()
+    status, _, err = run_main("sweep", PLATE, "--vary", "radius=1:2:2", "--scheduler",
+                              f"tcp://127.0.0.1:{silent_port}", "--scheduler-timeout", "0.5")
+    assert_clean_error(status, err, match=f"--scheduler: cannot reach the scheduler at "
+                                          f"'tcp://127.0.0.1:{silent_port}': no answer within "
+                                          f"0.5 s")
+    assert time.monotonic() - began < 20 and list(tmp_path.iterdir()) == []
 
 
 @pytest.mark.parametrize("workers", [

@@ -12,15 +12,17 @@ from hypothesis import strategies as st
 from scipy.sparse.csgraph import connected_components
 
 import stitchmesh as sm
-from stitchmesh.errors import OutputPathError, ParameterError, ParameterTypeError
+from stitchmesh.errors import OutputPathError, ParameterError, ParameterTypeError, ResourceError
 from stitchmesh.metrics import cells_bandwidth_profile
 from stitchmesh.partition import (
     IMBALANCE_TOLERANCE,
     PARTITION_ARRAY,
+    check_seeds,
     dual_graph,
     edge_cut,
     imbalance,
     largest_balanced,
+    metis_parts,
     partition,
     write_partitioned,
 )
@@ -156,6 +158,20 @@ def test_bad_k_is_refused(plate):
         partition(plate, True)
     with pytest.raises(ParameterError, match="tolerance"):
         partition(plate, 2, tolerance=-0.1)
+
+
+def test_seeds_are_bounded_before_any_run(plate):
+    import itertools
+
+    with pytest.raises(ResourceError, match="at most 100") as caught:
+        partition(plate, 2, seeds=range(1, 100_000_001))
+    assert (caught.value.estimate, caught.value.limit) == (100_000_000, 100)
+    with pytest.raises(ResourceError, match="more than 100"):
+        metis_parts(dual_graph(plate), 2, seeds=itertools.count(1))
+    for bad in ((), (1.5,), "12", (True,), 3):
+        with pytest.raises(ParameterError):
+            check_seeds(bad)
+    assert check_seeds(range(1, 101)) == tuple(range(1, 101))
 
 
 def test_k_equal_to_the_number_of_cells():

@@ -9,12 +9,22 @@ from pathlib import Path
 
 import pytest
 
-from stitchmesh.errors import InputError, ModelError, OutputPathError, ParameterError, ResourceError
+from stitchmesh.errors import (
+    InputError,
+    MissingPackageError,
+    ModelError,
+    OutputPathError,
+    ParameterError,
+    ResourceError,
+)
 from stitchmesh.fem.modelfile import load_problem, solve_problem
 from stitchmesh.sweep import (
     Range,
+    check_scheduler,
+    check_workers,
     default_quantities,
     local_cluster,
+    max_local_workers,
     parse_quantities,
     plan_sweep,
     run_sweep,
@@ -310,10 +320,62 @@ def test_cache_directory_is_checked_and_made_only_when_written(tmp_path):
 def test_without_dask_only_the_in_process_sweep_runs(monkeypatch):
     plan = plan_sweep(PLATE, [Range.parse("radius=1:2:2")], ["nodes"], fixed=SMALL)
     monkeypatch.setitem(sys.modules, "distributed", None)
-    with pytest.raises(ParameterError, match=r"pip install 'stitchmesh\[sweep\]'") as caught:
+    with pytest.raises(MissingPackageError,
+                       match=r"pip install 'stitchmesh\[sweep\]'") as caught:
         run_sweep(plan, workers=2)
     assert isinstance(caught.value, InputError) and "\n" not in str(caught.value)
+    assert caught.value.package == "dask[distributed]" and caught.value.extra == "sweep"
     assert run_sweep(plan, workers=0).count("ok") == 2
+
+
+def test_workers_are_bounded_before_anything_starts(tmp_path):
+    plan = plan_sweep(PLATE, [Range.parse("radius=1:2:2")], ["nodes"], fixed=SMALL)
+    limit = max_local_workers()
+    assert limit >= 8 and check_workers(limit) == limit and check_workers(0) == 0
+    with pytest.raises(ResourceError, match=f"at most {limit}") as caught:
+        run_sweep(plan, workers=100_000, cache=tmp_path / "never")
+    assert (caught.value.estimate, caught.value.limit) == (100_000, limit)
+    assert "scheduler" in str(caught.value) and not (tmp_path / "never").exists()
+    for bad in (-1, 2.0, True, "2"):
+        with pytest.raises(ParameterError):
+            check_workers(bad)
+
+
+def test_a_scheduler_that_cannot_be_reached_is_named_within_the_timeout():
+    """Loopback only: a port that accepts and never answers, one that answers bytes that
+    are not Dask's (Dask read them as a 3 EiB message), one where nothing listens."""
+    import socket
+    import threading
+    import time
+
+    pytest.importorskip("distributed")
+    with socket.socket() as silent, socket.socket() as talker, socket.socket() as closed:
+        for server in (silent, talker, closed):
+            server.bind(("127.0.0.1", 0))
+        silent.listen(8)
+        talker.listen(8)
+        closed_port = closed.getsockname()[1]
+        closed.close()
+
+        def answer():
+            connection, _ = talker.accept()
+            with connection:
+                connection.sendall(b"HTTP/1.1 400 Bad Request\r\n\r\n" * 8)
+                time.sleep(2)
+
+        threading.Thread(target=answer, daemon=True).start()
+        cases = [(silent.getsockname()[1], "no answer within 0.5 s"),
+                 (talker.getsockname()[1], "is not a Dask scheduler"),
+                 (closed_port, "")]
+        for port, reason in cases:
+            address = f"tcp://127.0.0.1:{port}"
+            began = time.monotonic()
+            with pytest.raises(ParameterError, match="cannot reach the scheduler at") as caught:
+                check_scheduler(address, timeout=0.5)
+            assert reason in str(caught.value) and caught.value.value == address
+            assert time.monotonic() - began < 10
+    with pytest.raises(ParameterError, match="positive number of seconds"):
+        check_scheduler("tcp://127.0.0.1:1", timeout=0)
 
 
 # -- tables and plots -----------------------------------------------------------------------

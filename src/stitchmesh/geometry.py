@@ -348,6 +348,8 @@ def _generic_rotation(dim: int) -> np.ndarray:
     splits by the thousand, which makes every query search both sides.
     Euclidean distances do not change.
     """
+    if dim == 1:
+        return np.ones((1, 1))
     if dim == 2:
         angle = 0.6154797
         return np.array([[np.cos(angle), -np.sin(angle)], [np.sin(angle), np.cos(angle)]])

@@ -38,6 +38,7 @@ partitioning): ``benchmarks/partition.py`` and ``docs/scale.md``.
 
 from __future__ import annotations
 
+import itertools
 import os
 import time
 from contextlib import contextmanager
@@ -50,19 +51,22 @@ from scipy.sparse.csgraph import connected_components
 
 from .cells import cell_type_info
 from .checks import mesh_argument
-from .errors import MissingPackageError, OutputPathError, ParameterError, ParameterTypeError
+from .errors import OutputPathError, ParameterError, ParameterTypeError, ResourceError
 from .io import SIZE_T, gmsh_entity_tail
 from .mesh import Mesh, remap_facet_sets
 from .metrics import cell_extremes, cells_bandwidth_profile
+from .optional import require
 
 __all__ = [
     "IMBALANCE_TOLERANCE",
+    "MAX_TRIES",
     "METIS_SEEDS",
     "OWNER_ARRAY",
     "PARTITION_ARRAY",
     "PARTITION_FORMATS",
     "SHARED_ARRAY",
     "PartitionResult",
+    "check_seeds",
     "dual_graph",
     "edge_cut",
     "ghost_cells",
@@ -94,15 +98,42 @@ PARTITION_FORMATS = {".msh": "gmsh", ".vtu": "vtu", ".xdmf": "xdmf", ".xmf": "xd
 METIS_SEEDS = (1, 2, 3, 4, 5)
 """The METIS seeds :func:`metis_parts` runs each algorithm with (seed 0 repeats seed 1)."""
 
+MAX_TRIES = 100
+"""The most seeds :func:`metis_parts` runs each algorithm with (``--tries``)."""
+
 
 def require_pymetis():
     """The ``pymetis`` module, or a :class:`~stitchmesh.errors.MissingPackageError`
     (an ImportError) saying how to install it."""
-    try:
-        import pymetis
-    except ModuleNotFoundError:
-        raise MissingPackageError("partitioning", "pymetis", "partition") from None
-    return pymetis
+    return require("pymetis", "partitioning")
+
+
+def check_seeds(seeds, field: str = "seeds") -> tuple[int, ...]:
+    """`seeds` as a tuple of ints, checked: 1 to :data:`MAX_TRIES` of them.
+
+    Raises
+    ------
+    ParameterError
+        No seed, or one that is not an integer.
+    ResourceError
+        More than :data:`MAX_TRIES` (naming the bound and the default).
+    """
+    if isinstance(seeds, str) or not hasattr(seeds, "__iter__"):
+        raise ParameterError(field=field, value=seeds, expected="a sequence of integer seeds")
+    count = len(seeds) if hasattr(seeds, "__len__") else None
+    if count is None:  # an iterator: look at no more than the bound and one
+        seeds = tuple(itertools.islice(seeds, MAX_TRIES + 1))
+    if (count if count is not None else len(seeds)) > MAX_TRIES:
+        many = count if count is not None else f"more than {MAX_TRIES}"
+        raise ResourceError(f"{many} METIS runs of each algorithm asked for; at most "
+                            f"{MAX_TRIES} (each run is a whole partition of the mesh; the "
+                            f"default is {len(METIS_SEEDS)})", estimate=count,
+                            limit=MAX_TRIES, field=field)
+    seeds = tuple(seeds)
+    if not seeds or any(isinstance(s, bool) or not isinstance(s, int | np.integer)
+                        for s in seeds):
+        raise ParameterError(field=field, value=seeds, expected="1 or more integer seeds")
+    return tuple(int(s) for s in seeds)
 
 
 # -- the dual graph and the measures of a partition --------------------------------------
@@ -208,6 +239,7 @@ def metis_parts(graph: sp.csr_matrix, k: int, *, tolerance: float = IMBALANCE_TO
         Which run won, e.g. ``"metis k-way contiguous, seed 1"`` (with
         ``", rebalanced"`` when it was repaired).
     """
+    seeds = check_seeds(seeds)
     graph = sp.csr_matrix(graph)
     m = graph.shape[0]
     k = _check_k(k, m)
@@ -426,6 +458,7 @@ def partition(mesh: Mesh, k: int, *, tolerance: float = IMBALANCE_TOLERANCE,
     began = time.perf_counter()
     mesh_argument(mesh, "mesh")
     k = _check_k(k, mesh.m)
+    seeds = check_seeds(seeds)
     if not 0 <= tolerance < 1:
         raise ParameterError(field="tolerance", value=tolerance,
                              expected="an imbalance from 0 (exact) to below 1")

@@ -67,6 +67,7 @@ import threading
 import time
 import warnings
 from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager, nullcontext
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -74,25 +75,32 @@ from pathlib import Path
 import numpy as np
 
 from .errors import InputError, ParameterError, ResourceError
+from .optional import require
 
 __all__ = [
     "BUILD_QUANTITIES",
     "MAX_VARIANTS",
     "QUANTITIES",
+    "SCHEDULER_TIMEOUT",
     "SOLVE_QUANTITIES",
     "TABLE_FORMATS",
     "Counts",
     "Range",
     "SweepPlan",
+    "SweepRequest",
     "SweepResult",
     "Variant",
     "VariantSettings",
     "check_cache",
+    "check_scheduler",
+    "check_workers",
     "default_quantities",
     "error_record",
     "local_cluster",
+    "max_local_workers",
     "parse_quantities",
     "plan_sweep",
+    "prepare_sweep",
     "require_distributed",
     "require_pyarrow",
     "run_sweep",
@@ -113,14 +121,14 @@ SOLVE_QUANTITIES = ("dofs", "max_displacement", "max_von_mises", "max_temperatur
 QUANTITIES = (*BUILD_QUANTITIES, *SOLVE_QUANTITIES)
 """Every plain quantity name; ``stress:SET[:C]`` and ``reaction:SET[:C]`` come on top."""
 
+SCHEDULER_TIMEOUT = 5.0
+"""Seconds to wait for a Dask scheduler (``--scheduler``) to answer."""
+
 MAX_VARIANTS = 100_000
 """The most variants one sweep runs (the product of the ranges' counts)."""
 
 CACHE_FORMAT = 1
 """Version of the cache files' content; part of every key."""
-
-EXTRA = "sweep"
-"""The extra that installs Dask: ``pip install 'stitchmesh[sweep]'``."""
 
 TABLE_FORMATS = {".csv": "csv", ".parquet": "parquet"}
 """Result table extensions and their formats (Parquet needs pyarrow)."""
@@ -478,6 +486,8 @@ def plan_sweep(path, ranges: Sequence[Range], quantities: Sequence[str] | None =
                ) -> SweepPlan:
     """Read a model file and resolve every combination of `ranges` into a variant.
 
+    The same as ``prepare_sweep(...).plan()`` (:func:`prepare_sweep`).
+
     Parameters
     ----------
     path : str or os.PathLike
@@ -510,8 +520,24 @@ def plan_sweep(path, ranges: Sequence[Range], quantities: Sequence[str] | None =
     ResourceError
         More than :data:`MAX_VARIANTS` combinations.
     """
-    from .fem.modelfile import PROBLEM_TABLES, parse_problem
-    from .model import parse_model, read_model_text
+    return prepare_sweep(path, ranges, quantities, fixed=fixed, renumber=renumber,
+                         refine=refine, solver=solver, recovery=recovery).plan()
+
+
+def prepare_sweep(path, ranges: Sequence[Range], quantities: Sequence[str] | None = None, *,
+                  fixed: Mapping[str, object] | None = None, renumber: bool | None = None,
+                  refine: int | None = None, solver: str = "auto", recovery: str = "spr"
+                  ) -> SweepRequest:
+    """Read a model file and check a sweep of it, without resolving its variants.
+
+    Every check of :func:`plan_sweep` but those of the single variants: the
+    file, the names of the ranges, the number of variants, the quantities and
+    (when solved) the problem tables. The command line checks its optional
+    packages between this and :meth:`SweepRequest.plan`, which does the work.
+    Parameters, returns and errors as :func:`plan_sweep`, but a
+    :class:`SweepRequest`.
+    """
+    from .model import read_model_text
 
     path, text = read_model_text(path)
     fixed = dict(fixed or {})
@@ -519,16 +545,7 @@ def plan_sweep(path, ranges: Sequence[Range], quantities: Sequence[str] | None =
     if not ranges:
         raise ParameterError("expected at least one parameter to vary (NAME=START:STOP:COUNT)",
                              field="vary")
-
-    def parse(parameters):
-        return parse_model(text, source=str(path), directory=path.parent,
-                           default_name=path.stem, parameters=parameters)
-
-    def problem_of(model):
-        return parse_problem({k: v for k, v in model.reserved.items() if k in PROBLEM_TABLES},
-                             model.source, text)
-
-    base = parse(fixed)
+    base = _parse_variant(path, text, fixed)
     names = [r.name for r in ranges]
     for r in ranges:
         if names.count(r.name) > 1:
@@ -558,19 +575,60 @@ def plan_sweep(path, ranges: Sequence[Range], quantities: Sequence[str] | None =
         raise ParameterError("expected at least one quantity to collect", field="quantity")
     settings = VariantSettings(tuple(chosen), renumber, refine, solver, recovery)
     if settings.solve:
-        problem_of(base)  # a file that cannot be solved at all is bad input, not a variant
-    variants = []
-    for index, combination in enumerate(itertools.product(*(r.values for r in ranges))):
-        parameters = dict(zip(names, combination, strict=True))
-        try:
-            model = parse({**fixed, **parameters})
-            problem = problem_of(model) if settings.solve else None
-        except InputError as error:
-            variants.append(Variant(index, parameters, None, failure=error_record(error)))
-            continue
-        variants.append(Variant(index, parameters, variant_key(model, settings), model,
-                                problem))
-    return SweepPlan(str(path), text, ranges, settings, tuple(variants), fixed)
+        _problem_of(base, text)  # a file that cannot be solved at all is bad input
+    return SweepRequest(str(path), text, ranges, settings, fixed)
+
+
+def _parse_variant(path: Path, text: str, parameters):
+    from .model import parse_model
+
+    return parse_model(text, source=str(path), directory=path.parent, default_name=path.stem,
+                       parameters=parameters)
+
+
+def _problem_of(model, text: str):
+    from .fem.modelfile import PROBLEM_TABLES, parse_problem
+
+    return parse_problem({k: v for k, v in model.reserved.items() if k in PROBLEM_TABLES},
+                         model.source, text)
+
+
+@dataclass(frozen=True)
+class SweepRequest:
+    """A checked sweep (:func:`prepare_sweep`) whose variants are not resolved yet.
+
+    Attributes
+    ----------
+    source, text, ranges, settings, fixed
+        As :class:`SweepPlan`.
+    """
+
+    source: str
+    text: str
+    ranges: tuple[Range, ...]
+    settings: VariantSettings
+    fixed: Mapping[str, object] = field(default_factory=dict)
+
+    def plan(self) -> SweepPlan:
+        """Resolve every combination of the ranges into a variant (the model with its
+        parameters substituted, its problem tables, its cache key); a variant that does
+        not resolve keeps its error (:class:`Variant`'s ``failure``)."""
+        path, settings, fixed = Path(self.source), self.settings, dict(self.fixed)
+        names = [r.name for r in self.ranges]
+        variants = []
+        for index, combination in enumerate(itertools.product(*(r.values
+                                                                for r in self.ranges))):
+            parameters = dict(zip(names, combination, strict=True))
+            try:
+                model = _parse_variant(path, self.text, {**fixed, **parameters})
+                problem = _problem_of(model, self.text) if settings.solve else None
+            except InputError as error:
+                variants.append(Variant(index, parameters, None, failure=error_record(error)))
+                continue
+            variants.append(Variant(index, parameters, variant_key(model, settings), model,
+                                    problem))
+        return SweepPlan(self.source, self.text, self.ranges, settings, tuple(variants),
+                         fixed)
 
 
 # -- running --------------------------------------------------------------------------------
@@ -707,15 +765,44 @@ def _interrupts_ignored():
         signal.signal(signal.SIGINT, previous)
 
 
-def require_distributed():
-    """The ``distributed`` module, or a ParameterError saying how to install it."""
-    try:
-        import distributed
-    except ImportError:
-        raise ParameterError(f"a sweep on Dask needs dask[distributed], which is not "
-                             f"installed: pip install 'stitchmesh[{EXTRA}]' (or run it in "
-                             f"this process with workers=0)", field="workers") from None
-    return distributed
+def require_distributed(feature: str = "a sweep on Dask (workers=0 runs it in this process, "
+                                       "without Dask)"):
+    """The ``distributed`` module, or a :class:`~stitchmesh.errors.MissingPackageError`
+    naming `feature` and the pip command."""
+    return require("distributed", feature)
+
+
+MAX_WORKERS_PER_CORE = 4
+"""A local cluster runs at most this many worker processes per core (at least 8 in all)."""
+
+
+def max_local_workers() -> int:
+    """The most worker processes a local cluster may start on this machine."""
+    return max(8, MAX_WORKERS_PER_CORE * (os.cpu_count() or 1))
+
+
+def check_workers(workers, field: str = "workers", way_out: str = "scheduler") -> int:
+    """`workers` checked: an integer from 0 (in this process) to :func:`max_local_workers`.
+
+    Raises
+    ------
+    ParameterError
+        If `workers` is not an integer >= 0.
+    ResourceError
+        If it is above the bound (naming it and `way_out`, the option or argument
+        that runs a sweep on a cluster of other machines).
+    """
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 0:
+        raise ParameterError(f"expected a number of workers >= 0 (0: in this process), got "
+                             f"{workers!r}", field=field, value=workers)
+    limit = max_local_workers()
+    if workers > limit:
+        raise ResourceError(f"{workers} local worker processes asked for; at most {limit} "
+                            f"({MAX_WORKERS_PER_CORE} per core) run on this machine; for "
+                            f"more, start a Dask cluster on several machines and pass its "
+                            f"address with {way_out}", estimate=workers, limit=limit,
+                            field=field)
+    return workers
 
 
 def local_cluster(workers: int = 2):
@@ -742,6 +829,57 @@ def local_cluster(workers: int = 2):
             scheduler_kwargs={"dashboard_address": "127.0.0.1:0"})
 
 
+def check_scheduler(address: str, timeout: float = SCHEDULER_TIMEOUT,
+                    field: str = "scheduler") -> None:
+    """Check that a Dask scheduler answers at `address` within `timeout` seconds.
+
+    One connection, one ``identity`` request; Dask's own client waits without
+    a bound for an answer that does not come, and reads whatever answers (a
+    web server, say) as the length of a message.
+
+    Raises
+    ------
+    ParameterError
+        ``cannot reach the scheduler at ...``: a bad address, nothing
+        listening, no answer within `timeout`, or an answer that is not a Dask
+        scheduler's.
+    MissingPackageError
+        If dask[distributed] is not installed.
+    """
+    import asyncio
+
+    distributed = require_distributed()
+    if not (isinstance(timeout, int | float) and not isinstance(timeout, bool)
+            and 0 < timeout < math.inf):
+        raise ParameterError(field="scheduler_timeout", value=timeout,
+                             expected="a positive number of seconds")
+
+    async def identity():
+        async with asyncio.timeout(timeout):
+            comm = await distributed.comm.connect(address, timeout=timeout)
+            try:
+                await comm.write({"op": "identity", "reply": True})
+                return await comm.read()
+            finally:
+                await comm.close()
+
+    def fail(reason):
+        raise ParameterError(f"cannot reach the scheduler at {address!r}: {reason}",
+                             field=field, value=address) from None
+
+    try:  # in a thread of its own: the caller may run an event loop (Jupyter)
+        with ThreadPoolExecutor(1) as thread:
+            answer = thread.submit(asyncio.run, identity()).result()
+    except TimeoutError:
+        fail(f"no answer within {timeout:g} s")
+    except (OSError, ValueError, TypeError) as error:
+        fail(" ".join(str(error).split()) or type(error).__name__)
+    except Exception:  # what answered sent bytes that are not Dask's protocol
+        fail("what answers there is not a Dask scheduler")
+    if not (isinstance(answer, Mapping) and answer.get("type") == "Scheduler"):
+        fail("what answers there is not a Dask scheduler")
+
+
 @contextmanager
 def _dask_client(workers: int, scheduler: str | None, timeout: float):
     distributed = require_distributed()
@@ -750,10 +888,11 @@ def _dask_client(workers: int, scheduler: str | None, timeout: float):
     quiet.setLevel(logging.ERROR)
     try:
         if scheduler is not None:
+            check_scheduler(scheduler, timeout)
             try:
                 client = distributed.Client(scheduler, timeout=timeout)
             except (OSError, TimeoutError, ValueError) as error:
-                raise ParameterError(f"cannot reach the Dask scheduler at {scheduler!r}: "
+                raise ParameterError(f"cannot reach the scheduler at {scheduler!r}: "
                                      f"{' '.join(str(error).split()) or type(error).__name__}",
                                      field="scheduler", value=scheduler) from None
             with client:
@@ -766,7 +905,8 @@ def _dask_client(workers: int, scheduler: str | None, timeout: float):
 
 
 def run_sweep(plan: SweepPlan, *, workers: int = 2, scheduler: str | None = None,
-              cache=None, progress: Callable | None = None, timeout: float = 10.0
+              cache=None, progress: Callable | None = None,
+              timeout: float = SCHEDULER_TIMEOUT
               ) -> SweepResult:
     """Run the variants of `plan` not in the cache; cache and return every outcome.
 
@@ -801,9 +941,7 @@ def run_sweep(plan: SweepPlan, *, workers: int = 2, scheduler: str | None = None
         The cache directory cannot be made (it is made at the first write).
     """
     started = time.perf_counter()
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 0:
-        raise ParameterError(f"expected a number of workers >= 0 (0: in this process), got "
-                             f"{workers!r}", field="workers", value=workers)
+    check_workers(workers)
     if workers > 0 or scheduler is not None:
         require_distributed()
     cache = None if cache is None else check_cache(cache)
@@ -921,14 +1059,9 @@ def table_columns(result: SweepResult) -> dict[str, list]:
 
 
 def require_pyarrow():
-    """The ``pyarrow.parquet`` module, or a ParameterError saying how to install it."""
-    try:
-        import pyarrow.parquet as parquet
-    except ImportError:
-        raise ParameterError(f"writing Parquet needs pyarrow, which is not installed: pip "
-                             f"install 'stitchmesh[{EXTRA}]' (or write .csv)",
-                             field="output") from None
-    return parquet
+    """The ``pyarrow.parquet`` module, or a :class:`~stitchmesh.errors.MissingPackageError`
+    saying how to install it."""
+    return require("pyarrow.parquet", "writing Parquet")
 
 
 def write_table(result: SweepResult, path) -> Path:
@@ -970,11 +1103,9 @@ def sweep_figure(result: SweepResult, title: str | None = None):
     eight lines). Failed variants leave gaps, and a red cross on the parameter's
     axis marks each value at which one failed.
     """
-    from .plot import require_matplotlib
-
-    require_matplotlib()
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
+    FigureCanvasAgg = require("matplotlib.backends.backend_agg", "plotting a sweep",
+                              extra="plot").FigureCanvasAgg
+    Figure = require("matplotlib.figure", "plotting a sweep", extra="plot").Figure
 
     plan = result.plan
     names, quantities = plan.names, plan.settings.quantities

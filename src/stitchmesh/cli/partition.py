@@ -33,7 +33,8 @@ def add_parser(subparsers) -> None:
                         help="the partitioned mesh: .msh (Gmsh 4.1), .vtu or .xdmf")
     parser.add_argument("--tries", type=int, default=None, metavar="T",
                         help="METIS runs of each algorithm (k-way, recursive bisection), with "
-                             "seeds 1 .. T; the smallest balanced edge cut is kept (default 5)")
+                             "seeds 1 .. T; the smallest balanced edge cut is kept (default 5, at "
+                             "most 100)")
     parser.add_argument("--ghosts", action="store_true",
                         help="a .msh file also lists each partition's ghost cells (the cells "
                              "of other parts that share a node with it)")
@@ -47,9 +48,6 @@ def add_parser(subparsers) -> None:
 def load(source: Path, parameters: dict, progress):
     """The mesh of a mesh file, or of a model file built without renumbering."""
     if source.suffix.lower() != ".toml":
-        if parameters:
-            raise ParameterError("--set applies to model files (.toml) only",
-                                 field="--set", value=next(iter(parameters)))
         from ..io import read
 
         with progress("reading", None):
@@ -64,27 +62,35 @@ def run(args) -> int:
     from ..partition import (
         METIS_SEEDS,
         PARTITION_FORMATS,
+        check_seeds,
         partition,
         require_pymetis,
         write_partitioned,
     )
     from .common import check_output_file, json_text, parameter_overrides, progress_factory
 
-    require_pymetis()  # a MissingPackageError: bad input, exit 2
     if args.parts < 1:
         raise ParameterError(field="-n", value=args.parts,
                              expected="a positive number of parts")
     if args.tries is not None and args.tries < 1:
         raise ParameterError(field="--tries", value=args.tries, expected="a positive integer")
-    seeds = METIS_SEEDS if args.tries is None else tuple(range(1, args.tries + 1))
+    seeds = check_seeds(METIS_SEEDS if args.tries is None else range(1, args.tries + 1),
+                        field="--tries")
     if (args.ghosts or args.ascii) and args.output.suffix.lower() != ".msh":
         flag = "--ghosts" if args.ghosts else "--ascii"
         raise OutputPathError(f"{flag} applies to Gmsh files (.msh) only, not to "
                               f"{str(args.output)!r}", field=flag, file=str(args.output))
     check_output_file(args.output, PARTITION_FORMATS, "expected a .msh, .vtu or .xdmf file",
                       [args.source])
+    parameters = parameter_overrides(args.parameters)
+    if parameters and args.source.suffix.lower() != ".toml":
+        raise ParameterError("--set applies to model files (.toml) only", field="--set",
+                             value=next(iter(parameters)))
+    if not args.source.exists():
+        raise FileNotFoundError(f"{str(args.source)!r}: no such file")
+    require_pymetis()  # after the arguments and the input, before any work: exit 2
     progress = progress_factory(args.quiet)
-    mesh = load(args.source, parameter_overrides(args.parameters), progress)
+    mesh = load(args.source, parameters, progress)
     if args.parts > mesh.m:
         raise ParameterError(field="-n", value=args.parts,
                              expected=f"at most the number of cells, {mesh.m}")

@@ -29,6 +29,8 @@ from pathlib import Path
 from .common import SOLVERS, add_set_option
 
 DEFAULT_WORKERS = 2
+SCHEDULER_TIMEOUT = 5.0
+"""``stitchmesh.sweep.SCHEDULER_TIMEOUT``, written out so that ``--help`` imports no numpy."""
 DEFAULT_CACHE = ".stitchmesh-cache"
 _LISTED_FAILURES = 10
 
@@ -56,10 +58,14 @@ def add_parser(subparsers) -> None:
                              ".pdf; needs matplotlib)")
     parser.add_argument("--workers", type=int, default=DEFAULT_WORKERS, metavar="N",
                         help=f"worker processes of the local Dask cluster (default "
-                             f"{DEFAULT_WORKERS}); 0 runs the variants in this process")
+                             f"{DEFAULT_WORKERS}, at most 4 per core); 0 runs the variants in this "
+                             f"process")
     parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
                         help="use the Dask cluster of this scheduler (tcp://host:8786) "
                              "instead of a local one (--workers is then ignored)")
+    parser.add_argument("--scheduler-timeout", type=float, default=SCHEDULER_TIMEOUT,
+                        metavar="S", help=f"seconds to wait for the scheduler to answer "
+                                          f"(default {SCHEDULER_TIMEOUT:g})")
     parser.add_argument("--cache", type=Path, default=Path(DEFAULT_CACHE), metavar="DIR",
                         help=f"the cache of finished variants (default {DEFAULT_CACHE})")
     parser.add_argument("--no-cache", action="store_true",
@@ -82,14 +88,12 @@ def _check_outputs(args) -> None:
     from ..errors import OutputPathError
     from ..files import check_outputs
     from ..plot import FORMATS
-    from ..sweep import TABLE_FORMATS, require_pyarrow
+    from ..sweep import TABLE_FORMATS
     from .common import check_output_file
 
     if args.output is not None:
         check_output_file(args.output, TABLE_FORMATS,
                           f"the table is written as {', '.join(TABLE_FORMATS)}", [args.model])
-        if args.output.suffix.lower() == ".parquet":
-            require_pyarrow()
     if args.plot is not None and args.plot.suffix.lower() not in FORMATS:
         raise OutputPathError(f"the plot is written as {', '.join(FORMATS)}, got the "
                               f"extension {args.plot.suffix or '(none)'!r}", field="--plot",
@@ -133,10 +137,14 @@ def _failures(result) -> list[str]:
 
 def run(args) -> int:
     from ..files import output_transaction
+    from ..optional import require
     from ..sweep import (
         Range,
-        plan_sweep,
+        check_scheduler,
+        check_workers,
+        prepare_sweep,
         require_distributed,
+        require_pyarrow,
         run_sweep,
         sweep_figure,
         write_table,
@@ -144,25 +152,31 @@ def run(args) -> int:
     from .common import json_text, parameter_overrides, print_warnings, progress_factory
 
     ranges = [Range.parse(text, field="--vary") for text in args.vary]
-    _check_outputs(args)
-    if args.workers < 0:
+    check_workers(args.workers, field="--workers", way_out="--scheduler")
+    if not (0 < args.scheduler_timeout < float("inf")):
         from ..errors import ParameterError
 
-        raise ParameterError(f"expected a number of workers >= 0 (0: in this process), got "
-                             f"{args.workers}", field="--workers", value=args.workers)
+        raise ParameterError(field="--scheduler-timeout", value=args.scheduler_timeout,
+                             expected="a positive number of seconds")
+    _check_outputs(args)
+    request = prepare_sweep(args.model, ranges, args.quantity,
+                            fixed=parameter_overrides(args.parameters),
+                            renumber=False if args.no_renumber else None, refine=args.refine,
+                            solver=args.solver, recovery=args.recovery)
+    # the optional packages: after the arguments and the model file, before any work
+    if args.output is not None and args.output.suffix.lower() == ".parquet":
+        require_pyarrow()
     if args.workers > 0 or args.scheduler is not None:
-        require_distributed()
+        require_distributed("a sweep on Dask (--workers 0 runs it in this process, without "
+                            "Dask)")
     if args.plot is not None:
-        from ..plot import require_matplotlib
-
-        require_matplotlib()
-    plan = plan_sweep(args.model, ranges, args.quantity,
-                      fixed=parameter_overrides(args.parameters),
-                      renumber=False if args.no_renumber else None, refine=args.refine,
-                      solver=args.solver, recovery=args.recovery)
+        require("matplotlib.backends.backend_agg", "sweep --plot")
+    if args.scheduler is not None:
+        check_scheduler(args.scheduler, args.scheduler_timeout, field="--scheduler")
+    plan = request.plan()
     result = run_sweep(plan, workers=args.workers, scheduler=args.scheduler,
                        cache=None if args.no_cache else args.cache,
-                       progress=progress_factory(args.quiet))
+                       progress=progress_factory(args.quiet), timeout=args.scheduler_timeout)
     with output_transaction():
         if args.output is not None:
             write_table(result, args.output)
