@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import re
 import sys
@@ -16,6 +15,7 @@ from plate_models import plate_toml
 from stitchmesh.cli import main
 from stitchmesh.cli.common import SOLVERS as CLI_SOLVERS
 from stitchmesh.fem.solvers import SOLVERS
+from stitchmesh.optional import available
 
 MODEL = plate_toml(divisions=6)
 
@@ -33,8 +33,9 @@ def model(tmp_path):
 def _solver(name):
     package = {"pardiso": "pypardiso", "amg": "pyamg"}.get(name)
     return pytest.param(name, marks=pytest.mark.skipif(
-        package is not None and importlib.util.find_spec(package) is None,
-        reason=f"{package} is not installed (pip install 'stitchmesh[solvers]')"))
+        package is not None and not available(package),  # absent, or does not import
+        reason=f"{package} is not installed or does not import (pip install "
+               f"'stitchmesh[solvers]')"))
 
 
 @pytest.mark.parametrize("solver", [_solver(name) for name in SOLVERS])

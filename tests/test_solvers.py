@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import sys
 
 import numpy as np
@@ -35,15 +34,17 @@ from stitchmesh.fem.solvers import (
     rigid_body_modes,
     solve_system,
 )
+from stitchmesh.optional import available
 from stitchmesh.renumber import renumber
 from stitchmesh.tolerances import AMG_RELATIVE_RESIDUAL
 
 
 def _needs(solver: str):
     package = solvers_module.OPTIONAL_PACKAGES.get(solver)
-    missing = package is not None and importlib.util.find_spec(package) is None
+    missing = package is not None and not available(package)  # absent, or does not import
     return pytest.param(solver, marks=pytest.mark.skipif(
-        missing, reason=f"{package} is not installed (pip install 'stitchmesh[solvers]')"))
+        missing, reason=f"{package} is not installed or does not import (pip install "
+                        f"'stitchmesh[solvers]')"))
 
 
 OTHERS = [_needs("sparse"), _needs("pardiso"), _needs("amg")]
