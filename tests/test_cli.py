@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import stitchmesh.io as smio
-from stitchmesh import quadrilateral
+from stitchmesh import box, quadrilateral
 from stitchmesh.cli import SUBCOMMANDS, build_parser, common, main, requested_command
 from stitchmesh.model import build_model, json_schema, load_model
 from stitchmesh.stitch import Coincidence, join
@@ -210,6 +210,18 @@ def test_info_text_and_json(tmp_path, capsys):
     assert 0 < quality["scaled_jacobian_min"] < quality["scaled_jacobian_max"] <= 1 + 1e-12
     assert 1 <= quality["aspect_ratio_min"] < quality["aspect_ratio_max"]
     assert data["components"] == 1 and data["conformity"]["conforming"] is True
+
+
+def test_info_lists_the_facet_sets_in_text_and_json(tmp_path, capsys):
+    path = tmp_path / "box.vtu"
+    smio.write(box(size=(1, 1, 1), divisions=(2, 3, 4)), path)
+    assert main(["info", str(path)]) == 0
+    (line,) = [x for x in capsys.readouterr().out.splitlines() if x.startswith("facet sets")]
+    assert line.split(None, 2)[2] == ("xmax (12), xmin (12), ymax (8), ymin (8), zmax (6), "
+                                      "zmin (6)")
+    assert main(["info", str(path), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["facet_sets"] == {
+        "xmax": 12, "xmin": 12, "ymax": 8, "ymin": 8, "zmax": 6, "zmin": 6}
 
 
 def test_info_finds_unstitched_parts(tmp_path, capsys):

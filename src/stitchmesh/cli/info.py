@@ -4,7 +4,8 @@ Reads any format meshio reads (as ``stitchmesh stitch`` does). Prints the
 number of nodes n (for cells with mid nodes: how many are corners and how many
 mid nodes) and elements m, the cell type (with its nodes per element and order:
 ``quad8`` is "8 nodes, order 2, serendipity"), the named node and cell sets
-with their sizes, the bandwidth, half bandwidth and profile of the node
+with their sizes (and the facet sets: element faces, or edges in 2D, with
+their numbers of facets), the bandwidth, half bandwidth and profile of the node
 numbering (:mod:`stitchmesh.renumber`'s metrics), the element quality
 (smallest and largest scaled Jacobian, for cells with mid nodes that of the
 curved map at the corner and mid-edge nodes; aspect ratio = longest / shortest
@@ -45,8 +46,9 @@ def mesh_info(mesh, eps: float | None = None, dofs_per_node: int | None = None) 
     ``order`` (1, or 2 for cells with mid nodes), ``serendipity`` (True for
     ``quad8`` and ``hexahedron20``), ``corner_nodes`` and ``mid_nodes`` (nodes
     that are a corner of some element, and the others: mid-edge nodes, and the
-    face and cell centres of ``quad9`` and ``hexahedron27``), ``node_sets`` and
-    ``cell_sets`` (name: size), ``bandwidth``, ``half_bandwidth``,
+    face and cell centres of ``quad9`` and ``hexahedron27``), ``node_sets``,
+    ``cell_sets`` and ``facet_sets`` (name: size; a facet set's size is its
+    number of element faces, or edges in 2D), ``bandwidth``, ``half_bandwidth``,
     ``dofs_per_node``, ``profile``, ``quality`` (``scaled_jacobian_min``,
     ``scaled_jacobian_max``, ``aspect_ratio_min``, ``aspect_ratio_max``; None
     where they do not apply: no Jacobian for lines or for quads in 3D, no
@@ -93,6 +95,7 @@ def mesh_info(mesh, eps: float | None = None, dofs_per_node: int | None = None) 
         "mid_nodes": mesh.n - corner_nodes,
         "node_sets": {name: int(v.size) for name, v in sorted(mesh.node_sets.items())},
         "cell_sets": {name: int(v.size) for name, v in sorted(mesh.cell_sets.items())},
+        "facet_sets": {name: len(v) for name, v in sorted(mesh.facet_sets.items())},
         "bandwidth": metrics["bandwidth"],
         "half_bandwidth": metrics["half_bandwidth"],
         "dofs_per_node": metrics["dofs_per_node"],
@@ -127,6 +130,7 @@ def format_info(data: dict, path) -> str:
         ("elements m", f"{cells}, space dimension {data['dim']}"),
         ("node sets", _sets(data["node_sets"])),
         ("cell sets", _sets(data["cell_sets"])),
+        ("facet sets", _sets(data["facet_sets"])),
         ("bandwidth", f"{data['bandwidth']} (max n_max - n_min over the elements)"),
         ("half bandwidth", f"{data['half_bandwidth']} ((bandwidth + 1) * V, "
                            f"V = {data['dofs_per_node']})"),
