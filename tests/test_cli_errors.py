@@ -93,6 +93,20 @@ def test_an_unusable_output_is_refused_before_the_work(tmp_path, model):
     assert hidden_files(tmp_path) == []
 
 
+@pytest.mark.parametrize("output, words", [
+    ("nosuchdir/x.vtu", "model.output: 'nosuchdir/x.vtu': the directory 'nosuchdir' does not"),
+    ("x.foo", "model.output: 'x.foo': unknown mesh file extension '.foo'"),
+])
+def test_an_unusable_output_of_the_model_file_is_blamed_on_its_field(tmp_path, output, words):
+    (tmp_path / "model.toml").write_text(f'[model]\noutput = "{output}"\n\n[[subarea]]\n'
+                                         'shape = "box"\nsize = [1, 1, 1]\n'
+                                         'divisions = [1, 1, 1]\n')
+    status, out, err = run_cli("build", "model.toml", cwd=tmp_path)
+    assert_clean_error(status, err, match=f"model.toml:2: {words}")
+    assert " -o" not in err and out == ""
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["model.toml"]
+
+
 def test_a_report_that_cannot_be_written_leaves_no_mesh(tmp_path, model, monkeypatch):
     import stitchmesh.cli.build as build
 

@@ -61,9 +61,15 @@ def run(args) -> int:
     if output is None:
         raise OutputPathError(f"{str(args.model)!r}: no output file: give -o OUT or "
                               "output = \"...\" in [model]")
-    check_mesh_output(output)
-    options = format_options(args, output)
-    check_outputs({"-o": output, "--report": args.report}, inputs=[args.model])
+    try:
+        check_mesh_output(output)
+        options = format_options(args, output)
+        check_outputs({"-o": output, "--report": args.report}, inputs=[args.model])
+    except OutputPathError as error:
+        if args.output is not None or error.field != "-o":
+            raise
+        # the path is the model file's, not one of the command line: blame its field
+        raise model.error("model.output", f"{str(output)!r}: {error.detail}") from None
     progress = progress_factory(args.quiet)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
