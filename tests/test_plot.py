@@ -609,11 +609,21 @@ def test_failed_save_leaves_the_old_file_and_no_temporary(tmp_path, monkeypatch)
 
 
 # -- matplotlib is optional -------------------------------------------------------------
-def test_missing_matplotlib_says_how_to_install(monkeypatch):
+def test_missing_matplotlib_says_how_to_install(monkeypatch, tmp_path, capsys):
+    from stitchmesh.errors import MissingPackageError
+    from stitchmesh.io import write
+
     monkeypatch.setitem(sys.modules, "matplotlib", None)
-    with pytest.raises(ImportError, match=r"pip install stitchmesh\[plot\]"):
+    with pytest.raises(MissingPackageError, match=r"pip install 'stitchmesh\[plot\]'"):
         plot_mesh(rectangle())
-    assert main(["plot", "in.vtu", "-o", "out.png"]) == 1
+    write(rectangle(), tmp_path / "in.vtu")
+    monkeypatch.chdir(tmp_path)
+    assert main(["plot", "in.vtu", "-o", "out.png"]) == 2
+    assert capsys.readouterr().err == ("stitchmesh plot: error: plotting needs matplotlib: "
+                                       "pip install 'stitchmesh[plot]'\n")
+    assert main(["plot", "missing.vtu", "-o", "out.png"]) == 2  # the input is checked first
+    assert "missing.vtu" in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["in.vtu"]
 
 
 def test_importing_stitchmesh_does_not_import_matplotlib():

@@ -43,6 +43,7 @@ from .errors import ParameterError, ParameterTypeError, ResourceError
 from .files import atomic_output
 from .limits import MAX_NUMBERED_NODES, MAX_PIXEL_SIDE, MAX_PIXELS
 from .mesh import Mesh
+from .optional import require
 from .topology import boundary_facets, node_adjacency
 
 __all__ = [
@@ -76,16 +77,10 @@ _MID_NODE_SCALE = 0.6  # diameter of a mid node's marker over a corner node's
 
 # -- matplotlib, imported on use --------------------------------------------------------
 def require_matplotlib():
-    """The matplotlib module, or an ImportError that says how to install it."""
-    try:
-        import matplotlib
-        from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: F401
-    except ImportError as error:
-        raise ImportError(
-            "stitchmesh.plot needs matplotlib, which is not installed: "
-            "pip install stitchmesh[plot]"
-        ) from error
-    return matplotlib
+    """The matplotlib module; :class:`~stitchmesh.errors.MissingPackageError` (an
+    ``ImportError`` saying how to install it) if it is not installed."""
+    require("matplotlib.backends.backend_agg", "plotting")
+    return require("matplotlib", "plotting")
 
 
 def _new_figure(figsize):

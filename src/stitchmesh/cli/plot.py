@@ -13,12 +13,11 @@ nodes as smaller dots than the corners. matplotlib is needed:
 from __future__ import annotations
 
 import argparse
-import sys
+import errno
 from pathlib import Path
 
 from .common import check_output_file
 
-EXIT_FAILURE = 1
 _COLOR_BY = {"cell-set": "cell_set", "quality": "quality", "none": None}
 
 
@@ -104,17 +103,14 @@ def renumbered(mesh):
 
 def run(args) -> int:
     from .. import plot
-
-    try:
-        plot.require_matplotlib()
-    except ImportError as error:
-        print(f"stitchmesh plot: error: {error}", file=sys.stderr)
-        return EXIT_FAILURE
     from ..plot import FORMATS
 
     check_output_file(args.output, FORMATS, "expected a .png, .svg or .pdf file",
                       [args.source])
     _check_dpi(args.dpi)
+    if not args.source.exists():
+        raise FileNotFoundError(errno.ENOENT, "no such file", str(args.source))
+    plot.require_matplotlib()  # after the arguments and the input, before any work
     mesh, stitched = load_mesh(args.source, args.quiet)
     style = {} if args.color_by is None else {"color_by": _COLOR_BY[args.color_by]}
     if args.sparsity or args.renumbering:
