@@ -1,9 +1,10 @@
-"""Draw the gallery of stitchmesh pictures into ``docs/images/``.
+"""Draw the gallery of stitchmesh pictures (those of ``docs/images/``).
 
 Run from the repository (matplotlib needed: ``pip install stitchmesh[plot]``)::
 
-    python docs/gallery.py              # writes docs/images/*.png
-    python docs/gallery.py --out /tmp   # somewhere else
+    python docs/gallery.py                     # writes build/gallery/*.png
+    python docs/gallery.py --out docs/images   # redraws the committed pictures
+    python docs/gallery.py --only revolution.png sparsity.png
 
 Each picture is built from the elementary subareas of the paper, stitched in
 order with :func:`stitchmesh.compose`:
@@ -14,8 +15,8 @@ order with :func:`stitchmesh.compose`:
 * ``ellipse_annulus.png``: a quarter ellipse with a quarter of an elliptic ring
   around it (Figs. 2(c), 2(d));
 * ``solid_composition.png``: the first four rows of the paper's Table 1, a box
-  with a spherical notch, a box, and their mirror images, drawn by the boundary
-  nodes and edges only (as Fig. 4(b));
+  with a spherical notch, a box, and their mirror images, drawn by their visible
+  boundary faces with their edges and nodes (as Fig. 4(b)), seen into the notch;
 * ``renumbering.png``: the node numbers of the ellipse and ring before and after
   :func:`stitchmesh.renumber.renumber`, with the bandwidth of each;
 * ``sparsity.png``: the sparsity pattern of the 3D composition before and after
@@ -69,6 +70,10 @@ from stitchmesh.plot import (
 from stitchmesh.renumber import renumber
 
 IMAGES = Path(__file__).parent / "images"
+"""The committed pictures, which ``--out docs/images`` redraws."""
+
+OUT = Path(__file__).parents[1] / "build" / "gallery"
+"""Where the pictures go by default (not tracked)."""
 
 
 def subarea(mesh: Mesh, name: str) -> Mesh:
@@ -234,34 +239,41 @@ def curved_beam() -> Mesh:
     return build_model(load_model(example), renumber=False).composed
 
 
+def pictures() -> dict:
+    """{file name: a function drawing the picture (a Figure or an Axes)}."""
+    plate, ring, solid = cavity_plate, ellipse_and_ring, table1_rows_1_to_4
+    return {
+        "cavity_plate.png": lambda: plot_mesh(plate(), numbers=True),
+        "ellipse_annulus.png": lambda: plot_mesh(ring(), numbers=True),
+        "solid_composition.png": lambda: plot_mesh(solid(), azim=-125.0),
+        "renumbering.png": lambda: plot_renumbering(ring(), renumber(ring()).mesh,
+                                                    labels=("stitched", "renumbered")),
+        "sparsity.png": lambda: plot_sparsity(solid(), renumber(solid()).mesh,
+                                              labels=("stitched", "renumbered")),
+        "node_sets.png": lambda: plot_node_sets(notched_rectangle((3.0, 2.0), (1.0, 0.8),
+                                                                  (6, 4, 4))),
+        "quadratic_notch.png": quadratic_notch,
+        "composite_plate.png": lambda: plot_mesh(composite_plate(), numbers=False),
+        "pattern_hub.png": lambda: plot_mesh(pattern_hub(), numbers=False),
+        "revolution.png": revolution,
+        "matched_divisions.png": lambda: plot_mesh(matched_divisions(), numbers=False),
+        "curved_blocks.png": lambda: plot_mesh(curved_blocks(), numbers=False, title=""),
+        "curved_beam.png": lambda: plot_mesh(curved_beam(), title="", elev=60.0, azim=-75.0),
+    }
+
+
 def main(argv=None) -> int:
+    drawings = pictures()
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=IMAGES, help="directory of the pictures")
+    parser.add_argument("--out", type=Path, default=OUT,
+                        help=f"directory of the pictures (default {OUT}; docs/images to "
+                             "update the committed ones)")
+    parser.add_argument("--only", nargs="+", choices=list(drawings), metavar="NAME",
+                        help="draw only these pictures")
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
-
-    plate = cavity_plate()
-    ring = ellipse_and_ring()
-    solid = table1_rows_1_to_4()
-    pictures = {
-        "cavity_plate.png": plot_mesh(plate, numbers=True),
-        "ellipse_annulus.png": plot_mesh(ring, numbers=True),
-        "solid_composition.png": plot_mesh(solid),
-        "renumbering.png": plot_renumbering(ring, renumber(ring).mesh,
-                                            labels=("stitched", "renumbered")),
-        "sparsity.png": plot_sparsity(solid, renumber(solid).mesh,
-                                      labels=("stitched", "renumbered")),
-        "node_sets.png": plot_node_sets(notched_rectangle((3.0, 2.0), (1.0, 0.8), (6, 4, 4))),
-        "quadratic_notch.png": quadratic_notch(),
-        "composite_plate.png": plot_mesh(composite_plate(), numbers=False),
-        "pattern_hub.png": plot_mesh(pattern_hub(), numbers=False),
-        "revolution.png": revolution(),
-        "matched_divisions.png": plot_mesh(matched_divisions(), numbers=False),
-        "curved_blocks.png": plot_mesh(curved_blocks(), numbers=False, title=""),
-        "curved_beam.png": plot_mesh(curved_beam(), title="", elev=60.0, azim=-75.0),
-    }
-    for name, picture in pictures.items():
-        path = save_figure(picture, args.out / name, colors=256)
+    for name in args.only or drawings:
+        path = save_figure(drawings[name](), args.out / name, colors=256)
         print(f"{path}: {path.stat().st_size / 1024:.0f} KB")  # noqa: T201
     return 0
 

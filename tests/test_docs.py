@@ -187,3 +187,23 @@ def test_help_shows_no_restructuredtext_markup(command):
     parser = build_parser(command)
     text = (_subparsers(parser)[command] if command else parser).format_help()
     assert not RST.search(text), f"{command or 'stitchmesh'} --help shows {RST.search(text)[0]!r}"
+
+
+# -- docs/gallery.py ------------------------------------------------------------------------
+def test_the_gallery_writes_where_it_is_told_and_leaves_the_committed_pictures(tmp_path):
+    pytest.importorskip("matplotlib")
+    images = ROOT / "docs" / "images"
+    before = {p.name: p.stat().st_mtime_ns for p in images.glob("*.png")}
+    script = ROOT / "docs" / "gallery.py"
+    result = subprocess.run([sys.executable, str(script), "--only", "node_sets.png",
+                             "--out", str(tmp_path / "pictures")], capture_output=True,
+                            text=True, timeout=300, cwd=tmp_path,
+                            env={**os.environ, "PYTHONPATH": str(ROOT / "src")})
+    assert result.returncode == 0, result.stderr
+    assert [p.name for p in (tmp_path / "pictures").iterdir()] == ["node_sets.png"]
+    assert {p.name: p.stat().st_mtime_ns for p in images.glob("*.png")} == before
+    spec = importlib.util.spec_from_file_location("gallery", script)
+    gallery = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(gallery)
+    assert gallery.OUT == ROOT / "build" / "gallery"  # by default, not docs/images
+    assert {f"{name}" for name in gallery.pictures()} <= set(before)

@@ -243,33 +243,80 @@ def test_line_mesh_in_space_is_3d():
     assert len(labelled(ax, "nodes").get_offsets()) == mesh.n
 
 
-def unique_boundary_edges(mesh):
-    faces, _ = boundary_facets(mesh)
-    return {tuple(sorted((int(f[k]), int(f[(k + 1) % 4])))) for f in faces for k in range(4)}
+def front_nodes(mesh):
+    """The nodes of a box on its faces the default view sees: x = max, y = min, z = max."""
+    lower, upper = mesh.bounding_box
+    x, y, z = mesh.points.T
+    return np.flatnonzero(np.isclose(x, upper[0]) | np.isclose(y, lower[1])
+                          | np.isclose(z, upper[2]))
 
 
-@pytest.mark.parametrize("mesh", [
-    sm.box((3.0, 2.0, 1.0), (3, 3, 3), origin=(0, 0, 0)),
-    sm.box_with_spherical_notch((1, 1, 1), 0.5, (3, 2)),
-], ids=["box", "notched box"])
-def test_3d_shows_boundary_nodes_and_edges_only(mesh):
+def drawn_faces(ax):
+    faces = labelled(ax, "boundary faces")
+    ax.get_figure().draw_without_rendering()  # projects the 3D polygons
+    return faces, [path.vertices for path in faces.get_paths()]
+
+
+@pytest.mark.parametrize("mesh, faces", [
+    (sm.box((3.0, 2.0, 1.0), (3, 3, 3), origin=(0, 0, 0)), 27),
+    (sm.box((3.0, 2.0, 1.0), (3, 3, 3), origin=(0, 0, 0), order=2, serendipity=True), 27),
+], ids=["box", "hexahedron20 box"])
+def test_3d_shows_the_visible_boundary_faces_shaded_with_their_edges(mesh, faces):
     ax = plot_mesh(mesh)
     assert ax.name == "3d"
-    nodes = labelled(ax, "boundary nodes")
-    assert len(nodes.get_offsets()) == len(boundary_nodes(mesh)) < mesh.n
-    edges = labelled(ax, "boundary edges")
-    ax.get_figure().draw_without_rendering()  # projects the 3D segments
-    assert len(edges.get_segments()) == len(unique_boundary_edges(mesh))
+    collection, polygons = drawn_faces(ax)
+    assert len(polygons) == faces  # the three faces towards the viewer: 3 x 9
+    assert all(len(p) == 4 * cell_type_info(mesh.cell_type).order + 1 for p in polygons)
+    assert collection.get_linewidths().min() > 0  # each face with its edges
+    assert len(np.unique(collection.get_facecolor().round(3), axis=0)) == 3  # three lights
+    shown = labelled(ax, "boundary nodes").get_offsets()
+    mids = ([] if cell_type_info(mesh.cell_type).order == 1
+            else labelled(ax, "boundary mid nodes").get_offsets())
+    assert len(shown) + len(mids) == len(front_nodes(mesh))
     assert len(ax.texts) == 0  # no numbers in 3D unless asked
     extent = np.ptp(mesh.points, axis=0)
     np.testing.assert_allclose(ax.get_box_aspect() / ax.get_box_aspect()[0],
                                extent / extent[0], rtol=1e-6)
 
 
-def test_3d_numbers_on_request_label_the_boundary_nodes():
+@pytest.mark.parametrize("azim", [-58.0, 30.0, 150.0])
+def test_3d_hides_the_faces_and_nodes_behind_others(azim):
+    # a cavity inside a box: its faces that face the viewer are behind the box's faces
+    mesh = sm.box_with_spherical_cavity((2.0, 2.0, 2.0), 0.6, (4, 3))
+    ax = plot_mesh(mesh, numbers=True, azim=azim)
+    _, polygons = drawn_faces(ax)
+    outer = np.flatnonzero(np.isclose(np.abs(mesh.points - 1.0).max(axis=1), 1.0))
+    shown = {int(t.get_text()) for t in ax.texts}
+    assert shown and shown <= set(outer.tolist())  # no node of the cavity
+    towards = np.array([np.cos(np.deg2rad(22.0)) * np.cos(np.deg2rad(azim)),
+                        np.cos(np.deg2rad(22.0)) * np.sin(np.deg2rad(azim)),
+                        np.sin(np.deg2rad(22.0))])
+    # the box's faces towards the viewer, and all their nodes, are shown; nothing else
+    facing = np.zeros(mesh.n, dtype=bool)
+    for axis in range(3):
+        facing |= np.isclose(mesh.points[:, axis], 2.0 if towards[axis] > 0 else 0.0)
+    assert shown == set(np.flatnonzero(facing).tolist())
+    facets, _ = boundary_facets(mesh)
+    assert len(polygons) == facing[facets].all(axis=1).sum()
+
+
+def test_3d_numbers_on_request_label_the_visible_nodes():
     mesh = sm.box(divisions=(2, 2, 2))
     ax = plot_mesh(mesh, numbers=True)
-    assert sorted(int(t.get_text()) for t in ax.texts) == boundary_nodes(mesh).tolist()
+    assert sorted(int(t.get_text()) for t in ax.texts) == front_nodes(mesh).tolist()
+
+
+def test_3d_numbers_do_not_grow_the_picture(tmp_path):
+    from PIL import Image
+
+    mesh = sm.box((2.0, 1.0, 1.0), (6, 3, 3), origin=(0, 0, 0))
+    sizes = []
+    for numbers in (False, True):
+        path = save_figure(plot_mesh(mesh, numbers=numbers), tmp_path / f"{numbers}.png")
+        with Image.open(path) as image:
+            sizes.append(image.size)
+    (width, height), (numbered_width, numbered_height) = sizes
+    assert numbered_width <= 1.2 * width and numbered_height <= 1.2 * height
 
 
 def test_3d_composition_legend_names_each_subarea():
@@ -313,7 +360,7 @@ def test_plot_renumbering_without_numbers_colours_the_nodes_by_number(mesh):
     *panels, colour_bar = figure.axes
     assert colour_bar.get_ylabel() == "node number"
     for ax, drawn in zip(panels, (before, mesh), strict=True):
-        shown = np.arange(drawn.n) if drawn.dim == 2 else boundary_nodes(drawn)
+        shown = np.arange(drawn.n) if drawn.dim == 2 else front_nodes(drawn)
         assert len(ax.texts) == 0
         dots = labelled(ax, "node numbers")
         np.testing.assert_array_equal(dots.get_array(), shown)
@@ -503,23 +550,21 @@ def test_quality_colouring_of_curved_cells():
      sm.box_with_spherical_notch((1, 1, 1), 0.5, (2, 2), order=2, serendipity=True)),
     (sm.box(divisions=(2, 2, 1)), sm.box(divisions=(2, 2, 1), order=2)),
 ], ids=["hexahedron20 box", "hexahedron20 notched box", "hexahedron27 box"])
-def test_3d_boundary_edges_of_cells_with_mid_nodes(order_one, order_two):
+def test_3d_faces_of_cells_with_mid_nodes(order_one, order_two):
     linear = plot_mesh(order_one)
     quadratic = plot_mesh(order_two, color_by="quality")
-    for ax in (linear, quadratic):
-        ax.get_figure().draw_without_rendering()
-    edges = len(labelled(linear, "boundary edges").get_segments())
-    assert edges == len(unique_boundary_edges(order_one))
-    # every boundary edge as its two halves through its mid node
-    assert len(labelled(quadratic, "boundary edges").get_segments()) == 2 * edges
+    _, straight = drawn_faces(linear)
+    _, curved = drawn_faces(quadratic)
+    assert len(straight) == len(curved)  # the same faces, each through its mid nodes
+    assert {len(p) for p in straight} == {5} and {len(p) for p in curved} == {9}
     corners = labelled(quadratic, "boundary nodes")
     mids = labelled(quadratic, "boundary mid nodes")
-    boundary = boundary_nodes(order_two)
-    assert len(corners.get_offsets()) == len(boundary_nodes(order_one))
-    assert len(corners.get_offsets()) + len(mids.get_offsets()) == len(boundary)
+    assert len(corners.get_offsets()) == len(labelled(linear, "boundary nodes").get_offsets())
     assert mids.get_sizes().max() < corners.get_sizes().min()
     ax = plot_mesh(order_two, numbers=True)
-    assert sorted(int(t.get_text()) for t in ax.texts) == boundary.tolist()
+    numbered = sorted(int(t.get_text()) for t in ax.texts)
+    assert len(numbered) == len(corners.get_offsets()) + len(mids.get_offsets())
+    assert set(numbered) <= set(boundary_nodes(order_two).tolist())
 
 
 @pytest.mark.parametrize("mesh, name", [

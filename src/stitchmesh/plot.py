@@ -4,7 +4,8 @@ The pictures are those of the paper's figures:
 
 * :func:`plot_mesh`: a 2D quad mesh with its subareas (cell sets) coloured and,
   for small meshes, the node numbers (Figs. 1-3); a 3D hexahedral mesh by its
-  boundary nodes and boundary edges only (Fig. 4(b)); a 1D mesh of bars.
+  visible boundary faces, shaded, with their edges and nodes, coloured by subarea
+  (as Fig. 4(b), and ParaView's "Surface With Edges"); a 1D mesh of bars.
 * :func:`plot_renumbering`: node numbers before and after renumbering, side by
   side, with the bandwidth of each.
 * :func:`plot_sparsity`: the sparsity pattern of the node graph (nodes sharing
@@ -72,6 +73,7 @@ _FONT_MIN, _FONT_MAX = 5.0, 10.0  # points, node numbers
 _DIGIT_WIDTH, _TEXT_HEIGHT = 0.64, 1.0  # of the font size: DejaVu Sans digits, line box
 _NO_SET = "(no cell set)"
 _EDGE_COLOR = "0.25"
+_NO_SET_COLOR = (0.8, 0.8, 0.8, 1.0)
 _MID_NODE_SCALE = 0.6  # diameter of a mid node's marker over a corner node's
 
 
@@ -200,27 +202,6 @@ def _corner_mask(mesh: Mesh) -> np.ndarray:
     return mask
 
 
-def _boundary_edges_3d(mesh: Mesh):
-    """Boundary edges of a solid mesh, their owner cells and the boundary nodes.
-
-    Returns
-    -------
-    edges : (e, 2) int ndarray
-        Straight pieces of the rims of the boundary faces
-        (``CellType.facet_segments``: the four sides of a linear face, the eight
-        half sides through the mid nodes of a quadratic one), each once.
-    owners : (e,) int ndarray
-        A cell holding each piece.
-    nodes : (b,) int ndarray
-        The nodes of the boundary faces (with the face centres of
-        ``hexahedron27``).
-    """
-    faces, owners = boundary_facets(mesh)
-    rim = cell_type_info(mesh.cell_type).facet_segments
-    edges, first = _unique_edges(faces, rim, mesh.n)
-    return edges, owners[first], np.unique(faces)
-
-
 def _cell_groups(mesh: Mesh) -> tuple[np.ndarray, list[str]]:
     """Which cell set colours each cell: (m,) index into the names (-1: none), and the names.
 
@@ -236,6 +217,11 @@ def _cell_groups(mesh: Mesh) -> tuple[np.ndarray, list[str]]:
     renumbered = np.full(len(names) + 1, -1, dtype=np.intp)
     renumbered[used] = np.arange(len(used))
     return renumbered[label], [names[k] for k in used]
+
+
+def _lightened(rgb: np.ndarray) -> np.ndarray:
+    """The colours of the faces of a solid: the palette's, a little lighter."""
+    return 0.75 * np.asarray(rgb) + 0.25
 
 
 def _palette(count: int) -> np.ndarray:
@@ -477,11 +463,15 @@ def _set_title(ax, title: str) -> None:
 
 def _projected_points(ax) -> np.ndarray:
     """(k, 2) projected vertices of the visible collections of a drawn 3D Axes."""
+    from matplotlib.collections import PolyCollection
+
     found = [np.empty((0, 2))]
     for collection in ax.collections:  # projected by the draw (hidden ones are not)
         if not collection.get_visible():
             continue
         segments = collection.get_segments() if hasattr(collection, "get_segments") else []
+        if isinstance(collection, PolyCollection):  # faces: their projected polygons
+            segments = [path.vertices for path in collection.get_paths()]
         if len(segments):
             found.append(np.concatenate(segments))
         elif len(collection.get_offsets()):
@@ -497,7 +487,10 @@ def _cell_set_handles(mesh: Mesh, three_d: bool) -> list:
 
     groups, names = _cell_groups(mesh)
     colors = _palette(len(names))
-    if three_d or cell_type_info(mesh.cell_type).dim == 1:
+    if cell_type_info(mesh.cell_type).dim == 3:  # shaded faces
+        handles = [Patch(facecolor=_lightened(colors[k, :3]), edgecolor=_EDGE_COLOR,
+                         linewidth=0.5, label=name) for k, name in enumerate(names)]
+    elif three_d or cell_type_info(mesh.cell_type).dim == 1:
         handles = [Line2D([], [], color=colors[k], linewidth=2.0, label=name)
                    for k, name in enumerate(names)]
     else:
@@ -518,10 +511,12 @@ def plot_mesh(mesh: Mesh, ax=None, numbers: bool | None = None, color_by: str | 
     ----------
     mesh : Mesh
         A quad mesh in the plane: cell edges, cells filled by subarea. A
-        hexahedral mesh (or any mesh in 3D space): its boundary nodes and the
-        edges of its boundary faces only, as Fig. 4(b) ("only boundary
-        (visible) nodes are shown"), in a 3D Axes with equal aspect. A line
-        mesh: its bars and nodes. Cells with mid nodes: each edge as the two
+        hexahedral mesh: the boundary faces that face the viewer (the others
+        are hidden), shaded by a light beside the viewer, with their edges
+        and nodes, as Fig. 4(b) ("only boundary (visible) nodes are shown")
+        and ParaView's "Surface With Edges", in a 3D Axes with equal aspect;
+        quads and bars in 3D space: their edges. A line mesh: its bars and
+        nodes. Cells with mid nodes: each edge as the two
         pieces through its mid node, the mid nodes as small dots.
     ax : matplotlib Axes, optional
         Where to draw (a 3D Axes for a mesh in 3D space); default a new Figure.
@@ -532,7 +527,7 @@ def plot_mesh(mesh: Mesh, ax=None, numbers: bool | None = None, color_by: str | 
         follows the edge lengths on screen; each number sits in the widest
         free angle between the node's edges.
     color_by : {"cell_set", "quality", None}
-        Fill of 2D cells (edges of 3D boundary faces): by cell set, i.e. by
+        Fill of 2D cells (3D boundary faces): by cell set, i.e. by
         subarea (each subarea's name is a cell set; where sets overlap the
         smallest wins), by scaled Jacobian (with a colour bar), or none.
     legend : bool, optional
@@ -554,8 +549,9 @@ def plot_mesh(mesh: Mesh, ax=None, numbers: bool | None = None, color_by: str | 
         its ``texts``; the cells, edges and nodes its ``collections`` and
         ``lines``, with labels ``"cells"`` (one polygon per cell),
         ``"edges"`` (one segment per distinct edge, or edge half for cells
-        with mid nodes), ``"boundary edges"`` (3D), ``"nodes"`` and
-        ``"boundary nodes"`` (the corner nodes), ``"mid nodes"`` and
+        with mid nodes), ``"boundary faces"`` (3D solids: the visible faces,
+        with their edges), ``"nodes"`` and ``"boundary nodes"`` (the corner
+        nodes; in 3D those of the visible faces), ``"mid nodes"`` and
         ``"boundary mid nodes"`` (the other nodes of cells with mid nodes).
 
     Raises
@@ -645,48 +641,135 @@ def _plot_2d(ax, mesh: Mesh, numbers: bool, color_by, legend, number_base, fonts
     _legend(ax, handles, legend, "cell sets")
 
 
+def _view_vectors(elev: float, azim: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Unit vectors towards the viewer, to the right and up on the screen, for (elev, azim)."""
+    a, e = np.deg2rad(azim), np.deg2rad(elev)
+    towards = np.array([np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)])
+    right = np.array([-np.sin(a), np.cos(a), 0.0])
+    return towards, right, np.cross(towards, right)
+
+
+def _visible_faces(mesh: Mesh, elev: float, azim: float):
+    """The boundary faces of a solid mesh that the viewer sees, their shading and nodes.
+
+    A face is seen if it faces the viewer and some of it (a node or its centre) is not
+    behind another such face (:func:`_hidden`): the faces of a cavity are left out.
+
+    Returns
+    -------
+    faces : (f, k) int ndarray
+        Nodes around each visible boundary face (corners and mid-edge nodes in
+        turn), outward, in the order of :func:`~stitchmesh.topology.boundary_facets`.
+    owners : (f,) int ndarray
+        The cell of each face.
+    light : (f,) float ndarray
+        Brightness in [0.45, 1]: a light above and to the left of the viewer.
+    nodes : (b,) int ndarray
+        The nodes of the visible faces that no face hides (with the face centres of
+        ``hexahedron27``).
+    """
+    facets, owners = boundary_facets(mesh)
+    rim = cell_type_info(mesh.cell_type).facet_segments
+    corners = mesh.points[facets[:, :4]]
+    normals = np.cross(corners[:, 2] - corners[:, 0], corners[:, 3] - corners[:, 1])
+    normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
+    towards, right, up = _view_vectors(elev, azim)
+    front = normals @ towards > 1e-9  # the back faces are hidden by the front ones
+    facets, owners, normals = facets[front], owners[front], normals[front]
+    faces = facets[:, rim[:, 0]]
+    view = np.column_stack([right, up, towards])
+    projected = mesh.points @ view  # (n, 3): screen x, screen y, nearness
+    centres = projected[faces].mean(axis=1)
+    candidates = np.unique(facets)
+    hidden_node = np.zeros(mesh.n, dtype=bool)
+    hidden_node[candidates] = _hidden(projected[candidates], projected, faces, centres)
+    seen = ~(hidden_node[faces].all(axis=1) & _hidden(centres, projected, faces, centres))
+    light = towards + 0.45 * up - 0.35 * right
+    brightness = 0.45 + 0.55 * np.clip(normals[seen] @ (light / np.linalg.norm(light)), 0, 1)
+    nodes = np.unique(facets[seen])
+    return faces[seen], owners[seen], brightness, nodes[~hidden_node[nodes]]
+
+
+def _hidden(where: np.ndarray, projected: np.ndarray, faces: np.ndarray,
+            centres: np.ndarray) -> np.ndarray:
+    """Which of the points `where` (q, 3) lie behind one of the `faces`, seen along z.
+
+    Each face (its nodes' `projected` coordinates: screen x, y and nearness z) is
+    the fan of triangles from its centre (`centres`, (f, 3)) to its rim. The
+    triangles are put in the cells of a grid over the screen, so that a point is
+    tested against the few triangles of its cell only.
+    """
+    k = faces.shape[1]
+    a = np.repeat(centres, k, axis=0)
+    b = projected[faces].reshape(-1, 3)
+    c = projected[np.roll(faces, -1, axis=1)].reshape(-1, 3)
+    size = np.ptp(projected, axis=0).max() or 1.0
+    tolerance = 1e-6 * size
+    lower = np.minimum(a[:, :2], np.minimum(b[:, :2], c[:, :2]))
+    upper = np.maximum(a[:, :2], np.maximum(b[:, :2], c[:, :2]))
+    origin = projected[:, :2].min(axis=0) - tolerance
+    cells = int(np.clip(np.sqrt(len(a)) / 2, 1, 1024))
+    step = (projected[:, :2].max(axis=0) + tolerance - origin) / cells
+
+    def cell(xy):
+        return np.clip(((xy - origin) / step).astype(np.intp), 0, cells - 1)
+
+    first, last = cell(lower - tolerance), cell(upper + tolerance)
+    span = last - first + 1
+    counts = span[:, 0] * span[:, 1]
+    triangle = np.repeat(np.arange(len(a)), counts)
+    local = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+    column = first[triangle, 0] + local % span[triangle, 0]
+    row = first[triangle, 1] + local // span[triangle, 0]
+    key = row * cells + column
+    order = np.argsort(key, kind="stable")
+    starts = np.searchsorted(key[order], np.arange(cells * cells + 1))
+    point_cell = cell(where[:, :2])
+    point_key = point_cell[:, 1] * cells + point_cell[:, 0]
+    begin, count = starts[point_key], starts[point_key + 1] - starts[point_key]
+    point = np.repeat(np.arange(len(where)), count)
+    pair = triangle[order][np.repeat(begin, count) + np.arange(count.sum())
+                           - np.repeat(np.cumsum(count) - count, count)]
+    e1, e2 = (b - a)[pair], (c - a)[pair]
+    d = where[point] - a[pair]
+    det = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
+    usable = np.abs(det) > 1e-12 * size * size
+    det = np.where(usable, det, 1.0)
+    u = (d[:, 0] * e2[:, 1] - d[:, 1] * e2[:, 0]) / det
+    v = (e1[:, 0] * d[:, 1] - e1[:, 1] * d[:, 0]) / det
+    inside = usable & (u >= -1e-9) & (v >= -1e-9) & (u + v <= 1 + 1e-9)
+    nearness = a[pair, 2] + u * e1[:, 2] + v * e2[:, 2]
+    behind = inside & (nearness > where[point, 2] + 1e-4 * size)
+    hidden = np.zeros(len(where), dtype=bool)
+    hidden[point[behind]] = True
+    return hidden
+
+
 def _plot_3d(ax, mesh: Mesh, numbers: bool, color_by, legend, number_base, fontsize,
              elev, azim) -> None:
     from matplotlib.ticker import MaxNLocator
-    from mpl_toolkits.mplot3d.art3d import Line3DCollection
 
     info = cell_type_info(mesh.cell_type)
     points = mesh.points
+    ax.computed_zorder = False  # nodes and numbers over the faces, faces sorted by depth
+    ax.set_proj_type("ortho")  # a parallel projection, as the visibility test assumes
     if info.dim == 3:
-        edges, edge_cell, nodes = _boundary_edges_3d(mesh)
+        nodes = _draw_solid(ax, mesh, color_by, elev, azim)
         node_label = "boundary nodes"
+        handles = _cell_set_handles(mesh, three_d=True) if color_by == "cell_set" else []
     else:  # a surface or a frame in space: everything is visible
-        edges, edge_cell = _mesh_edges(mesh)
+        handles = _draw_lines_3d(ax, mesh, color_by)
         nodes, node_label = np.arange(mesh.n), "nodes"
-    groups, names = _cell_groups(mesh)
-    colors = _palette(max(len(names), 1))  # one spare colour: np.where indexes it
-    handles = []
-    if color_by == "cell_set":
-        line_colors = np.where(groups[edge_cell, None] >= 0, colors[groups[edge_cell]],
-                               (0.35, 0.35, 0.35, 1.0))
-        handles = _cell_set_handles(mesh, three_d=True)
-    elif color_by == "quality" and info.dim == 3:
-        import matplotlib as mpl
-
-        from .quality import scaled_jacobians
-
-        quality = scaled_jacobians(points, mesh.cells, mesh.cell_type)
-        line_colors = mpl.colormaps["viridis"](np.clip(quality[edge_cell], 0.0, 1.0))
-        mappable = mpl.cm.ScalarMappable(norm=mpl.colors.Normalize(0.0, 1.0), cmap="viridis")
-        ax.get_figure().colorbar(mappable, ax=ax, label="scaled Jacobian", shrink=0.6)
-    else:
-        line_colors = (0.35, 0.35, 0.35, 1.0)
     count = len(nodes)
-    width = float(np.clip(6.0 / np.sqrt(max(len(edges), 1)) * 4, 0.25, 1.0))
-    ax.add_collection3d(Line3DCollection(points[edges], colors=line_colors, linewidths=width,
-                                         label="boundary edges"))
-    size = float(np.clip(400.0 / np.sqrt(count), 0.5, 12.0))  # marker area, points^2
+    size = float(np.clip(400.0 / np.sqrt(max(count, 1)), 0.5, 12.0))  # marker area, points^2
+    if info.dim == 3:
+        size = min(size, 4.0)  # dots on shaded faces: small, the edges show the mesh
     corner = _corner_mask(mesh)[nodes]
-    ax.scatter(*points[nodes[corner]].T, s=size, c="black", depthshade=True,
-               label=node_label, linewidths=0)
+    ax.scatter(*points[nodes[corner]].T, s=size, c="black", depthshade=False,
+               label=node_label, linewidths=0, zorder=3)
     if not corner.all():
         ax.scatter(*points[nodes[~corner]].T, s=_MID_NODE_SCALE**2 * size, c="black",
-                   depthshade=True,
+                   depthshade=False, zorder=3,
                    label=node_label.replace("nodes", "mid nodes"), linewidths=0)
     lower, upper = mesh.bounding_box
     extent = np.maximum(upper - lower, 1e-3 * float((upper - lower).max()))
@@ -704,9 +787,63 @@ def _plot_3d(ax, mesh: Mesh, numbers: bool, color_by, legend, number_base, fonts
     if numbers:
         size = 6.0 if fontsize is None else float(fontsize)
         for k in nodes:
-            text = ax.text(*points[k], f" {k + number_base}", fontsize=size, gid=f"node-{k}")
+            text = ax.text(*points[k], f" {k + number_base}", fontsize=size, gid=f"node-{k}",
+                           zorder=4)
             text.set_in_layout(False)
     _legend(ax, handles, legend, "cell sets")
+
+
+def _draw_solid(ax, mesh: Mesh, color_by, elev: float, azim: float) -> np.ndarray:
+    """The boundary faces that face the viewer, shaded, with their edges, as ParaView's
+    "Surface With Edges"; returns their nodes (the visible boundary nodes)."""
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    faces, owners, brightness, nodes = _visible_faces(mesh, elev, azim)
+    if color_by == "cell_set":
+        groups, names = _cell_groups(mesh)
+        colors = _palette(max(len(names), 1))
+        base = np.where(groups[owners, None] >= 0, colors[groups[owners]], _NO_SET_COLOR)
+    elif color_by == "quality":
+        import matplotlib as mpl
+
+        from .quality import scaled_jacobians
+
+        quality = scaled_jacobians(mesh.points, mesh.cells, mesh.cell_type)
+        base = mpl.colormaps["viridis"](np.clip(quality[owners], 0.0, 1.0))
+        mappable = mpl.cm.ScalarMappable(norm=mpl.colors.Normalize(0.0, 1.0), cmap="viridis")
+        ax.get_figure().colorbar(mappable, ax=ax, label="scaled Jacobian", shrink=0.6)
+    else:
+        base = np.tile(_NO_SET_COLOR, (len(faces), 1))
+    face_colors = np.array(base, dtype=float)
+    if color_by == "cell_set":
+        face_colors[:, :3] = _lightened(face_colors[:, :3])
+    face_colors[:, :3] = np.clip(face_colors[:, :3] * brightness[:, None], 0.0, 1.0)
+    face_colors[:, 3] = 1.0
+    width = float(np.clip(24.0 / np.sqrt(max(len(faces), 1)), 0.2, 0.8))
+    collection = Poly3DCollection(mesh.points[faces], facecolors=face_colors,
+                                  edgecolors=_EDGE_COLOR, linewidths=width, zsort="average",
+                                  label="boundary faces", zorder=1)
+    ax.add_collection3d(collection)
+    return nodes
+
+
+def _draw_lines_3d(ax, mesh: Mesh, color_by) -> list:
+    """The cells of a surface or a frame in space as lines coloured by cell set."""
+    from mpl_toolkits.mplot3d.art3d import Line3DCollection
+
+    edges, edge_cell = _mesh_edges(mesh)
+    handles = []
+    line_colors = (0.35, 0.35, 0.35, 1.0)
+    if color_by == "cell_set":
+        groups, names = _cell_groups(mesh)
+        colors = _palette(max(len(names), 1))  # one spare colour: np.where indexes it
+        line_colors = np.where(groups[edge_cell, None] >= 0, colors[groups[edge_cell]],
+                               (0.35, 0.35, 0.35, 1.0))
+        handles = _cell_set_handles(mesh, three_d=True)
+    width = float(np.clip(6.0 / np.sqrt(max(len(edges), 1)) * 4, 0.25, 1.0))
+    ax.add_collection3d(Line3DCollection(mesh.points[edges], colors=line_colors,
+                                         linewidths=width, label="edges", zorder=1))
+    return handles
 
 
 # -- bandwidth -------------------------------------------------------------------------
@@ -748,7 +885,8 @@ def _two_panels(axes, three_d: bool, figsize):
 
 
 def _nodes_by_number(ax, mesh: Mesh):
-    """Nodes (boundary nodes in 3D) as dots coloured by their number; returns the collection."""
+    """Nodes (the visible boundary nodes of a solid) as dots coloured by their number; returns
+    the collection."""
     n = mesh.n
     info = cell_type_info(mesh.cell_type)
     for artist in [*ax.collections, *ax.lines]:  # the black nodes are replaced
@@ -757,10 +895,11 @@ def _nodes_by_number(ax, mesh: Mesh):
     # marker areas: mid nodes smaller than corners
     scale = np.where(_corner_mask(mesh), 1.0, _MID_NODE_SCALE**2)
     if _is_3d(ax):
-        nodes = np.arange(n) if info.dim != 3 else _boundary_edges_3d(mesh)[2]
+        nodes = (np.arange(n) if info.dim != 3 else
+                 _visible_faces(mesh, ax.elev, ax.azim)[3])
         size = float(np.clip(600.0 / np.sqrt(len(nodes)), 2.0, 20.0))
         return ax.scatter(*mesh.points[nodes].T, c=nodes, cmap="viridis", vmin=0, vmax=n - 1,
-                          s=size * scale[nodes], linewidths=0, depthshade=False,
+                          s=size * scale[nodes], linewidths=0, depthshade=False, zorder=3,
                           label="node numbers")
     xy = _xy(mesh)
     spacing = _typical_length(xy, mesh) / info.order  # between neighbouring nodes
@@ -996,6 +1135,7 @@ def _content_bbox_3d(ax, renderer):
     body; ``bbox_inches="tight"`` keeps the whole square.
     """
     from matplotlib.transforms import Bbox
+    from mpl_toolkits.mplot3d import proj3d
 
     boxes = [axis.get_tightbbox(renderer) for axis in (ax.xaxis, ax.yaxis, ax.zaxis)]
     if ax.title.get_text():
@@ -1007,8 +1147,13 @@ def _content_bbox_3d(ax, renderer):
     if len(corners):
         pixels = ax.transData.transform(corners)
         boxes.append(Bbox([pixels.min(axis=0), pixels.max(axis=0)]))
-    for text in ax.texts:
-        boxes.append(text.get_window_extent(renderer))
+    for text in ax.texts:  # a 3D text's own position is not where the draw put it
+        box = text.get_window_extent(renderer)
+        if hasattr(text, "get_position_3d"):
+            x, y, _ = proj3d.proj_transform(*text.get_position_3d(), ax.get_proj())
+            x, y = ax.transData.transform((x, y))
+            box = Bbox.from_bounds(x, y - 0.5 * box.height, box.width, box.height)
+        boxes.append(box)
     boxes = [box for box in boxes if box is not None and box.width > 0 and np.isfinite(box.x0)]
     return Bbox.union(boxes) if boxes else None
 
