@@ -762,8 +762,8 @@ def _plot_3d(ax, mesh: Mesh, numbers: bool, color_by, legend, number_base, fonts
         nodes, node_label = np.arange(mesh.n), "nodes"
     count = len(nodes)
     size = float(np.clip(400.0 / np.sqrt(max(count, 1)), 0.5, 12.0))  # marker area, points^2
-    if info.dim == 3:
-        size = min(size, 4.0)  # dots on shaded faces: small, the edges show the mesh
+    if info.dim == 3:  # dots on shaded faces: small, the edges show the mesh
+        size = float(np.clip(2000.0 / max(count, 1), 0.3, 4.0))
     corner = _corner_mask(mesh)[nodes]
     ax.scatter(*points[nodes[corner]].T, s=size, c="black", depthshade=False,
                label=node_label, linewidths=0, zorder=3)
@@ -819,7 +819,7 @@ def _draw_solid(ax, mesh: Mesh, color_by, elev: float, azim: float) -> np.ndarra
         face_colors[:, :3] = _lightened(face_colors[:, :3])
     face_colors[:, :3] = np.clip(face_colors[:, :3] * brightness[:, None], 0.0, 1.0)
     face_colors[:, 3] = 1.0
-    width = float(np.clip(24.0 / np.sqrt(max(len(faces), 1)), 0.2, 0.8))
+    width = float(np.clip(12.0 / np.sqrt(max(len(faces), 1)), 0.15, 0.6))
     collection = Poly3DCollection(mesh.points[faces], facecolors=face_colors,
                                   edgecolors=_EDGE_COLOR, linewidths=width, zsort="average",
                                   label="boundary faces", zorder=1)
