@@ -54,7 +54,7 @@ def mesh_info(mesh, eps: float | None = None, dofs_per_node: int | None = None) 
     where they do not apply: no Jacobian for lines or for quads in 3D, no
     aspect ratio for lines), ``components`` and ``conformity``.
     """
-    import numpy as np
+    import numpy as np  # here, not at the top: --help starts without numpy (see cli/__init__)
     from scipy.sparse.csgraph import connected_components
 
     from ..cells import cell_type_info
