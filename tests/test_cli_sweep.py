@@ -25,6 +25,13 @@ def test_registered():
     assert "sweep" in SUBCOMMANDS
 
 
+def test_the_clis_written_out_default_is_the_librarys():
+    from stitchmesh.cli import sweep as cli_sweep
+    from stitchmesh.sweep import SCHEDULER_TIMEOUT
+
+    assert cli_sweep.SCHEDULER_TIMEOUT == SCHEDULER_TIMEOUT
+
+
 def blocked(monkeypatch, *names):
     """Hide packages (and their loaded submodules) from imports, as if not installed."""
     for name in names:

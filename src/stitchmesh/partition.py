@@ -41,7 +41,6 @@ from __future__ import annotations
 import itertools
 import os
 import time
-from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -56,6 +55,7 @@ from .io import SIZE_T, gmsh_entity_tail
 from .mesh import Mesh, remap_facet_sets
 from .metrics import cell_extremes, cells_bandwidth_profile
 from .optional import require
+from .progress import silent
 
 __all__ = [
     "IMBALANCE_TOLERANCE",
@@ -414,16 +414,6 @@ def _interior_bandwidth(local_cells: np.ndarray, interior: int) -> int:
     return int((high[inside] - low[inside]).max()) if inside.any() else 0
 
 
-class _NoBar:
-    def update(self, n: int = 1) -> None:
-        pass
-
-
-@contextmanager
-def _no_progress(desc: str, total: int | None = None, unit: str = ""):
-    yield _NoBar()
-
-
 def partition(mesh: Mesh, k: int, *, tolerance: float = IMBALANCE_TOLERANCE,
               seeds=METIS_SEEDS, progress=None) -> PartitionResult:
     """Split the cells of `mesh` into `k` parts and number the nodes for substructuring.
@@ -438,8 +428,8 @@ def partition(mesh: Mesh, k: int, *, tolerance: float = IMBALANCE_TOLERANCE,
     seeds : sequence of int
         The METIS seeds of :func:`metis_parts`.
     progress : callable, optional
-        ``progress(desc, total, unit=...)`` as the command line's progress bars
-        take it (a context manager whose value has ``update()``).
+        ``progress(desc, total, unit)`` (:mod:`stitchmesh.progress`): the stages
+        "partitioning" (``total`` None) and "renumbering parts" (``total`` k).
 
     Returns
     -------
@@ -462,7 +452,7 @@ def partition(mesh: Mesh, k: int, *, tolerance: float = IMBALANCE_TOLERANCE,
     if not 0 <= tolerance < 1:
         raise ParameterError(field="tolerance", value=tolerance,
                              expected="an imbalance from 0 (exact) to below 1")
-    progress = _no_progress if progress is None else progress
+    progress = silent if progress is None else progress
     with progress("partitioning", None):
         graph = dual_graph(mesh)
         parts, method = metis_parts(graph, k, tolerance=tolerance, seeds=seeds)
