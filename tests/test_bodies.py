@@ -48,25 +48,25 @@ def test_plate_with_two_holes_conforms_and_names_its_sides_and_holes():
     assert jacobian >= 0.3 and aspect <= 10
 
 
-def test_the_parts_are_blocks_and_rings_with_a_cell_set_per_side():
+def test_the_parts_are_blocks_and_rings_each_a_cell_set():
     parts = plate_with_holes_parts([20.0, 10.0], HOLES, 0.25)
     names = [p.name for p in parts]
-    assert {"hole_1", "hole_2"} <= set(names)
-    assert all(n.startswith("block_") for n in names if not n.startswith("hole_"))
-    ring = parts[names.index("hole_1")]
-    assert {f"hole_1_{side}" for side in ("bottom", "right", "top", "left")} <= set(
-        ring.cell_sets)
+    assert {"ring_1", "ring_2"} <= set(names)
+    assert all(n.startswith(("block_", "ring_")) for n in names)
+    assert all(set(p.cell_sets) == {p.name} for p in parts)
     mesh = sm.plate_with_holes([20.0, 10.0], HOLES, 0.25, renumber=False)
     assert mesh.m == sum(p.m for p in parts)
+    assert set(mesh.cell_sets) == set(names)
 
 
-def test_an_off_centre_hole_gives_sectors_of_different_sizes():
-    mesh = sm.plate_with_holes([6.0, 4.0], [{"center": [1.5, 1.2], "radius": 0.4}], 0.2)
-    sizes = [len(mesh.cell_sets[f"hole_1_{side}"]) for side in ("bottom", "right", "top",
-                                                                   "left")]
-    assert len(mesh.node_sets["hole_1"]) > 8 and check_conformity(mesh).ok
-    # the box reaches the bottom and left sides (gap = one radius: the clearance)
-    assert sizes[0] == sizes[2] and sizes[1] == sizes[3]
+def test_an_off_centre_hole_reaches_the_sides_near_it():
+    # at the clearance (one radius) from the left and bottom sides: the box (a margin
+    # of one radius) reaches them, and the ring owns their nodes there
+    mesh = sm.plate_with_holes([6.0, 4.0], [{"center": [0.8, 0.8], "radius": 0.4}], 0.2)
+    assert check_conformity(mesh).ok
+    ring = mesh.cells[mesh.cell_sets["ring_1"]]
+    for side, touched in (("bottom", True), ("left", True), ("top", False), ("right", False)):
+        assert np.isin(mesh.node_sets[side], ring).any() == touched, side
 
 
 def test_renumbering_narrows_the_band():
@@ -124,7 +124,8 @@ def test_a_block_with_cavities_is_all_hexahedra():
     jacobian, aspect = quality(mesh)
     assert jacobian >= 0.3 and aspect <= 10
     parts = block_with_cavities_parts([3.0, 2.5, 2.0], cavities, 0.2)
-    assert {"cavity_1", "cavity_2"} <= {p.name for p in parts}
+    assert {"shell_1", "shell_2"} <= {p.name for p in parts}
+    assert all(set(p.cell_sets) == {p.name} for p in parts)
 
 
 @pytest.mark.parametrize(("holes", "kind", "numbers"), [
@@ -211,3 +212,124 @@ def test_generated_layouts_mesh_well(dim, count, seed):
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_generated_layouts_mesh_well_sweep(dim, count, seed):
     _check_generated(dim, count, seed)
+
+
+# -- the [body] table of a model file -----------------------------------------------------
+BODY_MODEL = """
+[model]
+name = "bolted"
+
+[parameters]
+r = 0.5
+
+[body]
+kind = "plate"
+size = [20.0, 10.0]
+element_size = 0.5
+holes = [ { center = [3.0, 4.0], radius = "r" },
+          { center = [8.0, 6.5], radii = [1.0, 0.5] } ]
+"""
+
+
+def test_a_body_table_builds_from_the_command_line(tmp_path, capsys):
+    from stitchmesh.cli import main
+
+    model = tmp_path / "plate.toml"
+    model.write_text(BODY_MODEL)
+    out = tmp_path / "plate.vtu"
+    assert main(["build", str(model), "-o", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "ring_1" in text and "ring_2" in text and "block_1" in text
+    assert "check: conforming" in text
+    mesh = sm.read(out)
+    expected = sm.plate_with_holes([20.0, 10.0], HOLES, 0.5)
+    assert (mesh.n, mesh.m) == (expected.n, expected.m)
+    assert {"hole_1", "hole_2", "left", "top"} <= set(mesh.node_sets)
+
+
+@pytest.mark.parametrize(("change", "field"), [
+    (("radius = \"r\" }", "radius = \"r\" }, { center = [3.5, 4.0], radius = 0.5 }"),
+     "body.holes"),
+    (("size = [20.0, 10.0]", "size = [20.0, 10.0]\nthickness = -1.0"), "body.thickness"),
+    (("kind = \"plate\"", "kind = \"plates\""), "body.kind"),
+    (("holes = [", "cavities = ["), "body.cavities"),
+    (("element_size = 0.5", "element_size = 0.5\nholse = 1"), "body.holse"),
+])
+def test_a_bad_body_is_one_line_and_exit_2_with_nothing_written(tmp_path, capsys, change,
+                                                                   field):
+    from stitchmesh.cli import main
+
+    model = tmp_path / "plate.toml"
+    model.write_text(BODY_MODEL.replace(*change))
+    out = tmp_path / "plate.vtu"
+    assert main(["build", str(model), "-o", str(out)]) == 2
+    error = capsys.readouterr().err.strip()
+    assert len(error.splitlines()) == 1 and f"{field}:" in error and "Traceback" not in error
+    assert not out.exists()
+
+
+KIRSCH = """
+[model]
+name = "kirsch"
+
+[body]
+kind = "plate"
+size = [20.0, 10.0]
+element_size = 0.33
+order = 2
+serendipity = true
+# a small hole in the middle, far from the others: ellipses along the load (Kt = 1 + 2 b / a)
+holes = [ { center = [10.0, 5.0], radius = 0.5 },
+          { center = [3.5, 5.0], radii = [1.0, 0.4] },
+          { center = [16.5, 5.0], radii = [1.0, 0.4] } ]
+
+[material]
+E = 210000.0
+nu = 0.3
+plane = "stress"
+thickness = 1.0
+
+[[support]]
+set = "left"
+symmetry = true
+
+[[support]]
+set = "bottom"
+symmetry = true
+
+[[load]]
+type = "traction"
+set = "right"
+value = [100.0, 0.0]
+"""
+
+
+def test_a_small_hole_in_a_large_plate_gives_the_kirsch_factor(tmp_path, capsys):
+    import json
+
+    from stitchmesh.cli import main
+
+    model = tmp_path / "kirsch.toml"
+    model.write_text(KIRSCH)
+    assert main(["solve", str(model), "-o", str(tmp_path / "k.vtu"), "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    # the peak is at the small hole (the ellipses give 1 + 2 * 0.4 / 1 = 1.8); the plate is
+    # ten holes wide, so Heywood's finite-width factor is 3.02, and the mesh gives 3.03
+    assert report["max_von_mises"] / 100.0 == pytest.approx(3.0, rel=0.02)
+
+
+def test_the_benchmark_runs_on_a_small_case():
+    import json
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = Path(__file__).parents[1] / "benchmarks" / "bodies.py"
+    done = subprocess.run([sys.executable, str(script), "--counts", "2", "--blocks",
+                           "--size", "0.5", "--quasi-max", "0", "--json"],
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    rows = json.loads(done.stdout)["rows"]
+    ours = rows[0]
+    assert ours["tool"] == "stitchmesh" and ours["holes"] == 2 and ours["sj_min"] >= 0.3
+    assert ours["irregular"] < 0.05

@@ -107,8 +107,8 @@ def plate_with_holes(size, holes, element_size, *, origin=None, thickness=None, 
         Quads (hexahedra with `thickness`). Node and facet sets: ``left``,
         ``right``, ``bottom``, ``top`` (with `thickness`: ``xmin``, ``xmax``,
         ``ymin``, ``ymax``, ``zmin``, ``zmax``) and ``hole_1``, ``hole_2``, ...
-        in the order given; a cell set per part (``block_<k>``,
-        ``hole_<k>_<side>``).
+        in the order given; a cell set per part (``block_<k>``, ``ring_<k>``
+        around hole k).
 
     Raises
     ------
@@ -165,8 +165,8 @@ def block_with_cavities(size, cavities, element_size, *, origin=None, grading=No
     -------
     Mesh
         Hexahedra; node and facet sets ``xmin`` ... ``zmax`` and ``cavity_1``,
-        ``cavity_2``, ...; a cell set per part (``block_<k>``,
-        ``cavity_<k>_<face>``).
+        ``cavity_2``, ...; a cell set per part (``block_<k>``, ``shell_<k>``
+        around cavity k).
 
     Raises
     ------

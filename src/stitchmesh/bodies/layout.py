@@ -155,7 +155,7 @@ def check_holes(origin: np.ndarray, size: np.ndarray, centers: np.ndarray,
         what = "overlap" if overlap else (
             f"are {gaps[p]:g} apart (the largest gap between their extents along an axis)")
         raise BodyLayoutError(
-            f"{noun}s {a + 1} and {b + 1} (centres {_show(centers[a])} and "
+            f"{field} {a + 1} and {b + 1} (centres {_show(centers[a])} and "
             f"{_show(centers[b])}) {what}; expected a gap of at least {required[p]:g} along "
             f"x{' or y' if dim == 2 else ', y or z'} ({CLEARANCE:g} x the smaller radius)",
             holes=(a + 1, b + 1), gap=float(gaps[p]), required=float(required[p]),

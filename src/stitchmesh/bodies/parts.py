@@ -113,7 +113,8 @@ def body_parts(origin: np.ndarray, size: np.ndarray, centers: np.ndarray, radii:
 
     Node (and facet) sets: the outline's sides (:data:`SIDES_2D`, :data:`SIDES_3D`)
     and ``<noun>_<k>`` (each hole, from 1); each part's cells are a cell set of
-    its name (``block_<k>``, ``<noun>_<k>_<side>``).
+    its name (``block_<k>``; ``ring_<k>`` around hole k of a plate, ``shell_<k>``
+    around cavity k of a block).
     """
     dim = len(origin)
     check_holes(origin, size, centers, radii, noun, field)
@@ -130,7 +131,9 @@ def body_parts(origin: np.ndarray, size: np.ndarray, centers: np.ndarray, radii:
         else:
             sectors = _sectors(layout, k, centers[k], radii[k], names, last, noun, grading,
                                order, serendipity)
-            parts.append(compose(sectors, name=f"{noun}_{k + 1}")[0])
+            shell = compose(sectors, name=f"shell_{k + 1}")[0]
+            parts.append(shell.with_sets(cell_sets={shell.name: np.arange(shell.m)},
+                                         replace=True))
     return parts
 
 
@@ -186,31 +189,31 @@ def _block(layout: Layout, k: int, names, last, order: int, serendipity: bool) -
 
 def _ring(layout: Layout, k: int, center, radii, names, last, noun: str, grading,
           order: int, serendipity: bool) -> Mesh:
-    """The ring of quads around hole `k` of a plate: one block closed on itself, its
-    cells in a set per side of the box (``<noun>_<k>_<side>``)."""
+    """The ring of quads around hole `k` of a plate: one block closed on itself, named
+    (and its cells' set) ``ring_<k>``."""
     box = layout.boxes[k]
     xs = layout.nodes(0, box[0, 0], box[0, 1], order)
     ys = layout.nodes(1, box[1, 0], box[1, 1], order)
     x0, x1 = layout.coordinates[0][box[0]]
     y0, y1 = layout.coordinates[1][box[1]]
-    runs = [("bottom", 1, 0, np.column_stack([xs, np.full_like(xs, y0)])),
-            ("right", 0, 1, np.column_stack([np.full_like(ys, x1), ys])),
-            ("top", 1, 1, np.column_stack([xs[::-1], np.full_like(xs, y1)])),
-            ("left", 0, 0, np.column_stack([np.full_like(ys, x0), ys[::-1]]))]
-    outer, outer_sets, cell_sets, start = [], {}, {}, 0
-    for side, axis, end, nodes in runs:
+    runs = [(1, 0, np.column_stack([xs, np.full_like(xs, y0)])),
+            (0, 1, np.column_stack([np.full_like(ys, x1), ys])),
+            (1, 1, np.column_stack([xs[::-1], np.full_like(xs, y1)])),
+            (0, 0, np.column_stack([np.full_like(ys, x0), ys[::-1]]))]
+    outer, outer_sets, start = [], {}, 0
+    for axis, end, nodes in runs:
         label = names[axis][end]
         stop = start + len(nodes) - 1
         if box[axis, end] == (0 if end == 0 else last[axis]):
             outer_sets[label] = (start, stop)
-        cell_sets[f"{noun}_{k + 1}_{side}"] = (start, stop)
         outer.append(nodes[:-1])
         start = stop
     outer = np.concatenate(outer)
     angle = 2 * np.pi * order / len(outer)
     return radial_ring(outer, center, radii, _layers(outer, center, radii, angle),
-                       grading=grading, name=f"{noun}_{k + 1}", inner_name=f"{noun}_{k + 1}",
-                       outer_sets=outer_sets, cell_sets=cell_sets, order=order,
+                       grading=grading, name=f"ring_{k + 1}", inner_name=f"{noun}_{k + 1}",
+                       outer_sets=outer_sets, cell_sets={f"ring_{k + 1}": (0, len(outer))},
+                       order=order,
                        serendipity=serendipity)
 
 

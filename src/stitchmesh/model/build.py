@@ -355,6 +355,10 @@ def build_model(model: Model, *, renumber: bool | None = None, refine: int | Non
             parts.extend(made)
             owners.extend([subarea] * len(made))
             bar.update(1)
+    if model.body is not None:  # [body]: decomposed by stitchmesh.bodies
+        made = model.body.parts(model.error, factor)
+        parts.extend(made)
+        owners.extend([model.body] * len(made))
     with progress("stitching", len(parts)) as bar:
         composed, report = _compose(model, parts, owners, bar, messages)
     conformity = check_conformity(composed, model.eps)

@@ -13,6 +13,7 @@ from types import MappingProxyType
 
 from ..errors import ModelError
 from ..paths import UnsafePathError, resolve_inside
+from .body import Body, read_body
 from .locate import Locator
 from .parameters import read_parameters, substitute, substitute_problem
 from .patterns import Pattern, parse_pattern
@@ -107,6 +108,9 @@ class Model:
     element_size : float or None
         Target element size of the subareas that leave out their divisions
         (:mod:`stitchmesh.model.divisions`).
+    body : Body or None
+        The ``[body]`` table (:mod:`stitchmesh.model.body`), stitched after the
+        subareas.
     """
 
     name: str
@@ -122,6 +126,7 @@ class Model:
     source: str = "<string>"
     parameters: Mapping[str, float] = field(default_factory=dict)
     element_size: float | None = None
+    body: Body | None = None
     _locator: Locator | None = field(default=None, repr=False, compare=False)
 
     def error(self, field_path: str | None, detail: str, subject: str | None = None
@@ -224,7 +229,7 @@ def parse_model(text: str, source: str = "<string>", directory=None,
         line = locator.line(field_path) if field_path and subject is None else None
         raise ModelError(source, line, field_path, detail, subject)
 
-    known = ("model", "parameters", "subarea", *RESERVED_TABLES)
+    known = ("model", "parameters", "subarea", "body", *RESERVED_TABLES)
     values = read_parameters(data.get("parameters", {}), parameters, fail)
     for key in data:
         if key not in known:
@@ -270,10 +275,12 @@ def parse_model(text: str, source: str = "<string>", directory=None,
                                  f"{suggest(method, methods)}; expected one of "
                                  f"{', '.join(methods)}")
 
-    if "subarea" not in data:
-        fail(None, "no [[subarea]] table: a model needs at least one subarea")
-    raw = data["subarea"]
-    if not isinstance(raw, list) or not raw or not all(isinstance(t, dict) for t in raw):
+    body = read_body(data["body"], values, fail) if "body" in data else None
+    if "subarea" not in data and body is None:
+        fail(None, "no [[subarea]] table: a model needs at least one subarea (or a [body])")
+    raw = data.get("subarea", [])
+    if not isinstance(raw, list) or not (raw or body) or not all(isinstance(t, dict)
+                                                                  for t in raw):
         fail("subarea", f"expected an array of tables ([[subarea]]), got {show(raw)}")
     element_size = options.get("element_size")
     if element_size is not None and not (math.isfinite(element_size) and element_size > 0):
@@ -281,12 +288,15 @@ def parse_model(text: str, source: str = "<string>", directory=None,
     subareas = tuple(_parse_subarea(table, k, f"subarea[{k}]", fail, values,
                                     sized=element_size is not None)
                      for k, table in enumerate(raw, start=1))
-    first = subareas[0]
+    first = subareas[0] if subareas else None
     for s in subareas[1:]:
         if _shape_dim(s) != _shape_dim(first):
             fail(f"{s.path}.shape", f"a {_shape_dim(s)}D shape {s.shape!r} cannot be "
                                     f"stitched to the {_shape_dim(first)}D subareas "
                                     f"before it ({first.path} is a {first.shape!r})")
+    if body is not None and first is not None and body.dim != _shape_dim(first):
+        fail("body.kind", f"a {body.dim}D body cannot be stitched to the "
+                          f"{_shape_dim(first)}D subareas ({first.path} is a {first.shape!r})")
     base = Path(directory) if directory is not None else Path()
     if output is not None:
         output = Path(os.fspath(output))
@@ -309,6 +319,7 @@ def parse_model(text: str, source: str = "<string>", directory=None,
             {k: data[k] for k in RESERVED_TABLES if k in data}, values, fail)),
         parameters=MappingProxyType(values),
         element_size=None if element_size is None else float(element_size),
+        body=body,
         source=source,
         _locator=locator,
     )

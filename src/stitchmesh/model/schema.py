@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from ..expressions import CONSTANTS, FUNCTIONS, MAX_LENGTH, NAME
+from .body import body_schema
 from .patterns import pattern_schema
 from .spec import (
     ELEMENT_SIZE_PARAM,
@@ -171,12 +172,13 @@ def json_schema() -> dict:
                 "description": "named numbers and expressions, usable in every numeric field"},
             "subarea": {"type": "array", "minItems": 1,
                         "items": {"oneOf": [_subarea_schema(k, s) for k, s in SHAPES.items()]}},
+            "body": body_schema(_NUMBER, _numeric({"type": "integer", "minimum": 1})),
             **{k: {"type": ["object", "array"],
                    "description": "the finite element problem, read by `stitchmesh solve` "
                                   "(docs/solve.md); `build` ignores it"}
                for k in RESERVED_TABLES},
         },
-        "required": ["subarea"],
+        "anyOf": [{"required": ["subarea"]}, {"required": ["body"]}],
         "additionalProperties": False,
         "$defs": {
             "expression": {
