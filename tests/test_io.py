@@ -269,11 +269,24 @@ def _failing_inp_write(mesh, stream, *args, **kwargs):
     raise RuntimeError("disk full (simulated)")
 
 
+def _failing_model_write(out, stream, *args, **kwargs):
+    stream.write(b"half a mesh")
+    raise RuntimeError("disk full (simulated)")
+
+
+def _failing_text(self, array):
+    raise RuntimeError("disk full (simulated)")
+
+
 def _break_writers(monkeypatch):
-    import stitchmesh.abaqus
+    """Break every writer midway: meshio's (Gmsh 2.2, XDMF) and stitchmesh's own (VTU,
+    Gmsh 4.1, Abaqus), each after part of the file is written."""
+    from stitchmesh.formats import abaqus, gmsh41, vtu
 
     monkeypatch.setattr(meshio, "write", _failing_meshio_write)
-    monkeypatch.setattr(stitchmesh.abaqus, "write_inp", _failing_inp_write)
+    monkeypatch.setattr(abaqus, "write_inp", _failing_inp_write)
+    monkeypatch.setattr(gmsh41, "write_model", _failing_model_write)
+    monkeypatch.setattr(vtu._Encoder, "text", _failing_text)
 
 
 @pytest.mark.parametrize(("file_format", "suffix"), FORMATS, ids=FORMAT_IDS)
@@ -294,20 +307,6 @@ def test_failed_write_keeps_the_previous_file(tmp_path, monkeypatch, file_format
         smio.write(MESHES["quad_2d"](), target, file_format=file_format)
     assert target.read_text() == "previous content"
     assert list(tmp_path.iterdir()) == [target]
-
-
-def test_failure_after_meshio_removes_both_temporary_files(tmp_path, monkeypatch):
-    def broken(source, target, section):
-        target.write_bytes(b"partial")
-        raise OSError("simulated")
-
-    monkeypatch.setattr(smio, "_replace_entities", broken)
-    target = tmp_path / "m.msh"
-    target.write_text("previous content")
-    with pytest.raises(OSError, match="simulated"):
-        smio.write(MESHES["hexahedron"](), target)
-    assert list(tmp_path.iterdir()) == [target]
-    assert target.read_text() == "previous content"
 
 
 def test_a_validation_error_writes_nothing(tmp_path):

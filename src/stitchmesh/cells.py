@@ -67,6 +67,7 @@ from .errors import ParameterError
 
 __all__ = [
     "CELL_TYPES",
+    "FACET_TYPES",
     "QUADRATIC_TYPES",
     "CellType",
     "cell_type_info",
@@ -353,6 +354,12 @@ CELL_TYPES: dict[str, CellType] = {
     c.name: c for c in (_LINE, _QUAD, _HEX, _LINE3, _QUAD8, _QUAD9, _HEX20, _HEX27)
 }
 """The supported cell types by meshio name."""
+
+FACET_TYPES: dict[str, str] = {
+    "quad": "line", "quad8": "line3", "quad9": "line3",
+    "hexahedron": "quad", "hexahedron20": "quad8", "hexahedron27": "quad9",
+}
+"""The cell type of the facets (``CellType.facets`` columns in that type's node order)."""
 
 QUADRATIC_TYPES: dict[tuple[str, bool], str] = {
     ("line", False): "line3", ("line", True): "line3",

@@ -24,6 +24,7 @@ class                           raised for
 :class:`OverlappingPartsError`  parts that overlap
 :class:`CompositionError`       a step of ``compose`` that failed
 :class:`BodyLayoutError`        holes of a body that overlap, cross it or come too close
+:class:`FormatWarning`          (a warning) something a file format cannot hold, left out
 =============================== ================================================
 """
 
@@ -365,3 +366,7 @@ class HingeWarning(StitchWarning):
 
 class DisconnectedWarning(StitchWarning):
     """Two stitched parts share no node: the result has several components."""
+
+
+class FormatWarning(UserWarning):
+    """Something of the mesh or file cannot be represented and was left out."""

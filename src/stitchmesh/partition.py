@@ -51,7 +51,10 @@ from scipy.sparse.csgraph import connected_components
 from .cells import cell_type_info
 from .checks import mesh_argument
 from .errors import OutputPathError, ParameterError, ParameterTypeError, ResourceError
-from .io import SIZE_T, gmsh_entity_tail
+from .formats import write_results
+from .formats.common import subarea_ids
+from .formats.gmsh41 import is_partitioned, read_partitioned
+from .formats.gmsh41 import write_partitioned as write_partitioned_msh
 from .mesh import Mesh, remap_facet_sets
 from .metrics import cell_extremes, cells_bandwidth_profile
 from .optional import require
@@ -442,7 +445,6 @@ def partition(mesh: Mesh, k: int, *, tolerance: float = IMBALANCE_TOLERANCE,
     ImportError
         If pymetis is not installed (``pip install 'stitchmesh[partition]'``).
     """
-    from .io import subarea_ids
     from .renumber import renumber
 
     began = time.perf_counter()
@@ -552,8 +554,6 @@ def write_partitioned(result: PartitionResult, path, *, binary: bool = True,
         If the extension is not one of :data:`PARTITION_FORMATS` or the
         directory does not exist.
     """
-    from .io import write_results
-
     if not isinstance(result, PartitionResult):
         raise ParameterTypeError(field="result", value=type(result).__name__,
                                  expected="a PartitionResult")
@@ -564,36 +564,16 @@ def write_partitioned(result: PartitionResult, path, *, binary: bool = True,
                               f", got the extension {path.suffix or '(none)'!r}",
                               file=str(path), value=str(path))
     if name == "gmsh":
-        _write_msh(result, path, binary, ghosts)
+        mesh = result.mesh
+        write_partitioned_msh(mesh, path, result.parts, result.k, result.owner,
+                              result.interior_offsets,
+                              _node_parts(mesh.cells, result.parts, mesh.n, result.k),
+                              binary=binary, ghosts=ghost_cells(result) if ghosts else None)
         return
     write_results(result.mesh, path,
                   point_data={OWNER_ARRAY: (result.owner + 1).astype(np.int32),
                               SHARED_ARRAY: result.shared.astype(np.int32)},
                   cell_data={PARTITION_ARRAY: (result.parts + 1).astype(np.int32)})
-
-
-def _element_parts(blocks, result: PartitionResult) -> list[tuple[np.ndarray, bool]]:
-    """The part of each element of each block, and whether the block holds main cells.
-
-    The main cells (the first blocks, in the mesh's order) keep their own part;
-    a lower element (a facet, a vertex) goes to the lowest part whose cells
-    hold all its nodes.
-    """
-    mesh = result.mesh
-    incidence = _node_parts(mesh.cells, result.parts, mesh.n, result.k).astype(np.int32)
-    out, start = [], 0
-    for block in blocks:
-        data = np.asarray(block.data)
-        if start < mesh.m:
-            out.append((result.parts[start:start + len(data)], True))
-            start += len(data)
-            continue
-        rows = np.repeat(np.arange(len(data)), data.shape[1])
-        elements = sp.csr_matrix((np.ones(data.size, dtype=np.int32), (rows, data.ravel())),
-                                 shape=(len(data), mesh.n))
-        counts = (elements @ incidence).toarray()
-        out.append((np.argmax(counts == data.shape[1], axis=1), False))
-    return out
 
 
 def ghost_cells(result: PartitionResult) -> sp.csr_matrix:
@@ -609,242 +589,3 @@ def ghost_cells(result: PartitionResult) -> sp.csr_matrix:
     return sp.csr_matrix((np.ones(int(other.sum()), dtype=bool),
                           (touching.row[other], touching.col[other])),
                          shape=(mesh.m, result.k))
-
-
-def _ghost_section(result: PartitionResult, binary: bool) -> bytes:
-    """The ``$GhostElements`` section: each main cell that is a ghost somewhere, with its
-    partition and the partitions it is a ghost of (element tags are cell number + 1)."""
-    ghosts = ghost_cells(result)
-    counts = np.diff(ghosts.indptr)
-    cells = np.flatnonzero(counts)
-    if binary:
-        parts = [b"$GhostElements\n", np.array([len(cells)], dtype=SIZE_T).tobytes()]
-        for c in cells:
-            others = ghosts.indices[ghosts.indptr[c]:ghosts.indptr[c + 1]] + 1
-            parts += [np.array([c + 1], dtype=SIZE_T).tobytes(),
-                      np.array([result.parts[c] + 1], dtype=np.int32).tobytes(),
-                      np.array([len(others)], dtype=SIZE_T).tobytes(),
-                      others.astype(np.int32).tobytes()]
-        parts.append(b"\n$EndGhostElements\n")
-        return b"".join(parts)
-    lines = ["$GhostElements", str(len(cells))]
-    for c in cells:
-        others = ghosts.indices[ghosts.indptr[c]:ghosts.indptr[c + 1]] + 1
-        lines.append(" ".join(str(int(v)) for v in (c + 1, result.parts[c] + 1, len(others),
-                                                     *others)))
-    lines.append("$EndGhostElements\n")
-    return "\n".join(lines).encode()
-
-
-def _write_msh(result: PartitionResult, path: Path, binary: bool, ghosts: bool) -> None:
-    """Gmsh 4.1: each entity of :func:`stitchmesh.io.gmsh_model` split by part.
-
-    Interior nodes lie on their part's first entity of main cells; the
-    interface nodes of each owner on an entity of the owner's partition that
-    holds nodes only (as the partition boundaries of Gmsh's own files do), of
-    the main dimension and tagged after the others: so the node blocks, in
-    (dim, tag) order, list the nodes in increasing number, which keeps the
-    numbering for readers that number nodes in file order (meshio).
-    """
-    import meshio
-
-    from .io import gmsh_entities_section, gmsh_model, write_gmsh_model
-
-    out, entities = gmsh_model(result.mesh, path)
-    last_tag = {}
-    for dim, tag, *_ in entities:
-        last_tag[dim] = max(last_tag.get(dim, 0), tag)
-    physical_of = {(e[0], e[1]): e[4] for e in entities}
-    blocks, physicals, tags = [], [], []
-    split = []  # (dim, tag, parent tag, part, low, high, physicals) of each new entity
-    first = {}  # part -> the split row of its first entity of main cells
-    for block, geo, phys, (owner, main) in zip(
-            out.cells, out.cell_data["gmsh:geometrical"], out.cell_data["gmsh:physical"],
-            _element_parts(out.cells, result), strict=True):
-        order = np.argsort(owner, kind="stable")
-        data, owner, phys = np.asarray(block.data)[order], owner[order], np.asarray(phys)[order]
-        for piece in np.split(np.arange(len(data)), np.flatnonzero(np.diff(owner)) + 1):
-            dim, part = block.dim, int(owner[piece[0]])
-            last_tag[dim] += 1
-            where = out.points[data[piece].ravel()]
-            split.append((dim, last_tag[dim], int(geo[0]), part, where.min(0), where.max(0),
-                          physical_of[(dim, int(geo[0]))]))
-            blocks.append((block.type, data[piece]))
-            physicals.append(phys[piece])
-            tags.append(np.full(len(piece), last_tag[dim], dtype=np.int32))
-            if main:
-                first.setdefault(part, split[-1])
-    top = split[0][0]
-    dim_tags = np.empty((result.mesh.n, 2), dtype=np.int64)
-    dim_tags[:, 0] = top
-    for p in range(result.k):
-        dim_tags[result.interior_offsets[p]:result.interior_offsets[p + 1], 1] = first[p][1]
-    interface = np.arange(result.interior_offsets[-1], result.mesh.n)
-    owners = result.owner[interface]
-    for p in np.unique(owners):
-        last_tag[top] += 1
-        nodes = interface[owners == p]
-        where = out.points[nodes]
-        split.append((top, last_tag[top], first[p][2], int(p), where.min(0), where.max(0), []))
-        dim_tags[nodes, 1] = last_tag[top]
-    partitioned = meshio.Mesh(out.points, blocks, point_data={"gmsh:dim_tags": dim_tags},
-                              cell_data={"gmsh:physical": physicals, "gmsh:geometrical": tags},
-                              field_data=out.field_data)
-    ghost_tags = (last_tag[top] + 1 + np.arange(result.k)) if ghosts else np.empty(0, int)
-    sections = (gmsh_entities_section(entities, binary)
-                + _partitioned_section(split, result.k, binary, ghost_tags))
-    write_gmsh_model(partitioned, path, sections, binary,
-                     tail=_ghost_section(result, binary) if ghosts else b"")
-
-
-def _partitioned_section(split, k: int, binary: bool, ghost_tags) -> bytes:
-    """The ``$PartitionedEntities`` section: `k` partitions, the ghost entities (tag
-    ``ghost_tags[p]`` for partition p + 1), and every (dim, tag, parent tag, part, low,
-    high, physical tags) of `split`."""
-    ghost = np.column_stack([np.asarray(ghost_tags, dtype=np.int32),
-                             np.arange(1, len(ghost_tags) + 1, dtype=np.int32)])
-    split = sorted(split, key=lambda e: (e[0], e[1]))
-    counts = np.bincount([e[0] for e in split], minlength=4)
-    if binary:
-        parts = [b"$PartitionedEntities\n", np.array([k, len(ghost)], dtype=SIZE_T).tobytes(),
-                 ghost.tobytes(), counts.astype(SIZE_T).tobytes()]
-        for dim, tag, parent_tag, part, low, high, physicals in split:
-            parts += [np.array([tag, dim, parent_tag], dtype=np.int32).tobytes(),
-                      np.array([1], dtype=SIZE_T).tobytes(),
-                      np.array([part + 1], dtype=np.int32).tobytes(),
-                      gmsh_entity_tail(dim, low, high, physicals, binary)]
-        parts.append(b"\n$EndPartitionedEntities\n")
-        return b"".join(parts)
-    lines = ["$PartitionedEntities", str(k), str(len(ghost)),
-             *(f"{tag} {part}" for tag, part in ghost), " ".join(str(int(c)) for c in counts)]
-    for dim, tag, parent_tag, part, low, high, physicals in split:
-        lines.append(f"{tag} {dim} {parent_tag} 1 {part + 1} "
-                     + gmsh_entity_tail(dim, low, high, physicals, binary))
-    lines.append("$EndPartitionedEntities\n")
-    return "\n".join(lines).encode()
-
-
-# -- reading ------------------------------------------------------------------------------
-_BEGIN, _END = b"\n$PartitionedEntities\n", b"\n$EndPartitionedEntities\n"
-
-
-_HEAD_LIMIT = 1 << 26
-
-
-def _msh_head(path: Path) -> bytes:
-    """The bytes of a Gmsh file up to its ``$Nodes`` section (at most about 64 MB)."""
-    head = b""
-    with open(path, "rb") as stream:
-        while b"\n$Nodes" not in head and len(head) < _HEAD_LIMIT:
-            chunk = stream.read(1 << 20)
-            if not chunk:
-                break
-            head += chunk
-    return head
-
-
-def is_partitioned(path) -> bool:
-    """Whether the Gmsh 4.1 file at `path` has a ``$PartitionedEntities`` section."""
-    return _BEGIN in _msh_head(Path(os.fspath(path)))
-
-
-def _partitioned_entities(body: bytes, binary: bool, size_t: np.dtype, path: Path):
-    """``(entities, partition of each (dim, tag))`` of a ``$PartitionedEntities`` body."""
-    from .errors import MeshFileError
-
-    if binary:
-        offset = 0
-
-        def take(dtype, count=1):
-            nonlocal offset
-            values = np.frombuffer(body, dtype=dtype, count=count, offset=offset)
-            offset += values.nbytes
-            return values
-    else:
-        words = body.split()
-        position = 0
-
-        def take(dtype, count=1):
-            nonlocal position
-            values = np.array(words[position:position + count], dtype=np.float64
-                              if np.dtype(dtype).kind == "f" else np.int64)
-            position += count
-            return values
-    try:
-        take(size_t)  # the number of partitions
-        take(np.int32, 2 * int(take(size_t)[0]))  # ghost entities: (tag, partition) pairs
-        counts = take(size_t, 4)
-        entities, owner = [], {}
-        for dim in range(4):
-            for _ in range(int(counts[dim])):
-                tag = int(take(np.int32)[0])
-                take(np.int32, 2)  # the parent's dim and tag
-                partitions = take(np.int32, int(take(size_t)[0]))
-                box = take(np.float64, 3 if dim == 0 else 6)
-                physicals = take(np.int32, int(take(size_t)[0])).tolist()
-                if dim > 0:
-                    take(np.int32, int(take(size_t)[0]))  # bounding entities
-                entities.append((dim, tag, box[:3], box[3:] if dim else box[:3], physicals))
-                owner[(dim, tag)] = int(partitions[0]) - 1 if len(partitions) == 1 else -1
-    except (ValueError, IndexError) as error:
-        raise MeshFileError(f"cannot read its $PartitionedEntities section ({error})",
-                            file=str(path)) from None
-    return entities, owner
-
-
-def read_partitioned(path) -> tuple[Mesh, np.ndarray | None]:
-    """Read a Gmsh 4.1 file with partitioned entities (written here or by Gmsh).
-
-    meshio reads no ``$PartitionedEntities`` section: the file is copied to a
-    temporary folder with its partitioned entities as plain entities, and the
-    copy read by :func:`stitchmesh.io.read`.
-
-    Returns
-    -------
-    mesh : Mesh
-        As :func:`stitchmesh.io.read` reads it (for a file written by
-        :func:`write_partitioned`, ``result.mesh``).
-    parts : (m,) intp ndarray or None
-        The partition ``0 .. k - 1`` of each cell; None for a file without
-        partitions.
-    """
-    import shutil
-    import tempfile
-
-    import meshio
-
-    from .errors import MeshFileError
-    from .io import gmsh_entities_section, quiet_meshio, read
-
-    path = Path(os.fspath(path))
-    head = _msh_head(path)
-    start, stop = head.find(_BEGIN), head.find(_END)
-    if start < 0:
-        return read(path), None
-    found = head.split(b"$MeshFormat", 1)[-1].split(None, 3)
-    binary, size = (found[1] == b"1", int(found[2])) if len(found) > 2 else (False, 8)
-    if stop < start:
-        raise MeshFileError("its $PartitionedEntities section does not end", file=str(path))
-    size_t = np.dtype(f"u{size}")
-    entities, owner = _partitioned_entities(head[start + len(_BEGIN):stop], binary, size_t, path)
-    begin = head.find(b"\n$Entities\n")
-    with tempfile.TemporaryDirectory() as folder:
-        copy = Path(folder) / path.name
-        with open(path, "rb") as source, open(copy, "wb") as target:
-            keep = head[:begin + 1] if begin >= 0 else head[:start + 1]
-            target.write(keep + gmsh_entities_section(entities, binary))
-            target.write(head[stop + len(_END):])
-            source.seek(len(head))
-            shutil.copyfileobj(source, target)
-        try:
-            mesh = read(copy)
-            with quiet_meshio():
-                data = meshio.gmsh.read(str(copy))
-        except MeshFileError as error:
-            raise MeshFileError(str(error).replace(str(copy), str(path)),
-                                file=str(path)) from None
-    top = max(block.dim for block in data.cells)
-    parts = np.concatenate([np.full(len(block), owner.get((block.dim, int(tags[0])), -1))
-                            for block, tags in zip(data.cells, data.cell_data["gmsh:geometrical"],
-                                                   strict=True) if block.dim == top])
-    return mesh, parts.astype(np.intp)

@@ -26,7 +26,7 @@ from functools import cache
 
 import numpy as np
 
-from ..cells import cell_type_info
+from ..cells import FACET_TYPES, cell_type_info
 from ..cells import shape_functions as _cell_values
 from ..cells import shape_gradients as _cell_gradients
 from ..errors import ParameterError
@@ -49,12 +49,6 @@ SOLID_TYPES: dict[str, int] = {
     "hexahedron": 3, "hexahedron20": 3, "hexahedron27": 3,
 }
 """The cell types the solver takes, with the space dimension their points must have."""
-
-FACET_TYPES: dict[str, str] = {
-    "quad": "line", "quad8": "line3", "quad9": "line3",
-    "hexahedron": "quad", "hexahedron20": "quad8", "hexahedron27": "quad9",
-}
-"""The cell type of the facets (``CellType.facets`` columns in that type's node order)."""
 
 
 @cache

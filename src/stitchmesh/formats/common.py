@@ -1,0 +1,168 @@
+"""What the format modules share: set names, padded coordinates, set arrays, meshio's quiet.
+
+Nothing here knows a file format; each format module in :mod:`stitchmesh.formats`
+uses these to turn a :class:`~stitchmesh.Mesh` into its file and back.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import re
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from ..cells import CELL_TYPES
+from ..errors import InputError, MeshFileError
+from ..mesh import Mesh
+from ..optional import require
+
+SET_PREFIX = "set:"
+"""Prefix of the 0/1 data arrays that hold named sets in VTU and XDMF files."""
+FACET_PREFIX = "facets:"
+"""Prefix of the cell arrays that hold facet sets as bit masks in VTU and XDMF files."""
+SUBAREA_ARRAY = "subarea"
+"""The integer cell array numbering each cell's first cell set from 1."""
+DIM_ARRAY = "stitchmesh:dim"
+"""The cell array recording the space dimension where padding hides it."""
+RESERVED = "stitchmesh:"
+"""Set names starting with this are reserved in Gmsh files."""
+MAX_LISTED = 10
+"""How many offending entries an error message lists."""
+
+_CONTROL = re.compile(r"[\x00-\x1f\x7f]")
+
+
+@contextlib.contextmanager
+def quiet_meshio():
+    """Silence meshio's messages (it prints them to stderr) and numpy's warnings.
+
+    What matters is turned into errors or :class:`~stitchmesh.errors.FormatWarning`
+    by the format modules.
+    """
+    with warnings.catch_warnings(), contextlib.redirect_stderr(io.StringIO()):
+        warnings.simplefilter("ignore")
+        with np.errstate(all="ignore"):
+            yield
+
+
+def read_with_meshio(reader, path: Path, what: str, hint: dict[str, str] | None = None):
+    """What meshio's `reader` reads from `path`; its errors (but OSError) become a
+    :class:`~stitchmesh.errors.MeshFileError` saying the file cannot be read as `what`,
+    with ``hint[s]`` appended when the error's message holds ``s``."""
+    try:
+        with quiet_meshio():
+            return reader(str(path))
+    except OSError:
+        raise
+    except Exception as error:  # meshio raises many kinds on malformed files
+        extra = "".join(text for key, text in (hint or {}).items() if key in str(error))
+        raise MeshFileError(f"{str(path)!r}: cannot read it as {what}: "
+                            f"{type(error).__name__}: {error}{extra}") from error
+
+
+def check_set_names(mesh: Mesh) -> None:
+    """Refuse set names with control characters (tab, line breaks, ...) in every format.
+
+    XML formats would change them (attribute values are normalized), the
+    others cannot hold them; every other character is kept where the format
+    can spell it (XML formats escape ``&``, ``<``, ``>`` and ``"``) or refused
+    by the format's own check (Gmsh, Abaqus).
+    """
+    for what, sets in (("node_sets", mesh.node_sets), ("cell_sets", mesh.cell_sets),
+                       ("facet_sets", mesh.facet_sets)):
+        for set_name in sets:
+            if _CONTROL.search(set_name):
+                raise InputError("set names may not contain control characters (tabs, line "
+                                 "breaks); rename it with Mesh.with_sets",
+                                 field=f"{what}[{set_name!r}]", value=set_name)
+
+
+def refuse_options(options: dict, takes: str) -> None:
+    """Refuse the first of `options` (writer options a format does not take)."""
+    if options:
+        key = sorted(options)[0]
+        raise InputError(f"not an option of {takes}", field=key, value=options[key])
+
+
+def xml_name(key: str) -> str:
+    """`key` escaped for an XML attribute value."""
+    return (key.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+            .replace('"', "&quot;"))
+
+
+def require_h5py(what: str) -> None:
+    """meshio's XDMF module needs h5py, even for the XML variant."""
+    require("h5py", what)
+
+
+def padded(points: np.ndarray, width: int) -> np.ndarray:
+    """`points` with zero columns appended up to `width` coordinates."""
+    if points.shape[1] >= width:
+        return points
+    return np.hstack([points, np.zeros((len(points), width - points.shape[1]))])
+
+
+def apparent_dim(points: np.ndarray, cell_type: str) -> int:
+    """The space dimension of coordinates padded with zero columns."""
+    used = np.flatnonzero((points != 0).any(axis=0))
+    last = int(used[-1]) + 1 if used.size else 0
+    return max(last, CELL_TYPES[cell_type].dim, 1)
+
+
+def trimmed(points: np.ndarray, dim: int, path: Path) -> np.ndarray:
+    """The first `dim` coordinate columns; the others must be zero."""
+    if points.ndim != 2 or not 1 <= dim <= 3:
+        raise MeshFileError(f"{str(path)!r}: expected (n, dim) points, got shape {points.shape}")
+    if dim > points.shape[1]:
+        return padded(points, dim)
+    if (points[:, dim:] != 0).any():
+        raise MeshFileError(f"{str(path)!r}: the file says the space is {dim}D but coordinates "
+                            f"beyond the first {dim} are not all zero")
+    return np.ascontiguousarray(points[:, :dim])
+
+
+def masks(sets, size: int, dtype) -> dict[str, np.ndarray]:
+    """``{"set:NAME": (size,) 0/1 array}`` of each set."""
+    out = {}
+    for set_name, members in sets.items():
+        mask = np.zeros(size, dtype=dtype)
+        mask[members] = 1
+        out[SET_PREFIX + set_name] = mask
+    return out
+
+
+def facet_bitmasks(mesh: Mesh) -> dict[str, np.ndarray]:
+    """``{"facets:NAME": (m,) uint8}``: bit ``k`` of a cell's value is set when its local
+    facet ``k`` is in the facet set NAME (the VTU/XDMF form of facet sets)."""
+    out = {}
+    for set_name, rows in mesh.facet_sets.items():
+        bits = np.zeros(mesh.m, dtype=np.uint8)
+        np.bitwise_or.at(bits, rows[:, 0], (1 << rows[:, 1]).astype(np.uint8))
+        out[FACET_PREFIX + set_name] = bits
+    return out
+
+
+def subarea_ids(mesh: Mesh) -> np.ndarray:
+    """(m,) int32: 1 + the index of the first cell set holding each cell (0: none).
+
+    The cells of a composed mesh are in one cell set per subarea, in the order
+    of composition, so this numbers the subareas 1, 2, ... for colouring.
+    """
+    ids = np.zeros(mesh.m, dtype=np.int32)
+    for number, members in reversed(list(enumerate(mesh.cell_sets.values(), start=1))):
+        ids[members] = number
+    return ids
+
+
+def facet_rows(bits: np.ndarray, cell_type: str, path: Path) -> np.ndarray:
+    """(k, 2) ``(cell, local facet)`` rows of facet bit masks."""
+    bits = np.asarray(bits).astype(np.int64)
+    facets = len(CELL_TYPES[cell_type].facets)
+    if (bits < 0).any() or (bits >> facets).any():
+        raise MeshFileError(f"facet set bit masks must be in [0, {2 ** facets}) for "
+                            f"{cell_type!r} cells", file=str(path))
+    cell, local = np.nonzero((bits[:, None] >> np.arange(facets)) & 1)
+    return np.column_stack([cell, local])

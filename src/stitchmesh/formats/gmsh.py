@@ -1,0 +1,380 @@
+"""What Gmsh 4.1 and 2.2 files share: the model of physical groups and entities, and reading.
+
+:func:`model` lays a mesh out as Gmsh sees it. Physical groups in this order:
+the cell sets (dimension d), the facet sets (d - 1, with boundary elements),
+the node sets (0, with vertex elements), and last the reserved group
+``stitchmesh:dim=D[:name=NAME]`` that records the space dimension (and the
+mesh name), so that readers that keep one group per element (meshio's
+``gmsh:physical``, scikit-fem) see the model's own sets first.
+
+The main cells are split into maximal runs of consecutive cells in the same
+cell sets, one entity per run, found from the sets' own index arrays: the cost
+is that of the sets' members, never cells × sets. Reading goes through meshio
+(:func:`read_plain`); partitioned files are read by :mod:`.gmsh41`.
+"""
+
+from __future__ import annotations
+
+import re
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..cells import CELL_TYPES, FACET_TYPES, facet_nodes
+from ..errors import FormatWarning, MeshFileError, ParameterError
+from ..mesh import Mesh
+from .common import MAX_LISTED, RESERVED, padded, read_with_meshio
+from .meshio_mesh import Blocks, assemble
+
+DOMAIN_RE = re.compile(r"stitchmesh:dim=([123])(?::name=(.*))?", re.DOTALL)
+_BAD_NAME = re.compile(r'["\\\r\n]')
+
+
+@dataclass
+class Block:
+    """One element block: `cells` of `cell_type` on entity (`dim`, `entity`), with the
+    physical tag of each element (a scalar for all)."""
+
+    dim: int
+    entity: int
+    cell_type: str
+    cells: np.ndarray
+    physical: np.ndarray | int
+
+
+@dataclass
+class Model:
+    """A mesh as Gmsh files hold it.
+
+    Attributes
+    ----------
+    points : (n, 3) float ndarray
+    physical_names : dict of str to (tag, dim)
+    blocks : list of Block
+        The main cells first, in the mesh's order.
+    entities : list of (dim, tag, low, high, physicals)
+        Every entity with its bounding box corners (3,) and its physical tags
+        (Gmsh 4.1 only).
+    dim_tags : (n, 2) int ndarray or None
+        The entity each node is listed on (Gmsh 4.1 only).
+    """
+
+    points: np.ndarray
+    physical_names: dict[str, tuple[int, int]] = field(default_factory=dict)
+    blocks: list[Block] = field(default_factory=list)
+    entities: list = field(default_factory=list)
+    dim_tags: np.ndarray | None = None
+
+
+def check_names(mesh: Mesh) -> None:
+    """Refuse set names Gmsh cannot spell, and a node set and a cell set of one name."""
+    for what, sets in (("node_sets", mesh.node_sets), ("cell_sets", mesh.cell_sets)):
+        for set_name in sets:
+            if set_name.startswith(RESERVED) or _BAD_NAME.search(set_name):
+                raise ParameterError(
+                    f"{what}[{set_name!r}]: Gmsh physical names may not start with "
+                    f"{RESERVED!r} or contain '\"', '\\\\' or line breaks; rename it with "
+                    "Mesh.with_sets"
+                )
+    shared = sorted(set(mesh.node_sets) & set(mesh.cell_sets))
+    if shared:
+        raise ParameterError(
+            f"node_sets and cell_sets: {shared} name both a node set and a cell set, but a "
+            "Gmsh physical name can only be used once; rename one of them with Mesh.with_sets"
+        )
+
+
+def domain_name(mesh: Mesh) -> str:
+    """The reserved group of every main cell: the space dimension and the mesh name."""
+    name = f"{RESERVED}dim={mesh.dim}"
+    if mesh.name and not _BAD_NAME.search(mesh.name):
+        name += f":name={mesh.name}"
+    return name
+
+
+def runs(mesh: Mesh, cell_tags: dict[str, int]) -> list[tuple[int, int, list[int]]]:
+    """Maximal runs of consecutive cells in the same cell sets: (start, stop, tags).
+
+    Found from the sets' members: a run starts where some set's membership
+    changes, i.e. at the start or just after the end of a run of its members.
+    """
+    pieces = []  # (first, stop) of the runs of consecutive members, per set
+    for members in mesh.cell_sets.values():
+        members = np.unique(members)
+        breaks = np.flatnonzero(np.diff(members) != 1) + 1
+        pieces.append((members[np.r_[0, breaks]] if members.size else members,
+                       members[np.r_[breaks - 1, members.size - 1]] + 1 if members.size
+                       else members))
+    edges = np.unique(np.concatenate([[0, mesh.m], *[np.r_[a, b] for a, b in pieces]]))
+    starts = edges[:-1]
+    tags: list[list[int]] = [[] for _ in starts]
+    for (first, stop), tag in zip(pieces, (cell_tags[s] for s in mesh.cell_sets), strict=True):
+        lo, hi = np.searchsorted(starts, first), np.searchsorted(starts, stop)
+        lengths = hi - lo
+        covered = (np.arange(lengths.sum()) - np.repeat(np.cumsum(lengths) - lengths, lengths)
+                   + np.repeat(lo, lengths))
+        for run in covered.tolist():
+            tags[run].append(tag)
+    return [(int(a), int(b), t) for a, b, t in zip(starts, edges[1:], tags, strict=True)]
+
+
+def model(mesh: Mesh, path: Path, version: str) -> Model:
+    """The physical groups, entities and element blocks of `mesh` for Gmsh ``"gmsh"`` (4.1)
+    or ``"gmsh22"``."""
+    check_names(mesh)
+    dim = CELL_TYPES[mesh.cell_type].dim
+    out = Model(padded(mesh.points, 3))
+
+    def group(set_name, group_dim):
+        out.physical_names[set_name] = (len(out.physical_names) + 1, group_dim)
+        return len(out.physical_names)
+
+    cell_tags = {set_name: group(set_name, dim) for set_name in mesh.cell_sets}
+    facet_type = FACET_TYPES.get(mesh.cell_type)
+    facet_sets = {k: v for k, v in mesh.facet_sets.items() if facet_type is not None}
+    facet_tags = {set_name: group(set_name, dim - 1) for set_name in facet_sets}
+    # a node set named like a facet set is read back as the nodes of its facets
+    node_sets = {k: v for k, v in mesh.node_sets.items() if k not in facet_sets}
+    differ = [k for k in mesh.node_sets if k in facet_sets and not np.array_equal(
+        mesh.node_sets[k], np.unique(facet_nodes(mesh.cells, mesh.cell_type, facet_sets[k])))]
+    if differ:
+        warnings.warn(f"{str(path)!r}: node sets {differ} are not the nodes of the facet sets of "
+                      "the same names; a Gmsh physical name is used once, so they are written "
+                      "as the facet sets (and read back as their nodes)", FormatWarning,
+                      stacklevel=4)
+    node_tags = {set_name: group(set_name, 0) for set_name in node_sets}
+    domain = group(domain_name(mesh), dim)
+
+    cell_runs = runs(mesh, cell_tags)
+    points = out.points
+    if version == "gmsh22":
+        # one physical tag per element: each cell once, in its first cell set (or the
+        # domain group); elements in the same sets share an elementary entity
+        check_unique_cells(mesh, path)
+        sizes = [stop - start for start, stop, _ in cell_runs]
+        entity_of = np.repeat(np.arange(1, len(cell_runs) + 1), sizes)
+        physical = np.repeat([tags[0] if tags else domain for _, _, tags in cell_runs], sizes)
+        if any(len(tags) > 1 for _, _, tags in cell_runs):
+            several = sorted({s for _, _, tags in cell_runs if len(tags) > 1 for s, t in
+                              cell_tags.items() if t in tags[1:]})
+            warnings.warn(f"{str(path)!r}: Gmsh 2.2 keeps one physical group per element; "
+                          f"cells that are also in the cell sets {several} keep only their "
+                          "first set (use Gmsh 4.1, VTU or XDMF to keep overlapping sets)",
+                          FormatWarning, stacklevel=4)
+        out.blocks.append(Block(dim, entity_of, mesh.cell_type, mesh.cells, physical))
+    else:
+        starts = [start for start, _, _ in cell_runs]
+        lows = np.column_stack([np.minimum.reduceat(points[mesh.cells, c].min(axis=1), starts)
+                                for c in range(3)])
+        highs = np.column_stack([np.maximum.reduceat(points[mesh.cells, c].max(axis=1), starts)
+                                 for c in range(3)])
+        for entity, (start, stop, physicals) in enumerate(cell_runs, start=1):
+            out.blocks.append(Block(dim, entity, mesh.cell_type, mesh.cells[start:stop],
+                                    physicals[0] if physicals else domain))
+            out.entities.append((dim, entity, lows[entity - 1], highs[entity - 1],
+                                 [*physicals, domain]))
+    entity = len(cell_runs) if version == "gmsh22" else 0
+    for set_name, rows in facet_sets.items():
+        if not len(rows):
+            continue
+        entity += 1
+        nodes = facet_nodes(mesh.cells, mesh.cell_type, rows)
+        out.blocks.append(Block(dim - 1, entity, facet_type, nodes, facet_tags[set_name]))
+        where = points[nodes.ravel()]
+        out.entities.append((dim - 1, entity, where.min(axis=0), where.max(axis=0),
+                             [facet_tags[set_name]]))
+    entity = entity if version == "gmsh22" else 0
+    for set_name, members in node_sets.items():
+        if not members.size:
+            continue
+        entity += 1
+        out.blocks.append(Block(0, entity, "vertex", members[:, None], node_tags[set_name]))
+        out.entities.append((0, entity, points[members[0]], points[members[0]],
+                             [node_tags[set_name]]))
+    if version != "gmsh22":
+        out.dim_tags = node_entities(mesh.n, out.entities)
+    return out
+
+
+def node_entities(n: int, entities) -> np.ndarray:
+    """(n, 2) int: the (dim, tag) of the entity each node is listed on in ``$Nodes``.
+
+    Readers (meshio) number the nodes in block order, and meshio writes again
+    (when a file it read is written) only the entities that hold nodes. So every
+    entity gets nodes, as consecutive runs of node numbers in (dim, tag) order:
+    one node on each entity but the last (a block of main cells), which takes
+    the rest. The numbering survives, and so does a meshio read/write round trip.
+    """
+    order = sorted((e[0], e[1]) for e in entities)
+    if len(order) > n:  # more entities than nodes: all nodes on the first block
+        order = [min((e[0], e[1]) for e in entities if e[0] == max(o[0] for o in order))]
+    counts = np.ones(len(order), dtype=np.intp)
+    counts[-1] = n - (len(order) - 1)
+    return np.repeat(np.array(order, dtype=np.int64), counts, axis=0)
+
+
+def check_unique_cells(mesh: Mesh, path: Path) -> None:
+    """Gmsh 2.2 stores an element once per physical group: refuse identical cells."""
+    _, first, inverse = np.unique(mesh.cells, axis=0, return_index=True, return_inverse=True)
+    repeated = np.flatnonzero(first[inverse.ravel()] != np.arange(mesh.m))
+    if repeated.size:
+        shown = ", ".join(str(int(i)) for i in repeated[:MAX_LISTED])
+        raise ParameterError(
+            f"{str(path)!r}: cells [{shown}{', ...' if repeated.size > MAX_LISTED else ''}] "
+            "repeat earlier cells node for node; Gmsh 2.2 stores an element once per physical "
+            "group, so identical cells would be merged on reading (use Gmsh 4.1 or VTU)"
+        )
+
+
+# -- reading ------------------------------------------------------------------------
+_VERSION_RE = re.compile(rb"\$MeshFormat[ \t]*\r?\n[ \t]*([0-9.]+)")
+
+
+def msh_version(path: Path, default: str = "4.1") -> str:
+    """The MSH version the file's ``$MeshFormat`` states (`default` if none)."""
+    try:
+        with open(path, "rb") as f:
+            head = f.read(1 << 16)
+    except OSError:
+        return default
+    found = _VERSION_RE.search(head)
+    return found.group(1).decode() if found else default
+
+
+def check_msh22_tags(path: Path) -> None:
+    """Refuse node tags (and element node references) below 1 in an ASCII MSH 2 file.
+
+    meshio subtracts one and indexes with the result, so tag 0 or a negative
+    tag silently becomes another node.
+    """
+    with open(path, "rb") as f:
+        head = f.read(1 << 12)
+    found = re.search(rb"\$MeshFormat[ \t]*\r?\n[ \t]*(2[0-9.]*)[ \t]+0", head)
+    if not found:
+        return  # not MSH 2 in ASCII (meshio checks binary MSH 2 node tags itself)
+    version = found.group(1).decode()
+    text = path.read_bytes()
+
+    def section(word: bytes) -> list[bytes]:
+        start = text.find(b"$" + word)
+        stop = text.find(b"$End" + word, start)
+        if start < 0 or stop < 0:
+            return []
+        return text[start:stop].splitlines()[2:]
+
+    def fail(detail):
+        return MeshFileError(f"cannot read it as Gmsh MSH {version}: {detail}", file=str(path))
+
+    for number, line in enumerate(section(b"Nodes"), start=1):
+        words = line.split()
+        try:
+            tag = int(words[0])
+        except (ValueError, IndexError):
+            raise fail(f"node entry {number}: expected a node tag and 3 coordinates, got "
+                       f"{line[:60].decode(errors='replace')!r}") from None
+        if tag < 1:
+            raise fail(f"node entry {number}: node tags must be positive, got {tag}")
+    for number, line in enumerate(section(b"Elements"), start=1):
+        words = line.split()
+        try:
+            fields = [int(w) for w in words]
+            nodes = fields[3 + fields[2]:]
+        except (ValueError, IndexError):
+            raise fail(f"element entry {number}: expected integers, got "
+                       f"{line[:60].decode(errors='replace')!r}") from None
+        if nodes and min(nodes) < 1:
+            raise fail(f"element {fields[0]}: node tags must be positive, got {min(nodes)}")
+
+
+def _groups(data, path: Path):
+    """``{name: (dim, per-block local indices)}`` of the named physical groups, and
+    whether the file is MSH 2 (where an element is repeated for each of its groups)."""
+    version = msh_version(path, default="")
+    if not version:  # meshio's 4.1 reader records node entities, its 2.2 reader does not
+        version = "4.1" if "gmsh:dim_tags" in data.point_data else "2.2"
+    per_element = not version.startswith("4.1") and version != "4"
+    if version.startswith("4.0") and data.field_data:
+        warnings.warn(f"{str(path)!r}: in an MSH 4.0 file meshio reads only the first physical "
+                      "group of each entity; groups sharing an entity may be incomplete",
+                      FormatWarning, stacklevel=4)
+    nblocks = len(data.cells)
+    physical = data.cell_data.get("gmsh:physical")
+    if physical is not None and len(physical) != nblocks:
+        physical = None
+    groups = {}
+    named = set()
+    for group, value in data.field_data.items():
+        value = np.asarray(value).ravel()
+        if value.size != 2:
+            continue
+        tag, group_dim = int(value[0]), int(value[1])
+        named.add((tag, group_dim))
+        if per_element:
+            per_block = [
+                np.flatnonzero(np.asarray(physical[k]) == tag)
+                if physical is not None and data.cells[k].dim == group_dim else None
+                for k in range(nblocks)
+            ]
+        else:
+            per_block = list(data.cell_sets.get(group, [None] * nblocks))
+        groups[group] = (group_dim, per_block)
+    if physical is not None:
+        unnamed = sorted({(int(t), data.cells[k].dim) for k in range(nblocks)
+                          for t in np.unique(physical[k]) if t != 0} - named)
+        if unnamed:
+            warnings.warn(f"{str(path)!r}: physical groups without a name are ignored: "
+                          f"(tag, dim) {unnamed}", FormatWarning, stacklevel=4)
+    return groups, version.startswith("2")
+
+
+def merge_repeated(cells: np.ndarray):
+    """Merge identical cells (Gmsh 2.2 repeats an element for each of its groups).
+
+    Returns the distinct cells in order of first appearance and, for every
+    input row, the index of its distinct cell (None if nothing repeats).
+    """
+    _, first, inverse = np.unique(cells, axis=0, return_index=True, return_inverse=True)
+    if len(first) == len(cells):
+        return cells, None
+    order = np.argsort(first)
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    return cells[first[order]], rank[inverse.ravel()]
+
+
+def read_plain(path: Path) -> Mesh:
+    """Read a Gmsh file without partitioned entities through meshio."""
+    import meshio
+
+    check_msh22_tags(path)
+    data = read_with_meshio(meshio.gmsh.read, path, f"Gmsh MSH {msh_version(path)}", {
+        "Incompatible cell data 'gmsh:physical'":
+            " (meshio cannot read MSH 4.1 files in which only some entities belong to physical "
+            "groups, as Gmsh writes with Mesh.SaveAll=1; save without SaveAll or as MSH 2.2)"})
+    blocks = Blocks(data, path)
+    groups, repeated = _groups(data, path)
+    dim, mesh_name = None, path.stem
+    node_sets: dict[str, np.ndarray] = {}
+    cell_sets: dict[str, np.ndarray] = {}
+    facet_groups: dict[str, list[np.ndarray]] = {}
+    for group, (group_dim, per_block) in groups.items():
+        marker = DOMAIN_RE.fullmatch(group)
+        if marker:
+            dim = int(marker.group(1))
+            mesh_name = marker.group(2) if marker.group(2) is not None else mesh_name
+        elif group.startswith(RESERVED):
+            continue
+        elif group_dim >= blocks.main_dim:
+            cell_sets[group] = blocks.gather(per_block)
+        else:
+            node_sets[group] = blocks.helper_nodes(per_block)
+            if group_dim == blocks.main_dim - 1 >= 1:
+                facet_groups[group] = blocks.helper_rows(per_block)
+    cells = blocks.cells
+    if repeated:
+        cells, renumber = merge_repeated(cells)
+        if renumber is not None:
+            cell_sets = {s: renumber[v] for s, v in cell_sets.items()}
+    return assemble(blocks, dim, mesh_name, node_sets, cell_sets, None, facet_groups, cells)

@@ -1,0 +1,452 @@
+"""Gmsh MSH 4.1 (``.msh``), written here, partitions included; read through meshio.
+
+The writer writes the sections ``$MeshFormat``, ``$PhysicalNames``,
+``$Entities`` (every entity with all its physical groups and its bounding box),
+``$Nodes`` and ``$Elements`` (one element block per entity), binary (native
+``size_t``, as meshio and Gmsh write it) or ASCII, and for a partitioned mesh
+``$PartitionedEntities`` and optionally ``$GhostElements``. The layout of
+physical groups and entities is :func:`stitchmesh.formats.gmsh.model`'s.
+
+Reading: meshio reads no ``$PartitionedEntities``; :func:`read` copies such a
+file with its partitioned entities as plain entities and reads the copy.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import scipy.sparse as sp
+
+from ..errors import MeshFileError
+from ..files import atomic_output
+from ..mesh import Mesh
+from .common import check_set_names, quiet_meshio, refuse_options
+from .gmsh import Block, Model, model, read_plain
+
+SIZE_T = np.dtype("P")
+"""The integer type of the sizes in binary Gmsh 4.1 files (the native ``size_t``)."""
+
+GMSH_TYPES = {"vertex": 15, "line": 1, "quad": 3, "hexahedron": 5, "line3": 8, "quad9": 10,
+              "hexahedron27": 12, "quad8": 16, "hexahedron20": 17}
+"""Gmsh's element type number of each cell type."""
+
+GMSH_ORDER = {
+    "hexahedron20": [0, 1, 2, 3, 4, 5, 6, 7, 8, 11, 16, 9, 17, 10, 18, 19, 12, 15, 13, 14],
+    "hexahedron27": [0, 1, 2, 3, 4, 5, 6, 7, 8, 11, 16, 9, 17, 10, 18, 19, 12, 15, 13, 14,
+                     24, 22, 20, 21, 23, 25, 26],
+}
+"""Gmsh's node order as columns of stitchmesh's (VTK's), where they differ."""
+
+
+def entity_tail(dim: int, low, high, physicals, binary: bool) -> bytes | str:
+    """The end of one entity's record in ``$Entities`` or ``$PartitionedEntities``: its
+    box, its physical tags and (above dimension 0) an empty list of bounding entities.
+
+    Parameters
+    ----------
+    dim : int
+        The entity's dimension; a point (0) has one corner, ``low``.
+    low, high : (3,) array_like of float
+        The corners of its bounding box.
+    physicals : sequence of int
+        Its physical tags.
+    binary : bool
+        Bytes in the native sizes, or the ASCII words joined by spaces.
+
+    Returns
+    -------
+    bytes or str
+    """
+    box = low if dim == 0 else np.concatenate([low, high])
+    if binary:
+        parts = [np.asarray(box, dtype=np.float64).tobytes(),
+                 np.array([len(physicals)], dtype=SIZE_T).tobytes(),
+                 np.array(physicals, dtype=np.int32).tobytes()]
+        if dim > 0:
+            parts.append(np.array([0], dtype=SIZE_T).tobytes())
+        return b"".join(parts)
+    words = [*(f"{x:.16e}" for x in box), str(len(physicals)), *(str(p) for p in physicals)]
+    return " ".join(words + (["0"] if dim > 0 else []))
+
+
+def entities_section(entities, binary: bool = True) -> bytes:
+    """A ``$Entities`` section of (dim, tag, low, high, physicals) records."""
+    entities = sorted(entities, key=lambda e: (e[0], e[1]))
+    counts = np.bincount([e[0] for e in entities], minlength=4)
+    if binary:
+        parts = [b"$Entities\n", counts.astype(SIZE_T).tobytes()]
+        for dim, tag, low, high, physicals in entities:
+            parts += [np.array([tag], dtype=np.int32).tobytes(),
+                      entity_tail(dim, low, high, physicals, binary)]
+        parts.append(b"\n$EndEntities\n")
+        return b"".join(parts)
+    lines = ["$Entities", " ".join(str(int(c)) for c in counts)]
+    for dim, tag, low, high, physicals in entities:
+        lines.append(f"{tag} {entity_tail(dim, low, high, physicals, binary)}")
+    lines.append("$EndEntities\n")
+    return "\n".join(lines).encode()
+
+
+def _ascii_rows(rows: np.ndarray, fmt: str) -> bytes:
+    """Rows of numbers, one line each, as ``np.savetxt`` writes them."""
+    line = " ".join([fmt] * rows.shape[1]) + "\n"
+    return "".join(line % tuple(row) for row in rows.tolist()).encode()
+
+
+def write_model(out: Model, stream, binary: bool = True, float_fmt: str = ".16e") -> None:
+    """Write `out` as a Gmsh 4.1 file to the binary `stream` (no ``$Entities``: the
+    caller writes it between :func:`head` and this)."""
+    n = len(out.points)
+    blocks_of_nodes, inverse = np.unique(out.dim_tags, axis=0, return_inverse=True)
+    inverse = inverse.ravel()
+    order = np.argsort(inverse, kind="stable")
+    bounds = np.searchsorted(inverse[order], np.arange(len(blocks_of_nodes) + 1))
+    stream.write(b"$Nodes\n")
+    if binary:
+        stream.write(np.array([len(blocks_of_nodes), n, 1, n], dtype=SIZE_T).tobytes())
+    else:
+        stream.write(f"{len(blocks_of_nodes)} {n} 1 {n}\n".encode())
+    for j, (dim, tag) in enumerate(blocks_of_nodes.tolist()):
+        nodes = order[bounds[j]:bounds[j + 1]]
+        if binary:
+            stream.write(np.array([dim, tag, 0], dtype=np.int32).tobytes())
+            stream.write(np.array([len(nodes)], dtype=SIZE_T).tobytes())
+            stream.write((nodes + 1).astype(SIZE_T).tobytes())
+            stream.write(np.ascontiguousarray(out.points[nodes], dtype=np.float64).tobytes())
+        else:
+            stream.write(f"{dim} {tag} 0 {len(nodes)}\n".encode())
+            stream.write("\n".join(str(v) for v in (nodes + 1).tolist()).encode() + b"\n")
+            stream.write(_ascii_rows(out.points[nodes], "%" + float_fmt))
+    stream.write(b"\n$EndNodes\n" if binary else b"$EndNodes\n")
+    total = sum(len(block.cells) for block in out.blocks)
+    stream.write(b"$Elements\n")
+    if binary:
+        stream.write(np.array([len(out.blocks), total, 1, total], dtype=SIZE_T).tobytes())
+    else:
+        stream.write(f"{len(out.blocks)} {total} 1 {total}\n".encode())
+    first = 1
+    for block in out.blocks:
+        cells = np.asarray(block.cells)
+        if block.cell_type in GMSH_ORDER:
+            cells = cells[:, GMSH_ORDER[block.cell_type]]
+        count = len(cells)
+        rows = np.empty((count, cells.shape[1] + 1), dtype=SIZE_T)
+        rows[:, 0] = np.arange(first, first + count)
+        rows[:, 1:] = cells + 1
+        entity = int(np.ravel(block.entity)[0]) if count else 0
+        if binary:
+            stream.write(np.array([block.dim, entity, GMSH_TYPES[block.cell_type]],
+                                  dtype=np.int32).tobytes())
+            stream.write(np.array([count], dtype=SIZE_T).tobytes())
+            stream.write(rows.tobytes())
+        else:
+            stream.write(f"{block.dim} {entity} {GMSH_TYPES[block.cell_type]} {count}\n"
+                         .encode())
+            stream.write(_ascii_rows(rows, "%d"))
+        first += count
+    stream.write(b"\n$EndElements\n" if binary else b"$EndElements\n")
+
+
+def head(out: Model, binary: bool) -> bytes:
+    """``$MeshFormat`` and ``$PhysicalNames``."""
+    parts = [b"$MeshFormat\n", f"4.1 {int(binary)} {SIZE_T.itemsize}\n".encode()]
+    if binary:
+        parts.append(np.array([1], dtype=np.int32).tobytes() + b"\n")
+    parts.append(b"$EndMeshFormat\n")
+    names = sorted((dim, tag, name) for name, (tag, dim) in out.physical_names.items())
+    if names:
+        parts += [b"$PhysicalNames\n", f"{len(names)}\n".encode(),
+                  *(f'{dim} {tag} "{name}"\n'.encode() for dim, tag, name in names),
+                  b"$EndPhysicalNames\n"]
+    return b"".join(parts)
+
+
+def write_file(out: Model, path: Path, sections: bytes, binary: bool = True,
+               tail: bytes = b"", float_fmt: str = ".16e") -> None:
+    """Write `out` with `sections` (``$Entities`` and maybe ``$PartitionedEntities``)
+    and `tail` (e.g. ``$GhostElements``) at the end, atomically."""
+    with atomic_output(path) as output:
+        with open(output.temp, "wb") as stream:
+            stream.write(head(out, binary))
+            stream.write(sections)
+            write_model(out, stream, binary, float_fmt)
+            stream.write(tail)
+
+
+def write(mesh: Mesh, path: Path, binary: bool = True, float_fmt: str = ".16e",
+          **options) -> None:
+    """Write `mesh` as Gmsh 4.1, atomically (see :func:`stitchmesh.formats.gmsh.model`)."""
+    refuse_options(options, "Gmsh files (they take binary and float_fmt)")
+    check_set_names(mesh)
+    out = model(mesh, path, "gmsh")
+    binary = bool(binary)
+    write_file(out, path, entities_section(out.entities, binary), binary, float_fmt=float_fmt)
+
+
+# -- partitions ---------------------------------------------------------------------
+def _element_parts(out: Model, mesh: Mesh, parts: np.ndarray, node_parts: sp.csr_matrix):
+    """The part of each element of each block, and whether the block holds main cells.
+
+    The main cells (the first blocks, in the mesh's order) keep their own part;
+    a lower element (a facet, a vertex) goes to the lowest part whose cells
+    hold all its nodes.
+    """
+    incidence = node_parts.astype(np.int32)
+    found, start = [], 0
+    for block in out.blocks:
+        data = np.asarray(block.cells)
+        if start < mesh.m:
+            found.append((parts[start:start + len(data)], True))
+            start += len(data)
+            continue
+        rows = np.repeat(np.arange(len(data)), data.shape[1])
+        elements = sp.csr_matrix((np.ones(data.size, dtype=np.int32), (rows, data.ravel())),
+                                 shape=(len(data), mesh.n))
+        counts = (elements @ incidence).toarray()
+        found.append((np.argmax(counts == data.shape[1], axis=1), False))
+    return found
+
+
+def _ghost_section(ghosts: sp.csr_matrix, parts: np.ndarray, binary: bool) -> bytes:
+    """The ``$GhostElements`` section: each main cell that is a ghost somewhere, with its
+    partition and the partitions it is a ghost of (element tags are cell number + 1)."""
+    counts = np.diff(ghosts.indptr)
+    cells = np.flatnonzero(counts)
+    if binary:
+        chunks = [b"$GhostElements\n", np.array([len(cells)], dtype=SIZE_T).tobytes()]
+        for c in cells:
+            others = ghosts.indices[ghosts.indptr[c]:ghosts.indptr[c + 1]] + 1
+            chunks += [np.array([c + 1], dtype=SIZE_T).tobytes(),
+                       np.array([parts[c] + 1], dtype=np.int32).tobytes(),
+                       np.array([len(others)], dtype=SIZE_T).tobytes(),
+                       others.astype(np.int32).tobytes()]
+        chunks.append(b"\n$EndGhostElements\n")
+        return b"".join(chunks)
+    lines = ["$GhostElements", str(len(cells))]
+    for c in cells:
+        others = ghosts.indices[ghosts.indptr[c]:ghosts.indptr[c + 1]] + 1
+        lines.append(" ".join(str(int(v)) for v in (c + 1, parts[c] + 1, len(others), *others)))
+    lines.append("$EndGhostElements\n")
+    return "\n".join(lines).encode()
+
+
+def _partitioned_section(split, k: int, binary: bool, ghost_tags) -> bytes:
+    """The ``$PartitionedEntities`` section: `k` partitions, the ghost entities (tag
+    ``ghost_tags[p]`` for partition p + 1), and every (dim, tag, parent tag, part, low,
+    high, physical tags) of `split`."""
+    ghost = np.column_stack([np.asarray(ghost_tags, dtype=np.int32),
+                             np.arange(1, len(ghost_tags) + 1, dtype=np.int32)])
+    split = sorted(split, key=lambda e: (e[0], e[1]))
+    counts = np.bincount([e[0] for e in split], minlength=4)
+    if binary:
+        chunks = [b"$PartitionedEntities\n", np.array([k, len(ghost)], dtype=SIZE_T).tobytes(),
+                  ghost.tobytes(), counts.astype(SIZE_T).tobytes()]
+        for dim, tag, parent_tag, part, low, high, physicals in split:
+            chunks += [np.array([tag, dim, parent_tag], dtype=np.int32).tobytes(),
+                       np.array([1], dtype=SIZE_T).tobytes(),
+                       np.array([part + 1], dtype=np.int32).tobytes(),
+                       entity_tail(dim, low, high, physicals, binary)]
+        chunks.append(b"\n$EndPartitionedEntities\n")
+        return b"".join(chunks)
+    lines = ["$PartitionedEntities", str(k), str(len(ghost)),
+             *(f"{tag} {part}" for tag, part in ghost), " ".join(str(int(c)) for c in counts)]
+    for dim, tag, parent_tag, part, low, high, physicals in split:
+        lines.append(f"{tag} {dim} {parent_tag} 1 {part + 1} "
+                     + entity_tail(dim, low, high, physicals, binary))
+    lines.append("$EndPartitionedEntities\n")
+    return "\n".join(lines).encode()
+
+
+def write_partitioned(mesh: Mesh, path: Path, parts: np.ndarray, k: int, owner: np.ndarray,
+                      interior_offsets: np.ndarray, node_parts: sp.csr_matrix, *,
+                      binary: bool = True, ghosts: sp.csr_matrix | None = None) -> None:
+    """Gmsh 4.1 with partitioned entities: each entity of :func:`.gmsh.model` split by part.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        In the substructuring numbering: the interior nodes of part p are
+        ``interior_offsets[p] .. interior_offsets[p + 1] - 1``, the interface
+        nodes come last.
+    parts : (m,) int ndarray
+        The part ``0 .. k - 1`` of each cell.
+    owner : (n,) int ndarray
+        The owning part of each node.
+    node_parts : (n, k) bool CSR
+        Which parts hold each node.
+    ghosts : (m, k) bool CSR, optional
+        The partitions each cell is a ghost of, written as ``$GhostElements``.
+
+    Interior nodes lie on their part's first entity of main cells; the
+    interface nodes of each owner on an entity of the owner's partition that
+    holds nodes only (as the partition boundaries of Gmsh's own files do), of
+    the main dimension and tagged after the others: so the node blocks, in
+    (dim, tag) order, list the nodes in increasing number, which keeps the
+    numbering for readers that number nodes in file order (meshio).
+    """
+    check_set_names(mesh)
+    out = model(mesh, path, "gmsh")
+    last_tag = {}
+    for dim, tag, *_ in out.entities:
+        last_tag[dim] = max(last_tag.get(dim, 0), tag)
+    physical_of = {(e[0], e[1]): e[4] for e in out.entities}
+    blocks = []
+    split = []  # (dim, tag, parent tag, part, low, high, physicals) of each new entity
+    first = {}  # part -> the split row of its first entity of main cells
+    for block, (element_part, main) in zip(out.blocks, _element_parts(out, mesh, parts,
+                                                                      node_parts), strict=True):
+        order = np.argsort(element_part, kind="stable")
+        data, element_part = np.asarray(block.cells)[order], element_part[order]
+        for piece in np.split(np.arange(len(data)), np.flatnonzero(np.diff(element_part)) + 1):
+            dim, part = block.dim, int(element_part[piece[0]])
+            last_tag[dim] += 1
+            where = out.points[data[piece].ravel()]
+            split.append((dim, last_tag[dim], block.entity, part, where.min(0), where.max(0),
+                          physical_of[(dim, block.entity)]))
+            blocks.append(Block(dim, last_tag[dim], block.cell_type, data[piece],
+                                block.physical))
+            if main:
+                first.setdefault(part, split[-1])
+    top = split[0][0]
+    dim_tags = np.empty((mesh.n, 2), dtype=np.int64)
+    dim_tags[:, 0] = top
+    for p in range(k):
+        dim_tags[interior_offsets[p]:interior_offsets[p + 1], 1] = first[p][1]
+    interface = np.arange(interior_offsets[-1], mesh.n)
+    owners = owner[interface]
+    for p in np.unique(owners):
+        last_tag[top] += 1
+        nodes = interface[owners == p]
+        where = out.points[nodes]
+        split.append((top, last_tag[top], first[p][2], int(p), where.min(0), where.max(0), []))
+        dim_tags[nodes, 1] = last_tag[top]
+    partitioned = Model(out.points, out.physical_names, blocks, out.entities, dim_tags)
+    ghost_tags = (last_tag[top] + 1 + np.arange(k)) if ghosts is not None else np.empty(0, int)
+    sections = (entities_section(out.entities, binary)
+                + _partitioned_section(split, k, binary, ghost_tags))
+    write_file(partitioned, path, sections, binary,
+               tail=_ghost_section(ghosts, parts, binary) if ghosts is not None else b"")
+
+
+_BEGIN, _END = b"\n$PartitionedEntities\n", b"\n$EndPartitionedEntities\n"
+_HEAD_LIMIT = 1 << 26
+
+
+def _msh_head(path: Path) -> bytes:
+    """The bytes of a Gmsh file up to its ``$Nodes`` section (at most about 64 MB)."""
+    found = b""
+    with open(path, "rb") as stream:
+        while b"\n$Nodes" not in found and len(found) < _HEAD_LIMIT:
+            chunk = stream.read(1 << 20)
+            if not chunk:
+                break
+            found += chunk
+    return found
+
+
+def is_partitioned(path) -> bool:
+    """Whether the Gmsh 4.1 file at `path` has a ``$PartitionedEntities`` section."""
+    return _BEGIN in _msh_head(Path(os.fspath(path)))
+
+
+def _partitioned_entities(body: bytes, binary: bool, size_t: np.dtype, path: Path):
+    """``(entities, partition of each (dim, tag))`` of a ``$PartitionedEntities`` body."""
+    if binary:
+        offset = 0
+
+        def take(dtype, count=1):
+            nonlocal offset
+            values = np.frombuffer(body, dtype=dtype, count=count, offset=offset)
+            offset += values.nbytes
+            return values
+    else:
+        words = body.split()
+        position = 0
+
+        def take(dtype, count=1):
+            nonlocal position
+            values = np.array(words[position:position + count], dtype=np.float64
+                              if np.dtype(dtype).kind == "f" else np.int64)
+            position += count
+            return values
+    try:
+        take(size_t)  # the number of partitions
+        take(np.int32, 2 * int(take(size_t)[0]))  # ghost entities: (tag, partition) pairs
+        counts = take(size_t, 4)
+        entities, owner = [], {}
+        for dim in range(4):
+            for _ in range(int(counts[dim])):
+                tag = int(take(np.int32)[0])
+                take(np.int32, 2)  # the parent's dim and tag
+                partitions = take(np.int32, int(take(size_t)[0]))
+                box = take(np.float64, 3 if dim == 0 else 6)
+                physicals = take(np.int32, int(take(size_t)[0])).tolist()
+                if dim > 0:
+                    take(np.int32, int(take(size_t)[0]))  # bounding entities
+                entities.append((dim, tag, box[:3], box[3:] if dim else box[:3], physicals))
+                owner[(dim, tag)] = int(partitions[0]) - 1 if len(partitions) == 1 else -1
+    except (ValueError, IndexError) as error:
+        raise MeshFileError(f"cannot read its $PartitionedEntities section ({error})",
+                            file=str(path)) from None
+    return entities, owner
+
+
+def read_partitioned(path) -> tuple[Mesh, np.ndarray | None]:
+    """Read a Gmsh 4.1 file with partitioned entities (written here or by Gmsh).
+
+    meshio reads no ``$PartitionedEntities`` section: the file is copied to a
+    temporary folder with its partitioned entities as plain entities, and the
+    copy read as a plain Gmsh file.
+
+    Returns
+    -------
+    mesh : Mesh
+        As :func:`stitchmesh.io.read` reads it.
+    parts : (m,) intp ndarray or None
+        The partition ``0 .. k - 1`` of each cell; None for a file without
+        partitions.
+    """
+    import meshio
+
+    path = Path(os.fspath(path))
+    found = _msh_head(path)
+    start, stop = found.find(_BEGIN), found.find(_END)
+    if start < 0:
+        return read_plain(path), None
+    words = found.split(b"$MeshFormat", 1)[-1].split(None, 3)
+    binary, size = (words[1] == b"1", int(words[2])) if len(words) > 2 else (False, 8)
+    if stop < start:
+        raise MeshFileError("its $PartitionedEntities section does not end", file=str(path))
+    size_t = np.dtype(f"u{size}")
+    entities, owner = _partitioned_entities(found[start + len(_BEGIN):stop], binary, size_t,
+                                            path)
+    begin = found.find(b"\n$Entities\n")
+    with tempfile.TemporaryDirectory() as folder:
+        copy = Path(folder) / path.name
+        with open(path, "rb") as source, open(copy, "wb") as target:
+            keep = found[:begin + 1] if begin >= 0 else found[:start + 1]
+            target.write(keep + entities_section(entities, binary))
+            target.write(found[stop + len(_END):])
+            source.seek(len(found))
+            shutil.copyfileobj(source, target)
+        try:
+            mesh = read_plain(copy)
+            with quiet_meshio():
+                data = meshio.gmsh.read(str(copy))
+        except MeshFileError as error:
+            raise MeshFileError(str(error).replace(str(copy), str(path)),
+                                file=str(path)) from None
+    top = max(block.dim for block in data.cells)
+    parts = np.concatenate([np.full(len(block), owner.get((block.dim, int(tags[0])), -1))
+                            for block, tags in zip(data.cells, data.cell_data["gmsh:geometrical"],
+                                                   strict=True) if block.dim == top])
+    return mesh, parts.astype(np.intp)
+
+
+def read(path: Path) -> Mesh:
+    """Read a Gmsh file of any version (partitioned 4.1 files included)."""
+    return read_partitioned(path)[0]
