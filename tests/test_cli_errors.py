@@ -122,13 +122,11 @@ def test_a_report_that_cannot_be_written_leaves_no_mesh(tmp_path, model, monkeyp
 
 _SLOW_WRITER = """
 import sys, time
-import meshio
-real = meshio.write
-def slow(*args, **kwargs):
-    real(*args, **kwargs)
+from stitchmesh.formats import vtu
+def slow(self, array):  # the VTU writer stalls once its temporary file is open
     open(sys.argv[1], "w").close()
     time.sleep(60)
-meshio.write = slow
+vtu._Encoder.text = slow
 from stitchmesh.cli import main
 sys.exit(main(sys.argv[2:]))
 """
