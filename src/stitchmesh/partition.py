@@ -526,7 +526,7 @@ def partition(mesh: Mesh, k: int, *, tolerance: float = IMBALANCE_TOLERANCE,
 
 # -- writing ------------------------------------------------------------------------------
 def write_partitioned(result: PartitionResult, path, *, binary: bool = True,
-                      ghosts: bool = False) -> None:
+                      ghosts: bool = False, data_format: str | None = None) -> None:
     """Write a partitioned mesh, atomically, in the format of `path`'s extension.
 
     ``.msh``: Gmsh 4.1 with partitioned entities (Gmsh reads the partitions:
@@ -543,6 +543,8 @@ def write_partitioned(result: PartitionResult, path, *, binary: bool = True,
     path : str or os.PathLike
     binary : bool
         Gmsh only: binary (default) or ASCII.
+    data_format : {"XML", "HDF"}, optional
+        XDMF only: the heavy data inline (the default) or in a ``.h5`` file beside it.
     ghosts : bool
         Gmsh only: also write the ghost cells of each partition (the cells of
         other partitions that share a node with it) in a ``$GhostElements``
@@ -573,7 +575,8 @@ def write_partitioned(result: PartitionResult, path, *, binary: bool = True,
     write_results(result.mesh, path,
                   point_data={OWNER_ARRAY: (result.owner + 1).astype(np.int32),
                               SHARED_ARRAY: result.shared.astype(np.int32)},
-                  cell_data={PARTITION_ARRAY: (result.parts + 1).astype(np.int32)})
+                  cell_data={PARTITION_ARRAY: (result.parts + 1).astype(np.int32)},
+                  data_format=data_format)
 
 
 def ghost_cells(result: PartitionResult) -> sp.csr_matrix:

@@ -16,6 +16,7 @@ from pathlib import Path
 
 from ..errors import OutputPathError
 from ..files import check_outputs, output_transaction, write_text
+from ..optional import require
 from .common import add_format_options, add_set_option
 
 
@@ -48,6 +49,7 @@ def run(args) -> int:
     from .common import (
         check_mesh_output,
         format_options,
+        heavy_data_path,
         json_text,
         library_warnings,
         parameter_overrides,
@@ -64,12 +66,15 @@ def run(args) -> int:
     try:
         check_mesh_output(output)
         options = format_options(args, output)
-        check_outputs({"-o": output, "--report": args.report}, inputs=[args.model])
+        check_outputs({"-o": output, "--report": args.report,
+                       "--hdf5": heavy_data_path(options, output)}, inputs=[args.model])
     except OutputPathError as error:
         if args.output is not None or error.field != "-o":
             raise
         # the path is the model file's, not one of the command line: blame its field
         raise model.error("model.output", f"{str(output)!r}: {error.detail}") from None
+    if output.suffix.lower() in (".xdmf", ".xmf"):
+        require("h5py", "writing .xdmf")
     progress = progress_factory(args.quiet)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")

@@ -158,8 +158,9 @@ def check_mesh_output(path: Path, what: str = "-o") -> None:
                               field=what, value=str(path), file=str(path))
 
 
-def add_format_options(parser) -> None:
-    """The options of the Abaqus/CalculiX writer (``--element-type``, ``--plane``)."""
+def add_format_options(parser, files: bool = True) -> None:
+    """The options of the Abaqus/CalculiX writer (``--element-type``, ``--plane``) and,
+    with `files`, of the Gmsh and XDMF writers (:func:`add_file_options`)."""
     group = parser.add_argument_group("Abaqus/CalculiX output (.inp)")
     group.add_argument("--element-type", metavar="NAME",
                        help="Abaqus element name, e.g. CPE4, CPS8R, C3D8R, C3D20R (default: "
@@ -167,11 +168,52 @@ def add_format_options(parser) -> None:
     group.add_argument("--plane", choices=("stress", "strain"),
                        help="2D plane element: stress (CPS4/CPS8, the default) or strain "
                             "(CPE4/CPE8)")
+    if files:
+        add_file_options(parser)
+
+
+def add_file_options(parser, versions=("gmsh41", "gmsh22"), ascii: bool = True,
+                     hdf5: bool = True) -> None:
+    """The options of the Gmsh and XDMF writers: ``--format``, ``--ascii``, ``--hdf5``."""
+    group = parser.add_argument_group("Gmsh and XDMF output (.msh, .xdmf)")
+    if len(versions) > 1:
+        group.add_argument("--format", choices=versions, dest="msh_format",
+                           help="the .msh version: gmsh41 (MSH 4.1, the default) or gmsh22 "
+                                "(MSH 2.2, for readers of nothing newer)")
+    if ascii:
+        group.add_argument("--ascii", action="store_true",
+                           help="write a .msh file as text instead of binary")
+    if hdf5:
+        group.add_argument("--hdf5", action="store_true",
+                           help="write a .xdmf file's heavy data as HDF5 to a .h5 file beside "
+                                "it (extra stitchmesh[xdmf])")
+
+
+def file_options(args, output: Path) -> dict:
+    """The writer options of ``--format``, ``--ascii`` and ``--hdf5`` for `output`;
+    ``OutputPathError`` if one does not apply to its format."""
+    suffix = output.suffix.lower()
+    flags = [("--format", getattr(args, "msh_format", None) is not None, (".msh",)),
+             ("--ascii", getattr(args, "ascii", False), (".msh",)),
+             ("--hdf5", getattr(args, "hdf5", False), (".xdmf", ".xmf"))]
+    for flag, given, suffixes in flags:
+        if given and suffix not in suffixes:
+            kind = "Gmsh files (.msh)" if suffixes == (".msh",) else "XDMF files (.xdmf, .xmf)"
+            raise OutputPathError(f"{flag} applies to {kind} only, not to {str(output)!r}",
+                                  file=str(output), field=flag)
+    options = {}
+    if getattr(args, "msh_format", None) is not None:
+        options["file_format"] = args.msh_format
+    if getattr(args, "ascii", False):
+        options["binary"] = False
+    if getattr(args, "hdf5", False):
+        options["data_format"] = "HDF"
+    return options
 
 
 def format_options(args, output: Path) -> dict:
-    """The writer options of `args` for `output`; ``OutputPathError`` if the format takes
-    none."""
+    """The writer options of `args` for `output` (Abaqus element, Gmsh version and
+    encoding, XDMF heavy data); ``OutputPathError`` if one does not apply to its format."""
     from ..io import EXTENSIONS
 
     options = {k: v for k, v in (("element_type", args.element_type), ("plane", args.plane))
@@ -180,7 +222,13 @@ def format_options(args, output: Path) -> dict:
         flag = "--" + next(iter(options)).replace("_", "-")
         raise OutputPathError(f"{flag} applies to Abaqus files (.inp) only, not to "
                               f"{str(output)!r}", file=str(output), field=flag)
+    options.update(file_options(args, output))
     return options
+
+
+def heavy_data_path(options: dict, output: Path) -> Path | None:
+    """The ``.h5`` file written beside `output` with ``--hdf5`` (None without)."""
+    return output.with_suffix(".h5") if options.get("data_format") == "HDF" else None
 
 
 def add_set_option(parser) -> None:

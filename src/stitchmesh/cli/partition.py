@@ -17,7 +17,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import OutputPathError, ParameterError
-from .common import add_set_option
+from .common import add_file_options, add_set_option
 
 
 def add_parser(subparsers) -> None:
@@ -38,10 +38,9 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--ghosts", action="store_true",
                         help="a .msh file also lists each partition's ghost cells (the cells "
                              "of other parts that share a node with it)")
-    parser.add_argument("--ascii", action="store_true",
-                        help="write a .msh file as text instead of binary")
     parser.add_argument("--json", action="store_true", help="print the report as JSON")
     add_set_option(parser)
+    add_file_options(parser)
     parser.set_defaults(func=run)
 
 
@@ -59,6 +58,8 @@ def load(source: Path, parameters: dict, progress):
 
 
 def run(args) -> int:
+    from ..files import check_outputs
+    from ..optional import require
     from ..partition import (
         METIS_SEEDS,
         PARTITION_FORMATS,
@@ -67,7 +68,14 @@ def run(args) -> int:
         require_pymetis,
         write_partitioned,
     )
-    from .common import check_output_file, json_text, parameter_overrides, progress_factory
+    from .common import (
+        check_output_file,
+        file_options,
+        heavy_data_path,
+        json_text,
+        parameter_overrides,
+        progress_factory,
+    )
 
     if args.parts < 1:
         raise ParameterError(field="-n", value=args.parts,
@@ -76,18 +84,26 @@ def run(args) -> int:
         raise ParameterError(field="--tries", value=args.tries, expected="a positive integer")
     seeds = check_seeds(METIS_SEEDS if args.tries is None else range(1, args.tries + 1),
                         field="--tries")
-    if (args.ghosts or args.ascii) and args.output.suffix.lower() != ".msh":
-        flag = "--ghosts" if args.ghosts else "--ascii"
-        raise OutputPathError(f"{flag} applies to Gmsh files (.msh) only, not to "
-                              f"{str(args.output)!r}", field=flag, file=str(args.output))
+    if args.ghosts and args.output.suffix.lower() != ".msh":
+        raise OutputPathError(f"--ghosts applies to Gmsh files (.msh) only, not to "
+                              f"{str(args.output)!r}", field="--ghosts", file=str(args.output))
+    options = file_options(args, args.output)
+    if options.get("file_format") == "gmsh22":
+        raise OutputPathError("partitioned meshes are written as Gmsh 4.1: MSH 2.2 has no "
+                              "partitioned entities (drop --format gmsh22, or write .vtu or "
+                              ".xdmf)", field="--format", file=str(args.output))
     check_output_file(args.output, PARTITION_FORMATS, "expected a .msh, .vtu or .xdmf file",
                       [args.source])
+    check_outputs({"--hdf5": heavy_data_path(options, args.output)},
+                  inputs=[args.source, args.output])
     parameters = parameter_overrides(args.parameters)
     if parameters and args.source.suffix.lower() != ".toml":
         raise ParameterError("--set applies to model files (.toml) only", field="--set",
                              value=next(iter(parameters)))
     if not args.source.exists():
         raise FileNotFoundError(f"{str(args.source)!r}: no such file")
+    if args.output.suffix.lower() in (".xdmf", ".xmf"):
+        require("h5py", "writing .xdmf")
     require_pymetis()  # after the arguments and the input, before any work: exit 2
     progress = progress_factory(args.quiet)
     mesh = load(args.source, parameters, progress)
@@ -96,7 +112,8 @@ def run(args) -> int:
                              expected=f"at most the number of cells, {mesh.m}")
     result = partition(mesh, args.parts, seeds=seeds, progress=progress)
     with progress("writing", None):
-        write_partitioned(result, args.output, binary=not args.ascii, ghosts=args.ghosts)
+        write_partitioned(result, args.output, binary=options.get("binary", True),
+                          ghosts=args.ghosts, data_format=options.get("data_format"))
     report = result.to_dict()
     report.update(input=str(args.source), output=str(args.output))
     if args.json:

@@ -22,7 +22,9 @@ import sys
 import warnings
 from pathlib import Path
 
-from .common import SOLVERS, add_set_option, check_output_file
+from ..files import check_outputs
+from ..optional import require
+from .common import SOLVERS, add_file_options, add_set_option, check_output_file
 
 
 def add_parser(subparsers) -> None:
@@ -46,6 +48,7 @@ def add_parser(subparsers) -> None:
                              "by averaging the cells' values")
     parser.add_argument("--json", action="store_true", help="print the report as JSON")
     add_set_option(parser)
+    add_file_options(parser, versions=(), ascii=False)
     parser.set_defaults(func=run)
 
 
@@ -57,10 +60,21 @@ def run(args) -> int:
     from ..fem.modelfile import load_problem, solve_problem
     from ..fem.output import write_solution
     from ..io import RESULT_FORMATS
-    from .common import json_text, parameter_overrides, progress_factory
+    from .common import (
+        file_options,
+        heavy_data_path,
+        json_text,
+        parameter_overrides,
+        progress_factory,
+    )
 
     check_output_file(args.output, RESULT_FORMATS,
                       f"results are written as {', '.join(RESULT_FORMATS)}", [args.model])
+    options = file_options(args, args.output)
+    check_outputs({"--hdf5": heavy_data_path(options, args.output)},
+                  inputs=[args.model, args.output])
+    if args.output.suffix.lower() in (".xdmf", ".xmf"):
+        require("h5py", "writing .xdmf")
     progress = progress_factory(args.quiet)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
@@ -72,7 +86,7 @@ def run(args) -> int:
                                      Path(args.model).read_text(encoding="utf-8"),
                                      recovery=args.recovery)
         with progress("writing", None):
-            write_solution(solution, args.output)
+            write_solution(solution, args.output, data_format=options.get("data_format"))
     report = {"model": build.model.name, **solution.summary(),
               "renumbered": build.renumbered is not None, "output": str(args.output)}
     for message in [*build.warnings, *(str(w.message) for w in caught

@@ -52,8 +52,10 @@ def cell_data(solution: Solution) -> dict[str, np.ndarray]:
     return {"error_estimate": np.asarray(solution.estimate.cell_errors, dtype=float)}
 
 
-def write_solution(solution: Solution, path) -> None:
-    """Write `solution` and its mesh to `path`, a ``.vtu`` or ``.xdmf`` file, atomically.
+def write_solution(solution: Solution, path, data_format: str | None = None) -> None:
+    """Write `solution` and its mesh to `path`, a ``.vtu`` or ``.xdmf`` file, atomically
+    (an ``.xdmf`` file's heavy data in a ``.h5`` file beside it with
+    ``data_format="HDF"``).
 
     Through :func:`stitchmesh.io.write_results`: the mesh's sets as
     :func:`stitchmesh.io.write` writes them, the result arrays, and the names
@@ -75,4 +77,5 @@ def write_solution(solution: Solution, path) -> None:
     if not directory.is_dir():
         raise OutputPathError(f"{str(path)!r}: the directory {str(directory)!r} does not exist")
     names = {"stress": list(VOIGT)} if solution.kind == "elasticity" else {}
-    write_results(solution.mesh, path, point_data(solution), cell_data(solution), names)
+    write_results(solution.mesh, path, point_data(solution), cell_data(solution), names,
+                  data_format=data_format)

@@ -183,7 +183,7 @@ def read(path, file_format: str | None = None) -> Mesh:
 
 
 def write_results(mesh: Mesh, path, point_data=None, cell_data=None,
-                  component_names=None) -> None:
+                  component_names=None, data_format: str | None = None) -> None:
     """Write `mesh` with result arrays as VTU or XDMF (by the extension), atomically.
 
     Parameters
@@ -208,5 +208,11 @@ def write_results(mesh: Mesh, path, point_data=None, cell_data=None,
         raise OutputPathError(f"results are written as {', '.join(RESULT_FORMATS)}, got the "
                               f"extension {path.suffix or '(none)'!r}", file=str(path),
                               value=str(path))
-    writer = vtu.write_results if name == "vtu" else xdmf.write_results
-    writer(mesh, path, point_data, cell_data, component_names)
+    if name == "vtu":
+        if data_format is not None:
+            raise ParameterError(field="data_format", value=data_format,
+                                 expected="None: it applies to .xdmf results only")
+        vtu.write_results(mesh, path, point_data, cell_data, component_names)
+    else:
+        xdmf.write_results(mesh, path, point_data, cell_data, component_names,
+                           data_format or "XML")

@@ -59,12 +59,14 @@ def write_meshio(out, path: Path, **options) -> None:
 
 
 def write_results(mesh: Mesh, path: Path, point_data=None, cell_data=None,
-                  component_names=None) -> None:
-    """`mesh` with result arrays as XDMF with inline data; each named component of a
-    point array also as its own scalar array ``NAME_COMPONENT``."""
+                  component_names=None, data_format: str = "XML") -> None:
+    """`mesh` with result arrays as XDMF (`data_format` ``"XML"``: inline, ``"HDF"``: in
+    a ``.h5`` file beside it); each named component of a point array also as its own
+    scalar array ``NAME_COMPONENT``."""
     import meshio
 
     check_set_names(mesh)
+    _check_data_format({"data_format": data_format})
     require_h5py("writing .xdmf")
     base = _meshio_mesh(mesh)
     extra = dict(point_data or {})
@@ -74,7 +76,7 @@ def write_results(mesh: Mesh, path: Path, point_data=None, cell_data=None,
     out = meshio.Mesh(base.points, base.cells, point_data={**base.point_data, **extra},
                       cell_data={**base.cell_data, **{k: [np.asarray(v)] for k, v in
                                                       (cell_data or {}).items()}})
-    write_meshio(out, path)
+    write_meshio(out, path, data_format=data_format)
 
 
 def _write_hdf(out, path: Path, options: dict) -> None:
