@@ -196,3 +196,74 @@ def test_ccx_runs_every_example_model(tmp_path, example):
     u = _dat_blocks(dat)["displacements"]
     assert len(u) == mesh.n
     np.testing.assert_allclose(u[:, 1:1 + mesh.dim], 0.001)
+
+
+SECTIONS = {"solid": "*SOLID SECTION, ELSET=EALL, MATERIAL=STEEL\n",
+            "plane": "*SOLID SECTION, ELSET=EALL, MATERIAL=STEEL\n1.0\n",
+            "shell": "*SHELL SECTION, ELSET=EALL, MATERIAL=STEEL\n0.1\n",
+            "truss": "*SOLID SECTION, ELSET=EALL, MATERIAL=STEEL\n0.01\n"}
+MOVED = """*STEP
+*STATIC
+*BOUNDARY
+NALL, 1, {dim}, 0.001
+*NODE PRINT, NSET=NALL
+U
+*END STEP
+"""
+
+
+def _tilted_quads(order: int, serendipity: bool):
+    flat = sm.quadrilateral([[0, 0], [2, 0], [2, 1], [0, 1]], (3, 2), order=order,
+                            serendipity=serendipity)
+    return sm.Mesh(np.column_stack([flat.points, 0.3 * flat.points[:, 0]]), flat.cells,
+                   flat.cell_type, name="shell")
+
+
+@pytest.mark.parametrize(("make", "plane", "element", "section"), [
+    (lambda: sm.quadrilateral([[0, 0], [2, 0], [2, 1], [0, 1]], (3, 2)), None, "CPS4", "plane"),
+    (lambda: sm.quadrilateral([[0, 0], [2, 0], [2, 1], [0, 1]], (3, 2)), "strain", "CPE4",
+     "plane"),
+    (lambda: sm.notched_rectangle((2.0, 1.0), (0.3, 0.2), (4, 3, 3), order=2,
+                                  serendipity=True), None, "CPS8", "plane"),
+    (lambda: sm.notched_rectangle((2.0, 1.0), (0.3, 0.2), (4, 3, 3), order=2,
+                                  serendipity=True), "strain", "CPE8", "plane"),
+    (lambda: sm.box(divisions=(2, 2, 2)), None, "C3D8", "solid"),
+    (lambda: sm.box(divisions=(2, 2, 1), order=2, serendipity=True), None, "C3D20", "solid"),
+    (lambda: _tilted_quads(1, False), None, "S4", "shell"),
+    (lambda: _tilted_quads(2, True), None, "S8R", "shell"),
+    (lambda: sm.line([0.0, 0.0], [1.0, 0.5], 4), None, "T2D2", "truss"),
+    (lambda: sm.line([0.0, 0.0, 0.0], [1.0, 0.5, 0.2], 4), None, "T3D2", "truss"),
+    (lambda: sm.line([0.0, 0.0, 0.0], [1.0, 0.5, 0.2], 4, order=2), None, "T3D3", "truss"),
+], ids=["CPS4", "CPE4", "CPS8", "CPE8", "C3D8", "C3D20", "S4", "S8R", "T2D2", "T3D2", "T3D3"])
+def test_ccx_runs_each_default_element_the_writer_picks(tmp_path, make, plane, element,
+                                                        section):
+    """Each element the writer (and so ``build``/``stitch`` with ``--plane``) picks by
+    default, read, assembled and solved by ccx."""
+    mesh = make()
+    sm.write(mesh, tmp_path / "mesh.inp", **({"plane": plane} if plane else {}))
+    assert f"*ELEMENT, TYPE={element}, ELSET=EALL" in (tmp_path / "mesh.inp").read_text()
+    (tmp_path / "job.inp").write_text(
+        f"*INCLUDE, INPUT=mesh.inp\n*MATERIAL, NAME=STEEL\n*ELASTIC\n{E}, {NU}\n"
+        + SECTIONS[section] + MOVED.format(dim=mesh.dim))
+    done = subprocess.run([CCX, "-i", "job"], cwd=tmp_path, capture_output=True, text=True,
+                          timeout=300)
+    assert done.returncode == 0 and "*ERROR" not in done.stdout, done.stdout[-3000:]
+    u = _dat_blocks(tmp_path / "job.dat")["displacements"]
+    assert len(u) == mesh.n
+    np.testing.assert_allclose(u[:, 1:1 + mesh.dim], 0.001)
+
+
+def test_build_plane_strain_of_a_quad8_model_is_cpe8_and_quad9_is_refused(tmp_path):
+    from cli_promise import assert_clean_error, run_main
+
+    text = (ROOT / "examples" / "plate_hole_tension.toml").read_text()
+    model = tmp_path / "m.toml"
+    model.write_text(text.replace("grading = 1.3", "grading = 1.3\norder = 2\nserendipity = true"))
+    status, _, err = run_main("build", model, "-o", tmp_path / "m.inp", "--plane", "strain",
+                              "--quiet")
+    assert status == 0, err
+    assert "*ELEMENT, TYPE=CPE8, ELSET=EALL" in (tmp_path / "m.inp").read_text()
+    model.write_text(text.replace("grading = 1.3", "grading = 1.3\norder = 2"))
+    status, _, err = run_main("build", model, "-o", tmp_path / "q9.inp")
+    assert_clean_error(status, err, match="serendipity=True (quad8: CPS8, or CPE8")
+    assert not (tmp_path / "q9.inp").exists()

@@ -581,9 +581,15 @@ def test_round_trips_keep_every_node_where_it_was(tmp_path, mesh_name, file_form
             smio.write(mesh, path, file_format)
         assert not path.exists()
         return
+    options = {}
+    if file_format == "abaqus" and mesh.cell_type == "quad9":  # no default element
+        with pytest.raises(ValueError, match="no 9-node plane element"):
+            smio.write(mesh, path, file_format)
+        assert not path.exists()
+        options = {"element_type": "S9R5"}
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        smio.write(mesh, path, file_format)
+        smio.write(mesh, path, file_format, **options)
         back = smio.read(path, file_format)
     assert back.cell_type == mesh.cell_type
     np.testing.assert_array_equal(back.points, mesh.points)

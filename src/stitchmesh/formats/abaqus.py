@@ -33,8 +33,9 @@ cell type       space                   default (choices)
                                         ``plane="strain"`` (``CPS8R``, ``CAX8``, ...)
 ``quad``        3D                      ``S4`` shell (``S4R``, ``M3D4``)
 ``quad8``       3D                      ``S8R`` shell
-``quad9``       2D / 3D                 ``S9R5`` (Abaqus has no 9-node plane element;
-                                        CalculiX no 9-node element at all)
+``quad9``       2D / 3D                 refused (Abaqus has no 9-node plane element,
+                                        CalculiX no 9-node element at all); given
+                                        ``element_type``: ``S9R5``, ``M3D9``, ``M3D9R``
 ``hexahedron``  3D                      ``C3D8`` (``C3D8R``, ``C3D8I``, ``DC3D8``)
 ``hexahedron20`` 3D                     ``C3D20`` (``C3D20R``, ``DC3D20``)
 ==============  ======================  ==============================================
@@ -90,7 +91,6 @@ DEFAULT_ELEMENTS: dict[tuple[str, int, str], str] = {
     ("quad", 2, "stress"): "CPS4", ("quad", 2, "strain"): "CPE4",
     ("quad8", 2, "stress"): "CPS8", ("quad8", 2, "strain"): "CPE8",
     ("quad", 3, "stress"): "S4", ("quad8", 3, "stress"): "S8R",
-    ("quad9", 2, "stress"): "S9R5", ("quad9", 3, "stress"): "S9R5",
     ("hexahedron", 3, "stress"): "C3D8", ("hexahedron20", 3, "stress"): "C3D20",
 }
 """Default element of each (cell type, space dimension, ``plane``); ``plane`` only
@@ -152,6 +152,12 @@ def element_name(mesh, element_type: str | None = None, plane: str | None = None
             "brick); write .msh, .vtu or .xdmf, or build the mesh with serendipity=True "
             "(hexahedron20, C3D20)", field="cell_type", value=mesh.cell_type)
     choices = sorted(k for k, v in ELEMENTS.items() if v == mesh.cell_type)
+    if element_type is None and mesh.cell_type == "quad9":
+        raise InputError(
+            "Abaqus has no 9-node plane element and CalculiX no 9-node element at all; build "
+            "the mesh with serendipity=True (quad8: CPS8, or CPE8 with plane strain), write "
+            ".msh, .vtu or .xdmf, or name an Abaqus shell or membrane element (S9R5, M3D9, "
+            "M3D9R) as element_type", field="cell_type", value=mesh.cell_type)
     if element_type is None:
         dim = max(mesh.dim, cell_type_info(mesh.cell_type).dim)
         return DEFAULT_ELEMENTS.get((mesh.cell_type, dim, plane),
