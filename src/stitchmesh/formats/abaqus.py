@@ -53,6 +53,7 @@ from __future__ import annotations
 
 import re
 import warnings
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
@@ -132,6 +133,21 @@ def _coordinate(value: float) -> str:
         if len(text) <= _FIELD:
             return text
     raise AssertionError(value)  # pragma: no cover
+
+
+def _node_lines(points: np.ndarray) -> str:
+    """The ``*NODE`` lines ``k, x, y[, z]``: each coordinate as :func:`_coordinate` writes it.
+
+    A list's str is its entries' reprs joined by ", ", made in C; only rows with a
+    coordinate whose repr may pass 20 characters (0 < |x| < 0.1 or |x| >= 1e16) are
+    written one coordinate at a time.
+    """
+    size = np.abs(points)
+    slow = (((size > 0) & (size < 0.1)) | (size >= 1e16)).any(axis=1)
+    rows = points.tolist()
+    lines = [f"{k}, {', '.join(map(_coordinate, row))}" if careful else f"{k}, {str(row)[1:-1]}"
+             for k, (row, careful) in enumerate(zip(rows, slow.tolist(), strict=True), start=1)]
+    return "\n".join(lines) + "\n"
 
 
 def _lines(entries, first: str = "") -> list[str]:
@@ -223,15 +239,13 @@ def write_inp(mesh, stream, element_type: str | None = None, plane: str | None =
     heading = re.sub(r"[\x00-\x1f\x7f]", " ", label or mesh.name or "mesh")
     write(f"*HEADING\n{heading}\n** written by stitchmesh: {mesh.n} nodes, {mesh.m} "
           f"elements, space dimension {mesh.dim}\n*NODE\n")
-    rows = [", ".join([str(k), *map(_coordinate, x)])
-            for k, x in enumerate(mesh.points.tolist(), start=1)]
-    write("\n".join(rows) + "\n")
+    write(_node_lines(mesh.points))
     write(f"*NSET, NSET={ALL_NODES}, GENERATE\n1, {mesh.n}, 1\n")
     cells = mesh.cells if mesh.cell_type not in _ORDER else mesh.cells[:, _ORDER[mesh.cell_type]]
     write(f"*ELEMENT, TYPE={element}, ELSET={ALL_ELEMENTS}\n")
     table = np.column_stack([np.arange(1, mesh.m + 1), cells + 1]).tolist()
-    if table and len(table[0]) <= _PER_LINE:
-        write("\n".join(", ".join(map(str, row)) for row in table) + "\n")
+    if table and len(table[0]) <= _PER_LINE:  # a list's str is its entries joined by ", "
+        write("\n".join(str(row)[1:-1] for row in table) + "\n")
     else:
         write("\n".join(_lines(row)[0] for row in table) + "\n")
     skipped = []
@@ -532,8 +546,8 @@ def write(mesh, path, element_type: str | None = None, plane: str | None = None,
     check_set_names(mesh)
     for what, sets in (("node_sets", mesh.node_sets), ("cell_sets", mesh.cell_sets),
                        ("facet_sets", mesh.facet_sets)):
-        folded = [s.lower() for s in sets]
-        clashes = sorted({s for s in sets if folded.count(s.lower()) > 1})
+        folded = Counter(s.lower() for s in sets)
+        clashes = sorted(s for s in sets if folded[s.lower()] > 1)
         if clashes:
             warnings.warn(f"{str(path)!r}: {what} {clashes} differ only in case; Abaqus "
                           "itself treats them as one set", FormatWarning, stacklevel=3)

@@ -99,25 +99,32 @@ def runs(mesh: Mesh, cell_tags: dict[str, int]) -> list[tuple[int, int, list[int
 
     Found from the sets' members: a run starts where some set's membership
     changes, i.e. at the start or just after the end of a run of its members.
+    The tags of a run are in the order of the sets.
     """
-    pieces = []  # (first, stop) of the runs of consecutive members, per set
+    firsts, stops = [], []  # the runs of consecutive members of each set
     for members in mesh.cell_sets.values():
-        members = np.unique(members)
-        breaks = np.flatnonzero(np.diff(members) != 1) + 1
-        pieces.append((members[np.r_[0, breaks]] if members.size else members,
-                       members[np.r_[breaks - 1, members.size - 1]] + 1 if members.size
-                       else members))
-    edges = np.unique(np.concatenate([[0, mesh.m], *[np.r_[a, b] for a, b in pieces]]))
+        if members.size > 1 and not (members[1:] > members[:-1]).all():
+            members = np.unique(members)
+        breaks = np.flatnonzero(members[1:] - members[:-1] != 1) + 1
+        firsts.append(members[np.concatenate([[0], breaks])] if members.size else members)
+        stops.append(members[np.concatenate([breaks - 1, [members.size - 1]])] + 1
+                     if members.size else members)
+    edges = np.unique(np.concatenate([[0, mesh.m], *firsts, *stops]))
     starts = edges[:-1]
-    tags: list[list[int]] = [[] for _ in starts]
-    for (first, stop), tag in zip(pieces, (cell_tags[s] for s in mesh.cell_sets), strict=True):
+    covered, tags = [], []  # (run, tag) pairs, set after set
+    for first, stop, tag in zip(firsts, stops, (cell_tags[s] for s in mesh.cell_sets),
+                                strict=True):
         lo, hi = np.searchsorted(starts, first), np.searchsorted(starts, stop)
         lengths = hi - lo
-        covered = (np.arange(lengths.sum()) - np.repeat(np.cumsum(lengths) - lengths, lengths)
-                   + np.repeat(lo, lengths))
-        for run in covered.tolist():
-            tags[run].append(tag)
-    return [(int(a), int(b), t) for a, b, t in zip(starts, edges[1:], tags, strict=True)]
+        covered.append(np.arange(lengths.sum()) - np.repeat(np.cumsum(lengths) - lengths,
+                                                            lengths) + np.repeat(lo, lengths))
+        tags.append(np.full(len(covered[-1]), tag))
+    run_of = np.concatenate(covered) if covered else np.empty(0, dtype=np.intp)
+    tag_of = np.concatenate(tags) if tags else np.empty(0, dtype=np.intp)
+    order = np.argsort(run_of, kind="stable")
+    split = np.split(tag_of[order], np.searchsorted(run_of[order], np.arange(1, len(starts))))
+    return [(int(a), int(b), t.tolist()) for a, b, t in zip(starts.tolist(), edges[1:].tolist(),
+                                                          split, strict=True)]
 
 
 def model(mesh: Mesh, path: Path, version: str) -> Model:
