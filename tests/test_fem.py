@@ -558,7 +558,9 @@ def test_write_solution_leaves_the_old_file_on_failure(tmp_path, monkeypatch):
     def broken(*args, **kwargs):
         raise OSError("disk full")
 
-    monkeypatch.setattr(meshio, "write", broken)
+    from stitchmesh.formats import vtu
+
+    monkeypatch.setattr(vtu._Encoder, "text", broken)  # stitchmesh's VTU writer, midway
     with pytest.raises(OSError, match="disk full"):
         write_solution(solution, path)
     assert path.read_text() == "old"

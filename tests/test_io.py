@@ -155,16 +155,20 @@ def test_empty_sets(tmp_path, file_format, suffix):
         write_then_read(mesh, path, file_format)
 
 
-@pytest.mark.parametrize("file_format", ["gmsh", "gmsh22"])
-def test_gmsh_keeps_the_mesh_name(tmp_path, file_format):
-    mesh = MESHES["hexahedron"]().with_name("wing rib 3")
-    assert smio.read(write_path(mesh, tmp_path / "x.msh", file_format)).name == "wing rib 3"
+@pytest.mark.parametrize(("file_format", "suffix"), [f for f in FORMATS if f[0] != "xdmf"])
+def test_gmsh_vtu_and_abaqus_keep_the_mesh_name(tmp_path, file_format, suffix):
+    name = "wing_rib_3" if file_format == "abaqus" else "wing rib 3"  # also a set name
+    mesh = MESHES["hexahedron"]().with_name(name)
+    assert smio.read(write_path(mesh, tmp_path / f"x{suffix}", file_format)).name == name
 
 
-@pytest.mark.parametrize(("file_format", "suffix"), [f for f in FORMATS if "gmsh" not in f[0]])
-def test_other_formats_name_the_mesh_after_the_file(tmp_path, file_format, suffix):
+def test_xdmf_and_files_without_a_name_name_the_mesh_after_the_file(tmp_path):
+    pytest.importorskip("h5py")
     mesh = MESHES["hexahedron"]().with_name("rib")
-    assert smio.read(write_path(mesh, tmp_path / f"part_7{suffix}", file_format)).name == "part_7"
+    assert smio.read(write_path(mesh, tmp_path / "part_7.xdmf")).name == "part_7"
+    meshio = pytest.importorskip("meshio")
+    meshio.write(tmp_path / "other.vtu", smio.to_meshio(mesh))
+    assert smio.read(tmp_path / "other.vtu").name == "other"
 
 
 def write_path(mesh, path, file_format=None, **options) -> Path:

@@ -130,3 +130,49 @@ def test_bad_files_name_the_file_and_the_problem(tmp_path, text, message):
     with pytest.raises(ValueError, match=message) as caught:
         smio.read(path)
     assert caught.value.file == str(path)
+
+
+_TWO_QUADS = ("*NODE\n1, 0, 0\n2, 1, 0\n3, 1, 1\n4, 0, 1\n5, 2, 0\n6, 2, 1\n"
+              "*ELEMENT, TYPE=CPS4, ELSET=plate\n1, 1, 2, 3, 4\n2, 2, 5, 6, 3\n")
+
+
+@pytest.mark.parametrize("target", ["7", "missing_elements"])
+def test_a_surface_naming_an_element_that_does_not_exist_is_refused(tmp_path, target):
+    path = tmp_path / "bad.inp"
+    extra = "*ELSET, ELSET=missing_elements\n7\n" if not target.isdigit() else ""
+    path.write_text(_TWO_QUADS + extra + f"*SURFACE, NAME=load, TYPE=ELEMENT\n{target}, S2\n")
+    with pytest.raises(ValueError, match="surface 'load' refers to undefined element 7") as caught:
+        smio.read(path)
+    assert caught.value.file == str(path)
+
+
+def test_the_generate_guard_counts_every_line_of_the_file(tmp_path, monkeypatch):
+    """Many GENERATE lines each under the limit, together over it: refused before the
+    memory is taken (the guard was per line)."""
+    from stitchmesh.errors import ResourceError
+
+    monkeypatch.setenv("STITCHMESH_MEMORY_LIMIT", "1.5e8")
+    lines = "".join(f"*NSET, NSET=s{k}, GENERATE\n1, 1000000, 1\n" for k in range(3))
+    path = tmp_path / "many.inp"
+    path.write_text(_TWO_QUADS + lines)
+    with pytest.raises(ResourceError, match="3,000,000 numbers in all"):
+        smio.read(path)
+
+
+def test_a_meshio_written_file_with_boundary_helper_elements_is_read(tmp_path):
+    """meshio writes quads as CAX4P and hexahedra as C3D8RH: the boundary quads of a hex
+    mesh are helper elements, read as node (and facet) sets."""
+    import meshio
+
+    box = sm.box(divisions=(2, 2, 1))
+    rows = box.facet_sets["zmin"]
+    data = meshio.Mesh(box.points, [("hexahedron", box.cells),
+                                    ("quad", facet_nodes(box.cells, "hexahedron", rows))],
+                       cell_sets={"bottom": [np.array([], dtype=int), np.arange(len(rows))]})
+    path = tmp_path / "meshio.inp"
+    meshio.write(path, data, file_format="abaqus")
+    assert "CAX4P" in path.read_text()
+    mesh = smio.read(path)
+    assert mesh.cell_type == "hexahedron" and mesh.m == box.m
+    np.testing.assert_array_equal(mesh.cells, box.cells)
+    assert mesh.node_sets["bottom"].tolist() == box.node_sets["zmin"].tolist()

@@ -35,6 +35,7 @@ __all__ = [
     "CompositionError",
     "DisconnectedWarning",
     "DivisionConflictError",
+    "FormatWarning",
     "HingeWarning",
     "InputError",
     "MeshError",

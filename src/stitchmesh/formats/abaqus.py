@@ -59,7 +59,7 @@ from pathlib import Path
 import numpy as np
 
 from ..cells import CELL_TYPES, cell_type_info
-from ..errors import FormatWarning, InputError, MeshFileError
+from ..errors import FormatWarning, InputError, MeshFileError, ResourceError
 from ..files import atomic_output
 from ..limits import check_memory
 from ..mesh import Mesh
@@ -73,8 +73,8 @@ ELEMENTS: dict[str, str] = {
     **dict.fromkeys(["T2D3", "T2D3H", "T3D3", "T3D3H", "B22", "B22H", "B32", "B32H",
                      "B32R", "B33", "B33H"], "line3"),
     **dict.fromkeys(["CPS4", "CPS4R", "CPS4I", "CPE4", "CPE4R", "CPE4I", "CPE4H", "CAX4",
-                     "CAX4R", "CAX4I", "DC2D4", "S4", "S4R", "S4RS", "S4R5", "M3D4",
-                     "M3D4R"], "quad"),
+                     "CAX4R", "CAX4I", "CAX4P", "DC2D4", "S4", "S4R", "S4RS", "S4RSW",
+                     "S4R5", "M3D4", "M3D4R"], "quad"),
     **dict.fromkeys(["CPS8", "CPS8R", "CPE8", "CPE8R", "CPE8H", "CAX8", "CAX8R", "DC2D8",
                      "S8", "S8R", "S8R5", "M3D8", "M3D8R"], "quad8"),
     **dict.fromkeys(["S9R5", "M3D9", "M3D9R"], "quad9"),
@@ -329,6 +329,8 @@ def read_inp(path):
     element_set_raw: dict[str, list] = {}
     surfaces: dict[str, list[tuple[str, str]]] = {}
     cell_of_block: dict[str, int] = {}
+    heading: list[str] = []
+    generated = 0  # the numbers of every *NSET/*ELSET GENERATE line so far
 
     def fail(number, detail):
         return MeshFileError(f"cannot read it as an Abaqus input file: {detail}",
@@ -353,6 +355,9 @@ def read_inp(path):
                 if options.get("ELSET"):
                     element_sets_at.append((options["ELSET"], []))
                     cell_of_block[options["ELSET"]] = len(blocks) - 1
+            elif keyword == "HEADING" and k < len(lines) and not lines[k].startswith("*"):
+                heading.append(lines[k].strip())
+                k += 1
             elif keyword in ("PART", "INSTANCE", "ASSEMBLY"):
                 raise fail(k, f"*{keyword}: files with parts and instances are not read; "
                               "export a flat input file")
@@ -390,8 +395,9 @@ def read_inp(path):
                 if "GENERATE" in options:
                     first, last, *step = (_number(w) for w in words)
                     numbers = range(first, last + 1, step[0] if step else 1)
-                    check_memory(64 * len(numbers), f"*{keyword} GENERATE of {len(numbers):,} "
-                                                    "numbers")
+                    generated += len(numbers)
+                    check_memory(64 * generated, f"*NSET and *ELSET GENERATE lines of "
+                                                 f"{generated:,} numbers in all (line {k})")
                     entries += list(numbers)
                 else:
                     entries += [_number(w) if re.fullmatch(r"[+-]?\d+", w) else w for w in words]
@@ -400,13 +406,17 @@ def read_inp(path):
                 kind = (options.get("TYPE") or "ELEMENT").upper()
                 if name and kind == "ELEMENT" and len(words) >= 2:
                     surfaces.setdefault(name, []).append((words[0], words[1].upper()))
+        except ResourceError:
+            raise
         except (ValueError, IndexError) as error:
             raise fail(k, f"bad data line {line[:60]!r} in *{keyword} ({error})") from None
     if not node_ids or not blocks or not any(b[1] for b in blocks):
         raise MeshFileError("cannot read it as an Abaqus input file: no *NODE or no "
                             "*ELEMENT data", file=str(path))
-    return _assemble(path, node_ids, coords, blocks, element_sets_at, node_set_raw,
+    data = _assemble(path, node_ids, coords, blocks, element_sets_at, node_set_raw,
                      element_set_raw, surfaces, fail, "** written by stitchmesh" in text)
+    data["heading"] = heading[0] if heading else ""
+    return data
 
 
 def _assemble(path, node_ids, coords, blocks, element_sets_at, node_set_raw, element_set_raw,
@@ -506,12 +516,15 @@ def _assemble(path, node_ids, coords, blocks, element_sets_at, node_set_raw, ele
             else:
                 raise fail(None, f"node set {name!r} refers to undefined set {entry!r}")
         node_sets[name] = node_index(ids, f"node set {name!r}")
-    facet_sets = _surfaces(surfaces, cell_type, element_index, elements_of, path)
+    facet_sets = _surfaces(surfaces, cell_type, element_index, elements_of, set(helper_nodes),
+                           fail, path)
     return {"points": points, "cells": cells, "cell_type": cell_type, "node_sets": node_sets,
             "cell_sets": cell_sets, "facet_sets": facet_sets, "helper_sets": helper_sets}
 
 
-def _surfaces(surfaces, cell_type, element_index, elements_of, path):
+def _surfaces(surfaces, cell_type, element_index, elements_of, helpers, fail, path):
+    """Facet sets of ``*SURFACE, TYPE=ELEMENT`` rows; an element that is neither a main
+    cell nor a helper element is refused, as node sets naming missing nodes are."""
     info = cell_type_info(cell_type)
     if info.dim < 2 or not surfaces:
         return {}
@@ -524,10 +537,13 @@ def _surfaces(surfaces, cell_type, element_index, elements_of, path):
             if face is None or int(face.group(1)) > len(local_of_face):
                 warnings.warn(f"{str(path)!r}: surface {name!r}: face label {label!r} is not "
                               "an element face stitchmesh reads; it is left out",
-                              UserWarning, stacklevel=4)
+                              FormatWarning, stacklevel=4)
                 continue
             ids = [int(target)] if re.fullmatch(r"\d+", target) else elements_of(target)
-            members, _ = element_index(ids)
+            members, missing = element_index(ids)
+            undefined = [i for i in missing.tolist() if i not in helpers]
+            if undefined:
+                raise fail(None, f"surface {name!r} refers to undefined element {undefined[0]}")
             local = local_of_face[int(face.group(1)) - 1]
             rows += [(int(c), int(local)) for c in members]
         facet_sets[name] = np.array(rows, dtype=np.intp).reshape(-1, 2)
@@ -567,6 +583,6 @@ def read(path) -> Mesh:
         node_sets[set_name] = np.union1d(node_sets.get(set_name, nodes), nodes)
     try:
         return Mesh(data["points"], data["cells"], data["cell_type"], node_sets,
-                    data["cell_sets"], Path(path).stem, data["facet_sets"])
+                    data["cell_sets"], data["heading"] or Path(path).stem, data["facet_sets"])
     except ValueError as error:
         raise MeshFileError(str(error), file=str(path)) from error

@@ -47,6 +47,9 @@ VTK_TYPES = {"vertex": 1, "line": 3, "quad": 9, "hexahedron": 12, "line3": 21, "
              "hexahedron20": 25, "quad9": 28, "hexahedron27": 29}
 """VTK's cell type number of each cell type."""
 
+NAME_ARRAY = "stitchmesh:name"
+"""The field data array holding the mesh name (UTF-8 bytes)."""
+
 BLOCK_SIZE = 32768
 """Bytes per compressed block (meshio's and VTK's default)."""
 
@@ -156,7 +159,8 @@ class _Encoder:
 
 def write_grid(path: Path, points: np.ndarray, cell_type: str, cells: np.ndarray,
                point_data: dict, cell_data: dict, *, binary: bool = True,
-               compression: str | None = "zlib", component_names=None) -> None:
+               compression: str | None = "zlib", component_names=None,
+               name: str = "") -> None:
     """Write one unstructured grid of one cell type as VTU, atomically.
 
     Parameters
@@ -168,6 +172,9 @@ def write_grid(path: Path, points: np.ndarray, cell_type: str, cells: np.ndarray
         after XML escaping).
     component_names : dict of str to sequence of str, optional
         ``ComponentName<k>`` attributes of named point arrays.
+    name : str
+        The mesh name, as the grid's field data array ``stitchmesh:name`` (its UTF-8
+        bytes), if not empty.
     """
     if compression is not None and compression not in _COMPRESSORS:
         raise InputError("unknown VTU compression", field="compression", value=compression,
@@ -186,8 +193,7 @@ def write_grid(path: Path, points: np.ndarray, cell_type: str, cells: np.ndarray
             compressor = f' compressor="{_COMPRESSORS[compression][0]}"' if compressed else ""
             stream.write('<?xml version="1.0"?>\n<VTKFile type="UnstructuredGrid" '
                          f'version="0.1" byte_order="{order}"{compressor}>\n'
-                         "<!--This file was written by stitchmesh-->\n<UnstructuredGrid>\n"
-                         f'<Piece NumberOfPoints="{len(points)}" NumberOfCells="{m}">\n')
+                         "<!--This file was written by stitchmesh-->\n<UnstructuredGrid>\n")
 
             def data_array(name, array, labels=()):
                 dtype = array.dtype
@@ -202,7 +208,11 @@ def write_grid(path: Path, points: np.ndarray, cell_type: str, cells: np.ndarray
                                           else np.ascontiguousarray(array)))
                 stream.write("\n</DataArray>\n")
 
-            stream.write("<Points>\n")
+            if name:
+                stream.write("<FieldData>\n")
+                data_array(NAME_ARRAY, np.frombuffer(name.encode(), dtype=np.uint8))
+                stream.write("</FieldData>\n")
+            stream.write(f'<Piece NumberOfPoints="{len(points)}" NumberOfCells="{m}">\n<Points>\n')
             data_array("Points", np.asarray(points, dtype=np.float64))
             stream.write("</Points>\n<Cells>\n")
             data_array("connectivity", connectivity)
@@ -239,7 +249,7 @@ def write(mesh: Mesh, path: Path, binary: bool = True, compression: str | None =
     check_set_names(mesh)
     point_data, cell_data = set_arrays(mesh)
     write_grid(path, padded(mesh.points, 3), mesh.cell_type, mesh.cells, point_data, cell_data,
-               binary=bool(binary), compression=compression)
+               binary=bool(binary), compression=compression, name=mesh.name)
 
 
 def write_results(mesh: Mesh, path: Path, point_data=None, cell_data=None,
@@ -250,7 +260,7 @@ def write_results(mesh: Mesh, path: Path, point_data=None, cell_data=None,
     points.update({k: np.asarray(v) for k, v in (point_data or {}).items()})
     cells.update({k: np.asarray(v) for k, v in (cell_data or {}).items()})
     write_grid(path, padded(mesh.points, 3), mesh.cell_type, mesh.cells, points, cells,
-               component_names=component_names)
+               component_names=component_names, name=mesh.name)
 
 
 def read(path: Path) -> Mesh:
@@ -258,4 +268,9 @@ def read(path: Path) -> Mesh:
     import meshio
 
     data = read_with_meshio(meshio.vtu.read, path, "VTK XML unstructured grid")
-    return read_vtk_like(data, path, path.stem)
+    name = data.field_data.get(NAME_ARRAY)
+    try:
+        name = bytes(np.asarray(name, dtype=np.uint8)).decode() if name is not None else None
+    except UnicodeDecodeError:
+        name = None
+    return read_vtk_like(data, path, name or path.stem)
