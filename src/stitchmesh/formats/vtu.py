@@ -55,10 +55,6 @@ BLOCK_SIZE = 32768
 
 _COMPRESSORS = {"zlib": ("vtkZLibDataCompressor", zlib.compress),
                 "lzma": ("vtkLZMADataCompressor", lzma.compress)}
-_FAST = {"zlib": lambda data: zlib.compress(data, 1), "lzma": lzma.compress}
-"""The compressors of set arrays: mostly zeros, which zlib's level 1 packs 13 times
-faster than its default level and nearly as small (measured: 0.17 ms and 173 bytes
-against 2.1 ms and 63 bytes for a 32 KiB block with one run of 256 ones)."""
 _PARALLEL_BYTES = 1 << 22  # arrays from this size are compressed on the thread pool
 
 
@@ -96,8 +92,7 @@ class _Encoder:
     def __init__(self, binary: bool, compression: str | None, pool):
         self.binary, self.pool = binary, pool
         self.compress = _COMPRESSORS[compression][1] if compression else None
-        self.compress_sparse = _FAST[compression] if compression else None
-        self.blocks: dict[tuple, bytes] = {}  # compressed sparse blocks by their runs
+        self.blocks: dict = {}  # compressed blocks of sets: by size (zeros) or by runs
 
     def _compressed(self, raw: bytes) -> list[bytes]:
         chunks = [raw[k:k + BLOCK_SIZE] for k in range(0, len(raw), BLOCK_SIZE)]
@@ -105,32 +100,40 @@ class _Encoder:
             return list(self.pool.map(self.compress, chunks))
         return [self.compress(chunk) for chunk in chunks]
 
+    def _zero_block(self, size: int) -> bytes:
+        if size not in self.blocks:
+            self.blocks[size] = self.compress(bytes(size))
+        return self.blocks[size]
+
     def _sparse_blocks(self, array: Sparse) -> tuple[list[bytes], int]:
         itemsize = array.dtype.itemsize
         total = array.length * itemsize
         per_block = BLOCK_SIZE // itemsize
         count = -(-total // BLOCK_SIZE)
-        sizes = [BLOCK_SIZE] * (count - 1) + [total - (count - 1) * BLOCK_SIZE] if count else []
+        if not count:
+            return [], total
+        last = total - (count - 1) * BLOCK_SIZE
+        out = [self._zero_block(BLOCK_SIZE)] * (count - 1) + [self._zero_block(last)]
         order = np.argsort(array.index, kind="stable")
         index = array.index[order]
         values = (np.broadcast_to(array.values, array.index.shape)[order]
                   .astype(array.dtype, copy=False))
-        block_of = index // per_block
-        edges = np.searchsorted(block_of, np.arange(count + 1))
-        out = []
-        for b in range(count):
-            lo, hi = edges[b], edges[b + 1]
+        touched, firsts = np.unique(index // per_block, return_index=True)
+        bounds = np.append(firsts, len(index))
+        for b, lo, hi in zip(touched.tolist(), bounds[:-1].tolist(), bounds[1:].tolist(),
+                             strict=True):
             local, value = index[lo:hi] - b * per_block, values[lo:hi]
             # the block's content as runs of equal values at consecutive places
-            breaks = np.flatnonzero((local[1:] != local[:-1] + 1) | (value[1:] != value[:-1])) + 1
-            heads = np.concatenate([[0], breaks]) if hi > lo else breaks
-            key = (sizes[b], array.dtype.str, local[heads].tobytes(),
+            heads = np.flatnonzero(np.r_[True, (local[1:] != local[:-1] + 1)
+                                         | (value[1:] != value[:-1])])
+            size = BLOCK_SIZE if b < count - 1 else last
+            key = (size, array.dtype.str, local[heads].tobytes(),
                    np.diff(np.append(heads, hi - lo)).tobytes(), value[heads].tobytes())
             if key not in self.blocks:
-                block = np.zeros(sizes[b] // itemsize, dtype=array.dtype)
+                block = np.zeros(size // itemsize, dtype=array.dtype)
                 block[local] = value
-                self.blocks[key] = self.compress_sparse(block.tobytes())
-            out.append(self.blocks[key])
+                self.blocks[key] = self.compress(block.tobytes())
+            out[b] = self.blocks[key]
         return out, total
 
     def text(self, array) -> str:
