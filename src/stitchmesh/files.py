@@ -84,6 +84,10 @@ def _new_temp(path: Path) -> Path:
             os.close(os.open(temp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
         except FileExistsError:  # pragma: no cover - a 48-bit collision
             continue
+        except OSError as error:  # name the target, not the hidden temporary file
+            raise OutputPathError(f"cannot write it: {error.strerror or error} (in the "
+                                  f"directory {str(_directory(path))!r})", file=str(path),
+                                  value=str(path)) from None
         _live.add(temp)
         return temp
 
@@ -155,7 +159,12 @@ class AtomicOutput:
                 _flush(self.final, self.path)
                 transaction = _transaction.get()
                 if transaction is None:
-                    os.replace(self.final, self.path)
+                    try:
+                        os.replace(self.final, self.path)
+                    except OSError as error:  # name the target, not the temporary file
+                        raise OutputPathError(f"cannot replace it: {error.strerror or error}",
+                                              file=str(self.path),
+                                              value=str(self.path)) from None
                     _live.discard(self.final)
                 else:
                     transaction.stage(self.final, self.path)

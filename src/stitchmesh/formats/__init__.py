@@ -23,10 +23,10 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..errors import OutputPathError, ParameterError, ParameterTypeError
+from ..errors import MeshFileError, OutputPathError, ParameterError, ParameterTypeError
 from ..mesh import Mesh
 from . import abaqus, gmsh22, gmsh41, vtu, xdmf
-from .common import read_with_meshio
+from .common import not_a_file, read_with_meshio
 from .meshio_mesh import read_vtk_like
 
 
@@ -176,6 +176,9 @@ def read(path, file_format: str | None = None) -> Mesh:
         found), or the mesh is not valid (see :class:`~stitchmesh.Mesh`).
     """
     path = Path(os.fspath(path))
+    kind = not_a_file(path)
+    if kind is not None:
+        raise MeshFileError(f"it is {kind}, not a mesh file", file=str(path))
     name = resolve_format(path, file_format, reading=True)
     if not path.is_file():
         raise FileNotFoundError(f"{str(path)!r}: no such file")

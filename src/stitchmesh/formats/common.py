@@ -55,12 +55,29 @@ def read_with_meshio(reader, path: Path, what: str, hint: dict[str, str] | None 
     try:
         with quiet_meshio():
             return reader(str(path))
-    except OSError:
-        raise
-    except Exception as error:  # meshio raises many kinds on malformed files
+    except Exception as error:  # meshio (and h5py) raise many kinds on malformed files
         extra = "".join(text for key, text in (hint or {}).items() if key in str(error))
-        raise MeshFileError(f"{str(path)!r}: cannot read it as {what}: "
-                            f"{type(error).__name__}: {error}{extra}") from error
+        reason = (f"{type(error).__name__}: {error}" if str(error).strip() else
+                  f"{type(error).__name__} without a reason (not a valid file of the format)")
+        raise MeshFileError(f"cannot read it as {what}: {reason}{extra}",
+                            file=str(path)) from error
+
+
+def not_a_file(path: Path) -> str | None:
+    """What `path` is when it exists but is no regular file (a directory, a FIFO, a
+    device, a socket); None otherwise."""
+    import stat
+
+    try:
+        mode = path.stat().st_mode
+    except OSError:
+        return None
+    for test, what in ((stat.S_ISDIR, "a directory"), (stat.S_ISFIFO, "a FIFO (named pipe)"),
+                       (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
+                       (stat.S_ISSOCK, "a socket")):
+        if test(mode):
+            return what
+    return None
 
 
 def check_set_names(mesh: Mesh) -> None:

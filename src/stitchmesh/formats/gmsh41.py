@@ -438,7 +438,7 @@ def read_partitioned(path) -> tuple[Mesh, np.ndarray | None]:
             with quiet_meshio():
                 data = meshio.gmsh.read(str(copy))
         except MeshFileError as error:
-            raise MeshFileError(str(error).replace(str(copy), str(path)),
+            raise MeshFileError(error.detail.replace(str(copy), str(path)),
                                 file=str(path)) from None
     top = max(block.dim for block in data.cells)
     parts = np.concatenate([np.full(len(block), owner.get((block.dim, int(tags[0])), -1))
