@@ -53,8 +53,9 @@ Details of the Gmsh files
   into consecutive runs with the same set membership, one entity per run, so the
   element order is unchanged. Every node lies on the first entity. Sets that are
   ranges of cells (as parts stitched one after another give) make few entities;
-  a set of every other cell makes one entity per cell, which meshio writes and
-  reads much more slowly.
+  a set of every other cell makes one entity per cell (meshio reads such files
+  much more slowly). The runs are found from the sets' index arrays (cost of the
+  members, never cells x sets); each entity is one element block.
 * meshio cannot read MSH 4.1 files in which only some entities belong to
   physical groups (Gmsh's ``Mesh.SaveAll=1``); the error says so.
 * Gmsh 2.2 has one physical tag per element: each cell is written once, with
@@ -75,8 +76,8 @@ node where it was in every format, with these orders in the files:
 
 * VTU and XDMF store VTK's order, which is stitchmesh's.
 * Gmsh's order is VTK's for ``line3``, ``quad8`` and ``quad9``; for
-  ``hexahedron20`` and ``hexahedron27`` meshio 5.3.5 permutes the nodes to and
-  from Gmsh's order (its mid-edge nodes follow another edge order, and its face
+  ``hexahedron20`` and ``hexahedron27`` the nodes are permuted to Gmsh's order
+  on writing (and back by meshio 5.3.5 on reading) (its mid-edge nodes follow another edge order, and its face
   centres another face order). The tests read the files back with the ``gmsh``
   package itself and compare each element's nodes, in Gmsh's own order, with
   Gmsh's reference element.
@@ -97,7 +98,8 @@ dropped. Unnamed physical groups are ignored with a warning. Where the file does
 not record the space dimension (VTU, Gmsh not written by stitchmesh), it is the
 number of coordinates up to the last one that is not zero everywhere, but at
 least the dimension of the cells: a 2D quad mesh exported with ``z = 0`` reads
-back as 2D. The mesh name is the file's stem unless the file stores one (Gmsh).
+back as 2D. The mesh name is the file's stem unless the file stores one (Gmsh, VTU's
+field data ``stitchmesh:name``, Abaqus ``*HEADING``).
 Partitioned Gmsh 4.1 files (Gmsh's and :func:`stitchmesh.partition.write_partitioned`'s)
 are read as one mesh; :func:`stitchmesh.partition.read_partitioned` also gives each
 cell's partition.
