@@ -147,3 +147,23 @@ def test_global_options_anywhere(tmp_path, capsys):
     assert '"n": 27' in capsys.readouterr().out
     with pytest.raises(FileNotFoundError):  # --debug after the subcommand shows the error
         main(["info", str(tmp_path / "missing.vtu"), "--debug"])
+
+
+@pytest.mark.parametrize("make", [
+    lambda: sm.notched_rectangle((2.0, 1.0), (0.3, 0.2), (4, 3, 3)),
+    lambda: _two_boxes(),
+], ids=["quad", "two-boxes"])
+def test_scikit_fem_loads_our_msh_with_the_model_subdomains_only(tmp_path, make):
+    """skfem's own loader makes a subdomain of every group: the reserved group that records
+    the dimension and name must not be one holding every cell."""
+    pytest.importorskip("skfem")
+    import meshio
+    from skfem.io.meshio import from_meshio
+
+    mesh = make()
+    smio.write(mesh, tmp_path / "m.msh")
+    loaded = from_meshio(meshio.read(tmp_path / "m.msh"))
+    assert set(loaded.subdomains or {}) == set(mesh.cell_sets)
+    assert set(loaded.boundaries or {}) == set(mesh.facet_sets)
+    back = smio.read(tmp_path / "m.msh")
+    assert back.name == mesh.name and back.dim == mesh.dim

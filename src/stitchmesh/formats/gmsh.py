@@ -152,9 +152,12 @@ def model(mesh: Mesh, path: Path, version: str) -> Model:
                       "as the facet sets (and read back as their nodes)", FormatWarning,
                       stacklevel=4)
     node_tags = {set_name: group(set_name, 0) for set_name in node_sets}
-    domain = group(domain_name(mesh), dim)
-
     cell_runs = runs(mesh, cell_tags)
+    # 4.1: the reserved group holds the main cells in no cell set (meshio reads no file
+    # with entities outside every group), or else one vertex of its own, so that readers
+    # that make a subdomain of every group (scikit-fem) see no subdomain of every cell
+    vertex_domain = version != "gmsh22" and all(tags for _, _, tags in cell_runs)
+    domain = group(domain_name(mesh), 0 if vertex_domain else dim)
     points = out.points
     if version == "gmsh22":
         # one physical tag per element: each cell once, in its first cell set (or the
@@ -181,7 +184,7 @@ def model(mesh: Mesh, path: Path, version: str) -> Model:
             out.blocks.append(Block(dim, entity, mesh.cell_type, mesh.cells[start:stop],
                                     physicals[0] if physicals else domain))
             out.entities.append((dim, entity, lows[entity - 1], highs[entity - 1],
-                                 [*physicals, domain]))
+                                 physicals or [domain]))
     entity = len(cell_runs) if version == "gmsh22" else 0
     for set_name, rows in facet_sets.items():
         if not len(rows):
@@ -200,6 +203,10 @@ def model(mesh: Mesh, path: Path, version: str) -> Model:
         out.blocks.append(Block(0, entity, "vertex", members[:, None], node_tags[set_name]))
         out.entities.append((0, entity, points[members[0]], points[members[0]],
                              [node_tags[set_name]]))
+    if vertex_domain:
+        entity += 1
+        out.blocks.append(Block(0, entity, "vertex", np.zeros((1, 1), dtype=np.intp), domain))
+        out.entities.append((0, entity, points[0], points[0], [domain]))
     if version != "gmsh22":
         out.dim_tags = node_entities(mesh.n, out.entities)
     return out
