@@ -73,8 +73,9 @@ def test_a_failed_replace_leaves_no_temporary(tmp_path, monkeypatch):
         raise PermissionError(1, "Operation not permitted", str(destination))
 
     monkeypatch.setattr(files.os, "replace", refuse)
-    with pytest.raises(PermissionError):
+    with pytest.raises(OutputPathError, match="cannot replace it") as caught:
         write_text(target, "new")
+    assert caught.value.file == str(target) and ".tmp" not in str(caught.value)
     assert names(tmp_path) == ["out.txt"]
     assert target.read_text() == "old"
     assert not files._live

@@ -77,10 +77,10 @@ node where it was in every format, with these orders in the files:
 * VTU and XDMF store VTK's order, which is stitchmesh's.
 * Gmsh's order is VTK's for ``line3``, ``quad8`` and ``quad9``; for
   ``hexahedron20`` and ``hexahedron27`` the nodes are permuted to Gmsh's order
-  on writing (and back by meshio 5.3.5 on reading) (its mid-edge nodes follow another edge order, and its face
-  centres another face order). The tests read the files back with the ``gmsh``
-  package itself and compare each element's nodes, in Gmsh's own order, with
-  Gmsh's reference element.
+  on writing (and back by meshio 5.3.5 on reading): Gmsh's mid-edge nodes follow
+  another edge order, and its face centres another face order. The tests read
+  the files back with the ``gmsh`` package itself and compare each element's
+  nodes, in Gmsh's own order, with Gmsh's reference element.
 * Abaqus: the element names and node orders of :mod:`stitchmesh.abaqus`
   (plane, shell and solid elements share VTK's order; 3-node lines list the
   mid node second). ``hexahedron27`` has no Abaqus element and is refused.
