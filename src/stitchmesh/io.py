@@ -43,9 +43,12 @@ Both keep exactly the same information.
 
 Details of the Gmsh files
 -------------------------
-* All main cells carry a reserved physical group ``stitchmesh:dim=D[:name=NAME]``
-  (Gmsh stores 3 coordinates per node, so this records the space dimension ``D``
-  and the mesh name). Set names starting with ``stitchmesh:`` are reserved.
+* A reserved physical group ``stitchmesh:dim=D[:name=NAME]`` records the space
+  dimension ``D`` (Gmsh stores 3 coordinates per node) and the mesh name. It
+  holds the main cells in no cell set (every 4.1 entity must be in a group for
+  meshio), or, when every cell is in a set, one vertex of its own, so that
+  scikit-fem's loader sees no subdomain of every cell. Set names starting with
+  ``stitchmesh:`` are reserved.
 * A node set and a cell set may not share a name (Gmsh physical names are unique
   in meshio); names may not contain ``"``, ``\\`` or line breaks. Both raise
   ``ValueError`` on writing.
