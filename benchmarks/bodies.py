@@ -140,7 +140,7 @@ def gmsh_mesh(size, holes, element_size, algorithm=None, thickness=None, block=F
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--counts", type=int, nargs="+", default=[1, 5, 20, 50, 200])
+    parser.add_argument("--counts", type=int, nargs="*", default=[1, 5, 20, 50, 200])
     parser.add_argument("--blocks", type=int, nargs="*", default=[1, 5, 20])
     parser.add_argument("--size", type=float, default=0.15)
     parser.add_argument("--thickness", type=float, default=0.0,
