@@ -48,8 +48,8 @@ import scipy.io
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 from stitchmesh import box
-from stitchmesh.metrics import bandwidth, cells_bandwidth_profile, profile
-from stitchmesh.renumber import renumber, renumber_pattern
+from stitchmesh.renumbering import RenumberOptions, bandwidth, profile, renumber, renumber_pattern
+from stitchmesh.renumbering.metrics import cells_bandwidth_profile
 from stitchmesh.topology import node_adjacency, symmetric_pattern
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -340,8 +340,12 @@ def choices_section(report: dict) -> None:
              box(size=(30, 25, 10), divisions=(30, 25, 10))]
     rows, records = [], []
     for label, options in CHOICES:
-        pattern_options = dict(options)
-        mesh_options = {k: v for k, v in options.items() if k != "max_fronts"}
+        method = {"method": options["method"]} if "method" in options else {}
+        fronts = {"max_fronts": options["max_fronts"]} if "max_fronts" in options else {}
+        tuning = RenumberOptions(**{k: v for k, v in options.items()
+                                    if k not in ("method", "max_fronts")})
+        pattern_options = {**method, **fronts, "options": tuning}
+        mesh_options = {**method, "options": tuning}
         gm = profile_sum = seconds = comp_gm = None
         if not label.endswith("(meshes)"):
             started = time.perf_counter()

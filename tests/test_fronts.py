@@ -12,7 +12,8 @@ from hypothesis import strategies as st
 from scipy.sparse.csgraph import connected_components, shortest_path
 
 import stitchmesh
-from stitchmesh import Mesh, fronts, shapes, topology
+from stitchmesh import Mesh, shapes, topology
+from stitchmesh.renumbering import fronts
 from stitchmesh.stitch import stitch
 
 MATRICES = Path(__file__).parent / "data"  # public Harwell-Boeing patterns (see its README)

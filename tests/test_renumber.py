@@ -16,11 +16,17 @@ from hypothesis import strategies as st
 from scipy.sparse.csgraph import reverse_cuthill_mckee, shortest_path
 
 import stitchmesh as sm
-from stitchmesh import Mesh, box, quadrilateral
-from stitchmesh.frontal import MESH_FINALISTS
-from stitchmesh.fronts import Front
-from stitchmesh.metrics import bandwidth, half_bandwidth, profile
-from stitchmesh.renumber import renumber, renumber_pattern
+from stitchmesh import Mesh, ParameterError, box, quadrilateral
+from stitchmesh.renumbering import (
+    Front,
+    RenumberOptions,
+    bandwidth,
+    half_bandwidth,
+    profile,
+    renumber,
+    renumber_pattern,
+)
+from stitchmesh.renumbering.options import MESH_FINALISTS
 from stitchmesh.topology import node_adjacency, symmetric_pattern
 
 MATRICES = Path(__file__).parent / "data"  # public Harwell-Boeing patterns (see its README)
@@ -187,7 +193,7 @@ def test_paper_method_numbers_each_front_in_the_order_found():
 
 def test_frontal_fronts_are_consecutive_and_the_winner_is_the_best_candidate():
     mesh = box(size=(3.0, 1.0, 1.0), divisions=(9, 3, 3))
-    exhaustive = renumber(mesh, finalists=1000)  # nothing abandoned
+    exhaustive = renumber(mesh, options=RenumberOptions(finalists=1000))  # nothing abandoned
     assert not any(row["abandoned"] for row in exhaustive.candidates)
     best = min(row["bandwidth"] for row in exhaustive.candidates)
     assert exhaustive.bandwidth_after == best
@@ -305,24 +311,48 @@ def test_line_meshes_and_options():
     assert result.bandwidth_after == 1
     for options in ({"order": "cm"}, {"order": "found"}, {"peripheral": True},
                     {"refine": 3, "finalists": 2}, {"reverse": False}):
-        check_result(frame, renumber(frame, **options))
+        check_result(frame, renumber(frame, options=RenumberOptions(**options)))
 
 
 @pytest.mark.parametrize("kwargs, message", [
     ({"method": "rcm"}, "method"),
     ({"dofs_per_node": 0}, "dofs_per_node"),
-    ({"order": "random"}, "order"),
-    ({"refine": -1}, "refine"),
-    ({"finalists": 0}, "finalists"),
+    ({"options": {"finalists": 2}}, "options: expected a RenumberOptions, got dict"),
 ])
 def test_renumber_rejects_bad_options(kwargs, message):
     with pytest.raises(ValueError, match=message):
         renumber(box(divisions=(2, 2, 2)), **kwargs)
 
 
+@pytest.mark.parametrize("fields, message", [
+    ({"order": "random"}, r"order: expected one or more distinct of \['found', 'cm', 'nearest'\]"),
+    ({"order": ("cm", "cm")}, "order"),
+    ({"order": ()}, "order"),
+    ({"refine": -1}, "refine: expected a non-negative integer, got -1"),
+    ({"refine": True}, "refine"),
+    ({"finalists": 0}, "finalists: expected a positive integer, got 0"),
+])
+def test_renumber_options_are_checked_when_made(fields, message):
+    with pytest.raises(ParameterError, match=message):
+        RenumberOptions(**fields)
+
+
+def test_renumber_options_are_one_frozen_object_and_a_pattern_has_no_nearest_order():
+    options = RenumberOptions(order=["cm", "found"], finalists=2)
+    assert options.order == ("cm", "found")  # a list becomes a tuple: hashable
+    assert hash(options) == hash(RenumberOptions(order=("cm", "found"), finalists=2))
+    with pytest.raises(AttributeError):
+        options.finalists = 3
+    with pytest.raises(TypeError):
+        renumber(box(divisions=(2, 2, 2)), finalists=2)  # tuning is one object, not keywords
+    with pytest.raises(ParameterError, match=r"order: expected one or more distinct of "
+                                             r"\['found', 'cm'\], got 'nearest'"):
+        renumber_pattern(sp.eye(3, format="csr"), options=RenumberOptions(order="nearest"))
+
+
 def test_reversal_keeps_the_bandwidth_and_lowers_the_profile():
     mesh = quadrilateral([(0, 0), (6, 0), (6, 4), (0, 4)], (6, 4))
-    forward = renumber(mesh, reverse=False)
+    forward = renumber(mesh, options=RenumberOptions(reverse=False))
     best = renumber(mesh)
     assert best.bandwidth_after == forward.bandwidth_after
     assert best.profile_after <= forward.profile_after
@@ -471,7 +501,7 @@ def test_frontal_method_never_makes_a_numbering_worse():
     # a 3x3 quad9 block is numbered row by row already; the best of one finalist's
     # refinement does not do better (eight finalists find a smaller profile)
     plate = sm.quadrilateral([[0, 0], [1, 0], [1, 1], [0, 1]], (3, 3), order=2)
-    result = sm.renumber(plate, finalists=1)
+    result = sm.renumber(plate, options=sm.RenumberOptions(finalists=1))
     assert result.kept_original
     assert result.mesh is plate
     assert (result.bandwidth_after, result.profile_after) == (result.bandwidth_before,
@@ -566,8 +596,8 @@ def test_the_orders_number_each_level_as_walked_node_by_node(seed, size):
     if count == 1:
         assert paper.old_of_new.tolist() == walk_numbering(mesh, start.tolist())
         graph = node_adjacency(mesh)
-        cm = renumber_pattern(graph, fronts=[front], order="cm", reverse=False,
-                              refine=0, finalists=1)
+        cm = renumber_pattern(graph, fronts=[front], options=RenumberOptions(
+            order="cm", reverse=False, refine=0, finalists=1))
         assert cm.old_of_new.tolist() == cuthill_mckee_numbering(graph, start.tolist())
 
 
@@ -576,26 +606,41 @@ def test_the_orders_number_each_level_as_walked_node_by_node(seed, size):
 def test_the_level_bounds_decide_only_how_soon_a_loser_stops(seed):
     # Without the widths of the levels found ahead (running bandwidths only, as the
     # search was before), every numbering is the same.
-    from stitchmesh import frontal
+    from stitchmesh.renumbering import _levels
 
     mesh = random_composition(seed)
-    with_bounds = [renumber(mesh), renumber(mesh, method="paper"), renumber(mesh, finalists=3)]
-    lower, lookahead = frontal._Run.lower, frontal.LOOKAHEAD
+    three = RenumberOptions(finalists=3)
+    with_bounds = [renumber(mesh), renumber(mesh, method="paper"), renumber(mesh, options=three)]
+    lower, lookahead = _levels.Run.lower, _levels.LOOKAHEAD
     try:
-        frontal._Run.lower = lambda run: run.bandwidth
-        frontal.LOOKAHEAD = 0
-        plain = [renumber(mesh), renumber(mesh, method="paper"), renumber(mesh, finalists=3)]
+        _levels.Run.lower = lambda run: run.bandwidth
+        _levels.LOOKAHEAD = 0
+        plain = [renumber(mesh), renumber(mesh, method="paper"), renumber(mesh, options=three)]
     finally:
-        frontal._Run.lower, frontal.LOOKAHEAD = lower, lookahead
+        _levels.Run.lower, _levels.LOOKAHEAD = lower, lookahead
     for a, b in zip(with_bounds, plain, strict=True):
         assert np.array_equal(a.old_of_new, b.old_of_new)
         assert (a.bandwidth_after, a.profile_after) == (b.bandwidth_after, b.profile_after)
         finished = [(r["front"], r["order"]) for r in a.candidates if not r["abandoned"]]
         assert finished == [(r["front"], r["order"]) for r in b.candidates if not r["abandoned"]]
     # An abandoned candidate's bandwidth is a lower bound of what it would have reached.
-    exhaustive = renumber(mesh, finalists=10_000)
+    exhaustive = renumber(mesh, options=RenumberOptions(finalists=10_000))
     reached = {(r["front"], r["order"], r["component"]): r["bandwidth"]
                for r in exhaustive.candidates}
     for row in with_bounds[0].candidates:
         if row["abandoned"]:
             assert row["bandwidth"] <= reached[(row["front"], row["order"], row["component"])]
+
+
+def test_the_numberings_match_their_fingerprints():
+    # benchmarks/renumber_fingerprints.py --quick, run when the numberings last changed on
+    # purpose: a refactoring of the search changes no numbering and no report row.
+    import importlib.util
+
+    path = Path(__file__).parents[1] / "benchmarks" / "renumber_fingerprints.py"
+    spec = importlib.util.spec_from_file_location("renumber_fingerprints", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    stored = dict(line.split(": ", 1) for line in (
+        Path(__file__).parent / "data" / "renumber_fingerprints.txt").read_text().splitlines())
+    assert module.fingerprints(quick=True) == stored

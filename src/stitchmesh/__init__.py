@@ -27,7 +27,8 @@ _HOMES = {
     ".mesh": ("Mesh",),
     ".metrics": ("bandwidth", "half_bandwidth", "profile"),
     ".model": ("build_model", "load_model"),
-    ".renumber": ("PatternRenumberResult", "RenumberResult", "renumber", "renumber_pattern"),
+    ".renumber": ("PatternRenumberResult", "RenumberOptions", "RenumberResult", "renumber",
+                  "renumber_pattern"),
     ".shapes": (
         "box", "box_with_cylindrical_hole", "box_with_cylindrical_recess",
         "box_with_spherical_cavity", "box_with_spherical_notch", "extrude", "hexahedron",
