@@ -118,3 +118,26 @@ def test_errors(tmp_path, capsys):
     assert main(["renumber", str(source), "-o", str(tmp_path / "z.mtx"),
                  "--method", "rcm"]) == 2  # argparse rejects the choice
     assert not (tmp_path / "z.mtx").exists()
+
+
+def test_the_table_names_the_order_of_every_row(tmp_path, capsys):
+    # A front is run in several orders: each row says which (the table once listed
+    # "surface 2" three times alike).
+    source, target = tmp_path / "box.vtu", tmp_path / "out.vtu"
+    write(box(divisions=(4, 3, 2)), source)
+    capsys.readouterr()
+    assert main(["renumber", str(source), "-o", str(target)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    header = next(i for i, line in enumerate(lines) if line.startswith("front "))
+    assert lines[header].split()[:3] == ["front", "order", "kind"]
+    rows = [line for line in lines[header + 1:] if line and not line.startswith(("...",
+                                                                                 "order:"))]
+    keys = [(line[:40].strip(), line[41:49].strip()) for line in rows]
+    assert len(set(keys)) == len(keys)  # (front, order) tells every row apart
+    assert {order for _, order in keys} <= {"found", "cm", "nearest", "bfs", "rcm"}
+    fronts = [front for front, _ in keys]
+    assert any(fronts.count(front) > 1 for front in fronts)  # one front, several orders
+    legend = next(line for line in lines if line.startswith("order: "))
+    assert all(f"{order} = " in legend for _, order in keys)
+    winning = next(line for line in lines if line.startswith("winning front"))
+    assert ", order " in winning

@@ -21,6 +21,15 @@ from .common import RENUMBER_METHODS as METHODS
 
 _SHOWN_CANDIDATES = 12
 
+ORDER_NAMES = {
+    "found": "each new front's nodes as the paper finds them",
+    "cm": "Cuthill-McKee (by first numbered neighbour, then degree)",
+    "nearest": "by the nearest numbered neighbour in space",
+    "bfs": "breadth-first (by first numbered neighbour, then node number)",
+    "rcm": "scipy's reverse Cuthill-McKee of the whole component",
+}
+"""What each ``order`` of a candidate row means, for the table's legend."""
+
 
 def add_parser(subparsers) -> None:
     parser = subparsers.add_parser(
@@ -145,6 +154,12 @@ def run(args) -> int:
     return 0
 
 
+def _winning_order(facts: dict) -> str:
+    orders = [row["order"] for row in facts["candidates"]
+              if row["winner"] and row["front"] == facts["front"]["name"]]
+    return f", order {orders[0]}" if orders else ""
+
+
 def _summary(facts: dict) -> str:
     what = f"n = {facts['n']}" + (f", m = {facts['m']}" if "m" in facts else "")
     lines = [
@@ -156,10 +171,10 @@ def _summary(facts: dict) -> str:
         f"{facts['half_bandwidth_after']}  (V = {facts['dofs_per_node']})",
         f"profile         {facts['profile_before']:>12} -> {facts['profile_after']}",
         f"winning front   {facts['front']['name']} ({facts['front']['kind']}, "
-        f"{facts['front']['size']} nodes)",
+        f"{facts['front']['size']} nodes{_winning_order(facts)})",
         "",
-        f"{'front':<40} {'kind':<11} {'size':>7} {'l':>9} {'bandwidth':>10} {'profile':>12} "
-        "refined",
+        f"{'front':<40} {'order':<8} {'kind':<11} {'size':>7} {'l':>9} {'bandwidth':>10} "
+        f"{'profile':>12} refined",
     ]
     ranked = sorted(facts["candidates"],
                     key=lambda row: (row["abandoned"], row["bandwidth"], row["profile"] or 0))
@@ -169,8 +184,11 @@ def _summary(facts: dict) -> str:
         refined = "" if row["refined_bandwidth"] is None else (
             f" {row['refined_bandwidth']} / {row['refined_profile']}")
         mark = " (winner)" if row["winner"] else ""
-        lines.append(f"{row['front'][:40]:<40} {row['kind']:<11} {row['size']:>7} "
-                     f"{row['l']:>9} {band:>10} {prof:>12}{refined}{mark}")
+        lines.append(f"{row['front'][:40]:<40} {row['order']:<8} {row['kind']:<11} "
+                     f"{row['size']:>7} {row['l']:>9} {band:>10} {prof:>12}{refined}{mark}")
     if len(ranked) > _SHOWN_CANDIDATES:
         lines.append(f"... {len(ranked) - _SHOWN_CANDIDATES} more (see --json)")
+    shown = dict.fromkeys(row["order"] for row in ranked[:_SHOWN_CANDIDATES])
+    lines.append("order: " + "; ".join(f"{name} = {ORDER_NAMES.get(name, name)}"
+                                       for name in shown))
     return "\n".join(lines)
