@@ -20,6 +20,8 @@
     quadratic cells): bandwidth and profile as stitched, after scipy RCM, after
     ``method="paper"`` and after the default. Targets: never wider than RCM nor than
     the paper's method; geometric mean of ours / RCM <= 0.70.
+(c') The same on compositions freshly drawn from a seed (``--fresh-seed``, default 2026;
+    ``fresh_compositions``), which the search was not tuned on. Same targets.
 (d) The choices inside ``method="frontal"``, each switched off in turn, on
     the matrices and on the compositions (what each one is worth).
 (e) ``--large``: a composition of about 1,000,000 nodes (two 79^3 boxes sharing
@@ -27,11 +29,19 @@
     (:func:`stitchmesh.topology.node_adjacency`) plus one scipy RCM call on it,
     measured side by side (best of three, wall and CPU time, with the load average:
     on a shared machine the CPU time is the steadier). Target: within 5x (wall).
+(f) ``--tubesheets``: tube sheets, the body the tool is for (an N x N lattice of holes of
+    pitch 1 and radius 0.3, each hole cell a ``rectangle_with_hole`` / 3D
+    ``box_with_cylindrical_hole`` of 8 elements a side, 4 radially, 2 layers; the model
+    file of ``benchmarks/tubesheet.py``, built without renumbering): the whole
+    ``renumber`` call against the node graph plus scipy RCM, taking turns (best of
+    ``--repeat``, wall and CPU), and the bandwidth and profile of ours, scipy RCM and
+    Gmsh's RCMK (``computeRenumbering("RCMK")`` on the same mesh). Targets: within 5x,
+    bandwidth no wider than Gmsh's RCMK.
 
 Every table is markdown. A missed target is reported as such.
 
-Run: ``python benchmarks/renumber.py [--large] [--skip-choices] [--matrices DIR]
-[--json FILE]``
+Run: ``python benchmarks/renumber.py [--large] [--tubesheets] [--skip-choices]
+[--matrices DIR] [--json FILE]`` (``--only-tubesheets`` skips (a) to (e)).
 (Gmsh comes with the ``bench`` extra: ``pip install -e ".[bench]"``).
 """
 
@@ -48,6 +58,7 @@ import scipy.io
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 from stitchmesh import box
+from stitchmesh.cells import cell_type_info
 from stitchmesh.renumbering import RenumberOptions, bandwidth, profile, renumber, renumber_pattern
 from stitchmesh.renumbering.metrics import cells_bandwidth_profile
 from stitchmesh.topology import node_adjacency, symmetric_pattern
@@ -172,27 +183,40 @@ def matrices_section(report: dict) -> None:
 
 
 # -- (b) box compositions ----------------------------------------------------------------
-def gmsh_rcmk_bandwidth(mesh) -> int | None:
+GMSH_ELEMENT_TYPES = {"line": 1, "quad": 3, "hexahedron": 5, "line3": 8, "quad9": 10,
+                      "hexahedron27": 12, "quad8": 16, "hexahedron20": 17}
+"""Gmsh's element type numbers of the cell types (Gmsh's node orders are not needed: the
+bandwidth depends only on which nodes share a cell)."""
+
+
+def gmsh_rcmk_metrics(mesh) -> tuple[int, int] | None:
+    """Bandwidth and profile of `mesh` renumbered by Gmsh's RCMK (None without gmsh)."""
     try:
         import gmsh
     except ImportError:
         return None
+    dim = cell_type_info(mesh.cell_type).dim
+    points = np.zeros((mesh.n, 3))
+    points[:, :mesh.points.shape[1]] = mesh.points
     gmsh.initialize(["-noenv"])
     gmsh.option.setNumber("General.Terminal", 0)
     try:
         gmsh.model.add("renumbering")
-        gmsh.model.addDiscreteEntity(3, 1)
-        tags = np.arange(1, mesh.n + 1)
-        gmsh.model.mesh.addNodes(3, 1, tags, mesh.points.ravel())
-        gmsh.model.mesh.addElements(3, 1, [5], [np.arange(1, mesh.m + 1)],
-                                    [(mesh.cells + 1).ravel()])
+        gmsh.model.addDiscreteEntity(dim, 1)
+        gmsh.model.mesh.addNodes(dim, 1, np.arange(1, mesh.n + 1), points.ravel())
+        gmsh.model.mesh.addElements(dim, 1, [GMSH_ELEMENT_TYPES[mesh.cell_type]],
+                                    [np.arange(1, mesh.m + 1)], [(mesh.cells + 1).ravel()])
         old, new = gmsh.model.mesh.computeRenumbering("RCMK")
         new_of_old = np.empty(mesh.n, dtype=np.intp)
         new_of_old[np.asarray(old, dtype=np.intp) - 1] = np.asarray(new, dtype=np.intp) - 1
     finally:
         gmsh.finalize()
-    cells = new_of_old[mesh.cells]
-    return int((cells.max(axis=1) - cells.min(axis=1)).max())
+    return cells_bandwidth_profile(new_of_old[mesh.cells], mesh.n)
+
+
+def gmsh_rcmk_bandwidth(mesh) -> int | None:
+    metrics = gmsh_rcmk_metrics(mesh)
+    return None if metrics is None else metrics[0]
 
 
 def plane_by_plane(divisions) -> tuple[int, int]:
@@ -278,9 +302,60 @@ def composition_cases() -> list[tuple[str, object]]:
     return cases + benchmark_set()
 
 
-def compositions_section(report: dict) -> None:
+def fresh_compositions(seed: int, count: int) -> list[tuple[str, object]]:
+    """`count` compositions drawn from `seed`, not the set the search was tuned on.
+
+    Perforated plates of up to 4 x 6 cells (holes, plain cells and gaps; flat or
+    extruded; linear or quadratic), cavity solids and frames, from the building blocks
+    of ``tests/compositions.py`` with sizes and mixes of their own.
+    """
+    import sys
+
+    sys.path.insert(0, str(ROOT / "tests"))
+    from compositions import cavity_solid, frame, perforated_plate
+
+    rng = np.random.default_rng(seed)
+    cases = []
+    for k in range(count):
+        kind = rng.choice(["plate", "plate", "plate", "solid plate", "cavity", "frame"])
+        order = int(rng.choice([1, 1, 2]))
+        serendipity = order == 2 and bool(rng.integers(2))
+        cells = {1: "quad", 2: "quad8" if serendipity else "quad9"}[order]
+        if kind in ("plate", "solid plate"):
+            rows, cols = int(rng.integers(1, 5)), int(rng.integers(2, 7))
+            kinds = rng.choice(["hole", "hole", "hole", "plain", "missing"], size=(rows, cols))
+            kinds[0, 0] = "hole"
+            layers = int(rng.integers(1, 3)) if kind == "solid plate" else 0
+            if layers:
+                cells = {1: "hexahedron", 2: "hexahedron20" if serendipity
+                         else "hexahedron27"}[order]
+            mesh = perforated_plate(kinds.tolist(), n=int(rng.integers(2, 4 if layers else 6)),
+                                    nr=int(rng.integers(2, 4)),
+                                    radius=rng.uniform(0.25, 0.75, size=2),
+                                    grading=float(rng.uniform(1.0, 1.5)), order=order,
+                                    serendipity=serendipity, layers=layers)
+            label = f"{k}: plate {rows} x {cols}{', extruded' if layers else ''} ({cells})"
+        elif kind == "cavity":
+            cells = {1: "hexahedron", 2: "hexahedron20" if serendipity else "hexahedron27"}[order]
+            boxes = int(rng.integers(0, 4))
+            mesh = cavity_solid(n=int(rng.integers(2, 4)), nr=int(rng.integers(1, 3)),
+                                boxes=boxes, order=order, serendipity=serendipity,
+                                mirror_z=bool(rng.integers(2)))
+            label = f"{k}: cavity and {boxes} boxes ({cells})"
+        else:
+            nx, ny, nz = int(rng.integers(2, 8)), int(rng.integers(2, 6)), int(
+                rng.choice([0, 0, 1, 2]))
+            panels = [(i, j) for i in range(nx) for j in range(ny) if rng.random() < 0.5]
+            mesh = frame(nx, ny, nz, int(rng.integers(1, 4)), panels, order=order)
+            label = f"{k}: frame {nx} x {ny} x {nz} ({'line3' if order == 2 else 'line'})"
+        cases.append((label, mesh))
+    return cases
+
+
+def compositions_section(report: dict, cases=None, title: str = "(c) Compositions",
+                         key: str = "compositions") -> None:
     rows, records, ratios, profile_ratios, worse = [], [], [], [], []
-    for label, mesh in composition_cases():
+    for label, mesh in composition_cases() if cases is None else cases:
         rcm, rcm_profile = rcm_mesh_metrics(mesh)
         paper = renumber(mesh, method="paper")
         ours = renumber(mesh)
@@ -303,15 +378,14 @@ def compositions_section(report: dict) -> None:
                         "seconds": ours.seconds})
     mean = geometric_mean(ratios)
     paper_mean = geometric_mean([r["bw_paper"] / r["bw_rcm"] for r in records])
-    print("## (c) Compositions: bandwidth max h_i / profile\n")
+    print(f"## {title}: bandwidth max h_i / profile\n")
     print(table(["composition", "cells", "n", "as stitched", "scipy RCM", "method=paper",
                  "ours (default)", "ours / RCM", "ours / paper", "seconds"], rows))
     print(f"\nGeometric mean of bandwidth ours / RCM: **{mean:.3f}** (target <= 0.70: "
           f"{verdict(mean <= 0.70)}; method=\"paper\": {paper_mean:.3f}); of profile ours / "
           f"RCM: {geometric_mean(profile_ratios):.3f}. Wider than RCM or the paper's method "
           f"on: {', '.join(worse) or 'none'} (target none: {verdict(not worse)}).\n")
-    report["compositions"] = {"rows": records, "geometric_mean_ours_over_rcm": mean,
-                              "worse": worse}
+    report[key] = {"rows": records, "geometric_mean_ours_over_rcm": mean, "worse": worse}
 
 
 # -- (d) the choices inside the frontal method -------------------------------------------
@@ -445,6 +519,78 @@ def large_section(report: dict, size: int = 79, repeat: int = 3) -> None:
                        "candidates": len(result.candidates)}
 
 
+# -- (f) tube sheets --------------------------------------------------------------------
+def tube_sheet(dim: int, count: int):
+    """The stitched tube sheet of ``benchmarks/tubesheet.py``'s model file (not renumbered)."""
+    import sys
+    import warnings
+
+    from stitchmesh.model import build_model, parse_model
+
+    sys.path.insert(0, str(Path(__file__).parent))
+    from tubesheet import model_text
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        model = parse_model(model_text(dim, count), source=f"tube_sheet_{dim}d_{count}.toml")
+        return build_model(model, renumber=False).mesh
+
+
+def tubesheets_section(report: dict, sizes: list[tuple[int, int]], repeat: int = 2) -> None:
+    import os
+
+    rows, records = [], []
+    for dim, count in sizes:
+        mesh = tube_sheet(dim, count)
+        clocks = {"wall": time.perf_counter, "cpu": time.process_time}
+        peer = {k: [] for k in clocks}
+        ours = {k: [] for k in clocks}
+        loads = [os.getloadavg()[0]]
+        for _ in range(repeat):  # taking turns
+            started = {k: c() for k, c in clocks.items()}
+            order = reverse_cuthill_mckee(node_adjacency(mesh), symmetric_mode=True)
+            for k, c in clocks.items():
+                peer[k].append(c() - started[k])
+            started = {k: c() for k, c in clocks.items()}
+            result = renumber(mesh)
+            for k, c in clocks.items():
+                ours[k].append(c() - started[k])
+        loads.append(os.getloadavg()[0])
+        new_of_old = np.empty(mesh.n, dtype=np.intp)
+        new_of_old[order] = np.arange(mesh.n)
+        rcm = cells_bandwidth_profile(new_of_old[mesh.cells], mesh.n)
+        gmsh_metrics = gmsh_rcmk_metrics(mesh)
+        ratio = min(ours["wall"]) / min(peer["wall"])
+        cpu_ratio = min(ours["cpu"]) / min(peer["cpu"])
+        band = result.bandwidth_after
+        narrow = gmsh_metrics is None or band <= gmsh_metrics[0]
+        rows.append([f"{dim}D", count, f"{mesh.n:,}", f"{min(peer['wall']):.2f}",
+                     f"{min(ours['wall']):.2f}", f"**{ratio:.1f}x** ({cpu_ratio:.1f}x CPU)",
+                     band, rcm[0], None if gmsh_metrics is None else gmsh_metrics[0],
+                     None if gmsh_metrics is None else f"{band / gmsh_metrics[0]:.3f}",
+                     f"{result.profile_after:,}", f"{rcm[1]:,}",
+                     None if gmsh_metrics is None else f"{gmsh_metrics[1]:,}",
+                     f"{result.front.name}", f"{verdict(ratio <= 5)} / {verdict(narrow)}",
+                     f"{sum(loads) / len(loads):.1f}"])
+        records.append({"dim": dim, "count": count, "n": mesh.n, "peer_seconds": peer,
+                        "renumber_seconds": ours, "ratio": ratio, "cpu_ratio": cpu_ratio,
+                        "bw_ours": band, "bw_rcm": rcm[0],
+                        "bw_gmsh_rcmk": None if gmsh_metrics is None else gmsh_metrics[0],
+                        "profile_ours": result.profile_after, "profile_rcm": rcm[1],
+                        "profile_gmsh_rcmk": None if gmsh_metrics is None else gmsh_metrics[1],
+                        "front": result.front.name, "load_average": sum(loads) / len(loads)})
+        del mesh, result
+    print("## (f) Tube sheets: the whole renumber() against node graph + scipy RCM\n")
+    print(f"{os.cpu_count()} cores; best of {repeat}, the two taking turns; load average "
+          "(1 min) before and after each row, averaged, in the last column.\n")
+    print(table(["dim", "N", "nodes", "graph + RCM s", "renumber() s", "ratio",
+                 "bw ours", "bw scipy RCM", "bw Gmsh RCMK", "ours / Gmsh", "profile ours",
+                 "profile RCM", "profile Gmsh RCMK", "winning front",
+                 "target <= 5x / <= Gmsh", "load"], rows))
+    print()
+    report["tubesheets"] = records
+
+
 def traced_peak(function) -> int:
     """Peak bytes of Python and numpy allocations while `function` runs."""
     import gc
@@ -464,7 +610,19 @@ def main(argv=None) -> int:
     parser.add_argument("--large", action="store_true", help="also the 1,000,000-node speed test")
     parser.add_argument("--large-size", type=int, default=79,
                         help="cells along each edge of the two cubes of the large test")
-    parser.add_argument("--skip-choices", action="store_true", help="skip table (c)")
+    parser.add_argument("--skip-choices", action="store_true", help="skip table (d)")
+    parser.add_argument("--tubesheets", action="store_true",
+                        help="also table (f), tube sheets (2D N = 20, 40, 80; 3D N = 20, 40)")
+    parser.add_argument("--only-tubesheets", action="store_true",
+                        help="table (f) alone")
+    parser.add_argument("--tube-sizes", nargs="+", default=["2:20", "2:40", "2:80", "3:20",
+                                                            "3:40"], metavar="DIM:N",
+                        help="the tube sheets of table (f), as dim:N")
+    parser.add_argument("--repeat", type=int, default=2, help="best of this many, table (f)")
+    parser.add_argument("--fresh-seed", type=int, default=2026,
+                        help="seed of the fresh compositions of table (c')")
+    parser.add_argument("--fresh-count", type=int, default=20,
+                        help="number of fresh compositions in table (c')")
     parser.add_argument("--json", type=Path, default=None, help="also write the numbers here")
     parser.add_argument("--matrices", type=Path, default=None,
                         help="folder of .mtx files (default ../shared/data/matrices when it is "
@@ -473,13 +631,20 @@ def main(argv=None) -> int:
     global MATRICES
     MATRICES = choose_matrices(args.matrices)
     report: dict = {}
-    matrices_section(report)
-    boxes_section(report)
-    compositions_section(report)
-    if not args.skip_choices:
-        choices_section(report)
-    if args.large:
-        large_section(report, args.large_size)
+    if not args.only_tubesheets:
+        matrices_section(report)
+        boxes_section(report)
+        compositions_section(report)
+        compositions_section(report, fresh_compositions(args.fresh_seed, args.fresh_count),
+                             f"(c') {args.fresh_count} fresh compositions (seed "
+                             f"{args.fresh_seed}, not the tuning set)", "fresh_compositions")
+        if not args.skip_choices:
+            choices_section(report)
+        if args.large:
+            large_section(report, args.large_size)
+    if args.tubesheets or args.only_tubesheets:
+        sizes = [tuple(int(v) for v in size.split(":")) for size in args.tube_sizes]
+        tubesheets_section(report, sizes, args.repeat)
     if args.json is not None:
         args.json.write_text(json.dumps(report, indent=2, default=str))
     return 0

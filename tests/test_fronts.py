@@ -140,6 +140,58 @@ def test_cap_per_kind_keeps_spread_vertices_and_the_largest_edges():
         fronts.find_fronts(comb, max_per_kind=0)
 
 
+def lattice_sets(count, shape=((0, 0), (1, 0), (1, 1))):
+    """A 30 x 30 grid of quads with `count` node sets, translates of one `shape` of grid
+    points, along the diagonal band of the grid, and one set that is not a translate."""
+    mesh = stitchmesh.quadrilateral([[0, 0], [30, 0], [30, 30], [0, 30]], (30, 30))
+    index = np.arange(31 * 31).reshape(31, 31).T  # node (i, j) at x = i, y = j
+    assert np.allclose(mesh.points[index[3, 5]], (3, 5))
+    sets = {}
+    for k in range(count):
+        i, j = k % 28, k // 28 * 3
+        sets[f"copy{k:02d}"] = [index[i + a, j + b] for a, b in shape]
+    sets["other"] = [index[0, 0], index[0, 1], index[1, 0]]  # a reflection of the shape
+    return mesh.with_sets(sets)
+
+
+def test_a_crowd_of_translates_keeps_the_ones_farthest_apart():
+    cap = fronts.MAX_FRONTS_PER_KIND
+    mesh = lattice_sets(cap + 8)
+    search = fronts.find_fronts(mesh, kinds=["node_set"])
+    names = [f.name for f in search.fronts]
+    kept = [name for name in names if name.startswith("set 'copy")]
+    assert len(kept) == fronts.MAX_TRANSLATES == 2
+    assert "set 'other'" in names  # not a translate of the others: kept
+    assert search.translates["node_set"] == cap + 8 - 2
+    assert "translates" in search.summary() and "capped" not in search.summary()
+    # the two kept are far apart: the two ends of the band of copies
+    centres = [mesh.points[f.nodes].mean(axis=0) for f in search.fronts
+               if f.name.startswith("set 'copy")]
+    assert np.linalg.norm(centres[0] - centres[1]) > 20
+    # None keeps every translate (and then the cap applies)
+    every = fronts.find_fronts(mesh, kinds=["node_set"], max_translates=None)
+    assert every.translates["node_set"] == 0 and len(every.fronts) == cap
+
+
+def test_translates_no_more_than_the_cap_are_all_kept():
+    mesh = lattice_sets(fronts.MAX_FRONTS_PER_KIND - 1)
+    search = fronts.find_fronts(mesh, kinds=["node_set"])
+    assert search.translates["node_set"] == 0
+    assert len(search.fronts) == fronts.MAX_FRONTS_PER_KIND
+
+
+def test_translate_groups_need_the_same_shape_not_the_same_size():
+    # sets of the same size whose shapes differ are separate groups
+    mesh = lattice_sets(fronts.MAX_FRONTS_PER_KIND + 1)
+    index = np.arange(31 * 31).reshape(31, 31).T
+    bent = {f"bent{k:02d}": [index[k % 28, 20], index[k % 28 + 2, 20], index[k % 28, 21]]
+            for k in range(fronts.MAX_FRONTS_PER_KIND + 1)}
+    search = fronts.find_fronts(mesh.with_sets(bent), kinds=["node_set"])
+    names = [f.name for f in search.fronts]
+    assert sum(name.startswith("set 'copy") for name in names) == 2
+    assert sum(name.startswith("set 'bent") for name in names) == 2
+
+
 @settings(max_examples=10, deadline=None)
 @given(st.integers(0, 2**32 - 1))
 def test_fronts_are_deterministic_and_independent_of_the_cell_order(seed):

@@ -26,6 +26,7 @@ from stitchmesh.renumbering import (
     renumber,
     renumber_pattern,
 )
+from stitchmesh.renumbering.metrics import cells_bandwidth_profile
 from stitchmesh.renumbering.options import MESH_FINALISTS
 from stitchmesh.topology import node_adjacency, symmetric_pattern
 
@@ -644,3 +645,85 @@ def test_the_numberings_match_their_fingerprints():
     stored = dict(line.split(": ", 1) for line in (
         Path(__file__).parent / "data" / "renumber_fingerprints.txt").read_text().splitlines())
     assert module.fingerprints(quick=True) == stored
+
+
+def _screened(mesh, large=10):
+    """number_components of `mesh` with every component above `large` nodes screened."""
+    import dataclasses
+
+    from stitchmesh.renumbering import candidate_fronts, search
+    from stitchmesh.renumbering.options import resolve_options
+    from stitchmesh.topology import node_graphs
+
+    options = dataclasses.replace(resolve_options("frontal", False), large_component=large)
+    graph, positions = node_graphs(mesh)
+    return search.number_components(graph, candidate_fronts(mesh), options, mesh.cells,
+                                    mesh.points, positions)
+
+
+@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(0, 10**6))
+def test_a_large_component_is_screened_by_breadth_first_numberings(seed):
+    # Components above SearchOptions.large_component: each front numbered once by the
+    # compiled breadth-first search, scored from its predecessors; never wider than RCM.
+    mesh = random_composition(seed)
+    order, _, rows, _, band, prof = _screened(mesh)
+    assert sorted(order.tolist()) == list(range(mesh.n))
+    new_of_old = np.empty(mesh.n, dtype=np.intp)
+    new_of_old[order] = np.arange(mesh.n)
+    assert (band, prof) == cells_bandwidth_profile(new_of_old[mesh.cells], mesh.n)
+    components = {row["component"] for row in rows}
+    assert sum(row["winner"] for row in rows) == len(components)
+    for c in components:
+        mine = [row for row in rows if row["component"] == c]
+        assert {row["order"] for row in mine} <= {"bfs", "rcm"}
+        rcm = [row for row in mine if row["order"] == "rcm"]
+        winner = next(row for row in mine if row["winner"])
+        assert rcm and winner["bandwidth"] <= rcm[0]["bandwidth"]
+        for row in mine:  # an abandoned front's first level is no narrower than the best
+            if row["abandoned"]:
+                assert row["profile"] is None and row["bandwidth"] >= winner["bandwidth"]
+
+
+def test_a_screened_front_is_scored_as_the_mesh_measures_it():
+    from stitchmesh.renumbering import _levels, search
+
+    mesh = sm.rectangle_with_hole((2.0, 1.0), 0.3, (8, 4, 3))
+    _, _, rows, *_ = _screened(mesh)
+    fronts = {front.name: front for front in sm.renumbering.candidate_fronts(mesh)}
+    graph = node_adjacency(mesh)
+    graph.sort_indices()
+    component = _levels.Component(np.arange(mesh.n), graph)
+    numbering = search.BreadthFirst(component, mesh.n)
+    for row in rows:
+        if row["order"] != "bfs" or row["abandoned"] or row["front"] not in fronts:
+            continue  # (the peripheral starts are single nodes)
+        front = fronts[row["front"]]
+        start = front.path if front.path is not None else front.nodes
+        _, first = np.unique(start, return_index=True)
+        start = start[np.sort(first)]  # a closed edge's first node once
+        order, band, prof = numbering.number(component, start)
+        new_of_old = np.empty(mesh.n, dtype=np.intp)
+        new_of_old[order] = np.arange(mesh.n)
+        assert order[: len(start)].tolist() == start.tolist()  # the front first, in order
+        assert (band, prof) == cells_bandwidth_profile(new_of_old[mesh.cells], mesh.n)
+
+
+def test_a_front_is_ordered_only_when_a_run_numbers_it(monkeypatch):
+    from stitchmesh.renumbering import search
+
+    mesh = box(size=(2, 1, 1), divisions=(8, 4, 4))
+    half = np.arange(0, mesh.n, 2)
+    mesh = mesh.with_sets({"half": half})  # its next front is all the other nodes: never run
+    ordered = []
+    original = search._ordered_start
+
+    def counting(graph, start, *args):
+        ordered.append(len(start))
+        return original(graph, start, *args)
+
+    monkeypatch.setattr(search, "_ordered_start", counting)
+    result = renumber(mesh)
+    row = next(r for r in result.candidates if r["front"] == "set 'half'")
+    assert row["abandoned"] and len(half) not in ordered
+    assert ordered  # the fronts that ran were ordered

@@ -14,7 +14,8 @@ from .fronts import Front
 from .metrics import cell_extremes
 from .options import LOOKAHEAD, SearchOptions
 
-__all__ = ["Component", "Run", "Sweep", "inverse_permutation", "local_stats", "row_gather"]
+__all__ = ["Component", "DeferredStart", "Run", "Sweep", "inverse_permutation", "local_stats",
+           "row_gather"]
 
 _UNSEEN = np.iinfo(np.int64).max // 64
 """A cell not visited yet by the paper's walk (times the nodes per cell, still an int64)."""
@@ -241,6 +242,29 @@ class Sweep:
         self.freed = max(self.freed, least + 1)
 
 
+class DeferredStart:
+    """The nodes of an initial front, put in order only when a run first numbers them.
+
+    Ordering a front (a frontal numbering of the front itself) can cost more than the
+    runs from it, which are often abandoned before they start: `nodes` ((k,) ints, in
+    any order) are the front's nodes, `order` a function that returns them in order.
+    """
+
+    def __init__(self, nodes: np.ndarray, order):
+        self.nodes = nodes
+        self._order = order
+        self._ordered = None
+
+    def __len__(self) -> int:
+        return len(self.nodes)
+
+    def resolve(self) -> np.ndarray:
+        """The nodes in order (computed once)."""
+        if self._ordered is None:
+            self._ordered, self._order = self._order(), None
+        return self._ordered
+
+
 class Run:
     """The frontal numbering from one initial front in one order, one front at a time.
 
@@ -256,8 +280,8 @@ class Run:
     profile of the reversed numbering, is computed once the run is done.
     """
 
-    def __init__(self, index: int, front: Front, start: np.ndarray, rule: str,
-                 sweep: Sweep):
+    def __init__(self, index: int, front: Front, start: np.ndarray | DeferredStart,
+                 rule: str, sweep: Sweep):
         self.index = index
         self.front = front
         self.rule = rule  # one of ORDERS
@@ -292,6 +316,8 @@ class Run:
         """Number the next front (the initial one and the next on the first call)."""
         sweep = self.sweep
         if self.depth < 0:
+            if isinstance(self.start, DeferredStart):
+                self.start = self.start.resolve()
             sweep.gather(0)
             rank = np.empty(len(self.start), dtype=np.int64)
             rank[sweep.place[self.start]] = np.arange(len(self.start))

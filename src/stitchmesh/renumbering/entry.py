@@ -17,8 +17,12 @@ Two methods are offered:
     fronts ordered line by line from their own edges; start nodes at both ends of scipy's
     reverse Cuthill-McKee numbering, and that numbering itself, so never wider than RCM;
     the winner improved by midpoint sweeps and reversed when that lowers the profile; and
-    the input numbering kept when it is better still. On a pattern: Cuthill-McKee order
-    from 64 start nodes per component, midpoint sweeps of the 16 best.
+    the input numbering kept when it is better still. A component of more than
+    :data:`~.options.LARGE_COMPONENT` nodes is screened instead: each front (and the two
+    ends of RCM) numbered once by scipy's compiled breadth-first search, RCM among them,
+    so never wider than RCM there (the paper's element walk is not run on it). On a
+    pattern: Cuthill-McKee order from 64 start nodes per component, midpoint sweeps of
+    the 16 best.
 
 Disconnected meshes and patterns are numbered one connected component after the other
 (in the order of their smallest node), each with the best of the fronts that touch it.

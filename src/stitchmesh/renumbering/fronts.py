@@ -18,6 +18,14 @@ bar ends, a mesh of separate cells), so each kind is capped at
 * node sets: the first ones in name order;
 * pattern fronts: :func:`pattern_fronts` bounds its own count per component.
 
+Before the cap, fronts of one kind that are translates of each other (the hole of every
+copy of a pattern, the same side of every cell of a lattice) are one group; a group of
+more fronts than the cap keeps only ``max_translates`` (default :data:`MAX_TRANSLATES`):
+the ones farthest apart, starting from the one farthest from the group's centre. A
+numbering from a translate in the middle of a body meets wider fronts than one from its
+ends, and each front kept costs a search, so the cost follows the shapes, not the number
+of copies.
+
 Ties are always broken by the smaller node number (or earlier position), so
 the fronts are deterministic. :func:`find_fronts` reports how many of each kind
 were found and kept; :func:`candidate_fronts` returns the fronts alone.
@@ -38,7 +46,7 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import breadth_first_order
 
 from ..errors import ParameterError
-from ..mesh import Mesh
+from ..mesh import Mesh, sorted_unique
 from ..topology import (
     float_pattern,
     node_adjacency,
@@ -51,6 +59,7 @@ __all__ = [
     "FRONT_KINDS",
     "MAX_FRONTS_PER_KIND",
     "MAX_PATTERN_FRONTS",
+    "MAX_TRANSLATES",
     "Front",
     "FrontSearch",
     "candidate_fronts",
@@ -70,6 +79,18 @@ MAX_FRONTS_PER_KIND = 32
 
 MAX_PATTERN_FRONTS = 8
 """Default cap on the number of pattern fronts per connected component."""
+
+MAX_TRANSLATES = 2
+"""Default number of fronts kept of a group of more translates of one another than the
+cap per kind."""
+
+_MIXERS = tuple(np.uint64(v) for v in (0x9E3779B97F4A7C15, 0xC2B2AE3D27D4EB4F,
+                                       0x165667B19E3779F9))
+"""Odd 64-bit multipliers of the hash of a relative position (one per coordinate)."""
+
+_TRANSLATE_DIGITS = 9
+"""Coordinates relative to a front's lowest corner are compared to this many digits of
+the mesh's size (two fronts are translates when they agree so)."""
 
 
 @dataclass(frozen=True)
@@ -104,7 +125,7 @@ class Front:
                 f"nodes of front {self.name!r}: expected a non-empty integer array, "
                 f"got {nodes.size} values of dtype {nodes.dtype}"
             )
-        nodes = np.unique(nodes.astype(np.intp).ravel())
+        nodes = sorted_unique(nodes.astype(np.intp, copy=False)).copy()
         nodes.setflags(write=False)
         object.__setattr__(self, "nodes", nodes)
         if self.path is not None:
@@ -147,6 +168,8 @@ class FrontSearch:
         The cap per kind that was applied (None: no cap).
     dropped : mapping of str to int
         How many of each kind were dropped as duplicates of an earlier front.
+    translates : mapping of str to int
+        How many of each kind were left out as translates of kept fronts.
     """
 
     fronts: tuple[Front, ...]
@@ -154,6 +177,7 @@ class FrontSearch:
     kept: Mapping[str, int] = field(default_factory=dict)
     cap: int | None = None
     dropped: Mapping[str, int] = field(default_factory=dict)
+    translates: Mapping[str, int] = field(default_factory=dict)
 
     @property
     def duplicates(self) -> int:
@@ -162,9 +186,10 @@ class FrontSearch:
 
     @property
     def capped(self) -> dict[str, int]:
-        """The kinds that had more fronts than the cap, with the number found."""
+        """The kinds that had more fronts than the cap (after leaving out translates),
+        with the number found."""
         return {kind: count for kind, count in self.found.items()
-                if self.cap is not None and count > self.cap}
+                if self.cap is not None and count - self.translates.get(kind, 0) > self.cap}
 
     def summary(self) -> str:
         """One line of counts.
@@ -175,11 +200,14 @@ class FrontSearch:
         for kind, count in self.found.items():
             kept = self.kept.get(kind, 0)
             notes = []
-            if self.cap is not None and count > self.cap:
+            if kind in self.capped:
                 notes.append(f"capped at {self.cap}")
             dropped = self.dropped.get(kind, 0)
             if dropped:
                 notes.append(f"{dropped} duplicate{'s' if dropped > 1 else ''}")
+            moved = self.translates.get(kind, 0)
+            if moved:
+                notes.append(f"{moved} translate{'s' if moved > 1 else ''}")
             parts.append(f"{kept} {kind}" + (f" (of {count}: {', '.join(notes)})" if notes else ""))
         return f"{len(self.fronts)} fronts: " + ", ".join(parts)
 
@@ -200,6 +228,45 @@ def _farthest_points(points: np.ndarray, count: int) -> np.ndarray:
 def _largest(groups: list[np.ndarray], count: int) -> list[int]:
     sizes = np.array([len(g) for g in groups])
     return sorted(np.argsort(-sizes, kind="stable")[:count].tolist())
+
+
+def _translate_representatives(points: np.ndarray, groups: list[np.ndarray],
+                                count: int | None, crowd: int | None) -> list[int]:
+    """Indices of the `groups` (node arrays) to keep, in index order: `count` of each set
+    of more than `crowd` groups that are translates of each other (None: all of them)."""
+    if count is None or crowd is None or len(groups) <= crowd:
+        return list(range(len(groups)))
+    sizes = np.array([len(g) for g in groups])
+    offsets = np.concatenate(([0], np.cumsum(sizes)))[:-1]
+    coordinates = points[np.concatenate(groups)]
+    owner = np.repeat(np.arange(len(groups)), sizes)
+    corner = np.minimum.reduceat(coordinates, offsets, axis=0)
+    centres = np.add.reduceat(coordinates, offsets, axis=0) / sizes[:, None]
+    scale = float(np.ptp(points, axis=0).max()) or 1.0
+    relative = np.rint((coordinates - corner[owner]) * (10.0**_TRANSLATE_DIGITS / scale))
+    # A group's signature: its size and two sums of a hash of each node's relative
+    # position (the same for translates in any node order; equal signatures of shapes
+    # that are not translates are as likely as a 64-bit collision).
+    with np.errstate(over="ignore"):
+        key = np.zeros(len(relative), dtype=np.uint64)
+        for column, factor in zip(relative.T.astype(np.int64).view(np.uint64), _MIXERS,
+                                  strict=False):
+            key = (key ^ (column * factor)) * np.uint64(0xBF58476D1CE4E5B9)
+            key ^= key >> np.uint64(31)
+        first = np.add.reduceat(key, offsets)
+        second = np.add.reduceat(key * (key | np.uint64(1)), offsets)
+    classes: dict[tuple[int, int, int], list[int]] = {}
+    for i, signature in enumerate(zip(sizes.tolist(), first.tolist(), second.tolist(),
+                                      strict=True)):
+        classes.setdefault(signature, []).append(i)
+    kept = []
+    for members in classes.values():
+        if len(members) <= crowd:
+            kept += members
+        else:
+            members = np.array(members)
+            kept += members[_farthest_points(centres[members], count)].tolist()
+    return sorted(kept)
 
 
 def _check_cap(value, name: str) -> int | None:
@@ -224,7 +291,7 @@ def _named_sets(mesh: Mesh, node_sets) -> dict[str, np.ndarray]:
     sets = mesh.node_sets if node_sets is None else node_sets
     result = {}
     for name in sorted(sets):
-        members = np.unique(np.asarray(sets[name]).ravel())
+        members = sorted_unique(np.asarray(sets[name]))
         if members.size == 0:
             continue
         if not np.issubdtype(members.dtype, np.integer) or members[0] < 0 or (
@@ -241,7 +308,8 @@ def _named_sets(mesh: Mesh, node_sets) -> dict[str, np.ndarray]:
 def find_fronts(mesh: Mesh, node_sets: Mapping[str, np.ndarray] | None = None,
                 kinds=MESH_KINDS, max_per_kind: int | None = MAX_FRONTS_PER_KIND,
                 feature_angle: float | None = None,
-                adjacency: sp.spmatrix | None = None) -> FrontSearch:
+                adjacency: sp.spmatrix | None = None,
+                max_translates: int | None = MAX_TRANSLATES) -> FrontSearch:
     """The candidate initial fronts of a mesh, with a count of each kind.
 
     Parameters
@@ -261,6 +329,9 @@ def find_fronts(mesh: Mesh, node_sets: Mapping[str, np.ndarray] | None = None,
         Degrees, for the edges and surfaces (see :mod:`stitchmesh.topology`).
     adjacency : (n, n) sparse matrix, optional
         The node adjacency, if already computed; only used by the pattern kinds.
+    max_translates : int or None
+        Edges, surfaces and node sets kept of a group of more than `max_per_kind`
+        translates of one another (rule in the module docstring); None keeps them all.
 
     Returns
     -------
@@ -278,6 +349,8 @@ def find_fronts(mesh: Mesh, node_sets: Mapping[str, np.ndarray] | None = None,
     """
     kinds = _check_kinds(kinds)
     cap = _check_cap(max_per_kind, "max_per_kind")
+    translates_cap = _check_cap(max_translates, "max_translates")
+    translates: dict[str, int] = {}
     limit = cap if cap is not None else np.iinfo(np.intp).max
     need_shape = any(k in kinds for k in ("vertex", "edge", "surface"))
     shape = shape_hierarchy(mesh, feature_angle) if need_shape else None
@@ -291,21 +364,24 @@ def find_fronts(mesh: Mesh, node_sets: Mapping[str, np.ndarray] | None = None,
                 chosen = chosen[_farthest_points(mesh.points[chosen], limit)]
             fronts = [Front(f"vertex {v}", "vertex", np.array([v])) for v in chosen.tolist()]
             found[kind] = len(shape.vertices)
-        elif kind == "edge":
-            edges = list(shape.edges)
-            fronts = [Front(f"edge {i} ({len(np.unique(edges[i]))} nodes)", "edge", edges[i],
-                            path=edges[i]) for i in _largest(edges, limit)]
-            found[kind] = len(edges)
-        elif kind == "surface":
-            surfaces = list(shape.surfaces)
-            fronts = [Front(f"surface {i} ({len(surfaces[i])} nodes)", "surface", surfaces[i])
-                      for i in _largest(surfaces, limit)]
-            found[kind] = len(surfaces)
+        elif kind in ("edge", "surface"):
+            lines = list(shape.edges if kind == "edge" else shape.surfaces)
+            shown = _translate_representatives(mesh.points, lines, translates_cap, cap)
+            chosen = [shown[i] for i in _largest([lines[i] for i in shown], limit)]
+            if kind == "edge":
+                fronts = [Front(f"edge {i} ({len(np.unique(lines[i]))} nodes)", "edge",
+                                lines[i], path=lines[i]) for i in chosen]
+            else:
+                fronts = [Front(f"surface {i} ({len(lines[i])} nodes)", "surface", lines[i])
+                          for i in chosen]
+            found[kind], translates[kind] = len(lines), len(lines) - len(shown)
         elif kind == "node_set":
-            sets = _named_sets(mesh, node_sets)
-            fronts = [Front(f"set {name!r}", "node_set", members)
-                      for name, members in list(sets.items())[:limit]]
-            found[kind] = len(sets)
+            sets = list(_named_sets(mesh, node_sets).items())
+            shown = _translate_representatives(mesh.points, [m for _, m in sets],
+                                               translates_cap, cap)
+            fronts = [Front(f"set {sets[i][0]!r}", "node_set", sets[i][1])
+                      for i in shown[:limit]]
+            found[kind], translates[kind] = len(sets), len(sets) - len(shown)
         else:
             continue
         by_kind[kind] = fronts
@@ -335,8 +411,9 @@ def find_fronts(mesh: Mesh, node_sets: Mapping[str, np.ndarray] | None = None,
             result.append(front)
             kept[kind] += 1
     found = {kind: found[kind] for kind in kinds}
+    translates = {kind: translates.get(kind, 0) for kind in kinds}
     return FrontSearch(tuple(result), MappingProxyType(found), MappingProxyType(kept), cap,
-                       MappingProxyType(dropped))
+                       MappingProxyType(dropped), MappingProxyType(translates))
 
 
 def candidate_fronts(mesh: Mesh, node_sets: Mapping[str, np.ndarray] | None = None,

@@ -72,8 +72,10 @@ MESH_REFINE_PATIENCE = 10
 """Refinement of a mesh's finalist stops after this many sweeps that gain nothing."""
 
 LARGE_COMPONENT = 50_000
-"""Components of more nodes get 2 peripheral starts (the ends of RCM) and no midpoint
-sweeps on a mesh: there each extra run or sweep costs about as much as RCM itself."""
+"""A mesh's components of more nodes get 2 peripheral starts (the ends of RCM), no midpoint
+sweeps, and each initial front is numbered once by scipy's compiled breadth-first search
+instead of the level-by-level search in three orders: there each numpy run costs several
+times RCM itself (see :mod:`.search`)."""
 
 PERIPHERAL_STARTS = 8
 """Start nodes added per component when ``peripheral`` is on: the two ends of scipy's

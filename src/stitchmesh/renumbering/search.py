@@ -32,6 +32,13 @@ finished candidates (each sorts all the nodes by the midpoint of their smallest 
 largest neighbour numbers; kept only when they lower the bandwidth, or the profile at
 equal bandwidth). Disconnected graphs are numbered one component after the other, in the
 order of their smallest node. Memory is linear in the size of the graph.
+
+The initial fronts are put in order (a frontal numbering of the front itself) only when a
+run first numbers them, so a front abandoned on its bounds costs no ordering. A component
+of more than ``options.large_component`` nodes is screened rather than searched
+(:func:`_screen`): each front numbered once by scipy's compiled breadth-first search
+(:class:`BreadthFirst`, order ``"bfs"``), scored from the search's predecessors, unless
+its first new front is already as wide as the best bandwidth found.
 """
 
 from __future__ import annotations
@@ -41,14 +48,22 @@ from collections.abc import Sequence
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.csgraph import reverse_cuthill_mckee
+from scipy.sparse.csgraph import breadth_first_order, reverse_cuthill_mckee
 
 from ..topology import cell_positions, pattern_components
-from ._levels import Component, Run, Sweep, inverse_permutation, local_stats, row_gather
+from ._levels import (
+    Component,
+    DeferredStart,
+    Run,
+    Sweep,
+    inverse_permutation,
+    local_stats,
+    row_gather,
+)
 from .fronts import Front
 from .options import LARGE_COMPONENT, PERIPHERAL_STARTS, SearchOptions
 
-__all__ = ["inverse_permutation", "number_components"]
+__all__ = ["BreadthFirst", "inverse_permutation", "number_components"]
 
 
 def _refine(comp: Component, order: np.ndarray, sweeps: int, best: tuple[int, int],
@@ -129,9 +144,10 @@ def _search(comp: Component, runs_of: list[tuple[Front, np.ndarray, str]], optio
     sweeps: dict[bytes, Sweep] = {}
     runs = []
     for i, (front, start, rule) in enumerate(runs_of):
-        key = np.sort(start).tobytes()
+        nodes = start.nodes if isinstance(start, DeferredStart) else start
+        key = np.sort(nodes).tobytes()
         if key not in sweeps:
-            sweeps[key] = Sweep(comp, start)
+            sweeps[key] = Sweep(comp, nodes)
         runs.append(Run(i, front, start, rule, sweeps[key]))
     del sweeps
     heap = [(0, len(run.start), run.index) for run in runs]
@@ -295,6 +311,14 @@ def number_components(graph: sp.csr_matrix, fronts: Sequence[Front], options: Se
             extra = [(Front(f"peripheral {nodes[s]}", "peripheral", nodes[[s]]), np.array([s]))
                      for s in _peripheral_starts(comp, order[::-1] if flipped else order,
                                                  count_starts) if s not in singles]
+        if options.large_component is not None and comp.n > options.large_component:
+            order, band, prof, front = _screen(comp, chosen + extra, options, rows, int(c), rcm)
+            total_profile += prof
+            parts.append(nodes[order])
+            winners.append(front)
+            if band > critical_band:
+                critical, critical_band = front, band
+            continue
         # Extra starts run in Cuthill-McKee's order only, unless they are all there is.
         extra_rules = ("cm",) if chosen and "cm" in options.orders else options.orders
         ordered = chosen
@@ -303,7 +327,7 @@ def number_components(graph: sp.csr_matrix, fronts: Sequence[Front], options: Se
                      if front.kind == "edge" and front.path is not None
                      and bool(mask[front.path].all())]
             ordered = [(front, start if len(start) < 3 or front.kind == "edge" else
-                        _ordered_start(sub, start, local_points, edges, options))
+                        DeferredStart(start, _ordering(sub, start, local_points, edges, options)))
                        for front, start in chosen]
         # The paper's order runs from the fronts as given, the others from ordered fronts.
         runs = [(front, start, rule) for rule in options.orders
@@ -318,6 +342,109 @@ def number_components(graph: sp.csr_matrix, fronts: Sequence[Front], options: Se
             critical, critical_band = front, band
     return (np.concatenate(parts), tuple(winners), rows, critical, max(critical_band, 0),
             total_profile)
+
+
+class BreadthFirst:
+    """Frontal numberings of a component by scipy's compiled breadth-first search.
+
+    The graph gets one more node whose only neighbours are an initial front's, in the
+    front's order: the search from it numbers the front first, then front after front,
+    each new front's nodes by their first numbered neighbour, then by node number. The
+    arrays are made once per component; each front only writes its row.
+    """
+
+    def __init__(self, comp: Component, most: int):
+        nnz = len(comp.indices)
+        self.n, self.nnz = comp.n, nnz
+        self.indices = np.empty(nnz + most, dtype=comp.indices.dtype)
+        self.indices[:nnz] = comp.indices
+        self.indptr = np.append(comp.indptr, nnz).astype(comp.indptr.dtype)
+        self.data = np.ones(nnz + most)  # float64: scipy's search takes it without a copy
+
+    def number(self, comp: Component, start: np.ndarray):
+        """The numbering from `start` (local nodes, in order): (order new -> local,
+        bandwidth, profile), or None if it misses nodes.
+
+        A node after the front has its smallest numbered neighbour in the front before
+        its own: the one the search found it from (its predecessor), so the bandwidth
+        and profile come from the predecessors, and the front's own rows.
+        """
+        end = self.nnz + len(start)
+        self.indices[self.nnz:end] = start
+        self.indptr[-1] = end
+        linked = sp.csr_matrix((self.data[:end], self.indices[:end], self.indptr),
+                               shape=(self.n + 1, self.n + 1), copy=False)
+        order, predecessors = breadth_first_order(linked, self.n, directed=True,
+                                                  return_predecessors=True)
+        order = order[1:]
+        if len(order) != self.n:
+            return None
+        new = inverse_permutation(order)
+        after = order[len(start):]
+        gaps = np.take(new, after) - np.take(new, np.take(predecessors, after))
+        lengths, neighbours = row_gather(comp.graph, start)
+        lowest = np.minimum.reduceat(np.take(new, neighbours), np.cumsum(lengths) - lengths)
+        inner = np.maximum(np.arange(len(start)) - lowest, 0)
+        band = int(max(gaps.max(initial=0), inner.max(initial=0)))
+        return order, band, int(gaps.sum() + inner.sum())
+
+
+def _screen(comp: Component, starts: list[tuple[Front, np.ndarray]], options: SearchOptions,
+            rows: list[dict], component: int, rcm=None):
+    """The best numbering of a large component: (order, bandwidth, profile, front).
+
+    Each initial front is numbered once, by :class:`BreadthFirst` (order ``"bfs"``),
+    unless the first front it meets (the unnumbered neighbours of its nodes) is at
+    least as wide as the best bandwidth so far: its last node is that far from its
+    smallest numbered neighbour. `rcm` (see :func:`_search`) is the first candidate.
+    The smallest bandwidth wins, then the smallest profile, then the first; the winner
+    is reversed when that lowers its profile.
+    """
+    best = None  # (bandwidth, profile, index, order)
+    found: list[tuple[Front, str, int, int | None, bool]] = []
+    search = BreadthFirst(comp, max((len(start) for _, start in starts), default=0))
+    if rcm is not None:
+        front, order, band, prof, flipped = rcm
+        found.append((front, "rcm", band, prof, flipped))
+        best = (band, prof, 0, order)
+    for front, start in starts:
+        reached = np.zeros(comp.n, dtype=bool)
+        reached[row_gather(comp.graph, start)[1]] = True
+        reached[start] = False
+        first = int(np.count_nonzero(reached))
+        if best is not None and first >= best[0]:
+            found.append((front, "bfs", first, None, False))
+            continue
+        numbered = search.number(comp, start)
+        if numbered is None:
+            found.append((front, "bfs", first, None, False))
+            continue
+        order, band, prof = numbered
+        found.append((front, "bfs", band, prof, False))
+        if best is None or (band, prof) < best[:2]:
+            best = (band, prof, len(found) - 1, order)
+    band, prof, winner, order = best
+    front, rule, _, _, flipped = found[winner]
+    if rule == "bfs" and options.reverse:  # reversed when that lowers the profile
+        backward = comp.reversed_profile(inverse_permutation(order, np.int32))
+        if backward < prof:
+            prof, order = backward, order[::-1]
+            found[winner] = (front, rule, band, prof, True)
+    for index, (front, rule, b, p, flipped) in enumerate(found):
+        rows.append({"component": component, "front": front.name, "kind": front.kind,
+                     "size": int(front.size), "order": rule,
+                     "start_size": len(starts[index - (rcm is not None)][1])
+                     if rule != "rcm" else 1,
+                     "bandwidth": int(b), "profile": None if p is None else int(p),
+                     "abandoned": p is None, "reversed": bool(flipped),
+                     "refined_bandwidth": None, "refined_profile": None,
+                     "winner": index == winner})
+    return order, band, prof, found[winner][0]
+
+
+def _ordering(graph, start, points, edges, options):
+    """A function that returns :func:`_ordered_start` of these arguments."""
+    return lambda: _ordered_start(graph, start, points, edges, options)
 
 
 def _ordered_start(graph: sp.csr_matrix, start: np.ndarray, points, edges, options):
