@@ -27,7 +27,7 @@ from stitchmesh.renumbering import (
     renumber_pattern,
 )
 from stitchmesh.renumbering.metrics import cells_bandwidth_profile
-from stitchmesh.renumbering.options import MESH_FINALISTS
+from stitchmesh.renumbering.options import MESH_FINALISTS, ORDERS
 from stitchmesh.topology import node_adjacency, symmetric_pattern
 
 MATRICES = Path(__file__).parent / "data"  # public Harwell-Boeing patterns (see its README)
@@ -676,7 +676,9 @@ def test_a_large_component_is_screened_by_breadth_first_numberings(seed):
     assert sum(row["winner"] for row in rows) == len(components)
     for c in components:
         mine = [row for row in rows if row["component"] == c]
-        assert {row["order"] for row in mine} <= {"bfs", "rcm"}
+        # screened ("bfs"), RCM, and the level search from the best screened face
+        assert {row["order"] for row in mine} <= {"bfs", "rcm", "nearest", "cm", "found"}
+        assert len({row["front"] for row in mine if row["order"] in ORDERS}) <= 1
         rcm = [row for row in mine if row["order"] == "rcm"]
         winner = next(row for row in mine if row["winner"])
         assert rcm and winner["bandwidth"] <= rcm[0]["bandwidth"]
@@ -727,3 +729,17 @@ def test_a_front_is_ordered_only_when_a_run_numbers_it(monkeypatch):
     row = next(r for r in result.candidates if r["front"] == "set 'half'")
     assert row["abandoned"] and len(half) not in ordered
     assert ordered  # the fronts that ran were ordered
+
+
+def test_a_screened_face_is_also_run_by_the_level_search():
+    # On a large component the best screened front, when it is a face, is run in every
+    # order too: two boxes get the plane-by-plane numbering as below the size limit.
+    from stitchmesh.stitch import stitch
+
+    a = box((6, 6, 6), (6, 6, 6), origin=(0, 0, 0), name="a")
+    mesh = stitch(a, box((6, 6, 6), (6, 6, 6), origin=(6, 0, 0), name="b"))
+    _, _, rows, critical, band, _ = _screened(mesh)
+    assert band == renumber(mesh).bandwidth_after == 7 * 7 + 7 + 1
+    winner = next(row for row in rows if row["winner"])
+    assert winner["order"] in ("nearest", "cm", "found") and critical.kind == "surface"
+    assert sum(row["winner"] for row in rows) == 1

@@ -312,7 +312,28 @@ def number_components(graph: sp.csr_matrix, fronts: Sequence[Front], options: Se
                      for s in _peripheral_starts(comp, order[::-1] if flipped else order,
                                                  count_starts) if s not in singles]
         if options.large_component is not None and comp.n > options.large_component:
-            order, band, prof, front = _screen(comp, chosen + extra, options, rows, int(c), rcm)
+            screened: list[dict] = []
+            order, band, prof, front = _screen(comp, chosen + extra, options, screened, int(c),
+                                               rcm)
+            start = next((start for f, start in chosen if f is front), None)
+            if start is not None and len(start) > 1:
+                # A front of several nodes (a face) is also run by the level search in
+                # every order, which copies its line-by-line order from front to front:
+                # only a numbering narrower than the screened one is kept.
+                edges = [(f.name, local_of[f.path]) for f in fronts
+                         if f.kind == "edge" and f.path is not None and bool(mask[f.path].all())]
+                ordered = start if len(start) < 3 or front.kind == "edge" else DeferredStart(
+                    start, _ordering(sub, start, local_points, edges, options))
+                runs = [(front, start if rule == "found" else ordered, rule)
+                        for rule in options.orders]
+                more: list[dict] = []
+                order, band, prof, front = _search(comp, runs, options, more, int(c),
+                                                   (front, order, band, prof, False))
+                if not more.pop()["winner"]:  # the screened numbering, passed as finished
+                    for row in screened:
+                        row["winner"] = False
+                screened += more
+            rows += screened
             total_profile += prof
             parts.append(nodes[order])
             winners.append(front)
