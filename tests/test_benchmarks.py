@@ -32,6 +32,17 @@ def test_renumber_benchmark_with_a_small_large_case():
     assert "Worse than RCM on: none" in out
 
 
+def test_renumber_benchmark_on_small_tube_sheets(tmp_path):
+    report = tmp_path / "tubes.json"
+    out = run("renumber.py", "--only-tubesheets", "--tube-sizes", "2:2", "3:2", "--repeat", "1",
+              "--json", str(report))
+    assert "## (f) Tube sheets" in out and "load average" in out
+    rows = json.loads(report.read_text())["tubesheets"]
+    assert [(row["dim"], row["count"]) for row in rows] == [(2, 2), (3, 2)]
+    for row in rows:
+        assert row["bw_ours"] <= row["bw_rcm"] and row["ratio"] > 0
+
+
 def test_solver_benchmark_on_small_rows():
     data = json.loads(run("solve.py", "--rows", "box:3", "plate:4", "--repeat", "1", "--json"))
     assert data["threads"]["OPENBLAS_NUM_THREADS"] == data["threads"]["MKL_NUM_THREADS"] == "1"
