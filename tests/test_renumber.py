@@ -28,7 +28,7 @@ from stitchmesh.renumbering import (
 )
 from stitchmesh.renumbering.metrics import cells_bandwidth_profile
 from stitchmesh.renumbering.options import MESH_FINALISTS, ORDERS
-from stitchmesh.topology import node_adjacency, symmetric_pattern
+from stitchmesh.topology import node_adjacency, pattern_components, symmetric_pattern
 
 MATRICES = Path(__file__).parent / "data"  # public Harwell-Boeing patterns (see its README)
 FULL_SET = os.environ.get("STITCHMESH_MATRICES")  # folder of the 46 DWT/CAN/BCSSTK patterns
@@ -674,7 +674,10 @@ def test_a_large_component_is_screened_by_breadth_first_numberings(seed):
     assert (band, prof) == cells_bandwidth_profile(new_of_old[mesh.cells], mesh.n)
     components = {row["component"] for row in rows}
     assert sum(row["winner"] for row in rows) == len(components)
+    _, labels = pattern_components(node_adjacency(mesh))
     for c in components:
+        if np.count_nonzero(labels == c) <= 10:
+            continue  # not above the size limit: searched as usual
         mine = [row for row in rows if row["component"] == c]
         # screened ("bfs"), RCM, and the level search from the best screened face
         assert {row["order"] for row in mine} <= {"bfs", "rcm", "nearest", "cm", "found"}
