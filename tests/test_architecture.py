@@ -9,12 +9,7 @@ SRC = Path(__file__).parents[1] / "src"
 PACKAGE = "stitchmesh"
 MODULES = sorted((SRC / PACKAGE).rglob("*.py"))
 
-ALLOWED = {
-    # The Mesh's trusted constructor: code that built valid arrays (structured blocks,
-    # stitching, renumbering) hands them, and the boundary record it knows, to the Mesh
-    # without the checks of Mesh(...). It is the one private name others may use.
-    "stitchmesh.mesh.Mesh._trusted",
-}
+ALLOWED: set[str] = set()  # private names others may use: none
 
 
 def _module_name(path: Path) -> str:
@@ -93,6 +88,84 @@ def test_the_check_finds_private_imports():
     planar = SRC / PACKAGE / "shapes" / "planar.py"
     assert private_imports(planar, "from ._grid import block_mesh\n") == []  # its own package
     assert private_imports(stitch, "from .mesh import Mesh\nMesh.__name__\n") == []
-    assert private_imports(stitch, "from .mesh import Mesh\nMesh._trusted\n") == []  # ALLOWED
+    assert private_imports(stitch, "from .mesh import Mesh\nMesh.from_trusted\n") == []
     assert private_imports(stitch, "from .mesh import Mesh\nMesh._set_fields\n") == [
         "stitchmesh.conformity:2 uses stitchmesh.mesh.Mesh._set_fields"]
+
+
+# -- import circles and module sizes ---------------------------------------------------------
+def imports_of(path: Path) -> set[str]:
+    """The stitchmesh modules `path` imports anywhere (at the top or inside functions)."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    names = {_module_name(p) for p in MODULES}
+    found = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom):
+            target = _resolve(path, node)
+            submodules = {f"{target}.{alias.name}" for alias in node.names} & names
+            found |= submodules  # ``from . import geometry`` imports a module
+            if target in names and len(submodules) < len(node.names):
+                found.add(target)
+        elif isinstance(node, ast.Import):
+            found.update(alias.name for alias in node.names if alias.name in names)
+    found.discard(_module_name(path))
+    return found
+
+
+def import_circles() -> list[list[str]]:
+    """The strongly connected groups of more than one module in the import graph."""
+    graph = {_module_name(p): imports_of(p) for p in MODULES}
+    # a package imports its __init__ when one of its modules is imported: not an edge here
+    index, low, stack, on_stack, groups = {}, {}, [], set(), []
+
+    def visit(node):
+        index[node] = low[node] = len(index)
+        stack.append(node)
+        on_stack.add(node)
+        for other in sorted(graph.get(node, ())):
+            if other not in index:
+                visit(other)
+                low[node] = min(low[node], low[other])
+            elif other in on_stack:
+                low[node] = min(low[node], index[other])
+        if low[node] == index[node]:
+            group = []
+            while True:
+                other = stack.pop()
+                on_stack.discard(other)
+                group.append(other)
+                if other == node:
+                    break
+            if len(group) > 1:
+                groups.append(sorted(group))
+
+    for node in sorted(graph):
+        if node not in index:
+            visit(node)
+    return sorted(groups)
+
+
+# Circles still to break (each helper's split removes its own); the list only shrinks.
+KNOWN_CIRCLES = [["stitchmesh.io", "stitchmesh.partition"],
+                 ["stitchmesh.model.build", "stitchmesh.model.divisions"]]
+
+
+def test_no_import_circles_even_through_imports_inside_functions():
+    circles = import_circles()
+    assert [c for c in circles if c not in KNOWN_CIRCLES] == []
+    assert [c for c in KNOWN_CIRCLES if c not in circles] == [], \
+        "a circle was broken: remove it from KNOWN_CIRCLES"
+
+
+MAX_LINES = 700
+# Modules still over the limit, until their splits land; the list only shrinks.
+OVER_LIMIT = {"stitchmesh.plot"}
+STILL_TO_SPLIT = {"stitchmesh.fem.solvers", "stitchmesh.frontal", "stitchmesh.io",
+                  "stitchmesh.model.divisions", "stitchmesh.partition", "stitchmesh.sweep"}
+
+
+def test_no_module_exceeds_700_lines_but_plot():
+    sizes = {_module_name(p): len(p.read_text(encoding="utf-8").splitlines()) for p in MODULES}
+    over = {name for name, size in sizes.items() if size > MAX_LINES}
+    assert over - OVER_LIMIT - STILL_TO_SPLIT == set()
+    assert STILL_TO_SPLIT <= over, "a module was split: remove it from STILL_TO_SPLIT"

@@ -4,9 +4,10 @@ import numpy as np
 import pytest
 
 import stitchmesh as sm
-from stitchmesh.checks import finite_number, mesh_argument, optional_eps
+from stitchmesh.checks import finite_number, optional_eps
 from stitchmesh.conformity import check_conformity
 from stitchmesh.errors import InputError, MeshError, ParameterError, ParameterTypeError
+from stitchmesh.mesh import mesh_argument
 
 BOX = sm.box(divisions=(2, 2, 2))
 NEXT = sm.box(origin=(1, 0, 0), divisions=(2, 2, 2))

@@ -15,10 +15,11 @@ import numpy as np
 
 from .errors import ParameterError, ParameterTypeError
 
-__all__ = ["finite_number", "is_finite_real", "mesh_argument", "optional_eps"]
+__all__ = ["finite_number", "is_finite_real", "optional_eps", "type_name"]
 
 
-def _type_name(value) -> str:
+def type_name(value) -> str:
+    """How messages name the type of `value` (an array by its shape)."""
     if isinstance(value, np.ndarray):
         return f"an array of shape {value.shape}"
     return type(value).__name__
@@ -32,7 +33,7 @@ def finite_number(value, field: str, *, positive: bool = False) -> float:
     if isinstance(value, bool | np.bool_) or not isinstance(value, Real):
         raise ParameterTypeError(
             f"expected a{' positive' if positive else ''} number, got {value!r} "
-            f"({_type_name(value)})", field=field, value=value)
+            f"({type_name(value)})", field=field, value=value)
     try:
         number = float(value)
     except OverflowError:  # an int beyond the float range
@@ -57,13 +58,3 @@ def is_finite_real(value) -> bool:
 def optional_eps(eps, field: str = "eps") -> float | None:
     """A coincidence radius: None (the default) or a positive finite number."""
     return None if eps is None else finite_number(eps, field, positive=True)
-
-
-def mesh_argument(value, field: str):
-    """`value` if it is a :class:`~stitchmesh.Mesh`, else a ParameterTypeError naming `field`."""
-    from .mesh import Mesh
-
-    if not isinstance(value, Mesh):
-        raise ParameterTypeError(f"expected a stitchmesh.Mesh, got {_type_name(value)}",
-                                 field=field, value=None if value is None else repr(value)[:80])
-    return value

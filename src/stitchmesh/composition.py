@@ -1,4 +1,4 @@
-"""Composing p parts in one pass (Theorem 3): Ω = (((Ω1 ∪ Ω2) ∪ Ω3) ∪ ...).
+"""The stitching engine: p parts in one pass (Theorem 3), Ω = (((Ω1 ∪ Ω2) ∪ Ω3) ∪ ...).
 
 :func:`compose` stitches every part onto the union of those before it, all at
 once: one search over the boundary nodes of every part finds every
@@ -6,9 +6,11 @@ coincidence, and the nodes are numbered as Theorem 2's rule applied part after
 part numbers them (a node takes the number of its earliest coincident node;
 the others get consecutive new numbers in the order of the parts and of their
 nodes). :class:`Stack` holds the parts stacked in one set of arrays; the checks
-of every step (eps, non-conforming interfaces, overlaps, hinges) are in
-:mod:`stitchmesh.composition_checks`. :class:`CompositionReport` is the per-step
-record, the columns of the paper's Table 1.
+of every step (eps, non-conforming interfaces, overlaps, hinges) are functions
+of it, in :mod:`stitchmesh.composition_checks`. :func:`~stitchmesh.stitch.stitch`
+is the two-part case (a Stack of two parts, worded as stitching two parts).
+:class:`CompositionReport` is the per-step record, the columns of the paper's
+Table 1.
 """
 
 from __future__ import annotations
@@ -22,17 +24,81 @@ import numpy as np
 
 from . import composition_checks as checks
 from . import geometry
-from .cells import cell_type_info
-from .checks import mesh_argument, optional_eps
+from .cells import cell_type_info, facet_keys
+from .checks import optional_eps
 from .composition_checks import StepFailure
 from .errors import CompositionError, ParameterError, ParameterTypeError
-from .mesh import Boundary, Mesh
+from .mesh import Boundary, Mesh, mesh_argument
 from .named_sets import merge_named_sets
-from .stitch import check_compatible, part_boundary, part_label
 from .tolerances import STITCH_EPS_RELATIVE, TOUCH_RELATIVE
-from .topology import facet_keys
 
-__all__ = ["CompositionReport", "CompositionStep", "Stack", "compose"]
+__all__ = [
+    "CompositionReport",
+    "CompositionStep",
+    "Stack",
+    "compose",
+    "incompatible",
+    "part_boundary",
+    "part_label",
+    "shortest_boundary_edge",
+]
+
+
+def part_label(mesh: Mesh, fallback: str) -> str:
+    """How stitching names a part in messages: its name quoted, or `fallback`."""
+    return repr(mesh.name) if mesh.name else fallback
+
+
+def part_boundary(mesh: Mesh):
+    """The boundary that stitching matches: facets (f, k), owner cells (f,), nodes (b,).
+
+    The mesh's :class:`~stitchmesh.mesh.Boundary` record; for line cells
+    (frames) every node, each its own facet (k = 1, owner 0).
+    """
+    if cell_type_info(mesh.cell_type).dim == 1:
+        # Frames: bars may be joined at any node; a node is its own facet.
+        nodes = np.arange(mesh.n)
+        return nodes[:, None], np.zeros(mesh.n, dtype=np.intp), nodes
+    boundary = mesh.boundary
+    return boundary.facets, boundary.owners, boundary.nodes
+
+
+def _edge_rows(info, cells, facets):
+    """The rows whose segments are a part's boundary edges: (rows, segments)."""
+    if info.dim == 1:  # frames: the cell edges themselves
+        return cells, info.segments
+    return facets, info.facet_segments
+
+
+def shortest_boundary_edge(mesh: Mesh) -> float:
+    """The shortest edge of `mesh`'s boundary facets (of its cells, for frames).
+
+    Edges are measured between consecutive nodes (halves of the edges of cells
+    with mid nodes).
+    """
+    rows, segments = _edge_rows(cell_type_info(mesh.cell_type), mesh.cells,
+                                part_boundary(mesh)[0])
+    shortest, _ = geometry.segment_range(mesh.points, rows, segments)
+    return float(np.sqrt(shortest.min()))
+
+
+def incompatible(first: Mesh, first_label: str, part: Mesh) -> ParameterError | None:
+    """Why `part` cannot be stitched to `first` (named `first_label`), or None.
+
+    Parts must have the same cell type and space dimension.
+    """
+    if part.cell_type == first.cell_type and part.dim == first.dim:
+        return None
+    info_a, info_b = cell_type_info(first.cell_type), cell_type_info(part.cell_type)
+    hint = ""
+    if info_a.linear == info_b.linear and first.cell_type != part.cell_type:
+        hint = (" (the interface would mix element orders or serendipity and Lagrange "
+                "cells; build both parts with the same order= and serendipity=)")
+    return ParameterError(
+        f"cannot stitch {first_label} ({first.cell_type}, dim {first.dim}) to "
+        f"{part_label(part, 'the second part')} ({part.cell_type}, dim {part.dim}): "
+        f"parts must have the same cell type and space dimension{hint}"
+    )
 
 
 @dataclass(frozen=True)
@@ -154,13 +220,15 @@ def compose(parts, eps: float | None = None, name: str | None = None, progress=N
     eps = optional_eps(eps)
     labels = [p.name or f"part {k}" for k, p in enumerate(parts, start=1)]
     final_name = name if name is not None else "+".join(p.name for p in parts if p.name)
-    plan = Stack(parts, labels, eps)
+    stack = None
     try:
-        mesh, steps = plan.run(progress, final_name)
+        stack = Stack(parts, labels, eps)
+        mesh, steps = stack.run(progress, final_name)
     except StepFailure as failure:
-        plan.warn(failure.step)
+        if stack is not None:
+            stack.warn(failure.step)
         raise failure.error from None
-    plan.warn(len(parts))
+    stack.warn(len(parts))
     return mesh, CompositionReport(steps)
 
 
@@ -206,26 +274,27 @@ class Stack:
         draws it: the overlap of the added part's box and the union's, padded.
     warnings : list of (step, category, warning)
         The warnings of the steps found so far.
+    pairwise : bool
+        Two parts stitched by :func:`~stitchmesh.stitch.stitch`: warnings are
+        worded as for two parts, not as steps of a composition.
+
+    Raises
+    ------
+    StepFailure
+        For the first part whose cell type or space dimension differs from the
+        first part's.
     """
 
-    def __init__(self, parts, labels, eps):
-        self.parts, self.labels = parts, labels
+    def __init__(self, parts, labels, eps: float | None, pairwise: bool = False):
+        self.parts, self.labels, self.pairwise = parts, labels, pairwise
         self.k = k = len(parts)
         self.warnings: list = []  # (step, category, message)
-        self.given_eps = eps
         first = parts[0]
         for step, part in enumerate(parts[1:], start=1):
-            if part.cell_type != first.cell_type or part.dim != first.dim:
-                try:
-                    union = Mesh._trusted(first.points, first.cells, first.cell_type,
-                                          name=first.name if step == 1 else "")
-                    check_compatible(union, part)
-                except ValueError as error:
-                    raise self.failure(step, f"{self.subject(step)}: {error}", (),
-                                       error).error from None
-        if eps is not None and not (np.isfinite(eps) and eps > 0):
-            error = ParameterError(field="eps", value=eps, expected="a positive finite number")
-            raise self.failure(1, f"{self.subject(1)}: {error}", (), error).error
+            # the union of the parts before a step is unnamed after the first step
+            error = incompatible(first, self.union_label(step, "the first part"), part)
+            if error is not None:
+                raise self.failure(step, f"{self.subject(step)}: {error}", (), error)
         self.info = info = cell_type_info(first.cell_type)
         self.frame = info.dim == 1
         n = np.array([p.n for p in parts])
@@ -248,10 +317,8 @@ class Stack:
         self.bnodes += np.repeat(self.node_offset[:-1], node_counts)
         self.bnode_part = np.repeat(np.arange(k), node_counts)
         # Shortest and longest boundary edge of each part (of the cells, for frames).
-        if self.frame:
-            rows, segments, row_offset = self.cells, info.segments, self.cell_offset
-        else:
-            rows, segments, row_offset = self.facets, info.facet_segments, self.facet_offset
+        rows, segments = _edge_rows(info, self.cells, self.facets)
+        row_offset = self.cell_offset if self.frame else self.facet_offset
         shortest, longest = geometry.segment_range(self.points, rows, segments)
         # a bound on each facet's longest side (of a side through a mid node: two pieces)
         self.side_bound = info.order * np.sqrt(longest)
@@ -283,9 +350,10 @@ class Stack:
         """Step `step` failed: a CompositionError naming it and the parts `touched`."""
         return StepFailure(step, CompositionError(message, step, tuple(touched), cause))
 
-    def union_label(self, step: int) -> str:
-        """How :func:`~stitchmesh.stitch.stitch` names the union of the parts before `step`."""
-        return part_label(self.parts[0], "first part") if step == 1 else "first part"
+    def union_label(self, step: int, fallback: str = "first part") -> str:
+        """How :func:`~stitchmesh.stitch.stitch` names the union of the parts before `step`
+        (`fallback` when it has no name)."""
+        return part_label(self.parts[0], fallback) if step == 1 else fallback
 
     def labels_of(self, owner: int, step: int) -> str:
         """How :func:`~stitchmesh.stitch.stitch` names part `owner` at `step` (the
@@ -298,32 +366,33 @@ class Stack:
         """The part of each stacked cell number."""
         return np.searchsorted(self.cell_offset, cells, side="right") - 1
 
-    def warn(self, before: int) -> None:
-        """Emit the warnings of the steps before `before`, in order."""
+    def warn(self, before: int, stacklevel: int = 3) -> None:
+        """Emit the warnings of the steps before `before`, in order, pointing at the
+        caller's caller (`stacklevel` 3: the code that called compose or stitch)."""
         for step, category, message in self.warnings:
             if step < before:
-                warnings.warn(message, category, stacklevel=3)
+                warnings.warn(message, category, stacklevel=stacklevel)
 
     # -- the pass ---------------------------------------------------------------------------
-    def run(self, progress, name: str = ""):
-        """Number, check and join; return the mesh (named `name`) and the report's steps.
+    def check(self, tick=None, glue_checked: bool = True):
+        """Number the nodes, glue the facets and run every step's checks.
 
-        Raises StepFailure for the first step that fails.
+        Returns ``numbers`` (N,) and ``new`` (N,) bool over the stacked nodes,
+        the facets in the result's numbers, each facet's glued partner (or -1)
+        and each step's shared nodes q (k,); records the steps' warnings.
+        Raises StepFailure for the first step that fails: at a step, an eps
+        failure first, then in the order of :mod:`~stitchmesh.composition_checks`
+        (`glue_checked` False: not the overlaps among glued facets).
         """
-        tick = (lambda count: progress.update(count)) if progress is not None else None
         k = self.k
         numbers, new, eps_failure = self.number()
-        if eps_failure is not None:
-            # the steps before it must pass first; then the eps error is the first
-            before = Stack(self.parts[: eps_failure.step], self.labels, self.given_eps)
-            try:
-                before.run(None)
-            finally:
-                self.warnings = before.warnings
-            raise eps_failure
+        # an eps failure comes before the other failures of its step
+        failures = [] if eps_failure is None else [(eps_failure.step, -1, eps_failure)]
         if tick:
             tick(k // 3)
-        facets, glued_to, failures = self.glue(numbers)
+        facets, glued_to, glue_failures = self.glue(numbers)
+        if glue_checked:
+            failures += glue_failures
         if k > 1 and not self.frame:
             failures += checks.check_touching(self, numbers, new, glued_to)
             if self.info.dim == self.points.shape[1]:
@@ -334,6 +403,16 @@ class Stack:
         self.warnings += checks.step_warnings(self, q, glued_to)
         if failures:
             raise min(failures, key=lambda f: (f[0], f[1]))[2]
+        return numbers, new, facets, glued_to, q
+
+    def run(self, progress, name: str = ""):
+        """Number, check and join; return the mesh (named `name`) and the report's steps.
+
+        Raises StepFailure for the first step that fails.
+        """
+        tick = (lambda count: progress.update(count)) if progress is not None else None
+        k = self.k
+        numbers, new, facets, glued_to, q = self.check(tick)
         mesh = self.assemble(numbers, new, facets, glued_to, name)
         if tick:
             tick(k - 2 * (k // 3))
@@ -356,7 +435,8 @@ class Stack:
             return np.arange(total), new, None
         bpoints = self.points[self.bnodes]
         largest = float(self.eps[1:].max())
-        pairs = geometry.close_pairs(bpoints, largest, ordered=False)
+        searched = self.searched(bpoints)
+        pairs = searched[geometry.close_pairs(bpoints[searched], largest, ordered=False)]
         low, high = pairs[:, 0], pairs[:, 1]  # low < high: low's part comes first
         if (self.eps[1:] < largest).any():  # the pairs are within the largest eps only
             step = np.maximum(part[high], 1)
@@ -381,6 +461,24 @@ class Stack:
         failure = checks.eps_failure(self, low, high, other, first, joined,
                                      numbers[self.bnodes], chained)
         return numbers, new, failure
+
+    def searched(self, bpoints) -> np.ndarray:
+        """The boundary nodes (rows of `bnodes`) that some step's search box holds.
+
+        A node takes part in the step of its own part (in that step's box) and
+        in later steps (in the box around their boxes), as stitching part after
+        part would search it; returns their rows, increasing.
+        """
+        part = self.bnode_part
+        # the box around the search boxes of the steps after each part's
+        after_lower = np.minimum.accumulate(self.near_lower[::-1], axis=0)[::-1]
+        after_upper = np.maximum.accumulate(self.near_upper[::-1], axis=0)[::-1]
+        after_lower = np.concatenate([after_lower[1:], np.full((1, bpoints.shape[1]), np.inf)])
+        after_upper = np.concatenate([after_upper[1:], np.full((1, bpoints.shape[1]), -np.inf)])
+        own = ((bpoints >= self.near_lower[part]) & (bpoints <= self.near_upper[part])).all(axis=1)
+        own &= part > 0
+        later = ((bpoints >= after_lower[part]) & (bpoints <= after_upper[part])).all(axis=1)
+        return np.flatnonzero(own | later)
 
     def glue(self, numbers):
         """The facets in the result's numbers, each one's glued partner (or -1), and the
@@ -414,5 +512,5 @@ class Stack:
                                    len(points))
         node_sets, cell_sets, facet_sets = merge_named_sets(
             self.parts, numbers, self.node_offset, self.cell_offset, cells, boundary)
-        return Mesh._trusted(points, cells, self.parts[0].cell_type, node_sets, cell_sets, name,
+        return Mesh.from_trusted(points, cells, self.parts[0].cell_type, node_sets, cell_sets, name,
                              boundary, facet_sets)

@@ -24,7 +24,6 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from . import geometry
-from .conformity import facet_geometry, member, opposite, take_geometry, touching
 from .errors import (
     DisconnectedWarning,
     HingeWarning,
@@ -33,7 +32,12 @@ from .errors import (
     ParameterError,
 )
 from .mesh import sorted_unique
-from .tolerances import CURVED_TOUCH_RELATIVE, TOUCH_RELATIVE
+from .tolerances import (
+    CURVED_TOUCH_RELATIVE,
+    FACING_COSINE,
+    JOINED_FACING_COSINE,
+    TOUCH_RELATIVE,
+)
 
 __all__ = [
     "StepFailure",
@@ -41,11 +45,16 @@ __all__ = [
     "check_touching",
     "describe_mismatch",
     "eps_failure",
+    "facet_geometry",
     "glue_failures",
+    "member",
     "mismatch_failure",
     "near",
+    "opposite",
     "overlap_failure",
     "step_warnings",
+    "take_geometry",
+    "touching",
 ]
 
 
@@ -60,6 +69,103 @@ class StepFailure(Exception):
         super().__init__(str(error))
         self.step = step
         self.error = error
+
+
+def member(values: np.ndarray, pool: np.ndarray) -> np.ndarray:
+    """``np.isin(values, pool)`` by a sort of `pool` and a binary search (faster here)."""
+    if values.dtype.kind == "V":  # the packed keys of very large meshes
+        return np.isin(values, pool)
+    ordered = np.sort(pool)
+    at = np.minimum(np.searchsorted(ordered, values), len(ordered) - 1)
+    return ordered[at] == values
+
+
+def opposite(f: np.ndarray, g: np.ndarray) -> np.ndarray:
+    """Whether each facet of `f` runs the other way round from the same facet of `g`.
+
+    `f` and `g` are (k, c) corner nodes of facets with the same node sets; two
+    cells meeting at a facet see it with opposite orientations (cells lying on
+    the same side of it see it the same way round). Returns (k,) bool.
+    """
+    if f.shape[1] == 2:
+        return f[:, 0] == g[:, 1]
+    position = np.argmax(g == f[:, :1], axis=1)
+    before = g[np.arange(len(g)), (position - 1) % g.shape[1]]
+    return before == f[:, 1]
+
+
+def facet_geometry(points: np.ndarray, cells: np.ndarray, info, facets: np.ndarray,
+                    owners: np.ndarray):
+    """Corners, centroids, unit outward normals, sizes, radii and lengths of boundary facets.
+
+    `points` (n, dim) and `cells` (m, nu) hold the facets' nodes and their owner
+    cells; `info` is the cell type's :class:`~stitchmesh.cells.CellType`. The
+    size is the smaller of the facet's shortest side and the thickness of its
+    cell (twice the distance from the facet's centroid to the cell's centroid
+    along the normal): the finest local length. The length is the facet's
+    longest side (along a curved surface, the side that spans the curvature).
+    Only the corner nodes of facets and cells with mid nodes are used (the
+    straight facet).
+    """
+    corners = points[facets[:, : info.facet_corners]]  # (f, k, dim)
+    centroids = corners.mean(axis=1)
+    if corners.shape[2] == 2:  # edges of counter-clockwise quads: outward is to the right
+        side = corners[:, 1] - corners[:, 0]
+        normals = np.stack([side[:, 1], -side[:, 0]], axis=1)
+    else:  # counter-clockwise seen from outside
+        normals = np.cross(corners[:, 2] - corners[:, 0], corners[:, 3] - corners[:, 1])
+    normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
+    cell_centroids = points[cells[owners][:, : info.corners]].mean(axis=1)
+    heights = 2 * np.abs(np.einsum("ij,ij->i", centroids - cell_centroids, normals))
+    all_sides = np.linalg.norm(np.roll(corners, -1, axis=1) - corners, axis=-1)
+    sides = all_sides.min(axis=1)
+    radii = np.linalg.norm(corners - centroids[:, None, :], axis=-1).max(axis=1)
+    return corners, centroids, normals, np.minimum(heights, sides), radii, all_sides.max(axis=1)
+
+
+def touching(mine, theirs, joined, eps):
+    """Which pairs of facets lie against each other.
+
+    `mine` and `theirs` are the :func:`facet_geometry` tuples of the two facets
+    of each pair, row by row (p rows each); `joined` (p,) bool says whether the
+    two share a node; `eps` is a float or (p,) floats. Returns (p,) bool.
+    """
+    my_corners, centroids, normals, heights, _, lengths = mine
+    corners, other_centroids, other_normals, other_heights, _, other_lengths = theirs
+    cosine = np.einsum("ij,ij->i", normals, other_normals)
+    facing = cosine < -np.where(joined, JOINED_FACING_COSINE, FACING_COSINE)
+    on = np.zeros(len(joined), dtype=bool)
+    rows = np.flatnonzero(facing)
+    if len(rows) == 0:
+        return on
+    joined = joined[rows]
+    distance = geometry.point_facet_distance(centroids[rows], corners[rows])
+    limit = TOUCH_RELATIVE * np.minimum(heights[rows], other_heights[rows])
+    shorter = np.minimum(lengths[rows], other_lengths[rows])
+    # The wide limit only for a facet lying over the other (its centroid projects into
+    # it): not for facets side by side in one plane, as where two parts meet at an edge.
+    offset = np.abs(np.einsum("ij,ij->i", centroids[rows] - other_centroids[rows],
+                              other_normals[rows]))
+    over = distance**2 - offset**2 <= (TOUCH_RELATIVE * shorter) ** 2
+    # ... and lying along it: every corner within CURVED_TOUCH_RELATIVE of the longer
+    # facet's length. Chords of one arc divided in two ways do (the arc's nodes are
+    # within a fifth of a chord spanning up to 90 degrees of it); the two sides of a
+    # wedge opening from the shared node do not, unless it is thinner than about 17
+    # degrees (its far corner is sin(angle) of a length away).
+    longer = np.maximum(lengths[rows], other_lengths[rows])
+    along = np.ones(len(rows), dtype=bool)
+    for k in range(my_corners.shape[1]):
+        along &= (geometry.point_facet_distance(my_corners[rows, k], corners[rows])
+                  <= CURVED_TOUCH_RELATIVE * longer)
+    wide = joined & over & along
+    limit = np.where(wide, np.maximum(limit, CURVED_TOUCH_RELATIVE * shorter), limit)
+    eps = eps[rows] if np.ndim(eps) else eps
+    on[rows] = distance < np.maximum(limit, eps)
+    return on
+
+
+def take_geometry(geometry, index):
+    return tuple(array[index] for array in geometry)
 
 
 def describe_mismatch(names: str, error: NonConformingInterfaceError) -> str:
@@ -106,7 +212,8 @@ def eps_failure(stack, low, high, other, first, joined, bnumbers, chained: bool)
     if not other.all():
         same_low, same_high = low[~other], high[~other]
         step = np.maximum(part[same_high], 1)
-        i = np.lexsort((same_high, same_low, step))[0]
+        gap = np.abs(points[bnodes[same_low]] - points[bnodes[same_high]]).max(axis=1)
+        i = np.lexsort((same_high, gap, same_low, step))[0]  # the first node, its nearest
         s, owner = int(step[i]), int(part[same_low[i]])
         label = stack.labels_of(owner, s)
         nodes = bnodes[[same_low[i], same_high[i]]]
@@ -117,19 +224,21 @@ def eps_failure(stack, low, high, other, first, joined, bnumbers, chained: bool)
             f"(they are {np.abs(points[nodes[0]] - points[nodes[1]]).max():g} apart); "
             "choose a smaller eps"))
         low, high = low[other], high[other]
-    total = len(points)
-    # a node of the union within eps of two nodes of the part being added
-    union_number = bnumbers[joined]
-    keys = part[joined] * (total + 1) + union_number
-    order = np.argsort(keys, kind="stable")  # nearly sorted already: joined is in part order
+    # a node of the union within eps of two nodes of the part being added: the first
+    # step's, the union's first such node, its two nearest
+    keys = part[high] * (len(points) + 1) + bnumbers[low]
+    # (a union node in several earlier parts pairs with a node once)
+    _, once = np.unique(keys * len(bnodes) + high, return_index=True)
+    pair_low, pair_high, keys = low[once], high[once], keys[once]
+    gap = np.abs(points[bnodes[pair_low]] - points[bnodes[pair_high]]).max(axis=1)
+    order = np.lexsort((pair_high, gap, keys))
     twice = np.flatnonzero(keys[order][1:] == keys[order][:-1])
     if len(twice):
-        steps_twice = part[joined[order[twice]]]
-        j = twice[np.argmin(steps_twice)]
-        s = int(part[joined[order[j]]])
-        a, b = bnodes[joined[order[[j, j + 1]]]] - stack.node_offset[s]
+        j = twice[0]
+        s = int(part[pair_high[order[j]]])
+        a, b = bnodes[pair_high[order[[j, j + 1]]]] - stack.node_offset[s]
         failures.append(_eps_error(
-            stack, s, 2, f"{stack.eps[s]:g} is too large: node {union_number[order[j]]} of "
+            stack, s, 2, f"{stack.eps[s]:g} is too large: node {bnumbers[pair_low[order[j]]]} of "
             f"{stack.union_label(s)} is within eps of both nodes {a} and {b} of "
             f"{stack.labels_of(s, s)}; choose a smaller eps"))
     # a node of the part being added within eps of two nodes of the union
@@ -203,7 +312,14 @@ def overlap_failure(stack, step, error) -> StepFailure:
 def check_touching(stack, numbers, new, glued_to) -> list:
     """The non-conforming interfaces of every step.
 
-    The test of :func:`~stitchmesh.conformity.overlapping_facets`, on all steps at once.
+    A facet of one part that is not glued overlaps another part's when it
+    faces it (normals opposite within ``FACING_COSINE``) and its centroid is
+    closer to it than ``TOUCH_RELATIVE`` times the finest local length of the
+    two (facet sides, cell thickness) or, when the two facets share a node,
+    ``CURVED_TOUCH_RELATIVE`` times the shorter of their longest sides, with
+    normals opposite within ``JOINED_FACING_COSINE``, if the centroid projects
+    into the other facet (not beside it): the parts then share a surface whose
+    node grids differ (:func:`touching`).
 
     A facet pair of two parts is checked at the step of the later part when
     neither is glued by then, with the search boxes of that step; the pairs
@@ -320,8 +436,11 @@ def check_inside(stack, numbers, new) -> list:
     Each boundary node is tested against the parts whose boxes hold it
     (shrunk by a tenth of its part's shortest boundary edge), at the step of
     the later of its first part and that part, by ray parity against that
-    part's boundary and the depth of
-    :func:`~stitchmesh.conformity.check_not_inside`.
+    part's boundary (its straight facets through their corners). A node is
+    inside when it is deeper than ``TOUCH_RELATIVE`` times its own shortest
+    boundary edge: a node on the other part's boundary, or within round-off of
+    it, is not inside. Such a node means that the parts overlap (a subarea
+    placed wrongly), which stitching would turn into overlapping cells.
     """
     k, info = stack.k, stack.info
     if k == 1:
@@ -414,7 +533,8 @@ def step_warnings(stack, q, glued_to) -> list:
 
     A part with ``q`` (k,) = 0 shared nodes is disconnected from those before
     it; one that shares nodes but has no facet glued to an earlier part's
-    (`glued_to` (F,): each facet's glued partner or -1) is a hinge.
+    (`glued_to` (F,): each facet's glued partner or -1) is a hinge. Worded as
+    steps of a composition, or as two parts stitched (``stack.pairwise``).
     """
     k, facet_part = stack.k, stack.facet_part
     glued_early = np.zeros(k, dtype=bool)
@@ -423,6 +543,19 @@ def step_warnings(stack, q, glued_to) -> list:
         earlier = facet_part[glued_to[glued_to >= 0]]
         glued_early[later[earlier < later]] = True
     found = []
+    if stack.pairwise:  # two parts: worded as stitching them
+        labels = (stack.union_label(1), stack.labels_of(1, 1))
+        if k == 2 and q[1] == 0:
+            found.append((1, DisconnectedWarning, DisconnectedWarning(
+                f"parts {labels[0]} and {labels[1]} share no node: the stitched mesh is "
+                "disconnected", labels)))
+        elif k == 2 and not stack.frame and not glued_early[1]:
+            side = "edge" if stack.info.dim == 2 else "face"
+            found.append((1, HingeWarning, HingeWarning(
+                f"parts {labels[0]} and {labels[1]} share {q[1]} node(s) but no {side}: "
+                "they are joined only at those nodes (a hinge or a point contact); check "
+                "that the parts are placed as intended", labels, int(q[1]))))
+        return found
     for step in range(1, k):
         if q[step] == 0:
             found.append((step, DisconnectedWarning, DisconnectedWarning(

@@ -8,7 +8,8 @@ from types import MappingProxyType
 
 import numpy as np
 
-from .cells import cell_type_info
+from .cells import cell_type_info, find_boundary_facets, mirrored_facets
+from .checks import finite_number, type_name
 from .errors import MeshError, ParameterError, ParameterTypeError
 from .limits import MAX_COORDINATE
 from .quality import node_jacobians, scaled_corner_jacobians
@@ -135,7 +136,7 @@ class Boundary:
     """The boundary of a mesh: the facets that belong to exactly one cell.
 
     One record per mesh (:attr:`Mesh.boundary`), computed from the cells on
-    first use, or handed to :meth:`Mesh._trusted` by code that knows it
+    first use, or handed to :meth:`Mesh.from_trusted` by code that knows it
     already (structured blocks, stitching, transforms). Every array is
     read-only.
 
@@ -248,7 +249,7 @@ class Mesh:
     name: str = ""
     facet_sets: Mapping[str, np.ndarray] = field(default_factory=dict)
     # the Boundary record: computed by the boundary property on first use, or handed
-    # to _trusted by whoever built the mesh knowing it
+    # to from_trusted by whoever built the mesh knowing it
     _boundary: Boundary | None = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self):
@@ -287,7 +288,7 @@ class Mesh:
         object.__setattr__(self, "facet_sets", _freeze_facet_sets(self.facet_sets))
 
     @classmethod
-    def _trusted(cls, points, cells, cell_type, node_sets=None, cell_sets=None, name="",
+    def from_trusted(cls, points, cells, cell_type, node_sets=None, cell_sets=None, name="",
                  boundary=None, facet_sets=None):
         """Build without checks, from arrays the caller owns and has made valid.
 
@@ -311,8 +312,6 @@ class Mesh:
     def boundary(self) -> Boundary:
         """The facets that belong to one cell, their owners and their nodes (read-only)."""
         if self._boundary is None:
-            from .topology import find_boundary_facets
-
             facets, owners = find_boundary_facets(self.cells, self.cell_type, self.n)
             object.__setattr__(self, "_boundary", Boundary.of(facets, owners, self.n))
         return self._boundary
@@ -475,15 +474,13 @@ class Mesh:
         cells, boundary = self.cells, self._boundary
         facet_sets = dict(self.facet_sets)
         if flip:
-            from .cells import mirrored_facets
-
             info = cell_type_info(self.cell_type)
             cells = cells[:, info.mirror]
             facet_sets = remap_facet_sets(facet_sets, np.arange(self.m),
                                           mirrored_facets(self.cell_type))
             if boundary is not None:  # reversed facets face outwards again
                 boundary = boundary.mirrored(info.facet_reversal)
-        return Mesh._trusted(points, cells, self.cell_type, dict(self.node_sets),
+        return Mesh.from_trusted(points, cells, self.cell_type, dict(self.node_sets),
                              dict(self.cell_sets), self.name, boundary, facet_sets)
 
     def with_name(self, name: str) -> Mesh:
@@ -499,7 +496,7 @@ class Mesh:
         own = cell_sets.get(self.name)
         if name != self.name and own is not None and len(own) == self.m:
             cell_sets[name] = cell_sets.pop(self.name)
-        return Mesh._trusted(self.points, self.cells, self.cell_type, dict(self.node_sets),
+        return Mesh.from_trusted(self.points, self.cells, self.cell_type, dict(self.node_sets),
                              cell_sets, name, self._boundary, dict(self.facet_sets))
 
     def with_sets(self, node_sets=None, cell_sets=None, facet_sets=None, *,
@@ -519,7 +516,7 @@ class Mesh:
             nodes = {**self.node_sets, **(node_sets or {})}
             cells = {**self.cell_sets, **(cell_sets or {})}
             facets = {**self.facet_sets, **(facet_sets or {})}
-        mesh = Mesh._trusted(self.points, self.cells, self.cell_type, dict(nodes), dict(cells),
+        mesh = Mesh.from_trusted(self.points, self.cells, self.cell_type, dict(nodes), dict(cells),
                              self.name, self._boundary, dict(facets))
         mesh._check_sets()
         return mesh
@@ -559,8 +556,6 @@ class Mesh:
         angle) and `axis` is ignored. In 3D, `axis` is ``"x"``, ``"y"``, ``"z"``
         or a (3,) vector (right-hand rule).
         """
-        from .checks import finite_number
-
         theta = np.deg2rad(finite_number(angle, "angle"))
         c, s = np.cos(theta), np.sin(theta)
         if self.dim == 1:
@@ -622,3 +617,11 @@ def _axis_vector(axis, name: str, dim: int = 3) -> np.ndarray:
     if norm == 0:
         raise ParameterError(f"expected a non-zero vector, got {axis!r}", field=name)
     return vector / norm
+
+
+def mesh_argument(value, field: str) -> Mesh:
+    """`value` if it is a :class:`Mesh`, else a ParameterTypeError naming `field`."""
+    if not isinstance(value, Mesh):
+        raise ParameterTypeError(f"expected a stitchmesh.Mesh, got {type_name(value)}",
+                                 field=field, value=None if value is None else repr(value)[:80])
+    return value

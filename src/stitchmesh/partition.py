@@ -49,13 +49,12 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
 from .cells import cell_type_info
-from .checks import mesh_argument
 from .errors import OutputPathError, ParameterError, ParameterTypeError, ResourceError
 from .formats import write_results
 from .formats.common import subarea_ids
 from .formats.gmsh41 import is_partitioned, read_partitioned
 from .formats.gmsh41 import write_partitioned as write_partitioned_msh
-from .mesh import Mesh, remap_facet_sets
+from .mesh import Mesh, mesh_argument, remap_facet_sets
 from .metrics import cell_extremes, cells_bandwidth_profile
 from .optional import require
 from .progress import silent
@@ -143,7 +142,7 @@ def check_seeds(seeds, field: str = "seeds") -> tuple[int, ...]:
 def dual_graph(mesh: Mesh) -> sp.csr_matrix:
     """The dual graph of `mesh`: cells adjacent when they share a facet.
 
-    Facets are matched by their corner nodes (:func:`stitchmesh.topology.facet_keys`),
+    Facets are matched by their corner nodes (:func:`stitchmesh.cells.facet_keys`),
     so cells with mid nodes give the graph of their linear counterparts; the
     facets of bars are their end nodes, so bars meeting at a joint are all
     adjacent to each other.
@@ -153,7 +152,7 @@ def dual_graph(mesh: Mesh) -> sp.csr_matrix:
     (m, m) scipy.sparse.csr_matrix of int32
         Symmetric, 1 where two cells share a facet, no diagonal.
     """
-    from .topology import facet_keys
+    from .cells import facet_keys
 
     mesh_argument(mesh, "mesh")
     info = cell_type_info(mesh.cell_type)

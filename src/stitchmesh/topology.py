@@ -61,9 +61,7 @@ __all__ = [
     "boundary_nodes",
     "cell_positions",
     "corners",
-    "facet_keys",
     "feature_edges",
-    "find_boundary_facets",
     "float_pattern",
     "node_adjacency",
     "node_cell_incidence",
@@ -75,60 +73,6 @@ __all__ = [
     "unit_pattern",
     "vertices",
 ]
-
-
-def facet_keys(facets: np.ndarray, n: int) -> np.ndarray:
-    """One integer key per facet that is equal for facets with the same nodes.
-
-    Parameters
-    ----------
-    facets : (f, k) int ndarray
-        Node numbers of each facet, in any order.
-    n : int
-        Number of nodes (bounds the node numbers).
-
-    Returns
-    -------
-    (f,) int64 ndarray, or (f,) void ndarray for meshes too large to pack
-        Keys built from the sorted node numbers. A quad facet is identified by
-        its three smallest node numbers: two distinct faces of a conforming
-        mesh share at most an edge.
-
-    Notes
-    -----
-    Pass only the corner columns of facets with mid nodes (the first
-    ``CellType.facet_corners``): two faces of quadratic cells that share an
-    edge share three nodes, its mid node among them.
-    """
-    used = _smallest_three(facets).astype(np.int64, copy=False)
-    bits = max(int(n - 1).bit_length(), 1)
-    if bits * used.shape[1] <= 63:
-        key = used[:, 0].copy()
-        for column in range(1, used.shape[1]):
-            key <<= bits
-            key |= used[:, column]
-        return key
-    used = np.ascontiguousarray(used)
-    return used.view(np.dtype((np.void, used.dtype.itemsize * used.shape[1]))).ravel()
-
-
-def _smallest_three(facets: np.ndarray) -> np.ndarray:
-    """The (at most) three smallest numbers of each row, increasing: (f, min(k, 3)).
-
-    Rows of up to four by a sorting network on whole columns (faster than
-    sorting each short row); longer rows by a sort.
-    """
-    if facets.shape[1] > 4 or facets.shape[1] < 2:
-        return np.sort(facets, axis=1)[:, :3]
-    columns = [facets[:, j].copy() for j in range(facets.shape[1])]
-    pairs = [(0, 1)] if len(columns) == 2 else (
-        [(0, 1), (1, 2), (0, 1)] if len(columns) == 3 else [(0, 1), (2, 3), (0, 2), (1, 3),
-                                                            (1, 2)])
-    for i, j in pairs:
-        low = np.minimum(columns[i], columns[j])
-        np.maximum(columns[i], columns[j], out=columns[j])
-        columns[i] = low
-    return np.stack(columns[:3], axis=1)
 
 
 def boundary_facets(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
@@ -154,45 +98,12 @@ def boundary_facets(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
     of one cell only (the paper's vertex).
 
     The arrays are those of the mesh's :class:`~stitchmesh.mesh.Boundary`
-    record, computed once (:func:`find_boundary_facets`) or recorded by the
+    record, computed once (:func:`~stitchmesh.cells.find_boundary_facets`) or recorded by the
     code that built the mesh (structured blocks, stitching); the facets may
-    come in another order than :func:`find_boundary_facets` gives.
+    come in another order than :func:`~stitchmesh.cells.find_boundary_facets` gives.
     """
     boundary = mesh.boundary
     return boundary.facets, boundary.owners
-
-
-def find_boundary_facets(cells: np.ndarray, cell_type: str, n: int
-                         ) -> tuple[np.ndarray, np.ndarray]:
-    """The facets of `cells` that belong to one cell, and their owners, from scratch.
-
-    Parameters
-    ----------
-    cells : (m, nu) int ndarray
-    cell_type : str
-    n : int
-        The number of nodes.
-
-    Returns
-    -------
-    facets : (f, k) int ndarray
-    owners : (f,) int ndarray
-        As :func:`boundary_facets`, in the order of the cells. Facets are
-        matched by their corner nodes (:func:`facet_keys`), so cells with mid
-        nodes are handled like their linear counterparts.
-    """
-    info = cell_type_info(cell_type)
-    local = info.facets
-    all_facets = cells[:, local].reshape(-1, local.shape[1])
-    keys = facet_keys(all_facets[:, : info.facet_corners], n)
-    order = np.argsort(keys, kind="stable")
-    ordered = keys[order]
-    same_as_next = ordered[1:] == ordered[:-1]
-    once = np.ones(len(ordered), dtype=bool)
-    once[1:] &= ~same_as_next
-    once[:-1] &= ~same_as_next
-    chosen = np.sort(order[once])
-    return all_facets[chosen], chosen // local.shape[0]
 
 
 def boundary_nodes(mesh: Mesh) -> np.ndarray:

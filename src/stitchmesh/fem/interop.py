@@ -35,11 +35,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..cells import cell_type_info
+from ..cells import cell_type_info, facet_keys
 from ..cells import shape_functions as cell_shape_functions
 from ..errors import ParameterError
 from ..mesh import Mesh
-from ..topology import facet_keys
 
 __all__ = ["SKFEM_ELEMENTS", "from_skfem", "skfem_dofs", "skfem_permutation", "to_skfem"]
 
@@ -154,7 +153,6 @@ def to_skfem(mesh: Mesh):
 def _skfem_boundaries(mesh: Mesh, converted, cells: np.ndarray) -> dict[str, np.ndarray]:
     """The facet sets as indices into scikit-fem's ``facets`` (its ``boundaries``)."""
     from ..cells import facet_nodes
-    from ..topology import facet_keys
 
     t = np.asarray(converted.t).T  # (m, corners) in scikit-fem's vertex numbers
     vertex = np.full(int(cells.max()) + 1, -1, dtype=np.int64)

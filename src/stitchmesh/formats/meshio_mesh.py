@@ -13,10 +13,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..cells import CELL_TYPES, cell_type_info, local_facet_numbers
+from ..cells import CELL_TYPES, cell_type_info, facet_keys, local_facet_numbers
 from ..errors import FormatWarning, MeshFileError, ParameterTypeError
 from ..mesh import Mesh
-from ..topology import boundary_facets, facet_keys
+from ..topology import boundary_facets
 from .common import (
     DIM_ARRAY,
     FACET_PREFIX,

@@ -41,9 +41,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from ..checks import mesh_argument
 from ..errors import ParameterError
-from ..mesh import Mesh, remap_facet_sets
+from ..mesh import Mesh, mesh_argument, remap_facet_sets
 from ..topology import node_adjacency, node_graphs
 from ._levels import inverse_permutation
 from .fronts import Front, candidate_fronts, pattern_fronts
@@ -266,7 +265,7 @@ def renumber(mesh: Mesh, *, method: str = "frontal", dofs_per_node: int | None =
     # By the smallest new node, then the largest, then the old number (one stable sort).
     cell_old_of_new = np.argsort(low.astype(np.int64) * max(mesh.n, 1) + high, kind="stable")
     cell_new_of_old = inverse_permutation(cell_old_of_new)
-    renumbered = Mesh._trusted(
+    renumbered = Mesh.from_trusted(
         np.take(mesh.points, old_of_new, axis=0), new_cells[cell_old_of_new], mesh.cell_type,
         {name: new_of_old[nodes] for name, nodes in mesh.node_sets.items()},
         {name: cell_new_of_old[c] for name, c in mesh.cell_sets.items()}, mesh.name,

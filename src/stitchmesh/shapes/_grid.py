@@ -329,7 +329,7 @@ def block_mesh(grid: np.ndarray, name: str, side_names: dict[str, str] | None = 
         )
     facet_sets = _side_facet_sets(cell_shape, side_names or {})
     boundary = Boundary.of(*_block_boundary(cells, cell_shape, cell_type), len(points))
-    mesh = Mesh._trusted(points, cells, cell_type, node_sets, {name: np.arange(len(cells))},
+    mesh = Mesh.from_trusted(points, cells, cell_type, node_sets, {name: np.arange(len(cells))},
                          name, boundary, facet_sets)
     mesh.validate()
     return mesh
@@ -387,7 +387,7 @@ def drop_centres(mesh: Mesh) -> Mesh:
     node_sets = {key: number[nodes[used[nodes]]] for key, nodes in mesh.node_sets.items()}
     facets = mesh.boundary.facets[:, : info.facets.shape[1]]
     boundary = Boundary.of(number[facets], mesh.boundary.owners, int(used.sum()))
-    result = Mesh._trusted(mesh.points[used], number[cells], target, node_sets,
+    result = Mesh.from_trusted(mesh.points[used], number[cells], target, node_sets,
                            dict(mesh.cell_sets), mesh.name, boundary, dict(mesh.facet_sets))
     result.validate()
     return result

@@ -106,5 +106,5 @@ def layered(section: Mesh, levels: np.ndarray, *, reverse: bool = False,
         node_sets = {k: number[v[used[v]]] for k, v in node_sets.items()}
     layer_cells = (section.m * np.arange(layers))[:, None]
     cell_sets = {k: (v[None, :] + layer_cells).ravel() for k, v in section.cell_sets.items()}
-    return with_side_facets(Mesh._trusted(points, cells, solid.name, node_sets, cell_sets,
+    return with_side_facets(Mesh.from_trusted(points, cells, solid.name, node_sets, cell_sets,
                                           section.name if name is None else name))

@@ -423,6 +423,6 @@ def box_with_cylindrical_recess(size, recess_radius, divisions, *, recess_x=None
                                 serendipity=serendipity)
     solid = extrude(section, c, nz, name=name)
     node_sets = {_RECESS_SETS.get(k, k): v for k, v in solid.node_sets.items()}
-    return _placed(with_side_facets(Mesh._trusted(solid.points, solid.cells, solid.cell_type,
+    return _placed(with_side_facets(Mesh.from_trusted(solid.points, solid.cells, solid.cell_type,
                                                   node_sets, dict(solid.cell_sets), name)),
                    origin)
