@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 import stitchmesh
 from stitchmesh import Mesh, shapes, topology
-from stitchmesh.cells import cell_type_info
+from stitchmesh.cells import cell_type_info, find_boundary_facets
 from stitchmesh.stitch import stitch
 from stitchmesh.tolerances import FEATURE_ANGLE_DEGREES
 
@@ -363,7 +363,7 @@ def test_boundary_facets_are_read_only(make):
            shapes.box(size=(1, 1, 1), divisions=(2, 2, 2)).translated((0, 1, 0))),
 ])
 def test_recorded_boundary_equals_the_one_found_from_the_cells(mesh):
-    facets, owners = topology.find_boundary_facets(mesh.cells, mesh.cell_type, mesh.n)
+    facets, owners = find_boundary_facets(mesh.cells, mesh.cell_type, mesh.n)
     recorded = mesh.boundary
     assert sorted(map(tuple, recorded.facets)) == sorted(map(tuple, facets))
     assert sorted(zip(map(tuple, recorded.facets), recorded.owners, strict=True)) == sorted(
