@@ -146,8 +146,7 @@ def import_circles() -> list[list[str]]:
 
 
 # Circles still to break (each helper's split removes its own); the list only shrinks.
-KNOWN_CIRCLES = [["stitchmesh.io", "stitchmesh.partition"],
-                 ["stitchmesh.model.build", "stitchmesh.model.divisions"]]
+KNOWN_CIRCLES = [["stitchmesh.model.build", "stitchmesh.model.divisions"]]
 
 
 def test_no_import_circles_even_through_imports_inside_functions():
@@ -160,8 +159,7 @@ def test_no_import_circles_even_through_imports_inside_functions():
 MAX_LINES = 700
 # Modules still over the limit, until their splits land; the list only shrinks.
 OVER_LIMIT = {"stitchmesh.plot"}
-STILL_TO_SPLIT = {"stitchmesh.fem.solvers", "stitchmesh.frontal", "stitchmesh.io",
-                  "stitchmesh.model.divisions", "stitchmesh.partition", "stitchmesh.sweep"}
+STILL_TO_SPLIT = {"stitchmesh.fem.solvers", "stitchmesh.frontal", "stitchmesh.model.divisions"}
 
 
 def test_no_module_exceeds_700_lines_but_plot():
