@@ -18,7 +18,7 @@ from test_model import schema_errors
 from stitchmesh.conformity import check_conformity
 from stitchmesh.errors import DivisionConflictError, ModelError
 from stitchmesh.model import SHAPES, build_model, json_schema, load_model, parse_model
-from stitchmesh.model.divisions import LAYOUTS, match_divisions, subarea_layout
+from stitchmesh.model.divisions import match_divisions, subarea_layout
 
 ROOT = Path(__file__).parents[1]
 EXAMPLES = ROOT / "examples"
@@ -244,10 +244,12 @@ def test_a_graded_side_along_part_of_another_is_refused():
 
 
 def test_a_shape_without_a_layout_needs_its_divisions(monkeypatch):
+    import dataclasses
+
     from stitchmesh.model import divisions
 
-    monkeypatch.setattr(divisions, "LAYOUTS",
-                        {k: v for k, v in LAYOUTS.items() if k != "quadrilateral"})
+    monkeypatch.setattr(divisions, "SHAPES", {**SHAPES, "quadrilateral": dataclasses.replace(
+        SHAPES["quadrilateral"], layout=None)})
     with pytest.raises(ModelError, match="no division layout") as caught:
         build_model(parse_model(model_text(quad("a", 0, 0, 1, 1))))
     assert caught.value.field == "subarea[1]"
@@ -331,7 +333,7 @@ def test_the_bracket_from_sizes_is_the_bracket_given_by_hand():
 
 
 def test_every_layout_covers_its_divisions():
-    assert set(LAYOUTS) <= set(SHAPES)
+    assert all(spec.layout is not None for spec in SHAPES.values())
     for shape in ("quadrilateral", "notched_rectangle", "quarter_annulus", "quarter_ellipse",
                   "box", "box_with_spherical_notch", "box_with_cylindrical_recess",
                   "hexahedron"):

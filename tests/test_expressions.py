@@ -1,4 +1,4 @@
-"""Tests of stitchmesh.expressions: the grammar, its limits, hostile input, properties."""
+"""Tests of stitchmesh.model.expressions: the grammar, its limits, hostile input, properties."""
 
 import math
 import pickle
@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from stitchmesh.errors import InputError
-from stitchmesh.expressions import (
+from stitchmesh.model.expressions import (
     CONSTANTS,
     FUNCTIONS,
     MAX_DEPTH,

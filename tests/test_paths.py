@@ -1,10 +1,10 @@
-"""Tests of stitchmesh.paths: model-file paths stay inside the model's folder."""
+"""Tests of stitchmesh.model.paths: model-file paths stay inside the model's folder."""
 
 import os
 
 import pytest
 
-from stitchmesh.paths import UnsafePathError, resolve_inside
+from stitchmesh.model.paths import UnsafePathError, resolve_inside
 
 
 @pytest.mark.parametrize("value", ["out.vtu", "./out.vtu", "sub/out.vtu", "sub/../out.vtu",

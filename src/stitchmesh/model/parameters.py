@@ -12,7 +12,7 @@
     notch_radii = ["radius", "radius"]
     divisions = ["n", "n", "n - 2"]
 
-A parameter is a number or an expression of :mod:`stitchmesh.expressions`
+A parameter is a number or an expression of :mod:`stitchmesh.model.expressions`
 naming other parameters in any order (a cycle is an error naming it). In
 every numeric field of the model (shape parameters, transforms, set boxes,
 ``[model]`` options, the numbers of ``[material]``, ``[[support]]`` and
@@ -25,7 +25,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 
-from ..expressions import ExpressionError, parse_expression, resolve_parameters
+from .expressions import ExpressionError, parse_expression, resolve_parameters
 
 __all__ = ["NUMERIC_KINDS", "read_parameters", "substitute", "substitute_problem"]
 

@@ -12,10 +12,10 @@ from pathlib import Path
 from types import MappingProxyType
 
 from ..errors import ModelError
-from ..paths import UnsafePathError, resolve_inside
 from .body import Body, read_body
 from .locate import Locator
 from .parameters import read_parameters, substitute, substitute_problem
+from .paths import UnsafePathError, resolve_inside
 from .patterns import Pattern, parse_pattern
 from .spec import MODEL_OPTIONS, RESERVED_TABLES, SHAPES, SUBAREA_KEYS, TRANSFORMS, renumber_methods
 from .values import describe, show, suggest, type_problem

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from ..expressions import CONSTANTS, FUNCTIONS, MAX_LENGTH, NAME
 from .body import body_schema
+from .expressions import CONSTANTS, FUNCTIONS, MAX_LENGTH, NAME
 from .patterns import pattern_schema
 from .spec import (
     ELEMENT_SIZE_PARAM,

@@ -49,10 +49,12 @@ from ._grid import (
     is_numeric,
     node_parameters,
 )
+from .spec import EDGES, GRADING, box_edges, layout, param, shape_spec
 
 __all__ = [
     "EDGE_KINDS",
     "HEXAHEDRON_EDGES",
+    "MODEL_SHAPES",
     "QUADRILATERAL_EDGES",
     "check_edges",
     "check_not_overlapping",
@@ -635,3 +637,29 @@ def hexahedron(vertices, divisions, *, edges=None, grading=None, name: str = "he
     if curves:
         check_not_overlapping(mesh)
     return finish_order(mesh, serendipity)
+
+
+MODEL_SHAPES = {
+    "quadrilateral": shape_spec(quadrilateral, {
+        "vertices": param("points", 4, True, doc="4 corners [x, y], counter-clockwise (convex "
+                                                 "when every side is straight)"),
+        "divisions": param("integers", 2, True, True, doc="elements along bottom/top, "
+                                                          "left/right"),
+        "grading": param("number|numbers", 2, positive=True, doc=GRADING),
+        "edges": param("edges", doc=EDGES),
+    }, 2, "a quadrilateral with straight or curved sides (Fig. 2(a))",
+        layout=layout("nx ny", {"bottom": "nx", "top": "nx", "left": "ny", "right": "ny"})),
+    "hexahedron": shape_spec(hexahedron, {
+        "vertices": param("points", 8, True, doc="8 corners [x, y, z] in blockMesh's order: "
+                                                 "0-3 counter-clockwise seen from 4-7, 4 "
+                                                 "above 0"),
+        "divisions": param("integers", 3, True, True,
+                           doc="(ni, nj, nk): elements along 0->1, 0->3, 0->4"),
+        "grading": param("number|numbers", 3, positive=True,
+                         doc="ratio of successive element sizes along each direction of "
+                             "divisions, from vertex 0; default uniform"),
+        "edges": param("edges", doc=EDGES),
+    }, 3, "a hexahedral block from 8 vertices with straight or curved edges",
+        layout=layout("nx ny nz", box_edges())),
+}
+"""The model file's shapes of this module (:mod:`stitchmesh.shapes.spec`)."""

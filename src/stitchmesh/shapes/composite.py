@@ -33,7 +33,7 @@ part takes half), with the radial count last, as for the elementary shapes.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from contextlib import contextmanager
 
 import numpy as np
@@ -43,8 +43,20 @@ from ..mesh import Mesh
 from ._grid import check_divisions, check_points, check_positive
 from .planar import notched_rectangle
 from .solid import box_with_cylindrical_recess, box_with_spherical_notch
+from .spec import (
+    ORIGIN,
+    RADIAL_GRADING,
+    SIZE,
+    Layout,
+    box_edges,
+    layout,
+    param,
+    radial_length,
+    shape_spec,
+)
 
 __all__ = [
+    "MODEL_SHAPES",
     "box_with_cylindrical_hole",
     "box_with_cylindrical_hole_parts",
     "box_with_spherical_cavity",
@@ -372,9 +384,51 @@ def box_with_spherical_cavity(size, cavity_radius, divisions, *, origin=(0.0, 0.
         order=order, serendipity=serendipity), name)
 
 
-PARTS: Mapping[str, Callable[..., tuple[Mesh, ...]]] = {
-    "rectangle_with_hole": rectangle_with_hole_parts,
-    "box_with_cylindrical_hole": box_with_cylindrical_hole_parts,
-    "box_with_spherical_cavity": box_with_spherical_cavity_parts,
+
+def _composite_box(names: str, extra, follow, factors, lengths) -> Layout:
+    sides = dict(box_edges())
+    if names.split()[0] == "n":  # one count along every edge of the box
+        sides = {key: "n" for key in sides}
+    return layout(names, {**sides, **extra}, follow=follow, factors=factors, lengths=lengths)
+
+
+# each part (a quarter or an eighth) has half the counts: the layouts' factors are 2
+MODEL_SHAPES = {
+    "rectangle_with_hole": shape_spec(rectangle_with_hole_parts, {
+        "size": param("number|numbers", 2, True, True, doc=SIZE),
+        "hole_radii": param("number|numbers", 2, True, True,
+                            doc="semi-axes (a, b) of the hole at the centre (one number: a "
+                                "circle)"),
+        "divisions": param("integers", 3, True, True,
+                           doc="(nx, ny, nr): along the bottom/top and left/right sides "
+                               "(even), radially"),
+        "origin": param("numbers", 2, doc=ORIGIN),
+        "grading": param("number", positive=True, doc=RADIAL_GRADING),
+    }, 2, "a rectangle with an elliptic hole: four corner-notched rectangles", True,
+        layout("nx ny nr", {"bottom": "nx", "top": "nx", "left": "ny", "right": "ny",
+                            "hole": "nx + ny"}, follow=("hole",), factors=(2, 2, 1),
+               lengths=radial_length("hole_radii", 2, 2))),
+    "box_with_cylindrical_hole": shape_spec(box_with_cylindrical_hole_parts, {
+        "size": param("number|numbers", 3, True, True, doc=SIZE),
+        "hole_radius": param("number", required=True, positive=True,
+                             doc="radius of the hole along z through the centre"),
+        "divisions": param("integers", 4, True, True,
+                           doc="(nx, ny, nz, nr): along x and y (even), z, radially"),
+        "origin": param("numbers", 3, doc=ORIGIN),
+        "grading": param("number", positive=True, doc=RADIAL_GRADING),
+    }, 3, "a plate with a cylindrical hole through it: four recessed boxes", True,
+        _composite_box("nx ny nz nr", {"hole zmin": "nx + ny", "hole zmax": "nx + ny"},
+                       ("hole zmin", "hole zmax"), (2, 2, 1, 1),
+                       radial_length("hole_radius", 3, 3))),
+    "box_with_spherical_cavity": shape_spec(box_with_spherical_cavity_parts, {
+        "size": param("number|numbers", 3, True, True, doc=SIZE),
+        "cavity_radius": param("number", required=True, positive=True,
+                               doc="radius of the spherical cavity at the centre"),
+        "divisions": param("integers", 2, True, True,
+                           doc="(n, nr): along each edge of the box (even), radially"),
+        "origin": param("numbers", 3, doc=ORIGIN),
+        "grading": param("number", positive=True, doc=RADIAL_GRADING),
+    }, 3, "a box with a spherical cavity: eight spherically notched boxes", True,
+        _composite_box("n nr", {}, (), (2, 1), radial_length("cavity_radius", 3, 1))),
 }
-"""Each composite shape's parts function, by the shape's name."""
+"""The model file's shapes of this module (:mod:`stitchmesh.shapes.spec`)."""

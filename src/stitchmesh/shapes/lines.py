@@ -15,8 +15,9 @@ from ._grid import (
     is_numeric,
     node_parameters,
 )
+from .spec import GRADING, Layout, layout, param, shape_spec
 
-__all__ = ["line", "polyline"]
+__all__ = ["MODEL_SHAPES", "line", "polyline"]
 
 
 def line(start, end, divisions, *, grading=None, name: str = "line", order: int = 1,
@@ -107,3 +108,30 @@ def polyline(points, divisions, *, grading=None, name: str = "polyline", order: 
     corners = order * np.concatenate([[0], np.cumsum(counts)])
     return Mesh(nodes, cells, cell_type, {"start": [0], "end": [n - 1], "corners": corners},
                 {name: np.arange(len(cells))}, name)
+
+
+def _polyline_layout(params) -> Layout:
+    """One division per segment of a polyline, its target the segment's length (bars
+    share only their end nodes: nothing to match)."""
+    points = np.asarray(params["points"], dtype=float)
+    lengths = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    names = tuple(f"n{k}" for k in range(1, len(lengths) + 1))
+    return Layout(names, (), tuple(("divisions", k) for k in range(len(names))),
+                  lengths=lambda _params: dict(enumerate(lengths.tolist())))
+
+
+MODEL_SHAPES = {
+    "line": shape_spec(line, {
+        "start": param("numbers", required=True, doc="first end point (1 to 3 coordinates)"),
+        "end": param("numbers", required=True, doc="last end point"),
+        "divisions": param("integer", required=True, positive=True, doc="number of bars"),
+        "grading": param("number", positive=True, doc=GRADING),
+    }, 1, "a straight bar of a frame", layout=layout("n", {"": "n"}, scalar=True)),
+    "polyline": shape_spec(polyline, {
+        "points": param("points", required=True, doc="corners of the chain, at least 2"),
+        "divisions": param("integer|integers", required=True, positive=True,
+                           doc="bars per segment (one number for all)"),
+        "grading": param("number|numbers", positive=True, doc="per segment, or one for all"),
+    }, 1, "a chain of straight bars", layout=_polyline_layout),
+}
+"""The model file's shapes of this module (:mod:`stitchmesh.shapes.spec`)."""

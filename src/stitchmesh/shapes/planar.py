@@ -19,8 +19,10 @@ from ._grid import (
     finish_order,
     node_parameters,
 )
+from .spec import ORIGIN, RADIAL_GRADING, SIZE, Layout, layout, param, shape_spec
 
-__all__ = ["notched_rectangle", "quarter_annulus", "quarter_ellipse"]
+__all__ = ["MODEL_SHAPES", "notched_layout", "notched_rectangle", "quarter_annulus",
+           "quarter_ellipse"]
 
 _HALF_PI = 0.5 * np.pi
 
@@ -389,3 +391,55 @@ def quarter_ellipse(radii, divisions, *, origin=(0.0, 0.0), grading=None,
     ]
     mesh = stitch(stitch(blocks[0], blocks[1]), blocks[2])
     return finish_order(mesh.with_name(name), serendipity)
+
+
+def notched_layout(params) -> Layout:
+    """The side layout of :func:`notched_rectangle` with a subarea's parameters: where the
+    notch is decides which sides the radial count runs along (a recessed box sweeps it)."""
+    size = params.get("size")
+    width = size[0] if isinstance(size, list) else size
+    where = params.get("notch_x")
+    if where is not None and where == 0:
+        return layout("nx ny nr", {"left": "nr", "bottom": "nx", "right": "ny", "top": "nr",
+                                   "notch": "nx + ny"}, follow=("notch",))
+    if where is not None and where == width:
+        return layout("nx ny nr", {"left": "ny", "bottom": "nx", "right": "nr", "top": "nr",
+                                   "notch": "nx + ny"}, follow=("notch",))
+    return layout("nx ny nr", {"left": "ny", "bottom": "nx", "right": "ny", "top": "nr",
+                               "notch": "nx + 2 ny"}, follow=("notch",))
+
+MODEL_SHAPES = {
+    "notched_rectangle": shape_spec(notched_rectangle, {
+        "size": param("number|numbers", 2, True, True, doc=SIZE),
+        "notch_radii": param("numbers", 2, True, True, doc="semi-axes (a, b) of the notch"),
+        "divisions": param("integers", 3, True, True,
+                           doc="(nx, ny, nr): along the bottom, each outer vertical side, "
+                               "radially"),
+        "notch_x": param("number", doc="x of the notch centre relative to origin, in "
+                                       "[0, size[0]]; default size[0]/2; 0 or size[0]: a "
+                                       "corner notch"),
+        "origin": param("numbers", 2, doc=ORIGIN),
+        "grading": param("number", positive=True, doc=RADIAL_GRADING),
+    }, 2, "a rectangle with an elliptic notch in its top edge (Fig. 2(b))",
+        layout=notched_layout),
+    "quarter_annulus": shape_spec(quarter_annulus, {
+        "inner_radii": param("numbers", 2, True, True, doc="semi-axes of the inner ellipse"),
+        "outer_radii": param("numbers", 2, True, True, doc="semi-axes of the outer ellipse"),
+        "divisions": param("integers", 2, True, True, doc="(nc, nr): along each arc, "
+                                                          "radially"),
+        "origin": param("numbers", 2, doc=ORIGIN + " (the centre of both ellipses)"),
+        "grading": param("number", positive=True, doc=RADIAL_GRADING),
+    }, 2, "a quarter of an elliptic ring, the paper's 1/4 torus (Fig. 2(c))",
+        layout=layout("nc nr", {"inner": "nc", "outer": "nc", "start": "nr", "end": "nr"})),
+    "quarter_ellipse": shape_spec(quarter_ellipse, {
+        "radii": param("numbers", 2, True, True, doc="semi-axes (a, b)"),
+        "divisions": param("integers", 3, True, True,
+                           doc="(nx, ny, nr): core nx x ny, nr radially to the arc"),
+        "origin": param("numbers", 2, doc=ORIGIN + " (the centre of the ellipse)"),
+        "grading": param("number", positive=True, doc=RADIAL_GRADING),
+        "core": param("number", doc="relative size of the core in (0, 1)"),
+    }, 2, "a quarter of an ellipse as an O-grid of three blocks (Fig. 2(d))",
+        layout=layout("nx ny nr", {"xaxis": "nx + nr", "yaxis": "ny + nr",
+                                   "arc": "nx + ny"})),
+}
+"""The model file's shapes of this module (:mod:`stitchmesh.shapes.spec`)."""

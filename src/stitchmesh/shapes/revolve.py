@@ -12,8 +12,9 @@ from ..mesh import Mesh
 from ..stitch import default_eps, find_coincident_nodes, join
 from ._grid import check_divisions, check_grading, check_points, check_size, node_parameters
 from .layers import layered, solid_type_of
+from .spec import extruded, param, shape_spec
 
-__all__ = ["FULL_TURN", "MAX_LAYER_ANGLE", "revolve"]
+__all__ = ["FULL_TURN", "MAX_LAYER_ANGLE", "MODEL_SHAPES", "revolve"]
 
 FULL_TURN = 360.0
 """The angle, in degrees, of a revolution that closes on itself."""
@@ -260,3 +261,24 @@ def _turned(points: np.ndarray, direction: np.ndarray, center: np.ndarray,
     if theta[0] == 0.0:
         levels[0, :, :2], levels[0, :, 2] = points, 0.0
     return levels
+
+
+MODEL_SHAPES = {
+    "revolve": shape_spec(revolve, {
+        "section": param("section", required=True,
+                         doc="a 2D subarea table (shape, parameters, transforms, sets), on "
+                             "one side of the axis and off it"),
+        "angle": param("number", required=True, positive=True,
+                       doc="degrees to turn about the axis, at most 360 (a closed full "
+                           "turn)"),
+        "divisions": param("integer", required=True, positive=True,
+                           doc="element layers around the axis, each below 180 degrees"),
+        "axis": param("axis", doc="direction of the axis in the section's plane: 'x', 'y' "
+                                  "or [dx, dy]; default 'y' (the section's x becomes the "
+                                  "radius)"),
+        "center": param("numbers", 2, doc="a point [x, y] of the axis; default [0, 0]"),
+        "grading": param("number", positive=True, doc="ratio of successive layer angles"),
+    }, 3, "hexahedra swept about an axis in the plane of a 2D section",
+        layout=lambda _params, section: extruded(section, levels=("start", "end"))),
+}
+"""The model file's shapes of this module (:mod:`stitchmesh.shapes.spec`)."""

@@ -23,9 +23,22 @@ from ._grid import (
     with_side_facets,
 )
 from .layers import layered, solid_type_of
-from .planar import notched_rectangle
+from .planar import notched_layout, notched_rectangle
+from .spec import (
+    GRADING,
+    ORIGIN,
+    RADIAL_GRADING,
+    SIZE,
+    Layout,
+    box_edges,
+    extruded,
+    layout,
+    param,
+    shape_spec,
+)
 
-__all__ = ["box", "box_with_cylindrical_recess", "box_with_spherical_notch", "extrude"]
+__all__ = ["MODEL_SHAPES", "box", "box_with_cylindrical_recess", "box_with_spherical_notch",
+           "extrude"]
 
 _BOX_FACES = {"i0": "xmin", "i1": "xmax", "j0": "ymin", "j1": "ymax", "k0": "zmin", "k1": "zmax"}
 
@@ -426,3 +439,72 @@ def box_with_cylindrical_recess(size, recess_radius, divisions, *, recess_x=None
     return _placed(with_side_facets(Mesh.from_trusted(solid.points, solid.cells, solid.cell_type,
                                                   node_sets, dict(solid.cell_sets), name)),
                    origin)
+
+
+def _spherical_notch_layout() -> Layout:
+    far, flat = ("xmax", "ymax", "zmax"), ("xmin", "ymin", "zmin")
+    sides = {}
+    for i, a in enumerate(far):
+        for b in far[i + 1:]:
+            sides[f"{a} {b}"] = "n"
+        for b in flat:
+            if b[0] != a[0]:
+                sides[f"{a} {b}"] = "n"
+    for i, a in enumerate(flat):
+        for b in flat[i + 1:]:
+            sides[f"{a} {b}"] = "nr"
+        sides[f"{a} notch"] = "2 n"
+    return layout("n nr", sides, follow=[f"{a} notch" for a in flat])
+
+
+def _recess_layout(params) -> Layout:
+    return extruded(notched_layout(params), names=("nx", "ny", "nz", "nr"),
+                    rename={"left": "xmin", "right": "xmax", "bottom": "ymin", "top": "ymax",
+                            "notch": "recess"}, z_slot=("divisions", 2),
+                    section_slots=[("divisions", 0), ("divisions", 1), ("divisions", 3)])
+
+
+MODEL_SHAPES = {
+    "box": shape_spec(box, {
+        "size": param("number|numbers", 3, positive=True, doc=SIZE + "; default [1, 1, 1]"),
+        "divisions": param("integers", 3, positive=True, doc="(nx, ny, nz): elements along "
+                                                             "x, y, z; default [1, 1, 1]"),
+        "origin": param("numbers", 3, doc=ORIGIN),
+        "grading": param("number|numbers", 3, positive=True, doc=GRADING),
+    }, 3, "a rectangular prism (type 1 of section 5)", layout=layout("nx ny nz", box_edges())),
+    "box_with_spherical_notch": shape_spec(box_with_spherical_notch, {
+        "size": param("number|numbers", 3, True, True, doc=SIZE),
+        "notch_radius": param("number", required=True, positive=True,
+                              doc="radius of the sphere octant cut away at origin"),
+        "divisions": param("integers", 2, True, True, doc="(n, nr): per patch edge, "
+                                                          "radially"),
+        "origin": param("numbers", 3, doc=ORIGIN + " (the centre of the sphere)"),
+        "grading": param("number", positive=True, doc=RADIAL_GRADING),
+    }, 3, "a prism with a spherical notch at the apex (type 2 of section 5)",
+        layout=_spherical_notch_layout()),
+    "box_with_cylindrical_recess": shape_spec(box_with_cylindrical_recess, {
+        "size": param("number|numbers", 3, True, True, doc=SIZE),
+        "recess_radius": param("number", required=True, positive=True,
+                               doc="radius of the recess"),
+        "divisions": param("integers", 4, True, True,
+                           doc="(nx, ny, nz, nr): along the bottom, each outer side face, z, "
+                               "radially"),
+        "recess_x": param("number", doc="x of the recess axis relative to origin, in "
+                                        "[0, size[0]]; default size[0]/2; 0 or size[0]: a "
+                                        "quarter cylinder along that edge"),
+        "origin": param("numbers", 3, doc=ORIGIN),
+        "grading": param("number", positive=True, doc=RADIAL_GRADING),
+    }, 3, "a prism with a lateral cylindrical recess (type 3 of section 5)",
+        layout=_recess_layout),
+    "extrude": shape_spec(extrude, {
+        "section": param("section", required=True,
+                         doc="a 2D subarea table (shape, parameters, transforms, sets)"),
+        "height": param("number", required=True, positive=True, doc="thickness along z"),
+        "divisions": param("integer", required=True, positive=True,
+                           doc="element layers along z"),
+        "grading": param("number", positive=True, doc="ratio of successive layer "
+                                                      "thicknesses"),
+    }, 3, "hexahedra swept along z from a 2D section",
+        layout=lambda _params, section: extruded(section)),
+}
+"""The model file's shapes of this module (:mod:`stitchmesh.shapes.spec`)."""

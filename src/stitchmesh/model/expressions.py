@@ -38,7 +38,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
 
-from .errors import InputError
+from ..errors import InputError
 
 __all__ = [
     "CONSTANTS",

@@ -13,7 +13,7 @@ from __future__ import annotations
 import os
 from pathlib import Path, PurePosixPath, PureWindowsPath
 
-from .errors import InputError
+from ..errors import InputError
 
 __all__ = ["UnsafePathError", "resolve_inside"]
 
