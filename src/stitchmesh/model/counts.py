@@ -24,7 +24,7 @@ from .sides import Chain, collinear_pairs, straight_uniform
 __all__ = ["FRACTION_RELATIVE", "MAX_DENOMINATOR", "Classes", "Equation", "Variable",
            "conflict", "conflict_error", "count_text", "equation_terms", "field_name",
            "overlap_equations", "overlapping_sides", "side_text", "slot_table",
-           "solve_counts"]
+           "solve_counts", "target_size"]
 
 
 @dataclass
@@ -183,6 +183,15 @@ def overlap_equations(model: Model, variables, cls: np.ndarray, overlap, aux: in
     return equations, aux
 
 
+def target_size(chain: Chain, variables: list[Variable]) -> float | None:
+    """The element size `chain` aims at: that of its first count left to a size; None when
+    it sets no target (it follows other sides, or all its counts are given)."""
+    if not chain.side.target:
+        return None
+    return next((variables[g].size for g in chain.counts
+                 if variables[g].fixed is None and variables[g].size is not None), None)
+
+
 def solve_counts(model: Model, variables: list[Variable], cls: np.ndarray, fixed: np.ndarray,
            free: np.ndarray, aux: int, equations: list[Equation],
            chains: list[Chain]) -> np.ndarray:
@@ -242,10 +251,7 @@ def solve_counts(model: Model, variables: list[Variable], cls: np.ndarray, fixed
     c_matrix = coefficients[:, independent]
     rows = []
     for chain in chains:
-        if not chain.side.target:
-            continue
-        size = next((variables[g].size for g in chain.counts
-                     if variables[g].fixed is None and variables[g].size is not None), None)
+        size = target_size(chain, variables)
         if size is None:
             continue
         vector = np.zeros(width)

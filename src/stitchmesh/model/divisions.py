@@ -68,6 +68,7 @@ from .counts import (
     overlapping_sides,
     slot_table,
     solve_counts,
+    target_size,
 )
 from .meshing import subarea_parts
 from .parse import Model, Subarea
@@ -391,10 +392,7 @@ def _report(model: Model, variables: list[Variable], per_subarea: list[list[int]
         local = {g: j for j, g in enumerate(ids)}
         matrix, rhs = [], []
         for chain in own:
-            if not chain.side.target:
-                continue
-            size = next((variables[g].size for g in chain.counts
-                         if variables[g].fixed is None and variables[g].size is not None), None)
+            size = target_size(chain, variables)
             if size is None:
                 continue
             target = chain.length / size
