@@ -276,3 +276,181 @@ pattern = { kind = "linear", count = 2, step = [2.0, 0.0], numbered_sets = ["bor
     sets = result.composed.node_sets
     assert len(sets["bore_1"]) == len(sets["bore_2"]) == len(sets["bore"]) // 2 > 0
     assert "hole" not in sets and result.conformity.ok and not result.warnings
+
+
+# -- lattices: grid and staggered patterns ------------------------------------------------
+ROOT = __import__("pathlib").Path(__file__).parents[1]
+
+GRID = """\
+[parameters]
+N = 3
+
+[[subarea]]
+shape = "rectangle_with_hole"
+name = "cell"
+size = [1.0, 1.0]
+hole_radii = 0.3
+divisions = [4, 4, 2]
+pattern = { kind = "grid", count = ["N", "N - 1"], step = [[1.0, 0.0], [0.0, 1.0]], \
+numbered_sets = ["hole"] }
+"""
+
+
+def rows_model(nx: int, ny: int, shift: float = 0.0) -> str:
+    """The same lattice as GRID, one linear pattern per row (what a grid replaces)."""
+    rows = []
+    for j in range(ny):
+        x0 = shift if j % 2 else 0.0
+        rows.append(f'[[subarea]]\nshape = "rectangle_with_hole"\nname = "row_{j + 1}"\n'
+                    f"size = [1.0, 1.0]\nhole_radii = 0.3\ndivisions = [4, 4, 2]\n"
+                    f"origin = [{x0}, {float(j)}]\n"
+                    f'pattern = {{ kind = "linear", count = {nx}, step = [1.0, 0.0] }}\n')
+    return "\n".join(rows)
+
+
+def test_grid_pattern_is_the_lattice_of_rows_with_copies_and_sets_numbered_i_j():
+    result = build_model(parse_model(GRID))
+    rows = build_model(parse_model(rows_model(3, 2)))
+    assert (result.mesh.n, result.mesh.m) == (rows.mesh.n, rows.mesh.m)
+    np.testing.assert_array_equal(sorted_rows(result.composed.points),
+                                  sorted_rows(rows.composed.points))
+    steps = [s.subarea for s in result.report.steps]
+    assert steps[:5] == ["cell_1_1_ll", "cell_1_1_lr", "cell_1_1_ur", "cell_1_1_ul",
+                         "cell_2_1_ll"]
+    assert steps[-1] == "cell_3_2_ul" and len(steps) == 4 * 6
+    mesh = result.composed
+    for i in range(1, 4):
+        for j in range(1, 3):
+            hole = mesh.points[mesh.node_sets[f"hole_{i}_{j}"]]
+            np.testing.assert_allclose(np.hypot(hole[:, 0] - (i - 0.5), hole[:, 1] - (j - 0.5)),
+                                       0.3, atol=1e-12)
+            assert len(mesh.cell_sets[f"cell_{i}_{j}"]) == result.mesh.m // 6
+            assert f"hole_{i}_{j}" in mesh.facet_sets
+    assert "hole_4_1" not in mesh.node_sets and "hole_1_3" not in mesh.node_sets
+    assert len(mesh.cell_sets["cell"]) == mesh.m
+    assert result.conformity.ok and not result.warnings
+
+
+def test_staggered_pattern_shifts_every_second_row_by_half_a_step():
+    text = GRID.replace('kind = "grid"', 'kind = "staggered"').replace('"N - 1"', "3")
+    result = build_model(parse_model(text))
+    rows = build_model(parse_model(rows_model(3, 3, shift=0.5)))
+    assert (result.mesh.n, result.mesh.m) == (rows.mesh.n, rows.mesh.m)
+    mesh = result.composed
+    for (i, j), centre in {(1, 1): (0.5, 0.5), (1, 2): (1.0, 1.5), (3, 2): (3.0, 1.5),
+                           (2, 3): (1.5, 2.5)}.items():
+        hole = mesh.points[mesh.node_sets[f"hole_{i}_{j}"]]
+        np.testing.assert_allclose(hole.mean(axis=0), centre, atol=1e-12)
+    # the first quarter of each unshifted row above a shifted one meets it at a corner only
+    # when it is stitched (the rows' other parts then share sides): the step warns of it
+    assert result.conformity.ok and len(result.warnings) == 1
+    assert "'cell_1_3_ll') touches the subareas before it only at nodes" in result.warnings[0]
+
+
+def test_a_grid_in_3d_with_three_counts():
+    text = """\
+[[subarea]]
+shape = "box"
+name = "brick"
+size = [1.0, 2.0, 0.5]
+divisions = [2, 3, 1]
+pattern = { kind = "grid", count = [2, 3, 4], step = [[1, 0, 0], [0, 2, 0], [0, 0, 0.5]] }
+"""
+    result = build_model(parse_model(text))
+    assert result.mesh.m == 24 * 6 and result.mesh.n == 5 * 10 * 5
+    assert "brick_2_3_4" in result.composed.cell_sets
+    assert "xmin_1_1_1" in result.composed.node_sets and result.conformity.ok
+
+
+@given(nx=st.integers(1, 4), ny=st.integers(1, 4), a=st.integers(1, 3), b=st.integers(1, 3),
+       staggered=st.booleans())
+@settings(max_examples=20)
+def test_lattice_counts_follow_theorem_1(nx, ny, a, b, staggered):
+    text = (f'[[subarea]]\nshape = "quadrilateral"\nname = "t"\n'
+            f"vertices = [[0, 0], [2, 0], [2, 1], [0, 1]]\ndivisions = [{2 * a}, {b}]\n"
+            f'pattern = {{ kind = "{"staggered" if staggered else "grid"}", '
+            f"count = [{nx}, {ny}], step = [[2, 0], [0, 1]] }}\n")
+    result = build_model(parse_model(text))
+    assert result.mesh.m == nx * ny * 2 * a * b
+    if not staggered:  # one structured block of (2 a nx) x (b ny) cells
+        assert result.mesh.n == (2 * a * nx + 1) * (b * ny + 1)
+    else:  # each row as a strip; a row shares the a nx + ... nodes its neighbour overlaps
+        strip = (2 * a * nx + 1) * (b + 1)
+        shared = 2 * a * nx + 1 - a  # the rows overlap by all but half a step
+        assert result.mesh.n == ny * strip - (ny - 1) * shared
+    assert result.conformity.ok and not result.warnings
+
+
+LATTICE_BAD = [
+    ('count = ["N", "N - 1"]', "count = [3]",
+     "subarea[1].pattern.count: expected [nx, ny] or [nx, ny, nz]"),
+    ('count = ["N", "N - 1"]', "count = [3, 0]",
+     "subarea[1].pattern.count: expected [nx, ny] or [nx, ny, nz]"),
+    ('count = ["N", "N - 1"]', "count = 3", "subarea[1].pattern.count: expected an array"),
+    ("step = [[1.0, 0.0], [0.0, 1.0]]", "step = [[1.0, 0.0]]",
+     "subarea[1].pattern.step: expected 2 vectors, one per axis"),
+    ("step = [[1.0, 0.0], [0.0, 1.0]]", "step = [[1.0, 0.0], [2.0, 0.0]]",
+     "subarea[1].pattern.step: expected independent vectors"),
+    ("step = [[1.0, 0.0], [0.0, 1.0]]", "step = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]",
+     "subarea[1].pattern.step: expected vectors of 2 coordinates for a 2D subarea"),
+    ('count = ["N", "N - 1"]', "count = [2, 2, 2]",
+     "subarea[1].pattern.step: expected 3 vectors"),
+    ("step = [[1.0, 0.0], [0.0, 1.0]]", "angle = 3.0",
+     "subarea[1].pattern.angle: unknown key for a grid pattern"),
+    ('count = ["N", "N - 1"]', 'count = ["N", 100000]',
+     "subarea[1].pattern.count: 300,000 pattern copies in the model (this pattern has "
+     "300,000), more than the 100,000 a model may have"),
+]
+
+
+@pytest.mark.parametrize("old, new, message", LATTICE_BAD)
+def test_bad_lattices_exit_2_with_one_line_naming_the_field(tmp_path, old, new, message):
+    model = tmp_path / "bad.toml"
+    model.write_text(GRID.replace(old, new))
+    status, _, err = run_main("build", model, "-o", tmp_path / "out.vtu")
+    assert status == 2, err
+    assert len(err.strip().splitlines()) == 1
+    assert message in err
+    assert not (tmp_path / "out.vtu").exists()
+
+
+def test_vary_on_a_grid_gives_each_copy_in_stitching_order_its_value():
+    text = GRID.replace("numbered_sets", 'vary = { hole_radii = [0.1, 0.2, 0.3, 0.3, 0.2, '
+                                         '0.1] }, numbered_sets')
+    mesh = build_model(parse_model(text)).composed
+    for (i, j), radius in {(1, 1): 0.1, (2, 1): 0.2, (3, 1): 0.3, (1, 2): 0.3,
+                           (3, 2): 0.1}.items():
+        hole = mesh.points[mesh.node_sets[f"hole_{i}_{j}"]]
+        np.testing.assert_allclose(np.hypot(hole[:, 0] - (i - 0.5), hole[:, 1] - (j - 0.5)),
+                                   radius, atol=1e-12)
+
+
+def test_tube_sheet_examples_are_short_and_build_for_any_n(tmp_path):
+    import tomllib
+
+    jsonschema = pytest.importorskip("jsonschema")
+    validator = jsonschema.Draft202012Validator(json_schema())
+    for name, n, cells in (("tube_sheet", 3, 9 * 4 * 8 * 4),
+                           ("tube_sheet_staggered", 2, 4 * 4 * 8 * 4),
+                           ("tube_sheet_3d", 2, 4 * 4 * 8 * 4 * 2)):
+        path = ROOT / "examples" / f"{name}.toml"
+        assert len(path.read_text().splitlines()) <= 15
+        assert list(validator.iter_errors(tomllib.loads(path.read_text()))) == []
+        status, out, err = run_main("build", path, "--set", f"N={n}", "-o",
+                                    tmp_path / f"{name}.vtu", "--json")
+        assert status == 0, err
+        report = __import__("json").loads(out)
+        assert report["m"] == cells and report["conformity"]["conforming"]
+
+
+def test_pattern_copies_are_bounded_over_the_whole_model_before_meshing():
+    import time
+
+    from stitchmesh.limits import MAX_PATTERN_COPIES
+
+    half = MAX_PATTERN_COPIES // 2 + 1
+    text = "\n".join(ROW.split("\n\n")[1:]).replace("count = 3", f"count = {half}")
+    start = time.perf_counter()
+    with pytest.raises(ModelError, match=r"subarea\[2\].pattern.count: 100,002 pattern copies"):
+        parse_model("[parameters]\nw = 1.0\n\n" + text + "\n" + text.replace('"tile"', '"b"'))
+    assert time.perf_counter() - start < 5.0  # refused from the file, nothing meshed

@@ -24,6 +24,7 @@ __all__ = [
     "MAX_COORDINATE",
     "MAX_GRADING_RATIO",
     "MAX_NUMBERED_NODES",
+    "MAX_PATTERN_COPIES",
     "MAX_PIXELS",
     "MAX_PIXEL_SIDE",
     "check_memory",
@@ -65,6 +66,11 @@ MAX_PIXEL_SIDE = 2**16 - 1
 MAX_NUMBERED_NODES = 5_000
 """Most node numbers a picture draws: each is a text object placed clear of its
 edges; 10 201 (a 100 x 100 quadrilateral) take 27 s of CPU time."""
+
+
+MAX_PATTERN_COPIES = 100_000
+"""Most pattern copies a model may have, over all its subareas: each copy is a step of
+the stitching with its own sets (a 2D tube sheet of 80 x 80 holes has 6 400)."""
 
 
 def memory_limit() -> int:

@@ -12,6 +12,7 @@ from pathlib import Path
 from types import MappingProxyType
 
 from ..errors import ModelError
+from ..limits import MAX_PATTERN_COPIES
 from .body import Body, read_body
 from .locate import Locator
 from .parameters import read_parameters, substitute, substitute_problem
@@ -288,6 +289,7 @@ def parse_model(text: str, source: str = "<string>", directory=None,
     subareas = tuple(_parse_subarea(table, k, f"subarea[{k}]", fail, values,
                                     sized=element_size is not None)
                      for k, table in enumerate(raw, start=1))
+    _check_copies(subareas, fail)
     first = subareas[0] if subareas else None
     for s in subareas[1:]:
         if _shape_dim(s) != _shape_dim(first):
@@ -323,6 +325,21 @@ def parse_model(text: str, source: str = "<string>", directory=None,
         source=source,
         _locator=locator,
     )
+
+
+def _check_copies(subareas, fail) -> None:
+    """Refuse, before anything is meshed, more pattern copies than a model may have."""
+    total = 0
+    for subarea in subareas:
+        if subarea.pattern is None:
+            continue
+        total += subarea.pattern.count
+        if total > MAX_PATTERN_COPIES:
+            fail(f"{subarea.path}.pattern.count",
+                 f"{total:,} pattern copies in the model (this pattern has "
+                 f"{subarea.pattern.count:,}), more than the {MAX_PATTERN_COPIES:,} a model "
+                 "may have (each copy is a step of the stitching); make each copy a larger "
+                 "subarea, or split the model")
 
 
 def _shape_dim(subarea: Subarea) -> int:
