@@ -14,7 +14,7 @@ from __future__ import annotations
 import warnings
 from pathlib import Path
 
-from ..errors import OutputPathError
+from ..errors import OutputPathError, ParameterError
 from ..files import check_outputs, output_transaction, write_text
 from ..optional import require
 from .common import add_format_options, add_set_option
@@ -36,6 +36,12 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--refine", type=int, default=None, metavar="K",
                         help="multiply every subarea's divisions by K (overrides "
                              "[model] refine)")
+    parser.add_argument("--order", type=int, choices=(1, 2), default=None,
+                        help="element order of every subarea: 1 linear, 2 quadratic "
+                             "(overrides [model] order and the subareas' own)")
+    parser.add_argument("--serendipity", action="store_true",
+                        help="with --order 2: cells without centre nodes (quad8, "
+                             "hexahedron20)")
     parser.add_argument("--json", action="store_true",
                         help="print the JSON report instead of the table")
     add_set_option(parser)
@@ -46,6 +52,7 @@ def add_parser(subparsers) -> None:
 def run(args) -> int:
     from ..io import write
     from ..model import build_model, load_model
+    from ..model.stages import StageClock
     from .common import (
         check_mesh_output,
         format_options,
@@ -57,8 +64,13 @@ def run(args) -> int:
         progress_factory,
     )
 
-    model = load_model(args.model, parameters=parameter_overrides(args.parameters),
-                       output=args.output)
+    if args.serendipity and args.order != 2:
+        raise ParameterError("needs --order 2 (cells without centre nodes are quadratic)",
+                             field="--serendipity")
+    clock = StageClock()
+    with clock.stage("load"):
+        model = load_model(args.model, parameters=parameter_overrides(args.parameters),
+                           output=args.output)
     output = model.output
     if output is None:
         raise OutputPathError(f"{str(args.model)!r}: no output file: give -o OUT or "
@@ -79,11 +91,14 @@ def run(args) -> int:
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         result = build_model(model, renumber=False if args.no_renumber else None,
-                             refine=args.refine, progress=progress)
+                             refine=args.refine, progress=progress, order=args.order,
+                             serendipity=True if args.serendipity else None, clock=clock)
         report = result.to_dict()
         report["output"] = str(output)
         with progress("writing", None), output_transaction():  # both files or neither
-            write(result.mesh, output, **options)
+            with clock.stage("write"):
+                write(result.mesh, output, **options)
+            report["stages"] = clock.to_dict()
             if args.report is not None:
                 write_text(args.report, json_text(report))
     print_warnings("build", [*result.warnings, *library_warnings(caught)])
@@ -99,6 +114,7 @@ def run(args) -> int:
         print(divisions_table(result.divisions))
         print()
     print(summary(result))
+    print(clock.line())
     print(f"wrote {output}")
     return 0
 

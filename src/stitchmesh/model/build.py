@@ -17,13 +17,15 @@ from ..errors import (
     HingeWarning,
     InputError,
     NonConformingInterfaceError,
+    ParameterError,
 )
 from ..mesh import Mesh
 from ..metrics import mesh_metrics
 from .divisions import match_divisions, needs_matching
 from .meshing import subarea_parts
 from .parse import Model, Subarea
-from .refine import check_refine
+from .refine import check_refine, with_element_order
+from .stages import StageClock
 
 __all__ = ["BuildResult", "build_model", "mesh_subarea"]
 
@@ -60,6 +62,8 @@ class BuildResult:
     warnings : tuple of str
         One line each: subareas that share no node with those before them, a
         failed conformity check.
+    stages : StageClock or None
+        Seconds and peak memory of each stage (:mod:`.stages`).
     divisions : tuple of ChosenDivision
         The divisions chosen from element sizes
         (:func:`~stitchmesh.model.divisions.match_divisions`), times the
@@ -76,6 +80,7 @@ class BuildResult:
     after: Mapping[str, int]
     warnings: tuple[str, ...] = ()
     divisions: tuple = ()
+    stages: StageClock | None = None
 
     def to_dict(self) -> dict:
         """The JSON report of ``stitchmesh build``.
@@ -87,7 +92,8 @@ class BuildResult:
         ``half_bandwidth_after``, ``profile_before``, ``profile_after``,
         ``conformity``, ``warnings``, ``parameters`` (name: value used),
         ``divisions`` (those chosen from element sizes: ``subarea``, ``field``,
-        ``division``, ``target``, ``count``, ``element_size``).
+        ``division``, ``target``, ``count``, ``element_size``), ``stages``
+        (``{stage: {"seconds", "peak_memory_mb"}}``, :meth:`StageClock.to_dict`).
         """
         report = self.report.to_dict()
         renumbered = self.renumbered
@@ -110,6 +116,7 @@ class BuildResult:
             "warnings": list(self.warnings),
             "parameters": dict(self.model.parameters),
             "divisions": [row.to_dict() for row in self.divisions],
+            "stages": {} if self.stages is None else self.stages.to_dict(),
         }
 
 
@@ -123,7 +130,8 @@ class _Ticker:
 
 
 def build_model(model: Model, *, renumber: bool | None = None, refine: int | None = None,
-                progress=None) -> BuildResult:
+                progress=None, order: int | None = None, serendipity: bool | None = None,
+                clock: StageClock | None = None) -> BuildResult:
     """Build, stitch, check and renumber the subareas of `model`.
 
     Parameters
@@ -140,6 +148,15 @@ def build_model(model: Model, *, renumber: bool | None = None, refine: int | Non
         "stitching" (``total`` the number of subareas) and "renumbering"
         (``total`` None), first "matching divisions" (``total`` None) when
         the model leaves divisions to an element size. Default: silent.
+    order, serendipity : int and bool, optional
+        Override ``model.order`` and ``model.serendipity``: every subarea
+        linear (1) or quadratic (2, serendipity cells without centre nodes)
+        (:func:`~stitchmesh.model.refine.with_element_order`).
+    clock : StageClock, optional
+        Records the seconds and peak memory of the stages ``divisions``,
+        ``shapes``, ``compose``, ``check`` and ``renumber`` (a caller adds its
+        own, e.g. ``load`` and ``write``); default a new one. It is
+        :attr:`BuildResult.stages`.
 
     Returns
     -------
@@ -153,48 +170,56 @@ def build_model(model: Model, *, renumber: bool | None = None, refine: int | Non
         `eps` so large that it would merge nodes of one part.
     """
     progress = progress or _no_progress
+    clock = StageClock() if clock is None else clock
     do_renumber = model.renumber if renumber is None else bool(renumber)
     factor = check_refine(model.refine if refine is None else refine)
-    if needs_matching(model):
-        with progress("matching divisions", None):
-            model, chosen = match_divisions(model)
-    else:
-        model, chosen = match_divisions(model)  # only checks the element sizes
+    with clock.stage("divisions"):
+        if needs_matching(model):
+            with progress("matching divisions", None):
+                model, chosen = match_divisions(model)
+        else:
+            model, chosen = match_divisions(model)  # only checks the element sizes
+    try:
+        model = with_element_order(model, order, serendipity)
+    except ParameterError as error:
+        raise model.error(f"model.{error.field}", error.detail) from None
     messages: list[str] = []
     parts, owners = [], []
-    with progress("meshing", len(model.subareas)) as bar:
+    with clock.stage("shapes"), progress("meshing", len(model.subareas)) as bar:
         for subarea in model.subareas:
             made = subarea_parts(model, subarea, factor)
             parts.extend(made)
             owners.extend([subarea] * len(made))
             bar.update(1)
     if model.body is not None:  # [body]: decomposed by stitchmesh.bodies
-        made = model.body.parts(model.error, factor)
+        with clock.stage("shapes"):
+            made = model.body.parts(model.error, factor)
         parts.extend(made)
         owners.extend([model.body] * len(made))
-    with progress("stitching", len(parts)) as bar:
+    with clock.stage("compose"), progress("stitching", len(parts)) as bar:
         composed, report = _compose(model, parts, owners, bar, messages)
-    conformity = check_conformity(composed, model.eps)
-    if not conformity.ok:
-        messages.append(f"the stitched mesh is {conformity.summary()}")
-    before = mesh_metrics(composed, model.dofs_per_node)
+    with clock.stage("check"):
+        conformity = check_conformity(composed, model.eps)
+        if not conformity.ok:
+            messages.append(f"the stitched mesh is {conformity.summary()}")
+        before = mesh_metrics(composed, model.dofs_per_node)
     renumbered, final, after = None, composed, before
     if do_renumber:
         from ..renumber import renumber as renumber_mesh
 
         kwargs = {} if model.method is None else {"method": model.method}
-        with progress("renumbering", None):
+        with clock.stage("renumber"), progress("renumbering", None):
             try:
                 renumbered = renumber_mesh(composed, dofs_per_node=before["dofs_per_node"],
                                            **kwargs)
             except InputError as error:
                 field_path = "model.method" if model.method is not None else "model"
                 raise model.error(field_path, f"renumbering failed: {error}") from None
-        final = renumbered.mesh
-        after = mesh_metrics(final, before["dofs_per_node"])
+            final = renumbered.mesh
+            after = mesh_metrics(final, before["dofs_per_node"])
     return BuildResult(model, final, composed, report, renumbered, conformity,
                        MappingProxyType(before), MappingProxyType(after), tuple(messages),
-                       tuple(row.refined(factor) for row in chosen))
+                       tuple(row.refined(factor) for row in chosen), clock)
 
 
 def _compose(model: Model, parts: list[Mesh], owners: list[Subarea], bar,

@@ -112,6 +112,10 @@ class Model:
     body : Body or None
         The ``[body]`` table (:mod:`stitchmesh.model.body`), stitched after the
         subareas.
+    order, serendipity : int or None, bool or None
+        ``[model] order`` and ``serendipity``: the element order of every subarea
+        (:func:`~stitchmesh.model.refine.with_element_order`); None leaves each
+        subarea's own.
     """
 
     name: str
@@ -128,6 +132,8 @@ class Model:
     parameters: Mapping[str, float] = field(default_factory=dict)
     element_size: float | None = None
     body: Body | None = None
+    order: int | None = None
+    serendipity: bool | None = None
     _locator: Locator | None = field(default=None, repr=False, compare=False)
 
     def error(self, field_path: str | None, detail: str, subject: str | None = None
@@ -265,6 +271,12 @@ def parse_model(text: str, source: str = "<string>", directory=None,
     refine = options.get("refine", 1)
     if refine < 1:
         fail("model.refine", f"expected a positive integer, got {refine!r}")
+    order = options.get("order")
+    if order is not None and order not in (1, 2):
+        fail("model.order", f"expected 1 (linear cells) or 2 (quadratic cells), got {order!r}")
+    if options.get("serendipity") and order != 2:
+        fail("model.serendipity", "serendipity = true needs order = 2 in [model] (cells "
+                                  "without centre nodes are quadratic)")
     for key in ("name", "output", "method"):
         if key in options and not options[key]:
             fail(f"model.{key}", f"expected a non-empty string, got {options[key]!r}")
@@ -322,6 +334,8 @@ def parse_model(text: str, source: str = "<string>", directory=None,
         parameters=MappingProxyType(values),
         element_size=None if element_size is None else float(element_size),
         body=body,
+        order=order,
+        serendipity=options.get("serendipity"),
         source=source,
         _locator=locator,
     )

@@ -72,6 +72,11 @@ MODEL_OPTIONS: Mapping[str, tuple[str, str]] = MappingProxyType({
                          "or \"paper\""),
     "output": ("string", "mesh file to write, relative to the model file; `build -o` "
                          "overrides it"),
+    "order": ("integer", "element order of every subarea, replacing their own: 1 linear "
+                         "cells, 2 cells with mid nodes (quad9, hexahedron27; line3); `build "
+                         "--order` overrides it; default each subarea's own"),
+    "serendipity": ("boolean", "with order = 2, cells without centre nodes (quad8, "
+                               "hexahedron20) in every subarea; default false"),
     # matched divisions (stitchmesh.model.divisions)
     "element_size": ("number", "target element size of every subarea that leaves out its "
                                "divisions: they are chosen so that all shared sides conform"),
