@@ -441,3 +441,14 @@ def test_lattices_of_boxes_conform(lengths, size):
         length = {"nx": (a, b), "ny": (e, e), "nz": (c, d)}[division]
         target = length[int(name[1 if division == "nx" else 2])] / size
         assert abs(count - target) <= 0.5 + 1e-9
+
+
+@pytest.mark.parametrize("angle, least", [(360.0, 3), (270.0, 2), (180.0, 2), (90.0, 1)])
+def test_a_revolve_under_an_element_size_takes_layers_below_half_a_turn(angle, least):
+    text = ('[model]\nelement_size = 5.0\n\n[[subarea]]\nshape = "revolve"\n'
+            f"angle = {angle}\n\n[subarea.section]\nshape = \"quadrilateral\"\n"
+            "vertices = [[1, 0], [2, 0], [2, 1], [1, 1]]\n")
+    result = build_model(parse_model(text))  # a full turn picked 1 layer, then refused it
+    layers = {row.division: row.count for row in result.divisions}["nz"]
+    assert layers >= least and angle / layers < 180.0
+    assert result.conformity.ok

@@ -128,3 +128,20 @@ def main() -> int:
 
 if __name__ == "__main__":
     raise SystemExit(main())
+
+
+
+def test_a_bar_of_1d_points_builds_and_every_command_takes_it(tmp_path):
+    model = tmp_path / "bar.toml"
+    model.write_text('[[subarea]]\nshape = "line"\nstart = [0.0]\nend = [1.0]\n'
+                     "divisions = 4\n")  # the 1D search of close pairs failed (zip)
+    mesh = tmp_path / "bar.vtu"
+    status, out, err = run_main("build", model, "-o", mesh, "--json")
+    assert status == 0, err
+    assert json.loads(out)["n"] == 5 and json.loads(out)["conformity"]["conforming"]
+    for command in (["info", mesh], ["renumber", mesh, "-o", tmp_path / "r.vtu"]):
+        status, _, err = run_main(*command)
+        assert status == 0, err
+    pytest.importorskip("pymetis")
+    status, _, err = run_main("partition", mesh, "-n", "2", "-o", tmp_path / "p.msh")
+    assert status == 0, err

@@ -333,8 +333,22 @@ def match_divisions(model: Model) -> tuple[Model, tuple[ChosenDivision, ...]]:
             free[column[r]] = False
     chains = chains + _length_terms(model, layouts, per_subarea)
     counts = solve_counts(model, variables, cls, fixed, free, aux, equations, chains)
+    counts = _at_least(counts, cls, layouts, per_subarea, variables)
     return _filled(model, variables, counts), _report(model, variables, per_subarea, chains,
                                                       counts)
+
+
+def _at_least(counts: np.ndarray, cls: np.ndarray, layouts: list[Layout],
+              per_subarea: list[list[int]], variables: list[Variable]) -> np.ndarray:
+    """`counts` with each class raised to the least count a shape accepts for one of its
+    chosen divisions (:attr:`~stitchmesh.shapes.spec.Layout.minimums`)."""
+    least = np.ones(int(cls.max(initial=-1)) + 1, dtype=int)
+    for lay, ids in zip(layouts, per_subarea, strict=True):
+        for index, count in lay.minimums.items():
+            gid = ids[index]
+            if variables[gid].fixed is None:
+                least[cls[gid]] = max(least[cls[gid]], int(count))
+    return np.maximum(counts, least[cls])
 
 
 def _length_terms(model: Model, layouts: list[Layout], per_subarea: list[list[int]]

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from ..cells import cell_type_info
@@ -12,7 +14,7 @@ from ..mesh import Mesh
 from ..stitch import default_eps, find_coincident_nodes, join
 from ._grid import check_divisions, check_grading, check_points, check_size, node_parameters
 from .layers import layered, solid_type_of
-from .spec import extruded, param, shape_spec
+from .spec import Layout, extruded, param, shape_spec
 
 __all__ = ["FULL_TURN", "MAX_LAYER_ANGLE", "MODEL_SHAPES", "revolve"]
 
@@ -263,6 +265,19 @@ def _turned(points: np.ndarray, direction: np.ndarray, center: np.ndarray,
     return levels
 
 
+
+def _revolve_layout(params, section: Layout) -> Layout:
+    """The section's layout swept about the axis; its layers each below
+    :data:`MAX_LAYER_ANGLE` (a full turn takes at least 3)."""
+    swept = extruded(section, levels=("start", "end"))
+    angle = params.get("angle")
+    if not isinstance(angle, int | float) or not 0 < angle <= FULL_TURN:
+        return swept
+    least = int(angle // MAX_LAYER_ANGLE) + 1
+    if least <= 1:
+        return swept
+    return dataclasses.replace(swept, minimums={swept.names.index("nz"): least})
+
 MODEL_SHAPES = {
     "revolve": shape_spec(revolve, {
         "section": param("section", required=True,
@@ -279,6 +294,6 @@ MODEL_SHAPES = {
         "center": param("numbers", 2, doc="a point [x, y] of the axis; default [0, 0]"),
         "grading": param("number", positive=True, doc="ratio of successive layer angles"),
     }, 3, "hexahedra swept about an axis in the plane of a 2D section",
-        layout=lambda _params, section: extruded(section, levels=("start", "end"))),
+        layout=lambda params, section: _revolve_layout(params, section)),
 }
 """The model file's shapes of this module (:mod:`stitchmesh.shapes.spec`)."""

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import inspect
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from types import MappingProxyType
 
 import numpy as np
@@ -150,6 +150,9 @@ class Layout:
         ``lengths(params)`` gives ``{index: length}`` for divisions that run
         along no named side (the radial count inside a composite shape): their
         target is that length over the element size.
+    minimums : mapping of int to int
+        The least count of a division the shape accepts (the layers of a full
+        turn of :func:`~stitchmesh.shapes.revolve`), when more than 1.
     """
 
     names: tuple[str, ...]
@@ -157,6 +160,7 @@ class Layout:
     slots: tuple[tuple[str, int | None], ...]
     factors: tuple[int, ...] = ()
     lengths: Callable[[Mapping], Mapping[int, float]] | None = None
+    minimums: Mapping[int, int] = field(default_factory=dict)
 
     def factor(self, index: int) -> int:
         """What division `index` is multiplied by in the table (2 for a composite
