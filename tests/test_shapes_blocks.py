@@ -398,7 +398,7 @@ order = 2
 @pytest.mark.parametrize(("edges", "words"), [
     ('{ 0-2 = { arc = [1.0, 0.5] } }', "subarea[1].edges: '0-2' is not an edge"),
     ('{ 0-1 = { arc = [1.0, "h"] } }', "subarea[1].edges: unknown name 'h'"),
-    ('{ 0-1 = { arc = [1.0, 1.5] } }', "subarea[1].edges: the sides bottom (0-1) and top"),
+    ('{ 0-1 = { arc = [1.0, 1.5] } }', "subarea[1].edges: the sides bottom (0-1) and "),
     ('{ 0-1 = { arc = 2 } }', "subarea[1].edges: expected a table of edges"),
     ('[1, 2]', "subarea[1].edges: expected a table of edges"),
 ])
@@ -514,8 +514,9 @@ def test_a_ring_of_340_degrees_is_one_block():
 @pytest.mark.parametrize("degrees", [370.0, 450.0])
 def test_a_block_that_winds_onto_itself_is_refused_naming_edges(degrees, order):
     """Every cell positively oriented, but beyond a full turn the block covers its start
-    again: the overlap check, not the Jacobians, finds it."""
-    with pytest.raises(ParameterError, match="overlaps itself") as caught:
+    again: the overlap check, not the Jacobians, finds it (or, first, the check of its
+    polyline edges as curves, which come back onto themselves)."""
+    with pytest.raises(ParameterError, match="overlaps itself|comes back onto itself") as caught:
         ring_segment(degrees, order)
     assert caught.value.field == "edges"
 
@@ -541,3 +542,31 @@ def test_blocks_benchmark_runs_on_small_sizes():
     rows = json.loads(done.stdout)["rows"]
     assert [r["m"] for r in rows] == [64, 64, 64, 36, 36, 36, 64]
     assert all(r["seconds"] > 0 and r["ratio_to_peer"] > 0 for r in rows)
+
+
+# -- curves checked as curves, whatever the divisions --------------------------------------
+_LOOP_2D = [[0.7, 0.4], [0.5, 0.7], [0.3, 0.4], [0.6, 0.1]]  # circles back over its start
+
+
+@given(divisions=st.tuples(st.integers(1, 16), st.integers(1, 16)),
+       kind=st.sampled_from(["spline", "polyline"]), shift=st.floats(0.0, 0.2))
+@settings(max_examples=30, deadline=None)
+def test_a_curve_that_crosses_itself_is_refused_at_any_division_count(divisions, kind, shift):
+    points = [[x + shift, y] for x, y in _LOOP_2D]
+    with pytest.raises(ParameterError, match=f"edge 0-1: {kind}: the curve crosses itself"):
+        quadrilateral([[0, 0], [1, 0], [1, 1], [0, 1]], divisions, edges={"0-1": {kind: points}})
+
+
+@given(divisions=st.tuples(st.integers(1, 8), st.integers(1, 8), st.integers(1, 8)),
+       lift=st.floats(0.0, 0.3))
+@settings(max_examples=20, deadline=None)
+def test_a_spline_edge_that_loops_in_space_is_refused_at_any_division_count(divisions, lift):
+    loop = [[x, y + lift, 0.0] for x, y in _LOOP_2D]
+    with pytest.raises(ParameterError, match="edge 0-1: spline: the curve comes back"):
+        hexahedron(UNIT_BOX, divisions, edges={"0-1": {"spline": loop}})
+
+
+def test_a_gentle_spline_still_builds_at_two_divisions():
+    mesh = quadrilateral([[0, 0], [1, 0], [1, 1], [0, 1]], (2, 2),
+                         edges={"0-1": {"spline": [[0.5, -0.2]]}})
+    assert mesh.m == 4

@@ -252,8 +252,47 @@ def check_edges(edges, vertices: np.ndarray, allowed) -> dict:
                                      f"straight line through vertices {pair[0]} and "
                                      f"{pair[1]}; expected a point off it (or leave the edge "
                                      f"straight)", field="edges", value=value)
+        if kind != "arc":  # an arc (less than a turn) never meets itself
+            _check_simple(kind, points, key, value)
         curves[pair] = (kind, points)
     return curves
+
+
+_CURVE_SAMPLES = 256
+"""Samples per segment of a spline for the check that it does not meet itself."""
+
+
+def _check_simple(kind: str, points: np.ndarray, key, value) -> None:
+    """Refuse a polyline or spline that crosses or touches itself, as a curve: its own
+    segments (a polyline) or a dense sampling (a spline), whatever the divisions."""
+    chain = points if kind == "polyline" else curve_points(
+        kind, points, np.linspace(0.0, 1.0, _CURVE_SAMPLES * (len(points) - 1) + 1))
+    if points.shape[1] == 2:
+        crossing = _segments_cross(chain, closed=False)
+        where, what = (None if crossing is None else crossing[2]), "crosses itself"
+    else:
+        where, what = _comes_back(chain), "comes back onto itself (a loop)"
+    if where is not None:
+        raise ParameterError(f"edge {key}: {kind}: the curve {what} near "
+                             f"{np.round(where, 6).tolist()}, got {_show(value)}; expected a "
+                             f"curve that does not cross or loop over itself",
+                             field="edges", value=value)
+
+
+def _comes_back(chain: np.ndarray):
+    """A point where the (k, 3) chain comes back within a step of itself after running
+    away from it (a loop in space), or None."""
+    from scipy.spatial import cKDTree
+
+    steps = np.linalg.norm(np.diff(chain, axis=0), axis=1)
+    along = np.concatenate([[0.0], np.cumsum(steps)])
+    reach = float(steps.max())
+    pairs = cKDTree(chain).query_pairs(reach, output_type="ndarray")
+    if not len(pairs):
+        return None
+    i, j = pairs.min(axis=1), pairs.max(axis=1)
+    far = np.flatnonzero(along[j] - along[i] > 4.0 * reach)
+    return None if not far.size else chain[i[far[0]]]
 
 
 def _edge_nodes(vertices: np.ndarray, curves: dict, pair: tuple[int, int],
@@ -282,8 +321,9 @@ def _meshed(grid: np.ndarray, name: str, sides: dict, order: int, field: str,
                              f"every cell positively oriented", field=field) from None
 
 
-def _segments_cross(polygon: np.ndarray):
-    """Two non-adjacent edges of the closed `polygon` ((n, 2)) that meet, or None.
+def _segments_cross(polygon: np.ndarray, closed: bool = True):
+    """Two non-adjacent edges of the closed `polygon` ((n, 2)) that meet, or None (with
+    ``closed=False``: of the open chain through its points).
 
     Returns
     -------
@@ -293,13 +333,13 @@ def _segments_cross(polygon: np.ndarray):
     """
     from scipy.spatial import cKDTree
 
-    a, b = polygon, np.roll(polygon, -1, axis=0)
+    a, b = (polygon, np.roll(polygon, -1, axis=0)) if closed else (polygon[:-1], polygon[1:])
     n = len(a)
     lengths = np.linalg.norm(b - a, axis=1)
     pairs = cKDTree(0.5 * (a + b)).query_pairs(float(lengths.max()) * (1 + 1e-9),
                                                output_type="ndarray")
     i, j = pairs.min(axis=1), pairs.max(axis=1)
-    keep = (j - i > 1) & ~((i == 0) & (j == n - 1))
+    keep = (j - i > 1) & ~((i == 0) & (j == n - 1) & closed)
     i, j = i[keep], j[keep]
 
     def orient(p, q, r):
@@ -398,11 +438,16 @@ def quadrilateral(vertices, divisions, *, edges=None, grading=None,
     rows = [_edge_nodes(vertices, curves, pair, t)
             for pair, t in zip(QUADRILATERAL_EDGES, (u, u, v, v), strict=True)]
     bottom, top, left, right = rows
-    if curves:
-        outline = np.concatenate([bottom[:-1], right[:-1], top[::-1][:-1], left[::-1][:-1]])
+    if curves:  # the sides as curves (densely sampled), whatever the divisions
+        dense = [_edge_nodes(vertices, curves, pair, np.linspace(
+            0.0, 1.0, _CURVE_SAMPLES + 1 if pair in curves else 2))
+            for pair in QUADRILATERAL_EDGES]
+        d_bottom, d_top, d_left, d_right = dense
+        outline = np.concatenate([d_bottom[:-1], d_right[:-1], d_top[::-1][:-1],
+                                  d_left[::-1][:-1]])
         crossing = _segments_cross(outline)
         if crossing is not None:
-            counts = [len(bottom) - 1, len(right) - 1, len(top) - 1, len(left) - 1]
+            counts = [len(d_bottom) - 1, len(d_right) - 1, len(d_top) - 1, len(d_left) - 1]
             names = ["bottom (0-1)", "right (1-2)", "top (2-3)", "left (3-0)"]
             first, second = (names[int(np.searchsorted(np.cumsum(counts), k, side="right"))]
                              for k in crossing[:2])
