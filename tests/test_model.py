@@ -171,8 +171,13 @@ def doc_models() -> list[str]:
 
 
 # -- the examples -----------------------------------------------------------------------
+LATTICE_EXAMPLES = {"tube_sheet", "tube_sheet_staggered", "tube_sheet_3d"}
+"""Tested in tests/test_patterns.py (counts at several N, the same mesh as rows of linear
+patterns)."""
+
+
 def test_every_example_model_is_tested():
-    assert {p.stem for p in EXAMPLES.glob("*.toml")} == set(EXPECTED_ROWS)
+    assert {p.stem for p in EXAMPLES.glob("*.toml")} == set(EXPECTED_ROWS) | LATTICE_EXAMPLES
 
 
 @pytest.mark.parametrize("name", sorted(EXPECTED_ROWS))

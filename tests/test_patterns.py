@@ -430,9 +430,9 @@ def test_tube_sheet_examples_are_short_and_build_for_any_n(tmp_path):
 
     jsonschema = pytest.importorskip("jsonschema")
     validator = jsonschema.Draft202012Validator(json_schema())
-    for name, n, cells in (("tube_sheet", 3, 9 * 4 * 8 * 4),
-                           ("tube_sheet_staggered", 2, 4 * 4 * 8 * 4),
-                           ("tube_sheet_3d", 2, 4 * 4 * 8 * 4 * 2)):
+    for name, n, cells, nodes in (("tube_sheet", 3, 9 * 4 * 8 * 4, 1336),
+                                  ("tube_sheet_staggered", 2, 4 * 4 * 8 * 4, 609),
+                                  ("tube_sheet_3d", 2, 4 * 4 * 8 * 4 * 2, 1815)):
         path = ROOT / "examples" / f"{name}.toml"
         assert len(path.read_text().splitlines()) <= 15
         assert list(validator.iter_errors(tomllib.loads(path.read_text()))) == []
@@ -440,7 +440,8 @@ def test_tube_sheet_examples_are_short_and_build_for_any_n(tmp_path):
                                     tmp_path / f"{name}.vtu", "--json")
         assert status == 0, err
         report = __import__("json").loads(out)
-        assert report["m"] == cells and report["conformity"]["conforming"]
+        assert (report["m"], report["n"]) == (cells, nodes)
+        assert report["conformity"]["conforming"]
 
 
 def test_pattern_copies_are_bounded_over_the_whole_model_before_meshing():
