@@ -372,7 +372,7 @@ class _Template:
         cells = dict(self.cells)
         cells.update({title: self.everything, f"{name}_{label}": self.everything,
                       name: self.everything})
-        return Mesh._trusted(moved.points, moved.cells, moved.cell_type, nodes, cells, title,
+        return Mesh.from_trusted(moved.points, moved.cells, moved.cell_type, nodes, cells, title,
                              moved.boundary, facets)
 
 
