@@ -146,7 +146,7 @@ def import_circles() -> list[list[str]]:
 
 
 # Circles still to break (each helper's split removes its own); the list only shrinks.
-KNOWN_CIRCLES = [["stitchmesh.model.build", "stitchmesh.model.divisions"]]
+KNOWN_CIRCLES: list[list[str]] = []
 
 
 def test_no_import_circles_even_through_imports_inside_functions():
@@ -159,7 +159,7 @@ def test_no_import_circles_even_through_imports_inside_functions():
 MAX_LINES = 700
 # Modules still over the limit, until their splits land; the list only shrinks.
 OVER_LIMIT = {"stitchmesh.plot"}
-STILL_TO_SPLIT = {"stitchmesh.fem.solvers", "stitchmesh.model.divisions"}
+STILL_TO_SPLIT = {"stitchmesh.fem.solvers"}
 
 
 def test_no_module_exceeds_700_lines_but_plot():
