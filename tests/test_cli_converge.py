@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 
 import pytest
@@ -34,6 +35,8 @@ def test_converge_json_for_scripts(capsys):
     # the reaction on the symmetry plane balances the remote tension: 100 MPa x 5 x 10 mm
     assert report["levels"][1]["value"] == pytest.approx(-5000.0, rel=1e-9)
     assert report["order"] is None and report["note"] == "two levels"
+    assert report["extrapolated"] is None  # nothing was extrapolated from two levels
+    assert report["finest"] == report["levels"][1]["value"]
     assert report["plot"] is None
 
 
@@ -42,6 +45,8 @@ def test_converge_json_for_scripts(capsys):
     (["--quantity", "stress:hole"], "quantity: unknown node set 'hole' (known: "),
     (["--quantity", "max_temperature"], "not a quantity of a elasticity problem"),
     (["--levels", "2", "1"], "levels: expected increasing positive integers"),
+    (["--levels", "1", "3"], "levels: expected refine factors each twice the one before"),
+    (["--levels", "1", "2", "8"], "levels: expected refine factors each twice the one before"),
     (["-o", "plot.txt"], "the plot is written as .png, .svg, .pdf"),
     (["--tolerance", "0"], "tolerance: expected a number in (0, 1)"),
 ])
@@ -78,3 +83,19 @@ def test_converge_takes_the_solvers_and_parameters_of_solve(capsys):
     assert main(["-q", "converge", MODEL, "--levels", "1", "--set", "nope=1"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "nope" in err
+
+
+def test_converge_plot_without_matplotlib_fails_before_the_solves(tmp_path, capsys,
+                                                                  monkeypatch):
+    import stitchmesh.fem.convergence as convergence
+
+    def no_solves(*args, **kwargs):
+        raise AssertionError("solved before checking for matplotlib")
+
+    monkeypatch.setattr(convergence, "model_study", no_solves)
+    monkeypatch.setitem(sys.modules, "matplotlib", None)  # import matplotlib -> ImportError
+    plot = tmp_path / "plot.png"
+    assert main(["-q", "converge", MODEL, "-o", str(plot)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "pip install 'stitchmesh[plot]'" in err, err
+    assert not plot.exists()

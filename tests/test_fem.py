@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 from plate_models import plate_toml
 
 from stitchmesh import Mesh, box, quadrilateral
+from stitchmesh.errors import ConflictingSupportsError
 from stitchmesh.fem import (
     BodyForce,
     FieldError,
@@ -312,12 +313,18 @@ def test_heat_slab_with_flux_and_source():
     np.testing.assert_allclose(solution.temperature, 4.0 * x * (2 - x) / (2 * k), atol=1e-12)
 
 
-def test_last_support_wins_and_prescribed_values():
+def test_agreeing_supports_overlap_and_conflicting_ones_are_refused():
     mesh = _bar()
     solution = solve(mesh, Material(1.0, 0.3),
-                     [Support("left"), Support("right", "x", 0.5), Support("right", "x", 0.25),
+                     [Support("left"), Support("right", "x", 0.25), Support("right", "x", 0.25),
                       Support("bottom", "y")])
     assert np.allclose(solution.displacement[mesh.node_sets["right"], 0], 0.25)
+    with pytest.raises(ConflictingSupportsError, match=r"supports\[2\]\.value: 0\.25 conflicts "
+                       r"with supports\[1\]'s 0\.5") as caught:
+        solve(mesh, Material(1.0, 0.3), [Support("left"), Support("right", "x", 0.5),
+                                          Support("right", "x", 0.25)])
+    assert caught.value.items == ("supports[1]", "supports[2]")
+    assert caught.value.values == (0.5, 0.25) and caught.value.component == "x"
 
 
 # -- solvers ------------------------------------------------------------------------------

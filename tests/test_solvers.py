@@ -219,7 +219,7 @@ def test_a_missing_extra_names_the_package_and_the_extra(monkeypatch):
     assert (caught.value.solver, caught.value.package, caught.value.extra) == (
         "pardiso", "pypardiso", "solvers")
     assert isinstance(caught.value, ImportError) and isinstance(caught.value, ValueError)
-    with pytest.raises(SolverUnavailableError, match="'pyamg'"):
+    with pytest.raises(SolverUnavailableError, match="needs pyamg"):
         amg_cg(matrix, rhs)
 
 

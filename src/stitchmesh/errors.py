@@ -25,6 +25,11 @@ class                           raised for
 :class:`CompositionError`       a step of ``compose`` that failed
 :class:`BodyLayoutError`        holes of a body that overlap, cross it or come too close
 :class:`FormatWarning`          (a warning) something a file format cannot hold, left out
+:class:`FieldError`             a bad support, load or material of a FE problem
+:class:`ConflictingSupportsError` two supports prescribing different values for a DOF
+:class:`RigidBodyModeError`     supports that leave a rigid-body motion free
+:class:`NotConvergedError`      an iterative solver that missed its tolerance
+:class:`SolverUnavailableError` a solver whose optional package is missing
 =============================== ================================================
 """
 
@@ -33,9 +38,11 @@ from __future__ import annotations
 __all__ = [
     "BodyLayoutError",
     "CompositionError",
+    "ConflictingSupportsError",
     "DisconnectedWarning",
     "DivisionConflictError",
     "FormatWarning",
+    "FieldError",
     "HingeWarning",
     "InputError",
     "MeshError",
@@ -43,12 +50,15 @@ __all__ = [
     "MissingPackageError",
     "ModelError",
     "NonConformingInterfaceError",
+    "NotConvergedError",
     "OutputPathError",
     "OverlappingPartsError",
     "ParameterError",
     "ParameterTypeError",
     "ResourceError",
+    "RigidBodyModeError",
     "SingularSystemError",
+    "SolverUnavailableError",
     "StitchWarning",
     "StitchmeshError",
 ]
@@ -251,6 +261,122 @@ class ResourceError(InputError):
 
 class SingularSystemError(InputError):
     """A finite element system with no unique solution (too few supports)."""
+
+
+class RigidBodyModeError(SingularSystemError):
+    """Supports that leave a rigid-body motion of the body (or of a part of it) free.
+
+    Attributes
+    ----------
+    modes : tuple of str
+        The free motions, e.g. ``("translation in y", "rotation about (0, 0.5)")``,
+        prefixed with the part (``"part 2 of 3: ..."``) when the mesh has
+        several connected parts.
+    """
+
+    def __init__(self, modes, *, file=None):
+        self.modes = tuple(modes)
+        count = len(self.modes)
+        super().__init__(
+            f"{count} rigid-body motion{' is' if count == 1 else 's are'} left free: "
+            f"{'; '.join(self.modes)} (add supports or symmetry planes that hold "
+            f"{'it' if count == 1 else 'them'})", file=file, field="supports", value=self.modes)
+
+
+class NotConvergedError(SingularSystemError):
+    """An iterative solver that stopped before reaching its tolerance.
+
+    On the symmetric positive definite systems of stitchmesh it means a
+    (nearly) singular matrix.
+
+    Attributes
+    ----------
+    solver : str
+    iterations : int
+    relative_residual : float
+        ``||b - A x|| / ||b||`` when it stopped.
+    tolerance : float
+    """
+
+    def __init__(self, solver: str, iterations: int, relative_residual: float,
+                 tolerance: float):
+        self.solver, self.iterations = solver, iterations
+        self.relative_residual, self.tolerance = relative_residual, tolerance
+        super().__init__(f"{solver!r}: relative residual {relative_residual:.3g} after "
+                         f"{iterations} iterations, expected at most {tolerance:.3g} (the "
+                         "supports may leave a rigid-body motion; a direct solver says so)",
+                         field="solver", value=solver)
+
+
+class SolverUnavailableError(MissingPackageError):
+    """A linear solver whose optional package is not installed.
+
+    A :class:`MissingPackageError` (exit status 2).
+
+    Attributes
+    ----------
+    solver : str
+    package, extra : str
+    """
+
+    def __init__(self, solver: str, package: str, extra: str = "solvers"):
+        self.solver = solver
+        super().__init__(f"the solver {solver!r}", package, extra)
+        self.field, self.value = "solver", solver
+
+
+class FieldError(ParameterError):
+    """A bad support, load or material of a finite element problem.
+
+    The message is ``"<item>.<field>: <detail>"``.
+
+    Attributes
+    ----------
+    item : str
+        E.g. ``"supports[0]"`` (Python lists count from 0) or ``"support[1]"``
+        (model files count from 1).
+    field : str
+        The attribute or key at fault, e.g. ``"set"``, ``"components"``.
+    detail : str
+    """
+
+    def __init__(self, item: str, field: str, detail: str):
+        super().__init__(detail, field=field, subject=f"{item}.{field}" if item else field)
+        self.item = item
+
+
+class ConflictingSupportsError(FieldError):
+    """Two supports that prescribe different values for the same degree of freedom.
+
+    Attributes
+    ----------
+    items : tuple of (str, str)
+        The two supports, e.g. ``("support[1]", "support[2]")``; `item` is the second.
+    node : int
+        A node where they disagree (0-based).
+    point : tuple of float
+        Its coordinates.
+    component : str
+        Its component (``"x"``, ``"y"``, ``"z"``, or ``"temperature"``).
+    values : tuple of (float, float)
+        What each prescribes there.
+    count : int
+        How many DOFs they disagree on.
+    """
+
+    def __init__(self, items, node: int, point, component: str, values, count: int):
+        self.items = tuple(items)
+        self.node, self.component = int(node), component
+        self.point = tuple(float(c) for c in point)
+        self.values = tuple(float(v) for v in values)
+        self.count = int(count)
+        first, second = self.items
+        where = ", ".join(f"{c:.6g}" for c in self.point)
+        at = f"{component} of node {self.node} at ({where})"
+        dofs = f"{count} DOFs (the first: {at})" if count > 1 else at
+        super().__init__(second, "value",
+                         f"{self.values[1]:.6g} conflicts with {first}'s {self.values[0]:.6g} "
+                         f"at {dofs}; give each DOF one value")
 
 
 class NonConformingInterfaceError(InputError):

@@ -76,3 +76,13 @@ AMG_RELATIVE_RESIDUAL = 1e-10
 """The algebraic-multigrid CG solver stops when ``||b - A x|| <= 1e-10 ||b||``: the
 displacements then agree with the direct solvers' to about 1e-11 of their largest value on
 the tested meshes (``tests/test_solvers.py``), far below discretisation errors."""
+
+RIGID_MODE_RELATIVE = 1e-12
+"""A rigid-body motion of a part is free (the supports do not hold it) when at most this
+share of its size (the sum of squares of its DOF values, coordinates divided by the part's
+extent) lies at the fixed DOFs. A motion held at one DOF of a part of a million nodes has a
+share of about 1e-7; a free one, round-off (1e-16)."""
+
+SUPPORT_VALUE_RELATIVE = 1e-12
+"""Two supports that fix the same DOF agree when their values differ by at most this
+fraction of the larger; otherwise they conflict and the problem is refused."""

@@ -31,7 +31,8 @@ def add_parser(subparsers) -> None:
                         help="max_von_mises (default), max_displacement, max_temperature, "
                              "stress:SET[:xx|yy|zz|xy|yz|xz], reaction:SET[:x|y|z]")
     parser.add_argument("--levels", type=int, nargs="+", default=[1, 2, 4], metavar="K",
-                        help="refine factors, each twice the last (default 1 2 4)")
+                        help="refine factors, each twice the one before (default 1 2 4); "
+                             "others are refused")
     parser.add_argument("--tolerance", type=float, default=None, metavar="T",
                         help="double the refinement until the uncertainty is at most T "
                              "(relative) of the extrapolated value")
@@ -81,6 +82,7 @@ def _table(study) -> list[str]:
 def run(args) -> int:
     from ..fem.convergence import Quantity, convergence_figure, model_study
     from ..files import check_outputs
+    from ..optional import require
     from .common import (
         json_text,
         library_warnings,
@@ -92,6 +94,8 @@ def run(args) -> int:
     quantity = Quantity.parse(args.quantity)
     plot = _plot_path(args)
     check_outputs({"-o": plot}, inputs=[args.model])
+    if plot is not None:  # before the solves, not after them
+        require("matplotlib", "the convergence plot (-o, --plot)")
     progress = progress_factory(args.quiet)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from ..errors import ParameterError, ParameterTypeError
+from ..errors import FieldError, ParameterError, ParameterTypeError
 from ..mesh import Mesh
 from .assembly import (
     body_load,
@@ -18,13 +18,12 @@ from .assembly import (
     facet_load,
     stiffness,
 )
+from .constraints import check_held, prescribed_dofs
 from .estimate import ErrorEstimate, zz_estimate
 from .problem import (
     ELASTIC_LOADS,
-    SUPPORTS,
     THERMAL_LOADS,
     BodyForce,
-    FieldError,
     Material,
     Source,
     ThermalMaterial,
@@ -127,7 +126,9 @@ def assemble_system(mesh: Mesh, material, supports=(), loads=(), *,
     FieldError
         A ``ValueError`` naming the item and field at fault: an unknown set,
         a set without boundary facets for a surface load, a bad value, a load
-        of the wrong kind for the material.
+        of the wrong kind for the material; a
+        :class:`~stitchmesh.errors.ConflictingSupportsError` for two supports
+        that give one DOF different values.
     """
     began = time.perf_counter()
     check_solvable_mesh(mesh)
@@ -144,21 +145,7 @@ def assemble_system(mesh: Mesh, material, supports=(), loads=(), *,
     load_items = _labels(load_labels, len(loads), "loads")
     scale = material.scale(mesh.dim)
 
-    fixed_parts, value_parts = [], []
-    for item, support in zip(support_items, supports, strict=True):
-        if not isinstance(support, SUPPORTS):
-            raise FieldError(item, "type", f"expected a Support or Symmetry, got "
-                                           f"{type(support).__name__}")
-        dof, value = support.resolve(mesh, dofs, item)
-        fixed_parts.append(dof)
-        value_parts.append(value)
-    if fixed_parts:
-        all_dofs = np.concatenate(fixed_parts)[::-1]
-        all_values = np.concatenate(value_parts)[::-1]
-        fixed, last = np.unique(all_dofs, return_index=True)  # the last support wins
-        fixed_values = all_values[last]
-    else:
-        fixed, fixed_values = np.zeros(0, dtype=np.intp), np.zeros(0)
+    fixed, fixed_values = prescribed_dofs(mesh, supports, support_items, dofs)
 
     rhs = np.zeros((mesh.n, dofs))
     for item, load in zip(load_items, loads, strict=True):
@@ -327,8 +314,10 @@ def solve(mesh: Mesh, material, supports=(), loads=(), solver: str = "auto", *,
     Raises
     ------
     ValueError
-        A :class:`~stitchmesh.fem.problem.FieldError` for bad input, or a
-        singular system (supports that leave a rigid-body motion).
+        A :class:`~stitchmesh.errors.FieldError` for bad input, a
+        :class:`~stitchmesh.errors.RigidBodyModeError` naming the rigid-body
+        motions the supports leave free (checked before any solver runs), or
+        a singular system.
     """
     with np.errstate(over="ignore", invalid="ignore", divide="ignore", under="ignore"):
         solution = _solve(mesh, material, supports, loads, solver, support_labels,
@@ -375,9 +364,10 @@ def _solve(mesh, material, supports, loads, solver, support_labels, load_labels,
         item, field = _load_at_fault(mesh, material, supports, loads, load_labels)
         raise FieldError(item, field, "the load vector is not finite in floating point "
                                       "(the loads overflow); give them in other units")
-    matrix, rhs = system.reduced()
-    if matrix.shape[0] == 0:
+    if len(system.fixed) == len(system.rhs):
         raise ParameterError("supports: every DOF is prescribed, there is nothing to solve")
+    check_held(mesh, system.fixed, system.dofs_per_node)
+    matrix, rhs = system.reduced()
     x, report = solve_system(matrix, rhs, solver, points=mesh.points, free=system.free,
                              dofs_per_node=system.dofs_per_node)
     began = time.perf_counter()

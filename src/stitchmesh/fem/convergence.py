@@ -44,6 +44,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from ..errors import ParameterError
+from ..optional import require
 from .analysis import Solution
 from .problem import ThermalMaterial
 from .recovery import VOIGT
@@ -200,7 +201,8 @@ class Extrapolation:
         differences without an order; None with a single value.
     note : str
         ``"monotone"``, ``"oscillatory"``, ``"diverging"``, ``"converged"``
-        (the last two values equal), ``"two levels"`` or ``"one level"``.
+        (the last two values equal), ``"two levels"``, ``"one level"`` or ``"no
+        finite extrapolation"`` (it would overflow).
     """
 
     order: float | None
@@ -240,7 +242,10 @@ def richardson(values: Sequence[float], ratio: float = 2.0) -> Extrapolation:
         return Extrapolation(None, f3, abs(e32), "diverging")
     order = math.log(abs(e21) / abs(e32)) / math.log(ratio)
     gain = ratio ** order - 1.0
-    return Extrapolation(order, f3 + e32 / gain, SAFETY_FACTOR * abs(e32) / gain, "monotone")
+    value, uncertainty = f3 + e32 / gain, SAFETY_FACTOR * abs(e32) / gain
+    if not (math.isfinite(value) and math.isfinite(uncertainty)):  # overflow: no estimate
+        return Extrapolation(None, f3, abs(e32), "no finite extrapolation")
+    return Extrapolation(order, value, uncertainty, "monotone")
 
 
 # -- the study ------------------------------------------------------------------------------
@@ -292,15 +297,17 @@ class ConvergenceStudy:
 
         Keys: ``quantity``, ``levels`` (``refine``, ``n``, ``m``, ``dofs``,
         ``value``, ``error_estimate``, ``seconds``), ``order``,
-        ``extrapolated``, ``uncertainty``, ``relative_uncertainty``, ``note``,
-        ``stopped``, ``tolerance``.
+        ``extrapolated`` (None without an order: nothing was extrapolated),
+        ``finest`` (the value of the finest level), ``uncertainty``,
+        ``relative_uncertainty``, ``note``, ``stopped``, ``tolerance``.
         """
         ex = self.extrapolation
         return {
             "quantity": self.quantity,
             "levels": [asdict(level) for level in self.levels],
             "order": ex.order,
-            "extrapolated": ex.value,
+            "extrapolated": ex.value if ex.order is not None else None,
+            "finest": self.levels[-1].value if self.levels else None,
             "uncertainty": ex.uncertainty,
             "relative_uncertainty": self.relative_uncertainty,
             "note": ex.note,
@@ -315,6 +322,11 @@ def _check_levels(levels) -> tuple[int, ...]:
                           for k in levels) or list(levels) != sorted(set(levels))):
         raise ParameterError(field="levels", value=list(levels),
                              expected="increasing positive integers")
+    if any(b != 2 * a for a, b in itertools.pairwise(levels)):
+        raise ParameterError(field="levels", value=[int(k) for k in levels],
+                             expected="refine factors each twice the one before, e.g. 1 2 4 "
+                                      "(the extrapolation assumes the element size halves "
+                                      "from one level to the next)")
     return tuple(int(k) for k in levels)
 
 
@@ -330,8 +342,8 @@ def convergence_study(solve_at: Callable[[int], Solution], quantity, *,
         model refined `K` times.
     quantity : str or Quantity
     levels : sequence of int
-        The refine factors, increasing, each twice the one before for the
-        extrapolation to hold (default 1, 2, 4). With a `tolerance`, the
+        The refine factors, increasing, each twice the one before (default 1,
+        2, 4): the extrapolation assumes the element size halves. With a `tolerance`, the
         first one starts the doubling (1, 2, 4, 8, ...).
     tolerance : float, optional
         Stop as soon as the uncertainty is at most this fraction of ``|f∞|``
@@ -349,7 +361,7 @@ def convergence_study(solve_at: Callable[[int], Solution], quantity, *,
     Raises
     ------
     ParameterError
-        For a bad quantity, levels, tolerance or size limit.
+        For a bad quantity, levels (not doubling), tolerance or size limit.
     """
     quantity = quantity if isinstance(quantity, Quantity) else Quantity.parse(quantity)
     levels = _check_levels(levels)
@@ -361,8 +373,6 @@ def convergence_study(solve_at: Callable[[int], Solution], quantity, *,
     if max_nodes is not None and (isinstance(max_nodes, bool) or
                                   not isinstance(max_nodes, int | np.integer) or max_nodes < 1):
         raise ParameterError(field="max_nodes", value=max_nodes, expected="a positive integer")
-    ratios = {b / a for a, b in itertools.pairwise(levels)}
-    ratio = ratios.pop() if len(ratios) == 1 else None
     done: list[Level] = []
     stopped = "max levels" if tolerance is not None else "levels"
     bar_context = (progress("solving", len(levels), "solve") if progress is not None
@@ -383,16 +393,12 @@ def convergence_study(solve_at: Callable[[int], Solution], quantity, *,
                                time.perf_counter() - began))
             bar.update(1)
             if tolerance is not None and len(done) >= 3:
-                study = richardson([lv.value for lv in done], ratio or 2.0)
+                study = richardson([lv.value for lv in done], 2.0)
                 if study.uncertainty is not None and (
                         study.uncertainty <= tolerance * abs(study.value)):
                     stopped = "tolerance"
                     break
-    values = [lv.value for lv in done]
-    extrapolation = richardson(values, ratio or 2.0)
-    if ratio is None and len(values) >= 3:  # uneven levels: no order
-        extrapolation = Extrapolation(None, values[-1], abs(values[-1] - values[-2]),
-                                      "uneven levels")
+    extrapolation = richardson([lv.value for lv in done], 2.0)
     return ConvergenceStudy(quantity.label, tuple(lv.level for lv in done), extrapolation,
                             stopped, tolerance)
 
@@ -460,14 +466,14 @@ def model_study(path, quantity, *, levels: Sequence[int] = (1, 2, 4),
 
 # -- the plot -------------------------------------------------------------------------------
 def convergence_figure(study: ConvergenceStudy, title: str | None = None):
-    """The convergence plot of a study: a matplotlib Figure (matplotlib imported here).
+    """The convergence plot of a study: a matplotlib Figure (matplotlib required here).
 
     Left: the quantity against the relative element size ``1 / K``, with the
     extrapolated value and its uncertainty band. Right (with an order):
     ``|f - f∞|`` against ``1 / K`` on logarithmic axes, with the observed slope.
     """
-    from matplotlib.figure import Figure
-    from matplotlib.ticker import NullLocator
+    Figure = require("matplotlib.figure", "the convergence plot").Figure
+    NullLocator = require("matplotlib.ticker", "the convergence plot").NullLocator
 
     ex = study.extrapolation
     sizes = np.array([1.0 / lv.refine for lv in study.levels])

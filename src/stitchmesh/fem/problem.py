@@ -15,8 +15,8 @@ Heat conduction (:class:`ThermalMaterial`): :class:`Support` prescribes the
 temperature; :class:`Flux` (heat flowing in through the boundary) and
 :class:`Source` (heat generated per unit volume) load it.
 
-Errors are :class:`FieldError`, a ``ValueError`` that also records which item
-and field was at fault, so that a model file can report its line.
+Errors are :class:`~stitchmesh.errors.FieldError`, a ``ValueError`` that also
+records which item and field was at fault, so that a model file can report its line.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import ParameterError
+from ..errors import FieldError
 from ..mesh import Mesh
 from ..tolerances import PLANE_RELATIVE
 from .assembly import boundary_facets_in, evaluate, facet_geometry
@@ -47,24 +47,6 @@ __all__ = [
 
 _AXES = "xyz"
 PLANES = ("strain", "stress")
-
-
-class FieldError(ParameterError):
-    """A bad support, load or material: ``"<item>.<field>: <detail>"``.
-
-    Attributes
-    ----------
-    item : str
-        E.g. ``"supports[0]"`` (Python lists count from 0) or ``"support[1]"``
-        (model files count from 1).
-    field : str
-        The attribute or key at fault, e.g. ``"set"``, ``"components"``.
-    detail : str
-    """
-
-    def __init__(self, item: str, field: str, detail: str):
-        super().__init__(detail, field=field, subject=f"{item}.{field}" if item else field)
-        self.item = item
 
 
 def _positive(value, item: str, field: str) -> float:
@@ -247,7 +229,8 @@ class Support:
 
     Notes
     -----
-    A DOF that several supports fix takes the value of the last one.
+    Several supports may fix one DOF if they give it the same value; different
+    values are a :class:`~stitchmesh.errors.ConflictingSupportsError`.
     """
 
     set: str

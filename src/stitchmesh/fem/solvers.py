@@ -36,8 +36,6 @@ one is a :class:`SolverUnavailableError` naming the package and the extra.
 
 from __future__ import annotations
 
-import importlib
-import importlib.util
 import os
 import time
 import warnings
@@ -48,8 +46,17 @@ import scipy.linalg as la
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from ..errors import InputError, ParameterError, ResourceError, SingularSystemError
+from ..errors import (
+    MissingPackageError,
+    NotConvergedError,
+    ParameterError,
+    ResourceError,
+    SingularSystemError,
+    SolverUnavailableError,
+)
+from ..optional import available, require
 from ..tolerances import AMG_RELATIVE_RESIDUAL, SINGULAR_PIVOT_RELATIVE
+from .constraints import rigid_body_modes
 
 __all__ = [
     "EXTRA",
@@ -89,52 +96,6 @@ MEMORY_FRACTION = 0.8
 memory available (:func:`available_memory`)."""
 
 _BYTES = np.dtype(np.float64).itemsize
-
-
-class SolverUnavailableError(InputError, ImportError):
-    """A solver whose optional package is not installed.
-
-    An :class:`~stitchmesh.errors.InputError` (the command line reports it as
-    bad input, exit status 2) and an ``ImportError``.
-
-    Attributes
-    ----------
-    solver : str
-    package : str
-        The package to install.
-    extra : str
-        The stitchmesh extra that installs it.
-    """
-
-    def __init__(self, solver: str, package: str, extra: str = EXTRA):
-        self.solver, self.package, self.extra = solver, package, extra
-        super().__init__(f"{solver!r} needs the package {package!r}, which is not installed: "
-                         f"pip install 'stitchmesh[{extra}]'", field="solver", value=solver)
-
-
-class NotConvergedError(SingularSystemError):
-    """The iterative solver stopped before reaching its tolerance.
-
-    A :class:`~stitchmesh.errors.SingularSystemError`: on these symmetric
-    positive definite systems it means a (nearly) singular matrix.
-
-    Attributes
-    ----------
-    solver : str
-    iterations : int
-    relative_residual : float
-        ``||b - A x|| / ||b||`` when it stopped.
-    tolerance : float
-    """
-
-    def __init__(self, solver: str, iterations: int, relative_residual: float,
-                 tolerance: float):
-        self.solver, self.iterations = solver, iterations
-        self.relative_residual, self.tolerance = relative_residual, tolerance
-        super().__init__(f"{solver!r}: relative residual {relative_residual:.3g} after "
-                         f"{iterations} iterations, expected at most {tolerance:.3g} (the "
-                         "supports may leave a rigid-body motion; a direct solver says so)",
-                         field="solver", value=solver)
 
 
 @dataclass(frozen=True)
@@ -378,16 +339,16 @@ def sparse_direct(matrix, rhs) -> tuple[np.ndarray, SolverReport]:
 def _import(solver: str):
     package = OPTIONAL_PACKAGES[solver]
     try:
-        return importlib.import_module(package)
-    except ImportError:
-        raise SolverUnavailableError(solver, package) from None
+        return require(package, f"the solver {solver!r}", extra=EXTRA)
+    except MissingPackageError:
+        raise SolverUnavailableError(solver, package, EXTRA) from None
 
 
 def installed_solvers() -> tuple[str, ...]:
-    """The solvers whose packages can be imported (not importing them), in :data:`SOLVERS` order."""
+    """The solvers whose packages import (a package that is there but fails to load, such
+    as pypardiso without its MKL library, does not count), in :data:`SOLVERS` order."""
     return tuple(name for name in SOLVERS[1:]
-                 if name not in OPTIONAL_PACKAGES
-                 or importlib.util.find_spec(OPTIONAL_PACKAGES[name]) is not None)
+                 if name not in OPTIONAL_PACKAGES or available(OPTIONAL_PACKAGES[name]))
 
 
 def pardiso(matrix, rhs) -> tuple[np.ndarray, SolverReport]:
@@ -449,44 +410,6 @@ def pardiso(matrix, rhs) -> tuple[np.ndarray, SolverReport]:
         raise SingularSystemError(_SINGULAR.format(where=""))
     return x, SolverReport("pardiso", n, width, _BYTES * width * n, factor_bytes,
                            factored - began, done - substituted)
-
-
-def rigid_body_modes(points, dofs_per_node: int) -> np.ndarray:
-    """The displacements of rigid motions, the near-nullspace of elasticity.
-
-    Parameters
-    ----------
-    points : (n, d) float array_like
-    dofs_per_node : int
-        ``d`` for elasticity (DOF ``d a + i`` is component ``i`` of node
-        ``a``); 1 for heat.
-
-    Returns
-    -------
-    (n dofs_per_node, k) float ndarray
-        ``k = 3`` in 2D (two translations, one rotation), 6 in 3D, 1 (the
-        constant) for one DOF per node; rotations about the centroid.
-    """
-    points = np.asarray(points, dtype=float)
-    n, dim = points.shape
-    if dofs_per_node == 1:
-        return np.ones((n, 1))
-    if dofs_per_node != dim or dim not in (2, 3):
-        raise ParameterError(f"dofs_per_node: expected 1 or the dimension {dim} of the points, "
-                         f"got {dofs_per_node}")
-    c = points - points.mean(axis=0)
-    if dim == 2:
-        modes = np.zeros((n, 2, 3))
-        modes[:, 0, 0] = modes[:, 1, 1] = 1.0
-        modes[:, 0, 2], modes[:, 1, 2] = -c[:, 1], c[:, 0]
-        return modes.reshape(2 * n, 3)
-    x, y, z = c.T
-    modes = np.zeros((n, 3, 6))
-    modes[:, 0, 0] = modes[:, 1, 1] = modes[:, 2, 2] = 1.0
-    modes[:, 0, 3], modes[:, 1, 3] = -y, x      # about z
-    modes[:, 1, 4], modes[:, 2, 4] = -z, y      # about x
-    modes[:, 0, 5], modes[:, 2, 5] = z, -x      # about y
-    return modes.reshape(3 * n, 6)
 
 
 def amg_cg(matrix, rhs, near_nullspace=None, *, free=None, dofs_per_node: int = 1,
