@@ -64,6 +64,7 @@ from scipy.sparse.csgraph import reverse_cuthill_mckee
 from stitchmesh import Mesh, box
 from stitchmesh.fem import Material, Support, Symmetry, Traction, assemble_system
 from stitchmesh.fem.exact import goodier_stress, kirsch_stress
+from stitchmesh.fem.interop import to_skfem
 from stitchmesh.fem.solvers import (
     banded_cholesky,
     installed_solvers,
@@ -71,6 +72,7 @@ from stitchmesh.fem.solvers import (
     sparse_direct,
 )
 from stitchmesh.fem.validation import NU, goodier_mesh, kirsch_mesh
+from stitchmesh.optional import available, require
 from stitchmesh.renumber import renumber
 from stitchmesh.topology import node_adjacency
 
@@ -155,13 +157,11 @@ def preload() -> dict:
     seconds = {}
     if "pardiso" in installed_solvers():
         began = time.perf_counter()
-        import pypardiso
-
-        pypardiso.PyPardisoSolver(mtype=2)  # loads mkl_rt
+        require("pypardiso", "the pardiso solver").PyPardisoSolver(mtype=2)  # loads mkl_rt
         seconds["pypardiso and MKL"] = time.perf_counter() - began
     if "amg" in installed_solvers():
         began = time.perf_counter()
-        import pyamg  # noqa: F401
+        require("pyamg", "the amg solver")
 
         seconds["pyamg"] = time.perf_counter() - began
     return seconds
@@ -303,13 +303,11 @@ def assembly_times(mesh: Mesh, repeat: int) -> dict:
     material = Material(1.0, NU)
     times = {"stitchmesh": min(_seconds(lambda: assemble_system(mesh, material))
                                for _ in range(repeat))}
-    try:
-        import skfem
-        from skfem.models.elasticity import lame_parameters, linear_elasticity
-
-        from stitchmesh.fem.interop import to_skfem
-    except ImportError:
+    if not available("skfem"):
         return times
+    skfem = require("skfem", "the scikit-fem comparison")
+    elasticity = require("skfem.models.elasticity", "the scikit-fem comparison")
+    lame_parameters, linear_elasticity = elasticity.lame_parameters, elasticity.linear_elasticity
 
     def with_skfem():
         basis = skfem.Basis(to_skfem(mesh), skfem.ElementVector(skfem.ElementHex1()),

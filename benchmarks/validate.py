@@ -40,7 +40,10 @@ import time
 import numpy as np
 
 from stitchmesh.fem.validation import goodier_solution, kirsch_solution, run_all
+from stitchmesh.optional import require
 from stitchmesh.topology import boundary_facets
+
+PLOTS = "the validation figures"
 
 
 def _triangles(quads: np.ndarray) -> np.ndarray:
@@ -48,8 +51,8 @@ def _triangles(quads: np.ndarray) -> np.ndarray:
 
 
 def _panel(ax, xy, quads, values, title, xlabel, ylabel, levels):
-    from matplotlib.collections import PolyCollection
-    from matplotlib.tri import Triangulation
+    PolyCollection = require("matplotlib.collections", PLOTS).PolyCollection
+    Triangulation = require("matplotlib.tri", PLOTS).Triangulation
 
     triangulation = Triangulation(xy[:, 0], xy[:, 1], _triangles(quads))
     filled = ax.tricontourf(triangulation, values, levels=levels, cmap="RdYlBu_r")
@@ -66,7 +69,7 @@ def plots(directory) -> list:
     """Draw σ_xx of the Kirsch plate and σ_zz of the Goodier cavity; return the paths."""
     from pathlib import Path
 
-    from matplotlib.figure import Figure
+    Figure = require("matplotlib.figure", PLOTS).Figure
 
     from stitchmesh.plot import save_figure
 
@@ -127,7 +130,7 @@ RECOVERY_LEVELS = ((14, 8), (28, 16), (56, 32), (112, 64))
 def recovery_figure():
     """The error of the bore hoop stress of Lamé's cylinder against the element size,
     SPR and cell averaging, linear and quad9 cells."""
-    from matplotlib.figure import Figure
+    Figure = require("matplotlib.figure", PLOTS).Figure
 
     from stitchmesh.fem.validation import lame_bore_error, lame_solution
 
@@ -144,7 +147,7 @@ def recovery_figure():
         kind = "quad" if order == 1 else "quad9 (same nodes)"
         ax.loglog(sizes[:len(errors)], errors, marker, color=color,
                   label=f"{kind}, {recovery}")
-    from matplotlib.ticker import NullLocator
+    NullLocator = require("matplotlib.ticker", PLOTS).NullLocator
 
     ax.set_xticks(sizes, [f"{nr}x{2 * nc}" for nr, nc in RECOVERY_LEVELS])
     ax.xaxis.set_minor_locator(NullLocator())

@@ -130,3 +130,109 @@ def test_the_solve_example_runs_and_reports_the_stress_concentration(tmp_path, c
     assert float(shown[1]) == round(report["max_von_mises"], 1)
     assert float(shown[2]) == round(report["max_von_mises"] / 100.0, 1)
     assert f"peak von Mises {shown[2]} ×" in (root / "README.md").read_text(encoding="utf-8")
+
+
+# -- signals ----------------------------------------------------------------------------
+BOX = """\
+[model]
+name = "bar"
+
+[[subarea]]
+shape = "box"
+size = [4.0, 1.0, 1.0]
+divisions = [{nx}, {ny}, {ny}]
+
+[material]
+E = 1000.0
+nu = 0.3
+
+[[support]]
+set = "xmin"
+
+[[load]]
+type = "traction"
+set = "xmax"
+value = [0.0, 0.0, -1.0]
+"""
+
+HARNESS = """\
+import sys
+import stitchmesh.fem.analysis as analysis
+import stitchmesh.fem.output as output
+from stitchmesh.cli import main
+
+module, name = {"assemble": (analysis, "assemble_system"), "solve": (analysis, "solve_system"),
+                "write": (output, "write_solution")}[sys.argv[1]]
+original = getattr(module, name)
+
+def marked(*args, **kwargs):
+    print("STAGE", file=sys.stderr, flush=True)
+    return original(*args, **kwargs)
+
+setattr(module, name, marked)
+sys.exit(main(sys.argv[2:]))
+"""
+
+
+def _interrupt_delay(tmp_path, stage: str, solver: str, signum, divisions=(30, 10),
+                     wait: float = 0.1) -> tuple[int, float, str]:
+    """Run ``stitchmesh solve`` on a box, send `signum` `wait` seconds after `stage`
+    begins: the exit status, the seconds from the signal to the exit, and stderr."""
+    import subprocess
+    import time
+
+    model = tmp_path / "box.toml"
+    model.write_text(BOX.format(nx=divisions[0], ny=divisions[1]))
+    harness = tmp_path / "harness.py"
+    harness.write_text(HARNESS)
+    process = subprocess.Popen(
+        [sys.executable, str(harness), stage, "-q", "solve", str(model), "-o",
+         str(tmp_path / "r.vtu"), "--solver", solver], stderr=subprocess.PIPE, text=True)
+    for line in process.stderr:
+        if line.startswith("STAGE"):
+            break
+    time.sleep(wait)
+    sent = time.perf_counter()
+    process.send_signal(signum)
+    rest = process.stderr.read()
+    status = process.wait()
+    return status, time.perf_counter() - sent, rest
+
+
+def _allowed_delay() -> float:
+    """1 s on an idle machine, scaled by the load per core beyond 1 (a busy machine
+    delays every process, the exit too)."""
+    import os
+
+    return max(1.0, os.getloadavg()[0] / (os.cpu_count() or 1))
+
+
+@pytest.mark.parametrize(("stage", "solver", "signame"), [
+    ("assemble", "banded", "SIGINT"),
+    ("solve", "banded", "SIGINT"),
+    ("solve", "sparse", "SIGTERM"),
+])
+def test_a_signal_during_a_solve_is_acted_on_within_a_second(tmp_path, stage, solver,
+                                                             signame):
+    import signal
+
+    signum = getattr(signal, signame)
+    status, delay, err = _interrupt_delay(tmp_path, stage, solver, signum)
+    assert status == 128 + signum, err
+    assert err == f"stitchmesh solve: interrupted ({signame})\n"
+    assert delay < _allowed_delay(), f"{delay:.2f} s from {signame} to the exit"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["box.toml", "harness.py"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("stage", "solver"), [
+    ("solve", "banded"), ("solve", "amg"), ("write", "banded")])
+def test_a_signal_during_a_large_solve_is_acted_on_within_a_second(tmp_path, stage, solver):
+    import signal
+
+    if solver == "amg" and not available("pyamg"):
+        pytest.skip("pyamg is not installed")
+    status, delay, err = _interrupt_delay(tmp_path, stage, solver, signal.SIGINT, (60, 16),
+                                          wait=0.5)
+    assert status == 130, err
+    assert delay < _allowed_delay(), f"{delay:.2f} s from SIGINT to the exit"

@@ -93,10 +93,10 @@ def test_shape_functions_are_nodal_and_sum_to_one(cell_type):
     xi = np.random.default_rng(1).random((7, corners.shape[1]))
     values, gradients = shape_functions(cell_type, xi)
     np.testing.assert_allclose(values.sum(axis=1), 1.0)
-    np.testing.assert_allclose(gradients.sum(axis=1), 0.0, atol=1e-14)
+    np.testing.assert_allclose(gradients.sum(axis=2), 0.0, atol=1e-14)
     # reproduces the coordinates: sum_a N_a r_a = ξ, sum_a dN_a r_a = I
     np.testing.assert_allclose(values @ corners, xi)
-    np.testing.assert_allclose(np.einsum("qak,aj->qkj", gradients, corners),
+    np.testing.assert_allclose(np.einsum("qka,aj->qkj", gradients, corners),
                                np.broadcast_to(np.eye(corners.shape[1]), gradients.shape[:1]
                                                + (corners.shape[1],) * 2), atol=1e-14)
 

@@ -111,9 +111,9 @@ def test_cli_refuses_a_body_held_in_x_only(tmp_path, capsys, solver):
     assert main(["-q", "solve", str(model), "-o", str(out), "--solver", solver]) == 2
     captured = capsys.readouterr()
     assert captured.out == "" and captured.err.count("\n") == 1
-    assert captured.err == (f"stitchmesh solve: error: {model}: supports: 1 rigid-body motion "
-                            "is left free: translation in y (add supports or symmetry planes "
-                            "that hold it)\n")
+    assert captured.err == (f"stitchmesh solve: error: {model}: supports: singular system: 1 "
+                            "rigid-body motion is left free: translation in y (add supports "
+                            "or symmetry planes that hold it)\n")
     assert list(tmp_path.iterdir()) == [model]
 
 

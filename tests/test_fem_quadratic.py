@@ -82,7 +82,7 @@ def test_quadratic_shape_functions(cell_type):
     np.testing.assert_allclose(values, np.eye(info.nodes_per_cell), atol=1e-13)
     xi = np.random.default_rng(1).random((6, info.dim))
     values, gradients = shape_functions(cell_type, xi)
-    assert gradients.shape == (6, info.nodes_per_cell, info.dim)
+    assert gradients.shape == (6, info.dim, info.nodes_per_cell)  # as cells.shape_gradients
     np.testing.assert_allclose(values.sum(axis=1), 1.0)
     np.testing.assert_allclose(values @ info.reference, xi, atol=1e-14)
     # the gradients are the derivatives of the values
@@ -92,7 +92,7 @@ def test_quadratic_shape_functions(cell_type):
         step[k] = h
         numeric = (shape_functions(cell_type, xi + step)[0]
                    - shape_functions(cell_type, xi - step)[0]) / (2 * h)
-        np.testing.assert_allclose(gradients[:, :, k], numeric, atol=1e-8)
+        np.testing.assert_allclose(gradients[:, k, :], numeric, atol=1e-8)
 
 
 def test_rules_and_facet_types():

@@ -278,7 +278,8 @@ class RigidBodyModeError(SingularSystemError):
         self.modes = tuple(modes)
         count = len(self.modes)
         super().__init__(
-            f"{count} rigid-body motion{' is' if count == 1 else 's are'} left free: "
+            f"singular system: {count} rigid-body motion{' is' if count == 1 else 's are'} "
+            "left free: "
             f"{'; '.join(self.modes)} (add supports or symmetry planes that hold "
             f"{'it' if count == 1 else 'them'})", file=file, field="supports", value=self.modes)
 

@@ -143,7 +143,7 @@ def cell_geometry(mesh: Mesh, cells: np.ndarray | slice | None = None,
     values, dn = shape_functions(mesh.cell_type, xi)
     nodes = mesh.cells if cells is None else mesh.cells[cells]
     x = mesh.points[nodes]  # (c, nu, d)
-    jac = np.einsum("qak,caj->cqkj", dn, x)  # J[k, j] = dx_j / dξ_k
+    jac = np.einsum("qka,caj->cqkj", dn, x)  # J[k, j] = dx_j / dξ_k
     if dim == 2:
         det = jac[..., 0, 0] * jac[..., 1, 1] - jac[..., 0, 1] * jac[..., 1, 0]
         # cof[k, i] = (J^-1)[i, k] * det
@@ -158,7 +158,7 @@ def cell_geometry(mesh: Mesh, cells: np.ndarray | slice | None = None,
         numbers = np.arange(mesh.m)[cells if cells is not None else slice(None)][bad]
         raise ParameterError(f"mesh: cells {numbers[:10].tolist()} have a non-positive Jacobian "
                              "at a quadrature point (inverted or too distorted)")
-    gradients = np.einsum("qak,cqki->cqai", dn, cof) / det[..., None, None]
+    gradients = np.einsum("qka,cqki->cqai", dn, cof) / det[..., None, None]
     return CellGeometry(values, gradients, det * w, np.einsum("qa,caj->cqj", values, x))
 
 
@@ -403,7 +403,7 @@ def facet_geometry(mesh: Mesh, facets: np.ndarray, owners: np.ndarray,
         points_per_axis = rule_points(mesh.cell_type)
     xi, w = gauss(mesh.dim - 1, points_per_axis)
     values, dn = shape_functions(facet_type(mesh.cell_type), xi)
-    tangents = np.einsum("qak,faj->fqkj", dn, x)  # (f, q, dim - 1, d)
+    tangents = np.einsum("qka,faj->fqkj", dn, x)  # (f, q, dim - 1, d)
     if mesh.dim == 2:
         tangent = tangents[:, :, 0]
         size = np.linalg.norm(tangent, axis=-1)

@@ -39,6 +39,7 @@ from ..cells import cell_type_info, facet_keys
 from ..cells import shape_functions as cell_shape_functions
 from ..errors import ParameterError
 from ..mesh import Mesh
+from ..optional import require
 
 __all__ = ["SKFEM_ELEMENTS", "from_skfem", "skfem_dofs", "skfem_permutation", "to_skfem"]
 
@@ -52,12 +53,7 @@ _LAGRANGE = {"quad8": "quad9", "hexahedron20": "hexahedron27"}
 
 
 def _skfem():
-    try:
-        import skfem
-    except ImportError as error:  # pragma: no cover - depends on the environment
-        raise ImportError("scikit-fem is needed for this: pip install 'stitchmesh[fem]' "
-                          "(or pip install scikit-fem)") from error
-    return skfem
+    return require("skfem", "the scikit-fem interface")
 
 
 def _check_type(cell_type: str) -> None:

@@ -41,10 +41,8 @@ __all__ = [
     "cell_node_fluxes",
     "cell_node_stresses",
     "cell_stresses",
-    "gauss_fluxes",
     "gauss_stresses",
     "l2_error",
-    "nodal_average",
     "nodal_fluxes",
     "nodal_stresses",
     "node_average",
@@ -147,12 +145,6 @@ def gauss_stresses(mesh: Mesh, material: Material, displacement) -> np.ndarray:
     return _stresses(mesh, material, u, "gauss")
 
 
-def gauss_fluxes(mesh: Mesh, material: ThermalMaterial, temperature) -> np.ndarray:
-    """Heat fluxes ``-k ∇u`` at the 2-point Gauss rule of every cell: (m, q, d)."""
-    u = _check_values(mesh, temperature, 1, "temperature")
-    return _fluxes(mesh, material, u, "gauss")
-
-
 def cell_node_stresses(mesh: Mesh, material: Material, displacement) -> np.ndarray:
     """Each cell's stresses at its own nodes, before averaging: (m, nu, 6), Voigt order.
 
@@ -195,24 +187,6 @@ def node_average(mesh: Mesh, at_nodes: np.ndarray) -> np.ndarray:
     total = np.stack([np.bincount(nodes, weights=at_nodes[:, :, k].ravel(), minlength=mesh.n)
                       for k in range(at_nodes.shape[-1])], axis=1)
     return total / count[:, None]
-
-
-def nodal_average(mesh: Mesh, at_points: np.ndarray) -> np.ndarray:
-    """Extrapolate values at the 2-point Gauss rule to each cell's nodes and average.
-
-    Parameters
-    ----------
-    mesh : Mesh
-    at_points : (m, q, k) float ndarray
-        Values at the points of :func:`stitchmesh.fem.reference.gauss` ``(d, 2)``.
-
-    Returns
-    -------
-    (n, k) float ndarray
-        At each node, the mean over the cells that contain it of the value
-        extrapolated from that cell.
-    """
-    return node_average(mesh, _extrapolated(mesh, at_points))
 
 
 def _method(method: str) -> str:

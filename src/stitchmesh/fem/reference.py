@@ -123,8 +123,9 @@ def shape_functions(cell_type: str, xi: np.ndarray) -> tuple[np.ndarray, np.ndar
     -------
     values : (q, nu) float ndarray
         ``N_a(ξ_g)``, in the cell's local node order.
-    gradients : (q, nu, d) float ndarray
-        ``dN_a / dξ_k`` at each point.
+    gradients : (q, d, nu) float ndarray
+        ``dN_a / dξ_k`` at each point, as :func:`stitchmesh.cells.shape_gradients`
+        gives them.
     """
     _check_type(cell_type)
     nodes = cell_type_info(cell_type).reference  # (nu, d)
@@ -132,15 +133,15 @@ def shape_functions(cell_type: str, xi: np.ndarray) -> tuple[np.ndarray, np.ndar
     if xi.ndim != 2 or xi.shape[1] != nodes.shape[1]:
         raise ParameterError(f"xi: expected shape (q, {nodes.shape[1]}), got {xi.shape}")
     if cell_type not in _LINEAR:
-        return _cell_values(cell_type, xi), _cell_gradients(cell_type, xi).transpose(0, 2, 1)
+        return _cell_values(cell_type, xi), _cell_gradients(cell_type, xi)
     factors = np.where(nodes[None] == 1.0, xi[:, None, :], 1.0 - xi[:, None, :])
     signs = 2.0 * nodes - 1.0  # d/dξ of each factor
     values = factors.prod(axis=2)
     d = nodes.shape[1]
-    gradients = np.empty((len(xi), len(nodes), d))
+    gradients = np.empty((len(xi), d, len(nodes)))
     for k in range(d):
         others = np.delete(factors, k, axis=2).prod(axis=2)
-        gradients[:, :, k] = signs[None, :, k] * others
+        gradients[:, k, :] = signs[None, :, k] * others
     return values, gradients
 
 
