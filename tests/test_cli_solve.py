@@ -236,3 +236,18 @@ def test_a_signal_during_a_large_solve_is_acted_on_within_a_second(tmp_path, sta
                                           wait=0.5)
     assert status == 130, err
     assert delay < _allowed_delay(), f"{delay:.2f} s from SIGINT to the exit"
+
+
+def test_solve_json_reports_seconds_and_peak_memory_per_stage(model, tmp_path, capsys):
+    assert main(["-q", "solve", str(model), "-o", str(tmp_path / "r.vtu"), "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    stages = report["stages"]
+    assert list(stages) == ["build", "renumber", "assemble", "solve", "recover", "write"]
+    for name, row in stages.items():
+        assert set(row) == {"seconds", "peak_bytes", "added_bytes"}, name
+        assert 0.0 <= row["seconds"] < 600 and row["peak_bytes"] >= row["added_bytes"] >= 0
+    assert all(row["peak_bytes"] > 10e6 for row in stages.values())  # a Python process
+    assert isinstance(report["stage_peaks_own"], bool)
+    assert main(["-q", "solve", str(model), "-o", str(tmp_path / "r.vtu"), "--json",
+                 "--no-renumber"]) == 0
+    assert "renumber" not in json.loads(capsys.readouterr().out)["stages"]

@@ -248,3 +248,41 @@ def test_auto_falls_back_to_a_direct_solver_when_amg_does_not_converge(monkeypat
 def test_unknown_solver():
     with pytest.raises(ValueError, match=r"solver: expected one of \['auto', 'banded'"):
         solve_system(sp.identity(2, format="csr"), np.ones(2), "cg")
+
+
+def test_the_banded_solver_runs_blas_on_one_thread_unless_told(monkeypatch):
+    from stitchmesh.fem import linear
+
+    threadpoolctl = pytest.importorskip("threadpoolctl")
+    seen = []
+    original = linear.factor_band
+
+    def factor(band):
+        seen.append(max([info["num_threads"] for info in threadpoolctl.threadpool_info()
+                         if info["user_api"] == "blas"], default=1))
+        return original(band)
+
+    monkeypatch.setattr(linear, "factor_band", factor)
+    for name in linear.THREAD_VARIABLES:
+        monkeypatch.delenv(name, raising=False)
+    matrix = sp.diags([np.full(50, 4.0), np.full(49, -1.0), np.full(49, -1.0)], [0, 1, -1])
+    banded_cholesky(matrix, np.ones(50))
+    assert seen == [1]
+
+
+def test_auto_passes_over_an_installed_package_that_does_not_import(monkeypatch):
+    monkeypatch.setitem(sys.modules, "pyamg", None)  # there, but import pyamg fails
+    monkeypatch.setattr(solvers_module, "installed_solvers",
+                        lambda: ("banded", "sparse", "amg"))
+
+    def amg_first(*args, **kwargs):
+        installed = kwargs.get("installed") or ("banded", "sparse", "amg")
+        return solvers_module.Choice(
+            "amg" if "amg" in installed else "sparse", "test", tuple(
+                solvers_module.Estimate(name, 1, 1.0, name in installed)
+                for name in ("banded", "sparse", "pardiso", "amg")), 1 << 30)
+
+    monkeypatch.setattr(solvers_module, "choose_solver", amg_first)
+    matrix = sp.diags([np.full(20, 4.0), np.full(19, -1.0), np.full(19, -1.0)], [0, 1, -1])
+    x, report = solve_system(matrix.tocsr(), np.ones(20), "auto")
+    assert report.solver == "sparse" and np.allclose(matrix @ x, 1.0)

@@ -20,6 +20,7 @@ EXTRAS = {
     "skfem": "fem",
     "pypardiso": "solvers",
     "pyamg": "solvers",
+    "threadpoolctl": "solvers",
     "pymetis": "partition",
     "dask": "sweep",
     "distributed": "sweep",

@@ -11,9 +11,14 @@ report as JSON: ``dofs``, ``half_bandwidth``, ``band_bytes``, ``solve_seconds``
 (factorization plus substitution), ``max_displacement``, ``max_von_mises`` and
 more (see :meth:`stitchmesh.fem.Solution.summary`), with the Zienkiewicz-Zhu
 error estimate ``error_estimate`` (relative, energy norm), ``estimated_error``
-and ``energy_norm``; the result file has the estimate of each cell as cell
-data ``error_estimate``. ``--recovery average`` averages the cells' stresses
-at the nodes instead of recovering them by superconvergent patch recovery.
+and ``energy_norm``, and ``stages``: the seconds and peak memory
+(``peak_bytes``) of each stage, ``build`` (reading the model, meshing,
+stitching, checking), ``renumber``, ``assemble``, ``solve``, ``recover``
+(stresses and the error estimate) and ``write``; the result file has the
+estimate of each cell as cell data ``error_estimate``. ``--recovery average``
+averages the cells' stresses at the nodes instead of recovering them by
+superconvergent patch recovery. ``--no-renumber`` keeps the numbering of the
+stitching (Theorem 2), for comparison: its band is usually far wider.
 """
 
 from __future__ import annotations
@@ -36,10 +41,15 @@ def add_parser(subparsers) -> None:
     parser.add_argument("-o", "--output", type=Path, required=True, metavar="RESULT.vtu",
                         help="the result file (.vtu or .xdmf, for ParaView)")
     parser.add_argument("--solver", choices=SOLVERS, default="auto",
-                        help="auto (default: by estimated time and memory), banded Cholesky, "
-                             "sparse (SuperLU), pardiso or amg (extra stitchmesh[solvers])")
+                        help="auto (default: by estimated time and memory, for one BLAS "
+                             "thread), banded Cholesky, sparse (SuperLU), pardiso or amg "
+                             "(extra stitchmesh[solvers]). The banded solver runs BLAS on one "
+                             "thread when threadpoolctl is installed (it is in "
+                             "stitchmesh[solvers]); without it, set OPENBLAS_NUM_THREADS=1 on "
+                             "a busy machine, where OpenBLAS threads can make it 100x slower")
     parser.add_argument("--no-renumber", action="store_true",
-                        help="keep the numbering of the stitching (Theorem 2)")
+                        help="keep the numbering of the stitching (Theorem 2): no "
+                             "renumbering, usually a much wider band (for comparison)")
     parser.add_argument("--refine", type=int, default=None, metavar="K",
                         help="multiply every subarea's divisions by K (overrides "
                              "[model] refine)")
@@ -60,6 +70,7 @@ def run(args) -> int:
     from ..fem.modelfile import load_problem, solve_problem
     from ..fem.output import write_solution
     from ..io import RESULT_FORMATS
+    from ..stages import Stages
     from .common import (
         file_options,
         heavy_data_path,
@@ -76,19 +87,23 @@ def run(args) -> int:
     if args.output.suffix.lower() in (".xdmf", ".xmf"):
         require("h5py", "writing .xdmf")
     progress = progress_factory(args.quiet)
+    stages = Stages()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        build, problem = load_problem(args.model, renumber=False if args.no_renumber else None,
-                                      refine=args.refine, progress=progress,
-                                      parameters=parameter_overrides(args.parameters))
+        with stages("build"):
+            build, problem = load_problem(
+                args.model, renumber=False if args.no_renumber else None, refine=args.refine,
+                progress=stages.progress(progress, {"renumbering": "renumber"}),
+                parameters=parameter_overrides(args.parameters))
         with progress("solving", None):
             solution = solve_problem(build.mesh, problem, args.solver, build.model.source,
                                      Path(args.model).read_text(encoding="utf-8"),
-                                     recovery=args.recovery)
-        with progress("writing", None):
+                                     recovery=args.recovery, stages=stages)
+        with progress("writing", None), stages("write"):
             write_solution(solution, args.output, data_format=options.get("data_format"))
     report = {"model": build.model.name, **solution.summary(),
-              "renumbered": build.renumbered is not None, "output": str(args.output)}
+              "renumbered": build.renumbered is not None, "output": str(args.output),
+              "stages": stages.to_dict(), "stage_peaks_own": stages.own_peaks}
     for message in [*build.warnings, *(str(w.message) for w in caught
                                        if issubclass(w.category, UserWarning))]:
         print(f"stitchmesh solve: warning: {message}", file=sys.stderr)

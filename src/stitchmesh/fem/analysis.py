@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from contextlib import nullcontext
 from dataclasses import dataclass
 
 import numpy as np
@@ -284,7 +285,8 @@ class Solution:
 
 
 def solve(mesh: Mesh, material, supports=(), loads=(), solver: str = "auto", *,
-          support_labels=None, load_labels=None, recovery: str = "spr") -> Solution:
+          support_labels=None, load_labels=None, recovery: str = "spr",
+          stages=None) -> Solution:
     """Solve a linear elastic or heat conduction problem.
 
     The DOFs are numbered in the node order of `mesh` (renumber it first, e.g.
@@ -306,6 +308,10 @@ def solve(mesh: Mesh, material, supports=(), loads=(), solver: str = "auto", *,
         Nodal stresses (fluxes) by superconvergent patch recovery or by
         averaging the cells' values (:func:`~stitchmesh.fem.recovery.nodal_stresses`);
         the error estimate uses them.
+    stages : callable, optional
+        ``stages(name)`` gives a context manager around each stage:
+        ``"assemble"``, ``"solve"``, ``"recover"`` (stresses and the error
+        estimate), e.g. a :class:`stitchmesh.stages.Stages`.
 
     Returns
     -------
@@ -321,7 +327,7 @@ def solve(mesh: Mesh, material, supports=(), loads=(), solver: str = "auto", *,
     """
     with np.errstate(over="ignore", invalid="ignore", divide="ignore", under="ignore"):
         solution = _solve(mesh, material, supports, loads, solver, support_labels,
-                          load_labels, recovery)
+                          load_labels, recovery, stages or _no_stages)
     elastic = isinstance(material, Material)
     fields = [("displacements", solution.values)]
     fields += [("stresses", solution.stress)] if elastic else [("heat fluxes", solution.flux)]
@@ -353,10 +359,15 @@ def _load_at_fault(mesh, material, supports, loads, load_labels) -> tuple[str, s
     return "loads", "value"
 
 
+def _no_stages(name: str):
+    return nullcontext()
+
+
 def _solve(mesh, material, supports, loads, solver, support_labels, load_labels,
-           recovery) -> Solution:
-    system = assemble_system(mesh, material, supports, loads,
-                             support_labels=support_labels, load_labels=load_labels)
+           recovery, stages) -> Solution:
+    with stages("assemble"):
+        system = assemble_system(mesh, material, supports, loads,
+                                 support_labels=support_labels, load_labels=load_labels)
     if not np.isfinite(system.matrix.data).all():
         _require_finite(system.matrix.data, material, "the stiffness matrix entries",
                         "too large")
@@ -368,8 +379,14 @@ def _solve(mesh, material, supports, loads, solver, support_labels, load_labels,
         raise ParameterError("supports: every DOF is prescribed, there is nothing to solve")
     check_held(mesh, system.fixed, system.dofs_per_node)
     matrix, rhs = system.reduced()
-    x, report = solve_system(matrix, rhs, solver, points=mesh.points, free=system.free,
-                             dofs_per_node=system.dofs_per_node)
+    with stages("solve"):
+        x, report = solve_system(matrix, rhs, solver, points=mesh.points, free=system.free,
+                                 dofs_per_node=system.dofs_per_node)
+    with stages("recover"):
+        return _recovered(mesh, material, system, x, report, recovery)
+
+
+def _recovered(mesh, material, system, x, report, recovery) -> Solution:
     began = time.perf_counter()
     full = system.expand(x)
     reactions = system.matrix @ full - system.rhs

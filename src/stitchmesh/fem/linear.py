@@ -6,7 +6,9 @@ What every solver returns (:class:`SolverReport`) lives here too. See
 
 from __future__ import annotations
 
+import os
 import time
+from contextlib import nullcontext
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -15,6 +17,7 @@ import scipy.sparse.linalg as spla
 from scipy.linalg import get_lapack_funcs, solve_triangular
 
 from ..errors import ParameterError, SingularSystemError
+from ..optional import available, require
 from ..tolerances import SINGULAR_PIVOT_RELATIVE
 
 __all__ = [
@@ -26,6 +29,7 @@ __all__ = [
     "factor_band",
     "lower_band",
     "matrix_half_bandwidth",
+    "one_blas_thread",
     "sparse_direct",
     "square_matrix",
     "substitute_band",
@@ -303,6 +307,26 @@ def substitute_band(factor: np.ndarray, rhs: np.ndarray) -> np.ndarray:
                                    trans="T")
     return x.reshape(np.shape(rhs))
 
+THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+"""Environment variables that set the BLAS threads; when one is set, it is obeyed."""
+
+
+def one_blas_thread():
+    """A context manager that runs BLAS on one thread (threadpoolctl), if it can.
+
+    The banded factor's cost model (:mod:`stitchmesh.fem.solvers`) is for one
+    thread, and a multi-threaded OpenBLAS on a busy machine can be a hundred
+    times slower than one thread on the narrow bands of renumbered meshes. Does
+    nothing when threadpoolctl is not installed (``pip install
+    'stitchmesh[solvers]'``) or when one of :data:`THREAD_VARIABLES` is set.
+    """
+    if any(os.environ.get(name) for name in THREAD_VARIABLES) or not available(
+            "threadpoolctl"):
+        return nullcontext()
+    return require("threadpoolctl", "limiting the BLAS threads").threadpool_limits(
+        1, user_api="blas")
+
+
 def banded_cholesky(matrix, rhs) -> tuple[np.ndarray, SolverReport]:
     """Solve ``A x = b`` for symmetric positive definite `A` by banded Cholesky.
 
@@ -325,19 +349,21 @@ def banded_cholesky(matrix, rhs) -> tuple[np.ndarray, SolverReport]:
     -----
     Factored by :func:`factor_band` and solved by :func:`substitute_band`, in
     blocks of about :data:`CHUNK_OPERATIONS` operations, so that Ctrl-C stops
-    it within a fraction of a second.
+    it within a fraction of a second; on one BLAS thread (:func:`one_blas_thread`).
     """
     matrix = square_matrix(matrix)
     width = matrix_half_bandwidth(matrix)
     band = lower_band(matrix, width)
     began = time.perf_counter()
-    factor = factor_band(band)
+    with one_blas_thread():
+        factor = factor_band(band)
     factored = time.perf_counter()
     pivots = factor[0] ** 2 / np.abs(matrix.diagonal())
     if pivots.min() < SINGULAR_PIVOT_RELATIVE:
         raise SingularSystemError(SINGULAR.format(where=f" (pivot {int(pivots.argmin())} is "
                                                 f"{pivots.min():.2g} of its diagonal entry)"))
-    x = substitute_band(factor, rhs)
+    with one_blas_thread():
+        x = substitute_band(factor, rhs)
     done = time.perf_counter()
     n = matrix.shape[0]
     report = SolverReport("banded", n, width, BYTES * width * n, factor.nbytes,

@@ -391,12 +391,13 @@ def load_problem(path, *, renumber: bool | None = None, refine: int | None = Non
 
 def solve_problem(mesh: Mesh, problem: Problem, solver: str = "auto",
                   source: str = "<string>", text: str | None = None, *,
-                  recovery: str = "spr") -> Solution:
-    """Solve `problem` on `mesh`, reporting bad set names as model file errors."""
+                  recovery: str = "spr", stages=None) -> Solution:
+    """Solve `problem` on `mesh`, reporting bad set names as model file errors
+    (`stages` as for :func:`stitchmesh.fem.solve`)."""
     try:
         return solve(mesh, problem.material, problem.supports, problem.loads, solver,
                      support_labels=problem.support_labels, load_labels=problem.load_labels,
-                     recovery=recovery)
+                     recovery=recovery, stages=stages)
     except FieldError as error:
         field = f"{error.item}.{error.field}" if error.item else error.field
         raise _error(source, _Lines(text), field, error.detail) from None

@@ -41,6 +41,7 @@ and :mod:`.optional_solvers` (PARDISO, AMG); this module chooses and runs them.
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import threading
 from dataclasses import dataclass, replace
@@ -120,10 +121,12 @@ class Choice:
 
 
 def installed_solvers() -> tuple[str, ...]:
-    """The solvers whose packages import (a package that is there but fails to load, such
-    as pypardiso without its MKL library, does not count), in :data:`SOLVERS` order."""
+    """The solvers whose packages are installed (not importing them), in :data:`SOLVERS`
+    order. ``auto`` imports the one it picks before it runs, and picks again without it
+    if it does not import (pypardiso without its MKL library)."""
     return tuple(name for name in SOLVERS[1:]
-                 if name not in OPTIONAL_PACKAGES or available(OPTIONAL_PACKAGES[name]))
+                 if name not in OPTIONAL_PACKAGES
+                 or importlib.util.find_spec(OPTIONAL_PACKAGES[name]) is not None)
 
 
 # -- the choice -------------------------------------------------------------------------
@@ -331,6 +334,11 @@ def solve_system(matrix, rhs, solver: str = "auto", *, points=None, free=None,
         x, report = _run(solver, matrix, rhs, points, free, dofs_per_node)
         return x, replace(report, requested=solver)
     choice = choose_solver(*size)
+    broken = []
+    while choice.solver in OPTIONAL_PACKAGES and not available(OPTIONAL_PACKAGES[choice.solver]):
+        broken.append(choice.solver)  # installed, but it does not import
+        choice = choose_solver(*size, installed=[e.solver for e in choice.estimates
+                                                 if e.installed and e.solver not in broken])
     refuse_if_too_big(choice.solver, choice.estimates)
     reason = choice.reason
     try:
