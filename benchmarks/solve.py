@@ -66,6 +66,7 @@ from stitchmesh.fem import Material, Support, Symmetry, Traction, assemble_syste
 from stitchmesh.fem.exact import goodier_stress, kirsch_stress
 from stitchmesh.fem.interop import to_skfem
 from stitchmesh.fem.solvers import (
+    OPTIONAL_PACKAGES,
     banded_cholesky,
     installed_solvers,
     solve_system,
@@ -148,6 +149,12 @@ def measure(solver, system, matrix, rhs) -> dict:
     return result
 
 
+def usable_solvers() -> tuple[str, ...]:
+    """The installed solvers whose packages also import (pypardiso may lack MKL's library)."""
+    return tuple(name for name in installed_solvers()
+                 if name not in OPTIONAL_PACKAGES or available(OPTIONAL_PACKAGES[name]))
+
+
 def preload() -> dict:
     """Load the optional packages (and MKL) once, in this process, before forking.
 
@@ -155,11 +162,11 @@ def preload() -> dict:
     solves more than once; the seconds of the one-time load are reported apart.
     """
     seconds = {}
-    if "pardiso" in installed_solvers():
+    if "pardiso" in usable_solvers():
         began = time.perf_counter()
         require("pypardiso", "the pardiso solver").PyPardisoSolver(mtype=2)  # loads mkl_rt
         seconds["pypardiso and MKL"] = time.perf_counter() - began
-    if "amg" in installed_solvers():
+    if "amg" in usable_solvers():
         began = time.perf_counter()
         require("pyamg", "the amg solver")
 
@@ -168,7 +175,7 @@ def preload() -> dict:
 
 
 def run(rows, repeat: int, superlu_max: int, solvers=None) -> dict:
-    solvers = [s for s in (solvers or SOLVER_ORDER) if s in installed_solvers()]
+    solvers = [s for s in (solvers or SOLVER_ORDER) if s in usable_solvers()]
     loading = preload()
     out = []
     for row in rows:

@@ -2,8 +2,14 @@
 
 from __future__ import annotations
 
+import itertools
+import json
+import math
+
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from stitchmesh import quadrilateral
 from stitchmesh.errors import ParameterError
@@ -128,3 +134,27 @@ def test_study_stops_at_the_tolerance_and_the_size_limit():
         convergence_study(solve_at, "max_displacement", levels=(2, 1))
     with pytest.raises(ParameterError, match="tolerance"):
         convergence_study(solve_at, "max_displacement", tolerance=2.0)
+
+
+@given(st.lists(st.integers(1, 64), min_size=1, max_size=5, unique=True))
+def test_levels_are_accepted_only_when_each_doubles_the_one_before(levels):
+    levels = sorted(levels)
+    doubling = all(b == 2 * a for a, b in itertools.pairwise(levels))
+
+    def solve_at(refine):
+        raise AssertionError("levels are checked before any solve")
+
+    if doubling:
+        with pytest.raises(AssertionError, match="checked before any solve"):
+            convergence_study(solve_at, "max_displacement", levels=levels)
+    else:
+        with pytest.raises(ParameterError, match="each twice the one before"):
+            convergence_study(solve_at, "max_displacement", levels=levels)
+
+
+@given(st.lists(st.floats(allow_nan=False, allow_infinity=False), min_size=1, max_size=4))
+def test_the_extrapolation_is_finite_or_absent(values):
+    ex = richardson(values)
+    numbers = [ex.value, ex.uncertainty, ex.order]
+    assert all(v is None or math.isfinite(v) for v in numbers), ex
+    json.dumps(numbers, allow_nan=False)

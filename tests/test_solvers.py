@@ -286,3 +286,21 @@ def test_auto_passes_over_an_installed_package_that_does_not_import(monkeypatch)
     matrix = sp.diags([np.full(20, 4.0), np.full(19, -1.0), np.full(19, -1.0)], [0, 1, -1])
     x, report = solve_system(matrix.tocsr(), np.ones(20), "auto")
     assert report.solver == "sparse" and np.allclose(matrix @ x, 1.0)
+
+
+@pytest.mark.skipif(not available("pyamg"), reason="pyamg is not installed")
+def test_amg_on_a_mechanism_is_caught_by_the_model_check_or_its_residual():
+    from stitchmesh.errors import RigidBodyModeError
+
+    mesh = quadrilateral([[0, 0], [10, 0], [10, 1], [0, 1]], (20, 4))
+    held_in_x = [Support("left", "x")]
+    # a load along the free motion: CG cannot reach the tolerance, and says so
+    system = assemble_system(mesh, Material(1.0, 0.3), held_in_x, [Traction("right", [0, 1])])
+    matrix, rhs = system.reduced()
+    with pytest.raises(NotConvergedError):
+        amg_cg(matrix, rhs, rigid_body_modes(mesh.points, 2), free=system.free,
+               dofs_per_node=2)
+    # a load across it: CG converges to one of infinitely many answers; the model check
+    # refuses the problem before any solver runs
+    with pytest.raises(RigidBodyModeError, match="translation in y"):
+        solve(mesh, Material(1.0, 0.3), held_in_x, [Traction("right", [1, 0])], "amg")

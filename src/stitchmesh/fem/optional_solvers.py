@@ -171,8 +171,9 @@ def amg_cg(matrix, rhs, near_nullspace=None, *, free=None, dofs_per_node: int = 
         system, B=None if modes is None else np.asarray(modes, dtype=float))
     set_up = time.perf_counter()
     residuals: list[float] = []
-    with warnings.catch_warnings():  # an indefinite (singular) system: the residual says so
-        warnings.simplefilter("ignore", UserWarning)
+    # an indefinite (singular) system: the residual says so. pyamg's CG turns its own
+    # warnings to "always" while it runs, so they are recorded here rather than ignored
+    with warnings.catch_warnings(record=True):
         x = hierarchy.solve(load, tol=rtol, accel="cg", maxiter=maxiter, residuals=residuals)
     done = time.perf_counter()
     if free is not None:
