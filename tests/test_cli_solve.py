@@ -170,7 +170,8 @@ def marked(*args, **kwargs):
     return original(*args, **kwargs)
 
 setattr(module, name, marked)
-sys.exit(main(sys.argv[2:]))
+sys.argv = ["stitchmesh", *sys.argv[2:]]  # as the stitchmesh command runs it
+sys.exit(main())
 """
 
 

@@ -34,6 +34,7 @@ import importlib
 import os
 import signal
 import sys
+import threading
 import warnings
 from contextlib import contextmanager
 
@@ -189,6 +190,10 @@ def main(argv: list[str] | None = None) -> int:
         if args.debug:
             raise
         say(f"interrupted ({signal.Signals(number).name})")
+        if argv is None and threading.active_count() > 1:
+            # a solver still computing on a worker thread (stitchmesh.fem.solvers) would
+            # race the interpreter's shutdown: end the process here, output flushed
+            _flush_and_exit(128 + int(number))
         return 128 + int(number)
     except (InputError, *_BAD_INPUT_OS_ERRORS) as error:
         if args.debug:
@@ -207,6 +212,17 @@ def main(argv: list[str] | None = None) -> int:
         say(f"internal error: {type(error).__name__}: {_one_line(error)} "
             "(run with --debug for the traceback)")
         return EXIT_FAILURE
+
+
+def _flush_and_exit(status: int) -> None:
+    """Flush stdout and stderr and end the process with `status`, skipping the
+    interpreter's shutdown (the command line only, never a library call)."""
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass
+    os._exit(status)
 
 
 def _warning_lines(caught) -> list[str]:
