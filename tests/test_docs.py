@@ -67,8 +67,6 @@ def _missing_optional(script: str) -> list[str]:
 KNOWN_FAILING = {
     # page: why its blocks fail today. When the page runs, this strict xfail fails
     # (XPASS): delete the page's entry.
-    "docs/solve.md": "the quick start calls notched_rectangle(5.0, 5.0, ..., center=0.0), "
-                     "the old API: TypeError (issue 23)",
 }
 
 
