@@ -34,7 +34,6 @@ import importlib
 import os
 import signal
 import sys
-import threading
 import warnings
 from contextlib import contextmanager
 
@@ -156,6 +155,7 @@ def main(argv: list[str] | None = None) -> int:
     """Run the command line with `argv` (default ``sys.argv[1:]``); return the exit status."""
     from ..files import remove_temporaries
 
+    as_command = argv is None  # run as the stitchmesh command, not main([...]) in a program
     argv = global_options_first(sys.argv[1:] if argv is None else argv)
     parser = build_parser(requested_command(argv))
     try:
@@ -190,9 +190,10 @@ def main(argv: list[str] | None = None) -> int:
         if args.debug:
             raise
         say(f"interrupted ({signal.Signals(number).name})")
-        if argv is None and threading.active_count() > 1:
-            # a solver still computing on a worker thread (stitchmesh.fem.solvers) would
-            # race the interpreter's shutdown: end the process here, output flushed
+        if as_command:
+            # the command: end the process here, output flushed. A solver may still be
+            # computing on a worker thread (stitchmesh.fem.solvers), and the interpreter's
+            # shutdown after a SIGTERM failed flushing stdout (exit status 120)
             _flush_and_exit(128 + int(number))
         return 128 + int(number)
     except (InputError, *_BAD_INPUT_OS_ERRORS) as error:
@@ -220,7 +221,7 @@ def _flush_and_exit(status: int) -> None:
     for stream in (sys.stdout, sys.stderr):
         try:
             stream.flush()
-        except (OSError, ValueError):
+        except Exception:  # nothing more can be said: the status says it
             pass
     os._exit(status)
 

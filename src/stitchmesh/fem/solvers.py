@@ -43,6 +43,7 @@ from __future__ import annotations
 
 import importlib.util
 import os
+import signal
 import threading
 from dataclasses import dataclass, replace
 
@@ -372,6 +373,9 @@ def _run(solver, matrix, rhs, points, free, dofs_per_node):
 SIGNAL_POLL_SECONDS = 0.05
 """How often the main thread wakes while a solver runs on a worker thread."""
 
+_SIGNALS = {getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP")
+            if hasattr(signal, name)}
+
 
 def interruptible(function, *args, **kwargs):
     """``function(*args, **kwargs)`` on a worker thread while the main thread waits.
@@ -380,13 +384,17 @@ def interruptible(function, *args, **kwargs):
     a signal handler (Ctrl-C, SIGTERM) runs only on the main thread, between
     Python instructions: waiting in short joins keeps it responsive. If the
     wait is interrupted, the worker (a daemon thread) is left to finish or to
-    end with the process. Called from another thread, it just calls `function`.
+    end with the process. The worker blocks SIGINT, SIGTERM and SIGHUP, so that
+    they reach the main thread and never interrupt a system call inside BLAS.
+    Called from another thread, it just calls `function`.
     """
     if threading.current_thread() is not threading.main_thread():
         return function(*args, **kwargs)
     outcome: dict = {}
 
     def work():
+        if hasattr(signal, "pthread_sigmask"):  # signals go to the main thread only: one
+            signal.pthread_sigmask(signal.SIG_BLOCK, _SIGNALS)  # in BLAS corrupted its memory
         try:
             outcome["value"] = function(*args, **kwargs)
         except BaseException as error:  # handed to the caller below
