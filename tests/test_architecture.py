@@ -159,7 +159,7 @@ def test_no_import_circles_even_through_imports_inside_functions():
 MAX_LINES = 700
 # Modules still over the limit, until their splits land; the list only shrinks.
 OVER_LIMIT = {"stitchmesh.plot"}
-STILL_TO_SPLIT = {"stitchmesh.fem.solvers"}
+STILL_TO_SPLIT: set[str] = set()
 
 
 def test_no_module_exceeds_700_lines_but_plot():
