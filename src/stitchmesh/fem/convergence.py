@@ -240,11 +240,17 @@ def richardson(values: Sequence[float], ratio: float = 2.0) -> Extrapolation:
         return Extrapolation(None, f3, max(abs(e21), abs(e32)), "oscillatory")
     if abs(e32) >= abs(e21):
         return Extrapolation(None, f3, abs(e32), "diverging")
+    none = Extrapolation(None, f3, abs(e32), "no finite extrapolation")
+    if not all(math.isfinite(v) for v in (e21, e32, abs(e21) / abs(e32))):  # overflow
+        return none
     order = math.log(abs(e21) / abs(e32)) / math.log(ratio)
-    gain = ratio ** order - 1.0
+    try:
+        gain = ratio ** order - 1.0
+    except OverflowError:
+        return none
     value, uncertainty = f3 + e32 / gain, SAFETY_FACTOR * abs(e32) / gain
-    if not (math.isfinite(value) and math.isfinite(uncertainty)):  # overflow: no estimate
-        return Extrapolation(None, f3, abs(e32), "no finite extrapolation")
+    if not (math.isfinite(value) and math.isfinite(uncertainty)):
+        return none
     return Extrapolation(order, value, uncertainty, "monotone")
 
 
