@@ -79,9 +79,7 @@ def test_build_reports_seconds_and_peak_memory_per_stage(tmp_path):
     stages = json.loads(text)["stages"]
     assert list(stages) == STAGES
     for record in stages.values():
-        assert record["seconds"] >= 0.0 and record["peak_memory_mb"] > 0
-    peaks = [stages[s]["peak_memory_mb"] for s in STAGES]
-    assert peaks == sorted(peaks)  # a running maximum
+        assert record["seconds"] >= 0.0 and record["peak_bytes"] > 0
     assert list(json.loads((tmp_path / "r.json").read_text())["stages"]) == STAGES
     status, text, err = run_main("build", EXAMPLES / "plate_sized.toml", "-o",
                                  tmp_path / "b.vtu")
@@ -92,6 +90,6 @@ def test_build_reports_seconds_and_peak_memory_per_stage(tmp_path):
 
 def test_the_library_returns_the_stages_and_prints_nothing(capsys):
     result = build_model(load_model(EXAMPLES / "paper_example1.toml"))
-    assert list(result.stages.totals()) == STAGES[1:-1]
+    assert list(result.stages.rows) == STAGES[1:-1]
     assert list(result.to_dict()["stages"]) == STAGES[1:-1]
     assert capsys.readouterr() == ("", "")

@@ -1,4 +1,5 @@
-"""Seconds and peak memory of the stages of a command (what ``solve --json`` reports).
+"""Seconds and peak memory of the stages of a command (what ``build --json`` and
+``solve --json`` report).
 
 :class:`Stages` times named stages, ``with stages("assemble"): ...``, and
 records the peak resident memory of the process during each: on Linux the
@@ -123,5 +124,11 @@ class Stages:
         return timed
 
     def to_dict(self) -> dict:
-        """``{name: {"seconds": ..., "peak_bytes": ...}}``, plain values."""
+        """``{name: {"seconds": ..., "peak_bytes": ..., "added_bytes": ...}}``, plain values."""
         return {name: dict(row) for name, row in self.rows.items()}
+
+    def line(self) -> str:
+        """The stages in one line: ``time: load 0.01 s, ..., write 0.20 s; peak memory 95 MB``."""
+        parts = ", ".join(f"{name} {row['seconds']:.2f} s" for name, row in self.rows.items())
+        peak = max((row["peak_bytes"] for row in self.rows.values()), default=0)
+        return f"time: {parts}" + (f"; peak memory {peak / 1e6:.0f} MB" if peak else "")

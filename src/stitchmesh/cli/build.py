@@ -52,7 +52,7 @@ def add_parser(subparsers) -> None:
 def run(args) -> int:
     from ..io import write
     from ..model import build_model, load_model
-    from ..model.stages import StageClock
+    from ..stages import Stages
     from .common import (
         check_mesh_output,
         format_options,
@@ -67,8 +67,8 @@ def run(args) -> int:
     if args.serendipity and args.order != 2:
         raise ParameterError("needs --order 2 (cells without centre nodes are quadratic)",
                              field="--serendipity")
-    clock = StageClock()
-    with clock.stage("load"):
+    clock = Stages()
+    with clock("load"):
         model = load_model(args.model, parameters=parameter_overrides(args.parameters),
                            output=args.output)
     output = model.output
@@ -96,7 +96,7 @@ def run(args) -> int:
         report = result.to_dict()
         report["output"] = str(output)
         with progress("writing", None), output_transaction():  # both files or neither
-            with clock.stage("write"):
+            with clock("write"):
                 write(result.mesh, output, **options)
             report["stages"] = clock.to_dict()
             if args.report is not None:

@@ -21,11 +21,11 @@ from ..errors import (
 )
 from ..mesh import Mesh
 from ..metrics import mesh_metrics
+from ..stages import Stages
 from .divisions import match_divisions, needs_matching
 from .meshing import subarea_parts
 from .parse import Model, Subarea
 from .refine import check_refine, with_element_order
-from .stages import StageClock
 
 __all__ = ["BuildResult", "build_model", "mesh_subarea"]
 
@@ -62,8 +62,8 @@ class BuildResult:
     warnings : tuple of str
         One line each: subareas that share no node with those before them, a
         failed conformity check.
-    stages : StageClock or None
-        Seconds and peak memory of each stage (:mod:`.stages`).
+    stages : Stages or None
+        Seconds and peak memory of each stage (:class:`stitchmesh.stages.Stages`).
     divisions : tuple of ChosenDivision
         The divisions chosen from element sizes
         (:func:`~stitchmesh.model.divisions.match_divisions`), times the
@@ -80,7 +80,7 @@ class BuildResult:
     after: Mapping[str, int]
     warnings: tuple[str, ...] = ()
     divisions: tuple = ()
-    stages: StageClock | None = None
+    stages: Stages | None = None
 
     def to_dict(self) -> dict:
         """The JSON report of ``stitchmesh build``.
@@ -93,7 +93,7 @@ class BuildResult:
         ``conformity``, ``warnings``, ``parameters`` (name: value used),
         ``divisions`` (those chosen from element sizes: ``subarea``, ``field``,
         ``division``, ``target``, ``count``, ``element_size``), ``stages``
-        (``{stage: {"seconds", "peak_memory_mb"}}``, :meth:`StageClock.to_dict`).
+        (``{stage: {"seconds", "peak_bytes", "added_bytes"}}``, :meth:`Stages.to_dict`).
         """
         report = self.report.to_dict()
         renumbered = self.renumbered
@@ -131,7 +131,7 @@ class _Ticker:
 
 def build_model(model: Model, *, renumber: bool | None = None, refine: int | None = None,
                 progress=None, order: int | None = None, serendipity: bool | None = None,
-                clock: StageClock | None = None) -> BuildResult:
+                clock: Stages | None = None) -> BuildResult:
     """Build, stitch, check and renumber the subareas of `model`.
 
     Parameters
@@ -152,7 +152,7 @@ def build_model(model: Model, *, renumber: bool | None = None, refine: int | Non
         Override ``model.order`` and ``model.serendipity``: every subarea
         linear (1) or quadratic (2, serendipity cells without centre nodes)
         (:func:`~stitchmesh.model.refine.with_element_order`).
-    clock : StageClock, optional
+    clock : Stages, optional
         Records the seconds and peak memory of the stages ``divisions``,
         ``shapes``, ``compose``, ``check`` and ``renumber`` (a caller adds its
         own, e.g. ``load`` and ``write``); default a new one. It is
@@ -170,10 +170,10 @@ def build_model(model: Model, *, renumber: bool | None = None, refine: int | Non
         `eps` so large that it would merge nodes of one part.
     """
     progress = progress or _no_progress
-    clock = StageClock() if clock is None else clock
+    clock = Stages() if clock is None else clock
     do_renumber = model.renumber if renumber is None else bool(renumber)
     factor = check_refine(model.refine if refine is None else refine)
-    with clock.stage("divisions"):
+    with clock("divisions"):
         if needs_matching(model):
             with progress("matching divisions", None):
                 model, chosen = match_divisions(model)
@@ -185,20 +185,20 @@ def build_model(model: Model, *, renumber: bool | None = None, refine: int | Non
         raise model.error(f"model.{error.field}", error.detail) from None
     messages: list[str] = []
     parts, owners = [], []
-    with clock.stage("shapes"), progress("meshing", len(model.subareas)) as bar:
+    with clock("shapes"), progress("meshing", len(model.subareas)) as bar:
         for subarea in model.subareas:
             made = subarea_parts(model, subarea, factor)
             parts.extend(made)
             owners.extend([subarea] * len(made))
             bar.update(1)
     if model.body is not None:  # [body]: decomposed by stitchmesh.bodies
-        with clock.stage("shapes"):
+        with clock("shapes"):
             made = model.body.parts(model.error, factor)
         parts.extend(made)
         owners.extend([model.body] * len(made))
-    with clock.stage("compose"), progress("stitching", len(parts)) as bar:
+    with clock("compose"), progress("stitching", len(parts)) as bar:
         composed, report = _compose(model, parts, owners, bar, messages)
-    with clock.stage("check"):
+    with clock("check"):
         conformity = check_conformity(composed, model.eps)
         if not conformity.ok:
             messages.append(f"the stitched mesh is {conformity.summary()}")
@@ -208,7 +208,7 @@ def build_model(model: Model, *, renumber: bool | None = None, refine: int | Non
         from ..renumber import renumber as renumber_mesh
 
         kwargs = {} if model.method is None else {"method": model.method}
-        with clock.stage("renumber"), progress("renumbering", None):
+        with clock("renumber"), progress("renumbering", None):
             try:
                 renumbered = renumber_mesh(composed, dofs_per_node=before["dofs_per_node"],
                                            **kwargs)
