@@ -167,3 +167,37 @@ def test_no_module_exceeds_700_lines_but_plot():
     over = {name for name, size in sizes.items() if size > MAX_LINES}
     assert over - OVER_LIMIT - STILL_TO_SPLIT == set()
     assert STILL_TO_SPLIT <= over, "a module was split: remove it from STILL_TO_SPLIT"
+
+
+# -- the layers of docs/architecture.md --------------------------------------------------------
+ARCHITECTURE = Path(__file__).parents[1] / "docs" / "architecture.md"
+
+
+def documented_layers() -> dict[str, int]:
+    """``{top-level module or package: its layer's row}`` from docs/architecture.md's table."""
+    rows = {}
+    table = [line for line in ARCHITECTURE.read_text(encoding="utf-8").splitlines()
+             if line.startswith("| ") and not line.startswith("| layer")]
+    for rank, line in enumerate(table):
+        modules = line.split("|")[2]
+        for name in modules.split("`")[1::2]:
+            rows[name.removesuffix(".py").removesuffix("/")] = rank
+    return rows
+
+
+def test_every_module_imports_only_from_its_layer_and_those_above():
+    layers = documented_layers()
+    tops = {_module_name(p).split(".")[1] for p in MODULES if _module_name(p) != PACKAGE}
+    assert tops - set(layers) == set(), "modules missing from docs/architecture.md's table"
+    assert set(layers) - tops == set(), "docs/architecture.md names modules that do not exist"
+    upward = []
+    for path in MODULES:
+        name = _module_name(path)
+        if name == PACKAGE:
+            continue
+        source = name.split(".")[1]
+        for target in imports_of(path):
+            top = target.split(".")[1] if "." in target else None
+            if top in layers and layers[top] > layers[source]:
+                upward.append(f"{name} imports {target}")
+    assert upward == []
