@@ -23,6 +23,8 @@ _HOMES = {
         "ParameterError", "ParameterTypeError", "ResourceError", "SingularSystemError",
         "StitchmeshError", "StitchWarning", "ConflictingSupportsError", "FieldError",
         "NotConvergedError", "RigidBodyModeError", "SolverUnavailableError",
+        "ExpressionError", "ExpressionLimitError", "ExpressionMathError",
+        "ExpressionSyntaxError", "ParameterCycleError", "UnknownNameError", "UnsafePathError",
     ),
     ".io": ("read", "write"),
     ".mesh": ("Mesh",),

@@ -35,12 +35,18 @@ class                           raised for
 
 from __future__ import annotations
 
+from pathlib import Path
+
 __all__ = [
     "BodyLayoutError",
     "CompositionError",
     "ConflictingSupportsError",
     "DisconnectedWarning",
     "DivisionConflictError",
+    "ExpressionError",
+    "ExpressionLimitError",
+    "ExpressionMathError",
+    "ExpressionSyntaxError",
     "FieldError",
     "FormatWarning",
     "HingeWarning",
@@ -53,6 +59,7 @@ __all__ = [
     "NotConvergedError",
     "OutputPathError",
     "OverlappingPartsError",
+    "ParameterCycleError",
     "ParameterError",
     "ParameterTypeError",
     "ResourceError",
@@ -61,6 +68,8 @@ __all__ = [
     "SolverUnavailableError",
     "StitchWarning",
     "StitchmeshError",
+    "UnknownNameError",
+    "UnsafePathError",
 ]
 
 
@@ -498,3 +507,107 @@ class DisconnectedWarning(StitchWarning):
 
 class FormatWarning(UserWarning):
     """Something of the mesh or file cannot be represented and was left out."""
+
+
+# -- model files: expressions and paths --------------------------------------------------
+class ExpressionError(InputError):
+    """An expression that cannot be read or evaluated.
+
+    Attributes
+    ----------
+    expression : str
+        The text as given (also `value`).
+    position : int
+        0-based index in `expression` of the fault (its length: at the end).
+    field : str or None
+        The parameter or field the expression belongs to (also `name`).
+    problem : str
+        What is wrong, without the location.
+    detail : str
+        `problem` with the column and (at most 60 characters of) the
+        expression: the message without the ``field:`` prefix.
+    """
+
+    def __init__(self, problem: str, expression: str, position: int, name: str | None = None):
+        self.expression = expression
+        self.position = position
+        self.problem = problem
+        super().__init__(self._located(), field=name, value=expression)
+
+    @property
+    def name(self) -> str | None:
+        """The parameter or field (`field`)."""
+        return self.field
+
+    def _located(self) -> str:
+        text = self.expression
+        if len(text) > 60:
+            start = max(0, min(self.position - 30, len(text) - 60))
+            text = ("..." if start else "") + text[start:start + 60] + \
+                ("..." if start + 60 < len(text) else "")
+        return f"{self.problem} at column {self.position + 1} of {text!r}"
+
+    def named(self, name: str) -> ExpressionError:
+        """This error, naming `name` (a parameter or field) from now on."""
+        self.field = name
+        self.args = (f"{name}: {self.detail}",)
+        return self
+
+
+class ExpressionSyntaxError(ExpressionError):
+    """Text outside the grammar: an unexpected character, token or end."""
+
+
+class ExpressionLimitError(ExpressionError):
+    """An expression longer or more deeply nested than the limits allow."""
+
+
+class UnknownNameError(ExpressionError):
+    """A name that is neither a function, a constant nor a known parameter."""
+
+
+class ExpressionMathError(ExpressionError):
+    """Division by zero, a value outside a function's domain, or a result too large."""
+
+
+class ParameterCycleError(ExpressionError):
+    """Parameters whose expressions refer to each other in a circle.
+
+    Attributes
+    ----------
+    cycle : tuple of str
+        The parameters in the circle, the first repeated at the end.
+    """
+
+    def __init__(self, cycle: tuple[str, ...], expression: str, position: int):
+        self.cycle = tuple(cycle)
+        super().__init__("parameters refer to each other in a cycle: "
+                         + " -> ".join(cycle), expression, position, cycle[0])
+
+
+class UnsafePathError(InputError):
+    """A path from a model file that leads outside the model file's folder.
+
+    Attributes
+    ----------
+    field : str
+        The field that names it, e.g. ``"model.output"``.
+    value : str
+        The path as the file gives it.
+    directory : pathlib.Path
+        The model file's folder (resolved).
+    reason : str
+        Why it is refused: absolute, climbs out with ``..``, a symbolic link
+        leads out, holds a NUL character.
+    target : pathlib.Path or None
+        Where a symbolic link leads.
+    """
+
+    def __init__(self, field: str, value: str, directory: Path, reason: str,
+                 target: Path | None = None):
+        self.directory = directory
+        self.reason = reason
+        self.target = target
+        super().__init__(f"{value!r} {reason}: a model file may name only files inside its "
+                         "own folder (a path given on the command line is not limited)",
+                         field=field, value=value)

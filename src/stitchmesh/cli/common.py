@@ -25,6 +25,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from ..errors import InputError, OutputPathError
+from ..progress import SilentBar, silent
 
 _RST_ROLE = re.compile(r":[a-z]+:`(~?)([^`<]*?)(?:\s*<([^`]*)>)?`")
 _RST_LITERAL = re.compile(r"``([^`]+)``|`([^`]+)`")
@@ -65,11 +66,6 @@ def enabled(quiet: bool = False, stream=None) -> bool:
     return not quiet and bool(isatty and isatty())
 
 
-class _Null:
-    def update(self, n: int = 1) -> None:
-        pass
-
-
 @contextmanager
 def _bar(desc: str, total: int | None, stream, unit: str):
     from tqdm import tqdm
@@ -92,7 +88,7 @@ def _bar(desc: str, total: int | None, stream, unit: str):
     thread = threading.Thread(target=refresh, daemon=True)
     thread.start()
     try:
-        yield bar if total is not None else _Null()
+        yield bar if total is not None else SilentBar()
     finally:
         stop.set()
         thread.join()
@@ -111,10 +107,6 @@ def progress_factory(quiet: bool = False, stream=None):
     """
     stream = sys.stderr if stream is None else stream
     if not enabled(quiet, stream):
-        @contextmanager
-        def silent(desc: str, total: int | None = None, unit: str = "subarea"):
-            yield _Null()
-
         return silent
 
     def progress(desc: str, total: int | None = None, unit: str = "subarea"):

@@ -38,13 +38,13 @@ import itertools
 import math
 import time
 from collections.abc import Callable, Sequence
-from contextlib import nullcontext
 from dataclasses import asdict, dataclass
 
 import numpy as np
 
 from ..errors import ParameterError
 from ..optional import require
+from ..progress import silent
 from .analysis import Solution
 from .problem import ThermalMaterial
 from .recovery import VOIGT
@@ -75,11 +75,6 @@ MAX_LEVELS = 6
 
 _AXES = ("x", "y", "z")
 _SET_KINDS = ("stress", "reaction")
-
-
-class _Silent:
-    def update(self, n: int = 1) -> None:
-        pass
 
 
 # -- quantities -----------------------------------------------------------------------------
@@ -381,9 +376,7 @@ def convergence_study(solve_at: Callable[[int], Solution], quantity, *,
         raise ParameterError(field="max_nodes", value=max_nodes, expected="a positive integer")
     done: list[Level] = []
     stopped = "max levels" if tolerance is not None else "levels"
-    bar_context = (progress("solving", len(levels), "solve") if progress is not None
-                   else nullcontext(_Silent()))
-    with bar_context as bar:
+    with (progress or silent)("solving", len(levels), "solve") as bar:
         for refine in levels:
             if done and max_nodes is not None:
                 last = done[-1]

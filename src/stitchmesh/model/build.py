@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Mapping
-from contextlib import nullcontext
 from dataclasses import dataclass
 from types import MappingProxyType
 
@@ -21,6 +20,7 @@ from ..errors import (
 )
 from ..mesh import Mesh
 from ..metrics import mesh_metrics
+from ..progress import silent
 from ..stages import Stages
 from .divisions import match_divisions, needs_matching
 from .meshing import subarea_parts
@@ -120,15 +120,6 @@ class BuildResult:
         }
 
 
-def _no_progress(desc: str, total: int | None = None):
-    return nullcontext(_Ticker())
-
-
-class _Ticker:
-    def update(self, n: int = 1) -> None:
-        pass
-
-
 def build_model(model: Model, *, renumber: bool | None = None, refine: int | None = None,
                 progress=None, order: int | None = None, serendipity: bool | None = None,
                 clock: Stages | None = None) -> BuildResult:
@@ -169,7 +160,7 @@ def build_model(model: Model, *, renumber: bool | None = None, refine: int | Non
         transform or set that does not apply, a non-conforming interface, an
         `eps` so large that it would merge nodes of one part.
     """
-    progress = progress or _no_progress
+    progress = progress or silent
     clock = Stages() if clock is None else clock
     do_renumber = model.renumber if renumber is None else bool(renumber)
     factor = check_refine(model.refine if refine is None else refine)

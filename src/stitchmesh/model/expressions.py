@@ -38,7 +38,14 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
 
-from ..errors import InputError
+from ..errors import (
+    ExpressionError,
+    ExpressionLimitError,
+    ExpressionMathError,
+    ExpressionSyntaxError,
+    ParameterCycleError,
+    UnknownNameError,
+)
 
 __all__ = [
     "CONSTANTS",
@@ -101,81 +108,6 @@ CONSTANTS: Mapping[str, float] = MappingProxyType({"pi": math.pi, "e": math.e,
                                                    "tau": math.tau})
 """Names with a fixed value; no parameter may take these names or those of
 :data:`FUNCTIONS`."""
-
-
-class ExpressionError(InputError):
-    """An expression that cannot be read or evaluated.
-
-    Attributes
-    ----------
-    expression : str
-        The text as given (also `value`).
-    position : int
-        0-based index in `expression` of the fault (its length: at the end).
-    field : str or None
-        The parameter or field the expression belongs to (also `name`).
-    problem : str
-        What is wrong, without the location.
-    detail : str
-        `problem` with the column and (at most 60 characters of) the
-        expression: the message without the ``field:`` prefix.
-    """
-
-    def __init__(self, problem: str, expression: str, position: int, name: str | None = None):
-        self.expression = expression
-        self.position = position
-        self.problem = problem
-        super().__init__(self._located(), field=name, value=expression)
-
-    @property
-    def name(self) -> str | None:
-        """The parameter or field (`field`)."""
-        return self.field
-
-    def _located(self) -> str:
-        text = self.expression
-        if len(text) > 60:
-            start = max(0, min(self.position - 30, len(text) - 60))
-            text = ("..." if start else "") + text[start:start + 60] + \
-                ("..." if start + 60 < len(text) else "")
-        return f"{self.problem} at column {self.position + 1} of {text!r}"
-
-    def named(self, name: str) -> ExpressionError:
-        """This error, naming `name` (a parameter or field) from now on."""
-        self.field = name
-        self.args = (f"{name}: {self.detail}",)
-        return self
-
-
-class ExpressionSyntaxError(ExpressionError):
-    """Text outside the grammar: an unexpected character, token or end."""
-
-
-class ExpressionLimitError(ExpressionError):
-    """An expression longer or more deeply nested than the limits allow."""
-
-
-class UnknownNameError(ExpressionError):
-    """A name that is neither a function, a constant nor a known parameter."""
-
-
-class ExpressionMathError(ExpressionError):
-    """Division by zero, a value outside a function's domain, or a result too large."""
-
-
-class ParameterCycleError(ExpressionError):
-    """Parameters whose expressions refer to each other in a circle.
-
-    Attributes
-    ----------
-    cycle : tuple of str
-        The parameters in the circle, the first repeated at the end.
-    """
-
-    def __init__(self, cycle: tuple[str, ...], expression: str, position: int):
-        self.cycle = tuple(cycle)
-        super().__init__("parameters refer to each other in a cycle: "
-                         + " -> ".join(cycle), expression, position, cycle[0])
 
 
 # -- tokens ------------------------------------------------------------------------------

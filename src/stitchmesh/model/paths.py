@@ -13,37 +13,9 @@ from __future__ import annotations
 import os
 from pathlib import Path, PurePosixPath, PureWindowsPath
 
-from ..errors import InputError
+from ..errors import UnsafePathError
 
 __all__ = ["UnsafePathError", "resolve_inside"]
-
-
-class UnsafePathError(InputError):
-    """A path from a model file that leads outside the model file's folder.
-
-    Attributes
-    ----------
-    field : str
-        The field that names it, e.g. ``"model.output"``.
-    value : str
-        The path as the file gives it.
-    directory : pathlib.Path
-        The model file's folder (resolved).
-    reason : str
-        Why it is refused: absolute, climbs out with ``..``, a symbolic link
-        leads out, holds a NUL character.
-    target : pathlib.Path or None
-        Where a symbolic link leads.
-    """
-
-    def __init__(self, field: str, value: str, directory: Path, reason: str,
-                 target: Path | None = None):
-        self.directory = directory
-        self.reason = reason
-        self.target = target
-        super().__init__(f"{value!r} {reason}: a model file may name only files inside its "
-                         "own folder (a path given on the command line is not limited)",
-                         field=field, value=value)
 
 
 def resolve_inside(directory, value: str, field: str) -> Path:
