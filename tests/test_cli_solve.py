@@ -252,3 +252,28 @@ def test_solve_json_reports_seconds_and_peak_memory_per_stage(model, tmp_path, c
     assert main(["-q", "solve", str(model), "-o", str(tmp_path / "r.vtu"), "--json",
                  "--no-renumber"]) == 0
     assert "renumber" not in json.loads(capsys.readouterr().out)["stages"]
+
+
+@pytest.mark.parametrize("command", ["solve", "converge"])
+def test_order_options_make_the_whole_model_quadratic(tmp_path, command):
+    from cli_promise import run_cli
+
+    model = Path(__file__).parents[1] / "examples" / "plate_hole_tension.toml"
+    if command == "solve":
+        out = tmp_path / "r.vtu"
+        status, _, err = run_cli("solve", model, "-o", out, "--order", "2", "--serendipity",
+                                 "--json")
+        assert status == 0, err
+        assert {block.type for block in meshio.read(out).cells} == {"quad8"}
+    else:
+        status, text, err = run_cli("converge", model, "--levels", "1", "2", "--order", "2",
+                                    "--json")
+        assert status == 0, err
+        _, linear, _ = run_cli("converge", model, "--levels", "1", "2", "--json")
+        nodes = [level["n"] for level in json.loads(text)["levels"]]
+        assert all(q > n for q, n in zip(nodes, [level["n"] for level in
+                                                 json.loads(linear)["levels"]], strict=True))
+    output = ["-o", tmp_path / "x.vtu"] if command == "solve" else []
+    status, _, err = run_cli(command, model, *output, "--serendipity")
+    assert status == 2 and err.count("\n") == 1
+    assert "--serendipity: needs --order 2" in err

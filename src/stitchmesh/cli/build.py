@@ -14,10 +14,10 @@ from __future__ import annotations
 import warnings
 from pathlib import Path
 
-from ..errors import OutputPathError, ParameterError
+from ..errors import OutputPathError
 from ..files import check_outputs, output_transaction, write_text
 from ..optional import require
-from .common import add_format_options, add_set_option
+from .common import add_format_options, add_order_options, add_set_option
 
 
 def add_parser(subparsers) -> None:
@@ -36,12 +36,7 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--refine", type=int, default=None, metavar="K",
                         help="multiply every subarea's divisions by K (overrides "
                              "[model] refine)")
-    parser.add_argument("--order", type=int, choices=(1, 2), default=None,
-                        help="element order of every subarea: 1 linear, 2 quadratic "
-                             "(overrides [model] order and the subareas' own)")
-    parser.add_argument("--serendipity", action="store_true",
-                        help="with --order 2: cells without centre nodes (quad8, "
-                             "hexahedron20)")
+    add_order_options(parser)
     parser.add_argument("--json", action="store_true",
                         help="print the JSON report instead of the table")
     add_set_option(parser)
@@ -59,14 +54,13 @@ def run(args) -> int:
         heavy_data_path,
         json_text,
         library_warnings,
+        order_options,
         parameter_overrides,
         print_warnings,
         progress_factory,
     )
 
-    if args.serendipity and args.order != 2:
-        raise ParameterError("needs --order 2 (cells without centre nodes are quadratic)",
-                             field="--serendipity")
+    order = order_options(args)
     clock = Stages()
     with clock("load"):
         model = load_model(args.model, parameters=parameter_overrides(args.parameters),
@@ -91,8 +85,7 @@ def run(args) -> int:
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         result = build_model(model, renumber=False if args.no_renumber else None,
-                             refine=args.refine, progress=progress, order=args.order,
-                             serendipity=True if args.serendipity else None, clock=clock)
+                             refine=args.refine, progress=progress, clock=clock, **order)
         report = result.to_dict()
         report["output"] = str(output)
         with progress("writing", None), output_transaction():  # both files or neither

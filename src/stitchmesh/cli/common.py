@@ -24,7 +24,7 @@ import threading
 from contextlib import contextmanager
 from pathlib import Path
 
-from ..errors import InputError, OutputPathError
+from ..errors import InputError, OutputPathError, ParameterError
 from ..progress import SilentBar, silent
 
 _RST_ROLE = re.compile(r":[a-z]+:`(~?)([^`<]*?)(?:\s*<([^`]*)>)?`")
@@ -229,6 +229,25 @@ def add_set_option(parser) -> None:
                         dest="parameters",
                         help="give a parameter of the model's [parameters] a new value "
                              "(a number or an expression); repeatable")
+
+
+def add_order_options(parser) -> None:
+    """``--order 1|2`` and ``--serendipity``: the element order of every subarea."""
+    parser.add_argument("--order", type=int, choices=(1, 2), default=None,
+                        help="element order of every subarea: 1 linear, 2 quadratic "
+                             "(overrides [model] order and the subareas' own)")
+    parser.add_argument("--serendipity", action="store_true",
+                        help="with --order 2: cells without centre nodes (quad8, "
+                             "hexahedron20)")
+
+
+def order_options(args) -> dict:
+    """``{"order": ..., "serendipity": ...}`` for ``build_model`` from ``--order`` and
+    ``--serendipity`` (a ParameterError: ``--serendipity`` without ``--order 2``)."""
+    if args.serendipity and args.order != 2:
+        raise ParameterError("needs --order 2 (cells without centre nodes are quadratic)",
+                             field="--serendipity")
+    return {"order": args.order, "serendipity": True if args.serendipity else None}
 
 
 def parameter_overrides(items) -> dict[str, str]:

@@ -18,7 +18,7 @@ import warnings
 from pathlib import Path
 
 from .common import MAX_STUDY_NODES as MAX_NODES
-from .common import SOLVERS, add_set_option, check_output_file
+from .common import SOLVERS, add_order_options, add_set_option, check_output_file
 
 
 def add_parser(subparsers) -> None:
@@ -50,6 +50,7 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--plot", action="store_true",
                         help="draw the plot to MODEL-convergence.png in the current directory")
     parser.add_argument("--json", action="store_true", help="print the study as JSON")
+    add_order_options(parser)
     add_set_option(parser)
     parser.set_defaults(func=run)
 
@@ -86,11 +87,13 @@ def run(args) -> int:
     from .common import (
         json_text,
         library_warnings,
+        order_options,
         parameter_overrides,
         print_warnings,
         progress_factory,
     )
 
+    order = order_options(args)
     quantity = Quantity.parse(args.quantity)
     plot = _plot_path(args)
     check_outputs({"-o": plot}, inputs=[args.model])
@@ -103,7 +106,7 @@ def run(args) -> int:
             args.model, quantity, levels=args.levels, tolerance=args.tolerance,
             max_nodes=args.max_nodes, solver=args.solver, recovery=args.recovery,
             renumber=False if args.no_renumber else None, progress=progress,
-            parameters=parameter_overrides(args.parameters))
+            parameters=parameter_overrides(args.parameters), **order)
     print_warnings("converge", [*messages, *dict.fromkeys(library_warnings(caught))])
     if plot is not None:
         from ..plot import save_figure

@@ -29,7 +29,7 @@ from pathlib import Path
 
 from ..files import check_outputs
 from ..optional import require
-from .common import SOLVERS, add_file_options, add_set_option, check_output_file
+from .common import SOLVERS, add_file_options, add_order_options, add_set_option, check_output_file
 
 
 def add_parser(subparsers) -> None:
@@ -57,6 +57,7 @@ def add_parser(subparsers) -> None:
                         help="nodal stresses by superconvergent patch recovery (default) or "
                              "by averaging the cells' values")
     parser.add_argument("--json", action="store_true", help="print the report as JSON")
+    add_order_options(parser)
     add_set_option(parser)
     add_file_options(parser, versions=(), ascii=False)
     parser.set_defaults(func=run)
@@ -75,6 +76,7 @@ def run(args) -> int:
         file_options,
         heavy_data_path,
         json_text,
+        order_options,
         parameter_overrides,
         progress_factory,
     )
@@ -86,6 +88,7 @@ def run(args) -> int:
                   inputs=[args.model, args.output])
     if args.output.suffix.lower() in (".xdmf", ".xmf"):
         require("h5py", "writing .xdmf")
+    order = order_options(args)
     progress = progress_factory(args.quiet)
     stages = Stages()
     with warnings.catch_warnings(record=True) as caught:
@@ -94,7 +97,7 @@ def run(args) -> int:
             build, problem = load_problem(
                 args.model, renumber=False if args.no_renumber else None, refine=args.refine,
                 progress=stages.progress(progress, {"renumbering": "renumber"}),
-                parameters=parameter_overrides(args.parameters))
+                parameters=parameter_overrides(args.parameters), **order)
         with progress("solving", None):
             solution = solve_problem(build.mesh, problem, args.solver, build.model.source,
                                      Path(args.model).read_text(encoding="utf-8"),

@@ -428,12 +428,14 @@ def _dim_of(level: _Level) -> int:
 def model_study(path, quantity, *, levels: Sequence[int] = (1, 2, 4),
                 tolerance: float | None = None, max_nodes: int | None = MAX_NODES,
                 solver: str = "auto", recovery: str = "spr", renumber: bool | None = None,
-                progress=None, parameters=None) -> tuple[ConvergenceStudy, tuple[str, ...]]:
+                progress=None, parameters=None, order: int | None = None,
+                serendipity: bool | None = None) -> tuple[ConvergenceStudy, tuple[str, ...]]:
     """A convergence study of a model file (geometry, material, supports, loads).
 
     Level ``K`` builds the model with ``refine = K`` times its own ``[model]
     refine``. The quantity is checked against the first mesh before it is solved.
-    `parameters` gives new values of the model's ``[parameters]``.
+    `parameters` gives new values of the model's ``[parameters]``; `order` and
+    `serendipity` the element order of every subarea (as for ``build_model``).
 
     Returns
     -------
@@ -449,7 +451,8 @@ def model_study(path, quantity, *, levels: Sequence[int] = (1, 2, 4),
     messages: list[str] = []
 
     def solve_at(refine: int) -> Solution:
-        build = build_model(model, renumber=renumber, refine=model.refine * refine)
+        build = build_model(model, renumber=renumber, refine=model.refine * refine,
+                            order=order, serendipity=serendipity)
         quantity.check(build.mesh, "heat" if isinstance(problem.material, ThermalMaterial)
                        else "elasticity")
         if not messages:

@@ -360,7 +360,8 @@ def read_problem(path, parameters=None):
 
 
 def load_problem(path, *, renumber: bool | None = None, refine: int | None = None,
-                 progress=None, parameters=None):
+                 progress=None, parameters=None, order: int | None = None,
+                 serendipity: bool | None = None):
     """Read a model file, build its mesh and check its problem tables.
 
     Parameters
@@ -375,6 +376,8 @@ def load_problem(path, *, renumber: bool | None = None, refine: int | None = Non
     parameters : mapping, optional
         New values of the model's ``[parameters]`` (see
         :func:`stitchmesh.model.load_model`).
+    order, serendipity : optional
+        The element order of every subarea (see :func:`stitchmesh.model.build_model`).
 
     Returns
     -------
@@ -385,7 +388,8 @@ def load_problem(path, *, renumber: bool | None = None, refine: int | None = Non
     from ..model import build_model
 
     model, problem, _ = read_problem(path, parameters=parameters)
-    build = build_model(model, renumber=renumber, refine=refine, progress=progress)
+    build = build_model(model, renumber=renumber, refine=refine, progress=progress,
+                        order=order, serendipity=serendipity)
     return build, problem
 
 
