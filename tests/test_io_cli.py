@@ -6,6 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from cli_promise import assert_clean_error, run_main
+from gmsh_client import opened_in_gmsh
 
 import stitchmesh.io as smio
 
@@ -15,16 +16,10 @@ PLATE = EXAMPLES / "plate_hole_tension.toml"
 
 def _gmsh_counts(path):
     """(nodes, 2D elements) as the gmsh package reads the file."""
-    gmsh = pytest.importorskip("gmsh")
-    gmsh.initialize(readConfigFiles=False, interruptible=False)
-    try:
-        gmsh.option.setNumber("General.Terminal", 0)
-        gmsh.open(str(path))
+    with opened_in_gmsh(path) as gmsh:
         tags, _, _ = gmsh.model.mesh.getNodes()
         _, elements, _ = gmsh.model.mesh.getElements(2)
         return len(tags), sum(len(e) for e in elements)
-    finally:
-        gmsh.finalize()
 
 
 @pytest.mark.parametrize(("flags", "head"), [

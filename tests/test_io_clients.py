@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from gmsh_client import opened_in_gmsh
 
 import stitchmesh as sm
 import stitchmesh.io as smio
@@ -21,11 +22,7 @@ def _two_boxes():
 
 def _gmsh_groups(path):
     """``{name: (dim, element count, node tags)}`` of the physical groups, as Gmsh reads them."""
-    gmsh = pytest.importorskip("gmsh")
-    gmsh.initialize(readConfigFiles=False, interruptible=False)
-    try:
-        gmsh.option.setNumber("General.Terminal", 0)
-        gmsh.open(str(path))
+    with opened_in_gmsh(path) as gmsh:
         tags, _, _ = gmsh.model.mesh.getNodes()
         groups = {"": (None, len(tags), None)}
         for dim, tag in sorted(gmsh.model.getPhysicalGroups(), key=lambda g: g[1]):
@@ -36,8 +33,6 @@ def _gmsh_groups(path):
                 nodes += [np.asarray(n, dtype=np.int64) for n in element_nodes]
             groups[gmsh.model.getPhysicalName(dim, tag)] = (
                 dim, count, np.unique(np.concatenate(nodes)) - 1 if nodes else np.empty(0))
-    finally:
-        gmsh.finalize()
     return groups
 
 
