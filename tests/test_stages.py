@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import time
 from contextlib import contextmanager
 
@@ -11,11 +12,12 @@ from stitchmesh.stages import Stages, peak_memory, resident_memory
 
 
 def test_stages_time_nested_blocks_and_see_their_own_memory():
+    gc.collect()  # garbage of earlier tests freed during the stage would hide its growth
     stages = Stages()
     with stages("outer"):
         time.sleep(0.02)
         with stages("inner"):
-            block = np.ones(40_000_000 // 8)  # 40 MB, touched
+            block = np.ones(160_000_000 // 8)  # 160 MB, touched
             block += 1.0
             time.sleep(0.02)
         del block
@@ -23,7 +25,9 @@ def test_stages_time_nested_blocks_and_see_their_own_memory():
     assert list(rows) == ["outer", "inner"]
     assert rows["inner"]["seconds"] >= 0.02 and rows["outer"]["seconds"] >= 0.02
     if resident_memory():  # Linux: /proc/self/status
-        assert rows["inner"]["added_bytes"] > 30e6
+        # most of it: memory freed meanwhile lowers the rise (in a whole suite's run a
+        # 40 MB block once showed 22 MB)
+        assert rows["inner"]["added_bytes"] > 100e6
         assert rows["inner"]["peak_bytes"] >= rows["inner"]["added_bytes"]
     assert peak_memory() > 0
 
