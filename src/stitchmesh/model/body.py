@@ -10,7 +10,7 @@ from ..bodies import block_with_cavities_parts, plate_with_holes_parts
 from ..errors import InputError
 from ..mesh import Mesh
 from .parameters import substitute
-from .values import show, suggest, type_problem
+from .values import check_keys, show, suggest, type_problem
 
 __all__ = ["BODY_KEYS", "Body", "body_schema", "read_body"]
 
@@ -85,10 +85,7 @@ def read_body(table, parameters: Mapping[str, float], fail) -> Body:
     evaluated); the values themselves are checked when the body is built."""
     if not isinstance(table, dict):
         fail("body", f"expected a table, got {show(table)}")
-    for key in table:
-        if key not in BODY_KEYS:
-            fail(f"body.{key}", f"unknown key{suggest(key, BODY_KEYS)}; expected one of "
-                                f"{', '.join(BODY_KEYS)}")
+    check_keys(table, BODY_KEYS, "body", fail)
     kind = table.get("kind")
     if kind not in ("plate", "block"):
         fail("body.kind", f"expected 'plate' or 'block', got {show(kind)}")

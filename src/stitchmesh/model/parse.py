@@ -19,7 +19,7 @@ from .parameters import read_parameters, substitute, substitute_problem
 from .paths import UnsafePathError, resolve_inside
 from .patterns import Pattern, parse_pattern
 from .spec import MODEL_OPTIONS, RESERVED_TABLES, SHAPES, SUBAREA_KEYS, TRANSFORMS, renumber_methods
-from .values import describe, show, suggest, type_problem
+from .values import check_keys, describe, show, suggest, type_problem
 
 __all__ = ["Model", "Subarea", "Transform", "load_model", "parse_model", "read_model_text"]
 
@@ -251,10 +251,7 @@ def parse_model(text: str, source: str = "<string>", directory=None,
     options = data.get("model", {})
     if not isinstance(options, dict):
         fail("model", f"expected a table, got {show(options)}")
-    for key in options:
-        if key not in MODEL_OPTIONS:
-            fail(f"model.{key}", f"unknown key{suggest(key, MODEL_OPTIONS)}; expected one of "
-                                 f"{', '.join(MODEL_OPTIONS)}")
+    check_keys(options, MODEL_OPTIONS, "model", fail)
     options = {key: substitute(value, MODEL_OPTIONS[key][0], values, f"model.{key}", fail)
                for key, value in options.items()}
     for key, value in options.items():
@@ -378,10 +375,7 @@ def _parse_subarea(table: dict, index: int, path: str, fail, values: Mapping[str
                               f"({', '.join(k for k, s in SHAPES.items() if s.dim == 2)}), "
                               f"got {shape!r}")
     allowed = (*SUBAREA_KEYS, *spec.params)
-    for key in table:
-        if key not in allowed:
-            fail(f"{path}.{key}", f"unknown key for shape {shape!r}{suggest(key, allowed)}; "
-                                  f"expected one of {', '.join(allowed)}")
+    check_keys(table, allowed, path, fail, f" for shape {shape!r}")
     element_size = None
     if "element_size" in table:
         element_size = substitute(table["element_size"], "number", values,

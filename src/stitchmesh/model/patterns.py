@@ -40,7 +40,7 @@ from ..limits import check_mesh_size
 from ..mesh import Mesh
 from .parameters import substitute
 from .spec import Param
-from .values import show, suggest, type_problem
+from .values import check_keys, show, suggest, type_problem
 
 __all__ = ["LATTICES", "PATTERN_KEYS", "Pattern", "parse_pattern", "pattern_copies",
            "pattern_schema"]
@@ -153,10 +153,7 @@ def parse_pattern(raw, path: str, fail, values: Mapping[str, float],
     lattice = kind in LATTICES
     allowed = (*_REQUIRED[kind], *(("center", "axis") if kind == "polar" else ()),
                "numbered_sets", "vary")
-    for key in raw:
-        if key not in allowed:
-            fail(f"{path}.{key}", f"unknown key for a {kind} pattern{suggest(key, allowed)}; "
-                                  f"expected one of {', '.join(allowed)}")
+    check_keys(raw, allowed, path, fail, f" for a {kind} pattern")
     for key in _REQUIRED[kind]:
         if key not in raw:
             fail(path, f"missing key {key!r}, required by a {kind} pattern "

@@ -6,7 +6,7 @@ import difflib
 
 from .spec import Param
 
-__all__ = ["KIND_TEXT", "describe", "show", "suggest", "type_problem"]
+__all__ = ["KIND_TEXT", "check_keys", "describe", "show", "suggest", "type_problem"]
 
 
 def _is_number(value) -> bool:
@@ -102,4 +102,13 @@ def describe(param: Param) -> str:
 def suggest(word: str, choices) -> str:
     close = difflib.get_close_matches(str(word), list(choices), n=1, cutoff=0.6)
     return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def check_keys(table, known, where: str, fail, what: str = "") -> None:
+    """Fail at the first key of `table` not in `known`: ``<where>.<key>: unknown key<what>
+    (did you mean ...?); expected one of <known>``."""
+    for key in table:
+        if key not in known:
+            fail(f"{where}.{key}", f"unknown key{what}{suggest(key, known)}; expected one of "
+                                   f"{', '.join(known)}")
 
