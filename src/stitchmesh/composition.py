@@ -475,10 +475,16 @@ class Stack:
         after_upper = np.maximum.accumulate(self.near_upper[::-1], axis=0)[::-1]
         after_lower = np.concatenate([after_lower[1:], np.full((1, bpoints.shape[1]), np.inf)])
         after_upper = np.concatenate([after_upper[1:], np.full((1, bpoints.shape[1]), -np.inf)])
-        own = ((bpoints >= self.near_lower[part]) & (bpoints <= self.near_upper[part])).all(axis=1)
+        # parts whose box lies in the box after them: every node searched, none tested
+        whole = ((self.lower >= after_lower) & (self.upper <= after_upper)).all(axis=1)
+        tested = np.flatnonzero(~whole[part])
+        points, part = bpoints[tested], part[tested]
+        own = ((points >= self.near_lower[part]) & (points <= self.near_upper[part])).all(axis=1)
         own &= part > 0
-        later = ((bpoints >= after_lower[part]) & (bpoints <= after_upper[part])).all(axis=1)
-        return np.flatnonzero(own | later)
+        later = ((points >= after_lower[part]) & (points <= after_upper[part])).all(axis=1)
+        kept = np.ones(len(bpoints), dtype=bool)
+        kept[tested] = own | later
+        return np.flatnonzero(kept)
 
     def glue(self, numbers):
         """The facets in the result's numbers, each one's glued partner (or -1), and the

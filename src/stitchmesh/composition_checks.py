@@ -227,9 +227,13 @@ def eps_failure(stack, low, high, other, first, joined, bnumbers, chained: bool)
     # a node of the union within eps of two nodes of the part being added: the first
     # step's, the union's first such node, its two nearest
     keys = part[high] * (len(points) + 1) + bnumbers[low]
+    ordered = np.sort(keys)
+    repeats = ordered[1:][ordered[1:] == ordered[:-1]]
+    repeated = np.flatnonzero(member(keys, repeats)) if len(repeats) else repeats
+    pair_low, pair_high, keys = low[repeated], high[repeated], keys[repeated]
     # (a union node in several earlier parts pairs with a node once)
-    _, once = np.unique(keys * len(bnodes) + high, return_index=True)
-    pair_low, pair_high, keys = low[once], high[once], keys[once]
+    _, once = np.unique(keys * len(bnodes) + pair_high, return_index=True)
+    pair_low, pair_high, keys = pair_low[once], pair_high[once], keys[once]
     gap = np.abs(points[bnodes[pair_low]] - points[bnodes[pair_high]]).max(axis=1)
     order = np.lexsort((pair_high, gap, keys))
     twice = np.flatnonzero(keys[order][1:] == keys[order][:-1])
