@@ -679,8 +679,17 @@ def test_a_large_component_is_screened_by_breadth_first_numberings(seed):
         if np.count_nonzero(labels == c) <= 10:
             continue  # not above the size limit: searched as usual
         mine = [row for row in rows if row["component"] == c]
-        # screened ("bfs"), RCM, and the level search from the best screened face
-        assert {row["order"] for row in mine} <= {"bfs", "rcm", "nearest", "cm", "found"}
+        # screened ("bfs"), mirror images of screened fronts, RCM, and the level search
+        # from the best screened face
+        assert {row["order"] for row in mine} <= {"bfs", "image", "rcm", "nearest", "cm",
+                                                  "found"}
+        for row in mine:  # an image has its original's bandwidth and profile, never wins
+            if row["order"] == "image":
+                original = next(r for r in mine if r["front"] == row["image_of"])
+                assert original["order"] == "bfs" and not row["winner"]
+                assert row["bandwidth"] == original["bandwidth"]
+                if not original["reversed"]:  # (the winner's profile is after reversal)
+                    assert row["profile"] == original["profile"]
         assert len({row["front"] for row in mine if row["order"] in ORDERS}) <= 1
         rcm = [row for row in mine if row["order"] == "rcm"]
         winner = next(row for row in mine if row["winner"])

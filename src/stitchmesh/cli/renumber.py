@@ -27,6 +27,7 @@ ORDER_NAMES = {
     "nearest": "by the nearest numbered neighbour in space",
     "bfs": "breadth-first (by first numbered neighbour, then node number)",
     "rcm": "scipy's reverse Cuthill-McKee of the whole component",
+    "image": "the mirror image of a screened front's numbering (same bandwidth and profile)",
 }
 """What each ``order`` of a candidate row means, for the table's legend."""
 

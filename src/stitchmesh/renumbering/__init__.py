@@ -6,6 +6,8 @@ The package, by concept:
   node sets of a mesh; pseudo-peripheral and low-degree nodes of a pattern);
 * :mod:`.search`: the frontal search from those fronts (its level structures and runs in
   :mod:`._levels`), midpoint sweeps, the RCM candidate;
+* :mod:`.symmetry`: the mirror and axis-swap symmetries of a mesh, by which the screening
+  of a large component skips fronts that are images of fronts it has numbered;
 * :mod:`.options`: the methods, their defaults, and :class:`RenumberOptions`, the one
   object that tunes a search;
 * :mod:`.entry`: :func:`renumber` (a mesh) and :func:`renumber_pattern` (a sparsity

@@ -20,7 +20,8 @@ Two methods are offered:
     the input numbering kept when it is better still. A component of more than
     :data:`~.options.LARGE_COMPONENT` nodes is screened instead: each front (and the two
     ends of RCM) numbered once by scipy's compiled breadth-first search, RCM among them,
-    so never wider than RCM there (the paper's element walk is not run on it). On a
+    so never wider than RCM there (the paper's element walk is not run on it; a front
+    that a symmetry of the mesh maps onto one numbered before is not numbered again). On a
     pattern: Cuthill-McKee order from 64 start nodes per component, midpoint sweeps of
     the 16 best.
 
@@ -136,7 +137,10 @@ class RenumberResult(_Statistics):
         ``winner``. For an abandoned candidate ``bandwidth`` and ``l`` are the
         lower bounds it was dropped at (its running bandwidth, or the width of
         a level of its front's breadth-first search, if larger) and
-        ``profile`` is None.
+        ``profile`` is None. A row of order ``"image"`` (a large component's
+        front that is the mirror image of one screened before it, see
+        :mod:`.symmetry`) has that front's name as ``image_of``, and its
+        numbering's bandwidth and profile.
     dofs_per_node : int
         ``V`` of the half bandwidth.
     bandwidth_before, bandwidth_after : int
@@ -192,6 +196,39 @@ class PatternRenumberResult(_Statistics):
     def to_dict(self) -> dict:
         """The statistics as plain Python values (what ``--json`` prints)."""
         return {**super().to_dict(), "mode": "pattern"}
+
+
+def _mapped_sets(sets: Mapping[str, np.ndarray], new_of_old: np.ndarray) -> dict[str, np.ndarray]:
+    """Named sets of node (or cell) numbers after a renumbering, each sorted.
+
+    All the sets are mapped and sorted in one step (one sort of ``set index * size +
+    new number``), and each is a read-only slice of the result, so the cost follows the
+    members, not the number of sets.
+
+    Parameters
+    ----------
+    sets : mapping of str to (k,) int ndarray
+        Sorted sets without repeats.
+    new_of_old : (size,) int ndarray
+        A permutation: ``new_of_old[i]`` is the new number of ``i``.
+
+    Returns
+    -------
+    dict of str to (k,) intp ndarray
+    """
+    if not sets:
+        return {}
+    names = list(sets)
+    sizes = np.fromiter((len(sets[name]) for name in names), dtype=np.int64, count=len(names))
+    size = max(len(new_of_old), 1)
+    owner = np.repeat(np.arange(len(names), dtype=np.int64) * size, sizes)
+    keys = np.concatenate([sets[name] for name in names]).astype(np.intp, copy=False)
+    keys = np.take(new_of_old, keys).astype(np.int64) + owner
+    keys.sort()
+    keys -= owner  # the set indices do not move in a sort that puts them first
+    members = keys.astype(np.intp, copy=False)
+    members.setflags(write=False)
+    return dict(zip(names, np.split(members, np.cumsum(sizes)[:-1]), strict=True))
 
 
 # -- public entry points -----------------------------------------------------------------
@@ -267,8 +304,8 @@ def renumber(mesh: Mesh, *, method: str = "frontal", dofs_per_node: int | None =
     cell_new_of_old = inverse_permutation(cell_old_of_new)
     renumbered = Mesh.from_trusted(
         np.take(mesh.points, old_of_new, axis=0), new_cells[cell_old_of_new], mesh.cell_type,
-        {name: new_of_old[nodes] for name, nodes in mesh.node_sets.items()},
-        {name: cell_new_of_old[c] for name, c in mesh.cell_sets.items()}, mesh.name,
+        _mapped_sets(mesh.node_sets, new_of_old), _mapped_sets(mesh.cell_sets, cell_new_of_old),
+        mesh.name,
         facet_sets=remap_facet_sets(mesh.facet_sets, cell_new_of_old))
     band_before, prof_before = cells_bandwidth_profile(mesh.cells, mesh.n)
     kept_original = method == "frontal" and (band_before, prof_before) < (band_after, prof_after)

@@ -54,6 +54,7 @@ from ..topology import (
     shape_hierarchy,
     unit_pattern,
 )
+from .symmetry import position_keys, set_signatures
 
 __all__ = [
     "FRONT_KINDS",
@@ -83,10 +84,6 @@ MAX_PATTERN_FRONTS = 8
 MAX_TRANSLATES = 2
 """Default number of fronts kept of a group of more translates of one another than the
 cap per kind."""
-
-_MIXERS = tuple(np.uint64(v) for v in (0x9E3779B97F4A7C15, 0xC2B2AE3D27D4EB4F,
-                                       0x165667B19E3779F9))
-"""Odd 64-bit multipliers of the hash of a relative position (one per coordinate)."""
 
 _TRANSLATE_DIGITS = 9
 """Coordinates relative to a front's lowest corner are compared to this many digits of
@@ -247,14 +244,7 @@ def _translate_representatives(points: np.ndarray, groups: list[np.ndarray],
     # A group's signature: its size and two sums of a hash of each node's relative
     # position (the same for translates in any node order; equal signatures of shapes
     # that are not translates are as likely as a 64-bit collision).
-    with np.errstate(over="ignore"):
-        key = np.zeros(len(relative), dtype=np.uint64)
-        for column, factor in zip(relative.T.astype(np.int64).view(np.uint64), _MIXERS,
-                                  strict=False):
-            key = (key ^ (column * factor)) * np.uint64(0xBF58476D1CE4E5B9)
-            key ^= key >> np.uint64(31)
-        first = np.add.reduceat(key, offsets)
-        second = np.add.reduceat(key * (key | np.uint64(1)), offsets)
+    first, second = set_signatures(position_keys(relative.astype(np.int64)), offsets)
     classes: dict[tuple[int, int, int], list[int]] = {}
     for i, signature in enumerate(zip(sizes.tolist(), first.tolist(), second.tolist(),
                                       strict=True)):

@@ -62,6 +62,7 @@ from ._levels import (
 )
 from .fronts import Front
 from .options import LARGE_COMPONENT, PERIPHERAL_STARTS, SearchOptions
+from .symmetry import Symmetries, mesh_symmetries
 
 __all__ = ["BreadthFirst", "inverse_permutation", "number_components"]
 
@@ -313,8 +314,13 @@ def number_components(graph: sp.csr_matrix, fronts: Sequence[Front], options: Se
                                                  count_starts) if s not in singles]
         if options.large_component is not None and comp.n > options.large_component:
             screened: list[dict] = []
+            symmetries = None
+            if points is not None and cells is not None:
+                symmetries = mesh_symmetries(points if count == 1 else points[nodes],
+                                             cells if count == 1 else local_of[
+                                                 cells[labels[cells[:, 0]] == c]])
             order, band, prof, front = _screen(comp, chosen + extra, options, screened, int(c),
-                                               rcm)
+                                               rcm, symmetries)
             start = next((start for f, start in chosen if f is front), None)
             if start is not None and len(start) > 1:
                 # A front of several nodes (a face) is also run by the level search in
@@ -411,18 +417,23 @@ class BreadthFirst:
 
 
 def _screen(comp: Component, starts: list[tuple[Front, np.ndarray]], options: SearchOptions,
-            rows: list[dict], component: int, rcm=None):
+            rows: list[dict], component: int, rcm=None, symmetries: Symmetries | None = None):
     """The best numbering of a large component: (order, bandwidth, profile, front).
 
     Each initial front is numbered once, by :class:`BreadthFirst` (order ``"bfs"``),
     unless the first front it meets (the unnumbered neighbours of its nodes) is at
     least as wide as the best bandwidth so far: its last node is that far from its
     smallest numbered neighbour. `rcm` (see :func:`_search`) is the first candidate.
+    With the component's `symmetries`, a front that is the mirror image of one numbered
+    before is not numbered again: its candidate is that numbering's image (order
+    ``"image"``, the same bandwidth and profile, row ``image_of`` the front's name).
     The smallest bandwidth wins, then the smallest profile, then the first; the winner
     is reversed when that lowers its profile.
     """
     best = None  # (bandwidth, profile, index, order)
     found: list[tuple[Front, str, int, int | None, bool]] = []
+    images: dict[tuple[int, int, int], int] = {}  # signature of a numbered front's image
+    image_of: dict[int, int] = {}
     search = BreadthFirst(comp, max((len(start) for _, start in starts), default=0))
     if rcm is not None:
         front, order, band, prof, flipped = rcm
@@ -436,11 +447,19 @@ def _screen(comp: Component, starts: list[tuple[Front, np.ndarray]], options: Se
         if best is not None and first >= best[0]:
             found.append((front, "bfs", first, None, False))
             continue
+        if symmetries is not None:
+            original = images.get(symmetries.signature(start))
+            if original is not None:
+                image_of[len(found)] = original
+                found.append((front, "image", *found[original][2:4], False))
+                continue
         numbered = search.number(comp, start)
         if numbered is None:
             found.append((front, "bfs", first, None, False))
             continue
         order, band, prof = numbered
+        if symmetries is not None:
+            images.update(dict.fromkeys(symmetries.image_signatures(start), len(found)))
         found.append((front, "bfs", band, prof, False))
         if best is None or (band, prof) < best[:2]:
             best = (band, prof, len(found) - 1, order)
@@ -460,6 +479,8 @@ def _screen(comp: Component, starts: list[tuple[Front, np.ndarray]], options: Se
                      "abandoned": p is None, "reversed": bool(flipped),
                      "refined_bandwidth": None, "refined_profile": None,
                      "winner": index == winner})
+        if index in image_of:
+            rows[-1]["image_of"] = found[image_of[index]][0].name
     return order, band, prof, found[winner][0]
 
 

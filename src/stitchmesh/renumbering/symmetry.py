@@ -1,0 +1,183 @@
+"""Mirror and axis-swap symmetries of a mesh, and fronts that are images of each other.
+
+A symmetry here maps the mesh's bounding box onto itself: coordinates relative to the
+box's centre with their axes permuted (among axes of equal extent) and their signs
+flipped. When it maps the nodes onto the nodes and the cells onto the cells, it is an
+automorphism of the node graph, so a numbering from a front carried through it is a
+numbering from the front's image with the same bandwidth and profile: a search need not
+number an image of a front it has numbered (:mod:`.search` screens a large component so).
+
+Positions are compared by a 64-bit hash of their coordinates rounded to
+:data:`DIGITS` digits of the mesh's size (:func:`position_keys`); a set of positions by two
+order-independent sums of those keys (:func:`set_signatures`). Two positions or sets that
+differ but hash alike are as likely as a 64-bit collision.
+"""
+
+from __future__ import annotations
+
+from itertools import permutations, product
+
+import numpy as np
+
+__all__ = ["DIGITS", "Symmetries", "mesh_symmetries", "position_keys", "set_signatures"]
+
+DIGITS = 6
+"""Coordinates are compared to this many digits of the mesh's size (a node and its mirror
+image agree to rounding errors far below that; nodes closer than that make
+:func:`mesh_symmetries` find none)."""
+
+_MIXERS = tuple(np.uint64(v) for v in (0x9E3779B97F4A7C15, 0xC2B2AE3D27D4EB4F,
+                                       0x165667B19E3779F9))
+"""Odd 64-bit multipliers of the hash of a position (one per coordinate)."""
+
+
+def position_keys(rounded: np.ndarray) -> np.ndarray:
+    """A 64-bit hash of each row of integer coordinates.
+
+    Parameters
+    ----------
+    rounded : (k, dim) int64 ndarray
+        Coordinates rounded to integers, dim <= 3.
+
+    Returns
+    -------
+    (k,) uint64 ndarray
+    """
+    key = np.zeros(len(rounded), dtype=np.uint64)
+    with np.errstate(over="ignore"):
+        for column, factor in zip(np.ascontiguousarray(rounded.T).view(np.uint64), _MIXERS,
+                                  strict=False):
+            key = (key ^ (column * factor)) * np.uint64(0xBF58476D1CE4E5B9)
+            key ^= key >> np.uint64(31)
+    return key
+
+
+def set_signatures(keys: np.ndarray, offsets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Two order-independent sums of the keys of each group of consecutive entries.
+
+    Parameters
+    ----------
+    keys : (k,) uint64 ndarray
+        The keys of the members, group after group.
+    offsets : (g,) int ndarray
+        Where each (non-empty) group starts in `keys`.
+
+    Returns
+    -------
+    first, second : (g,) uint64 ndarrays
+        The sums of ``key`` and of ``key * (key | 1)`` (modulo 2**64).
+    """
+    with np.errstate(over="ignore"):
+        return (np.add.reduceat(keys, offsets),
+                np.add.reduceat(keys * (keys | np.uint64(1)), offsets))
+
+
+def _signature(keys: np.ndarray) -> tuple[int, int, int]:
+    first, second = set_signatures(keys, np.zeros(1, dtype=np.intp))
+    return len(keys), int(first[0]), int(second[0])
+
+
+class Symmetries:
+    """The symmetries of one mesh (see the module docstring) found by :func:`mesh_symmetries`.
+
+    Attributes
+    ----------
+    keys : (n,) uint64 ndarray
+        The key of each node's position.
+    images : tuple of (n,) uint64 ndarrays
+        For each symmetry other than the identity, the key of each node's image.
+    """
+
+    def __init__(self, keys: np.ndarray, images: tuple[np.ndarray, ...]):
+        self.keys = keys
+        self.images = images
+
+    def signature(self, nodes: np.ndarray) -> tuple[int, int, int]:
+        """The signature (size and two sums) of a set of distinct nodes."""
+        return _signature(np.take(self.keys, nodes))
+
+    def image_signatures(self, nodes: np.ndarray) -> set[tuple[int, int, int]]:
+        """The signatures of the images of a set of distinct nodes under every symmetry."""
+        return {_signature(np.take(image, nodes)) for image in self.images}
+
+
+def _compose(a, b):
+    """The signed axis permutation `a` followed by `b` (each ``(axes, signs)``)."""
+    axes_a, signs_a = a
+    axes_b, signs_b = b
+    return (tuple(axes_a[i] for i in axes_b),
+            tuple(signs_a[i] * s for i, s in zip(axes_b, signs_b, strict=True)))
+
+
+def _closure(generators: list) -> set:
+    group = {generators[0]} if generators else set()
+    frontier = list(group)
+    while frontier:
+        element = frontier.pop()
+        for generator in generators:
+            made = _compose(element, generator)
+            if made not in group:
+                group.add(made)
+                frontier.append(made)
+    return group
+
+
+def mesh_symmetries(points: np.ndarray, cells: np.ndarray) -> Symmetries | None:
+    """The mirror and axis-swap symmetries of a mesh.
+
+    Parameters
+    ----------
+    points : (n, dim) float ndarray
+    cells : (m, nu) int ndarray
+
+    Returns
+    -------
+    Symmetries or None
+        None when the mesh has no symmetry but the identity, or two nodes at one
+        position (then positions do not name nodes).
+    """
+    points = np.asarray(points, dtype=float)
+    n, dim = points.shape
+    if n < 2 or dim > len(_MIXERS):
+        return None
+    low, high = points.min(axis=0), points.max(axis=0)
+    scale = float((high - low).max()) or 1.0
+    rounded = np.rint((points - (low + high) / 2) * (10.0**DIGITS / scale)).astype(np.int64)
+    keys = position_keys(rounded)
+    ordered = np.sort(keys)
+    if (ordered[1:] == ordered[:-1]).any():
+        return None
+    reach = np.abs(rounded).max(axis=0)
+    identity = (tuple(range(dim)), (1,) * dim)
+
+    def sums(point_keys: np.ndarray) -> tuple[int, int, int, int]:
+        """Signatures of the node positions and of the cells' sets of positions."""
+        with np.errstate(over="ignore"):
+            cell_sums = np.take(point_keys, cells).sum(axis=1, dtype=np.uint64)
+        cell_keys = position_keys(cell_sums.view(np.int64)[:, None])
+        return _signature(point_keys)[1:] + _signature(cell_keys)[1:]
+
+    own = sums(keys)
+    accepted, group = [identity], {identity}
+    # Mirrors of one axis first: the others are mostly their compositions.
+    candidates = sorted(((axes, signs) for axes in permutations(range(dim))
+                         for signs in product((1, -1), repeat=dim)),
+                        key=lambda e: (sum(a != i for i, a in enumerate(e[0])), e[1].count(-1)))
+    sample = rounded[::max(n // 1024, 1)]  # rules out most candidates cheaply
+    for element in candidates:
+        axes, signs = element
+        if element in group or not np.array_equal(reach[list(axes)], reach):
+            continue
+        some = position_keys(sample[:, list(axes)] * np.array(signs))
+        if not (ordered[np.minimum(np.searchsorted(ordered, some), n - 1)] == some).all():
+            continue
+        image = position_keys(rounded[:, list(axes)] * np.array(signs))
+        if _signature(image)[1:] != own[:2] or sums(image) != own:
+            continue
+        accepted.append(element)
+        group = _closure(accepted)
+    if len(group) == 1:
+        return None
+    images = tuple(position_keys(rounded[:, list(axes)] * np.array(signs))
+                   for axes, signs in sorted(group - {identity}))
+    return Symmetries(keys, images)
