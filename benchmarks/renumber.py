@@ -520,7 +520,7 @@ def large_section(report: dict, size: int = 79, repeat: int = 3) -> None:
 
 
 # -- (f) tube sheets --------------------------------------------------------------------
-def tube_sheet(dim: int, count: int):
+def tube_sheet(dim: int, count: int, order: int = 1, lattice: str = "square"):
     """The stitched tube sheet of ``benchmarks/tubesheet.py``'s model file (not renumbered)."""
     import sys
     import warnings
@@ -532,16 +532,33 @@ def tube_sheet(dim: int, count: int):
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        model = parse_model(model_text(dim, count), source=f"tube_sheet_{dim}d_{count}.toml")
+        model = parse_model(model_text(dim, count, order, lattice),
+                            source=f"tube_sheet_{dim}d_{count}.toml")
         return build_model(model, renumber=False).mesh
 
 
-def tubesheets_section(report: dict, sizes: list[tuple[int, int]], repeat: int = 2) -> None:
+def tube_sizes(specs: list[str]) -> list[tuple[int, int, int, str]]:
+    """``dim:N[:order[:lattice]]`` specs as (dim, N, order, lattice) tuples."""
+    sizes = []
+    for spec in specs:
+        parts = spec.split(":")
+        if not 2 <= len(parts) <= 4:
+            raise SystemExit(f"--tube-sizes: expected dim:N[:order[:lattice]], got {spec!r}")
+        order = int(parts[2]) if len(parts) > 2 else 1
+        lattice = parts[3] if len(parts) > 3 else "square"
+        if lattice not in ("square", "staggered", "two-sizes") or order not in (1, 2):
+            raise SystemExit(f"--tube-sizes: bad order or lattice in {spec!r}")
+        sizes.append((int(parts[0]), int(parts[1]), order, lattice))
+    return sizes
+
+
+def tubesheets_section(report: dict, sizes: list[tuple[int, int, int, str]],
+                       repeat: int = 2) -> None:
     import os
 
     rows, records = [], []
-    for dim, count in sizes:
-        mesh = tube_sheet(dim, count)
+    for dim, count, order, lattice in sizes:
+        mesh = tube_sheet(dim, count, order, lattice)
         clocks = {"wall": time.perf_counter, "cpu": time.process_time}
         peer = {k: [] for k in clocks}
         ours = {k: [] for k in clocks}
@@ -564,7 +581,8 @@ def tubesheets_section(report: dict, sizes: list[tuple[int, int]], repeat: int =
         cpu_ratio = min(ours["cpu"]) / min(peer["cpu"])
         band = result.bandwidth_after
         narrow = gmsh_metrics is None or band <= gmsh_metrics[0]
-        rows.append([f"{dim}D", count, f"{mesh.n:,}", f"{min(peer['wall']):.2f}",
+        rows.append([f"{dim}D", count, mesh.cell_type, lattice, f"{mesh.n:,}",
+                     f"{min(peer['wall']):.2f}",
                      f"{min(ours['wall']):.2f}", f"**{ratio:.1f}x** ({cpu_ratio:.1f}x CPU)",
                      band, rcm[0], None if gmsh_metrics is None else gmsh_metrics[0],
                      None if gmsh_metrics is None else f"{band / gmsh_metrics[0]:.3f}",
@@ -572,7 +590,8 @@ def tubesheets_section(report: dict, sizes: list[tuple[int, int]], repeat: int =
                      None if gmsh_metrics is None else f"{gmsh_metrics[1]:,}",
                      f"{result.front.name}", f"{verdict(ratio <= 5)} / {verdict(narrow)}",
                      f"{sum(loads) / len(loads):.1f}"])
-        records.append({"dim": dim, "count": count, "n": mesh.n, "peer_seconds": peer,
+        records.append({"dim": dim, "count": count, "cell_type": mesh.cell_type,
+                        "lattice": lattice, "n": mesh.n, "peer_seconds": peer,
                         "renumber_seconds": ours, "ratio": ratio, "cpu_ratio": cpu_ratio,
                         "bw_ours": band, "bw_rcm": rcm[0],
                         "bw_gmsh_rcmk": None if gmsh_metrics is None else gmsh_metrics[0],
@@ -583,7 +602,7 @@ def tubesheets_section(report: dict, sizes: list[tuple[int, int]], repeat: int =
     print("## (f) Tube sheets: the whole renumber() against node graph + scipy RCM\n")
     print(f"{os.cpu_count()} cores; best of {repeat}, the two taking turns; load average "
           "(1 min) before and after each row, averaged, in the last column.\n")
-    print(table(["dim", "N", "nodes", "graph + RCM s", "renumber() s", "ratio",
+    print(table(["dim", "N", "cells", "lattice", "nodes", "graph + RCM s", "renumber() s", "ratio",
                  "bw ours", "bw scipy RCM", "bw Gmsh RCMK", "ours / Gmsh", "profile ours",
                  "profile RCM", "profile Gmsh RCMK", "winning front",
                  "target <= 5x / <= Gmsh", "load"], rows))
@@ -617,7 +636,8 @@ def main(argv=None) -> int:
                         help="table (f) alone")
     parser.add_argument("--tube-sizes", nargs="+", default=["2:20", "2:40", "2:80", "3:20",
                                                             "3:40"], metavar="DIM:N",
-                        help="the tube sheets of table (f), as dim:N")
+                        help="the tube sheets of table (f), as dim:N[:order[:lattice]] "
+                             "(order 1 or 2, lattice square, staggered or two-sizes)")
     parser.add_argument("--repeat", type=int, default=2, help="best of this many, table (f)")
     parser.add_argument("--fresh-seed", type=int, default=2026,
                         help="seed of the fresh compositions of table (c')")
@@ -643,8 +663,7 @@ def main(argv=None) -> int:
         if args.large:
             large_section(report, args.large_size)
     if args.tubesheets or args.only_tubesheets:
-        sizes = [tuple(int(v) for v in size.split(":")) for size in args.tube_sizes]
-        tubesheets_section(report, sizes, args.repeat)
+        tubesheets_section(report, tube_sizes(args.tube_sizes), args.repeat)
     if args.json is not None:
         args.json.write_text(json.dumps(report, indent=2, default=str))
     return 0

@@ -16,7 +16,7 @@ def _node_maps(mesh, symmetries):
     order = np.argsort(symmetries.keys)
     ordered = symmetries.keys[order]
     maps = []
-    for image in symmetries.images:
+    for image in symmetries.image_keys(np.arange(mesh.n)):
         at = np.searchsorted(ordered, image)
         assert (ordered[np.minimum(at, mesh.n - 1)] == image).all()  # a node is there
         maps.append(order[at])
@@ -31,7 +31,7 @@ def _node_maps(mesh, symmetries):
 ])
 def test_the_symmetries_found_are_automorphisms_of_the_node_graph(mesh, count):
     symmetries = mesh_symmetries(mesh.points, mesh.cells)
-    assert len(symmetries.images) == count - 1
+    assert len(symmetries.elements) == count - 1
     graph = node_adjacency(mesh).tocsr()
     for image in _node_maps(mesh, symmetries):
         assert sorted(image.tolist()) == list(range(mesh.n))

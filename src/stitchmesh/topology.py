@@ -51,7 +51,7 @@ from scipy.sparse.csgraph import breadth_first_order, connected_components, dept
 
 from .cells import cell_type_info
 from .errors import ParameterError
-from .mesh import Mesh
+from .mesh import Mesh, sorted_unique
 from .tolerances import FEATURE_ANGLE_DEGREES
 
 __all__ = [
@@ -114,8 +114,7 @@ def boundary_nodes(mesh: Mesh) -> np.ndarray:
     """
     if cell_type_info(mesh.cell_type).dim == 1:
         return np.arange(mesh.n)
-    facets, _ = boundary_facets(mesh)
-    return np.unique(facets)
+    return mesh.boundary.nodes.copy()
 
 
 # -- incidence and adjacency -----------------------------------------------------------
@@ -413,13 +412,19 @@ def _surface(mesh: Mesh, angle: float) -> _Surface:
                              points[faces[:, 3]] - points[faces[:, 1]]))
     # the pieces of each face's rim: its 4 sides, or their 8 halves with mid nodes
     rim = cell_type_info(mesh.cell_type).facet_segments
-    pairs = np.sort(faces[:, rim].reshape(-1, 2), axis=1)
-    keys = pairs[:, 0].astype(np.int64) * n + pairs[:, 1]
-    _, first, inverse, counts = np.unique(keys, return_index=True, return_inverse=True,
-                                          return_counts=True)
-    edges = pairs[first]
-    face_of = np.repeat(np.arange(len(faces)), len(rim))[np.argsort(inverse, kind="stable")]
-    start = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    ends = faces[:, rim].reshape(-1, 2)
+    low, high = np.minimum(ends[:, 0], ends[:, 1]), np.maximum(ends[:, 0], ends[:, 1])
+    keys = low.astype(np.int64) * n + high
+    # The pieces by key, each key's in the order of the faces (one stable sort).
+    order = np.argsort(keys, kind="stable")
+    ordered = keys[order]
+    new = np.ones(len(keys), dtype=bool)
+    new[1:] = ordered[1:] != ordered[:-1]
+    start = np.flatnonzero(new)
+    counts = np.diff(np.append(start, len(keys)))
+    first = order[start]
+    edges = np.column_stack([low[first], high[first]])
+    face_of = order // len(rim)
     two = np.flatnonzero(counts == 2)
     f1, f2 = face_of[start[two]], face_of[start[two] + 1]
     cosine = np.einsum("ij,ij->i", normals[f1], normals[f2])
@@ -531,7 +536,9 @@ def _chains(segments: np.ndarray, corner: np.ndarray, oriented: bool) -> list[np
 
 def _patches(faces: np.ndarray, labels: np.ndarray, n: int) -> list[np.ndarray]:
     """Sorted node sets of the face groups `labels`, in lexicographic order."""
-    codes = np.unique(np.repeat(labels.astype(np.int64), faces.shape[1]) * n + faces.ravel())
+    # (a sort: numpy's unique hashes, several times slower on large integer arrays)
+    codes = sorted_unique(np.repeat(labels.astype(np.int64), faces.shape[1]) * n
+                          + faces.ravel())
     owner, nodes = np.divmod(codes, n)
     cuts = np.flatnonzero(owner[1:] != owner[:-1]) + 1
     patches = [p.astype(np.intp) for p in np.split(nodes, cuts)] if len(nodes) else []

@@ -239,7 +239,7 @@ def _translate_representatives(points: np.ndarray, groups: list[np.ndarray],
     owner = np.repeat(np.arange(len(groups)), sizes)
     corner = np.minimum.reduceat(coordinates, offsets, axis=0)
     centres = np.add.reduceat(coordinates, offsets, axis=0) / sizes[:, None]
-    scale = float(np.ptp(points, axis=0).max()) or 1.0
+    scale = max(float(np.ptp(column)) for column in points.T) or 1.0  # (faster than axis=0)
     relative = np.rint((coordinates - corner[owner]) * (10.0**_TRANSLATE_DIGITS / scale))
     # A group's signature: its size and two sums of a hash of each node's relative
     # position (the same for translates in any node order; equal signatures of shapes

@@ -50,6 +50,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import breadth_first_order, reverse_cuthill_mckee
 
+from ..mesh import sorted_unique
 from ..topology import cell_positions, pattern_components
 from ._levels import (
     Component,
@@ -271,7 +272,8 @@ def number_components(graph: sp.csr_matrix, fronts: Sequence[Front], options: Se
     component_order = np.argsort(members[bounds[:-1]], kind="stable")
     local_of = np.empty(n, dtype=np.intp)
     local_of[members] = np.arange(n) - np.repeat(bounds[:-1], np.diff(bounds))
-    front_labels = [np.unique(labels[front.nodes]) for front in fronts]
+    front_labels = ([np.zeros(1, dtype=labels.dtype)] * len(fronts) if count == 1 else
+                    [sorted_unique(labels[front.nodes]) for front in fronts])
     by_cells = cells is not None and "found" in options.orders
     cell_labels = labels[cells[:, 0]] if by_cells and count > 1 else None
     nearest = points is not None and "nearest" in options.orders

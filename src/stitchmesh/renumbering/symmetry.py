@@ -82,23 +82,33 @@ class Symmetries:
 
     Attributes
     ----------
+    rounded : (n, dim) int64 ndarray
+        The nodes' coordinates relative to the box's centre, rounded.
     keys : (n,) uint64 ndarray
         The key of each node's position.
-    images : tuple of (n,) uint64 ndarrays
-        For each symmetry other than the identity, the key of each node's image.
+    elements : tuple of (axes, signs)
+        Every symmetry but the identity: a node's image has coordinates
+        ``rounded[:, axes] * signs``.
     """
 
-    def __init__(self, keys: np.ndarray, images: tuple[np.ndarray, ...]):
+    def __init__(self, rounded: np.ndarray, keys: np.ndarray, elements: tuple):
+        self.rounded = rounded
         self.keys = keys
-        self.images = images
+        self.elements = elements
 
     def signature(self, nodes: np.ndarray) -> tuple[int, int, int]:
         """The signature (size and two sums) of a set of distinct nodes."""
         return _signature(np.take(self.keys, nodes))
 
+    def image_keys(self, nodes: np.ndarray) -> list[np.ndarray]:
+        """The keys of the images of `nodes` under each symmetry, in `elements` order."""
+        rounded = np.take(self.rounded, nodes, axis=0)
+        return [position_keys(rounded[:, list(axes)] * np.array(signs))
+                for axes, signs in self.elements]
+
     def image_signatures(self, nodes: np.ndarray) -> set[tuple[int, int, int]]:
         """The signatures of the images of a set of distinct nodes under every symmetry."""
-        return {_signature(np.take(image, nodes)) for image in self.images}
+        return {_signature(keys) for keys in self.image_keys(nodes)}
 
 
 def _compose(a, b):
@@ -140,20 +150,24 @@ def mesh_symmetries(points: np.ndarray, cells: np.ndarray) -> Symmetries | None:
     n, dim = points.shape
     if n < 2 or dim > len(_MIXERS):
         return None
-    low, high = points.min(axis=0), points.max(axis=0)
+    # (column by column: numpy reduces a tall (n, dim) array along axis 0 slowly)
+    low = np.array([column.min() for column in points.T])
+    high = np.array([column.max() for column in points.T])
     scale = float((high - low).max()) or 1.0
     rounded = np.rint((points - (low + high) / 2) * (10.0**DIGITS / scale)).astype(np.int64)
     keys = position_keys(rounded)
     ordered = np.sort(keys)
     if (ordered[1:] == ordered[:-1]).any():
         return None
-    reach = np.abs(rounded).max(axis=0)
+    reach = np.array([np.abs(column).max() for column in rounded.T])
     identity = (tuple(range(dim)), (1,) * dim)
 
     def sums(point_keys: np.ndarray) -> tuple[int, int, int, int]:
         """Signatures of the node positions and of the cells' sets of positions."""
+        cell_sums = np.take(point_keys, cells[:, 0])
         with np.errstate(over="ignore"):
-            cell_sums = np.take(point_keys, cells).sum(axis=1, dtype=np.uint64)
+            for column in range(1, cells.shape[1]):
+                cell_sums += np.take(point_keys, cells[:, column])
         cell_keys = position_keys(cell_sums.view(np.int64)[:, None])
         return _signature(point_keys)[1:] + _signature(cell_keys)[1:]
 
@@ -178,6 +192,4 @@ def mesh_symmetries(points: np.ndarray, cells: np.ndarray) -> Symmetries | None:
         group = _closure(accepted)
     if len(group) == 1:
         return None
-    images = tuple(position_keys(rounded[:, list(axes)] * np.array(signs))
-                   for axes, signs in sorted(group - {identity}))
-    return Symmetries(keys, images)
+    return Symmetries(rounded, keys, tuple(sorted(group - {identity})))
