@@ -1,6 +1,7 @@
 """The format modules behind stitchmesh.io: the registry, and writers whose cost follows
 the content (a named set costs what it holds, never cells x sets)."""
 
+import re
 import tracemalloc
 
 import numpy as np
@@ -10,6 +11,7 @@ from hypothesis import strategies as st
 
 import stitchmesh as sm
 from stitchmesh import formats
+from stitchmesh.errors import FormatWarning
 from stitchmesh.formats.gmsh import runs
 from stitchmesh.mesh import Mesh
 
@@ -46,8 +48,10 @@ def test_entity_runs_from_the_sets_members_are_the_runs_of_equal_membership(case
     mesh = sm.line([0.0], [1.0], m)
     sets = {f"s{k}": np.array(sorted(s), dtype=np.intp) for k, s in enumerate(members)}
     mesh = Mesh(mesh.points, mesh.cells, "line", {}, sets)
-    tags = {name: k + 1 for k, name in enumerate(sets)}
-    assert runs(mesh, tags) == _dense_runs(m, list(sets.values()))
+    edges, pointer, values = runs(mesh, np.arange(1, len(sets) + 1))
+    found = [(int(edges[k]), int(edges[k + 1]), values[pointer[k]:pointer[k + 1]].tolist())
+             for k in range(len(edges) - 1)]
+    assert found == _dense_runs(m, list(sets.values()))
 
 
 def _many_sets(parts: int = 400):
@@ -80,3 +84,76 @@ def test_a_write_allocates_what_the_sets_hold_not_cells_times_sets(tmp_path, suf
         k: v.tolist() for k, v in mesh.cell_sets.items() if k.startswith("part_")}
     assert {k: v.tolist() for k, v in back.node_sets.items() if k.startswith("nodes_")} == {
         k: v.tolist() for k, v in mesh.node_sets.items() if k.startswith("nodes_")}
+
+
+def _scattered(mesh: Mesh, count: int, seed: int) -> Mesh:
+    """`mesh` with `count` cell sets and node sets of random, scattered members (a
+    renumbered pattern's sets: one Gmsh entity per run of equal membership)."""
+    rng = np.random.default_rng(seed)
+    cells = {f"c{k}": rng.choice(mesh.m, rng.integers(0, mesh.m // 2 + 1), replace=False)
+             for k in range(count)}
+    nodes = {f"n{k}": rng.choice(mesh.n, rng.integers(1, 6), replace=False)
+             for k in range(count)}
+    facets = {f"f{k}": rows[rng.random(len(rows)) < 0.5]
+              for k, rows in enumerate(mesh.facet_sets.values())}
+    return mesh.with_sets(nodes, cells, facets)
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.integers(0, 2 ** 31), st.integers(0, 12), st.sampled_from([2, 3]),
+       st.sampled_from([1, 2]))
+def test_gmsh41_binary_and_ascii_hold_the_same_scattered_sets(seed, count, dim, order):
+    """The writers lay out every entity, node block and element block with vectorized
+    byte records; binary and ASCII files read back as the mesh, sets and numbering."""
+    import tempfile
+    from pathlib import Path
+
+    corners = [[0, 0], [1, 0], [1, 1], [0, 1]]
+    cells = {"order": order, "serendipity": order == 2}
+    base = (sm.box(divisions=(3, 2, 2), **cells) if dim == 3 else
+            sm.quadrilateral(corners, (4, 3), **cells))
+    mesh = _scattered(base, count, seed)
+    with tempfile.TemporaryDirectory() as folder:
+        for binary in (True, False):
+            path = Path(folder) / f"m{int(binary)}.msh"
+            sm.write(mesh, path, binary=binary)
+            back = sm.read(path)
+            np.testing.assert_array_equal(back.cells, mesh.cells)
+            np.testing.assert_array_equal(back.points, mesh.points)
+            for mine, theirs in ((mesh.cell_sets, back.cell_sets),
+                                 (mesh.node_sets, back.node_sets),
+                                 (mesh.facet_sets, back.facet_sets)):
+                assert {k: v.tolist() for k, v in mine.items() if len(v)} == {
+                    k: v.tolist() for k, v in theirs.items() if k in mine and len(v)}
+
+
+def test_gmsh22_warning_lists_a_few_of_many_overlapping_sets(tmp_path):
+    """Thousands of overlapping sets (a pattern's copies and quadrants) are named ten at
+    a time, found from the runs (not runs x sets)."""
+    mesh = sm.quadrilateral([[0, 0], [1, 0], [1, 1], [0, 1]], (30, 20))
+    sets = {"all": np.arange(mesh.m), **{f"cell_{k}": [k] for k in range(mesh.m)}}
+    mesh = mesh.with_sets(cell_sets=sets)
+    with pytest.warns(FormatWarning) as caught:
+        sm.write(mesh, tmp_path / "m.msh", file_format="gmsh22")
+    later = len(mesh.cell_sets) - 1  # every set but the first of each cell
+    assert re.search(rf"in the cell sets \[('[^']+', ){{9}}'[^']+'\] and {later - 10} more keep",
+                     str(caught[0].message))
+
+
+def test_vtu_blocks_compressed_on_threads_give_the_same_file(tmp_path, monkeypatch):
+    """Set blocks spanning many 32 KiB blocks, compressed serially or on two threads:
+    the same bytes, read back as the mesh (zlib's run-length strategy for set blocks)."""
+    from stitchmesh.formats import vtu
+
+    mesh = _scattered(sm.quadrilateral([[0, 0], [1, 0], [1, 1], [0, 1]], (300, 250)), 40, 7)
+    files = []
+    for workers in (1, 2):
+        monkeypatch.setattr(vtu, "WORKERS", workers)
+        files.append(tmp_path / f"w{workers}.vtu")
+        sm.write(mesh, files[-1])
+    assert files[0].read_bytes() == files[1].read_bytes()
+    back = sm.read(files[1])
+    for mine, theirs in ((mesh.cell_sets, back.cell_sets), (mesh.node_sets, back.node_sets),
+                         (mesh.facet_sets, back.facet_sets)):
+        assert {k: v.tolist() for k, v in mine.items()} == {
+            k: v.tolist() for k, v in theirs.items() if k in mine}

@@ -35,13 +35,63 @@ _BAD_NAME = re.compile(r'["\\\r\n]')
 @dataclass
 class Block:
     """One element block: `cells` of `cell_type` on entity (`dim`, `entity`), with the
-    physical tag of each element (a scalar for all)."""
+    physical tag of each element (a scalar for all). The main cells are one block whose
+    `entity` is an (m,) array: a file block per run of equal entity tags."""
 
     dim: int
-    entity: int
+    entity: np.ndarray | int
     cell_type: str
     cells: np.ndarray
     physical: np.ndarray | int
+
+
+@dataclass(frozen=True)
+class Entities:
+    """Gmsh entities as arrays: entity k is (``dims[k]``, ``tags[k]``) with the bounding
+    box ``lows[k]``, ``highs[k]`` (3,) and the physical tags
+    ``physicals[pointer[k]:pointer[k + 1]]``."""
+
+    dims: np.ndarray
+    tags: np.ndarray
+    lows: np.ndarray
+    highs: np.ndarray
+    pointer: np.ndarray
+    physicals: np.ndarray
+
+    @classmethod
+    def from_records(cls, records) -> Entities:
+        """The table of (dim, tag, low, high, physicals) records."""
+        records = list(records)
+        counts = [len(r[4]) for r in records]
+        return cls(np.array([r[0] for r in records], dtype=np.int64),
+                   np.array([r[1] for r in records], dtype=np.int64),
+                   np.array([r[2] for r in records], dtype=np.float64).reshape(-1, 3),
+                   np.array([r[3] for r in records], dtype=np.float64).reshape(-1, 3),
+                   np.concatenate([[0], np.cumsum(counts, dtype=np.int64)]),
+                   np.array([t for r in records for t in r[4]], dtype=np.int64))
+
+    @classmethod
+    def concatenate(cls, tables) -> Entities:
+        """One table of `tables` in order."""
+        pointers = [t.pointer[1:] + offset for t, offset in
+                    zip(tables, np.cumsum([0] + [len(t.physicals) for t in tables[:-1]]),
+                        strict=True)]
+        return cls(*(np.concatenate([getattr(t, name) for t in tables])
+                     for name in ("dims", "tags", "lows", "highs")),
+                   np.concatenate([[0], *pointers]).astype(np.int64),
+                   np.concatenate([t.physicals for t in tables]))
+
+    def __len__(self) -> int:
+        return len(self.tags)
+
+    def records(self):
+        """The (dim, tag, low, high, physicals) records, physicals a list of int."""
+        bounds = self.pointer.tolist()
+        physicals = self.physicals.tolist()
+        return [(dim, tag, low, high, physicals[bounds[k]:bounds[k + 1]])
+                for k, (dim, tag, low, high) in enumerate(zip(
+                    self.dims.tolist(), self.tags.tolist(), self.lows, self.highs,
+                    strict=True))]
 
 
 @dataclass
@@ -54,9 +104,8 @@ class Model:
     physical_names : dict of str to (tag, dim)
     blocks : list of Block
         The main cells first, in the mesh's order.
-    entities : list of (dim, tag, low, high, physicals)
-        Every entity with its bounding box corners (3,) and its physical tags
-        (Gmsh 4.1 only).
+    entities : Entities
+        Every entity with its bounding box and its physical tags (Gmsh 4.1 only).
     dim_tags : (n, 2) int ndarray or None
         The entity each node is listed on (Gmsh 4.1 only).
     """
@@ -64,7 +113,7 @@ class Model:
     points: np.ndarray
     physical_names: dict[str, tuple[int, int]] = field(default_factory=dict)
     blocks: list[Block] = field(default_factory=list)
-    entities: list = field(default_factory=list)
+    entities: Entities | None = None
     dim_tags: np.ndarray | None = None
 
 
@@ -94,37 +143,47 @@ def domain_name(mesh: Mesh) -> str:
     return name
 
 
-def runs(mesh: Mesh, cell_tags: dict[str, int]) -> list[tuple[int, int, list[int]]]:
-    """Maximal runs of consecutive cells in the same cell sets: (start, stop, tags).
+def runs(mesh: Mesh, tags) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Maximal runs of consecutive cells in the same cell sets.
 
-    Found from the sets' members: a run starts where some set's membership
-    changes, i.e. at the start or just after the end of a run of its members.
-    The tags of a run are in the order of the sets.
+    Parameters
+    ----------
+    mesh : Mesh
+    tags : (len(mesh.cell_sets),) int array_like
+        The tag of each cell set, in the order of the sets.
+
+    Returns
+    -------
+    edges : (r + 1,) intp ndarray
+        Run k holds the cells ``edges[k]`` to ``edges[k + 1] - 1``.
+    pointer : (r + 1,) intp ndarray
+    values : intp ndarray
+        The tags of run k are ``values[pointer[k]:pointer[k + 1]]``, in the
+        order of the sets.
+
+    Found from the sets' members (sorted and unique in a Mesh): a run starts
+    where some set's membership changes, i.e. at the start or just after the
+    end of a run of its members. The cost is that of the members, never
+    cells x sets.
     """
-    firsts, stops = [], []  # the runs of consecutive members of each set
-    for members in mesh.cell_sets.values():
-        if members.size > 1 and not (members[1:] > members[:-1]).all():
-            members = np.unique(members)
-        breaks = np.flatnonzero(members[1:] - members[:-1] != 1) + 1
-        firsts.append(members[np.concatenate([[0], breaks])] if members.size else members)
-        stops.append(members[np.concatenate([breaks - 1, [members.size - 1]])] + 1
-                     if members.size else members)
-    edges = np.unique(np.concatenate([[0, mesh.m], *firsts, *stops]))
-    starts = edges[:-1]
-    covered, tags = [], []  # (run, tag) pairs, set after set
-    for first, stop, tag in zip(firsts, stops, (cell_tags[s] for s in mesh.cell_sets),
-                                strict=True):
-        lo, hi = np.searchsorted(starts, first), np.searchsorted(starts, stop)
-        lengths = hi - lo
-        covered.append(np.arange(lengths.sum()) - np.repeat(np.cumsum(lengths) - lengths,
-                                                            lengths) + np.repeat(lo, lengths))
-        tags.append(np.full(len(covered[-1]), tag))
-    run_of = np.concatenate(covered) if covered else np.empty(0, dtype=np.intp)
-    tag_of = np.concatenate(tags) if tags else np.empty(0, dtype=np.intp)
+    tags = np.asarray(tags, dtype=np.intp)
+    sets = list(mesh.cell_sets.values())
+    lengths = np.array([len(s) for s in sets], dtype=np.intp)
+    members = np.concatenate([np.empty(0, dtype=np.intp), *sets])
+    owner = np.repeat(np.arange(len(sets)), lengths)
+    going_on = (owner[1:] == owner[:-1]) & (members[1:] == members[:-1] + 1)
+    firsts = members[np.r_[True, ~going_on]] if members.size else members
+    last = np.r_[~going_on, True] if members.size else np.zeros(0, dtype=bool)
+    stops, set_of = members[last] + 1, owner[last]
+    edges = np.unique(np.concatenate([[0, mesh.m], firsts, stops])).astype(np.intp)
+    lo = np.searchsorted(edges, firsts)
+    count = np.searchsorted(edges, stops) - lo
+    run_of = (np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
+              + np.repeat(lo, count))
     order = np.argsort(run_of, kind="stable")
-    split = np.split(tag_of[order], np.searchsorted(run_of[order], np.arange(1, len(starts))))
-    return [(int(a), int(b), t.tolist()) for a, b, t in zip(starts.tolist(), edges[1:].tolist(),
-                                                          split, strict=True)]
+    values = np.repeat(tags[set_of], count)[order]
+    pointer = np.searchsorted(run_of[order], np.arange(len(edges))).astype(np.intp)
+    return edges, pointer, values
 
 
 def model(mesh: Mesh, path: Path, version: str) -> Model:
@@ -138,7 +197,7 @@ def model(mesh: Mesh, path: Path, version: str) -> Model:
         out.physical_names[set_name] = (len(out.physical_names) + 1, group_dim)
         return len(out.physical_names)
 
-    cell_tags = {set_name: group(set_name, dim) for set_name in mesh.cell_sets}
+    cell_tags = [group(set_name, dim) for set_name in mesh.cell_sets]
     facet_type = FACET_TYPES.get(mesh.cell_type)
     facet_sets = {k: v for k, v in mesh.facet_sets.items() if facet_type is not None}
     facet_tags = {set_name: group(set_name, dim - 1) for set_name in facet_sets}
@@ -152,40 +211,51 @@ def model(mesh: Mesh, path: Path, version: str) -> Model:
                       "as the facet sets (and read back as their nodes)", FormatWarning,
                       stacklevel=4)
     node_tags = {set_name: group(set_name, 0) for set_name in node_sets}
-    cell_runs = runs(mesh, cell_tags)
+    edges, pointer, values = runs(mesh, cell_tags)
+    count = np.diff(pointer)
     # 4.1: the reserved group holds the main cells in no cell set (meshio reads no file
     # with entities outside every group), or else one vertex of its own, so that readers
     # that make a subdomain of every group (scikit-fem) see no subdomain of every cell
-    vertex_domain = version != "gmsh22" and all(tags for _, _, tags in cell_runs)
+    vertex_domain = version != "gmsh22" and bool(count.all())
     domain = group(domain_name(mesh), 0 if vertex_domain else dim)
     points = out.points
+    sizes = np.diff(edges)
+    first_tag = np.where(count > 0, values[np.minimum(pointer[:-1], len(values) - 1)]
+                         if len(values) else 0, domain)
+    entity_of = np.repeat(np.arange(1, len(sizes) + 1), sizes)
+    out.blocks.append(Block(dim, entity_of, mesh.cell_type, mesh.cells,
+                            np.repeat(first_tag, sizes)))
     if version == "gmsh22":
         # one physical tag per element: each cell once, in its first cell set (or the
         # domain group); elements in the same sets share an elementary entity
         check_unique_cells(mesh, path)
-        sizes = [stop - start for start, stop, _ in cell_runs]
-        entity_of = np.repeat(np.arange(1, len(cell_runs) + 1), sizes)
-        physical = np.repeat([tags[0] if tags else domain for _, _, tags in cell_runs], sizes)
-        if any(len(tags) > 1 for _, _, tags in cell_runs):
-            several = sorted({s for _, _, tags in cell_runs if len(tags) > 1 for s, t in
-                              cell_tags.items() if t in tags[1:]})
+        later = np.ones(len(values), dtype=bool)
+        later[pointer[:-1][count > 0]] = False
+        if later.any():
+            names = list(mesh.cell_sets)
+            several = sorted(names[t - 1] for t in np.unique(values[later]).tolist())
+            more = (f" and {len(several) - MAX_LISTED} more" if len(several) > MAX_LISTED
+                    else "")
             warnings.warn(f"{str(path)!r}: Gmsh 2.2 keeps one physical group per element; "
-                          f"cells that are also in the cell sets {several} keep only their "
-                          "first set (use Gmsh 4.1, VTU or XDMF to keep overlapping sets)",
-                          FormatWarning, stacklevel=4)
-        out.blocks.append(Block(dim, entity_of, mesh.cell_type, mesh.cells, physical))
+                          f"cells that are also in the cell sets {several[:MAX_LISTED]}{more} "
+                          "keep only their first set (use Gmsh 4.1, VTU or XDMF to keep "
+                          "overlapping sets)", FormatWarning, stacklevel=4)
+        entity = len(sizes)
     else:
-        starts = [start for start, _, _ in cell_runs]
-        lows = np.column_stack([np.minimum.reduceat(points[mesh.cells, c].min(axis=1), starts)
-                                for c in range(3)])
-        highs = np.column_stack([np.maximum.reduceat(points[mesh.cells, c].max(axis=1), starts)
-                                 for c in range(3)])
-        for entity, (start, stop, physicals) in enumerate(cell_runs, start=1):
-            out.blocks.append(Block(dim, entity, mesh.cell_type, mesh.cells[start:stop],
-                                    physicals[0] if physicals else domain))
-            out.entities.append((dim, entity, lows[entity - 1], highs[entity - 1],
-                                 physicals or [domain]))
-    entity = len(cell_runs) if version == "gmsh22" else 0
+        corners = points[mesh.cells]
+        starts = edges[:-1]
+        lows = np.minimum.reduceat(corners.min(axis=1), starts)
+        highs = np.maximum.reduceat(corners.max(axis=1), starts)
+        # a run in no cell set is in the domain group
+        held = np.where(count > 0, count, 1)
+        physicals = np.full(held.sum(), domain, dtype=np.int64)
+        pointer_out = np.concatenate([[0], np.cumsum(held)])
+        shift = np.repeat(pointer_out[:-1] - pointer[:-1], count)
+        physicals[np.arange(len(values)) + shift] = values
+        main = Entities(np.full(len(sizes), dim), np.arange(1, len(sizes) + 1), lows, highs,
+                        pointer_out, physicals)
+        entity = 0
+    records = []
     for set_name, rows in facet_sets.items():
         if not len(rows):
             continue
@@ -193,26 +263,27 @@ def model(mesh: Mesh, path: Path, version: str) -> Model:
         nodes = facet_nodes(mesh.cells, mesh.cell_type, rows)
         out.blocks.append(Block(dim - 1, entity, facet_type, nodes, facet_tags[set_name]))
         where = points[nodes.ravel()]
-        out.entities.append((dim - 1, entity, where.min(axis=0), where.max(axis=0),
-                             [facet_tags[set_name]]))
+        records.append((dim - 1, entity, where.min(axis=0), where.max(axis=0),
+                        [facet_tags[set_name]]))
     entity = entity if version == "gmsh22" else 0
     for set_name, members in node_sets.items():
         if not members.size:
             continue
         entity += 1
         out.blocks.append(Block(0, entity, "vertex", members[:, None], node_tags[set_name]))
-        out.entities.append((0, entity, points[members[0]], points[members[0]],
-                             [node_tags[set_name]]))
+        records.append((0, entity, points[members[0]], points[members[0]],
+                        [node_tags[set_name]]))
     if vertex_domain:
         entity += 1
         out.blocks.append(Block(0, entity, "vertex", np.zeros((1, 1), dtype=np.intp), domain))
-        out.entities.append((0, entity, points[0], points[0], [domain]))
+        records.append((0, entity, points[0], points[0], [domain]))
     if version != "gmsh22":
+        out.entities = Entities.concatenate([main, Entities.from_records(records)])
         out.dim_tags = node_entities(mesh.n, out.entities)
     return out
 
 
-def node_entities(n: int, entities) -> np.ndarray:
+def node_entities(n: int, entities: Entities) -> np.ndarray:
     """(n, 2) int: the (dim, tag) of the entity each node is listed on in ``$Nodes``.
 
     Readers (meshio) number the nodes in block order, and meshio writes again
@@ -221,12 +292,14 @@ def node_entities(n: int, entities) -> np.ndarray:
     one node on each entity but the last (a block of main cells), which takes
     the rest. The numbering survives, and so does a meshio read/write round trip.
     """
-    order = sorted((e[0], e[1]) for e in entities)
-    if len(order) > n:  # more entities than nodes: all nodes on the first block
-        order = [min((e[0], e[1]) for e in entities if e[0] == max(o[0] for o in order))]
-    counts = np.ones(len(order), dtype=np.intp)
-    counts[-1] = n - (len(order) - 1)
-    return np.repeat(np.array(order, dtype=np.int64), counts, axis=0)
+    pairs = np.column_stack([entities.dims, entities.tags])
+    pairs = pairs[np.lexsort((entities.tags, entities.dims))]
+    if len(pairs) > n:  # more entities than nodes: all nodes on the first block
+        top = pairs[pairs[:, 0] == pairs[:, 0].max()]
+        pairs = top[:1]
+    counts = np.ones(len(pairs), dtype=np.intp)
+    counts[-1] = n - (len(pairs) - 1)
+    return np.repeat(pairs, counts, axis=0)
 
 
 def check_unique_cells(mesh: Mesh, path: Path) -> None:

@@ -16,6 +16,7 @@ from __future__ import annotations
 import os
 import shutil
 import tempfile
+from itertools import pairwise
 from pathlib import Path
 
 import numpy as np
@@ -25,7 +26,7 @@ from ..errors import MeshFileError
 from ..files import atomic_output
 from ..mesh import Mesh
 from .common import check_set_names, quiet_meshio, refuse_options
-from .gmsh import Block, Model, model, read_plain
+from .gmsh import Block, Entities, Model, model, read_plain
 
 SIZE_T = np.dtype("P")
 """The integer type of the sizes in binary Gmsh 4.1 files (the native ``size_t``)."""
@@ -73,80 +74,151 @@ def entity_tail(dim: int, low, high, physicals, binary: bool) -> bytes | str:
     return " ".join(words + (["0"] if dim > 0 else []))
 
 
-def entities_section(entities, binary: bool = True) -> bytes:
-    """A ``$Entities`` section of (dim, tag, low, high, physicals) records."""
-    entities = sorted(entities, key=lambda e: (e[0], e[1]))
-    counts = np.bincount([e[0] for e in entities], minlength=4)
-    if binary:
-        parts = [b"$Entities\n", counts.astype(SIZE_T).tobytes()]
-        for dim, tag, low, high, physicals in entities:
-            parts += [np.array([tag], dtype=np.int32).tobytes(),
-                      entity_tail(dim, low, high, physicals, binary)]
-        parts.append(b"\n$EndEntities\n")
-        return b"".join(parts)
-    lines = ["$Entities", " ".join(str(int(c)) for c in counts)]
-    for dim, tag, low, high, physicals in entities:
-        lines.append(f"{tag} {entity_tail(dim, low, high, physicals, binary)}")
-    lines.append("$EndEntities\n")
-    return "\n".join(lines).encode()
+def _put(buffer: np.ndarray, offsets: np.ndarray, values: np.ndarray) -> None:
+    """Write the bytes of row k of `values` into `buffer` at ``offsets[k]``."""
+    if not len(offsets):
+        return
+    raw = np.ascontiguousarray(values).view(np.uint8).reshape(len(offsets), -1)
+    buffer[(offsets[:, None] + np.arange(raw.shape[1])).ravel()] = raw.ravel()
 
 
-def _ascii_rows(rows: np.ndarray, fmt: str) -> bytes:
-    """Rows of numbers, one line each, as ``np.savetxt`` writes them."""
+def entities_section(entities: Entities, binary: bool = True) -> bytes:
+    """A ``$Entities`` section of `entities`, in (dim, tag) order."""
+    order = np.lexsort((entities.tags, entities.dims))
+    dims, tags = entities.dims[order], entities.tags[order]
+    counts = np.bincount(dims, minlength=4)
+    held = np.diff(entities.pointer)[order]
+    first = np.repeat(entities.pointer[:-1][order] - (np.cumsum(held) - held), held)
+    physicals = entities.physicals[np.arange(held.sum()) + first]
+    if not binary:
+        lines = ["$Entities", " ".join(str(int(c)) for c in counts)]
+        bounds = np.concatenate([[0], np.cumsum(held)]).tolist()
+        listed = physicals.tolist()
+        for k, (dim, tag) in enumerate(zip(dims.tolist(), tags.tolist(), strict=True)):
+            lines.append(f"{tag} " + entity_tail(dim, entities.lows[order[k]],
+                                                 entities.highs[order[k]],
+                                                 listed[bounds[k]:bounds[k + 1]], False))
+        lines.append("$EndEntities\n")
+        return "\n".join(lines).encode()
+    # a record: int32 tag, 3 (a point) or 6 float64, size_t count, int32 tags,
+    # size_t 0 (no bounding entities) above dimension 0
+    box = np.where(dims == 0, 24, 48)
+    size_t = SIZE_T.itemsize
+    lengths = 4 + box + size_t + 4 * held + np.where(dims == 0, 0, size_t)
+    offsets = np.cumsum(lengths) - lengths
+    buffer = np.zeros(int(lengths.sum()), dtype=np.uint8)
+    _put(buffer, offsets, tags.astype(np.int32)[:, None])
+    point = dims == 0
+    _put(buffer, offsets[point] + 4, entities.lows[order[point]])
+    _put(buffer, offsets[~point] + 4, np.hstack([entities.lows[order[~point]],
+                                                 entities.highs[order[~point]]]))
+    _put(buffer, offsets + 4 + box, held.astype(SIZE_T)[:, None])
+    if held.sum():
+        record = np.repeat(np.arange(len(held)), held)
+        place = np.arange(held.sum()) - np.repeat(np.cumsum(held) - held, held)
+        _put(buffer, (offsets + 4 + box + size_t)[record] + 4 * place,
+             physicals.astype(np.int32)[:, None])
+    return b"".join([b"$Entities\n", counts.astype(SIZE_T).tobytes(), buffer.tobytes(),
+                     b"\n$EndEntities\n"])
+
+
+_BLOCK_HEAD = np.dtype([("dim", np.int32), ("tag", np.int32), ("kind", np.int32),
+                        ("count", SIZE_T)])  # packed: a block's header in binary files
+
+
+def _block_heads(dims, tags, kinds, counts) -> memoryview:
+    heads = np.empty(len(counts), dtype=_BLOCK_HEAD)
+    heads["dim"], heads["tag"], heads["kind"], heads["count"] = dims, tags, kinds, counts
+    return memoryview(heads.tobytes())
+
+
+def _lines(rows: np.ndarray, fmt: str) -> list[str]:
+    """Rows of numbers, one line each (as ``np.savetxt`` writes them), in chunks."""
     line = " ".join([fmt] * rows.shape[1]) + "\n"
-    return "".join(line % tuple(row) for row in rows.tolist()).encode()
+    out: list[str] = []
+    for k in range(0, len(rows), 1 << 16):
+        chunk = rows[k:k + (1 << 16)]
+        out += ((line * len(chunk)) % tuple(chunk.ravel().tolist())).splitlines(keepends=True)
+    return out
+
+
+def _runs_of(values: np.ndarray) -> np.ndarray:
+    """(r + 1,) bounds of the runs of equal values of the (count,) or (count, k) array."""
+    change = (values[1:] != values[:-1])
+    if change.ndim > 1:
+        change = change.any(axis=1)
+    return np.concatenate([[0], np.flatnonzero(change) + 1, [len(values)]])
 
 
 def write_model(out: Model, stream, binary: bool = True, float_fmt: str = ".16e") -> None:
     """Write `out` as a Gmsh 4.1 file to the binary `stream` (no ``$Entities``: the
-    caller writes it between :func:`head` and this)."""
+    caller writes it between :func:`head` and this).
+
+    A node block per entity of ``out.dim_tags``, an element block per run of equal
+    entity tags of each block; the cost is that of the nodes, cells and blocks.
+    """
     n = len(out.points)
-    blocks_of_nodes, inverse = np.unique(out.dim_tags, axis=0, return_inverse=True)
-    inverse = inverse.ravel()
-    order = np.argsort(inverse, kind="stable")
-    bounds = np.searchsorted(inverse[order], np.arange(len(blocks_of_nodes) + 1))
+    order = np.lexsort((out.dim_tags[:, 1], out.dim_tags[:, 0]))
+    listed = out.dim_tags[order]
+    bounds = _runs_of(listed)
+    heads, counts = listed[bounds[:-1]], np.diff(bounds)
     stream.write(b"$Nodes\n")
     if binary:
-        stream.write(np.array([len(blocks_of_nodes), n, 1, n], dtype=SIZE_T).tobytes())
+        stream.write(np.array([len(counts), n, 1, n], dtype=SIZE_T).tobytes())
+        head = _block_heads(heads[:, 0], heads[:, 1], 0, counts)
+        numbers = memoryview((order + 1).astype(SIZE_T)).cast("B")
+        where = memoryview(np.ascontiguousarray(out.points[order], dtype=np.float64)).cast("B")
+        size_t, row = SIZE_T.itemsize, 24
+        for j, (a, b) in enumerate(zip(bounds[:-1].tolist(), bounds[1:].tolist(),
+                                       strict=True)):
+            stream.writelines((head[20 * j:20 * j + 20], numbers[size_t * a:size_t * b],
+                               where[row * a:row * b]))
+        stream.write(b"\n$EndNodes\n")
     else:
-        stream.write(f"{len(blocks_of_nodes)} {n} 1 {n}\n".encode())
-    for j, (dim, tag) in enumerate(blocks_of_nodes.tolist()):
-        nodes = order[bounds[j]:bounds[j + 1]]
-        if binary:
-            stream.write(np.array([dim, tag, 0], dtype=np.int32).tobytes())
-            stream.write(np.array([len(nodes)], dtype=SIZE_T).tobytes())
-            stream.write((nodes + 1).astype(SIZE_T).tobytes())
-            stream.write(np.ascontiguousarray(out.points[nodes], dtype=np.float64).tobytes())
-        else:
-            stream.write(f"{dim} {tag} 0 {len(nodes)}\n".encode())
-            stream.write("\n".join(str(v) for v in (nodes + 1).tolist()).encode() + b"\n")
-            stream.write(_ascii_rows(out.points[nodes], "%" + float_fmt))
-    stream.write(b"\n$EndNodes\n" if binary else b"$EndNodes\n")
-    total = sum(len(block.cells) for block in out.blocks)
-    stream.write(b"$Elements\n")
-    if binary:
-        stream.write(np.array([len(out.blocks), total, 1, total], dtype=SIZE_T).tobytes())
-    else:
-        stream.write(f"{len(out.blocks)} {total} 1 {total}\n".encode())
-    first = 1
+        stream.write(f"{len(counts)} {n} 1 {n}\n".encode())
+        numbers = [f"{v}\n" for v in (order + 1).tolist()]
+        where = _lines(out.points[order], "%" + float_fmt)
+        for (dim, tag), a, b in zip(heads.tolist(), bounds[:-1].tolist(), bounds[1:].tolist(),
+                                    strict=True):
+            stream.write((f"{dim} {tag} 0 {b - a}\n" + "".join(numbers[a:b])
+                          + "".join(where[a:b])).encode())
+        stream.write(b"$EndNodes\n")
+    pieces = []  # (block, run bounds, entity of each run)
     for block in out.blocks:
         cells = np.asarray(block.cells)
+        entity = np.broadcast_to(np.asarray(block.entity), (len(cells),))
+        edges = _runs_of(entity) if len(cells) else np.array([0, 0])
+        pieces.append((block, cells, edges, entity[edges[:-1]] if len(cells) else
+                       np.zeros(1, dtype=np.int64)))
+    total = sum(len(cells) for _, cells, _, _ in pieces)
+    stream.write(b"$Elements\n")
+    runs = sum(len(tags) for *_, tags in pieces)
+    if binary:
+        stream.write(np.array([runs, total, 1, total], dtype=SIZE_T).tobytes())
+    else:
+        stream.write(f"{runs} {total} 1 {total}\n".encode())
+    first = 1
+    for block, cells, edges, tags in pieces:
         if block.cell_type in GMSH_ORDER:
             cells = cells[:, GMSH_ORDER[block.cell_type]]
         count = len(cells)
         rows = np.empty((count, cells.shape[1] + 1), dtype=SIZE_T)
         rows[:, 0] = np.arange(first, first + count)
         rows[:, 1:] = cells + 1
-        entity = int(np.ravel(block.entity)[0]) if count else 0
+        kind, sizes = GMSH_TYPES[block.cell_type], np.diff(edges)
         if binary:
-            stream.write(np.array([block.dim, entity, GMSH_TYPES[block.cell_type]],
-                                  dtype=np.int32).tobytes())
-            stream.write(np.array([count], dtype=SIZE_T).tobytes())
-            stream.write(rows.tobytes())
+            head = _block_heads(block.dim, tags, kind, sizes)
+            data = memoryview(rows).cast("B")
+            width = rows.shape[1] * SIZE_T.itemsize
+            for j, (a, b) in enumerate(zip(edges[:-1].tolist(), edges[1:].tolist(),
+                                           strict=True)):
+                stream.writelines((head[20 * j:20 * j + 20], data[width * a:width * b]))
         else:
-            stream.write(f"{block.dim} {entity} {GMSH_TYPES[block.cell_type]} {count}\n"
-                         .encode())
-            stream.write(_ascii_rows(rows, "%d"))
+            lines = _lines(rows, "%d")
+            for tag, a, b in zip(tags.tolist(), edges[:-1].tolist(), edges[1:].tolist(),
+                                 strict=True):
+                stream.write((f"{block.dim} {tag} {kind} {b - a}\n"
+                              + "".join(lines[a:b])).encode())
         first += count
     stream.write(b"\n$EndElements\n" if binary else b"$EndElements\n")
 
@@ -188,7 +260,22 @@ def write(mesh: Mesh, path: Path, binary: bool = True, float_fmt: str = ".16e",
 
 
 # -- partitions ---------------------------------------------------------------------
-def _element_parts(out: Model, mesh: Mesh, parts: np.ndarray, node_parts: sp.csr_matrix):
+def _entity_blocks(blocks: list[Block]) -> list[Block]:
+    """`blocks` with the main block split into one block per entity."""
+    out = []
+    for block in blocks:
+        entity = np.asarray(block.entity)
+        if entity.ndim == 0:
+            out.append(block)
+            continue
+        physical = np.broadcast_to(block.physical, entity.shape)
+        out += [Block(block.dim, int(entity[a]), block.cell_type, block.cells[a:b],
+                      int(physical[a])) for a, b in pairwise(_runs_of(entity).tolist())]
+    return out
+
+
+def _element_parts(blocks: list[Block], mesh: Mesh, parts: np.ndarray,
+                   node_parts: sp.csr_matrix):
     """The part of each element of each block, and whether the block holds main cells.
 
     The main cells (the first blocks, in the mesh's order) keep their own part;
@@ -197,7 +284,7 @@ def _element_parts(out: Model, mesh: Mesh, parts: np.ndarray, node_parts: sp.csr
     """
     incidence = node_parts.astype(np.int32)
     found, start = [], 0
-    for block in out.blocks:
+    for block in blocks:
         data = np.asarray(block.cells)
         if start < mesh.m:
             found.append((parts[start:start + len(data)], True))
@@ -290,15 +377,17 @@ def write_partitioned(mesh: Mesh, path: Path, parts: np.ndarray, k: int, owner: 
     """
     check_set_names(mesh)
     out = model(mesh, path, "gmsh")
+    records = out.entities.records()
     last_tag = {}
-    for dim, tag, *_ in out.entities:
+    for dim, tag, *_ in records:
         last_tag[dim] = max(last_tag.get(dim, 0), tag)
-    physical_of = {(e[0], e[1]): e[4] for e in out.entities}
+    physical_of = {(e[0], e[1]): e[4] for e in records}
+    entity_blocks = _entity_blocks(out.blocks)
     blocks = []
     split = []  # (dim, tag, parent tag, part, low, high, physicals) of each new entity
     first = {}  # part -> the split row of its first entity of main cells
-    for block, (element_part, main) in zip(out.blocks, _element_parts(out, mesh, parts,
-                                                                      node_parts), strict=True):
+    for block, (element_part, main) in zip(entity_blocks, _element_parts(
+            entity_blocks, mesh, parts, node_parts), strict=True):
         order = np.argsort(element_part, kind="stable")
         data, element_part = np.asarray(block.cells)[order], element_part[order]
         for piece in np.split(np.arange(len(data)), np.flatnonzero(np.diff(element_part)) + 1):
@@ -429,7 +518,7 @@ def read_partitioned(path) -> tuple[Mesh, np.ndarray | None]:
         copy = Path(folder) / path.name
         with open(path, "rb") as source, open(copy, "wb") as target:
             keep = found[:begin + 1] if begin >= 0 else found[:start + 1]
-            target.write(keep + entities_section(entities, binary))
+            target.write(keep + entities_section(Entities.from_records(entities), binary))
             target.write(found[stop + len(_END):])
             source.seek(len(found))
             shutil.copyfileobj(source, target)

@@ -6,10 +6,12 @@ costs what it holds. Node sets and cell sets are 0/1 ``UInt8`` arrays
 ``set:NAME``, facet sets bit masks ``facets:NAME``; such an array is made
 block by block, and a block is compressed once per file for each content (as
 runs of values) it has: every all-zero block is the same, and the parts of a
-pattern repeat the same blocks. A set of k members costs O(k) plus a few bytes
-per 32 KiB block, never a dense array of the mesh's size per set. The compressed
-blocks of the large arrays (points, connectivity) are compressed on a thread
-pool (zlib releases the GIL).
+pattern repeat the same blocks. The blocks of all sets are found at once, as one
+sorted list of members: a set of k members costs O(k) plus a few bytes per
+32 KiB block, never a dense array of the mesh's size per set. Set blocks are
+compressed with zlib's run-length strategy (3x faster than the default on 0/1
+data, and smaller), the others at zlib's default; all blocks are compressed in
+batches on two threads (zlib releases the GIL) while the next ones are made.
 """
 
 from __future__ import annotations
@@ -53,9 +55,11 @@ NAME_ARRAY = "stitchmesh:name"
 BLOCK_SIZE = 32768
 """Bytes per compressed block (meshio's and VTK's default)."""
 
+WORKERS = 2
+"""Threads compressing the data blocks (at most the number of cores)."""
+
 _COMPRESSORS = {"zlib": ("vtkZLibDataCompressor", zlib.compress),
                 "lzma": ("vtkLZMADataCompressor", lzma.compress)}
-_PARALLEL_BYTES = 1 << 22  # arrays from this size are compressed on the thread pool
 
 
 @dataclass(frozen=True)
@@ -86,60 +90,135 @@ def _vtu_type(dtype: np.dtype) -> str:
     return f"{kind}{8 * dtype.itemsize}"
 
 
+def _rle(level: int = 6):
+    """zlib with the run-length strategy: as any zlib stream to readers, 3x faster and
+    smaller on the 0/1 blocks of sets than the default strategy."""
+    def compress(data) -> bytes:
+        stream = zlib.compressobj(level, zlib.DEFLATED, zlib.MAX_WBITS, 8, zlib.Z_RLE)
+        return stream.compress(data) + stream.flush()
+    return compress
+
+
+_BATCH = 16  # blocks compressed per task of the thread pool
+_IN_FLIGHT = 4  # tasks queued at most
+
+
+def _compress_all(batch) -> list[bytes]:
+    return [compress(data) for compress, data in batch]
+
+
 class _Encoder:
-    """The text of the data arrays: base64 of a block header and the compressed blocks."""
+    """The text of the data arrays: base64 of a block header and the compressed blocks.
+
+    :meth:`text` returns a callable that gives the text: the blocks are
+    compressed on the thread pool meanwhile (zlib releases the GIL), each
+    distinct block of the sets once (every all-zero block is the same, and
+    the parts of a pattern repeat the same blocks).
+    """
 
     def __init__(self, binary: bool, compression: str | None, pool):
         self.binary, self.pool = binary, pool
         self.compress = _COMPRESSORS[compression][1] if compression else None
+        self.compress_sets = _rle() if compression == "zlib" else self.compress
         self.blocks: dict = {}  # compressed blocks of sets: by size (zeros) or by runs
+        self.prepared: dict = {}  # id of a Sparse array -> (its blocks, its bytes)
+        self.pending: list = []  # (compress, data) of the batch being filled
+        self.done: list = []  # the batches: futures (or lists) of compressed blocks
 
-    def _compressed(self, raw: bytes) -> list[bytes]:
-        chunks = [raw[k:k + BLOCK_SIZE] for k in range(0, len(raw), BLOCK_SIZE)]
-        if self.pool is not None and len(raw) >= _PARALLEL_BYTES:
-            return list(self.pool.map(self.compress, chunks))
-        return [self.compress(chunk) for chunk in chunks]
+    def _submit(self, compress, data) -> int:
+        """Queue `data` for `compress`; its number for :meth:`_result`."""
+        self.pending.append((compress, data))
+        if len(self.pending) == _BATCH:
+            self._flush()
+        return len(self.done) * _BATCH + len(self.pending) - 1
 
-    def _zero_block(self, size: int) -> bytes:
-        if size not in self.blocks:
-            self.blocks[size] = self.compress(bytes(size))
-        return self.blocks[size]
+    def _flush(self) -> None:
+        if not self.pending:
+            return
+        batch, self.pending = self.pending, []
+        if self.pool is None:
+            self.done.append(_compress_all(batch))
+            return
+        self.done.append(self.pool.submit(_compress_all, batch))
+        # the raw blocks waiting for a thread stay few: memory follows the content
+        if len(self.done) > _IN_FLIGHT:
+            self.done[-1 - _IN_FLIGHT].result()
 
-    def _sparse_blocks(self, array: Sparse) -> tuple[list[bytes], int]:
-        itemsize = array.dtype.itemsize
-        total = array.length * itemsize
+    def _result(self, number: int) -> bytes:
+        batch, place = divmod(number, _BATCH)
+        if batch == len(self.done):
+            self._flush()
+        found = self.done[batch]
+        return (found if isinstance(found, list) else found.result())[place]
+
+    def _set_block(self, key, raw) -> int:
+        if key not in self.blocks:
+            self.blocks[key] = self._submit(self.compress_sets, raw)
+        return self.blocks[key]
+
+    def prepare(self, arrays) -> None:
+        """Find (and start compressing) the blocks of all the :class:`Sparse` `arrays`
+        at once: the arrays of one length and type are handled as one sorted list of
+        (array, index, value) rows, so an array costs its members, not numpy calls."""
+        groups: dict = {}
+        for array in arrays:
+            groups.setdefault((array.length, array.dtype.str), []).append(array)
+        for (length, _), group in groups.items():
+            self._prepare_group(group, length, group[0].dtype)
+
+    def _prepare_group(self, group, length: int, dtype: np.dtype) -> None:
+        itemsize = dtype.itemsize
+        total = length * itemsize
         per_block = BLOCK_SIZE // itemsize
         count = -(-total // BLOCK_SIZE)
-        if not count:
-            return [], total
         last = total - (count - 1) * BLOCK_SIZE
-        out = [self._zero_block(BLOCK_SIZE)] * (count - 1) + [self._zero_block(last)]
-        order = np.argsort(array.index, kind="stable")
-        index = array.index[order]
-        values = (np.broadcast_to(array.values, array.index.shape)[order]
-                  .astype(array.dtype, copy=False))
-        touched, firsts = np.unique(index // per_block, return_index=True)
-        bounds = np.append(firsts, len(index))
-        for b, lo, hi in zip(touched.tolist(), bounds[:-1].tolist(), bounds[1:].tolist(),
-                             strict=True):
-            local, value = index[lo:hi] - b * per_block, values[lo:hi]
-            # the block's content as runs of equal values at consecutive places
-            heads = np.flatnonzero(np.r_[True, (local[1:] != local[:-1] + 1)
-                                         | (value[1:] != value[:-1])])
+        zeros = ([self._set_block(BLOCK_SIZE, bytes(BLOCK_SIZE))] * (count - 1)
+                 + [self._set_block(last, bytes(last))]) if count else []
+        outs = []
+        for array in group:
+            outs.append(list(zeros))
+            self.prepared[id(array)] = (outs[-1], total)
+        sizes = [len(a.index) for a in group]
+        if not count or not sum(sizes):
+            return
+        owner = np.repeat(np.arange(len(group)), sizes)
+        index = np.concatenate([a.index for a in group]).astype(np.intp, copy=False)
+        if all(np.ndim(a.values) == 0 and a.values == group[0].values for a in group):
+            values = np.full(index.size, group[0].values, dtype=dtype)
+        else:
+            values = np.concatenate([np.broadcast_to(np.asarray(a.values, dtype=dtype),
+                                                     a.index.shape) for a in group])
+        order = np.lexsort((index, owner))
+        owner, index, values = owner[order], index[order], values[order]
+        block_of = index // per_block
+        local = index - block_of * per_block
+        new_block = np.r_[True, (block_of[1:] != block_of[:-1]) | (owner[1:] != owner[:-1])]
+        # the content of each touched block as runs of equal values at consecutive places
+        heads = np.flatnonzero(new_block | np.r_[True, (local[1:] != local[:-1] + 1)
+                                                 | (values[1:] != values[:-1])])
+        lengths = np.diff(np.append(heads, index.size))
+        firsts = np.flatnonzero(new_block)
+        bounds = np.append(firsts, index.size).tolist()
+        head_bounds = np.searchsorted(heads, np.append(firsts, index.size)).tolist()
+        local_heads, head_values = local[heads], values[heads]
+        for j, (k, b) in enumerate(zip(owner[firsts].tolist(), block_of[firsts].tolist(),
+                                       strict=True)):
+            lo, hi = head_bounds[j], head_bounds[j + 1]
             size = BLOCK_SIZE if b < count - 1 else last
-            key = (size, array.dtype.str, local[heads].tobytes(),
-                   np.diff(np.append(heads, hi - lo)).tobytes(), value[heads].tobytes())
+            key = (size, dtype.str, local_heads[lo:hi].tobytes(), lengths[lo:hi].tobytes(),
+                   head_values[lo:hi].tobytes())
             if key not in self.blocks:
-                block = np.zeros(size // itemsize, dtype=array.dtype)
-                block[local] = value
-                self.blocks[key] = self.compress(block.tobytes())
-            out[b] = self.blocks[key]
-        return out, total
+                block = np.zeros(size // itemsize, dtype=dtype)
+                block[local[bounds[j]:bounds[j + 1]]] = values[bounds[j]:bounds[j + 1]]
+                self.blocks[key] = self._submit(self.compress_sets, block.tobytes())
+            outs[k][b] = self.blocks[key]
 
-    def text(self, array) -> str:
-        """The base64 text of `array` (an ndarray or a :class:`Sparse`)."""
+    def text(self, array):
+        """A callable giving the base64 text of `array` (an ndarray or a :class:`Sparse`)."""
         if isinstance(array, Sparse) and self.binary and self.compress is not None:
-            blocks, total = self._sparse_blocks(array)
+            if id(array) not in self.prepared:
+                self.prepare([array])
+            blocks, total = self.prepared.pop(id(array))
         else:
             if isinstance(array, Sparse):
                 dense = np.zeros(array.length, dtype=array.dtype)
@@ -147,17 +226,26 @@ class _Encoder:
                 array = dense
             if not self.binary:
                 fmt = "{:.11e}\n" if array.dtype.kind == "f" else "{:d}\n"
-                return "".join(fmt.format(item) for item in array.reshape(-1))
-            raw = array.tobytes()
+                text = "".join(fmt.format(item) for item in array.reshape(-1))
+                return lambda: text
+            raw = memoryview(np.ascontiguousarray(array)).cast("B")
             if self.compress is None:
                 header = np.array(len(raw), dtype=np.uint32)
-                return base64.b64encode(header.tobytes() + raw).decode()
-            blocks, total = self._compressed(raw), len(raw)
-        count = len(blocks)
-        last = total - (count - 1) * BLOCK_SIZE
-        header = np.array([count, BLOCK_SIZE, last] + [len(b) for b in blocks], dtype=np.uint32)
-        return (base64.b64encode(header.tobytes()).decode()
-                + base64.b64encode(b"".join(blocks)).decode())
+                text = base64.b64encode(header.tobytes() + raw).decode()
+                return lambda: text
+            total = len(raw)
+            blocks = [self._submit(self.compress, raw[k:k + BLOCK_SIZE])
+                      for k in range(0, total, BLOCK_SIZE)]
+
+        def finish() -> str:
+            done = [self._result(block) for block in blocks]
+            count = len(done)
+            last = total - (count - 1) * BLOCK_SIZE
+            header = np.array([count, BLOCK_SIZE, last] + [len(b) for b in done],
+                              dtype=np.uint32)
+            return (base64.b64encode(header.tobytes()).decode()
+                    + base64.b64encode(b"".join(done)).decode())
+        return finish
 
 
 def write_grid(path: Path, points: np.ndarray, cell_type: str, cells: np.ndarray,
@@ -188,48 +276,54 @@ def write_grid(path: Path, points: np.ndarray, cell_type: str, cells: np.ndarray
     offsets = nu * np.arange(1, m + 1, dtype=connectivity.dtype)
     types = np.full(m, VTK_TYPES[cell_type])
     compressed = binary and compression is not None
-    workers = min(2, os.cpu_count() or 1)
+    workers = min(WORKERS, os.cpu_count() or 1)
+    parts: list = []  # the file: text, and callables giving the text of data arrays
+
+    def data_array(name, array, labels=()):
+        dtype = array.dtype
+        shape = (array.length,) if isinstance(array, Sparse) else array.shape
+        components = f' NumberOfComponents="{shape[1]}"' if len(shape) == 2 else ""
+        labelled = "".join(f' ComponentName{k}="{xml_name(label)}"'
+                           for k, label in enumerate(labels))
+        parts.append(f'<DataArray type="{_vtu_type(np.dtype(dtype))}" '
+                     f'Name="{xml_name(name)}"{labelled}{components} '
+                     f'format="{"binary" if binary else "ascii"}">\n')
+        parts.append(encoder.text(array if isinstance(array, Sparse)
+                                  else np.ascontiguousarray(array)))
+        parts.append("\n</DataArray>\n")
+
     with atomic_output(path) as output, ThreadPoolExecutor(workers) as pool:
         encoder = _Encoder(binary, compression, pool if compressed and workers > 1 else None)
+        if compressed:
+            encoder.prepare([a for arrays in (point_data, cell_data) for a in arrays.values()
+                             if isinstance(a, Sparse)])
+        order = "LittleEndian" if sys.byteorder == "little" else "BigEndian"
+        compressor = f' compressor="{_COMPRESSORS[compression][0]}"' if compressed else ""
+        parts.append('<?xml version="1.0"?>\n<VTKFile type="UnstructuredGrid" '
+                     f'version="0.1" byte_order="{order}"{compressor}>\n'
+                     "<!--This file was written by stitchmesh-->\n<UnstructuredGrid>\n")
+        if name:
+            parts.append("<FieldData>\n")
+            data_array(NAME_ARRAY, np.frombuffer(name.encode(), dtype=np.uint8))
+            parts.append("</FieldData>\n")
+        parts.append(f'<Piece NumberOfPoints="{len(points)}" NumberOfCells="{m}">\n<Points>\n')
+        data_array("Points", np.asarray(points, dtype=np.float64))
+        parts.append("</Points>\n<Cells>\n")
+        data_array("connectivity", connectivity)
+        data_array("offsets", offsets)
+        data_array("types", types)
+        parts.append("</Cells>\n")
+        for section, arrays in (("PointData", point_data), ("CellData", cell_data)):
+            if arrays:
+                parts.append(f"<{section}>\n")
+                for array_name, array in arrays.items():
+                    data_array(array_name, array, names.get(array_name, ())
+                               if section == "PointData" else ())
+                parts.append(f"</{section}>\n")
+        parts.append("</Piece>\n</UnstructuredGrid>\n</VTKFile>\n")
         with open(output.temp, "w", encoding="utf-8", newline="\n") as stream:
-            order = "LittleEndian" if sys.byteorder == "little" else "BigEndian"
-            compressor = f' compressor="{_COMPRESSORS[compression][0]}"' if compressed else ""
-            stream.write('<?xml version="1.0"?>\n<VTKFile type="UnstructuredGrid" '
-                         f'version="0.1" byte_order="{order}"{compressor}>\n'
-                         "<!--This file was written by stitchmesh-->\n<UnstructuredGrid>\n")
-
-            def data_array(name, array, labels=()):
-                dtype = array.dtype
-                shape = (array.length,) if isinstance(array, Sparse) else array.shape
-                components = f' NumberOfComponents="{shape[1]}"' if len(shape) == 2 else ""
-                labelled = "".join(f' ComponentName{k}="{xml_name(label)}"'
-                                   for k, label in enumerate(labels))
-                stream.write(f'<DataArray type="{_vtu_type(np.dtype(dtype))}" '
-                             f'Name="{xml_name(name)}"{labelled}{components} '
-                             f'format="{"binary" if binary else "ascii"}">\n')
-                stream.write(encoder.text(array if isinstance(array, Sparse)
-                                          else np.ascontiguousarray(array)))
-                stream.write("\n</DataArray>\n")
-
-            if name:
-                stream.write("<FieldData>\n")
-                data_array(NAME_ARRAY, np.frombuffer(name.encode(), dtype=np.uint8))
-                stream.write("</FieldData>\n")
-            stream.write(f'<Piece NumberOfPoints="{len(points)}" NumberOfCells="{m}">\n<Points>\n')
-            data_array("Points", np.asarray(points, dtype=np.float64))
-            stream.write("</Points>\n<Cells>\n")
-            data_array("connectivity", connectivity)
-            data_array("offsets", offsets)
-            data_array("types", types)
-            stream.write("</Cells>\n")
-            for section, arrays in (("PointData", point_data), ("CellData", cell_data)):
-                if arrays:
-                    stream.write(f"<{section}>\n")
-                    for name, array in arrays.items():
-                        data_array(name, array, names.get(name, ()) if section == "PointData"
-                                   else ())
-                    stream.write(f"</{section}>\n")
-            stream.write("</Piece>\n</UnstructuredGrid>\n</VTKFile>\n")
+            for part in parts:
+                stream.write(part if isinstance(part, str) else part())
 
 
 def set_arrays(mesh: Mesh) -> tuple[dict, dict]:
