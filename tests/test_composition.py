@@ -220,3 +220,38 @@ def test_compose_in_one_pass_numbers_as_stitching_part_after_part(parts):
     for warning in got:
         steps[warning.message.step].append(warning.category.__name__)
     assert steps == caught
+
+
+@settings(max_examples=40, deadline=None, derandomize=True)
+@given(st.lists(st.tuples(st.booleans(), st.booleans(), st.booleans(),
+                          st.sampled_from(["left", "right", "top", "bottom"])),
+                min_size=1, max_size=4))
+def test_merged_sets_are_each_names_members_in_the_result_whatever_parts_have_them(kinds):
+    # parts in a row, each with or without node, cell and facet sets (none at all too)
+    parts = []
+    for k, (nodes, cells, facets, side) in enumerate(kinds):
+        square = sm.quadrilateral([[k, 0], [k + 1, 0], [k + 1, 1], [k, 1]], (2, 1))
+        parts.append(square.with_sets(
+            node_sets={"side": square.node_sets[side]} if nodes else {},
+            cell_sets={f"part_{k % 2}": [0]} if cells else {},
+            facet_sets={"side": square.facet_sets[side]} if facets else {}, replace=True))
+    mesh, _ = compose(parts)
+    names = {kind: set().union(*(getattr(p, kind) for p in parts))
+             for kind in ("node_sets", "cell_sets", "facet_sets")}
+    assert set(mesh.cell_sets) == names["cell_sets"]
+    assert set(mesh.node_sets) == names["node_sets"]
+    assert set(mesh.facet_sets) <= names["facet_sets"]
+    for kind in ("node_sets", "cell_sets", "facet_sets"):
+        for members in getattr(mesh, kind).values():
+            rows = members.reshape(len(members), -1)
+            assert members.dtype == np.intp and not members.flags.writeable
+            assert (np.diff(rows[:, 0] * 4 + rows[:, -1]) > 0).all()  # sorted, no repeats
+    for name, members in mesh.cell_sets.items():
+        expected = [int(np.sum([p.m for p in parts[:k]])) for k, p in enumerate(parts)
+                    if name in p.cell_sets]
+        assert members.tolist() == expected
+    for name, members in mesh.node_sets.items():  # the part's side nodes, where they are
+        points = np.concatenate([p.points[p.node_sets[name]] for p in parts
+                                 if name in p.node_sets])
+        held = {tuple(x) for x in mesh.points[members].round(9).tolist()}
+        assert held <= {tuple(x) for x in points.round(9).tolist()}

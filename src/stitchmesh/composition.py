@@ -519,4 +519,4 @@ class Stack:
         node_sets, cell_sets, facet_sets = merge_named_sets(
             self.parts, numbers, self.node_offset, self.cell_offset, cells, boundary)
         return Mesh.from_trusted(points, cells, self.parts[0].cell_type, node_sets, cell_sets, name,
-                             boundary, facet_sets)
+                                 boundary, facet_sets, frozen_sets=True)

@@ -50,6 +50,14 @@ def sorted_unique(values: np.ndarray) -> np.ndarray:
     return ordered[keep]
 
 
+def _scaled_jacobians(points: np.ndarray, cells: np.ndarray, cell_type: str) -> np.ndarray:
+    """The scaled Jacobians the cell check tests, (m, q): at the corners of linear cells, at
+    the corners and mid-edge nodes of cells with mid nodes (planar quads and hexahedra)."""
+    if cell_type_info(cell_type).order == 1:
+        return scaled_corner_jacobians(points, cells, cell_type)
+    return node_jacobians(points, cells, cell_type, scaled=True)
+
+
 def _check_name(name) -> None:
     if not isinstance(name, str):
         raise ParameterTypeError(f"expected a string, got {type(name).__name__} {name!r:.60}",
@@ -257,12 +265,10 @@ class Mesh:
         self.validate()
 
     # -- construction -----------------------------------------------------------------
-    def _set_fields(self, points, cells, cell_type, copy=True):
+    def _set_fields(self, points, cells, cell_type, copy=True, frozen_sets=False):
         info = cell_type_info(cell_type)
         points = np.asarray(points)
-        if points.dtype == object or not (
-            np.issubdtype(points.dtype, np.floating) or np.issubdtype(points.dtype, np.integer)
-        ):
+        if points.dtype.kind not in "fiu":  # floats or integers
             raise MeshError(f"expected a float array, got dtype {points.dtype}", field="points")
         points = points.astype(np.float64, copy=False)
         if points.ndim != 2 or not 1 <= points.shape[1] <= 3:
@@ -271,7 +277,7 @@ class Mesh:
                 field="points"
             )
         cells = np.asarray(cells)
-        if cells.size and not np.issubdtype(cells.dtype, np.integer):
+        if cells.size and cells.dtype.kind not in "iu":
             raise MeshError(f"expected an integer array, got dtype {cells.dtype}", field="cells")
         cells = cells.astype(np.intp, copy=False)
         if cells.ndim != 2 or cells.shape[1] != info.nodes_per_cell:
@@ -283,18 +289,25 @@ class Mesh:
         _check_name(self.name)
         object.__setattr__(self, "points", _frozen_array(points, copy))
         object.__setattr__(self, "cells", _frozen_array(cells, copy))
+        if frozen_sets:  # the arrays of other meshes' sets: stored as they are
+            for kind in ("node_sets", "cell_sets", "facet_sets"):
+                object.__setattr__(self, kind, MappingProxyType(dict(getattr(self, kind))))
+            return
         object.__setattr__(self, "node_sets", _freeze_sets(self.node_sets, "node_sets"))
         object.__setattr__(self, "cell_sets", _freeze_sets(self.cell_sets, "cell_sets"))
         object.__setattr__(self, "facet_sets", _freeze_facet_sets(self.facet_sets))
 
     @classmethod
     def from_trusted(cls, points, cells, cell_type, node_sets=None, cell_sets=None, name="",
-                 boundary=None, facet_sets=None):
+                 boundary=None, facet_sets=None, frozen_sets=False):
         """Build without checks, from arrays the caller owns and has made valid.
 
         `boundary` is the mesh's :class:`Boundary` when the caller knows it
         (structured blocks, stitched parts); otherwise it is computed on first
-        use. Callers that did not check the arrays call :meth:`validate`.
+        use. With `frozen_sets`, every set's array is already one that a mesh
+        stores (taken from another mesh's sets: sorted, unique, read-only, intp)
+        and is kept as it is. Callers that did not check the arrays call
+        :meth:`validate`.
         """
         if boundary is not None and not isinstance(boundary, Boundary):
             raise TypeError(f"boundary: expected a Boundary record, got {type(boundary).__name__}")
@@ -305,7 +318,7 @@ class Mesh:
         object.__setattr__(mesh, "name", name)
         object.__setattr__(mesh, "_boundary", boundary)
         object.__setattr__(mesh, "facet_sets", facet_sets or {})
-        mesh._set_fields(points, cells, cell_type, copy=False)
+        mesh._set_fields(points, cells, cell_type, copy=False, frozen_sets=frozen_sets)
         return mesh
 
     @property
@@ -376,12 +389,9 @@ class Mesh:
         ctype = self.cell_type
         info = cell_type_info(ctype)
         if info.dim >= 2 and self.dim == info.dim:
-            if info.order == 1:
-                scaled = scaled_corner_jacobians(self.points, self.cells, ctype)
-                where = "corner Jacobian"
-            else:
-                scaled = node_jacobians(self.points, self.cells, ctype, scaled=True)
-                where = "Jacobian at a corner or mid-edge node"
+            scaled = _scaled_jacobians(self.points, self.cells, ctype)
+            where = ("corner Jacobian" if info.order == 1
+                     else "Jacobian at a corner or mid-edge node")
             bad = np.flatnonzero((scaled <= MIN_SCALED_JACOBIAN).any(axis=1))
             if bad.size:
                 inverted = np.flatnonzero((scaled < -MIN_SCALED_JACOBIAN).any(axis=1))
@@ -480,8 +490,8 @@ class Mesh:
                                           mirrored_facets(self.cell_type))
             if boundary is not None:  # reversed facets face outwards again
                 boundary = boundary.mirrored(info.facet_reversal)
-        return Mesh.from_trusted(points, cells, self.cell_type, dict(self.node_sets),
-                             dict(self.cell_sets), self.name, boundary, facet_sets)
+        return Mesh.from_trusted(points, cells, self.cell_type, self.node_sets, self.cell_sets,
+                                 self.name, boundary, facet_sets, frozen_sets=not flip)
 
     def with_name(self, name: str) -> Mesh:
         """A copy labelled `name` (the arrays are shared, being read-only).
@@ -496,8 +506,9 @@ class Mesh:
         own = cell_sets.get(self.name)
         if name != self.name and own is not None and len(own) == self.m:
             cell_sets[name] = cell_sets.pop(self.name)
-        return Mesh.from_trusted(self.points, self.cells, self.cell_type, dict(self.node_sets),
-                             cell_sets, name, self._boundary, dict(self.facet_sets))
+        return Mesh.from_trusted(self.points, self.cells, self.cell_type, self.node_sets,
+                                 cell_sets, name, self._boundary, self.facet_sets,
+                                 frozen_sets=True)
 
     def with_sets(self, node_sets=None, cell_sets=None, facet_sets=None, *,
                   replace: bool = False) -> Mesh:
@@ -527,6 +538,37 @@ class Mesh:
         with np.errstate(over="ignore", invalid="ignore"):
             points = self.points + vector
         return self._with_points(points, "vector")
+
+    def translated_copies(self, vectors) -> list[Mesh]:
+        """Copies moved by each of `vectors`, a (k, dim) array of floats: the same meshes as
+        ``[self.translated(v) for v in vectors]``, the points of all made in one step."""
+        vectors = _numbers(vectors, "vector")
+        if vectors.ndim != 2 or vectors.shape[1] != self.dim or not np.isfinite(vectors).all():
+            raise ParameterError(f"expected (k, {self.dim}) finite numbers, got shape "
+                                 f"{vectors.shape}", field="vector")
+        with np.errstate(over="ignore", invalid="ignore"):
+            points = self.points[None] + vectors[:, None]
+        after = np.abs(points).max(axis=(1, 2))
+        before = np.abs(self.points).max()
+        within = after <= MAX_COORDINATE
+        # the copies whose rounding errors grew by at most 4 bits need no check (as in
+        # translated); the cells of the others are checked all at once
+        plain = (within & (before / _PRECISION_GROWTH <= after)
+                 & (after <= _PRECISION_GROWTH * before)
+                 & (after > _PRECISION_GROWTH * np.finfo(float).tiny))
+        info = cell_type_info(self.cell_type)
+        checked = np.flatnonzero(within & ~plain)
+        if len(checked) and info.dim >= 2 and self.dim == info.dim:
+            cells = (self.cells[None] + (self.n * np.arange(len(checked)))[:, None, None])
+            scaled = _scaled_jacobians(points[checked].reshape(-1, self.dim),
+                                       cells.reshape(-1, self.cells.shape[1]), self.cell_type)
+            valid = ~(scaled <= MIN_SCALED_JACOBIAN).any(axis=1).reshape(len(checked), -1)
+            plain[checked[valid.all(axis=1)]] = True
+        plain = plain.tolist()  # the others are made by translated (which names the fault)
+        return [Mesh.from_trusted(moved, self.cells, self.cell_type, self.node_sets,
+                                  self.cell_sets, self.name, self._boundary, self.facet_sets,
+                                  frozen_sets=True) if fast else self.translated(vector)
+                for moved, vector, fast in zip(points, vectors, plain, strict=True)]
 
     def scaled(self, factor, center=None) -> Mesh:
         """A copy scaled by `factor` about `center` (default the origin).

@@ -3,7 +3,9 @@
 :func:`merge_named_sets` joins the sets of the same name over the parts that
 :func:`~stitchmesh.stitch.stitch` or :func:`~stitchmesh.composition.compose`
 stitch: node sets renumbered, cell sets shifted, and facet sets keeping only the
-facets left on the boundary of the result.
+facets left on the boundary of the result. The sets of every name are sorted and
+joined in one step (one sort of all their members), so that a set costs what it
+holds, however many sets there are.
 """
 
 from __future__ import annotations
@@ -13,7 +15,6 @@ from itertools import permutations
 import numpy as np
 
 from .cells import cell_type_info, facet_nodes
-from .mesh import sorted_unique
 
 __all__ = ["merge_named_sets"]
 
@@ -39,92 +40,134 @@ def merge_named_sets(parts, numbers, node_offsets, cell_offsets, cells=None, bou
 
     Returns
     -------
-    node_sets, cell_sets, facet_sets : dict of str to int ndarray
-        Sets of the same name joined (sorted, without repeats); a set of one
-        part only keeps its order. A facet set keeps only the facets still on
-        the boundary (glued facets are inside the body now), and its node set
-        of the same name loses the nodes of the glued facets that no kept
-        facet of the set holds. A facet set none of whose facets is left (it
+    node_sets, cell_sets, facet_sets : dict of str to intp ndarray
+        Sets of the same name joined, as a :class:`~stitchmesh.mesh.Mesh` stores
+        them: sorted (facet rows by cell, then local facet), without repeats,
+        read-only (views of one array per kind). A facet set keeps only the
+        facets still on the boundary (glued facets are inside the body now), and
+        its node set of the same name loses the nodes of the glued facets that no
+        kept facet of the set holds. A facet set none of whose facets is left (it
         lay wholly on the interface) is no longer a facet set; its node set is
-        kept as it was: an explicit interface set (its nodes are inside the
-        body now).
+        kept as it was: an explicit interface set (its nodes are inside the body
+        now).
     """
     node_offsets = np.asarray(node_offsets, dtype=np.intp)
     cell_offsets = np.asarray(cell_offsets, dtype=np.intp)
-    node_sets = {key: _joined(entry) for key, entry
-                 in _gathered(parts, "node_sets", node_offsets, numbers).items()}
-    cell_sets = {key: _joined(entry) for key, entry
-                 in _gathered(parts, "cell_sets", cell_offsets).items()}
+    node_size = int(numbers.max()) + 1 if len(numbers) else 1
+    node_names, node_keys = _gathered(parts, "node_sets", node_offsets, node_size, numbers)
+    cell_size = max(sum(part.m for part in parts), 1)
+    cell_names, cell_keys = _gathered(parts, "cell_sets", cell_offsets, cell_size)
     facet_sets: dict[str, np.ndarray] = {}
-    if cells is None or boundary is None or not any(p.facet_sets for p in parts):
-        return node_sets, cell_sets, facet_sets
-    cell_type = parts[0].cell_type
-    info = cell_type_info(cell_type)
-    count = len(info.facets)
-    # the result's boundary facets as (cell, local facet) keys
-    outside = np.sort(boundary.owners * count + _local_facets(cells, info, boundary.facets,
-                                                               boundary.owners))
-    n = int(cells.max()) + 1 if cells.size else 0
-    for key, (every, _) in _gathered(parts, "facet_sets", cell_offsets).items():
-        wanted = every[:, 0] * count + every[:, 1]
-        at = np.minimum(np.searchsorted(outside, wanted), len(outside) - 1)
-        kept = outside[at] == wanted
-        if every.size and not kept.any():  # wholly on the interface: an interface set
-            continue
-        facet_sets[key] = every[kept]
-        if not kept.all() and key in node_sets:
-            # the nodes only glued facets of the set have leave it (a mask: O(n))
-            nodes = facet_nodes(cells, cell_type, every)
-            glued = np.zeros(n, dtype=bool)
-            glued[nodes] = True
-            glued[nodes[kept]] = False
-            members = node_sets[key]
-            node_sets[key] = sorted_unique(members[~glued[members]])
+    if cells is not None and boundary is not None and any(p.facet_sets for p in parts):
+        facet_names, facet_keys, node_keys = _merged_facet_sets(
+            parts, cell_offsets, cells, boundary, node_names, node_keys, node_size)
+        count = len(cell_type_info(parts[0].cell_type).facets)
+        rows = np.stack([facet_keys % (cell_size * count) // count, facet_keys % count],
+                        axis=1)
+        facet_sets = _split(facet_names, facet_keys // (cell_size * count), rows)
+    node_sets = _split(node_names, node_keys // node_size, node_keys % node_size)
+    cell_sets = _split(cell_names, cell_keys // cell_size, cell_keys % cell_size)
     return node_sets, cell_sets, facet_sets
 
 
-def _gathered(parts, kind: str, offsets: np.ndarray, numbers=None) -> dict[str, tuple]:
-    """Each name's sets of `kind` over the parts, in part order, each shifted by its
-    part's offset (node numbers then looked up in `numbers`), as one array: name ->
-    (array, number of parts that have the set).
+def _gathered(parts, kind: str, offsets: np.ndarray, size: int, numbers=None,
+              facets: int = 0) -> tuple[list[str], np.ndarray]:
+    """Every set of `kind` of every part in the result's numbers, as sorted keys without
+    repeats: ``name * size + member`` (facet sets: ``name * size * facets + cell *
+    facets + local facet``), and the names in the order they first appear.
 
-    Every set of every part is shifted in one concatenation (facet sets: their
-    cell column), ordered by name; the parts' sets are listed without a Python
-    step per set.
+    Each part's sets are shifted by its offset (node numbers then looked up in
+    `numbers`) in one concatenation; no Python step per set but the listing.
     """
-    keys, pieces, per_part = [], [], []
+    keys, pieces = [], []
+    per_part = []
     for part in parts:
         sets = getattr(part, kind)
         keys.extend(sets)
         pieces.extend(sets.values())
         per_part.append(len(sets))
+    names = list(dict.fromkeys(keys))
     if not pieces:
-        return {}
-    index = {key: i for i, key in enumerate(dict.fromkeys(keys))}
-    name = np.fromiter(map(index.__getitem__, keys), dtype=np.intp, count=len(keys))
-    order = np.argsort(name, kind="stable")  # by name, in part order within a name
-    pieces = [pieces[i] for i in order.tolist()]
+        return names, np.empty(0, dtype=np.int64)
+    index = {key: i for i, key in enumerate(names)}
+    name = np.fromiter(map(index.__getitem__, keys), dtype=np.int64, count=len(keys))
     counts = np.fromiter(map(len, pieces), dtype=np.intp, count=len(pieces))
-    every = np.concatenate(pieces).astype(np.intp, copy=False)
-    owners = np.repeat(np.arange(len(parts)), per_part)[order]
-    shift = np.repeat(offsets[owners], counts)
-    if every.ndim == 2:
-        every[:, 0] += shift
+    every = np.concatenate(pieces).astype(np.int64, copy=False)
+    shift = np.repeat(np.repeat(offsets[:len(parts)], per_part), counts)
+    if facets:
+        member = (every[:, 0] + shift) * facets + every[:, 1]
+        size *= facets
     else:
-        every += shift
-    if numbers is not None:
-        every = numbers[every]
-    sizes = np.bincount(name, minlength=len(index))
-    ends = np.cumsum(np.add.reduceat(counts, np.cumsum(sizes) - sizes)).tolist()
-    starts = [0, *ends[:-1]]
-    return {key: (every[start:end], size) for key, start, end, size
-            in zip(index, starts, ends, sizes.tolist(), strict=True)}
+        member = every + shift
+        if numbers is not None:
+            member = numbers[member]
+    return names, _unique_keys(np.repeat(name, counts), member, size)
 
 
-def _joined(entry) -> np.ndarray:
-    """One name's node or cell sets joined: sorted, without repeats (one set: as it is)."""
-    every, size = entry
-    return every if size == 1 else sorted_unique(every)
+def _unique_keys(name: np.ndarray, member: np.ndarray, size: int) -> np.ndarray:
+    """The sorted distinct keys ``name * size + member`` (int64)."""
+    if len(member) and size and (int(name.max()) + 1) > np.iinfo(np.int64).max // size:
+        raise OverflowError(f"too many named sets ({int(name.max()) + 1}) for members "
+                            f"below {size}")
+    keys = np.sort(name * size + member)
+    keep = np.ones(len(keys), dtype=bool)
+    keep[1:] = keys[1:] != keys[:-1]
+    return keys[keep]
+
+
+def _split(names: list[str], name: np.ndarray, members: np.ndarray) -> dict[str, np.ndarray]:
+    """``{name: its members}``, each a read-only view of `members` (sorted by name)."""
+    members = np.ascontiguousarray(members, dtype=np.intp)
+    members.setflags(write=False)
+    ends = np.searchsorted(name, np.arange(1, len(names) + 1)).tolist()
+    starts = [0, *ends[:-1]] if names else []
+    return {key: members[start:end] for key, start, end in zip(names, starts, ends, strict=True)}
+
+
+def _merged_facet_sets(parts, cell_offsets, cells, boundary, node_names, node_keys,
+                       node_size):
+    """The facet sets' names and keys (the facets still on the boundary, and no set whose
+    facets all lie on the interface), and the node set keys without the nodes only
+    glued facets of their facet set held."""
+    cell_type = parts[0].cell_type
+    info = cell_type_info(cell_type)
+    count = len(info.facets)
+    cell_size = len(cells)
+    names, keys = _gathered(parts, "facet_sets", cell_offsets, cell_size, facets=count)
+    # the result's boundary facets as (cell, local facet) keys
+    outside = np.sort(boundary.owners * count + _local_facets(cells, info, boundary.facets,
+                                                               boundary.owners))
+    size = cell_size * count
+    name, facet = keys // size, keys % size
+    at = np.minimum(np.searchsorted(outside, facet), len(outside) - 1)
+    kept = (outside[at] == facet) if len(outside) else np.zeros(len(facet), dtype=bool)
+    members = np.bincount(name, minlength=len(names))
+    left = np.bincount(name[kept], minlength=len(names))
+    named = (members == 0) | (left > 0)  # not wholly on the interface
+    glued = ~kept & named[name]
+    if glued.any():
+        # each node of the glued facets of a set leaves its node set of the same name,
+        # unless a kept facet of the set holds it
+        node_index = {key: i for i, key in enumerate(node_names)}
+        as_node_name = np.array([node_index.get(key, -1) for key in names], dtype=np.int64)
+
+        def node_set_keys(chosen):
+            rows = np.stack([facet[chosen] // count, facet[chosen] % count], axis=1)
+            nodes = facet_nodes(cells, cell_type, rows)
+            owner = np.repeat(as_node_name[name[chosen]], nodes.shape[1])
+            present = owner >= 0
+            return _unique_keys(owner[present], nodes.ravel()[present], node_size)
+
+        holding = kept & (as_node_name[name] >= 0) & (members != left)[name]
+        leaving = np.setdiff1d(node_set_keys(glued & (as_node_name[name] >= 0)),
+                               node_set_keys(holding), assume_unique=True)
+        if len(leaving):
+            at = np.minimum(np.searchsorted(leaving, node_keys), len(leaving) - 1)
+            node_keys = node_keys[leaving[at] != node_keys]
+    kept &= named[name]
+    number = np.cumsum(named) - 1  # the kept names renumbered in order
+    kept_names = [key for key, keep in zip(names, named.tolist(), strict=True) if keep]
+    return kept_names, number[name[kept]] * size + facet[kept], node_keys
 
 
 def _local_facets(cells: np.ndarray, info, facets: np.ndarray, owners: np.ndarray):

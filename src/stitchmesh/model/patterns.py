@@ -326,16 +326,15 @@ def pattern_copies(parts: Sequence[Mesh], pattern: Pattern, name: str,
     chosen = range(pattern.count) if copy is None else (copy - 1,)
     offsets = pattern.offsets() if pattern.kind != "polar" else None
     templates = [_Template(part, name, numbered) for part in parts]
-    copies = []
-    for k in chosen:
-        for template in templates:
-            if offsets is None:
-                moved = template.bare.rotated(pattern.angle * k, axis=pattern.axis,
-                                              center=pattern.center)
-            else:
-                moved = template.bare.translated(offsets[k])
-            copies.append(template.copy(moved, labels[k]))
-    return copies
+    if offsets is None:
+        moved = [[template.bare.rotated(pattern.angle * k, axis=pattern.axis,
+                                        center=pattern.center) for k in chosen]
+                 for template in templates]
+    else:
+        moved = [template.bare.translated_copies(offsets[list(chosen)])
+                 for template in templates]
+    return [template.copy(copies[i], labels[k]) for i, k in enumerate(chosen)
+            for template, copies in zip(templates, moved, strict=True)]
 
 
 class _Template:
@@ -348,7 +347,8 @@ class _Template:
         self.nodes = dict(part.node_sets)
         self.facets = dict(part.facet_sets)
         self.cells = {s: v for s, v in part.cell_sets.items() if s != part.name}
-        self.everything = np.arange(part.m)
+        self.everything = np.arange(part.m, dtype=np.intp)
+        self.everything.setflags(write=False)  # stored as it is by every copy
         part.boundary  # noqa: B018 -- computed once, shared by every copy
         # moved without its sets (the copy gets them once, with its numbered names)
         self.bare = part.with_sets({}, {}, {}, replace=True)
@@ -370,7 +370,7 @@ class _Template:
         cells.update({title: self.everything, f"{name}_{label}": self.everything,
                       name: self.everything})
         return Mesh.from_trusted(moved.points, moved.cells, moved.cell_type, nodes, cells, title,
-                             moved.boundary, facets)
+                                 moved.boundary, facets, frozen_sets=True)
 
 
 def pattern_schema(number: dict, integer: dict, vector: dict, axis: dict) -> dict:
