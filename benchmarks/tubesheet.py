@@ -12,7 +12,10 @@ build MODEL -o OUT`` for each output format, and ``benchmarks/tubesheet_gmsh.py`
 (the same mesh: same n and m; ``Geometry.AutoCoherence = 0`` and one
 ``removeAllDuplicates``, RCMK, binary ``.msh``), and Gmsh's default coherence as a
 second column where it finishes in time (``--default-max``). Peak RSS is each child's
-own (``os.wait4``). The load average is printed with the table.
+own (``os.wait4``). The load average is printed with the table. The children run with
+Python's bytecode cache on (in the run's temporary directory, filled once before the
+timed runs), as an installed package runs: a shell with ``PYTHONDONTWRITEBYTECODE``
+set would otherwise compile every module of stitchmesh in every build (0.4-0.5 s).
 
     python benchmarks/tubesheet.py --dim 2 --sizes 10 20 40 80 --repeat 2
     python benchmarks/tubesheet.py --dim 3 --sizes 10 20 40 --order 2
@@ -28,6 +31,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+import stitchmesh
 
 HERE = Path(__file__).parent
 GMSH_SCRIPT = HERE / "tubesheet_gmsh.py"
@@ -63,11 +68,24 @@ def model_text(dim: int, count: int, order: int = 1, lattice: str = "square",
     return "\n".join(line for line in lines if line is not None)
 
 
-def run(command: list[str], timeout: float) -> tuple[float, float, str]:
+def child_environment(workdir: Path) -> dict[str, str]:
+    """The environment of the timed children: bytecode cached under `workdir`, filled
+    with the modules of stitchmesh and those a build and the Gmsh script import."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    env["PYTHONPYCACHEPREFIX"] = str(workdir / "pycache")
+    subprocess.run([sys.executable, "-m", "compileall", "-q",
+                    str(Path(stitchmesh.__file__).parent)], env=env, check=True)
+    subprocess.run([sys.executable, "-c", "import gmsh, meshio, tqdm, stitchmesh.cli.build, "
+                    "stitchmesh.model, stitchmesh.io, stitchmesh.renumber"], env=env, check=True)
+    return env
+
+
+def run(command: list[str], timeout: float, env=None) -> tuple[float, float, str]:
     """Wall seconds, peak RSS (MB) and stdout of one child process."""
     start = time.perf_counter()
     with tempfile.TemporaryFile("w+") as out:
-        child = subprocess.Popen(command, stdout=out, stderr=subprocess.PIPE, text=True)
+        child = subprocess.Popen(command, stdout=out, stderr=subprocess.PIPE, text=True,
+                                 env=env)
         deadline = start + timeout
         while True:
             pid, status, usage = os.wait4(child.pid, os.WNOHANG)
@@ -88,7 +106,7 @@ def run(command: list[str], timeout: float) -> tuple[float, float, str]:
 
 
 def measure(dim: int, count: int, order: int, lattice: str, repeat: int, formats,
-            default_max: int, timeout: float, workdir: Path) -> dict:
+            default_max: int, timeout: float, workdir: Path, env=None) -> dict:
     """One row: every tool's best time and peak RSS, taking turns."""
     model = workdir / f"tube_{dim}_{count}_{order}_{lattice}.toml"
     model.write_text(model_text(dim, count, order, lattice), encoding="utf-8")
@@ -105,7 +123,7 @@ def measure(dim: int, count: int, order: int, lattice: str, repeat: int, formats
     for _ in range(repeat):
         for name, command in tools.items():
             try:
-                seconds, rss, out = run(command, timeout)
+                seconds, rss, out = run(command, timeout, env)
             except TimeoutError:
                 best[name] = (float("nan"), float("nan"))
                 continue
@@ -159,13 +177,14 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
+        env = child_environment(Path(tmp))
         for lattice in args.lattice:
             for dim in args.dim:
                 for order in args.order:
                     for count in args.sizes:
                         load = os.getloadavg()[0]
                         row = measure(dim, count, order, lattice, args.repeat, args.formats,
-                                      args.default_max, args.timeout, Path(tmp))
+                                      args.default_max, args.timeout, Path(tmp), env)
                         row["load"] = load
                         rows.append(row)
                         print(f"{lattice} {dim}D order {order} N={count}: load {load:.1f}, "
