@@ -139,27 +139,26 @@ def test_translated_scaled_and_bad_transform_arguments():
 @pytest.mark.parametrize("mesh", [sm.box(divisions=(2, 1, 1)),
                                   sm.quadrilateral(UNIT_QUAD, (2, 3), order=2)],
                          ids=["hexahedron", "quad9"])
-def test_translated_copies_are_the_translated_meshes(mesh):
+def test_translated_points_are_those_of_the_translated_meshes(mesh):
     # near the mesh (no check), far from it (the cells checked at once), and far enough
-    # to merge its nodes (the copy's own translated names the fault)
-    mesh = mesh.with_sets(node_sets={"corner": [0]})
+    # to merge its nodes (translated names the fault)
     vectors = np.zeros((4, mesh.dim))
     vectors[:, 0] = [0.0, 1.5, 3e3, -7e6]
-    copies = mesh.translated_copies(vectors)
-    assert len(copies) == 4
-    for copy, vector in zip(copies, vectors, strict=True):
-        alone = mesh.translated(vector)
-        assert np.array_equal(copy.points, alone.points) and not copy.points.flags.writeable
-        assert copy.cells is mesh.cells and copy.node_sets["corner"] is mesh.node_sets["corner"]
-        assert copy.boundary is mesh.boundary
+    points = mesh.translated_points(vectors)
+    assert points.shape == (4, mesh.n, mesh.dim)
+    for moved, vector in zip(points, vectors, strict=True):
+        assert np.array_equal(moved, mesh.translated(vector).points)
     vectors[2, 0] = 1e17
     with pytest.raises(ValueError, match="vector: the transformed mesh is invalid") as caught:
-        mesh.translated_copies(vectors)
+        mesh.translated_points(vectors)
     with pytest.raises(ValueError) as alone:
         mesh.translated(vectors[2])
     assert str(caught.value) == str(alone.value)
+    vectors[2, 0] = 1e200
+    with pytest.raises(ValueError, match="vector: the transformed mesh has coordinates"):
+        mesh.translated_points(vectors)
     with pytest.raises(ValueError, match="vector: expected"):
-        mesh.translated_copies([[1.0, float("nan"), 0.0][: mesh.dim]])
+        mesh.translated_points([[1.0, float("nan"), 0.0][: mesh.dim]])
 
 
 def test_scaled_jacobian_of_a_box_is_one():

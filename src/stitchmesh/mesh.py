@@ -539,9 +539,11 @@ class Mesh:
             points = self.points + vector
         return self._with_points(points, "vector")
 
-    def translated_copies(self, vectors) -> list[Mesh]:
-        """Copies moved by each of `vectors`, a (k, dim) array of floats: the same meshes as
-        ``[self.translated(v) for v in vectors]``, the points of all made in one step."""
+    def translated_points(self, vectors) -> np.ndarray:
+        """The points of the copies moved by each of `vectors`, a (k, dim) array of floats:
+        (k, n, dim) floats, made and checked in one step, the points of
+        ``[self.translated(v) for v in vectors]`` (raising its error for the first copy
+        it refuses). The copies share the mesh's cells, sets and boundary."""
         vectors = _numbers(vectors, "vector")
         if vectors.ndim != 2 or vectors.shape[1] != self.dim or not np.isfinite(vectors).all():
             raise ParameterError(f"expected (k, {self.dim}) finite numbers, got shape "
@@ -564,11 +566,9 @@ class Mesh:
                                        cells.reshape(-1, self.cells.shape[1]), self.cell_type)
             valid = ~(scaled <= MIN_SCALED_JACOBIAN).any(axis=1).reshape(len(checked), -1)
             plain[checked[valid.all(axis=1)]] = True
-        plain = plain.tolist()  # the others are made by translated (which names the fault)
-        return [Mesh.from_trusted(moved, self.cells, self.cell_type, self.node_sets,
-                                  self.cell_sets, self.name, self._boundary, self.facet_sets,
-                                  frozen_sets=True) if fast else self.translated(vector)
-                for moved, vector, fast in zip(points, vectors, plain, strict=True)]
+        for k in np.flatnonzero(~plain):  # the others by translated: it names the fault
+            points[k] = self.translated(vectors[k]).points
+        return points
 
     def scaled(self, factor, center=None) -> Mesh:
         """A copy scaled by `factor` about `center` (default the origin).

@@ -328,13 +328,13 @@ def pattern_copies(parts: Sequence[Mesh], pattern: Pattern, name: str,
     templates = [_Template(part, name, numbered) for part in parts]
     if offsets is None:
         moved = [[template.bare.rotated(pattern.angle * k, axis=pattern.axis,
-                                        center=pattern.center) for k in chosen]
+                                        center=pattern.center).points for k in chosen]
                  for template in templates]
     else:
-        moved = [template.bare.translated_copies(offsets[list(chosen)])
+        moved = [template.part.translated_points(offsets[list(chosen)])
                  for template in templates]
-    return [template.copy(copies[i], labels[k]) for i, k in enumerate(chosen)
-            for template, copies in zip(templates, moved, strict=True)]
+    return [template.copy(points[i], labels[k]) for i, k in enumerate(chosen)
+            for template, points in zip(templates, moved, strict=True)]
 
 
 class _Template:
@@ -353,7 +353,7 @@ class _Template:
         # moved without its sets (the copy gets them once, with its numbered names)
         self.bare = part.with_sets({}, {}, {}, replace=True)
 
-    def copy(self, moved: Mesh, label: str) -> Mesh:
+    def copy(self, points: np.ndarray, label: str) -> Mesh:
         part, name = self.part, self.name
         nodes, facets = dict(self.nodes), dict(self.facets)
         for set_name in self.numbered:
@@ -369,8 +369,8 @@ class _Template:
         cells = dict(self.cells)
         cells.update({title: self.everything, f"{name}_{label}": self.everything,
                       name: self.everything})
-        return Mesh.from_trusted(moved.points, moved.cells, moved.cell_type, nodes, cells, title,
-                                 moved.boundary, facets, frozen_sets=True)
+        return Mesh.from_trusted(points, part.cells, part.cell_type, nodes, cells, title,
+                                 part.boundary, facets, frozen_sets=True)
 
 
 def pattern_schema(number: dict, integer: dict, vector: dict, axis: dict) -> dict:

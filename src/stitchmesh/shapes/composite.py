@@ -33,7 +33,7 @@ part takes half), with the radial count last, as for the elementary shapes.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from contextlib import contextmanager
 
 import numpy as np
@@ -97,6 +97,42 @@ def _fits(radii: np.ndarray, half: np.ndarray, name: str, what: str) -> None:
                              field=name)
 
 
+def _key(value):
+    """`value` as a key that tells apart what the shapes may treat apart (1, 1.0 and True;
+    0.0 and -0.0): lists and arrays as tuples, numbers by type and repr."""
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return tuple(_key(v) for v in value)
+    if value is None or isinstance(value, (bool, int, float, str, np.generic)):
+        return type(value).__name__, repr(value)
+    raise TypeError(f"no key for {type(value).__name__}")
+
+
+_PIECES: dict = {}
+"""The pieces of the last :data:`_KEPT` composites made, by their arguments."""
+_KEPT = 16
+
+
+def _pieces(make: Callable[..., tuple[Mesh, ...]], *args) -> tuple[Mesh, ...]:
+    """``make(*args)``: a composite's pieces before they are placed, each named by its
+    suffix; the same pieces (read-only meshes) again for the same arguments, so that the
+    rows of a body, one subarea each, mesh their pieces once."""
+    try:
+        key = (make, _key(args))
+    except TypeError:  # not a number or a list of them: make names the bad parameter
+        return make(*args)
+    pieces = _PIECES.pop(key, None)
+    if pieces is None:
+        pieces = make(*args)
+    _PIECES[key] = pieces  # the most recent last
+    while len(_PIECES) > _KEPT:
+        _PIECES.pop(next(iter(_PIECES)))
+    return pieces
+
+
+def _named(piece: Mesh, name: str) -> Mesh:
+    return piece.with_name(f"{name}_{piece.name}")
+
+
 def _part(mesh: Mesh, renames: Mapping[str, str], whole: str) -> Mesh:
     """`mesh` with only the sets in `renames` (old: new name) and its cells also in the
     cell set `whole`."""
@@ -137,22 +173,30 @@ def rectangle_with_hole_parts(size, hole_radii, divisions, *, origin=(0.0, 0.0),
     half = size / 2
     _fits(radii, half, "hole_radii", "hole")
     centre = origin + half
+    pieces = _pieces(_notched_quarters, half, radii, (nx // 2, ny // 2, nr), grading, order,
+                     serendipity)
     parts = []
+    for piece, (_, flip_x, flip_y) in zip(pieces, _QUARTERS, strict=True):
+        piece = _named(piece, name).translated(centre - (0.0, half[1]))
+        parts.append(_part(piece, {"notch": "hole", "bottom": "top" if flip_y else "bottom",
+                                   "right": "left" if flip_x else "right"}, name))
+    return tuple(parts)
+
+
+def _notched_quarters(half, radii, divisions, grading, order, serendipity):
+    pieces = []
     for suffix, flip_x, flip_y in _QUARTERS:
         with _fields({"notch_radii": "hole_radii"}):
-            piece = notched_rectangle(half, radii, (nx // 2, ny // 2, nr), notch_x=0.0,
-                                      grading=grading, name=f"{name}_{suffix}", order=order,
-                                      serendipity=serendipity)
+            piece = notched_rectangle(half, radii, divisions, notch_x=0.0, grading=grading,
+                                      name=suffix, order=order, serendipity=serendipity)
         # the notch is at the piece's top-left corner (0, h/2): turn it onto the centre
         # mirrors, not a turn by 180 degrees: exact coordinates (sin(pi) is not 0)
         if flip_x:
             piece = piece.mirrored("x")
         if flip_y:
             piece = piece.mirrored("y", point=(0.0, half[1]))
-        piece = piece.translated(centre - (0.0, half[1]))
-        parts.append(_part(piece, {"notch": "hole", "bottom": "top" if flip_y else "bottom",
-                                   "right": "left" if flip_x else "right"}, name))
-    return tuple(parts)
+        pieces.append(piece)
+    return tuple(pieces)
 
 
 def rectangle_with_hole(size, hole_radii, divisions, *, origin=(0.0, 0.0), grading=None,
@@ -231,22 +275,31 @@ def box_with_cylindrical_hole_parts(size, hole_radius, divisions, *,
     half = size / 2
     _fits(np.array([radius, radius]), half[:2], "hole_radius", "hole")
     corner = origin + (half[0], 0.0, 0.0)
+    pieces = _pieces(_recessed_quarters, (half[0], half[1], size[2]), radius,
+                     (nx // 2, ny // 2, nz, nr), grading, order, serendipity)
     parts = []
-    for suffix, flip_x, flip_y in _QUARTERS:
-        with _fields({"recess_radius": "hole_radius"}):
-            piece = box_with_cylindrical_recess(
-                (half[0], half[1], size[2]), radius, (nx // 2, ny // 2, nz, nr), recess_x=0.0,
-                grading=grading, name=f"{name}_{suffix}", order=order, serendipity=serendipity)
-        # mirrors, not a turn by 180 degrees: exact coordinates (sin(pi) is not 0)
-        if flip_x:
-            piece = piece.mirrored("x")
-        if flip_y:
-            piece = piece.mirrored("y", point=(0.0, half[1], 0.0))
-        piece = piece.translated(corner)
+    for piece, (_, flip_x, flip_y) in zip(pieces, _QUARTERS, strict=True):
+        piece = _named(piece, name).translated(corner)
         parts.append(_part(piece, {"recess": "hole", "ymin": "ymax" if flip_y else "ymin",
                                    "xmax": "xmin" if flip_x else "xmax", "zmin": "zmin",
                                    "zmax": "zmax"}, name))
     return tuple(parts)
+
+
+def _recessed_quarters(size, radius, divisions, grading, order, serendipity):
+    pieces = []
+    for suffix, flip_x, flip_y in _QUARTERS:
+        with _fields({"recess_radius": "hole_radius"}):
+            piece = box_with_cylindrical_recess(size, radius, divisions, recess_x=0.0,
+                                                grading=grading, name=suffix, order=order,
+                                                serendipity=serendipity)
+        # mirrors, not a turn by 180 degrees: exact coordinates (sin(pi) is not 0)
+        if flip_x:
+            piece = piece.mirrored("x")
+        if flip_y:
+            piece = piece.mirrored("y", point=(0.0, size[1], 0.0))
+        pieces.append(piece)
+    return tuple(pieces)
 
 
 def box_with_cylindrical_hole(size, hole_radius, divisions, *, origin=(0.0, 0.0, 0.0),
@@ -323,19 +376,28 @@ def box_with_spherical_cavity_parts(size, cavity_radius, divisions, *,
     origin = check_points(origin, (3,), "origin")
     half = size / 2
     centre = origin + half
+    pieces = _pieces(_notched_octants, half, radius, (n // 2, nr), grading, order, serendipity)
     parts = []
+    for piece, (_, *flips) in zip(pieces, _OCTANTS, strict=True):
+        renames = {"notch": "cavity"}
+        for axis, flip in zip("xyz", flips, strict=True):
+            renames[f"{axis}max"] = f"{axis}min" if flip else f"{axis}max"
+        parts.append(_part(_named(piece, name).translated(centre), renames, name))
+    return tuple(parts)
+
+
+def _notched_octants(half, radius, divisions, grading, order, serendipity):
+    pieces = []
     for suffix, *flips in _OCTANTS:
         with _fields({"notch_radius": "cavity_radius"}):
-            piece = box_with_spherical_notch(half, radius, (n // 2, nr), grading=grading,
-                                             name=f"{name}_{suffix}", order=order,
+            piece = box_with_spherical_notch(half, radius, divisions, grading=grading,
+                                             name=suffix, order=order,
                                              serendipity=serendipity)
-        renames = {"notch": "cavity"}
         for axis, flip in zip("xyz", flips, strict=True):
             if flip:
                 piece = piece.mirrored(axis)
-            renames[f"{axis}max"] = f"{axis}min" if flip else f"{axis}max"
-        parts.append(_part(piece.translated(centre), renames, name))
-    return tuple(parts)
+        pieces.append(piece)
+    return tuple(pieces)
 
 
 def box_with_spherical_cavity(size, cavity_radius, divisions, *, origin=(0.0, 0.0, 0.0),
