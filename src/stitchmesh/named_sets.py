@@ -104,12 +104,17 @@ def _gathered(parts, kind: str, offsets: np.ndarray, size: int, numbers=None,
     return names, _unique_keys(np.repeat(name, counts), member, size)
 
 
-def _unique_keys(name: np.ndarray, member: np.ndarray, size: int) -> np.ndarray:
-    """The sorted distinct keys ``name * size + member`` (int64)."""
-    if len(member) and size and (int(name.max()) + 1) > np.iinfo(np.int64).max // size:
+def _unique_keys(name: np.ndarray, member: np.ndarray, size: int, flags=None) -> np.ndarray:
+    """The sorted distinct keys ``name * size + member`` (int64); with boolean `flags`,
+    ``2 * (name * size + member) + flag``."""
+    bound = np.iinfo(np.int64).max // (size if flags is None else 2 * size)
+    if len(member) and int(name.max()) >= bound:
         raise OverflowError(f"too many named sets ({int(name.max()) + 1}) for members "
                             f"below {size}")
-    keys = np.sort(name * size + member)
+    keys = name * size + member
+    if flags is not None:
+        keys = 2 * keys + flags
+    keys = np.sort(keys)
     keep = np.ones(len(keys), dtype=bool)
     keep[1:] = keys[1:] != keys[:-1]
     return keys[keep]
@@ -151,16 +156,18 @@ def _merged_facet_sets(parts, cell_offsets, cells, boundary, node_names, node_ke
         node_index = {key: i for i, key in enumerate(node_names)}
         as_node_name = np.array([node_index.get(key, -1) for key in names], dtype=np.int64)
 
-        def node_set_keys(chosen):
-            rows = np.stack([facet[chosen] // count, facet[chosen] % count], axis=1)
-            nodes = facet_nodes(cells, cell_type, rows)
-            owner = np.repeat(as_node_name[name[chosen]], nodes.shape[1])
-            present = owner >= 0
-            return _unique_keys(owner[present], nodes.ravel()[present], node_size)
-
-        holding = kept & (as_node_name[name] >= 0) & (members != left)[name]
-        leaving = np.setdiff1d(node_set_keys(glued & (as_node_name[name] >= 0)),
-                               node_set_keys(holding), assume_unique=True)
+        owner = as_node_name[name]
+        glued &= owner >= 0
+        holding = kept & (owner >= 0) & (members != left)[name]
+        chosen = np.flatnonzero(glued | holding)
+        nodes = facet_nodes(cells, cell_type, np.stack([facet[chosen] // count,
+                                                        facet[chosen] % count], axis=1))
+        # one sort of (node set, node, glued) keys: a pair whose first key is glued leaves
+        pair = _unique_keys(np.repeat(owner[chosen], nodes.shape[1]), nodes.ravel(),
+                            node_size, flags=np.repeat(glued[chosen], nodes.shape[1]))
+        first = np.ones(len(pair), dtype=bool)
+        first[1:] = (pair[1:] >> 1) != (pair[:-1] >> 1)
+        leaving = pair[first & (pair & 1 == 1)] >> 1
         if len(leaving):
             at = np.minimum(np.searchsorted(leaving, node_keys), len(leaving) - 1)
             node_keys = node_keys[leaving[at] != node_keys]
