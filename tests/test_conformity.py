@@ -99,3 +99,23 @@ def test_graded_and_stretched_meshes_cost_about_what_uniform_ones_do():
     assert graded < 4 * uniform
     short, long = best(_unit_square(0, (1, 800))), best(_unit_square(0, (1, 3200)))
     assert long < 8 * short
+
+
+@pytest.mark.parametrize("cell_type", ["quad", "hexahedron"])
+def test_every_repeated_cell_is_overlapping_in_any_corner_order(cell_type):
+    # cells repeated with their corners turned or mirrored: the rows are compared as sets
+    from stitchmesh import Mesh, box
+
+    block = (_unit_square(0, (5, 4)) if cell_type == "quad"
+             else box((1, 1, 1), (4, 3, 2), origin=(0, 0, 0)))
+    rng = np.random.default_rng(7)
+    repeated = rng.choice(block.m, size=5, replace=False)
+    copies = np.array([rng.permutation(row) for row in block.cells[repeated]])
+    cells = np.vstack([block.cells, block.cells[repeated], copies[:2]])
+    mesh = Mesh.from_trusted(block.points, cells, cell_type)
+    overlapping = set(check_conformity(mesh).overlapping_cells.tolist())
+    expected = {*repeated.tolist(), *range(block.m, len(cells))}
+    assert expected <= overlapping
+    alone = np.flatnonzero(~np.isin(np.arange(block.m), repeated))
+    # a cell that repeats no other is overlapping only when a facet has three cells
+    assert len(overlapping - expected) < len(alone)

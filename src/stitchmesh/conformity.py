@@ -179,12 +179,33 @@ def _overlapping_cells(mesh: Mesh) -> np.ndarray:
         keys = facet_keys(ends, mesh.n)
         _, inverse, counts = np.unique(keys, return_inverse=True, return_counts=True)
         return np.flatnonzero(counts[inverse] > 1)
-    corners = np.sort(mesh.cells[:, :info.corners], axis=1)
-    _, inverse, counts = np.unique(corners, axis=0, return_inverse=True, return_counts=True)
-    repeated = counts[inverse.ravel()] > 1
+    repeated = _repeated_rows(np.sort(mesh.cells[:, :info.corners], axis=1))
     local = info.facets[:, :info.facet_corners]
     facets = mesh.cells[:, local].reshape(-1, local.shape[1])
     _, inverse, counts = np.unique(facet_keys(facets, mesh.n), return_inverse=True,
                                    return_counts=True)
     crowded = (counts[inverse.ravel()] > 2).reshape(mesh.m, -1).any(axis=1)
     return np.flatnonzero(repeated | crowded)
+
+
+_ROW_WEIGHTS = (np.arange(1, 33, dtype=np.uint64) * np.uint64(0x9E3779B97F4A7C15)) | np.uint64(1)
+"""Odd 64-bit multipliers of the row hashes of :func:`_repeated_rows` (Fibonacci hashing;
+a collision only costs a whole-row comparison)."""
+
+
+def _repeated_rows(rows: np.ndarray) -> np.ndarray:
+    """(m,) bool: the rows of the (m, k) int array `rows` that equal another row.
+
+    Rows are hashed (a sum of products wrapping at 64 bits) and only rows whose hash
+    repeats are compared whole: one sort of m numbers, not of m rows.
+    """
+    weights = _ROW_WEIGHTS[np.arange(rows.shape[1]) % len(_ROW_WEIGHTS)]
+    hashes = (rows.astype(np.uint64) * weights).sum(axis=1, dtype=np.uint64)
+    _, inverse, counts = np.unique(hashes, return_inverse=True, return_counts=True)
+    candidates = np.flatnonzero(counts[inverse] > 1)
+    repeated = np.zeros(len(rows), dtype=bool)
+    if len(candidates):
+        _, inverse, counts = np.unique(rows[candidates], axis=0, return_inverse=True,
+                                       return_counts=True)
+        repeated[candidates[counts[inverse.ravel()] > 1]] = True
+    return repeated
