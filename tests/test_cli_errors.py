@@ -323,11 +323,12 @@ def test_solve_errors_name_the_model_file(tmp_path, model, words):
 
 def test_a_solve_too_large_for_the_memory_is_refused_with_the_estimate(tmp_path, monkeypatch):
     shutil.copy(PLATE, tmp_path / "plate.toml")
-    monkeypatch.setenv("STITCHMESH_MEMORY_LIMIT", "1e5")
+    # the build (20 MB estimated) fits, the banded solver (45.5 MB) does not
+    monkeypatch.setenv("STITCHMESH_MEMORY_LIMIT", "2.5e7")
     status, _, err = run_cli("solve", "plate.toml", "-o", "r.vtu", "--solver", "banded",
-                             cwd=tmp_path)
+                             "--refine", "10", cwd=tmp_path)
     line = assert_clean_error(status, err, match="plate.toml: solver: the banded solver needs")
-    assert "more than the limit of 100 kB" in line
+    assert "more than the limit of 25 MB" in line
     assert sorted(p.name for p in tmp_path.iterdir()) == ["plate.toml"]
 
 

@@ -19,7 +19,8 @@ _HOMES = {
     ".errors": (
         "BodyLayoutError", "CompositionError", "DisconnectedWarning", "DivisionConflictError",
         "HingeWarning", "InputError", "MeshError", "MeshFileError", "MissingPackageError",
-        "ModelError", "NonConformingInterfaceError", "OutputPathError", "OverlappingPartsError",
+        "ModelError", "ModelSizeError", "NonConformingInterfaceError", "OutputPathError",
+        "OverlappingPartsError",
         "ParameterError", "ParameterTypeError", "ResourceError", "SingularSystemError",
         "StitchmeshError", "StitchWarning", "ConflictingSupportsError", "FieldError",
         "NotConvergedError", "RigidBodyModeError", "SolverUnavailableError",

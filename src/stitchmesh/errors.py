@@ -19,6 +19,7 @@ class                           raised for
 :class:`MeshFileError`          a mesh or matrix file that cannot be read
 :class:`OutputPathError`        an output path that cannot be written
 :class:`ResourceError`          a job refused for its size (memory, time)
+:class:`ModelSizeError`         a model whose build would not fit (also a ResourceError)
 :class:`SingularSystemError`    a finite element system with no unique solution
 :class:`NonConformingInterfaceError` parts whose boundary grids differ where they touch
 :class:`OverlappingPartsError`  parts that overlap
@@ -55,6 +56,7 @@ __all__ = [
     "MeshFileError",
     "MissingPackageError",
     "ModelError",
+    "ModelSizeError",
     "NonConformingInterfaceError",
     "NotConvergedError",
     "OutputPathError",
@@ -266,6 +268,26 @@ class ResourceError(InputError):
         super().__init__(detail, **fields)
         self.estimate = estimate
         self.limit = limit
+
+
+class ModelSizeError(ModelError, ResourceError):
+    """A model whose whole build would need more memory than allowed
+    (:func:`stitchmesh.model.estimate.check_build`), refused before anything is meshed.
+
+    Attributes
+    ----------
+    file, line, field
+        As :class:`ModelError` (the field sets the size: ``"model.refine"`` or a
+        subarea's ``divisions``).
+    estimate, limit : int
+        Bytes the build would need and the most allowed, as :class:`ResourceError`.
+    """
+
+    def __init__(self, file: str, line: int | None, field: str | None, detail: str, *,
+                 estimate: int, limit: int):
+        self.value, self.expected = estimate, f"at most {limit}"
+        ModelError.__init__(self, file, line, field, detail)
+        self.estimate, self.limit = estimate, limit  # after ResourceError's None
 
 
 class SingularSystemError(InputError):

@@ -6,7 +6,8 @@ minutes into a ``MemoryError``. The estimates are upper bounds of the peak
 memory measured for the whole ``stitchmesh build`` of a mesh of that size
 (meshing, checks, renumbering, writing; see :data:`BYTES_PER_CELL_NODE`).
 
-The memory limit is the machine's physical memory, or the number of bytes in
+The memory limit is the memory available now (Linux's ``MemAvailable``, at most the
+machine's physical memory), or the number of bytes in
 the environment variable ``STITCHMESH_MEMORY_LIMIT`` (e.g. ``2e9``).
 """
 
@@ -18,25 +19,58 @@ import os
 from .errors import ResourceError
 
 __all__ = [
+    "BASE_BYTES",
     "BYTES_PER_CELL_NODE",
     "BYTES_PER_MATRIX_ENTRY",
     "BYTES_PER_MATRIX_ROW",
+    "BYTES_PER_PART",
+    "BYTES_PER_SEARCHED_NODE",
     "MAX_COORDINATE",
     "MAX_GRADING_RATIO",
     "MAX_NUMBERED_NODES",
     "MAX_PATTERN_COPIES",
     "MAX_PIXELS",
     "MAX_PIXEL_SIDE",
+    "available_memory",
     "check_memory",
     "check_mesh_size",
     "format_bytes",
     "memory_limit",
+    "mesh_bytes",
 ]
 
-BYTES_PER_CELL_NODE = 80
-"""Peak bytes per (cell, node of the cell) of building a mesh: a 100³ box (10⁶
-hexahedra) peaks at 0.61 GB in ``stitchmesh build`` (76 bytes per cell node),
-a 200³ box at 3.4 GB while meshing."""
+BYTES_PER_CELL_NODE: dict[int, int] = {2: 250, 3: 300, 4: 160, 8: 200, 9: 250, 20: 500,
+                                        27: 650}
+"""Peak bytes of building a mesh per (cell, node of the cell), by the nodes of a cell
+(2 ``line``, 3 ``line3``, 4 ``quad``, 8 ``quad8`` or ``hexahedron``, 9 ``quad9``, 20
+``hexahedron20``, 27 ``hexahedron27``): meshing, stitching, the conformity check and
+the renumbering's graph, whose entries per node grow with the nodes of a cell. Upper
+bounds of the peaks ``tracemalloc`` measures in ``build_model``
+(``tests/test_limits_build.py``): a 60³ box of hexahedra 123 bytes, 24³ of
+``hexahedron27`` 406 (15³: 627), 20³ of ``hexahedron20`` 432, a line of 200 000 cells 152,
+100 000 ``line3`` 238, 200² quadrilaterals 157."""
+
+BYTES_PER_PART = 30_000
+"""Peak bytes of a build per part (a pattern copy, a piece of a composite shape): its
+mesh object, node sets and step of the stitching, whatever its size (12 kB measured
+for copies of a 2 x 2 quadrilateral)."""
+
+BASE_BYTES = 10_000_000
+"""Peak bytes of any build beyond those of its cells and parts (the tables of the checks)."""
+
+BYTES_PER_SEARCHED_NODE = 2_500
+"""Peak bytes per level of renumbering a component small enough for the full search
+(:data:`stitchmesh.renumbering.options.LARGE_COMPONENT` nodes: several candidates and
+sweeps kept at once, each with its levels): a line of 40 001 nodes (as many levels)
+peaks at 78 MB, 1 950 bytes a level."""
+
+
+def mesh_bytes(cells: int, nodes_per_cell: int) -> int:
+    """Peak bytes of building `cells` cells of `nodes_per_cell` nodes
+    (:data:`BYTES_PER_CELL_NODE`; the largest rate for a count not in the table)."""
+    rate = BYTES_PER_CELL_NODE.get(int(nodes_per_cell), max(BYTES_PER_CELL_NODE.values()))
+    return int(cells) * int(nodes_per_cell) * rate
+
 
 BYTES_PER_MATRIX_ROW = 200
 """Peak bytes per row of renumbering a sparsity pattern (degrees, levels,
@@ -76,8 +110,8 @@ the stitching with its own sets (a 2D tube sheet of 80 x 80 holes has 6 400)."""
 def memory_limit() -> int:
     """The memory a request may take, in bytes.
 
-    ``STITCHMESH_MEMORY_LIMIT`` (a number of bytes) if set, else the physical
-    memory of the machine.
+    ``STITCHMESH_MEMORY_LIMIT`` (a number of bytes) if set, else the memory available
+    now (at most the physical memory of the machine).
     """
     value = os.environ.get("STITCHMESH_MEMORY_LIMIT")
     if value:
@@ -90,9 +124,22 @@ def memory_limit() -> int:
                                 field="STITCHMESH_MEMORY_LIMIT", value=value)
         return int(limit)
     try:
-        return int(os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
+        physical = int(os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
     except (OSError, ValueError, AttributeError):  # pragma: no cover - not POSIX
-        return 16 * 2**30
+        physical = 16 * 2**30
+    return min(physical, available_memory() or physical)
+
+
+def available_memory() -> int | None:
+    """Bytes of memory available now (Linux's ``MemAvailable``), or None where unknown."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as meminfo:
+            for line in meminfo:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):  # pragma: no cover - not Linux
+        return None
+    return None  # pragma: no cover
 
 
 def format_bytes(count: float) -> str:
@@ -121,12 +168,12 @@ def check_memory(estimate: float, what: str, *, field: str | None = None) -> Non
     if estimate > limit:
         raise ResourceError(
             f"{what} needs about {format_bytes(estimate)} of memory, more than the limit "
-            f"of {format_bytes(limit)} (the machine's memory, or STITCHMESH_MEMORY_LIMIT)",
+            f"of {format_bytes(limit)} (the memory available, or STITCHMESH_MEMORY_LIMIT)",
             field=field, estimate=estimate, limit=limit)
 
 
 def check_mesh_size(cells: int, nodes_per_cell: int, what: str, *,
                     field: str = "divisions") -> None:
     """Refuse a mesh of `cells` cells of `nodes_per_cell` nodes that cannot be built here."""
-    check_memory(int(cells) * int(nodes_per_cell) * BYTES_PER_CELL_NODE,
+    check_memory(mesh_bytes(cells, nodes_per_cell),
                  f"{what} of {int(cells):,} cells", field=field)

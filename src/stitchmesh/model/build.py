@@ -23,6 +23,7 @@ from ..metrics import mesh_metrics
 from ..progress import silent
 from ..stages import Stages
 from .divisions import match_divisions, needs_matching
+from .estimate import check_build
 from .meshing import subarea_parts
 from .parse import Model, Subarea
 from .refine import check_refine, with_element_order
@@ -174,6 +175,7 @@ def build_model(model: Model, *, renumber: bool | None = None, refine: int | Non
         model = with_element_order(model, order, serendipity)
     except ParameterError as error:
         raise model.error(f"model.{error.field}", error.detail) from None
+    check_build(model, factor)
     messages: list[str] = []
     parts, owners = [], []
     with clock("shapes"), progress("meshing", len(model.subareas)) as bar:
