@@ -154,3 +154,18 @@ def test_the_command_refuses_a_build_beyond_memory_in_one_line(tmp_path, text, f
     assert f"{field}: building the model's" in line
     assert ("smaller refine" if field == "model.refine" else "fewer divisions") in line
     assert not (tmp_path / "big.vtu").exists() and hidden_files(tmp_path) == []
+
+
+@pytest.mark.parametrize("name", ["cavity_block.toml", "bolted_plate.toml"])
+@pytest.mark.parametrize("refine", [1, 2])
+def test_the_estimate_of_a_body_bounds_its_cells_and_peak(name, refine):
+    from cli_promise import EXAMPLES
+
+    model = load_model(EXAMPLES / name)
+    estimate = estimate_build(model, refine)
+    tracemalloc.start()
+    built = build_model(model, refine=refine)
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    assert built.composed.m <= estimate.cells <= 4 * built.composed.m
+    assert peak <= estimate.peak_bytes <= 6 * peak + BASE_BYTES

@@ -174,7 +174,7 @@ def _body_cells(model: Model, refine: int) -> tuple[int, int, int, tuple[int, in
     h = float(params["element_size"]) / refine
     size = [float(s) for s in params["size"]]
     along = [max(1, math.ceil(s / h)) + 2 for s in size]
-    cells = 2 * math.prod(along)
+    cells = 3 * math.prod(along)  # rings and refined strips: 2.02x measured (cavity_block)
     if body.kind == "plate" and "thickness" in params:
         layers = params.get("layers")
         layers = (int(layers) * refine if layers is not None
