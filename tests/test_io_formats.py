@@ -157,3 +157,111 @@ def test_vtu_blocks_compressed_on_threads_give_the_same_file(tmp_path, monkeypat
                          (mesh.facet_sets, back.facet_sets)):
         assert {k: v.tolist() for k, v in mine.items()} == {
             k: v.tolist() for k, v in theirs.items() if k in mine}
+
+
+def _same_sets(a: Mesh, b: Mesh, exact: bool = True) -> None:
+    assert (a.name, a.dim, a.cell_type) == (b.name, b.dim, b.cell_type)
+    if exact:
+        np.testing.assert_array_equal(a.points, b.points)
+    else:  # ASCII VTU keeps 12 digits
+        np.testing.assert_allclose(a.points, b.points, rtol=1e-10)
+    np.testing.assert_array_equal(a.cells, b.cells)
+    for mine, theirs in ((a.node_sets, b.node_sets), (a.cell_sets, b.cell_sets),
+                         (a.facet_sets, b.facet_sets)):
+        assert list(mine) == list(theirs)
+        assert all(np.array_equal(mine[k], theirs[k]) for k in mine)
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.integers(0, 2 ** 31), st.integers(0, 8), st.sampled_from([1, 2, 3]),
+       st.sampled_from([(True, "zlib"), (True, "lzma"), (True, None), (False, None)]))
+def test_our_vtu_reader_reads_our_files_as_meshio_does(seed, count, dim, variant):
+    """Sets from the blocks (never a dense array per set) are the sets meshio's dense
+    arrays give, for every variant the writer writes and 1D, 2D and 3D meshes."""
+    import tempfile
+    from pathlib import Path
+
+    from stitchmesh.formats import vtu
+
+    base = {1: lambda: sm.line([0.0], [2.0], 9),
+            2: lambda: sm.quadrilateral([[0, 0], [1, 0], [1, 1], [0, 1]], (5, 4)),
+            3: lambda: sm.box(divisions=(3, 2, 2))}[dim]()
+    mesh = _scattered(base, count, seed)
+    binary, compression = variant
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "m.vtu"
+        sm.write(mesh, path, binary=binary, compression=compression)
+        ours = sm.read(path)
+        _same_sets(ours, vtu.read_meshio(path))
+        _same_sets(ours, mesh, exact=binary)
+
+
+def test_vtu_files_of_other_tools_are_read_through_meshio(tmp_path):
+    """A file without our comment (VTK's own writer, meshio's) goes to meshio."""
+    vtk = pytest.importorskip("vtk")
+    from vtk.util.numpy_support import numpy_to_vtk, numpy_to_vtkIdTypeArray
+
+    mesh = sm.box(divisions=(3, 2, 2))
+    grid = vtk.vtkUnstructuredGrid()
+    points = vtk.vtkPoints()
+    points.SetData(numpy_to_vtk(mesh.points.copy(), deep=True))
+    grid.SetPoints(points)
+    cells = vtk.vtkCellArray()
+    offsets = np.arange(0, 8 * mesh.m + 1, 8, dtype=np.int64)
+    cells.SetData(numpy_to_vtkIdTypeArray(offsets, deep=True),
+                  numpy_to_vtkIdTypeArray(mesh.cells.ravel().astype(np.int64), deep=True))
+    grid.SetCells(vtk.VTK_HEXAHEDRON, cells)
+    mask = np.zeros(mesh.m, dtype=np.uint8)
+    mask[[1, 4]] = 1
+    array = numpy_to_vtk(mask, deep=True)
+    array.SetName("set:picked")
+    grid.GetCellData().AddArray(array)
+    writer = vtk.vtkXMLUnstructuredGridWriter()
+    writer.SetFileName(str(tmp_path / "vtk.vtu"))
+    writer.SetInputData(grid)
+    assert writer.Write() == 1
+    back = sm.read(tmp_path / "vtk.vtu")
+    np.testing.assert_array_equal(back.cells, mesh.cells)
+    assert back.cell_sets["picked"].tolist() == [1, 4] and back.name == "vtk"
+
+
+def test_reading_our_vtu_allocates_what_the_sets_hold(tmp_path):
+    """800 sets on 3,200 cells: meshio's reader makes a dense array per set; ours stays
+    below a few arrays of the mesh's size."""
+    from stitchmesh.formats import vtu
+
+    mesh = _many_sets()
+    sm.write(mesh, tmp_path / "m.vtu")
+    sm.read(tmp_path / "m.vtu")  # imports and caches outside the measure
+
+    def peak(make):
+        tracemalloc.start()
+        try:
+            made = make()
+            return made, tracemalloc.get_traced_memory()[1]
+        finally:
+            tracemalloc.stop()
+
+    arrays = (mesh.points, mesh.cells, mesh.cell_type, dict(mesh.node_sets),
+              dict(mesh.cell_sets), mesh.name, dict(mesh.facet_sets))
+    _, validating = peak(lambda: Mesh(*arrays))  # what making the Mesh itself takes
+    back, reading = peak(lambda: sm.read(tmp_path / "m.vtu"))
+    _, dense = peak(lambda: vtu.read_meshio(tmp_path / "m.vtu"))
+    bound = validating + 2 * (mesh.points.nbytes + mesh.cells.nbytes) + (2 << 20)
+    assert reading < bound < dense, (reading, bound, dense)
+    _same_sets(back, mesh)
+
+
+def test_writing_vtu_msh_inp_imports_neither_meshio_nor_scipy(tmp_path):
+    """Our own writers do the job: meshio (and scipy) are imported only where needed."""
+    import subprocess
+    import sys
+
+    code = ("import sys, numpy as np\nfrom stitchmesh import Mesh\nfrom stitchmesh.io import "
+            "write\nm = Mesh(np.array([[0., 0], [1, 0], [1, 1], [0, 1]]), "
+            "np.array([[0, 1, 2, 3]]), 'quad', {'a': [0]}, {'c': [0]})\n"
+            f"for e in ('vtu', 'msh', 'inp'):\n    write(m, {str(tmp_path)!r} + '/m.' + e)\n"
+            "print(sorted(n for n in ('meshio', 'scipy') if n in sys.modules))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.strip() == "[]"

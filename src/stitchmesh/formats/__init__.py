@@ -3,7 +3,7 @@
 =========  =====================  ===========================================
 format     module                 extensions
 =========  =====================  ===========================================
-``vtu``    :mod:`.vtu`            ``.vtu`` (written here, read through meshio)
+``vtu``    :mod:`.vtu`            ``.vtu`` (written and read here; others' via meshio)
 ``gmsh``   :mod:`.gmsh41`         ``.msh``: Gmsh 4.1, partitions included
 ``gmsh22`` :mod:`.gmsh22`         (``.msh``) Gmsh 2.2 (through meshio)
 ``abaqus`` :mod:`.abaqus`         ``.inp`` (written and read here)

@@ -18,15 +18,18 @@ import shutil
 import tempfile
 from itertools import pairwise
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import scipy.sparse as sp
 
 from ..errors import MeshFileError
 from ..files import atomic_output
 from ..mesh import Mesh
 from .common import check_set_names, quiet_meshio, refuse_options
 from .gmsh import Block, Entities, Model, model, read_plain
+
+if TYPE_CHECKING:
+    import scipy.sparse as sp
 
 SIZE_T = np.dtype("P")
 """The integer type of the sizes in binary Gmsh 4.1 files (the native ``size_t``)."""
@@ -282,6 +285,8 @@ def _element_parts(blocks: list[Block], mesh: Mesh, parts: np.ndarray,
     a lower element (a facet, a vertex) goes to the lowest part whose cells
     hold all its nodes.
     """
+    import scipy.sparse as sp  # partitions only: plain writes need no scipy
+
     incidence = node_parts.astype(np.int32)
     found, start = [], 0
     for block in blocks:

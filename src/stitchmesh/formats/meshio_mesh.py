@@ -16,7 +16,6 @@ import numpy as np
 from ..cells import CELL_TYPES, cell_type_info, facet_keys, local_facet_numbers
 from ..errors import FormatWarning, MeshFileError, ParameterTypeError
 from ..mesh import Mesh
-from ..topology import boundary_facets
 from .common import (
     DIM_ARRAY,
     FACET_PREFIX,
@@ -120,6 +119,8 @@ def with_facet_groups(mesh: Mesh, groups: dict[str, list[np.ndarray]], path: Pat
     A group whose elements are not all boundary facets of the mesh stays a
     node set only (with a warning naming it).
     """
+    from ..topology import boundary_facets  # reading facet groups only: scipy
+
     info = cell_type_info(mesh.cell_type)
     corners = info.facet_corners
     facets, owners = boundary_facets(mesh)

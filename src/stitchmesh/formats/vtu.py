@@ -1,4 +1,5 @@
-"""VTK XML unstructured grids (``.vtu``), written here and read through meshio.
+"""VTK XML unstructured grids (``.vtu``), written and read here (other tools' files
+through meshio).
 
 The file is laid out as meshio 5.3 writes it (the same XML, zlib blocks of
 32 KiB), so every VTU reader reads it; the writer is ours so that a named set
@@ -12,22 +13,33 @@ sorted list of members: a set of k members costs O(k) plus a few bytes per
 compressed with zlib's run-length strategy (3x faster than the default on 0/1
 data, and smaller), the others at zlib's default; all blocks are compressed in
 batches on two threads (zlib releases the GIL) while the next ones are made.
+
+Reading: a file this module wrote (it says so in a comment) is read here, one
+data array at a time: a set array gives its members from its blocks, where the
+all-zero block is recognised by its bytes and every other distinct block is
+decompressed and scanned once (on two threads), so a set costs what it holds
+and no dense array per set is made. Files of other tools, and layouts
+this reader does not know (appended data, several pieces or cell types), are
+read through meshio.
 """
 
 from __future__ import annotations
 
 import base64
+import binascii
 import lzma
 import os
 import sys
 import zlib
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
+from itertools import pairwise
 from pathlib import Path
+from xml.etree import ElementTree
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, MeshFileError
 from ..files import atomic_output
 from ..mesh import Mesh
 from .common import (
@@ -37,10 +49,12 @@ from .common import (
     SUBAREA_ARRAY,
     apparent_dim,
     check_set_names,
+    facet_rows,
     padded,
     read_with_meshio,
     refuse_options,
     subarea_ids,
+    trimmed,
     xml_name,
 )
 from .meshio_mesh import read_vtk_like
@@ -360,8 +374,248 @@ def write_results(mesh: Mesh, path: Path, point_data=None, cell_data=None,
                component_names=component_names, name=mesh.name)
 
 
+# -- reading ------------------------------------------------------------------------
+_SIGNATURE = b"<!--This file was written by stitchmesh-->"
+_NUMPY_TYPES = {f"{kind}{bits}": np.dtype(f"{code}{bits // 8}")
+                for kind, code in (("Float", "f"), ("Int", "i"), ("UInt", "u"))
+                for bits in (8, 16, 32, 64) if not (kind == "Float" and bits < 32)}
+
+
+_DECOMPRESSORS = {"vtkZLibDataCompressor": zlib.decompress,
+                  "vtkLZMADataCompressor": lzma.decompress}
+
+
+class _Unsupported(Exception):
+    """A file this reader does not read (meshio does)."""
+
+
+class _Decoder:
+    """The data arrays of a VTU file as this module writes it: compressed blocks are
+    decompressed once per distinct content, and a 0/1 set array gives its members from
+    the blocks that are not all zero (never a dense array per set)."""
+
+    def __init__(self, root_attributes: dict):
+        compressor = root_attributes.get("compressor")
+        if compressor is not None and compressor not in _DECOMPRESSORS:
+            raise _Unsupported(compressor)
+        if root_attributes.get("header_type", "UInt32") != "UInt32":
+            raise _Unsupported("header_type")
+        self.decompress = _DECOMPRESSORS[compressor] if compressor else None
+        self.order = "<" if root_attributes.get("byte_order", "LittleEndian") == \
+            "LittleEndian" else ">"
+        self.members: dict[bytes, tuple] = {}  # block -> its nonzero (places, values)
+        self.zeros: dict[int, bytes] = {}  # raw block size -> its compressed zeros
+
+    def _blocks(self, text: str) -> tuple[bytes, np.ndarray, int]:
+        """The compressed data of a data array's text, the (count + 1,) bounds of its
+        blocks in it, and the raw size of a block."""
+        text = "".join(text.split())
+        head = np.frombuffer(base64.b64decode(text[:16]), dtype=self.order + "u4")
+        count = int(head[0])
+        size = 4 * (3 + count)
+        header_chars = 4 * (-(-size // 3))
+        sizes = np.frombuffer(base64.b64decode(text[:header_chars])[:size],
+                              dtype=self.order + "u4")[3:].astype(np.int64)
+        data = base64.b64decode(text[header_chars:])
+        if len(data) != int(sizes.sum()):
+            raise ValueError(f"a data array holds {len(data)} bytes, its header says "
+                             f"{int(sizes.sum())}")
+        return data, np.concatenate([[0], np.cumsum(sizes)]), int(head[1])
+
+    def dense(self, text: str, dtype: np.dtype, fmt: str) -> np.ndarray:
+        """The whole array."""
+        dtype = dtype.newbyteorder(self.order)
+        if fmt == "ascii":
+            return np.array(text.split(), dtype=np.float64 if dtype.kind == "f" else np.int64
+                            ).astype(dtype)
+        if fmt != "binary":
+            raise _Unsupported(fmt)
+        if self.decompress is None:
+            raw = base64.b64decode("".join(text.split()))
+            length = int(np.frombuffer(raw[:4], dtype=self.order + "u4")[0])
+            return np.frombuffer(raw[4:4 + length], dtype=dtype)
+        data, bounds, _ = self._blocks(text)
+        view = memoryview(data)
+        return np.frombuffer(b"".join(self.decompress(view[a:b]) for a, b in
+                                      pairwise(bounds.tolist())), dtype=dtype)
+
+    def _zero_blocks(self, data: bytes, bounds: np.ndarray, block_size: int) -> np.ndarray:
+        """Which blocks are the compressed all-zero block (found without a loop)."""
+        zero = self.zeros.get(block_size)
+        sizes = np.diff(bounds)
+        found = np.zeros(len(sizes), dtype=bool)
+        if not zero:
+            return found
+        same = np.flatnonzero(sizes == len(zero))
+        if same.size:
+            raw = np.frombuffer(data, dtype=np.uint8)
+            pattern = np.frombuffer(zero, dtype=np.uint8)
+            found[same] = (raw[bounds[same][:, None] + np.arange(len(zero))]
+                           == pattern).all(axis=1)
+        return found
+
+    def nonzero(self, text: str, dtype: np.dtype, fmt: str) -> tuple[np.ndarray, np.ndarray]:
+        """The places and values of the nonzero entries of a (length,) array."""
+        if fmt != "binary" or self.decompress is None:
+            values = self.dense(text, dtype, fmt)
+            where = np.flatnonzero(values)
+            return where, values[where]
+        dtype = dtype.newbyteorder(self.order)
+        data, bounds, block_size = self._blocks(text)
+        per_block = block_size // dtype.itemsize
+        skip = self._zero_blocks(data, bounds, block_size)
+        places, values = [], []
+        for k in np.flatnonzero(~skip).tolist():
+            block = data[bounds[k]:bounds[k + 1]]
+            found = self.members.get(block)
+            if found is None:
+                found = self.members[block] = self._members(block, dtype, block_size)
+            if len(found[0]):
+                places.append(found[0] + k * per_block)
+                values.append(found[1])
+        if not places:
+            return np.empty(0, dtype=np.intp), np.empty(0, dtype=dtype)
+        return np.concatenate(places), np.concatenate(values)
+
+    def _members(self, block: bytes, dtype: np.dtype, block_size: int):
+        """The nonzero (places, values) of one compressed block, scanned 8 bytes at a time."""
+        raw = self.decompress(block)
+        dense = np.frombuffer(raw, dtype=dtype)
+        if len(raw) % 8:
+            where = np.flatnonzero(dense)
+        else:
+            words = np.flatnonzero(np.frombuffer(raw, dtype=np.uint64))
+            per_word = 8 // dtype.itemsize
+            candidates = (words[:, None] * per_word + np.arange(per_word)).ravel()
+            where = candidates[dense[candidates] != 0]
+        if not where.size and len(raw) == block_size:
+            self.zeros[block_size] = block  # the all-zero block of this size
+        return where, dense[where]
+
+
+def _written_here(path: Path) -> bool:
+    with open(path, "rb") as stream:
+        return _SIGNATURE in stream.read(512)
+
+
+def _read_own(path: Path) -> Mesh:
+    """Read a VTU file this module wrote (raises _Unsupported for other layouts)."""
+    decoder = None
+    section = None
+    sizes = {}
+    dense: dict[str, np.ndarray] = {}
+    point_sets: dict[str, np.ndarray] = {}
+    cell_sets: dict[str, np.ndarray] = {}
+    facet_bits: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    name = None
+    dim = None
+    with ThreadPoolExecutor(min(WORKERS, os.cpu_count() or 1)) as pool:
+        for event, element in ElementTree.iterparse(path, events=("start", "end")):
+            tag = element.tag
+            if event == "start":
+                if tag == "VTKFile":
+                    if element.get("type") != "UnstructuredGrid":
+                        raise _Unsupported("type")
+                    decoder = _Decoder(element.attrib)
+                elif tag in ("FieldData", "Points", "Cells", "PointData", "CellData"):
+                    section = tag
+                elif tag == "Piece":
+                    if sizes:
+                        raise _Unsupported("several pieces")
+                    sizes = {"n": int(element.get("NumberOfPoints")),
+                             "m": int(element.get("NumberOfCells"))}
+                elif tag == "AppendedData":
+                    raise _Unsupported("appended data")
+                continue
+            if tag != "DataArray":
+                if tag in ("FieldData", "Points", "Cells", "PointData", "CellData"):
+                    section = None
+                continue
+            key, fmt = element.get("Name", ""), element.get("format", "ascii")
+            dtype = _NUMPY_TYPES.get(element.get("type", ""))
+            if dtype is None or decoder is None:
+                raise _Unsupported(element.get("type"))
+            text = element.text or ""
+            element.clear()
+            if section == "FieldData" and key == NAME_ARRAY:
+                try:
+                    name = bytes(decoder.dense(text, dtype, fmt).astype(np.uint8)).decode()
+                except UnicodeDecodeError:
+                    name = None
+            elif section in ("Points", "Cells"):
+                dense[key] = decoder.dense(text, dtype, fmt)
+            elif section in ("PointData", "CellData") and key.startswith(SET_PREFIX) and \
+                    len(key) > len(SET_PREFIX):
+                found = pool.submit(decoder.nonzero, text, dtype, fmt)
+                (point_sets if section == "PointData" else cell_sets)[key[len(SET_PREFIX):]] = \
+                    found
+            elif section == "CellData" and key.startswith(FACET_PREFIX) and \
+                    len(key) > len(FACET_PREFIX):
+                facet_bits[key[len(FACET_PREFIX):]] = pool.submit(decoder.nonzero, text, dtype,
+                                                                  fmt)
+            elif section == "CellData" and key == DIM_ARRAY:
+                dim = int(decoder.dense(text, dtype, fmt)[0])
+        # the set arrays are decoded on the threads (zlib releases the GIL)
+        point_sets = {k: v.result()[0] for k, v in point_sets.items()}
+        cell_sets = {k: v.result()[0] for k, v in cell_sets.items()}
+        facet_bits = {k: v.result() for k, v in facet_bits.items()}
+    return _assemble_own(path, sizes, dense, point_sets, cell_sets, facet_bits,
+                         name or path.stem, dim)
+
+
+def _assemble_own(path, sizes, dense, point_sets, cell_sets, facet_bits, name, dim) -> Mesh:
+    missing = sorted({"Points", "connectivity", "offsets", "types"} - set(dense))
+    if missing or not sizes:
+        raise MeshFileError(f"cannot read it as a VTK XML unstructured grid: no "
+                            f"{missing[0] if missing else 'Piece'}", file=str(path))
+    n, m = sizes["n"], sizes["m"]
+    types = np.unique(dense["types"])
+    kinds = {number: kind for kind, number in VTK_TYPES.items()}
+    if len(types) != 1 or int(types[0]) not in kinds:
+        raise _Unsupported("cell types")  # meshio names them
+    cell_type = kinds[int(types[0])]
+    connectivity, offsets = dense["connectivity"], dense["offsets"]
+    nu = len(connectivity) // m if m else 0
+    if (m == 0 or len(dense["types"]) != m or len(offsets) != m or nu * m != len(connectivity)
+            or (offsets != nu * np.arange(1, m + 1)).any()):
+        raise _Unsupported("cell layout")
+    points = dense["Points"]
+    if points.size != 3 * n:
+        raise MeshFileError(f"cannot read it as a VTK XML unstructured grid: {points.size} "
+                            f"point coordinates for {n} points", file=str(path))
+    points = points.reshape(n, 3).astype(np.float64)
+    points = trimmed(points, dim if dim is not None else apparent_dim(points, cell_type), path)
+    cells = connectivity.reshape(m, nu).astype(np.intp)
+    facet_sets = {}
+    for set_name, (where, bits) in facet_bits.items():
+        rows = facet_rows(bits, cell_type, path)
+        facet_sets[set_name] = np.column_stack([where[rows[:, 0]], rows[:, 1]])
+    try:
+        return Mesh(points, cells, cell_type, point_sets, cell_sets, name, facet_sets)
+    except ValueError as error:
+        raise MeshFileError(f"{str(path)!r}: {error}") from error
+
+
 def read(path: Path) -> Mesh:
-    """Read a VTU file (written here or by another tool) through meshio."""
+    """Read a VTU file: files this module wrote by its own reader (sets from the blocks
+    that are not all zero, each distinct block decompressed once), others through
+    meshio."""
+    if _written_here(path):
+        try:
+            return _read_own(path)
+        except _Unsupported:
+            pass
+        except (ElementTree.ParseError, binascii.Error, zlib.error, lzma.LZMAError, ValueError,
+                IndexError) as error:
+            if isinstance(error, MeshFileError):
+                raise
+            raise MeshFileError(f"cannot read it as VTK XML unstructured grid: "
+                                f"{type(error).__name__}: {error}", file=str(path)) from None
+    return read_meshio(path)
+
+
+def read_meshio(path: Path) -> Mesh:
+    """Read any VTU file through meshio (one dense array per set)."""
     import meshio
 
     data = read_with_meshio(meshio.vtu.read, path, "VTK XML unstructured grid")
