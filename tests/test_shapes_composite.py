@@ -239,3 +239,25 @@ def test_cli_bad_composite_exits_2_with_one_line(tmp_path, change, field):
     assert len(err.strip().splitlines()) == 1
     assert f": {field}: " in err
     assert not (tmp_path / "out.vtu").exists()
+
+
+@pytest.mark.parametrize("parts_of, args", [
+    (rectangle_with_hole_parts, ((2.0, 1.0), (0.4, 0.3), (4, 2, 2))),
+    (box_with_cylindrical_hole_parts, ((2.0, 1.0, 0.5), 0.3, (4, 2, 1, 2))),
+    (box_with_spherical_cavity_parts, ((1.0, 1.0, 1.0), 0.3, (2, 2))),
+])
+def test_a_composite_made_again_elsewhere_is_named_and_placed_as_if_made_first(parts_of, args):
+    # the pieces of a repeated argument set are made once: the second body, under another
+    # name and origin, is the one a first call makes there
+    dim = len(args[0])
+    first = parts_of(*args, name="a")
+    again = parts_of(*args, name="b", origin=(3.0,) * dim)
+    alone = parts_of(*args[:2], tuple(args[2]), name="b", origin=[3.0] * dim, grading=1.0)
+    for a, b, c in zip(first, again, alone, strict=True):
+        assert b.name == c.name == a.name.replace("a", "b", 1)
+        assert np.array_equal(b.points, c.points) and np.array_equal(b.cells, a.cells)
+        assert {k: v.tolist() for k, v in b.cell_sets.items()} == \
+            {k: v.tolist() for k, v in c.cell_sets.items()}
+        assert set(b.node_sets) == set(a.node_sets) and set(b.facet_sets) == set(a.facet_sets)
+    with pytest.raises(ParameterError, match="order: expected 1"):
+        parts_of(*args, name="a", order=True)  # not the pieces of order=1

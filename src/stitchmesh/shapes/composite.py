@@ -108,8 +108,11 @@ def _key(value):
 
 
 _PIECES: dict = {}
-"""The pieces of the last :data:`_KEPT` composites made, by their arguments."""
-_KEPT = 16
+"""The pieces of the last :data:`_KEPT` composites made, by their arguments (of those
+with at most :data:`_KEPT_CELLS` cells: a big composite's meshing costs little beside
+its size, and is not held after the build)."""
+_KEPT = 4
+_KEPT_CELLS = 100_000
 
 
 def _pieces(make: Callable[..., tuple[Mesh, ...]], *args) -> tuple[Mesh, ...]:
@@ -123,6 +126,8 @@ def _pieces(make: Callable[..., tuple[Mesh, ...]], *args) -> tuple[Mesh, ...]:
     pieces = _PIECES.pop(key, None)
     if pieces is None:
         pieces = make(*args)
+    if sum(piece.m for piece in pieces) > _KEPT_CELLS:
+        return pieces
     _PIECES[key] = pieces  # the most recent last
     while len(_PIECES) > _KEPT:
         _PIECES.pop(next(iter(_PIECES)))
