@@ -142,14 +142,21 @@ def _part(mesh: Mesh, renames: Mapping[str, str], whole: str) -> Mesh:
     """`mesh` with only the sets in `renames` (old: new name) and its cells also in the
     cell set `whole`."""
     nodes, facets = {}, {}
+    joined = False  # two sets under one name: checked and sorted again
     for old, new in renames.items():
+        joined |= new in nodes
         nodes[new] = np.union1d(nodes[new], mesh.node_sets[old]) if new in nodes \
             else mesh.node_sets[old]
         if old in mesh.facet_sets:
             facets[new] = (np.concatenate([facets[new], mesh.facet_sets[old]])
                            if new in facets else mesh.facet_sets[old])
-    cells = {**mesh.cell_sets, whole: np.arange(mesh.m)}
-    return mesh.with_sets(nodes, cells, facets, replace=True)
+    everything = np.arange(mesh.m, dtype=np.intp)
+    everything.setflags(write=False)
+    cells = {**mesh.cell_sets, whole: everything}
+    if joined:
+        return mesh.with_sets(nodes, cells, facets, replace=True)
+    return Mesh.from_trusted(mesh.points, mesh.cells, mesh.cell_type, nodes, cells, mesh.name,
+                             mesh.boundary, facets, frozen_sets=True)
 
 
 def _composed(parts: tuple[Mesh, ...], name: str) -> Mesh:
