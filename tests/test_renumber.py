@@ -471,14 +471,43 @@ def test_two_boxes_beat_gmsh_rcmk_by_half():
     assert 2 * renumber(mesh).bandwidth_after <= rcmk
 
 
-@pytest.mark.slow
-def test_benchmark_script_runs_and_meets_its_targets(capsys):
+def _benchmark(name: str):
+    """The module ``benchmarks/<name>.py``."""
     import importlib.util
+    import sys
 
-    path = Path(__file__).parents[1] / "benchmarks" / "renumber.py"
-    spec = importlib.util.spec_from_file_location("renumber_benchmark", path)
+    folder = Path(__file__).parents[1] / "benchmarks"
+    sys.path.insert(0, str(folder))  # (benchmarks/renumber.py imports benchmarks/tubesheet.py)
+    spec = importlib.util.spec_from_file_location(f"{name}_benchmark", folder / f"{name}.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("dim", "count", "order", "lattice"), [
+    (2, 6, 1, "square"), (2, 6, 1, "staggered"), (2, 6, 1, "two-sizes"), (2, 6, 2, "square"),
+    (2, 5, 2, "staggered"), (3, 4, 1, "square"), (3, 4, 1, "staggered"), (3, 3, 2, "square"),
+    (3, 3, 2, "two-sizes"),
+    # above the size limit of the level search: screened by breadth-first numberings
+    (2, 20, 1, "square"), (2, 20, 1, "staggered"), (3, 12, 1, "square"),
+])
+def test_tube_sheets_are_no_wider_than_gmsh_rcmk(dim, count, order, lattice):
+    # The body the tool is for (benchmarks/tubesheet.py's model files), linear and
+    # quadratic, three lattices: never wider than Gmsh's RCMK on the same mesh, whose
+    # profile benchmarks/renumber.py --tubesheets reports beside ours.
+    pytest.importorskip("gmsh")
+    module = _benchmark("renumber")
+    mesh = module.tube_sheet(dim, count, order, lattice)
+    rcmk_band, _ = module.gmsh_rcmk_metrics(mesh)
+    result = renumber(mesh)
+    check_result(mesh, result)
+    assert result.bandwidth_after <= rcmk_band
+
+
+@pytest.mark.slow
+def test_benchmark_script_runs_and_meets_its_targets(capsys):
+    module = _benchmark("renumber")
     assert module.main(["--skip-choices"]) == 0
     out = capsys.readouterr().out
     assert "MISSED" not in out
