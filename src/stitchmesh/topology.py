@@ -47,8 +47,9 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.csgraph import breadth_first_order, connected_components, depth_first_order
 
+# scipy.sparse.csgraph (a quarter of a second of start-up) is imported by the functions
+# that use it: the file formats import this module for the boundary alone.
 from .cells import cell_type_info
 from .errors import ParameterError
 from .mesh import Mesh, sorted_unique
@@ -269,6 +270,8 @@ def pattern_components(graph: sp.csr_matrix) -> tuple[int, np.ndarray]:
     components of the symmetric graph, which are its components and need no
     transpose.
     """
+    from scipy.sparse.csgraph import breadth_first_order, connected_components
+
     pattern = float_pattern(graph)
     n = graph.shape[0]
     if n and len(breadth_first_order(pattern, 0, directed=True,
@@ -404,6 +407,8 @@ def _is_solid(mesh: Mesh) -> bool:
 
 
 def _surface(mesh: Mesh, angle: float) -> _Surface:
+    from scipy.sparse.csgraph import connected_components
+
     faces, _ = boundary_facets(mesh)
     n = mesh.n
     points = mesh.points
@@ -487,6 +492,8 @@ def _chains(segments: np.ndarray, corner: np.ndarray, oriented: bool) -> list[np
     one depth-first traversal from an extra source linked to one start per
     chain then lists each chain's nodes contiguously and in order.
     """
+    from scipy.sparse.csgraph import connected_components, depth_first_order
+
     if len(segments) == 0:
         return []
     n = len(corner)

@@ -43,7 +43,6 @@ from types import MappingProxyType
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.csgraph import breadth_first_order
 
 from ..errors import ParameterError
 from ..mesh import Mesh, sorted_unique
@@ -434,6 +433,8 @@ def _levels(graph: sp.csr_matrix, root: int) -> tuple[np.ndarray, np.ndarray]:
     """
     # The pattern is symmetric: following out-edges is the undirected traversal, and
     # spares scipy a transposition.
+    from scipy.sparse.csgraph import breadth_first_order  # (on first use: see topology)
+
     order, parents = breadth_first_order(float_pattern(graph), root, directed=True,
                                          return_predecessors=True)
     position = np.empty(graph.shape[0], dtype=np.intp)

@@ -48,7 +48,6 @@ from collections.abc import Sequence
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.csgraph import breadth_first_order, reverse_cuthill_mckee
 
 from ..mesh import sorted_unique
 from ..topology import cell_positions, pattern_components
@@ -103,6 +102,8 @@ def _refine(comp: Component, order: np.ndarray, sweeps: int, best: tuple[int, in
 def _rcm_candidate(comp: Component) -> tuple[np.ndarray, int, int, bool]:
     """scipy's reverse Cuthill-McKee numbering of a component: (order, bandwidth, profile,
     reversed), reversed back to Cuthill-McKee when that has the smaller profile."""
+    from scipy.sparse.csgraph import reverse_cuthill_mckee  # (on first use: see topology)
+
     order = reverse_cuthill_mckee(comp.graph, symmetric_mode=True).astype(np.intp)
     band, forward, backward = local_stats(comp, inverse_permutation(order, np.int32))
     if backward < forward:
@@ -398,6 +399,8 @@ class BreadthFirst:
         its own: the one the search found it from (its predecessor), so the bandwidth
         and profile come from the predecessors, and the front's own rows.
         """
+        from scipy.sparse.csgraph import breadth_first_order  # (on first use: see topology)
+
         end = self.nnz + len(start)
         self.indices[self.nnz:end] = start
         self.indptr[-1] = end
