@@ -784,3 +784,23 @@ def test_a_screened_face_is_also_run_by_the_level_search():
     winner = next(row for row in rows if row["winner"])
     assert winner["order"] in ("nearest", "cm", "found") and critical.kind == "surface"
     assert sum(row["winner"] for row in rows) == 1
+
+
+@pytest.mark.parametrize("mesh", [
+    sm.rectangle_with_hole((2.0, 1.0), 0.3, (8, 4, 3)),
+    box((2, 1, 1), (4, 2, 2), order=2).with_sets({"every other": np.arange(0, 40, 2)}),
+])
+def test_the_renumbered_sets_are_stored_as_the_checked_constructor_stores_them(mesh):
+    # renumber() maps all the node, cell and facet sets in one sort each and hands them to
+    # Mesh.from_trusted as they are: sorted, unique, read-only intp, as Mesh(...) makes them.
+    renumbered = renumber(mesh).mesh
+    checked = Mesh(renumbered.points, renumbered.cells, renumbered.cell_type,
+                   {k: np.array(v) for k, v in renumbered.node_sets.items()},
+                   {k: np.array(v) for k, v in renumbered.cell_sets.items()}, renumbered.name,
+                   facet_sets={k: np.array(v) for k, v in renumbered.facet_sets.items()})
+    for kind in ("node_sets", "cell_sets", "facet_sets"):
+        ours, theirs = getattr(renumbered, kind), getattr(checked, kind)
+        assert ours.keys() == theirs.keys() == getattr(mesh, kind).keys()
+        for name in ours:
+            assert np.array_equal(ours[name], theirs[name]), (kind, name)
+            assert ours[name].dtype == np.intp and not ours[name].flags.writeable
