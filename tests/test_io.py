@@ -155,20 +155,30 @@ def test_empty_sets(tmp_path, file_format, suffix):
         write_then_read(mesh, path, file_format)
 
 
-@pytest.mark.parametrize(("file_format", "suffix"), [f for f in FORMATS if f[0] != "xdmf"])
-def test_gmsh_vtu_and_abaqus_keep_the_mesh_name(tmp_path, file_format, suffix):
-    name = "wing_rib_3" if file_format == "abaqus" else "wing rib 3"  # also a set name
+@pytest.mark.parametrize(("file_format", "suffix"), FORMATS)
+@pytest.mark.parametrize("data_format", ["XML", "HDF"])
+def test_every_format_keeps_the_mesh_name(tmp_path, file_format, suffix, data_format):
+    if data_format == "HDF" and file_format != "xdmf":
+        pytest.skip("data_format applies to XDMF only")
+    if data_format == "HDF":
+        pytest.importorskip("h5py")
+    options = {"data_format": data_format} if file_format == "xdmf" else {}
+    name = "wing_rib_3" if file_format == "abaqus" else "wing rib <3> & co"  # also a set name
     mesh = MESHES["hexahedron"]().with_name(name)
-    assert smio.read(write_path(mesh, tmp_path / f"x{suffix}", file_format)).name == name
+    assert smio.read(write_path(mesh, tmp_path / f"x{suffix}", file_format, **options)
+                     ).name == name
 
 
-def test_xdmf_and_files_without_a_name_name_the_mesh_after_the_file(tmp_path):
-    pytest.importorskip("h5py")
-    mesh = MESHES["hexahedron"]().with_name("rib")
-    assert smio.read(write_path(mesh, tmp_path / "part_7.xdmf")).name == "part_7"
+def test_files_without_a_name_name_the_mesh_after_the_file(tmp_path):
+    """meshio names no mesh: its VTU has no name, its XDMF grid the fixed name 'Grid'."""
     meshio = pytest.importorskip("meshio")
+    pytest.importorskip("h5py")  # meshio's XDMF module
+    mesh = MESHES["hexahedron"]().with_name("rib")
     meshio.write(tmp_path / "other.vtu", smio.to_meshio(mesh))
     assert smio.read(tmp_path / "other.vtu").name == "other"
+    meshio.write(tmp_path / "part_7.xdmf", meshio.Mesh(mesh.points, [("hexahedron", mesh.cells)]),
+                 data_format="XML")
+    assert smio.read(tmp_path / "part_7.xdmf").name == "part_7"
 
 
 def write_path(mesh, path, file_format=None, **options) -> Path:
@@ -282,15 +292,23 @@ def _failing_text(self, array):
     raise RuntimeError("disk full (simulated)")
 
 
+def _failing_xml(*args):
+    def parts():
+        yield '<?xml version="1.0"?>\n<Xdmf Version="3.0">\n'
+        raise RuntimeError("disk full (simulated)")
+    return parts()
+
+
 def _break_writers(monkeypatch):
-    """Break every writer midway: meshio's (Gmsh 2.2, XDMF) and stitchmesh's own (VTU,
-    Gmsh 4.1, Abaqus), each after part of the file is written."""
-    from stitchmesh.formats import abaqus, gmsh41, vtu
+    """Break every writer midway: meshio's (Gmsh 2.2) and stitchmesh's own (VTU, Gmsh 4.1,
+    Abaqus, XDMF), each after part of the file is written."""
+    from stitchmesh.formats import abaqus, gmsh41, vtu, xdmf
 
     monkeypatch.setattr(meshio, "write", _failing_meshio_write)
     monkeypatch.setattr(abaqus, "write_inp", _failing_inp_write)
     monkeypatch.setattr(gmsh41, "write_model", _failing_model_write)
     monkeypatch.setattr(vtu._Encoder, "text", _failing_text)
+    monkeypatch.setattr(xdmf, "_xml", _failing_xml)
 
 
 @pytest.mark.parametrize(("file_format", "suffix"), FORMATS, ids=FORMAT_IDS)

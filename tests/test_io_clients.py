@@ -162,3 +162,39 @@ def test_scikit_fem_loads_our_msh_with_the_model_subdomains_only(tmp_path, make)
     assert set(loaded.boundaries or {}) == set(mesh.facet_sets)
     back = smio.read(tmp_path / "m.msh")
     assert back.name == mesh.name and back.dim == mesh.dim
+
+
+@pytest.mark.parametrize("data_format", ["XML", "HDF"])
+@pytest.mark.parametrize("make", [
+    lambda: sm.quadrilateral([[0, 0], [2, 0], [2, 1], [0, 1]], (3, 2)),
+    lambda: sm.box(divisions=(2, 2, 1), order=2, serendipity=True),
+], ids=["quad", "hexahedron20"])
+def test_vtk_and_meshio_read_our_xdmf_with_its_sets_and_name(tmp_path, data_format, make):
+    """VTK's XDMF reader (ParaView's) and meshio read our own XDMF writer's files: the
+    counts, the node order and the sets as 0/1 arrays; ours reads back the mesh name."""
+    vtk = pytest.importorskip("vtk")
+    meshio = pytest.importorskip("meshio")
+    if data_format == "HDF":
+        pytest.importorskip("h5py")
+    from vtk.util.numpy_support import vtk_to_numpy
+
+    mesh = make()
+    mesh = mesh.with_sets(cell_sets={"picked": [1, 3]}).with_name("rib <3> & co")
+    path = tmp_path / "m.xdmf"
+    sm.write(mesh, path, data_format=data_format)
+    reader = vtk.vtkXdmfReader()
+    reader.SetFileName(str(path))
+    reader.Update()
+    grid = reader.GetOutputDataObject(0)
+    assert (grid.GetNumberOfPoints(), grid.GetNumberOfCells()) == (mesh.n, mesh.m)
+    points = vtk_to_numpy(grid.GetPoints().GetData())
+    np.testing.assert_allclose(points[:, :mesh.dim], mesh.points)
+    picked = vtk_to_numpy(grid.GetCellData().GetArray("set:picked"))
+    assert np.flatnonzero(picked).tolist() == [1, 3]
+    back = sm.read(path)
+    assert back.name == mesh.name and back.cell_sets["picked"].tolist() == [1, 3]
+    np.testing.assert_array_equal(back.cells, mesh.cells)
+    pytest.importorskip("h5py")  # meshio's XDMF module imports it
+    data = meshio.read(path)
+    np.testing.assert_array_equal(data.cells[0].data, mesh.cells)
+    assert np.flatnonzero(data.cell_data["set:picked"][0]).tolist() == [1, 3]

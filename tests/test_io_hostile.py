@@ -52,6 +52,25 @@ def test_an_xdmf_whose_heavy_data_is_not_hdf5(tmp_path):
     assert caught.value.file == str(path)
 
 
+def test_xdmf_data_that_does_not_match_its_dimensions_or_is_missing(tmp_path):
+    """Our XDMF reader: inline data cut short and a missing HDF5 data set are input errors
+    naming the file."""
+    path = _written(tmp_path, ".xdmf")
+    text = path.read_text()
+    cut = text.replace("\n</DataItem>", "</DataItem>", 1)
+    first, rest = cut.split("</DataItem>", 1)
+    path.write_text(first.rsplit("\n", 2)[0] + "</DataItem>" + rest)
+    with pytest.raises(MeshFileError, match="holds .* numbers") as caught:
+        smio.read(path)
+    assert caught.value.file == str(path)
+    pytest.importorskip("h5py")
+    path = _written(tmp_path, ".xdmf", data_format="HDF")
+    path.write_text(path.read_text().replace("mesh.h5:/data0", "mesh.h5:/nothing"))
+    with pytest.raises(MeshFileError, match="cannot read it as XDMF") as caught:
+        smio.read(path)
+    assert caught.value.file == str(path)
+
+
 def test_a_junk_file_gives_a_reason(tmp_path):
     path = tmp_path / "junk.vtu"
     path.write_text("junk\n")

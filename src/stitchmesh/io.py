@@ -1,4 +1,4 @@
-"""Reading and writing meshes through meshio: VTU, Gmsh 4.1 and 2.2, Abaqus and XDMF.
+"""Reading and writing meshes: VTU, Gmsh 4.1 and 2.2, Abaqus and XDMF (others through meshio).
 
 :func:`write` and :func:`read` are inverses: a mesh written and read back has
 array-equal ``points`` (same shape, so the space dimension is kept), array-equal
@@ -29,8 +29,8 @@ format       extensions         what it keeps besides points and cells
                                 runs the file unchanged. The dimension is native.
 ``xdmf``     ``.xdmf``,         XDMF 3 with the data inline in the XML file, or with
              ``.xmf``           ``data_format="HDF"`` in a ``.h5`` file beside it
-                                (both atomic). Sets as for ``vtu``. meshio needs
-                                ``h5py`` even for the XML variant.
+                                (both atomic, through h5py). Sets as for ``vtu``;
+                                the grid is named after the mesh.
 ===========  =================  =========================================================
 
 Gmsh 4.1 or 2.2

@@ -7,7 +7,7 @@ format     module                 extensions
 ``gmsh``   :mod:`.gmsh41`         ``.msh``: Gmsh 4.1, partitions included
 ``gmsh22`` :mod:`.gmsh22`         (``.msh``) Gmsh 2.2 (through meshio)
 ``abaqus`` :mod:`.abaqus`         ``.inp`` (written and read here)
-``xdmf``   :mod:`.xdmf`           ``.xdmf``, ``.xmf`` (through meshio and h5py)
+``xdmf``   :mod:`.xdmf`           ``.xdmf``, ``.xmf`` (written and read here; HDF5 by h5py)
 =========  =====================  ===========================================
 
 :mod:`.gmsh` holds what both Gmsh versions share, :mod:`.common` and

@@ -17,7 +17,6 @@ import numpy as np
 from ..cells import CELL_TYPES
 from ..errors import InputError, MeshFileError
 from ..mesh import Mesh
-from ..optional import require
 
 SET_PREFIX = "set:"
 """Prefix of the 0/1 data arrays that hold named sets in VTU and XDMF files."""
@@ -110,9 +109,15 @@ def xml_name(key: str) -> str:
             .replace('"', "&quot;"))
 
 
-def require_h5py(what: str) -> None:
-    """meshio's XDMF module needs h5py, even for the XML variant."""
-    require("h5py", what)
+def text_lines(rows: np.ndarray, fmt: str) -> list[str]:
+    """(count, k) numbers as text, one line each (as ``np.savetxt`` writes them with
+    `fmt`), formatted a chunk of rows at a time."""
+    line = " ".join([fmt] * rows.shape[1]) + "\n"
+    out: list[str] = []
+    for k in range(0, len(rows), 1 << 16):
+        chunk = rows[k:k + (1 << 16)]
+        out += ((line * len(chunk)) % tuple(chunk.ravel().tolist())).splitlines(keepends=True)
+    return out
 
 
 def padded(points: np.ndarray, width: int) -> np.ndarray:

@@ -25,7 +25,7 @@ import numpy as np
 from ..errors import MeshFileError
 from ..files import atomic_output
 from ..mesh import Mesh
-from .common import check_set_names, quiet_meshio, refuse_options
+from .common import check_set_names, quiet_meshio, refuse_options, text_lines
 from .gmsh import Block, Entities, Model, model, read_plain
 
 if TYPE_CHECKING:
@@ -135,16 +135,6 @@ def _block_heads(dims, tags, kinds, counts) -> memoryview:
     return memoryview(heads.tobytes())
 
 
-def _lines(rows: np.ndarray, fmt: str) -> list[str]:
-    """Rows of numbers, one line each (as ``np.savetxt`` writes them), in chunks."""
-    line = " ".join([fmt] * rows.shape[1]) + "\n"
-    out: list[str] = []
-    for k in range(0, len(rows), 1 << 16):
-        chunk = rows[k:k + (1 << 16)]
-        out += ((line * len(chunk)) % tuple(chunk.ravel().tolist())).splitlines(keepends=True)
-    return out
-
-
 def _runs_of(values: np.ndarray) -> np.ndarray:
     """(r + 1,) bounds of the runs of equal values of the (count,) or (count, k) array."""
     change = (values[1:] != values[:-1])
@@ -180,7 +170,7 @@ def write_model(out: Model, stream, binary: bool = True, float_fmt: str = ".16e"
     else:
         stream.write(f"{len(counts)} {n} 1 {n}\n".encode())
         numbers = [f"{v}\n" for v in (order + 1).tolist()]
-        where = _lines(out.points[order], "%" + float_fmt)
+        where = text_lines(out.points[order], "%" + float_fmt)
         for (dim, tag), a, b in zip(heads.tolist(), bounds[:-1].tolist(), bounds[1:].tolist(),
                                     strict=True):
             stream.write((f"{dim} {tag} 0 {b - a}\n" + "".join(numbers[a:b])
@@ -217,7 +207,7 @@ def write_model(out: Model, stream, binary: bool = True, float_fmt: str = ".16e"
                                            strict=True)):
                 stream.writelines((head[20 * j:20 * j + 20], data[width * a:width * b]))
         else:
-            lines = _lines(rows, "%d")
+            lines = text_lines(rows, "%d")
             for tag, a, b in zip(tags.tolist(), edges[:-1].tolist(), edges[1:].tolist(),
                                  strict=True):
                 stream.write((f"{block.dim} {tag} {kind} {b - a}\n"
