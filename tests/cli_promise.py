@@ -55,3 +55,11 @@ def assert_clean_error(status, stderr, *, match=None, code=2):
     if match is not None:
         assert match in lines[0], lines[0]
     return lines[0]
+
+
+def blocked(monkeypatch, *names):
+    """Hide packages (and their loaded submodules) from imports, as if not installed."""
+    for name in names:
+        for loaded in [m for m in sys.modules if m == name or m.startswith(name + ".")]:
+            monkeypatch.setitem(sys.modules, loaded, None)
+        monkeypatch.setitem(sys.modules, name, None)

@@ -11,7 +11,14 @@ import time
 from pathlib import Path
 
 import pytest
-from cli_promise import EXAMPLES, assert_clean_error, environment, hidden_files, run_main
+from cli_promise import (
+    EXAMPLES,
+    assert_clean_error,
+    blocked,
+    environment,
+    hidden_files,
+    run_main,
+)
 
 from stitchmesh.cli import SUBCOMMANDS
 from stitchmesh.cli.sweep import main
@@ -30,14 +37,6 @@ def test_the_clis_written_out_default_is_the_librarys():
     from stitchmesh.sweep import SCHEDULER_TIMEOUT
 
     assert cli_sweep.SCHEDULER_TIMEOUT == SCHEDULER_TIMEOUT
-
-
-def blocked(monkeypatch, *names):
-    """Hide packages (and their loaded submodules) from imports, as if not installed."""
-    for name in names:
-        for loaded in [m for m in sys.modules if m == name or m.startswith(name + ".")]:
-            monkeypatch.setitem(sys.modules, loaded, None)
-        monkeypatch.setitem(sys.modules, name, None)
 
 
 def test_sweep_in_this_process_writes_table_plot_and_json(tmp_path, monkeypatch, capsys):

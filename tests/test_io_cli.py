@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from cli_promise import assert_clean_error, run_main
+from cli_promise import assert_clean_error, blocked, run_main
 from gmsh_client import opened_in_gmsh
 
 import stitchmesh.io as smio
@@ -66,6 +66,23 @@ def test_build_hdf5_writes_xdmf_and_h5_that_meshio_and_h5py_read(tmp_path):
     back = smio.read(out)
     assert back.n == 153 and set(back.facet_sets) == {"bottom", "right", "notch", "left",
                                                       "top"}
+
+
+@pytest.mark.parametrize("command", ["build", "solve", "partition"])
+def test_xdmf_needs_h5py_only_for_hdf5_heavy_data(tmp_path, monkeypatch, command):
+    """Without h5py, inline XDMF is written; ``--hdf5`` exits 2 naming the pip command,
+    before any work, with nothing on disk."""
+    if command == "partition":
+        pytest.importorskip("pymetis")
+    blocked(monkeypatch, "h5py")
+    out = tmp_path / "out.xdmf"
+    extra = ["-n", "2"] if command == "partition" else []
+    status, _, err = run_main(command, PLATE, "-o", out, "--quiet", *extra, "--hdf5")
+    assert_clean_error(status, err, match=r"needs h5py: pip install")
+    assert list(tmp_path.iterdir()) == []
+    status, _, err = run_main(command, PLATE, "-o", out, "--quiet", *extra)
+    assert status == 0, err
+    assert smio.read(out).n > 0
 
 
 def test_solve_hdf5_results_are_read_by_meshio_and_h5py(tmp_path):

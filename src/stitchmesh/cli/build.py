@@ -16,7 +16,6 @@ from pathlib import Path
 
 from ..errors import OutputPathError
 from ..files import check_outputs, output_transaction, write_text
-from ..optional import require
 from .common import add_format_options, add_order_options, add_set_option
 
 
@@ -58,6 +57,7 @@ def run(args) -> int:
         parameter_overrides,
         print_warnings,
         progress_factory,
+        require_output_packages,
     )
 
     order = order_options(args)
@@ -79,8 +79,7 @@ def run(args) -> int:
             raise
         # the path is the model file's, not one of the command line: blame its field
         raise model.error("model.output", f"{str(output)!r}: {error.detail}") from None
-    if output.suffix.lower() in (".xdmf", ".xmf"):
-        require("h5py", "writing .xdmf")
+    require_output_packages(options, output)
     progress = progress_factory(args.quiet)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")

@@ -25,6 +25,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from ..errors import InputError, OutputPathError, ParameterError
+from ..optional import require
 from ..progress import SilentBar, silent
 
 _RST_ROLE = re.compile(r":[a-z]+:`(~?)([^`<]*?)(?:\s*<([^`]*)>)?`")
@@ -221,6 +222,13 @@ def format_options(args, output: Path) -> dict:
 def heavy_data_path(options: dict, output: Path) -> Path | None:
     """The ``.h5`` file written beside `output` with ``--hdf5`` (None without)."""
     return output.with_suffix(".h5") if options.get("data_format") == "HDF" else None
+
+
+def require_output_packages(options: dict, output: Path) -> None:
+    """``MissingPackageError`` if writing `output` with `options` needs a package that
+    is not installed (h5py for ``--hdf5``; inline XDMF needs none)."""
+    if heavy_data_path(options, output) is not None:
+        require("h5py", "writing .xdmf with --hdf5")
 
 
 def add_set_option(parser) -> None:

@@ -59,7 +59,6 @@ def load(source: Path, parameters: dict, progress):
 
 def run(args) -> int:
     from ..files import check_outputs
-    from ..optional import require
     from ..partition import (
         METIS_SEEDS,
         PARTITION_FORMATS,
@@ -75,6 +74,7 @@ def run(args) -> int:
         json_text,
         parameter_overrides,
         progress_factory,
+        require_output_packages,
     )
 
     if args.parts < 1:
@@ -102,8 +102,7 @@ def run(args) -> int:
                              value=next(iter(parameters)))
     if not args.source.exists():
         raise FileNotFoundError(f"{str(args.source)!r}: no such file")
-    if args.output.suffix.lower() in (".xdmf", ".xmf"):
-        require("h5py", "writing .xdmf")
+    require_output_packages(options, args.output)
     require_pymetis()  # after the arguments and the input, before any work: exit 2
     progress = progress_factory(args.quiet)
     mesh = load(args.source, parameters, progress)

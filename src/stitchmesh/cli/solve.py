@@ -28,7 +28,6 @@ import warnings
 from pathlib import Path
 
 from ..files import check_outputs
-from ..optional import require
 from .common import SOLVERS, add_file_options, add_order_options, add_set_option, check_output_file
 
 
@@ -79,6 +78,7 @@ def run(args) -> int:
         order_options,
         parameter_overrides,
         progress_factory,
+        require_output_packages,
     )
 
     check_output_file(args.output, RESULT_FORMATS,
@@ -86,8 +86,7 @@ def run(args) -> int:
     options = file_options(args, args.output)
     check_outputs({"--hdf5": heavy_data_path(options, args.output)},
                   inputs=[args.model, args.output])
-    if args.output.suffix.lower() in (".xdmf", ".xmf"):
-        require("h5py", "writing .xdmf")
+    require_output_packages(options, args.output)
     order = order_options(args)
     progress = progress_factory(args.quiet)
     stages = Stages()
