@@ -31,6 +31,7 @@ __all__ = [
     "MAX_PATTERN_COPIES",
     "MAX_PIXELS",
     "MAX_PIXEL_SIDE",
+    "MIN_EDGE_LENGTH",
     "available_memory",
     "check_memory",
     "check_mesh_size",
@@ -85,6 +86,11 @@ MAX_COORDINATE = 1e150
 """Largest coordinate magnitude of a mesh: squared distances, areas and the
 products of the stiffness stay finite (a coordinate of 1e308 made the stitching's
 geometry overflow)."""
+
+MIN_EDGE_LENGTH = 1e-100
+"""Shortest element edge a model may make: its cube (a hexahedron's volume) and the
+products of the stiffness stay normal floating-point numbers (a ``size`` of 1e-300 was
+built with a coincidence radius of 0)."""
 
 MAX_GRADING_RATIO = 1e12
 """Largest ratio of the largest to the smallest element a grading may make along one

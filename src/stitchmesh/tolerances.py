@@ -8,6 +8,13 @@ STITCH_EPS_RELATIVE = 1e-4
 """Default coincidence radius ``eps`` of criterion (2), as a fraction of the
 smallest element edge length of the two parts being stitched."""
 
+MIN_EDGE_RELATIVE = 1e-10
+"""Shortest element edge of a model's part, as a fraction of its largest coordinate or
+extent: the coincidence radius (``STITCH_EPS_RELATIVE`` of it) then spans some fifty
+rounding units of the coordinates, so coincident nodes placed by different transforms
+are still found (a box of ``size = [1e-300, 1, 1]`` was built with eps = 0 and infinite
+aspect ratios)."""
+
 SIDE_MATCH_RELATIVE = 0.05
 """Matched divisions (:mod:`stitchmesh.model.divisions`): two sides of different
 subareas with coincident end points are the same side (glued) when the points

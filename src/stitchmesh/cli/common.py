@@ -288,7 +288,10 @@ def library_warnings(caught) -> list[str]:
 
 
 def read_mesh(path: Path):
-    """Read a mesh file of any format meshio reads (:func:`stitchmesh.io.read`)."""
+    """Read a mesh file of any format meshio reads (:func:`stitchmesh.io.read`), refused
+    when its elements are too small to stitch or measure
+    (:func:`stitchmesh.model.scales.check_mesh_scale`)."""
     from ..io import read
+    from ..model.scales import check_mesh_scale
 
-    return read(Path(path))
+    return check_mesh_scale(read(Path(path)), path)

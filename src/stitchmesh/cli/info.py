@@ -17,7 +17,7 @@ other boundary nodes, a sign of parts that were not stitched, and hanging nodes)
 
 from __future__ import annotations
 
-import json
+import math
 from pathlib import Path
 
 from ..errors import ParameterError
@@ -71,14 +71,14 @@ def mesh_info(mesh, eps: float | None = None, dofs_per_node: int | None = None) 
     info = cell_type_info(mesh.cell_type)
     if info.dim > 1 and mesh.dim == info.dim:
         jacobians = scaled_jacobians(mesh.points, mesh.cells, mesh.cell_type)
-        quality["scaled_jacobian_min"] = float(jacobians.min())
-        quality["scaled_jacobian_max"] = float(jacobians.max())
+        quality["scaled_jacobian_min"] = _finite(jacobians.min())
+        quality["scaled_jacobian_max"] = _finite(jacobians.max())
     if info.dim > 1:
         lengths = edge_lengths(mesh.points, mesh.cells, mesh.cell_type)
         with np.errstate(divide="ignore"):
             ratio = lengths.max(axis=1) / lengths.min(axis=1)
-        quality["aspect_ratio_min"] = float(ratio.min())
-        quality["aspect_ratio_max"] = float(ratio.max())
+        quality["aspect_ratio_min"] = _finite(ratio.min())
+        quality["aspect_ratio_max"] = _finite(ratio.max())
     corner_nodes = int(np.unique(mesh.cells[:, : info.corners]).size)
     conformity = check_conformity(mesh, eps)
     components, _ = connected_components(node_adjacency(mesh), directed=False)
@@ -106,12 +106,21 @@ def mesh_info(mesh, eps: float | None = None, dofs_per_node: int | None = None) 
     }
 
 
+def _finite(value) -> float | None:
+    """`value` as a float, None when it is not finite (JSON holds no NaN or Infinity)."""
+    value = float(value)
+    return value if math.isfinite(value) else None
+
+
 def _sets(sets: dict) -> str:
     return ", ".join(f"{name} ({size})" for name, size in sets.items()) or "none"
 
 
 def _range(low, high) -> str:
-    return "n/a" if low is None else f"min {low:.4g}, max {high:.4g}"
+    if low is None and high is None:
+        return "n/a"
+    return ", ".join(f"{word} {'not finite' if v is None else format(v, '.4g')}"
+                     for word, v in (("min", low), ("max", high)))
 
 
 def format_info(data: dict, path) -> str:
@@ -146,7 +155,7 @@ def format_info(data: dict, path) -> str:
 
 
 def run(args) -> int:
-    from .common import progress_factory, read_mesh
+    from .common import json_text, progress_factory, read_mesh
 
     progress = progress_factory(args.quiet)
     with progress("reading", None):
@@ -154,7 +163,7 @@ def run(args) -> int:
     with progress("checking", None):
         data = mesh_info(mesh, args.eps, args.dofs_per_node)
     if args.json:
-        print(json.dumps(data, indent=2))
+        print(json_text(data), end="")
     else:
         print(format_info(data, args.mesh))
     return 0

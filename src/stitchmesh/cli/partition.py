@@ -47,10 +47,10 @@ def add_parser(subparsers) -> None:
 def load(source: Path, parameters: dict, progress):
     """The mesh of a mesh file, or of a model file built without renumbering."""
     if source.suffix.lower() != ".toml":
-        from ..io import read
+        from .common import read_mesh
 
         with progress("reading", None):
-            return read(source)
+            return read_mesh(source)
     from ..model import build_model, load_model
 
     return build_model(load_model(source, parameters=parameters), renumber=False,

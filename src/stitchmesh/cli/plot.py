@@ -82,9 +82,9 @@ def load_mesh(source: Path, quiet: bool = False):
         (Theorem 2); None otherwise.
     """
     if source.suffix.lower() != ".toml":
-        from ..io import read
+        from .common import read_mesh
 
-        return read(source), None
+        return read_mesh(source), None
     from ..model import build_model, load_model
     from .common import progress_factory
 

@@ -122,11 +122,12 @@ def _renumber_matrix(args, progress):
 
 
 def _renumber_mesh(args, progress):
-    from ..io import read, write
+    from ..io import write
     from ..renumber import renumber
+    from .common import read_mesh
 
     with progress("reading", None):
-        mesh = read(args.input)
+        mesh = read_mesh(args.input)
     with progress("renumbering", None):
         result = renumber(mesh, dofs_per_node=args.dofs_per_node, method=args.method)
     with progress("writing", None):
@@ -149,7 +150,7 @@ def run(args) -> int:
     facts = result.to_dict()
     facts.update(input=str(args.input), output=str(args.output))
     if args.json:
-        print(json.dumps(facts))
+        print(json.dumps(facts, allow_nan=False))
         return 0
     print(_summary(facts))
     return 0

@@ -27,6 +27,7 @@ from .estimate import check_build
 from .meshing import subarea_parts
 from .parse import Model, Subarea
 from .refine import check_refine, with_element_order
+from .scales import check_scales
 
 __all__ = ["BuildResult", "build_model", "mesh_subarea"]
 
@@ -189,6 +190,8 @@ def build_model(model: Model, *, renumber: bool | None = None, refine: int | Non
             made = model.body.parts(model.error, factor)
         parts.extend(made)
         owners.extend([model.body] * len(made))
+    with clock("shapes"):
+        check_scales(model, parts, owners)
     with clock("compose"), progress("stitching", len(parts)) as bar:
         composed, report = _compose(model, parts, owners, bar, messages)
     with clock("check"):

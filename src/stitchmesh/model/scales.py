@@ -1,0 +1,83 @@
+"""Element sizes a build can stitch: each part's shortest edge against its coordinates.
+
+:func:`check_scales` refuses, before any stitching, a part whose elements are so
+small that the coincidence radius of criterion (2) underflows or drowns in the
+rounding of the coordinates (a ``size`` of ``1e-300`` built with ``eps = 0`` and
+infinite aspect ratios), naming the subarea, the shortest edge and the bound.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..cells import cell_type_info
+from ..errors import MeshFileError
+from ..limits import MIN_EDGE_LENGTH
+from ..mesh import Mesh
+from ..tolerances import MIN_EDGE_RELATIVE
+from .parse import Model
+
+__all__ = ["check_mesh_scale", "check_scales", "scale_problem", "shortest_edge"]
+
+_CHUNK = 1 << 16
+
+
+def shortest_edge(mesh: Mesh) -> float:
+    """The shortest distance between two corners joined by an edge of a cell of `mesh`,
+    measured as criterion (2) measures (the largest coordinate difference: no squares
+    to underflow); 0.0 for a degenerate cell."""
+    edges = cell_type_info(mesh.cell_type).edges
+    if len(edges) == 0 or mesh.m == 0:
+        return float("inf")
+    shortest = np.inf
+    for start in range(0, mesh.m, _CHUNK):
+        cells = mesh.cells[start:start + _CHUNK]
+        gaps = mesh.points[cells[:, edges[:, 1]]] - mesh.points[cells[:, edges[:, 0]]]
+        shortest = min(shortest, float(np.abs(gaps).max(axis=-1).min()))
+    return shortest
+
+
+def scale_problem(mesh: Mesh) -> str | None:
+    """Why the elements of `mesh` are too small to stitch or measure, or None: its
+    shortest edge below :data:`~stitchmesh.limits.MIN_EDGE_LENGTH`, or below
+    :data:`~stitchmesh.tolerances.MIN_EDGE_RELATIVE` times its largest coordinate or
+    extent."""
+    if mesh.m == 0:
+        return None
+    edge = shortest_edge(mesh)
+    low, high = mesh.bounding_box
+    scale = float(max(np.abs(low).max(), np.abs(high).max(), (high - low).max()))
+    if edge < MIN_EDGE_LENGTH:
+        bound = f"below {MIN_EDGE_LENGTH:g}: its powers (areas, volumes, the stiffness) underflow"
+    elif edge < MIN_EDGE_RELATIVE * scale:
+        bound = (f"below {MIN_EDGE_RELATIVE:g} times the size or coordinates ({scale:.3g}): "
+                 "the coincidence radius would drown in their rounding and the cells would "
+                 "have aspect ratios beyond any use")
+    else:
+        return None
+    return f"an element edge of {edge:.3g} in {mesh.name!r} is {bound}"
+
+
+def check_mesh_scale(mesh: Mesh, path) -> Mesh:
+    """`mesh` (read from `path`), or a :class:`~stitchmesh.errors.MeshFileError` naming
+    the file when its elements are too small (:func:`scale_problem`)."""
+    problem = scale_problem(mesh)
+    if problem is not None:
+        raise MeshFileError(f"{problem}; use another unit of length", file=path,
+                            field="points")
+    return mesh
+
+
+def check_scales(model: Model, parts: list[Mesh], owners: list) -> None:
+    """Refuse a part of the build whose elements are too small (:func:`scale_problem`).
+
+    Raises
+    ------
+    ModelError
+        Naming the subarea (``owners[k].path``) of the first such part.
+    """
+    for part, owner in zip(parts, owners, strict=True):
+        problem = scale_problem(part)
+        if problem is not None:
+            raise model.error(owner.path, f"{problem}; use larger sizes or another unit of "
+                                          "length")
