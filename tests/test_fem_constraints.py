@@ -7,6 +7,7 @@ import contextlib
 import io
 import json
 import re
+import warnings
 
 import numpy as np
 import pytest
@@ -14,9 +15,9 @@ from hypothesis import given
 from hypothesis import strategies as st
 from plate_models import plate_toml
 
-from stitchmesh import Mesh, box, quadrilateral
+from stitchmesh import Mesh, box, compose, quadrilateral
 from stitchmesh.cli import main
-from stitchmesh.errors import ConflictingSupportsError, RigidBodyModeError
+from stitchmesh.errors import ConflictingSupportsError, HingeWarning, RigidBodyModeError
 from stitchmesh.fem import Material, Support, Symmetry, ThermalMaterial, Traction, solve
 from stitchmesh.fem.analysis import assemble_system
 from stitchmesh.fem.constraints import free_rigid_modes, prescribed_dofs
@@ -36,11 +37,30 @@ def _two_parts(dim: int) -> Mesh:
                 a.cell_type)
 
 
+def _hinged(dim: int, offset) -> Mesh:
+    """Two blocks stitched where they touch: at one node or along one edge (a hinge), or
+    along a whole side (no hinge)."""
+    if dim == 2:
+        a = quadrilateral([[0, 0], [1, 0], [1, 1], [0, 1]], (2, 1))
+        b = quadrilateral([[0, 0], [1, 0], [1, 1], [0, 1]], (2, 1)).translated(offset)
+    else:
+        a = box((1.0, 1.0, 1.0), (2, 1, 1))
+        b = box((1.0, 1.0, 1.0), (2, 1, 1), origin=offset)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", HingeWarning)
+        return compose([a, b], 1e-6)[0]
+
+
 MESHES = {
     "2D": quadrilateral([[0, 0], [3, 0], [3, 1], [0, 1]], (3, 2)),
     "3D": box((2.0, 1.0, 1.0), (2, 1, 1)),
     "2D two parts": _two_parts(2),
     "3D two parts": _two_parts(3),
+    "2D hinge at a node": _hinged(2, (1.0, 1.0)),
+    "2D glued along a side": _hinged(2, (1.0, 0.0)),
+    "3D hinge along an edge": _hinged(3, (1.0, 1.0, 0.0)),
+    "3D joint at a node": _hinged(3, (1.0, 1.0, 1.0)),
+    "3D glued along a face": _hinged(3, (1.0, 0.0, 0.0)),
 }
 
 
@@ -82,6 +102,47 @@ def test_the_free_motions_are_named(name, fixed, expected):
             "x of xmin": d * sets.get("xmin", np.zeros(0, dtype=int)),
             "nothing": np.zeros(0, dtype=int), "node 0": np.arange(d)}[fixed]
     assert free_rigid_modes(mesh, dofs, d) == expected
+
+
+@pytest.mark.parametrize(("name", "expected"), [
+    ("2D hinge at a node", ("a mechanism (2 blocks joined at nodes or edges only): the 2 cells "
+                            "near (1.5, 1.5): rotation about (1, 1)",)),
+    ("3D hinge along an edge", ("a mechanism (2 blocks joined at nodes or edges only): the 2 "
+                                "cells near (1.5, 1.5, 0.5): rotation about an axis parallel "
+                                "to z through (1, 1, 0.5)",)),
+    ("2D glued along a side", ()),
+    ("3D glued along a face", ()),
+])
+def test_a_block_held_on_one_side_of_a_hinge_names_the_free_block(name, expected):
+    mesh = MESHES[name]
+    d = mesh.dim
+    held = np.flatnonzero(mesh.points[:, 0] == 0.0)  # the face x = 0 of the first block
+    fixed = (d * held[:, None] + np.arange(d)).ravel()
+    assert free_rigid_modes(mesh, fixed, d) == expected
+
+
+@pytest.mark.parametrize("solver", [
+    pytest.param(name, marks=pytest.mark.skipif(
+        name == "amg" and not available("pyamg"), reason="pyamg is not installed"))
+    for name in ("amg", "banded", "sparse", "auto")])
+@pytest.mark.parametrize("dim", [2, 3])
+def test_cli_refuses_a_hinged_block_for_every_solver(tmp_path, capsys, solver, dim):
+    second = ('shape = "quadrilateral"\nvertices = [[1.0, 1.0], [2.0, 1.0], [2.0, 2.0], '
+              '[1.0, 2.0]]\ndivisions = [2, 2]' if dim == 2 else
+              'shape = "box"\norigin = [1.0, 1.0, 0.0]\ndivisions = [2, 2, 2]')
+    first = ('shape = "quadrilateral"\nvertices = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], '
+             '[0.0, 1.0]]\ndivisions = [2, 2]\nrename_sets = { left = "held" }' if dim == 2
+             else 'shape = "box"\ndivisions = [2, 2, 2]\nrename_sets = { xmin = "held" }')
+    model = tmp_path / "hinge.toml"
+    model.write_text(f'[[subarea]]\n{first}\n\n[[subarea]]\n{second}\n\n[material]\n'
+                     'E = 1000.0\nnu = 0.3\n\n[[support]]\nset = "held"\n')
+    out = tmp_path / "result.vtu"
+    assert main(["-q", "solve", str(model), "-o", str(out), "--solver", solver]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == "" and captured.err.count("\n") == 1, captured.err
+    assert "1 rigid-body motion is left free: a mechanism (2 blocks joined" in captured.err
+    assert "rotation about" in captured.err and "(1, 1" in captured.err
+    assert list(tmp_path.iterdir()) == [model]
 
 
 def test_heat_needs_a_temperature_in_every_part():

@@ -27,6 +27,7 @@ __all__ = [
     "BYTES_PER_SEARCHED_NODE",
     "MAX_COORDINATE",
     "MAX_GRADING_RATIO",
+    "MAX_HINGED_BLOCKS",
     "MAX_NUMBERED_NODES",
     "MAX_PATTERN_COPIES",
     "MAX_PIXELS",
@@ -106,6 +107,12 @@ MAX_PIXEL_SIDE = 2**16 - 1
 MAX_NUMBERED_NODES = 5_000
 """Most node numbers a picture draws: each is a text object placed clear of its
 edges; 10 201 (a 100 x 100 quadrilateral) take 27 s of CPU time."""
+
+
+MAX_HINGED_BLOCKS = 400
+"""Most blocks of cells joined through whole facets that one connected part may have for
+the hinge check of :mod:`stitchmesh.fem.constraints` (a dense eigenproblem of 6
+unknowns per block in 3D: 2400 take about a second)."""
 
 
 MAX_PATTERN_COPIES = 100_000

@@ -5,7 +5,9 @@ supports that give one DOF different values. :func:`free_rigid_modes` is the
 model check every solve runs before a solver sees the matrix: each connected
 part of the mesh must have its rigid-body motions held, two translations and
 a rotation in 2D (plane strain and plane stress alike), three and three in 3D,
-the uniform temperature for heat conduction. A part that is not held makes the
+the uniform temperature for heat conduction; a part made of blocks joined only at
+nodes or edges (a hinge) must have the blocks' motions held as well. A part that is not
+held makes the
 system singular; direct solvers notice it (a zero pivot), an iterative solver
 may not. :func:`rigid_body_modes` gives the same motions as vectors, AMG's
 near-nullspace.
@@ -18,7 +20,9 @@ import scipy.linalg as la
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
+from ..cells import cell_type_info
 from ..errors import ConflictingSupportsError, FieldError, ParameterError, RigidBodyModeError
+from ..limits import MAX_HINGED_BLOCKS
 from ..mesh import Mesh
 from ..tolerances import RIGID_MODE_RELATIVE, SUPPORT_VALUE_RELATIVE
 from .problem import SUPPORTS
@@ -219,6 +223,26 @@ def _canonical(basis: np.ndarray, dim: int) -> np.ndarray:
     return rows[:, back]
 
 
+def _rigid_clusters(mesh: Mesh) -> tuple[int, np.ndarray]:
+    """The cells' clusters joined through whole facets (a side in 2D, a face in 3D): their
+    count and each cell's cluster. Clusters that share only nodes or edges (a hinge)
+    can turn against each other."""
+    info = cell_type_info(mesh.cell_type)
+    corners = info.facets[:, :info.facet_corners]
+    keys = np.sort(mesh.cells[:, corners], axis=2).reshape(-1, corners.shape[1])
+    with np.errstate(over="ignore"):  # a hash of the sorted corners, wrapping around
+        hashes = keys[:, 0].astype(np.uint64)
+        for column in keys.T[1:]:
+            hashes = hashes * np.uint64(1_000_003) + column.astype(np.uint64)
+    order = np.argsort(hashes)
+    same = hashes[order[1:]] == hashes[order[:-1]]
+    first, second = order[:-1][same], order[1:][same]
+    same = (keys[first] == keys[second]).all(axis=1)  # not a collision of the hash
+    a, b = first[same] // len(corners), second[same] // len(corners)
+    graph = sp.coo_matrix((np.ones(len(a), dtype=np.int8), (a, b)), shape=(mesh.m, mesh.m))
+    return connected_components(graph, directed=False)
+
+
 def free_rigid_modes(mesh: Mesh, fixed, dofs_per_node: int) -> tuple[str, ...]:
     """The rigid-body motions that fixing the DOFs `fixed` leaves free, in words.
 
@@ -245,11 +269,18 @@ def free_rigid_modes(mesh: Mesh, fixed, dofs_per_node: int) -> tuple[str, ...]:
     part's DOFs (``G``) and over its fixed DOFs (``F``) give the generalized
     eigenvalues ``F v = λ G v``: the share of a motion's size at the fixed
     DOFs. A motion with ``λ`` at most
-    :data:`~stitchmesh.tolerances.RIGID_MODE_RELATIVE` is free.
+    :data:`~stitchmesh.tolerances.RIGID_MODE_RELATIVE` is free. A part whose cells
+    fall into several blocks joined through whole facets (a hinge: blocks that share
+    only nodes, or edges in 3D) has one rigid motion per block as unknowns, the blocks'
+    displacements equal at the nodes they share, up to
+    :data:`~stitchmesh.limits.MAX_HINGED_BLOCKS` blocks (beyond, it is checked as one).
     """
     fixed = np.asarray(fixed, dtype=np.intp)
     count, part = _parts(mesh)
     nodes, components = np.divmod(fixed, dofs_per_node)
+    info = cell_type_info(mesh.cell_type)
+    clusters, cluster = (_rigid_clusters(mesh) if dofs_per_node > 1 and info.dim == mesh.dim
+                         and info.dim > 1 else (count, None))
     fixed_part = part[nodes]
     found = []
     order = np.argsort(fixed_part, kind="stable")
@@ -260,8 +291,12 @@ def free_rigid_modes(mesh: Mesh, fixed, dofs_per_node: int) -> tuple[str, ...]:
         members = np.flatnonzero(part == index) if count > 1 else np.arange(mesh.n)
         points = mesh.points[members]
         center = points.mean(axis=0)
+        hinged = (None if clusters == count else
+                  np.unique(cluster[part[mesh.cells[:, 0]] == index]))
         if dofs_per_node == 1:
             free = [] if len(chosen) else ["uniform temperature"]
+        elif hinged is not None and 1 < len(hinged) <= MAX_HINGED_BLOCKS:
+            free = _free_mechanisms(mesh, hinged, cluster, nodes[chosen], components[chosen])
         else:
             free = _free_motions(points, center, nodes[chosen], components[chosen], mesh)
         if free and count > 1:
@@ -287,6 +322,82 @@ def _free_motions(points, center, nodes, components, mesh) -> list[str]:
     if free.shape[1] == 0:
         return []
     return [_describe(row, dim, center, scale) for row in _canonical(free.T, dim)]
+
+
+def _free_mechanisms(mesh: Mesh, hinged: np.ndarray, cluster: np.ndarray, nodes,
+                     components) -> list[str]:
+    """The free motions of a connected part made of several clusters (`hinged`) of cells
+    joined by whole facets: each cluster moves rigidly, the clusters' motions agree at
+    the nodes they share, the supported DOFs do not move."""
+    dim = mesh.dim
+    modes = 3 if dim == 2 else 6
+    local = np.full(cluster.max() + 1, -1)
+    local[hinged] = np.arange(len(hinged))
+    cells = np.flatnonzero(local[cluster] >= 0)
+    members = np.unique(mesh.cells[cells].ravel() * len(hinged)
+                        + np.repeat(local[cluster[cells]], mesh.cells.shape[1]))
+    node, owner = np.divmod(members, len(hinged))  # each (node, cluster) once, by node
+    points = mesh.points[node]
+    scale = float(np.ptp(points, axis=0).max()) or 1.0
+    size = len(hinged) * modes
+    whole = np.zeros((size, size))
+    held = np.zeros((size, size))
+    centers = np.zeros((len(hinged), dim))
+    for k in range(len(hinged)):
+        x = points[owner == k]
+        centers[k] = x.mean(axis=0)
+        block = slice(k * modes, (k + 1) * modes)
+        for axis in range(dim):
+            rows = _rows((x - centers[k]) / scale, np.full(len(x), axis), dim)
+            whole[block, block] += rows.T @ rows
+    # supports: on every cluster that holds the node
+    at = np.searchsorted(node, nodes, side="left")
+    ends = np.searchsorted(node, nodes, side="right")
+    spans = ends - at
+    rows_of = np.repeat(at, spans) + _ranks(spans)
+    k_of = owner[rows_of]
+    support_rows = _rows((points[rows_of] - centers[k_of]) / scale,
+                         np.repeat(components, spans), dim)
+    for k in np.unique(k_of):
+        block = slice(k * modes, (k + 1) * modes)
+        chosen = support_rows[k_of == k]
+        held[block, block] += chosen.T @ chosen
+    # joints: a node of several clusters moves alike in each
+    first = np.r_[True, node[1:] != node[:-1]]
+    lead = np.maximum.accumulate(np.where(first, np.arange(len(node)), 0))
+    joint = np.flatnonzero(~first)
+    for axis in range(dim):
+        components_here = np.full(len(joint), axis)
+        a_rows = _rows((points[joint] - centers[owner[lead[joint]]]) / scale,
+                       components_here, dim)
+        b_rows = _rows((points[joint] - centers[owner[joint]]) / scale, components_here, dim)
+        full = np.zeros((len(joint), size))
+        for j, (ka, kb) in enumerate(zip(owner[lead[joint]], owner[joint], strict=True)):
+            full[j, ka * modes:(ka + 1) * modes] = a_rows[j]
+            full[j, kb * modes:(kb + 1) * modes] -= b_rows[j]
+        held += full.T @ full
+    shares, vectors = la.eigh(held, whole)
+    free = vectors[:, shares <= RIGID_MODE_RELATIVE]
+    words = []
+    for vector in free.T:
+        blocks = vector.reshape(len(hinged), modes)
+        sizes = np.sqrt(np.einsum("km,kmn,kn->k", blocks, whole.reshape(
+            len(hinged), modes, len(hinged), modes)[np.arange(len(hinged)), :,
+                                                    np.arange(len(hinged))], blocks))
+        moving = np.flatnonzero(sizes > 1e-6 * sizes.max())
+        cells_in = np.bincount(local[cluster[cells]], minlength=len(hinged))
+        text = "; ".join(
+            f"the {cells_in[k]} cells near {_format(centers[k])}: "
+            f"{_describe(blocks[k], dim, centers[k], scale)}" for k in moving)
+        words.append(f"a mechanism ({len(hinged)} blocks joined at nodes or edges only): "
+                     f"{text}" if len(moving) < len(hinged) else text)
+    return words
+
+
+def _ranks(spans: np.ndarray) -> np.ndarray:
+    """0, 1, ..., spans[i] - 1 for each i, concatenated."""
+    starts = np.repeat(np.cumsum(spans) - spans, spans)
+    return np.arange(int(spans.sum())) - starts
 
 
 def check_held(mesh: Mesh, fixed, dofs_per_node: int, file=None) -> None:
