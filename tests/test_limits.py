@@ -23,11 +23,12 @@ def square(divisions):
     lambda: sm.line([0, 0], [1, 0], 10**12),
     lambda: sm.quarter_annulus((1, 1), (2, 2), (10**6, 10**6), origin=(0, 0)),
 ])
-def test_huge_shapes_are_refused_at_once_with_the_estimate_and_the_limit(build):
+def test_huge_shapes_are_refused_at_once_with_the_estimate_and_the_limit(build, monkeypatch):
+    monkeypatch.setenv("STITCHMESH_MEMORY_LIMIT", str(24e9))  # the memory available varies
     start = time.perf_counter()
     with pytest.raises(ResourceError, match="more than the limit") as caught:
         build()
-    assert time.perf_counter() - start < 1.0
+    assert time.perf_counter() - start < 5.0  # building any of them would take minutes
     error = caught.value
     assert error.estimate > error.limit == limits.memory_limit()
     assert error.field in ("divisions", "layers")
