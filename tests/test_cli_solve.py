@@ -157,17 +157,25 @@ value = [0.0, 0.0, -1.0]
 
 HARNESS = """\
 import sys
+import time
 import stitchmesh.fem.analysis as analysis
 import stitchmesh.fem.output as output
 from stitchmesh.cli import main
 
 module, name = {"assemble": (analysis, "assemble_system"), "solve": (analysis, "solve_system"),
+                "recover": (analysis, "nodal_stresses"),
                 "write": (output, "write_solution")}[sys.argv[1]]
 original = getattr(module, name)
 
 def marked(*args, **kwargs):
+    # the stage's work, repeated for up to 30 s: the signal lands inside it however fast
+    # or slow the machine is
     print("STAGE", file=sys.stderr, flush=True)
-    return original(*args, **kwargs)
+    until = time.monotonic() + 30.0
+    result = original(*args, **kwargs)
+    while time.monotonic() < until:
+        result = original(*args, **kwargs)
+    return result
 
 setattr(module, name, marked)
 sys.argv = ["stitchmesh", *sys.argv[2:]]  # as the stitchmesh command runs it
@@ -212,6 +220,8 @@ def _allowed_delay() -> float:
     ("assemble", "banded", "SIGINT"),
     ("solve", "banded", "SIGINT"),
     ("solve", "sparse", "SIGTERM"),
+    ("recover", "sparse", "SIGINT"),
+    ("write", "sparse", "SIGTERM"),
 ])
 def test_a_signal_during_a_solve_is_acted_on_within_a_second(tmp_path, stage, solver,
                                                              signame):
@@ -222,7 +232,13 @@ def test_a_signal_during_a_solve_is_acted_on_within_a_second(tmp_path, stage, so
     assert status == 128 + signum, err
     assert err == f"stitchmesh solve: interrupted ({signame})\n"
     assert delay < _allowed_delay(), f"{delay:.2f} s from {signame} to the exit"
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["box.toml", "harness.py"]
+    left = sorted(p.name for p in tmp_path.iterdir())
+    if stage == "write" and "r.vtu" in left:  # from a write the harness repeated: whole
+        import stitchmesh as sm
+
+        assert sm.read(tmp_path / "r.vtu").n > 0
+        left.remove("r.vtu")
+    assert left == ["box.toml", "harness.py"]
 
 
 @pytest.mark.slow

@@ -655,3 +655,19 @@ def test_mesh_is_not_changed_by_solving():
     solve(mesh, Material(1, 0.3), [Support("left")], [BodyForce(lambda x: np.ones_like(x))])
     assert (mesh.points == before[0]).all() and (mesh.cells == before[1]).all()
     assert isinstance(mesh, Mesh)
+
+
+@pytest.mark.parametrize("cells", [(3, 2, 2), (1, 1, 5)])
+def test_the_pattern_found_range_by_range_is_the_same_matrix(monkeypatch, cells):
+    import stitchmesh.fem.assembly as assembly
+
+    mesh = box((1.0, 1.0, 1.0), cells, order=2)
+    material = Material(1.0, 0.3)
+
+    def kernel(geometry):
+        return elasticity_matrices(geometry, *material.lame(3))
+
+    whole = stiffness(mesh, kernel, 3)
+    monkeypatch.setattr(assembly, "UNIQUE_RANGE_ENTRIES", 97)  # many ranges, some empty
+    ranged = stiffness(mesh, kernel, 3)
+    assert (whole != ranged).nnz == 0 and whole.nnz == ranged.nnz

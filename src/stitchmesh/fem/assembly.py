@@ -25,6 +25,7 @@ hexahedron). The measured times are in ``docs/solve.md``.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -233,6 +234,31 @@ def conduction_matrices(geometry: CellGeometry, conductivity: float) -> np.ndarr
 
 
 # -- global assembly --------------------------------------------------------------------
+UNIQUE_RANGE_ENTRIES = 2_000_000
+"""Node pairs sorted at once while the pattern is found: a sort of this many takes about
+0.2 s, so Ctrl-C between two of them is acted on within a second (one sort of the 25.6 M
+pairs of 400 000 hexahedra took 2.4 s)."""
+
+
+def _unique_in_ranges(flat: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """``np.unique(flat, return_inverse=True)`` for the keys ``row * n + col``, row range
+    by row range, about :data:`UNIQUE_RANGE_ENTRIES` keys at a time."""
+    pieces = max(1, -(-len(flat) // UNIQUE_RANGE_ENTRIES))
+    if pieces == 1:
+        keys, inverse = np.unique(flat, return_inverse=True)
+        return keys, inverse.ravel()
+    bounds = np.linspace(0, n, pieces + 1).astype(np.int64) * n
+    inverse = np.empty(len(flat), dtype=np.intp)
+    found, offset = [], 0
+    for low, high in itertools.pairwise(bounds):
+        where = np.flatnonzero((flat >= low) & (flat < high))
+        keys, local = np.unique(flat[where], return_inverse=True)
+        inverse[where] = local.ravel() + offset
+        offset += len(keys)
+        found.append(keys)
+    return np.concatenate(found), inverse
+
+
 class BlockAssembler:
     """Sums element matrices into the global matrix of `d` DOFs per node.
 
@@ -250,9 +276,9 @@ class BlockAssembler:
 
     def __init__(self, cells: np.ndarray, n: int, d: int):
         m, nu = cells.shape
-        rows = np.repeat(cells, nu, axis=1).astype(np.int64)
-        cols = np.tile(cells, (1, nu)).astype(np.int64)
-        keys, inverse = np.unique((rows * n + cols).ravel(), return_inverse=True)
+        flat = (np.repeat(cells, nu, axis=1).astype(np.int64) * n
+                + np.tile(cells, (1, nu)).astype(np.int64)).ravel()
+        keys, inverse = _unique_in_ranges(flat, n)
         self._inverse = inverse.reshape(m, nu * nu)
         self._columns = (keys % n).astype(np.intp)
         self._indptr = np.searchsorted(keys // n, np.arange(n + 1)).astype(np.intp)
