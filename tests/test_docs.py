@@ -134,6 +134,17 @@ def test_every_error_line_of_the_docs_is_a_tested_sample():
                                     "against the CLI's output (see tests/test_docs.py)")
 
 
+def test_the_errors_section_of_the_model_page_shows_only_tested_samples():
+    page = (ROOT / "docs" / "model.md").read_text(encoding="utf-8")
+    section = page.split("\n## Errors\n", 1)[1].split("\n## ", 1)[0]
+    fences = re.findall(r"^```(.*)$", section, flags=re.M)[::2]  # the opening fences
+    assert fences and set(fences) == {"toml refused", "text"}, fences
+    assert fences.count("toml refused") == fences.count("text") >= 8
+    tested = {shown for _, shown in refusals()}
+    for shown in re.findall(r"```text\n(.*?)\n```", section, flags=re.S):
+        assert shown in tested
+
+
 # -- the README's command table -----------------------------------------------------------
 def _subparsers(parser):
     (action,) = [a for a in parser._actions if a.dest == "command"]
