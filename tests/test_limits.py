@@ -107,3 +107,18 @@ def test_a_solve_that_cannot_fit_is_refused_with_the_estimate(monkeypatch, solve
     monkeypatch.delenv("STITCHMESH_MEMORY_LIMIT")
     x, _ = solve_system(matrix, np.ones(1000), solver)
     assert np.allclose(matrix @ x, 1.0)
+
+
+def test_generate_lines_are_refused_by_their_total_before_any_is_expanded(tmp_path):
+    import tracemalloc
+
+    path = tmp_path / "m.inp"
+    path.write_text("*NODE\n1, 0, 0\n2, 1, 0\n3, 1, 1\n4, 0, 1\n*ELEMENT, TYPE=CPS4\n"
+                    "1, 1, 2, 3, 4\n" + "".join(f"*NSET, NSET=s{k}, GENERATE\n1, 20000000, 1\n"
+                                                for k in range(60)))
+    tracemalloc.start()
+    with pytest.raises(ResourceError, match="1,200,000,000 numbers in all"):
+        sm.read(path)
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    assert peak < 10_000_000  # one line's 20 M numbers would be 1.3 GB

@@ -300,6 +300,30 @@ def _parameters(line: str, path) -> tuple[str, dict[str, str | None]]:
     return words[0].upper(), options
 
 
+_GENERATE = re.compile(r"^\*[NE]SET\b[^\n]*\bGENERATE\b[^\n]*\n((?:[ \t]*[^*\s][^\n]*\n?)*)",
+                       re.I | re.M)
+
+
+def _check_generated(text: str, path) -> None:
+    """Refuse, before anything is read, a file whose ``*NSET``/``*ELSET, GENERATE`` lines
+    make more numbers in all than the memory holds (64 bytes each); a line that is not
+    three integers is left to the reader's own message."""
+    total = 0
+    for block in _GENERATE.findall(text):
+        for line in block.splitlines():
+            words = [w for w in re.split(r"[,\s]+", line.strip()) if w]
+            try:
+                first, last, *step = (int(w) for w in words[:3])
+            except ValueError:
+                continue
+            step = step[0] if step else 1
+            if step > 0 and last >= first:
+                total += (last - first) // step + 1
+    if total:
+        check_memory(64 * total, f"{path}: *NSET and *ELSET GENERATE lines of {total:,} "
+                                 "numbers in all")
+
+
 def read_inp(path):
     """Read an Abaqus/CalculiX input file.
 
@@ -320,6 +344,7 @@ def read_inp(path):
     """
     with open(path, encoding="utf-8", errors="replace") as stream:
         text = stream.read()
+    _check_generated(text, path)
     lines = text.splitlines()
     node_ids: list[int] = []
     coords: list[list[float]] = []
