@@ -75,7 +75,7 @@ CASES = {
         ["info", "m.inp"]),
     "converge --levels 1 3": ({"m.toml": PLATE + '\n[[support]]\nset = "left"\n'},
                               ["converge", "m.toml", "--levels", "1", "3"]),
-    "a 1D line: info": ({"m.toml": '[[subarea]]\nshape = "line"\nstart = [0.0]\nend = [1.0]\n'
+    "a 1D line: build": ({"m.toml": '[[subarea]]\nshape = "line"\nstart = [0.0]\nend = [1.0]\n'
                                    'divisions = 10\n'},
                         ["build", "m.toml", "-o", "m.vtu"]),
     "a 1M-element 1D line build": (
