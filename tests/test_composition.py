@@ -26,6 +26,14 @@ def _q(x, y, width, height, divisions, name):
                             divisions, name=name)
 
 
+def _box(origin, size, counts, name):
+    """An axis-aligned quad (2D) or hexahedron (3D) block."""
+    if len(origin) == 3:
+        return sm.box(origin=tuple(origin), size=tuple(size), divisions=counts, name=name)
+    (x, y), (w, h) = origin, size
+    return _q(x, y, w, h, counts, name)
+
+
 def test_compose_words_an_eps_that_merges_nodes_of_one_part_as_stitch_does():
     a = sm.box(divisions=(4, 4, 4), name="a")
     b = sm.box(origin=(1, 0, 0), divisions=(4, 4, 4), name="b")
@@ -96,7 +104,7 @@ def _stitch_one_by_one(parts):
     """The reference: :func:`stitch` applied part after part, as Theorem 3 reads.
 
     Returns the mesh, each step's q, each step's warning categories, or the
-    (step, error type) of the first step that fails.
+    (step, error) of the first step that fails.
     """
     mesh, stitched, caught_steps = parts[0], [0], [[]]
     for step, part in enumerate(parts[1:], start=1):
@@ -106,7 +114,7 @@ def _stitch_one_by_one(parts):
                 coincidence = find_coincident_nodes(mesh, part)
                 mesh = join(mesh, part, coincidence, name="")
             except ValueError as error:
-                return None, stitched, caught_steps, (step, type(error), str(error))
+                return None, stitched, caught_steps, (step, error)
         stitched.append(coincidence.q)
         caught_steps.append(sorted(w.category.__name__ for w in caught))
     return mesh, stitched, caught_steps, None
@@ -150,14 +158,72 @@ def several_touching_parts(draw):
             origin[axis] += 0.25
         elif flaw == "divisions":
             counts[axis] += 1
-        if dim == 3:
-            part = sm.box(origin=tuple(origin), size=tuple(size), divisions=counts, name=f"p{k}")
-        else:
-            (x, y), (w, h) = origin, size
-            part = sm.quadrilateral([[x, y], [x + w, y], [x + w, y + h], [x, y + h]], counts,
-                                    name=f"p{k}")
-        parts.append(part)
+        parts.append(_box(origin, size, counts, f"p{k}"))
     return parts
+
+
+@st.composite
+def a_box_on_cells_of_others(draw):
+    """Lattice blocks that do not overlap (some two cells long, so with facets between
+    their cells), and one more block on cells of some of them: one or two lattice cells
+    long, with the lattice's divisions, anywhere in the order. (With finer divisions it
+    may share no facet with them: see the xfail test below.)"""
+    extent = 3
+    dim, divisions, cells = draw_lattice(draw, st, extent)
+    chosen = draw(st.lists(st.sampled_from(cells), min_size=1, max_size=5, unique=True))
+    taken, parts = set(), []
+
+    def can_be_long(cell, axis):  # two lattice cells with one spacing
+        return (cell[axis] + 1 < extent
+                and divisions[axis][cell[axis]] == divisions[axis][cell[axis] + 1])
+
+    def block(cell, axis, long, factor):
+        counts = [divisions[a][cell[a]] * factor for a in range(dim)]
+        size = [1.0] * dim
+        if long:
+            size[axis], counts[axis] = 2.0, 2 * counts[axis]
+        return np.array(cell, dtype=float), size, counts
+
+    for cell in chosen:
+        if cell in taken:
+            continue
+        axis = draw(st.integers(0, dim - 1))
+        beside = tuple(c + (a == axis) for a, c in enumerate(cell))
+        long = can_be_long(cell, axis) and beside not in taken and draw(st.booleans())
+        taken |= {cell, beside} if long else {cell}
+        parts.append(_box(*block(cell, axis, long, 1), f"p{len(parts)}"))
+    cell = draw(st.sampled_from(sorted(taken)))
+    axis = draw(st.integers(0, dim - 1))
+    long = can_be_long(cell, axis) and draw(st.booleans())
+    on_top = _box(*block(cell, axis, long, 1), "on_top")
+    parts.insert(draw(st.integers(0, len(parts))), on_top)
+    return parts
+
+
+@settings(max_examples=150, deadline=None)
+@given(a_box_on_cells_of_others())
+@example([_q(0, 0, 2, 1, (2, 1), "p0"), _q(1, 0, 1, 1, (2, 1), "on_top")])
+def test_a_box_on_cells_of_others_is_refused_alike_by_stitch_and_compose(parts):
+    reference, _, _, failure = _stitch_one_by_one(parts)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        try:
+            mesh, _ = compose(parts)
+        except CompositionError as error:
+            assert failure is not None
+            assert isinstance(error.cause, OverlappingPartsError | NonConformingInterfaceError)
+            return
+    assert failure is None, failure
+    np.testing.assert_array_equal(mesh.points, reference.points)
+    np.testing.assert_array_equal(mesh.cells, reference.cells)
+
+
+@pytest.mark.xfail(strict=True, reason="not found yet: a block on another's cells with finer "
+                   "divisions shares no facet with it and has no node inside it")
+@pytest.mark.parametrize("below", [[], [_q(0, 1, 1, 1, (1, 1), "above")]])
+def test_a_block_repeating_another_with_finer_divisions_is_refused(below):
+    with pytest.raises(CompositionError):
+        compose([_q(0, 0, 1, 1, (1, 1), "coarse"), *below, _q(0, 0, 1, 1, (2, 2), "fine")])
 
 
 @settings(max_examples=150, deadline=None)
@@ -172,44 +238,32 @@ def test_compose_in_one_pass_numbers_as_stitching_part_after_part(parts):
     with warnings.catch_warnings(record=True) as got:
         warnings.simplefilter("always")
         if failure is not None:
+            failed_step, refused = failure
             try:
                 compose(parts)
             except CompositionError as error:
-                step, cause = error.step, type(error.cause)
+                step, cause = error.step, error.cause
             else:
                 step, cause = len(parts), None
-            if step > failure[0]:
+            if step > failed_step:
                 # The known difference: compose tests only nodes without any partner, each
                 # against each earlier part rather than their union, so a node on the side
                 # two earlier parts share (inside the union, on the boundary of each), or
                 # one with a partner elsewhere, is not seen as inside.
-                assert failure[1] is OverlappingPartsError
-                assert "lie inside" in failure[2]
+                assert isinstance(refused, OverlappingPartsError) and refused.nodes > 0
                 return
-            if step < failure[0]:
-                # A facet that matches one two earlier cells already share: an overlap
-                # that stitching part after part misses (that facet is no longer on the
-                # union's boundary).
-                assert cause is OverlappingPartsError
-            elif (cause, failure[1]) == (OverlappingPartsError, NonConformingInterfaceError):
+            assert step == failed_step
+            if isinstance(cause, OverlappingPartsError) and isinstance(
+                    refused, NonConformingInterfaceError):
                 # Known difference: a part that repeats cells of the union, so that its
                 # facets coincide with the union's facing the same way, is refused at the
-                # same step as an overlap, where stitch sees unglued facets first.
-                assert step == failure[0] and "partnered corners" in failure[2]
+                # same step as an overlap, where stitch sees facets lying against the
+                # union's with partnered corners first.
+                assert refused.unmatched == 0
             else:
-                assert (step, cause) == failure[:2]
+                assert type(cause) is type(refused)
             return
-        try:
-            mesh, report = compose(parts)
-        except CompositionError as error:
-            # The same known difference when stitching part after part passes: the facets
-            # of a part that match facets two earlier cells share, or a part on cells of
-            # the union whose facets meet the union's facing the same way beside nodes
-            # without a partner (join glues only the facets whose nodes all coincide).
-            assert isinstance(error.cause, OverlappingPartsError)
-            assert ("already share" in str(error.cause)
-                    or "face the same way" in str(error.cause))
-            return
+        mesh, report = compose(parts)
     np.testing.assert_array_equal(mesh.points, reference.points)
     np.testing.assert_array_equal(mesh.cells, reference.cells)
     assert [s.stitched for s in report.steps] == stitched

@@ -207,6 +207,30 @@ def test_overlapping_parts_are_rejected():
         stitch(quad, quad.scaled((0.5, 1)))
 
 
+@pytest.mark.parametrize("dim", [2, 3])
+def test_a_part_on_cells_of_the_other_meeting_only_facets_between_them_is_refused(dim):
+    # b lies on a's middle cell: its sides x = 1 and x = 2 coincide with facets two cells
+    # of a share, its other nodes (x = 1.5) lie on a's boundary without partners (with mid
+    # nodes, those of its sides lie inside a: refused as nodes inside)
+    if dim == 3:
+        a = sm.box((3, 1, 1), (3, 1, 1), name="a")
+        b = sm.box((1, 1, 1), (2, 1, 1), origin=(1, 0, 0), name="b")
+    else:
+        a = sm.quadrilateral([[0, 0], [3, 0], [3, 1], [0, 1]], (3, 1), name="a")
+        b = sm.quadrilateral([[1, 0], [2, 0], [2, 1], [1, 1]], (2, 1), name="b")
+    with pytest.warns(HingeWarning):  # (find_coincident_nodes does not glue facets)
+        coincidence = find_coincident_nodes(a, b)
+    for refuse in (lambda: join(a, b, coincidence), lambda: stitch(a, b)):
+        with pytest.raises(OverlappingPartsError, match="b' lies on cells of 'a'") as info:
+            refuse()
+        assert (info.value.parts, info.value.facets, info.value.nodes) == (("'a'", "'b'"), 2, 0)
+        # a's cells on either side of those facets, and b's cells at them
+        assert info.value.cells.tolist() == [0, 1, 2, 3, 4]
+    with pytest.raises(CompositionError, match="subarea 2 'b' overlaps 'a'") as info:
+        compose([a, b])
+    assert info.value.cause.facets == 2 and info.value.touched == (0,)
+
+
 def test_parts_that_do_not_touch_warn():
     a = sm.box(name="a")
     b = sm.box(origin=(5, 0, 0), name="b")

@@ -488,7 +488,9 @@ class Stack:
 
     def glue(self, numbers):
         """The facets in the result's numbers, each one's glued partner (or -1), and the
-        overlaps found among the glued facets (:func:`.composition_checks.glue_failures`)."""
+        overlaps found among the glued facets (:func:`.composition_checks.glue_failures`)
+        and between unglued facets and earlier parts' cells
+        (:func:`.composition_checks.interior_failures`)."""
         glued_to = np.full(len(self.facets), -1, dtype=np.intp)
         if self.frame:
             return None, glued_to, []
@@ -505,7 +507,9 @@ class Stack:
         first, second = np.minimum(first, second), np.maximum(first, second)
         glued_to[first] = second
         glued_to[second] = first
-        return facets, glued_to, checks.glue_failures(self, facets, first, second, order, same)
+        failures = checks.glue_failures(self, facets, first, second, order, same)
+        return facets, glued_to, failures + checks.interior_failures(self, numbers, facets,
+                                                                     glued_to)
 
     def assemble(self, numbers, new, facets, glued_to, name: str = "") -> Mesh:
         """The composed mesh: new nodes in order, cells renumbered, sets merged."""

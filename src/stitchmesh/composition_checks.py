@@ -24,6 +24,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from . import geometry
+from .cells import facet_keys
 from .errors import (
     DisconnectedWarning,
     HingeWarning,
@@ -47,6 +48,7 @@ __all__ = [
     "eps_failure",
     "facet_geometry",
     "glue_failures",
+    "interior_failures",
     "member",
     "mismatch_failure",
     "near",
@@ -303,7 +305,67 @@ def glue_failures(stack, facets, first, second, order, same) -> list:
     else:
         message = (f"{len(third)} boundary facet(s) of it coincide with facets that two "
                    "cells of the parts before it already share: the parts overlap")
-    return [(s, 4, overlap_failure(stack, s, OverlappingPartsError(message, cells)))]
+    count = int(chosen.sum()) or len(third)
+    error = OverlappingPartsError(message, cells, _pair_labels(stack, s), facets=count)
+    return [(s, 4, overlap_failure(stack, s, error))]
+
+
+def _pair_labels(stack, step) -> tuple[str, str]:
+    return stack.union_label(step), stack.labels_of(step, step)
+
+
+def interior_failures(stack, numbers, facets, glued_to) -> list:
+    """Facets of a part that coincide with facets between two cells of a part before it.
+
+    A boundary facet of a part whose nodes all coincide with nodes of the
+    parts before it, and that is not glued to one of their boundary facets,
+    is tested against the facets of their cells: if it is one (a facet that
+    two cells of an earlier part share), the part lies on those cells. Only
+    such facets are tested, against the cells at their first corners.
+    `numbers` (N,) are the stacked nodes' numbers in the result, `facets`
+    (F, nf) the stacked boundary facets in them and `glued_to` (F,) each
+    one's glued partner or -1.
+    """
+    k, part = stack.k, stack.facet_part
+    if k == 1 or len(facets) == 0:
+        return []
+    # the result's numbers below before[s] are the nodes of the parts before part s
+    last = np.maximum.accumulate(np.maximum.reduceat(numbers, stack.node_offset[:-1]))
+    before = np.concatenate([[0], last[:-1] + 1])
+    partner_part = np.where(glued_to >= 0, part[np.maximum(glued_to, 0)], k)
+    candidates = np.flatnonzero((part > 0) & (partner_part > part)
+                                & (facets.max(axis=1) < before[part]))
+    if len(candidates) == 0:
+        return []
+    corners = stack.info.facet_corners
+    wanted = facets[candidates, :corners]
+    local = stack.info.facets[:, :corners]
+    limit = int(stack.cell_offset[int(part[candidates].max())])
+    cells = numbers[stack.cells[:limit]]
+    near = np.flatnonzero(member(cells, wanted[:, 0]).any(axis=1))
+    cell_facets = cells[near][:, local].reshape(-1, corners)
+    cell_part = np.repeat(stack.part_of_cells(near), len(local))
+    n = int(facets.max()) + 1
+    _, ids = np.unique(np.concatenate([facet_keys(wanted, n), facet_keys(cell_facets, n)]),
+                       return_inverse=True)
+    wanted_ids, cell_ids = ids[: len(wanted)], ids[len(wanted):]
+    earliest = np.full(len(wanted) + len(cell_ids), k)
+    np.minimum.at(earliest, cell_ids, cell_part)
+    hit = earliest[wanted_ids] < part[candidates]
+    if not hit.any():
+        return []
+    s = int(part[candidates[hit]].min())
+    chosen = candidates[hit & (part[candidates] == s)]
+    matched = np.flatnonzero(member(cell_ids, wanted_ids[hit & (part[candidates] == s)])
+                             & (cell_part < s))
+    cells_hit = np.unique(np.concatenate([stack.owners[chosen],
+                                          near[matched // len(local)]]))
+    union, added = _pair_labels(stack, s)
+    error = OverlappingPartsError(
+        f"{len(chosen)} boundary facet(s) of {added} coincide with facets that two cells "
+        f"of {union} share: the parts overlap ({added} lies on cells of {union})",
+        cells_hit, (union, added), facets=len(chosen))
+    return [(s, 5, overlap_failure(stack, s, error))]
 
 
 def overlap_failure(stack, step, error) -> StepFailure:
@@ -528,7 +590,8 @@ def check_inside(stack, numbers, new) -> list:
         f"parts {union_label} and {part_label} overlap: {len(chosen)} boundary node(s) of "
         f"{inner} lie inside {outer} (node {shown} at "
         f"{np.round(stack.points[stacked[row]], 6).tolist()}, {depth:g} deep); place "
-        "the parts so that they only share boundaries", np.array(cells))
+        "the parts so that they only share boundaries", np.array(cells),
+        (union_label, part_label), nodes=len(chosen))
     return [(s, order, overlap_failure(stack, s, error))]
 
 

@@ -438,18 +438,30 @@ class NonConformingInterfaceError(InputError):
 
 
 class OverlappingPartsError(InputError):
-    """Two parts overlap: they share boundary facets that face the same way, or a
-    boundary node of one lies inside the other.
+    """Two parts overlap: they share boundary facets that face the same way, a facet
+    of one coincides with a facet between two cells of the other, or a boundary node
+    of one lies inside the other.
 
     Attributes
     ----------
     cells : (k,) int ndarray
         Cells of the union (the first part's numbers first) that own those facets.
+    parts : tuple of str
+        The two parts, as the message names them (the union of the parts before
+        a step, then the part being added).
+    facets : int
+        Boundary facets of the added part that coincide with facets of the
+        other (0 when `nodes` lie inside it).
+    nodes : int
+        Boundary nodes of one part that lie inside the other (0 for facets).
     """
 
-    def __init__(self, message, cells):
+    def __init__(self, message, cells, parts=(), facets=0, nodes=0):
         super().__init__(message)
         self.cells = cells
+        self.parts = tuple(parts)
+        self.facets = int(facets)
+        self.nodes = int(nodes)
 
 
 class CompositionError(InputError):

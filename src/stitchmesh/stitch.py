@@ -179,7 +179,9 @@ def join(a: Mesh, b: Mesh, coincidence: Coincidence, name: str | None = None) ->
         of range or repeated, B not increasing, or a pair of nodes farther
         apart than its ``eps`` (L-infinity; ``eps = 0``: the same point).
     OverlappingPartsError
-        If facets the coincidence glues face the same way (the parts overlap).
+        If facets the coincidence glues face the same way, or a facet of `b` whose
+        nodes all coincide with nodes of `a` is a facet between two cells of `a`
+        (the parts overlap).
     """
     check_compatible(a, b)
     _check_coincidence(a, b, coincidence)
@@ -195,7 +197,7 @@ def join(a: Mesh, b: Mesh, coincidence: Coincidence, name: str | None = None) ->
     stack = _pair(a, b, None)
     facets, glued_to, failures = stack.glue(numbers)
     if failures:
-        raise failures[0][2].error.cause
+        raise min(failures, key=lambda f: (f[0], f[1]))[2].error.cause
     if name is None:
         name = "+".join(x for x in (a.name, b.name) if x)
     return stack.assemble(numbers, np.concatenate([np.ones(a.n, dtype=bool), kept]), facets,
