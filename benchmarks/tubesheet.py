@@ -140,7 +140,7 @@ def measure(dim: int, count: int, order: int, lattice: str, repeat: int, formats
 
 
 def table(rows: list[dict], formats) -> str:
-    head = ["dim", "N", "cells", "n", "Gmsh n", *[f"{f} s / MB" for f in formats],
+    head = ["dim", "N", "cell", "n", "Gmsh n", *[f"{f} s / MB" for f in formats],
             "Gmsh s / MB", "Gmsh default s", *[f"{f} / Gmsh" for f in formats],
             "RSS / Gmsh", "bandwidth", "Gmsh RCMK", "profile"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---:|" * len(head)]
