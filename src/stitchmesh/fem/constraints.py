@@ -20,7 +20,7 @@ import scipy.linalg as la
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
-from ..cells import cell_type_info
+from ..cells import cell_type_info, facet_keys
 from ..errors import ConflictingSupportsError, FieldError, ParameterError, RigidBodyModeError
 from ..limits import MAX_HINGED_BLOCKS
 from ..mesh import Mesh
@@ -229,16 +229,10 @@ def _rigid_clusters(mesh: Mesh) -> tuple[int, np.ndarray]:
     can turn against each other."""
     info = cell_type_info(mesh.cell_type)
     corners = info.facets[:, :info.facet_corners]
-    keys = np.sort(mesh.cells[:, corners], axis=2).reshape(-1, corners.shape[1])
-    with np.errstate(over="ignore"):  # a hash of the sorted corners, wrapping around
-        hashes = keys[:, 0].astype(np.uint64)
-        for column in keys.T[1:]:
-            hashes = hashes * np.uint64(1_000_003) + column.astype(np.uint64)
-    order = np.argsort(hashes)
-    same = hashes[order[1:]] == hashes[order[:-1]]
-    first, second = order[:-1][same], order[1:][same]
-    same = (keys[first] == keys[second]).all(axis=1)  # not a collision of the hash
-    a, b = first[same] // len(corners), second[same] // len(corners)
+    keys = facet_keys(mesh.cells[:, corners].reshape(-1, corners.shape[1]), mesh.n)
+    order = np.argsort(keys, kind="stable")
+    same = keys[order[1:]] == keys[order[:-1]]
+    a, b = order[:-1][same] // len(corners), order[1:][same] // len(corners)
     graph = sp.coo_matrix((np.ones(len(a), dtype=np.int8), (a, b)), shape=(mesh.m, mesh.m))
     return connected_components(graph, directed=False)
 
