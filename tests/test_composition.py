@@ -166,8 +166,9 @@ def several_touching_parts(draw):
 def a_box_on_cells_of_others(draw):
     """Lattice blocks that do not overlap (some two cells long, so with facets between
     their cells), and one more block on cells of some of them: one or two lattice cells
-    long, with the lattice's divisions, anywhere in the order. (With finer divisions it
-    may share no facet with them: see the xfail test below.)"""
+    long, with the lattice's divisions or other ones (finer, or coarser where they
+    divide), anywhere in the order: with other divisions it may share no facet with
+    them and have no boundary node inside them, and is found by its cells."""
     extent = 3
     dim, divisions, cells = draw_lattice(draw, st, extent)
     chosen = draw(st.lists(st.sampled_from(cells), min_size=1, max_size=5, unique=True))
@@ -177,8 +178,8 @@ def a_box_on_cells_of_others(draw):
         return (cell[axis] + 1 < extent
                 and divisions[axis][cell[axis]] == divisions[axis][cell[axis] + 1])
 
-    def block(cell, axis, long, factor):
-        counts = [divisions[a][cell[a]] * factor for a in range(dim)]
+    def block(cell, axis, long, factors):
+        counts = [max(divisions[a][cell[a]] * factors[a] // 2, 1) for a in range(dim)]
         size = [1.0] * dim
         if long:
             size[axis], counts[axis] = 2.0, 2 * counts[axis]
@@ -191,11 +192,15 @@ def a_box_on_cells_of_others(draw):
         beside = tuple(c + (a == axis) for a, c in enumerate(cell))
         long = can_be_long(cell, axis) and beside not in taken and draw(st.booleans())
         taken |= {cell, beside} if long else {cell}
-        parts.append(_box(*block(cell, axis, long, 1), f"p{len(parts)}"))
+        parts.append(_box(*block(cell, axis, long, [2] * dim), f"p{len(parts)}"))
     cell = draw(st.sampled_from(sorted(taken)))
     axis = draw(st.integers(0, dim - 1))
     long = can_be_long(cell, axis) and draw(st.booleans())
-    on_top = _box(*block(cell, axis, long, 1), "on_top")
+    # halves of the lattice's divisions per axis: 2 the same, 1 coarser, 3 to 6 finer
+    factors = draw(st.sampled_from([[2] * dim, None]))
+    if factors is None:
+        factors = draw(st.lists(st.integers(1, 6), min_size=dim, max_size=dim))
+    on_top = _box(*block(cell, axis, long, factors), "on_top")
     parts.insert(draw(st.integers(0, len(parts))), on_top)
     return parts
 
@@ -218,12 +223,26 @@ def test_a_box_on_cells_of_others_is_refused_alike_by_stitch_and_compose(parts):
     np.testing.assert_array_equal(mesh.cells, reference.cells)
 
 
-@pytest.mark.xfail(strict=True, reason="not found yet: a block on another's cells with finer "
-                   "divisions shares no facet with it and has no node inside it")
 @pytest.mark.parametrize("below", [[], [_q(0, 1, 1, 1, (1, 1), "above")]])
 def test_a_block_repeating_another_with_finer_divisions_is_refused(below):
-    with pytest.raises(CompositionError):
-        compose([_q(0, 0, 1, 1, (1, 1), "coarse"), *below, _q(0, 0, 1, 1, (2, 2), "fine")])
+    parts = [_q(0, 0, 1, 1, (1, 1), "coarse"), *below, _q(0, 0, 1, 1, (2, 2), "fine")]
+    with pytest.raises(CompositionError, match="4 cell\\(s\\) of 'fine' lie inside") as info:
+        compose(parts)
+    assert isinstance(info.value.cause, OverlappingPartsError)
+    assert (info.value.step, info.value.touched) == (len(parts) - 1, (0,))
+    assert info.value.cause.cells_inside == 4
+    with pytest.raises(OverlappingPartsError):  # stitched part after part, alike
+        stitch(stitch(parts[0], parts[1]), parts[2]) if below else stitch(*parts)
+
+
+def test_blocks_crossing_without_a_node_inside_each_other_are_refused():
+    # neither has a node inside the other; the vertical block's cell lies on the other's
+    across, upright = _q(0, 1, 3, 1, (1, 1), "across"), _q(1, 0, 1, 3, (1, 1), "upright")
+    with pytest.raises(OverlappingPartsError, match="1 cell\\(s\\) of 'upright' lie inside"):
+        stitch(across, upright)
+    box = sm.box(divisions=(1, 1, 1), name="box")
+    with pytest.raises(CompositionError, match="12 cell\\(s\\) of 'fine' lie inside 'box'"):
+        compose([box, sm.box(divisions=(2, 3, 2), name="fine")])
 
 
 @settings(max_examples=150, deadline=None)
@@ -250,7 +269,8 @@ def test_compose_in_one_pass_numbers_as_stitching_part_after_part(parts):
                 # against each earlier part rather than their union, so a node on the side
                 # two earlier parts share (inside the union, on the boundary of each), or
                 # one with a partner elsewhere, is not seen as inside.
-                assert isinstance(refused, OverlappingPartsError) and refused.nodes > 0
+                assert isinstance(refused, OverlappingPartsError)
+                assert refused.nodes > 0 or refused.cells_inside > 0
                 return
             assert step == failed_step
             if isinstance(cause, OverlappingPartsError) and isinstance(

@@ -27,6 +27,7 @@ from . import geometry
 from .cells import cell_type_info, facet_keys
 from .checks import optional_eps
 from .composition_checks import StepFailure
+from .composition_inside import check_cells_inside, check_inside
 from .errors import CompositionError, ParameterError, ParameterTypeError
 from .mesh import Boundary, Mesh, mesh_argument
 from .named_sets import merge_named_sets
@@ -382,7 +383,8 @@ class Stack:
         and each step's shared nodes q (k,); records the steps' warnings.
         Raises StepFailure for the first step that fails: at a step, an eps
         failure first, then in the order of :mod:`~stitchmesh.composition_checks`
-        (`glue_checked` False: not the overlaps among glued facets).
+        (`glue_checked` False: not the overlaps among glued facets, nor the cells of
+        one part inside another: :func:`~stitchmesh.stitch.join` checks those).
         """
         k = self.k
         numbers, new, eps_failure = self.number()
@@ -396,7 +398,9 @@ class Stack:
         if k > 1 and not self.frame:
             failures += checks.check_touching(self, numbers, new, glued_to)
             if self.info.dim == self.points.shape[1]:
-                failures += checks.check_inside(self, numbers, new)
+                failures += check_inside(self, numbers, new)
+                if glue_checked:
+                    failures += check_cells_inside(self)
         if tick:
             tick(k // 3)
         q = np.bincount(self.bnode_part[~new[self.bnodes]], minlength=k)

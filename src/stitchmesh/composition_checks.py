@@ -9,8 +9,7 @@ merges nodes of one part, or pairs nodes ambiguously), :func:`glue_failures`
 (glued facets that face the same way: overlapping parts), :func:`check_touching`
 (facets lying against another part's without partners: a non-conforming
 interface, the test of :func:`~stitchmesh.conformity.overlapping_facets`),
-:func:`check_inside` (boundary nodes deep inside another part: overlapping
-parts) and :func:`step_warnings` (a part that shares no node, or nodes but no
+and :func:`step_warnings` (a part that shares no node, or nodes but no
 facet, with those before it).
 
 A failure is ``(step, order, StepFailure)``: the composition reports the
@@ -42,7 +41,6 @@ from .tolerances import (
 
 __all__ = [
     "StepFailure",
-    "check_inside",
     "check_touching",
     "describe_mismatch",
     "eps_failure",
@@ -494,105 +492,6 @@ def mismatch_failure(stack, s, numbers, new, glued_to, partner_part, mine, their
     names = ", ".join(repr(stack.labels[i]) for i in touched) or "the parts before it"
     return stack.failure(s, f"{stack.subject(s)} {describe_mismatch(names, error)}",
                         touched, error)
-
-
-def check_inside(stack, numbers, new) -> list:
-    """Boundary nodes of one part without partner in another, deep inside it.
-
-    Each boundary node is tested against the parts whose boxes hold it
-    (shrunk by a tenth of its part's shortest boundary edge), at the step of
-    the later of its first part and that part, by ray parity against that
-    part's boundary (its straight facets through their corners). A node is
-    inside when it is deeper than ``TOUCH_RELATIVE`` times its own shortest
-    boundary edge: a node on the other part's boundary, or within round-off of
-    it, is not inside. Such a node means that the parts overlap (a subarea
-    placed wrongly), which stitching would turn into overlapping cells.
-    """
-    k, info = stack.k, stack.info
-    if k == 1:
-        return []
-    # Nodes with a partner lie on another part's boundary: their parts meet there
-    # (a part that covers them is found through its own nodes or its facets).
-    number_count = np.bincount(numbers[stack.bnodes])
-    lonely = np.flatnonzero(number_count[numbers[stack.bnodes]] == 1)
-    shrink = TOUCH_RELATIVE * float(stack.shortest.min())
-    node, owner = geometry.boxes_holding(stack.points[stack.bnodes[lonely]], stack.lower + shrink,
-                                 stack.upper - shrink)
-    if len(node) == 0:
-        return []
-    node = lonely[node]
-    bnode_part = stack.bnode_part
-    x = stack.points[stack.bnodes[node]]
-    delta = TOUCH_RELATIVE * stack.shortest[bnode_part[node]][:, None]
-    kept = ((x > stack.lower[owner] + delta) & (x < stack.upper[owner] - delta)).all(axis=1)
-    kept &= bnode_part[node] != owner
-    node, owner = node[kept], owner[kept]
-    if len(node) == 0:
-        return []
-    # one test per node of the result and part; none where the node is one of its own
-    number = numbers[stack.bnodes[node]]
-    members = np.unique(numbers[stack.bnodes] * k + bnode_part)
-    kept = ~member(number * k + owner, members)
-    pair = np.unique((number * k + owner)[kept])
-    if len(pair) == 0:
-        return []
-    number, owner = pair // k, pair % k
-    first = stack.bnodes[new[stack.bnodes]]  # the first stacked node of each number
-    by_number = np.empty(int(numbers.max()) + 1, dtype=np.intp)
-    by_number[numbers[first]] = first
-    stacked = by_number[number]
-    node_part = np.searchsorted(stack.node_offset, stacked, side="right") - 1
-    failures = []
-    segments = info.facet_segments
-    corners = info.facet_corners
-    for b in np.unique(owner):
-        rows = np.flatnonzero(owner == b)
-        facets = stack.facets[stack.facet_offset[b]:stack.facet_offset[b + 1]]
-        facet_corners = stack.points[facets[:, :corners]]
-        points = stack.points[stacked[rows]]
-        odd = np.flatnonzero(geometry.ray_crossings(points, facet_corners) % 2 == 1)
-        if len(odd) == 0:
-            continue
-        rows = rows[odd]
-        # each tested node's shortest boundary edge in its own part
-        size = np.empty(len(rows))
-        for i, row in enumerate(rows):
-            p = node_part[row]
-            own = stack.facets[stack.facet_offset[p]:stack.facet_offset[p + 1]]
-            ends = own[:, segments]  # (f, s, 2)
-            at = (ends == stacked[row]).any(axis=2)
-            lengths = np.linalg.norm(stack.points[ends[..., 1]] - stack.points[ends[..., 0]],
-                                     axis=-1)
-            size[i] = lengths[at].min()
-        depth, nearest = geometry.distance_to_facets(points[odd], facet_corners)
-        deep = depth > TOUCH_RELATIVE * size
-        for row, d, facet in zip(rows[deep], depth[deep], nearest[deep], strict=True):
-            p = int(node_part[row])
-            failures.append((max(p, int(b)), 2 if p > b else 3, row, float(d),
-                             int(stack.owners[stack.facet_offset[b] + facet])))
-    if not failures:
-        return []
-    s, order = min((f[0], f[1]) for f in failures)
-    chosen = [f for f in failures if (f[0], f[1]) == (s, order)]
-    _, _, row, depth, other_cell = min(chosen, key=lambda f: (f[2]))
-    p = int(node_part[row])
-    own_facets = stack.facets[stack.facet_offset[p]:stack.facet_offset[p + 1]]
-    own_cell = int(stack.owners[stack.facet_offset[p]
-                               + np.flatnonzero((own_facets == stacked[row]).any(axis=1))[0]])
-    union_label, part_label = stack.union_label(s), stack.labels_of(s, s)
-    if order == 2:  # a node of the added part inside the union
-        shown, inner, outer = stacked[row] - stack.node_offset[s], part_label, union_label
-        cells = [other_cell, own_cell]
-    else:
-        shown, inner, outer = number[row], union_label, part_label
-        cells = [own_cell, other_cell]
-    error = OverlappingPartsError(
-        f"parts {union_label} and {part_label} overlap: {len(chosen)} boundary node(s) of "
-        f"{inner} lie inside {outer} (node {shown} at "
-        f"{np.round(stack.points[stacked[row]], 6).tolist()}, {depth:g} deep); place "
-        "the parts so that they only share boundaries", np.array(cells),
-        (union_label, part_label), nodes=len(chosen))
-    return [(s, order, overlap_failure(stack, s, error))]
 
 
 def step_warnings(stack, q, glued_to) -> list:

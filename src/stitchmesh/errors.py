@@ -440,7 +440,7 @@ class NonConformingInterfaceError(InputError):
 class OverlappingPartsError(InputError):
     """Two parts overlap: they share boundary facets that face the same way, a facet
     of one coincides with a facet between two cells of the other, or a boundary node
-    of one lies inside the other.
+    or a cell of one lies inside the other.
 
     Attributes
     ----------
@@ -454,14 +454,18 @@ class OverlappingPartsError(InputError):
         other (0 when `nodes` lie inside it).
     nodes : int
         Boundary nodes of one part that lie inside the other (0 for facets).
+    cells_inside : int
+        Cells of one part whose centroids lie inside the other (found when no
+        facet or node says so: a block on another's cells with other divisions).
     """
 
-    def __init__(self, message, cells, parts=(), facets=0, nodes=0):
+    def __init__(self, message, cells, parts=(), facets=0, nodes=0, cells_inside=0):
         super().__init__(message)
         self.cells = cells
         self.parts = tuple(parts)
         self.facets = int(facets)
         self.nodes = int(nodes)
+        self.cells_inside = int(cells_inside)
 
 
 class CompositionError(InputError):

@@ -33,6 +33,7 @@ from .composition import (
     shortest_boundary_edge,
 )
 from .composition_checks import StepFailure
+from .composition_inside import check_cells_inside
 from .errors import (
     DisconnectedWarning,
     HingeWarning,
@@ -181,7 +182,7 @@ def join(a: Mesh, b: Mesh, coincidence: Coincidence, name: str | None = None) ->
     OverlappingPartsError
         If facets the coincidence glues face the same way, or a facet of `b` whose
         nodes all coincide with nodes of `a` is a facet between two cells of `a`
-        (the parts overlap).
+        (the parts overlap), or the centroid of a cell of one lies inside the other.
     """
     check_compatible(a, b)
     _check_coincidence(a, b, coincidence)
@@ -196,6 +197,8 @@ def join(a: Mesh, b: Mesh, coincidence: Coincidence, name: str | None = None) ->
     numbers[a.n + b_nodes] = a_nodes
     stack = _pair(a, b, None)
     facets, glued_to, failures = stack.glue(numbers)
+    if not failures:
+        failures = check_cells_inside(stack)
     if failures:
         raise min(failures, key=lambda f: (f[0], f[1]))[2].error.cause
     if name is None:
