@@ -27,23 +27,21 @@ points
     the 5 convex ones are vertices (its re-entrant corner node lies in three
     elements).
 
-The paper's own search (section 3.3) walks node by node from a node of two
-elements, tagging nodes; it finds the same chains on a 2D mesh. Here the chains
-come from one depth-first traversal of the feature-edge graph in compiled code
-(:mod:`scipy.sparse.csgraph`), so no Python loop runs over nodes or elements;
-the only Python loop is over the chains themselves.
+The paper's own search (section 3.3) walks node by node from a node of two elements; it
+finds the same chains on a 2D mesh. Here they come from one depth-first traversal of the
+feature-edge graph in compiled code (:mod:`scipy.sparse.csgraph`): the only Python loop
+is over the chains themselves.
 
-Cells with mid nodes (``line3``, ``quad8``, ``quad9``, ``hexahedron20``,
-``hexahedron27``) have the same topology as their linear counterparts: facets
-are matched by their corners, every node of a cell is adjacent to every other,
-only corner nodes can be vertices or corners, and the boundary edges and side
-surfaces include the mid nodes (a boundary edge runs corner, mid, corner, mid,
-...; its segments are edge halves).
+Cells with mid nodes have the topology of their linear counterparts: facets are matched
+by their corners, every node of a cell is adjacent to every other, only corner nodes can
+be vertices or corners, and the boundary edges and side surfaces include the mid nodes (a
+boundary edge runs corner, mid, corner, mid, ...; its segments are edge halves).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import pairwise
 
 import numpy as np
 import scipy.sparse as sp
@@ -70,6 +68,7 @@ __all__ = [
     "node_occurrences",
     "shape_hierarchy",
     "side_surfaces",
+    "split_at",
     "symmetric_pattern",
     "unit_pattern",
     "vertices",
@@ -95,13 +94,10 @@ def boundary_facets(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
 
     Notes
     -----
-    For line cells the facets are the end nodes, so a boundary node is a node
-    of one cell only (the paper's vertex).
-
-    The arrays are those of the mesh's :class:`~stitchmesh.mesh.Boundary`
-    record, computed once (:func:`~stitchmesh.cells.find_boundary_facets`) or recorded by the
-    code that built the mesh (structured blocks, stitching); the facets may
-    come in another order than :func:`~stitchmesh.cells.find_boundary_facets` gives.
+    For line cells the facets are the end nodes (a boundary node is the paper's vertex).
+    The arrays are those of the mesh's :class:`~stitchmesh.mesh.Boundary` record,
+    computed once (:func:`~stitchmesh.cells.find_boundary_facets`) or recorded by the code
+    that built the mesh (structured blocks, stitching), possibly in another order.
     """
     boundary = mesh.boundary
     return boundary.facets, boundary.owners
@@ -118,37 +114,28 @@ def boundary_nodes(mesh: Mesh) -> np.ndarray:
     return mesh.boundary.nodes.copy()
 
 
+def split_at(values: np.ndarray, cuts: np.ndarray) -> list[np.ndarray]:
+    """``np.split(values, cuts)`` ((k, ...) array, (p,) increasing cuts): the p + 1 pieces
+    as views, without numpy's per-piece overhead (more than thousands of small pieces cost)."""
+    bounds = [0, *np.asarray(cuts).tolist(), len(values)]
+    return [values[low:high] for low, high in pairwise(bounds)]
+
+
 # -- incidence and adjacency -----------------------------------------------------------
 def _index_dtype(size: int):
     return np.int32 if size < np.iinfo(np.int32).max else np.int64
 
 
 def node_cell_incidence(mesh: Mesh) -> sp.csr_matrix:
-    """The node-element incidence matrix.
+    """The node-element incidence matrix: (n, m) scipy.sparse.csr_matrix of int8.
 
-    Parameters
-    ----------
-    mesh : Mesh
-
-    Returns
-    -------
-    (n, m) scipy.sparse.csr_matrix of int8
-        Entry ``(i, e)`` is 1 when node ``i`` is a node of cell ``e`` (the
-        number of times it occurs there, for a cell that repeats a node); the
-        column indices of each row are sorted. Row ``i`` lists the cells of
-        node ``i``; its sum is the node's occurrence count.
+    Entry ``(i, e)`` is 1 when node ``i`` is a node of cell ``e`` (the number of times it
+    occurs there, for a cell that repeats a node); the column indices of each row are
+    sorted. Row ``i`` lists the cells of node ``i``; its sum is the node's occurrence count.
     """
-    m, nu = mesh.cells.shape
-    itype = _index_dtype(max(mesh.n, m * nu))
-    # Column e of the incidence is the node list of cell e: build it as CSC without
-    # sorting anything, then let scipy transpose it into CSR.
-    incidence = sp.csc_matrix(
-        (np.ones(m * nu, dtype=np.int8), mesh.cells.ravel().astype(itype),
-         np.arange(0, m * nu + 1, nu, dtype=itype)),
-        shape=(mesh.n, m),
-    ).tocsr()
+    incidence = _incidence_csr(mesh.cells, mesh.n, None)
     incidence.sum_duplicates()
-    return incidence
+    return incidence.astype(np.int8)
 
 
 def node_adjacency(mesh: Mesh) -> sp.csr_matrix:
@@ -167,11 +154,9 @@ def node_adjacency(mesh: Mesh) -> sp.csr_matrix:
 
     Notes
     -----
-    Computed as the sparse product ``B @ B.T`` of the incidence
-    :func:`node_cell_incidence` (compiled two-pass SpGEMM) with the diagonal
-    removed, rather than one COO construction from all ``nu (nu - 1)`` node
-    pairs of each cell, which must then sum the duplicate pairs shared by
-    neighbouring cells (slower, and several times the memory).
+    The sparse product ``B @ B.T`` of the incidence :func:`node_cell_incidence` with the
+    diagonal removed: faster, in a fraction of the memory, than a COO matrix of all
+    ``nu (nu - 1)`` node pairs of each cell, whose duplicates must then be summed.
     """
     return _adjacency(_incidence_csr(mesh.cells, mesh.n, None))
 
@@ -265,10 +250,9 @@ def pattern_components(graph: sp.csr_matrix) -> tuple[int, np.ndarray]:
 
     Notes
     -----
-    A breadth-first search from node 0 first: when it reaches every node (one
-    component, the usual case) nothing else is needed. Otherwise the strong
-    components of the symmetric graph, which are its components and need no
-    transpose.
+    A breadth-first search from node 0 first: when it reaches every node (the usual case)
+    nothing else is needed; otherwise the strong components of the symmetric graph (its
+    components, without a transpose).
     """
     from scipy.sparse.csgraph import breadth_first_order, connected_components
 
@@ -283,9 +267,8 @@ def pattern_components(graph: sp.csr_matrix) -> tuple[int, np.ndarray]:
 def float_pattern(graph: sp.csr_matrix) -> sp.csr_matrix:
     """`graph`'s pattern with float64 values for scipy's csgraph, without a copy.
 
-    csgraph converts the values to float64 first (a copy of 8 bytes per
-    entry); one float64 broadcast over the entries has that type already and
-    costs nothing. The pattern shares `graph`'s index arrays.
+    csgraph converts the values to float64 first (8 bytes per entry); one float64
+    broadcast over the entries costs nothing. The pattern shares `graph`'s index arrays.
     """
     ones = np.broadcast_to(np.float64(1.0), (graph.nnz,))
     return sp.csr_matrix((ones, graph.indices, graph.indptr), shape=graph.shape, copy=False)
@@ -384,11 +367,27 @@ def _check_angle(feature_angle) -> float:
 
 
 def _unit(vectors: np.ndarray) -> np.ndarray:
-    length = np.linalg.norm(vectors, axis=-1, keepdims=True)
+    length = np.sqrt(np.einsum("ij,ij->i", vectors, vectors))[:, None]
     with np.errstate(invalid="ignore", divide="ignore"):
         unit = vectors / length
     unit[~np.isfinite(unit)] = 0.0
     return unit
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross products of two (k, 3) arrays (np.cross is several times slower)."""
+    ax, ay, az = a.T
+    bx, by, bz = b.T
+    return np.column_stack((ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx))
+
+
+def _stable_argsort(keys: np.ndarray, bound: int) -> np.ndarray:
+    """``np.argsort(keys, kind="stable")`` of integer keys in [0, bound): one value sort of
+    ``key * len + index`` when that fits in 63 bits (several times faster)."""
+    count = len(keys)
+    if count < 2 or bound * count >= 2**62:
+        return np.argsort(keys, kind="stable")
+    return np.sort(keys.astype(np.int64) * count + np.arange(count, dtype=np.int64)) % count
 
 
 # -- lines and surfaces ----------------------------------------------------------------
@@ -413,15 +412,18 @@ def _surface(mesh: Mesh, angle: float) -> _Surface:
     n = mesh.n
     points = mesh.points
     # The cross product of the diagonals is normal to a (possibly warped) quad.
-    normals = _unit(np.cross(points[faces[:, 2]] - points[faces[:, 0]],
-                             points[faces[:, 3]] - points[faces[:, 1]]))
+    # (np.take along axis 0: several times faster than fancy indexing of rows here)
+    normals = _unit(_cross(np.take(points, faces[:, 2], axis=0)
+                           - np.take(points, faces[:, 0], axis=0),
+                           np.take(points, faces[:, 3], axis=0)
+                           - np.take(points, faces[:, 1], axis=0)))
     # the pieces of each face's rim: its 4 sides, or their 8 halves with mid nodes
     rim = cell_type_info(mesh.cell_type).facet_segments
     ends = faces[:, rim].reshape(-1, 2)
     low, high = np.minimum(ends[:, 0], ends[:, 1]), np.maximum(ends[:, 0], ends[:, 1])
     keys = low.astype(np.int64) * n + high
     # The pieces by key, each key's in the order of the faces (one stable sort).
-    order = np.argsort(keys, kind="stable")
+    order = _stable_argsort(keys, n * n)
     ordered = keys[order]
     new = np.ones(len(keys), dtype=bool)
     new[1:] = ordered[1:] != ordered[:-1]
@@ -432,7 +434,7 @@ def _surface(mesh: Mesh, angle: float) -> _Surface:
     face_of = order // len(rim)
     two = np.flatnonzero(counts == 2)
     f1, f2 = face_of[start[two]], face_of[start[two] + 1]
-    cosine = np.einsum("ij,ij->i", normals[f1], normals[f2])
+    cosine = np.einsum("ij,ij->i", np.take(normals, f1, axis=0), np.take(normals, f2, axis=0))
     smooth = cosine >= np.cos(np.deg2rad(angle))
     feature = np.ones(len(edges), dtype=bool)  # non-manifold edges are features too
     feature[two[smooth]] = False
@@ -470,7 +472,7 @@ def _corner_mask(mesh: Mesh, segments: np.ndarray, angle: float) -> np.ndarray:
     corner = (degree > 0) & ((degree != 2) | _vertex_mask(mesh))
     # The two neighbours of each node of degree 2 along the lines, and the turn there.
     others = segments[:, ::-1].ravel()
-    order = np.argsort(ends, kind="stable")
+    order = _stable_argsort(ends, n)
     start = np.concatenate([[0], np.cumsum(degree)[:-1]])
     middle = np.flatnonzero(degree == 2)
     before = others[order[start[middle]]]
@@ -520,23 +522,23 @@ def _chains(segments: np.ndarray, corner: np.ndarray, oriented: bool) -> list[np
         sp.csr_matrix((np.ones(len(rows), dtype=np.int8), (rows, cols)), shape=(k + 1, k + 1)),
         k, directed=False, return_predecessors=False)[1:]
     walk_labels = labels[walk]
-    pieces = np.split(walk, np.flatnonzero(walk_labels[1:] != walk_labels[:-1]) + 1)
-    closed = [not is_copy[piece[0]] for piece in pieces]
+    offsets = np.flatnonzero(np.concatenate(([True], walk_labels[1:] != walk_labels[:-1])))
+    closed = ~is_copy[walk[offsets]]
+    named = original[nodes[walk]]  # the walk in the segments' node numbers
     if oriented:
         # Keep the direction of the oriented segments (domain on the left).
-        steps = np.array([[piece[0], piece[1]] for piece in pieces], dtype=np.int64)
-        forward = np.isin(steps[:, 0] * k + steps[:, 1],
-                          local[:, 0].astype(np.int64) * k + local[:, 1])
+        steps = walk[offsets].astype(np.int64) * k + walk[offsets + 1]
+        forward = np.isin(steps, local[:, 0].astype(np.int64) * k + local[:, 1])
     else:
         # Open chains start at their smaller end; closed ones go to the smaller neighbour.
-        forward = [not c or original[nodes[p[1]]] < original[nodes[p[-1]]]
-                   for p, c in zip(pieces, closed, strict=True)]
+        last = np.append(offsets[1:], len(walk)) - 1
+        forward = ~closed | (named[offsets + 1] < named[last])
     chains = []
-    for piece, loop, ahead in zip(pieces, closed, forward, strict=True):
+    for chain, loop, ahead in zip(split_at(named, offsets[1:]), closed.tolist(),
+                                  forward.tolist(), strict=True):
         if not ahead:
-            piece = np.concatenate([piece[:1], piece[:0:-1]]) if loop else piece[::-1]
-        chain = original[nodes[piece]]
-        chains.append(np.append(chain, chain[0]) if loop else chain)
+            chain = np.concatenate((chain[:1], chain[:0:-1])) if loop else chain[::-1]
+        chains.append(np.concatenate((chain, chain[:1])) if loop else chain)
     chains.sort(key=lambda c: (int(c[0]), int(c[1])))
     return chains
 
@@ -548,7 +550,7 @@ def _patches(faces: np.ndarray, labels: np.ndarray, n: int) -> list[np.ndarray]:
                           + faces.ravel())
     owner, nodes = np.divmod(codes, n)
     cuts = np.flatnonzero(owner[1:] != owner[:-1]) + 1
-    patches = [p.astype(np.intp) for p in np.split(nodes, cuts)] if len(nodes) else []
+    patches = [p.astype(np.intp) for p in split_at(nodes, cuts)] if len(nodes) else []
     patches.sort(key=lambda p: p.tolist())
     return patches
 

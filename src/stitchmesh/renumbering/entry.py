@@ -44,7 +44,7 @@ import scipy.sparse as sp
 
 from ..errors import ParameterError
 from ..mesh import Mesh, mesh_argument, remap_facet_sets
-from ..topology import node_adjacency, node_graphs
+from ..topology import node_adjacency, node_graphs, split_at
 from ._levels import inverse_permutation
 from .fronts import Front, candidate_fronts, pattern_fronts
 from .metrics import (
@@ -228,7 +228,7 @@ def _mapped_sets(sets: Mapping[str, np.ndarray], new_of_old: np.ndarray) -> dict
     keys -= owner  # the set indices do not move in a sort that puts them first
     members = keys.astype(np.intp, copy=False)
     members.setflags(write=False)
-    return dict(zip(names, np.split(members, np.cumsum(sizes)[:-1]), strict=True))
+    return dict(zip(names, split_at(members, np.cumsum(sizes)[:-1]), strict=True))
 
 
 def _mapped_facet_sets(sets: Mapping[str, np.ndarray],
@@ -251,7 +251,7 @@ def _mapped_facet_sets(sets: Mapping[str, np.ndarray],
     keys = np.sort(owner + rows[:, 0] * locals_ + rows[:, 1]) - owner
     members = np.column_stack(np.divmod(keys, locals_)).astype(np.intp)
     members.setflags(write=False)
-    return dict(zip(names, np.split(members, np.cumsum(sizes)[:-1]), strict=True))
+    return dict(zip(names, split_at(members, np.cumsum(sizes)[:-1]), strict=True))
 
 
 # -- public entry points -----------------------------------------------------------------

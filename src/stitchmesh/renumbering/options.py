@@ -71,11 +71,12 @@ MESH_REFINE_SWEEPS = 40
 MESH_REFINE_PATIENCE = 10
 """Refinement of a mesh's finalist stops after this many sweeps that gain nothing."""
 
-LARGE_COMPONENT = 50_000
+LARGE_COMPONENT = 10_000
 """A mesh's components of more nodes get 2 peripheral starts (the ends of RCM), no midpoint
 sweeps, and each initial front is numbered once by scipy's compiled breadth-first search
 instead of the level-by-level search in three orders: there each numpy run costs several
-times RCM itself (see :mod:`.search`)."""
+times RCM itself (see :mod:`.search`; a tube sheet of 10 x 10 holes, 14,461 nodes, took
+about 60 times the node graph + RCM in the level search, 6 times screened)."""
 
 PERIPHERAL_STARTS = 8
 """Start nodes added per component when ``peripheral`` is on: the two ends of scipy's

@@ -421,6 +421,29 @@ class BreadthFirst:
         return order, band, int(gaps.sum() + inner.sum())
 
 
+def _next_front_size(comp: Component, start: np.ndarray, limit: float) -> int:
+    """The number of unnumbered neighbours of an initial front's nodes (its next front),
+    or, once that reaches `limit`, the count so far.
+
+    Either is a lower bound of the bandwidth of a numbering from `start`: the last node
+    of the next front is that far from its smallest numbered neighbour. The rows are
+    gathered in chunks of `limit` nodes, so a large front (a whole face) that cannot win
+    costs about `limit` rows, not all of its own.
+    """
+    inside = np.zeros(comp.n, dtype=bool)
+    inside[start] = True
+    reached = np.zeros(comp.n, dtype=bool)
+    chunk = len(start) if limit >= len(start) else max(int(limit), 1)
+    count = 0
+    for low in range(0, len(start), chunk):
+        found = row_gather(comp.graph, start[low:low + chunk])[1]
+        reached[found] = True
+        count = int(np.count_nonzero(reached > inside))  # reached, not in the front
+        if count >= limit:
+            break
+    return count
+
+
 def _screen(comp: Component, starts: list[tuple[Front, np.ndarray]], options: SearchOptions,
             rows: list[dict], component: int, rcm=None, symmetries: Symmetries | None = None):
     """The best numbering of a large component: (order, bandwidth, profile, front).
@@ -445,10 +468,7 @@ def _screen(comp: Component, starts: list[tuple[Front, np.ndarray]], options: Se
         found.append((front, "rcm", band, prof, flipped))
         best = (band, prof, 0, order)
     for front, start in starts:
-        reached = np.zeros(comp.n, dtype=bool)
-        reached[row_gather(comp.graph, start)[1]] = True
-        reached[start] = False
-        first = int(np.count_nonzero(reached))
+        first = _next_front_size(comp, start, np.inf if best is None else best[0])
         if best is not None and first >= best[0]:
             found.append((front, "bfs", first, None, False))
             continue
