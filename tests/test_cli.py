@@ -323,6 +323,27 @@ def test_installed_executable(tmp_path):
     assert "invalid TOML" in failed.stderr and not (tmp_path / "bad.vtu").exists()
 
 
+def test_the_command_ends_without_the_interpreter_shutdown_its_output_complete(tmp_path):
+    """Run as the command, main() ends the process once the command has ended (no
+    interpreter shutdown: an atexit handler never runs), with all of stdout through a pipe
+    and the command's status (0, and 2 for bad input)."""
+    script = ("import atexit, sys\n"
+              "atexit.register(lambda: print('SHUTDOWN', file=sys.stderr))\n"
+              "from stitchmesh.cli import main\n"
+              "sys.argv = ['stitchmesh', *sys.argv[1:]]\n"
+              "sys.exit(main())\n")
+    output = tmp_path / "ex2.vtu"
+    done = subprocess.run([sys.executable, "-c", script, "build", str(EXAMPLE2), "-o",
+                           str(output), "--json"], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0 and done.stderr == "", done.stderr
+    assert json.loads(done.stdout)["n"] == 1307 and output.exists()
+    failed = subprocess.run([sys.executable, "-c", script, "build", str(tmp_path / "none.toml"),
+                             "-o", str(tmp_path / "bad.vtu")], capture_output=True, text=True,
+                            timeout=120)
+    assert failed.returncode == 2 and failed.stderr.count("\n") == 1
+    assert "SHUTDOWN" not in failed.stderr and not (tmp_path / "bad.vtu").exists()
+
+
 # -- Abaqus/CalculiX options -------------------------------------------------------------------
 def test_build_and_stitch_take_the_abaqus_element_options(tmp_path, capsys):
     output = tmp_path / "ex1.inp"

@@ -152,7 +152,18 @@ def requested_command(argv: list[str]) -> str | None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the command line with `argv` (default ``sys.argv[1:]``); return the exit status."""
+    """Run the command line with `argv` (default ``sys.argv[1:]``); return the exit status.
+
+    Run as the command (`argv` None), the process ends when the command has ended, its
+    output flushed, without the interpreter's shutdown (tearing down numpy, scipy and the
+    last objects took 0.15-0.25 s of a small build)."""
+    status = _main(argv)
+    if argv is None:
+        _flush_and_exit(status)
+    return status
+
+
+def _main(argv: list[str] | None) -> int:
     from ..files import remove_temporaries
 
     as_command = argv is None  # run as the stitchmesh command, not main([...]) in a program
