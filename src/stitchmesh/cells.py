@@ -493,7 +493,9 @@ def facet_nodes(cells: np.ndarray, cell_type: str, rows: np.ndarray) -> np.ndarr
     """
     rows = np.asarray(rows, dtype=np.intp).reshape(-1, 2)
     local = cell_type_info(cell_type).facets
-    return cells[rows[:, 0][:, None], local[rows[:, 1]]]
+    cells = np.ascontiguousarray(cells)
+    # one flat gather (several times faster than a broadcast pair of index arrays)
+    return cells.ravel()[rows[:, :1] * cells.shape[1] + local[rows[:, 1]]]
 
 
 def local_facet_numbers(cells: np.ndarray, cell_type: str, facets: np.ndarray,

@@ -224,19 +224,26 @@ def eps_failure(stack, low, high, other, first, joined, bnumbers, chained: bool)
             f"(they are {np.abs(points[nodes[0]] - points[nodes[1]]).max():g} apart); "
             "choose a smaller eps"))
         low, high = low[other], high[other]
+    # a node of the part being added within eps of two nodes of the union
+    differ = np.flatnonzero(bnumbers[low] != bnumbers[high])
     # a node of the union within eps of two nodes of the part being added: the first
-    # step's, the union's first such node, its two nearest
-    keys = part[high] * (len(points) + 1) + bnumbers[low]
-    ordered = np.sort(keys)
-    repeats = ordered[1:][ordered[1:] == ordered[:-1]]
-    repeated = np.flatnonzero(member(keys, repeats)) if len(repeats) else repeats
-    pair_low, pair_high, keys = low[repeated], high[repeated], keys[repeated]
-    # (a union node in several earlier parts pairs with a node once)
-    _, once = np.unique(keys * len(bnodes) + pair_high, return_index=True)
-    pair_low, pair_high, keys = pair_low[once], pair_high[once], keys[once]
-    gap = np.abs(points[bnodes[pair_low]] - points[bnodes[pair_high]]).max(axis=1)
-    order = np.lexsort((pair_high, gap, keys))
-    twice = np.flatnonzero(keys[order][1:] == keys[order][:-1])
+    # step's, the union's first such node, its two nearest. Where every node takes the
+    # number of each union node it pairs with (no `differ`), such a union node gives two
+    # nodes of one part its number: none does when the parts' joined nodes keep
+    # distinct numbers, and the search is skipped.
+    twice = []
+    if len(differ) or _numbers_repeat(part[joined], bnumbers[joined], len(points) + 1):
+        keys = part[high] * (len(points) + 1) + bnumbers[low]
+        ordered = np.sort(keys)
+        repeats = ordered[1:][ordered[1:] == ordered[:-1]]
+        repeated = np.flatnonzero(member(keys, repeats)) if len(repeats) else repeats
+        pair_low, pair_high, keys = low[repeated], high[repeated], keys[repeated]
+        # (a union node in several earlier parts pairs with a node once)
+        _, once = np.unique(keys * len(bnodes) + pair_high, return_index=True)
+        pair_low, pair_high, keys = pair_low[once], pair_high[once], keys[once]
+        gap = np.abs(points[bnodes[pair_low]] - points[bnodes[pair_high]]).max(axis=1)
+        order = np.lexsort((pair_high, gap, keys))
+        twice = np.flatnonzero(keys[order][1:] == keys[order][:-1])
     if len(twice):
         j = twice[0]
         s = int(part[pair_high[order[j]]])
@@ -245,8 +252,6 @@ def eps_failure(stack, low, high, other, first, joined, bnumbers, chained: bool)
             stack, s, 2, f"{stack.eps[s]:g} is too large: node {bnumbers[pair_low[order[j]]]} of "
             f"{stack.union_label(s)} is within eps of both nodes {a} and {b} of "
             f"{stack.labels_of(s, s)}; choose a smaller eps"))
-    # a node of the part being added within eps of two nodes of the union
-    differ = np.flatnonzero(bnumbers[low] != bnumbers[high])
     if len(differ):
         i = differ[np.lexsort((low[differ], high[differ], part[high[differ]]))[0]]
         s = int(part[high[i]])
@@ -269,6 +274,12 @@ def eps_failure(stack, low, high, other, first, joined, bnumbers, chained: bool)
                 f"{bnumbers[i]} of {stack.union_label(s)} through nodes within eps "
                 "of each other; choose a smaller eps"))
     return min(failures, key=lambda f: (f[0], f[1]))[2] if failures else None
+
+
+def _numbers_repeat(parts: np.ndarray, numbers: np.ndarray, size: int) -> bool:
+    """Whether two of the nodes with these `parts` and `numbers` (below `size`) share both."""
+    keys = np.sort(parts * size + numbers)
+    return bool((keys[1:] == keys[:-1]).any())
 
 
 def glue_failures(stack, facets, first, second, order, same) -> list:

@@ -41,6 +41,9 @@ SWEEP_NEIGHBOURS = 16
 # Facets per block of the blocked computations: their temporaries stay in cache.
 BLOCK = 4096
 
+# Facets per block of the computations done axis by axis (a few arrays of this length).
+AXIS_BLOCK = 8192
+
 # Two facets face each other at most this far apart in normals: |n1 + n2| below it.
 _FACING_NORMAL_GAP = float(np.sqrt(2 - 2 * JOINED_FACING_COSINE)) * (1 + 1e-9)
 
@@ -169,18 +172,22 @@ def segment_range(points: np.ndarray, rows: np.ndarray, segments: np.ndarray):
     """The shortest and longest of each row's segments, squared: two (f,) arrays.
 
     `points` (n, dim); `rows` (f, c) node numbers; `segments` (s, 2) pairs of
-    columns of `rows`. Computed in blocks of rows whose coordinates and
-    temporaries stay in cache.
+    columns of `rows`. Computed axis by axis (a gather of one coordinate is
+    several times faster than one of whole points), in blocks of rows.
     """
     f = len(rows)
     shortest, longest = np.empty(f), np.empty(f)
-    for start in range(0, f, BLOCK):
-        block = slice(start, start + BLOCK)
-        corners = points[rows[block]]  # (b, c, dim)
-        step = corners[:, segments[:, 1]] - corners[:, segments[:, 0]]  # (b, s, dim)
-        squared = np.einsum("ijk,ijk->ij", step, step)
-        squared.min(axis=1, out=shortest[block])
-        squared.max(axis=1, out=longest[block])
+    axes = np.ascontiguousarray(points.T)
+    for start in range(0, f, AXIS_BLOCK):
+        block = np.ascontiguousarray(rows[start:start + AXIS_BLOCK].T)  # (c, b)
+        squared = np.zeros((len(segments), block.shape[1]))
+        for axis in axes:
+            values = axis[block]
+            step = values[segments[:, 1]] - values[segments[:, 0]]  # (s, b)
+            step *= step
+            squared += step
+        squared.min(axis=0, out=shortest[start:start + AXIS_BLOCK])
+        squared.max(axis=0, out=longest[start:start + AXIS_BLOCK])
     return shortest, longest
 
 
@@ -208,24 +215,36 @@ def facet_normals(points: np.ndarray, corners: np.ndarray):
 
     Normals are outward for the edges of counter-clockwise quads and for quads
     counter-clockwise seen from outside; zero for segments in space, which have
-    no normal. Computed in blocks whose coordinates and temporaries stay in cache.
+    no normal. Computed axis by axis, in blocks of facets.
     """
     f, count = corners.shape
     dim = points.shape[1]
-    centroids, normals = np.empty((f, dim)), np.zeros((f, dim))
-    for start in range(0, f, BLOCK):
-        block = slice(start, start + BLOCK)
-        xyz = points[corners[block]]  # (b, c, dim)
-        centroids[block] = xyz.mean(axis=1)
+    centroids, normals = np.empty((dim, f)), np.zeros((dim, f))
+    axes = np.ascontiguousarray(points.T)
+    for start in range(0, f, AXIS_BLOCK):
+        block = slice(start, start + AXIS_BLOCK)
+        nodes = np.ascontiguousarray(corners[block].T)  # (c, b)
+        values = [axis[nodes] for axis in axes]  # dim of (c, b)
+        for coordinate, value in zip(centroids, values, strict=True):
+            total = value[0].copy()
+            for k in range(1, count):
+                total += value[k]
+            coordinate[block] = total / count
+        normal = normals[:, block]
         if dim == 2:
-            side = xyz[:, 1] - xyz[:, 0]
-            normals[block, 0] = side[:, 1]
-            normals[block, 1] = -side[:, 0]
+            normal[0] = values[1][1] - values[1][0]
+            normal[1] = values[0][0] - values[0][1]
         elif count > 2:  # (segments in space, the edges of shells, have no normal)
-            normals[block] = np.cross(xyz[:, 2] - xyz[:, 0], xyz[:, 3] - xyz[:, 1])
-        size = np.sqrt(np.einsum("ij,ij->i", normals[block], normals[block]))
-        normals[block] /= np.maximum(size, 1e-300)[:, None]
-    return centroids, normals
+            a = [value[2] - value[0] for value in values]
+            b = [value[3] - value[1] for value in values]
+            normal[0] = a[1] * b[2] - a[2] * b[1]
+            normal[1] = a[2] * b[0] - a[0] * b[2]
+            normal[2] = a[0] * b[1] - a[1] * b[0]
+        size = normal[0] * normal[0]
+        for k in range(1, dim):
+            size += normal[k] * normal[k]
+        normal /= np.maximum(np.sqrt(size), 1e-300)
+    return np.ascontiguousarray(centroids.T), np.ascontiguousarray(normals.T)
 
 
 def point_segment_distance(p, a, b):
