@@ -291,11 +291,12 @@ class Stack:
         self.k = k = len(parts)
         self.warnings: list = []  # (step, category, message)
         first = parts[0]
-        for step, part in enumerate(parts[1:], start=1):
+        kinds = [(p.cell_type, p.dim) for p in parts]
+        if kinds.count(kinds[0]) < k:
+            step = next(i for i, kind in enumerate(kinds) if kind != kinds[0])
             # the union of the parts before a step is unnamed after the first step
-            error = incompatible(first, self.union_label(step, "the first part"), part)
-            if error is not None:
-                raise self.failure(step, f"{self.subject(step)}: {error}", (), error)
+            error = incompatible(first, self.union_label(step, "the first part"), parts[step])
+            raise self.failure(step, f"{self.subject(step)}: {error}", (), error)
         self.info = info = cell_type_info(first.cell_type)
         self.frame = info.dim == 1
         n = np.array([p.n for p in parts])

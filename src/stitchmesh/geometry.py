@@ -492,10 +492,10 @@ def facing_pairs(centroids, normals, reach, eps: float) -> np.ndarray:
     Facets are grouped by the direction of their normals and by reach (within
     factors of two); each facet is looked for only among the facets of the
     groups that hold the reverse of a normal facing it, within the larger reach
-    of the two classes. A facing pair is seen from both of its facets, so each
-    group is searched only against facets of its own or a later group; a set of
-    facets searched twice (the facets facing group +x are those of group -x on a
-    mesh of blocks) gets one tree.
+    of the two classes, and only where their boxes come that close. A facing pair
+    is seen from both of its facets, so each group is searched only against facets
+    of its own or a later group; a set of facets searched twice (the facets facing
+    group +x are those of group -x on a mesh of blocks) gets one tree.
     """
     dim = centroids.shape[1]
     turned = rotated(centroids)
@@ -532,10 +532,13 @@ def facing_pairs(centroids, normals, reach, eps: float) -> np.ndarray:
                 if len(targets) == 0:
                     continue
                 radius = max(largest[a], largest[b]) + eps
-                pairs = tree(queries).sparse_distance_matrix(tree(targets), radius,
-                                                            output_type="ndarray")
+                near, near_targets = _near_boxes(centroids, queries, targets, radius)
+                if len(near) == 0 or len(near_targets) == 0:
+                    continue
+                pairs = tree(near).sparse_distance_matrix(tree(near_targets), radius,
+                                                         output_type="ndarray")
                 if len(pairs):
-                    found.append(np.stack([queries[pairs["i"]], targets[pairs["j"]]], axis=1))
+                    found.append(np.stack([near[pairs["i"]], near_targets[pairs["j"]]], axis=1))
     if not found:
         return np.empty((0, 2), dtype=np.intp)
     pairs = np.concatenate(found)
@@ -543,6 +546,20 @@ def facing_pairs(centroids, normals, reach, eps: float) -> np.ndarray:
     keep = low != high
     keys = np.unique(low[keep] * len(reach) + high[keep])
     return np.stack([keys // len(reach), keys % len(reach)], axis=1)
+
+
+def _near_boxes(points: np.ndarray, first: np.ndarray, second: np.ndarray, radius: float):
+    """The members of `first` (rows of `points`) within `radius` of the box of those of
+    `second` on every axis, and the members of `second` within it of the box of those
+    kept: a superset of the members of pairs closer than `radius`."""
+    near = points[first]
+    other = points[second]
+    kept = ((near >= other.min(axis=0) - radius) & (near <= other.max(axis=0) + radius)).all(axis=1)
+    if not kept.any():
+        return first[:0], second[:0]
+    near = near[kept]
+    held = ((other >= near.min(axis=0) - radius) & (other <= near.max(axis=0) + radius)).all(axis=1)
+    return first[kept], second[held]
 
 
 def pairs_within(centers: np.ndarray, radii: np.ndarray, points: np.ndarray):
