@@ -173,6 +173,20 @@ def test_a_crowd_of_translates_keeps_the_ones_farthest_apart():
     assert every.translates["node_set"] == 0 and len(every.fronts) == cap
 
 
+def test_the_mesh_sets_are_taken_as_the_mesh_stores_them(monkeypatch):
+    # A mesh's own sets are sorted, distinct and in range: taking them as fronts costs no
+    # step per set (a pattern of 15,000 copies has 60,000 of them), only the fronts kept.
+    mesh = lattice_sets(200)
+    calls = []
+    original = fronts.sorted_unique
+    monkeypatch.setattr(fronts, "sorted_unique",
+                        lambda values: calls.append(1) or original(values))
+    search = fronts.find_fronts(mesh, kinds=["node_set"])
+    assert len(calls) <= len(search.fronts)
+    given = fronts.find_fronts(mesh, node_sets=dict(mesh.node_sets), kinds=["node_set"])
+    assert [f.name for f in given.fronts] == [f.name for f in search.fronts]
+
+
 def test_translates_no_more_than_the_cap_are_all_kept():
     mesh = lattice_sets(fronts.MAX_FRONTS_PER_KIND - 1)
     search = fronts.find_fronts(mesh, kinds=["node_set"])

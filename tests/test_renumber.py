@@ -786,6 +786,51 @@ def test_a_screened_face_is_also_run_by_the_level_search():
     assert sum(row["winner"] for row in rows) == 1
 
 
+def _strip(cells_across: int, cells_along: int):
+    return quadrilateral([[0, 0], [cells_along, 0], [cells_along, cells_across],
+                          [0, cells_across]], (cells_along, cells_across))
+
+
+def test_a_screened_numbering_as_narrow_as_half_the_largest_degree_is_kept():
+    # No numbering is narrower than half the largest degree: a screened numbering that
+    # narrow gets no level search (a strip one cell wide: degree 5, bandwidth 3).
+    mesh = _strip(1, 400)
+    _, _, rows, _, band, _ = _screened(mesh)
+    assert band == 3 == (int(np.diff(node_adjacency(mesh).indptr).max()) + 1) // 2
+    assert not [row for row in rows if row["order"] in ORDERS]
+
+
+def test_a_screened_small_face_gets_midpoint_sweeps_instead_of_the_level_search(monkeypatch):
+    # From a face of s nodes the level search takes about n / s numpy steps per order: a
+    # linear pattern of 1,500 squares numbered from its end (3 nodes, 3,000 levels) would
+    # take 9,000 of them. The screened numbering and RCM's are swept instead, to the
+    # bandwidth the level search gave (4, from 5 screened and 6 by RCM).
+    import warnings
+
+    from stitchmesh.model import build_model, parse_model
+    from stitchmesh.renumbering import _levels, options
+
+    text = ('[[subarea]]\nshape = "quadrilateral"\n'
+            'vertices = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]\n'
+            'divisions = [2, 2]\npattern = { kind = "linear", count = 1500, step = [1.0, 0.0] }\n')
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        mesh = build_model(parse_model(text, source="strip.toml"), renumber=False).mesh
+    assert mesh.n > options.LEVEL_STEPS * 3
+    steps = []
+    original = _levels.Run.advance
+    monkeypatch.setattr(_levels.Run, "advance",
+                        lambda run, *args: steps.append(1) or original(run, *args))
+    order, _, rows, _, band, prof = _screened(mesh)
+    assert not steps and not [row for row in rows if row["order"] in ORDERS]
+    winner = next(row for row in rows if row["winner"])
+    assert (winner["refined_bandwidth"], winner["refined_profile"]) == (band, prof) == (4, 33002)
+    assert band < min(row["bandwidth"] for row in rows if not row["abandoned"])
+    new_of_old = np.empty(mesh.n, dtype=np.intp)
+    new_of_old[order] = np.arange(mesh.n)
+    assert (band, prof) == cells_bandwidth_profile(new_of_old[mesh.cells], mesh.n)
+
+
 @pytest.mark.parametrize("mesh", [
     sm.rectangle_with_hole((2.0, 1.0), 0.3, (8, 4, 3)),
     box((2, 1, 1), (4, 2, 2), order=2).with_sets({"every other": np.arange(0, 40, 2)}),

@@ -43,7 +43,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..errors import ParameterError
-from ..mesh import Mesh, mesh_argument, remap_facet_sets
+from ..mesh import Mesh, mesh_argument
 from ..topology import node_adjacency, node_graphs, split_at
 from ._levels import inverse_permutation
 from .fronts import Front, candidate_fronts, pattern_fronts
@@ -236,15 +236,15 @@ def _mapped_facet_sets(sets: Mapping[str, np.ndarray],
     """Named facet sets ((k, 2) rows of cell, local facet) after the cells are renumbered.
 
     As :func:`~stitchmesh.mesh.remap_facet_sets`, each set then sorted by row as a mesh
-    stores it: all the sets in one sort of ``(set index, new cell, local facet)`` keys,
-    each a read-only slice of the result.
+    stores it: all the sets mapped together and sorted in one sort of ``(set index, new
+    cell, local facet)`` keys, each a read-only slice of the result.
     """
     if not sets:
         return {}
     names = list(sets)
-    moved = remap_facet_sets(sets, cell_new_of_old)
     sizes = np.fromiter((len(sets[name]) for name in names), dtype=np.int64, count=len(names))
-    rows = np.concatenate([moved[name] for name in names]).astype(np.int64, copy=False)
+    rows = np.concatenate([sets[name] for name in names]).astype(np.int64)
+    rows[:, 0] = np.take(cell_new_of_old, rows[:, 0])
     locals_ = int(rows[:, 1].max(initial=0)) + 1
     span = max(len(cell_new_of_old), 1) * locals_
     owner = np.repeat(np.arange(len(names), dtype=np.int64) * span, sizes)

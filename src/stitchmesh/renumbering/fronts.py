@@ -277,7 +277,10 @@ def _check_kinds(kinds) -> tuple[str, ...]:
 
 
 def _named_sets(mesh: Mesh, node_sets) -> dict[str, np.ndarray]:
-    sets = mesh.node_sets if node_sets is None else node_sets
+    if node_sets is None:  # the mesh's own: sorted, distinct and in range already
+        return {name: mesh.node_sets[name] for name in sorted(mesh.node_sets)
+                if len(mesh.node_sets[name])}
+    sets = node_sets
     result = {}
     for name in sorted(sets):
         members = sorted_unique(np.asarray(sets[name]))

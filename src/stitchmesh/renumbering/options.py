@@ -17,6 +17,7 @@ from ..errors import ParameterError
 
 __all__ = [
     "LARGE_COMPONENT",
+    "LEVEL_STEPS",
     "LOOKAHEAD",
     "MESH_FINALISTS",
     "MESH_ORDERS",
@@ -77,6 +78,13 @@ sweeps, and each initial front is numbered once by scipy's compiled breadth-firs
 instead of the level-by-level search in three orders: there each numpy run costs several
 times RCM itself (see :mod:`.search`; a tube sheet of 10 x 10 holes, 14,461 nodes, took
 about 60 times the node graph + RCM in the level search, 6 times screened)."""
+
+LEVEL_STEPS = 1_000
+"""On a component of more than :data:`LARGE_COMPONENT` nodes, the best screened front of
+``s`` nodes is also run by the level search (about ``n / s`` numpy steps per order) when
+``n <= LEVEL_STEPS * s``; from a smaller front (a long strip numbered from its end: 30,000
+steps of a few nodes, about 500 times the node graph + RCM) the screened numbering gets
+midpoint sweeps instead."""
 
 PERIPHERAL_STARTS = 8
 """Start nodes added per component when ``peripheral`` is on: the two ends of scipy's

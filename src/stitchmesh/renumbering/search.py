@@ -61,7 +61,7 @@ from ._levels import (
     row_gather,
 )
 from .fronts import Front
-from .options import LARGE_COMPONENT, PERIPHERAL_STARTS, SearchOptions
+from .options import LARGE_COMPONENT, LEVEL_STEPS, PERIPHERAL_STARTS, SearchOptions
 from .symmetry import Symmetries, mesh_symmetries
 
 __all__ = ["BreadthFirst", "inverse_permutation", "number_components"]
@@ -325,7 +325,11 @@ def number_components(graph: sp.csr_matrix, fronts: Sequence[Front], options: Se
             order, band, prof, front = _screen(comp, chosen + extra, options, screened, int(c),
                                                rcm, symmetries)
             start = next((start for f, start in chosen if f is front), None)
-            if start is not None and len(start) > 1:
+            # No numbering is narrower than half the largest degree (a node's neighbours
+            # take distinct numbers): a screened numbering that narrow is kept as it is.
+            narrowest = (int(comp.degree.max()) + 1) // 2
+            if start is not None and len(start) > 1 and band > narrowest and (
+                    comp.n <= LEVEL_STEPS * len(start)):
                 # A front of several nodes (a face) is also run by the level search in
                 # every order, which copies its line-by-line order from front to front:
                 # only a numbering narrower than the screened one is kept.
@@ -342,6 +346,22 @@ def number_components(graph: sp.csr_matrix, fronts: Sequence[Front], options: Se
                     for row in screened:
                         row["winner"] = False
                 screened += more
+            elif start is not None and len(start) > 1 and band > narrowest and options.refine:
+                # A face whose level search would take more than LEVEL_STEPS numpy steps
+                # (a long strip numbered from its end): midpoint sweeps of the screened
+                # numbering and of RCM's instead.
+                tries = [(next(r for r in screened if r["winner"]), order, front)]
+                if rcm is not None:
+                    tries.append((screened[0], rcm[1], rcm[0]))
+                for row, numbering, origin in tries:
+                    improved = _refine(comp, numbering, options.refine, (band, prof),
+                                       options.patience)
+                    if improved is not None:
+                        band, prof, order = improved
+                        front = origin
+                        row.update(refined_bandwidth=band, refined_profile=prof)
+                        for other in screened:
+                            other["winner"] = other is row
             rows += screened
             total_profile += prof
             parts.append(nodes[order])
