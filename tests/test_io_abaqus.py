@@ -4,6 +4,8 @@ import re
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import stitchmesh as sm
 import stitchmesh.io as smio
@@ -35,6 +37,66 @@ def test_fields_fit_f20_and_lines_hold_at_most_16_entries(tmp_path, mesh):
         k: v.tolist() for k, v in mesh.facet_sets.items()}
     assert set(back.node_sets) == set(mesh.node_sets) and "NALL" not in back.node_sets
     assert "EALL" not in back.cell_sets
+
+
+def _listed(numbers) -> str:
+    """An Abaqus data line list, plainly: 16 a line, joined by ", ", lines by ",\\n"."""
+    words = [str(k) for k in numbers]
+    return ",\n".join(", ".join(words[k:k + 16]) for k in range(0, len(words), 16)) + "\n"
+
+
+def _written(mesh, path) -> str:
+    """What stitchmesh's .inp of `mesh` holds, written out by plain Python formatting."""
+    def coordinate(x):
+        text = repr(float(x))
+        return text if len(text) <= 20 else next(
+            t for t in (f"{x:.{d}e}" for d in range(13, 0, -1)) if len(t) <= 20)
+
+    lines = [f"*HEADING\n{mesh.name}\n** written by stitchmesh: {mesh.n} nodes, {mesh.m} "
+             f"elements, space dimension {mesh.dim}\n*NODE\n"]
+    lines += [f"{k}, {', '.join(map(coordinate, row))}\n"
+              for k, row in enumerate(mesh.points.tolist(), start=1)]
+    element = DEFAULT_ELEMENTS[(mesh.cell_type, mesh.dim, "stress")]
+    lines.append(f"*NSET, NSET=NALL, GENERATE\n1, {mesh.n}, 1\n"
+                 f"*ELEMENT, TYPE={element}, ELSET=EALL\n")
+    lines += [_listed([k, *row]) for k, row in enumerate((mesh.cells + 1).tolist(), start=1)]
+    for keyword, sets in (("NSET", mesh.node_sets), ("ELSET", mesh.cell_sets)):
+        for name, members in sets.items():
+            if members[-1] - members[0] == len(members) - 1 and len(members) > 16:
+                lines.append(f"*{keyword}, {keyword}={name}, GENERATE\n"
+                             f"{members[0] + 1}, {members[-1] + 1}, 1\n")
+            else:
+                lines.append(f"*{keyword}, {keyword}={name}\n" + _listed(members + 1))
+    faces = abaqus_face_of_facet(mesh.cell_type)
+    for name, rows in mesh.facet_sets.items():
+        lines.append(f"*SURFACE, NAME={name}, TYPE=ELEMENT\n")
+        lines += [f"{c + 1}, S{faces[f]}\n" for c, f in rows.tolist()]
+    return "".join(lines)
+
+
+@settings(max_examples=25, deadline=None)
+@given(order=st.sampled_from([1, 2]), divisions=st.tuples(*[st.integers(1, 4)] * 3),
+       scale=st.sampled_from([1.0, 1e-9, 3e17, 1 / 3]), seed=st.integers(0, 2**31))
+def test_the_lines_are_those_of_plain_formatting(tmp_path_factory, order, divisions, scale,
+                                                 seed):
+    """Node, element, set and surface lines made by numpy: the text plain Python formatting
+    writes (16 entries a line, the 20-character coordinates, -0.0 apart from 0.0), for
+    sets of every size, scattered or ranges, and 21-entry hex20 rows."""
+    rng = np.random.default_rng(seed)
+    mesh = sm.box((1.0, 2.0, 0.5), divisions, origin=(0.0, 1.2345678901234567e-11, -0.25),
+                  order=order, serendipity=order == 2)
+    points = mesh.points * scale
+    points[(points == 0) & (rng.random(points.shape) < 0.5)] = -0.0
+    sizes = rng.integers(1, 40, size=6)
+    mesh = sm.Mesh(points, mesh.cells, mesh.cell_type, name="box",
+                   facet_sets=mesh.facet_sets).with_sets(
+        node_sets={f"n{k}": np.unique(rng.integers(0, mesh.n, size=s))
+                   for k, s in enumerate(sizes)} | {"range": np.arange(3, 3 + mesh.n // 2)},
+        cell_sets={f"c{k}": np.unique(rng.integers(0, mesh.m, size=s))
+                   for k, s in enumerate(sizes)})
+    path = tmp_path_factory.mktemp("inp") / "m.inp"
+    sm.write(mesh, path)
+    assert path.read_text() == _written(mesh, path)
 
 
 def test_element_names_and_defaults(tmp_path):

@@ -54,6 +54,7 @@ from __future__ import annotations
 import re
 import warnings
 from collections import Counter
+from itertools import pairwise
 from pathlib import Path
 
 import numpy as np
@@ -63,7 +64,7 @@ from ..errors import FormatWarning, InputError, MeshFileError, ResourceError
 from ..files import atomic_output
 from ..limits import check_memory
 from ..mesh import Mesh
-from .common import check_set_names, refuse_options
+from .common import check_set_names, digit_chars, refuse_options, text_of, word_table
 
 __all__ = ["DEFAULT_ELEMENTS", "ELEMENTS", "read", "read_inp", "write", "write_inp"]
 
@@ -105,6 +106,7 @@ ALL_NODES = "NALL"
 
 _NAME = re.compile(r"[A-Za-z][\w.\-]{0,79}")
 _PER_LINE = 16
+_CHUNK = 1 << 16  # rows made as text at a time
 _FIELD = 20
 # Abaqus face k (S1, S2, ...) by its corner nodes (0-based local)
 _ABAQUS_FACES = {
@@ -136,25 +138,78 @@ def _coordinate(value: float) -> str:
 
 
 def _node_lines(points: np.ndarray) -> str:
-    """The ``*NODE`` lines ``k, x, y[, z]``: each coordinate as :func:`_coordinate` writes it.
+    """The ``*NODE`` lines ``k, x, y[, z]``: each coordinate as :func:`_coordinate` writes
+    it, formatted once per distinct value (-0.0 apart from 0.0), the lines made by numpy
+    a chunk of rows at a time."""
+    if not len(points):
+        return "\n"
+    bits = np.ascontiguousarray(points, dtype=np.float64).view(np.int64)
+    unique, inverse = np.unique(bits, return_inverse=True)
+    table, written = word_table([_coordinate(v) for v in unique.view(np.float64).tolist()])
+    inverse = inverse.reshape(points.shape)
+    parts = []
+    for start in range(0, len(points), _CHUNK):
+        rows = inverse[start:start + _CHUNK]
+        columns: list = [digit_chars(np.arange(start + 1, start + len(rows) + 1))]
+        for j in range(rows.shape[1]):
+            columns += [", ", (np.take(table, rows[:, j], axis=0),
+                               np.take(written, rows[:, j], axis=0))]
+        parts.append(text_of(*columns, "\n"))
+    return "".join(parts)
 
-    A list's str is its entries' reprs joined by ", ", made in C; only rows with a
-    coordinate whose repr may pass 20 characters (0 < |x| < 0.1 or |x| >= 1e16) are
-    written one coordinate at a time.
+
+_SEPARATORS = word_table([", ", ",\n", "\n"])
+
+
+def _entries_text(values: np.ndarray, place: np.ndarray, size) -> tuple[str, np.ndarray]:
+    """Entries of lists as an Abaqus data line lists them: joined by ", ", at most 16 a
+    line, every line of a list but its last ending with a comma, a newline after each list.
+
+    Parameters
+    ----------
+    values : (count,) int ndarray
+        The entries (>= 0), list after list.
+    place, size : (count,) int ndarray
+        Each entry's place in its list, and its list's length.
+
+    Returns
+    -------
+    text : str
+    lengths : (count,) int ndarray
+        The characters of each entry with what follows it.
     """
-    size = np.abs(points)
-    slow = (((size > 0) & (size < 0.1)) | (size >= 1e16)).any(axis=1)
-    rows = points.tolist()
-    lines = [f"{k}, {', '.join(map(_coordinate, row))}" if careful else f"{k}, {str(row)[1:-1]}"
-             for k, (row, careful) in enumerate(zip(rows, slow.tolist(), strict=True), start=1)]
-    return "\n".join(lines) + "\n"
+    kinds = np.where(place == size - 1, 2, np.where(place % _PER_LINE == _PER_LINE - 1, 1, 0))
+    digits = digit_chars(values)
+    separators = np.take(_SEPARATORS[0], kinds, axis=0), np.take(_SEPARATORS[1], kinds, axis=0)
+    return text_of(digits, separators), digits[1].sum(axis=1) + separators[1].sum(axis=1)
 
 
-def _lines(entries, first: str = "") -> list[str]:
-    """Entries, at most 16 a line; every line but the last ends with a comma."""
-    words = [str(e) for e in entries]
-    rows = [", ".join(words[k:k + _PER_LINE]) for k in range(0, len(words), _PER_LINE)]
-    return [first + ",\n".join(rows)] if rows else []
+def _table_lines(table: np.ndarray) -> str:
+    """The rows of the (m, k) int `table` (>= 0), each listed as :func:`_entries_text`
+    lists, one after the other, a chunk of rows at a time."""
+    columns = table.shape[1]
+    place = np.arange(columns)
+    return "".join(_entries_text(chunk.ravel(), np.tile(place, len(chunk)), columns)[0]
+                   for chunk in np.array_split(table, -(-len(table) // _CHUNK) or 1))
+
+
+def _set_lines(sets: list[np.ndarray]) -> list[str]:
+    """The text of each non-empty int array of `sets` (>= 0), listed as
+    :func:`_entries_text` lists; all sets at once, up to 16 chunks of entries at a time."""
+    if not sets:
+        return []
+    sizes = np.array([len(members) for members in sets], dtype=np.int64)
+    group = np.cumsum(sizes) // (16 * _CHUNK)
+    bounds = [0, *(np.flatnonzero(np.diff(group)) + 1).tolist(), len(sets)]
+    texts: list[str] = []
+    for lo, hi in pairwise(bounds):
+        held = sizes[lo:hi]
+        firsts = np.repeat(np.cumsum(held) - held, held)
+        text, lengths = _entries_text(np.concatenate(sets[lo:hi]),
+                                      np.arange(held.sum()) - firsts, np.repeat(held, held))
+        ends = np.cumsum(lengths)[np.cumsum(held) - 1].tolist()
+        texts += [text[a:b] for a, b in pairwise([0, *ends])]
+    return texts
 
 
 def element_name(mesh, element_type: str | None = None, plane: str | None = None) -> str:
@@ -243,12 +298,8 @@ def write_inp(mesh, stream, element_type: str | None = None, plane: str | None =
     write(f"*NSET, NSET={ALL_NODES}, GENERATE\n1, {mesh.n}, 1\n")
     cells = mesh.cells if mesh.cell_type not in _ORDER else mesh.cells[:, _ORDER[mesh.cell_type]]
     write(f"*ELEMENT, TYPE={element}, ELSET={ALL_ELEMENTS}\n")
-    table = np.column_stack([np.arange(1, mesh.m + 1), cells + 1]).tolist()
-    if table and len(table[0]) <= _PER_LINE:  # a list's str is its entries joined by ", "
-        write("\n".join(str(row)[1:-1] for row in table) + "\n")
-    else:
-        write("\n".join(_lines(row)[0] for row in table) + "\n")
-    skipped = []
+    write(_table_lines(np.column_stack([np.arange(1, mesh.m + 1), cells + 1])) or "\n")
+    skipped, listed = [], []  # listed: (the set's line, its members) written after it
     for keyword, sets in (("NSET", mesh.node_sets), ("ELSET", mesh.cell_sets)):
         for set_name, members in sets.items():
             if set_name == (ALL_ELEMENTS if keyword == "ELSET" else ALL_NODES):
@@ -256,11 +307,13 @@ def write_inp(mesh, stream, element_type: str | None = None, plane: str | None =
             if not members.size:
                 skipped.append(set_name)
             elif members[-1] - members[0] == members.size - 1 and members.size > _PER_LINE:
-                write(f"*{keyword}, {keyword}={set_name}, GENERATE\n"
-                      f"{members[0] + 1}, {members[-1] + 1}, 1\n")
+                listed.append((f"*{keyword}, {keyword}={set_name}, GENERATE\n"
+                               f"{members[0] + 1}, {members[-1] + 1}, 1\n", None))
             else:
-                write(f"*{keyword}, {keyword}={set_name}\n")
-                write("\n".join(_lines((members + 1).tolist())) + "\n")
+                listed.append((f"*{keyword}, {keyword}={set_name}\n", members + 1))
+    texts = iter(_set_lines([members for _, members in listed if members is not None]))
+    for line, members in listed:
+        write(line if members is None else line + next(texts))
     info = cell_type_info(mesh.cell_type)
     if mesh.facet_sets and info.dim >= 2:
         prefix = "E" if info.dim == 2 and mesh.dim == 3 else "S"
@@ -270,9 +323,8 @@ def write_inp(mesh, stream, element_type: str | None = None, plane: str | None =
                 skipped.append(set_name)
                 continue
             write(f"*SURFACE, NAME={set_name}, TYPE=ELEMENT\n")
-            write("\n".join(f"{c + 1}, {prefix}{f}" for c, f in
-                            zip(facet_rows[:, 0].tolist(), faces[facet_rows[:, 1]].tolist(),
-                                strict=True)) + "\n")
+            write(text_of(digit_chars(facet_rows[:, 0] + 1), f", {prefix}",
+                          digit_chars(faces[facet_rows[:, 1]]), "\n"))
     return skipped
 
 

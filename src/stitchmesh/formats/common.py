@@ -120,6 +120,63 @@ def text_lines(rows: np.ndarray, fmt: str) -> list[str]:
     return out
 
 
+_TRIPLETS = np.array([list(f"{k:03d}".encode()) for k in range(1000)], dtype=np.uint8)
+_POWERS = 10 ** np.arange(1, 19, dtype=np.int64)
+
+
+def digit_chars(values) -> tuple[np.ndarray, np.ndarray]:
+    """The decimal digits of non-negative integers, as :func:`text_of` joins them.
+
+    Parameters
+    ----------
+    values : (count,) int array_like
+
+    Returns
+    -------
+    chars : (count, w) uint8 ndarray
+        The digits, right-aligned with leading zeros, three at a time from a table.
+    keep : (count, w) bool ndarray
+        The digits written (no leading zeros; one ``0`` for zero).
+    """
+    values = np.asarray(values, dtype=np.int64).ravel()
+    top = int(values.max()) if values.size else 0
+    groups = -(-len(str(top)) // 3)
+    parts, rest = [], values
+    for _ in range(groups):
+        rest, low = np.divmod(rest, 1000)
+        parts.append(np.take(_TRIPLETS, low, axis=0))
+    chars = np.hstack(parts[::-1])
+    places = np.searchsorted(_POWERS, values, side="right")  # digits - 1
+    keep = np.arange(chars.shape[1]) >= chars.shape[1] - 1 - places[:, None]
+    return chars, keep
+
+
+def word_table(words: list[str]) -> tuple[np.ndarray, np.ndarray]:
+    """`words` (ASCII) for :func:`text_of`: (count, w) uint8 characters left-aligned, and
+    (count, w) bool of those written; rows of both taken by index (``np.take(...,
+    axis=0)``, much faster than fancy indexing here) make a column of words."""
+    width = max(map(len, words), default=0)
+    table = np.frombuffer("".join(w.ljust(width) for w in words).encode("ascii"),
+                          dtype=np.uint8).reshape(len(words), width)
+    return table, np.arange(width) < np.array([len(w) for w in words])[:, None]
+
+
+def text_of(*columns) -> str:
+    """The text of rows of words: each row the (chars, keep) pairs of `columns` side by
+    side (a str is the same in every row), the characters kept joined, row after row."""
+    count = next(len(c[0]) for c in columns if not isinstance(c, str))
+    chars, keep = [], []
+    for column in columns:
+        if isinstance(column, str):
+            word = np.frombuffer(column.encode("ascii"), dtype=np.uint8)
+            chars.append(np.broadcast_to(word, (count, len(word))))
+            keep.append(np.ones((count, len(word)), dtype=bool))
+        else:
+            chars.append(column[0])
+            keep.append(column[1])
+    return np.hstack(chars)[np.hstack(keep)].tobytes().decode("ascii")
+
+
 def padded(points: np.ndarray, width: int) -> np.ndarray:
     """`points` with zero columns appended up to `width` coordinates."""
     if points.shape[1] >= width:
