@@ -46,6 +46,35 @@ def test_help_of_the_command_and_of_every_subcommand_imports_no_numpy_scipy_or_m
     assert result.stdout.strip() == "[]", f"--help imported {result.stdout.strip()}"
 
 
+UNUSED_BY_A_BUILD = {
+    "meshio", "tqdm", "matplotlib", "pyvista", "vtk", "gmsh", "h5py", "dask", "distributed",
+    "pymetis", "pypardiso", "pyamg", "skfem", "scipy.optimize", "scipy.interpolate",
+    "scipy.io", "scipy.integrate", "scipy.stats", "stitchmesh.io", "stitchmesh.fem",
+    "stitchmesh.plot", "stitchmesh.sweep", "stitchmesh.partition"}
+FORMAT_MODULES = {".vtu": "vtu", ".msh": "gmsh41", ".inp": "abaqus", ".xdmf": "xdmf"}
+
+
+@pytest.mark.parametrize("suffix", [".vtu", ".inp"])
+def test_a_small_build_imports_only_what_it_uses(tmp_path, suffix):
+    """``stitchmesh build`` of a small model imports no optional package, no solver,
+    plotting or sweep module, and no file format but the one it writes (each import is
+    start-up time of every build)."""
+    unused = UNUSED_BY_A_BUILD | {f"stitchmesh.formats.{module}"
+                                  for ext, module in FORMAT_MODULES.items() if ext != suffix}
+    script = ("import contextlib, io, sys\n"
+              "unused = set(sys.stdin.read().split())\n"
+              "from stitchmesh.cli import main\n"
+              "with contextlib.redirect_stdout(io.StringIO()):\n"
+              "    assert main(sys.argv[1:]) == 0\n"
+              "print(sorted(unused & set(sys.modules)))\n")
+    result = subprocess.run(
+        [sys.executable, "-c", script, "-q", "build", str(ROOT / "examples" / "tube_sheet.toml"),
+         "-o", str(tmp_path / f"sheet{suffix}")], input=" ".join(sorted(unused)),
+        capture_output=True, text=True, check=True, timeout=120)
+    assert result.stdout.strip() == "[]", f"a build imported {result.stdout.strip()}"
+    assert (tmp_path / f"sheet{suffix}").exists()
+
+
 def test_a_subcommand_registers_only_its_own_parser():
     parser = build_parser("info")
     (subparsers,) = [a for a in parser._actions if a.dest == "command"]

@@ -44,7 +44,7 @@ def add_parser(subparsers) -> None:
 
 
 def run(args) -> int:
-    from ..io import write
+    from ..formats import write
     from ..model import build_model, load_model
     from ..stages import Stages
     from .common import (

@@ -143,7 +143,7 @@ def check_output_file(path: Path, formats, expected: str, inputs) -> None:
 def check_mesh_output(path: Path, what: str = "-o") -> None:
     """Raise :class:`~stitchmesh.errors.OutputPathError` unless `path`'s extension names a
     format :mod:`stitchmesh.io` writes."""
-    from ..io import EXTENSIONS
+    from ..formats import EXTENSIONS
 
     if path.suffix.lower() not in EXTENSIONS:
         raise OutputPathError(f"unknown mesh file extension "
@@ -207,7 +207,7 @@ def file_options(args, output: Path) -> dict:
 def format_options(args, output: Path) -> dict:
     """The writer options of `args` for `output` (Abaqus element, Gmsh version and
     encoding, XDMF heavy data); ``OutputPathError`` if one does not apply to its format."""
-    from ..io import EXTENSIONS
+    from ..formats import EXTENSIONS
 
     options = {k: v for k, v in (("element_type", args.element_type), ("plane", args.plane))
                if v is not None}

@@ -12,12 +12,14 @@ format     module                 extensions
 
 :mod:`.gmsh` holds what both Gmsh versions share, :mod:`.common` and
 :mod:`.meshio_mesh` what every format shares. :func:`read` also reads any other
-format meshio reads. What each format keeps is documented in
-:mod:`stitchmesh.io` and docs/io.md.
+format meshio reads. A format's module is imported when a file of it is read or
+written (a build writing ``.vtu`` imports no other format). What each format keeps
+is documented in :mod:`stitchmesh.io` and docs/io.md.
 """
 
 from __future__ import annotations
 
+import importlib
 import os
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -25,27 +27,34 @@ from pathlib import Path
 
 from ..errors import MeshFileError, OutputPathError, ParameterError, ParameterTypeError
 from ..mesh import Mesh
-from . import abaqus, gmsh22, gmsh41, vtu, xdmf
 from .common import not_a_file, read_with_meshio
-from .meshio_mesh import read_vtk_like
 
 
 @dataclass(frozen=True)
 class FileFormat:
-    """One format: its description, extensions, reader and writer."""
+    """One format: its description, extensions, and the modules of this package that
+    read and write it (imported on first use)."""
 
     description: str
     extensions: tuple[str, ...]
-    read: Callable[[Path], Mesh]
-    write: Callable[..., None]
+    reader: str
+    writer: str
+
+    @property
+    def read(self) -> Callable[[Path], Mesh]:
+        return importlib.import_module(f"{__name__}.{self.reader}").read
+
+    @property
+    def write(self) -> Callable[..., None]:
+        return importlib.import_module(f"{__name__}.{self.writer}").write
 
 
 REGISTRY: dict[str, FileFormat] = {
-    "vtu": FileFormat("VTK XML unstructured grid", (".vtu",), vtu.read, vtu.write),
-    "gmsh": FileFormat("Gmsh MSH 4.1", (".msh",), gmsh41.read, gmsh41.write),
-    "gmsh22": FileFormat("Gmsh MSH 2.2 (legacy)", (), gmsh41.read, gmsh22.write),
-    "abaqus": FileFormat("Abaqus input file", (".inp",), abaqus.read, abaqus.write),
-    "xdmf": FileFormat("XDMF 3 with inline XML data", (".xdmf", ".xmf"), xdmf.read, xdmf.write),
+    "vtu": FileFormat("VTK XML unstructured grid", (".vtu",), "vtu", "vtu"),
+    "gmsh": FileFormat("Gmsh MSH 4.1", (".msh",), "gmsh41", "gmsh41"),
+    "gmsh22": FileFormat("Gmsh MSH 2.2 (legacy)", (), "gmsh41", "gmsh22"),
+    "abaqus": FileFormat("Abaqus input file", (".inp",), "abaqus", "abaqus"),
+    "xdmf": FileFormat("XDMF 3 with inline XML data", (".xdmf", ".xmf"), "xdmf", "xdmf"),
 }
 """The formats by name (the ``file_format`` argument)."""
 
@@ -142,6 +151,8 @@ def write(mesh: Mesh, path, file_format: str | None = None, **options) -> None:
 def _read_other(path: Path) -> Mesh:
     import meshio
 
+    from .meshio_mesh import read_vtk_like
+
     data = read_with_meshio(meshio.read, path, f"a {path.suffix} file (through meshio)")
     return read_vtk_like(data, path, path.stem)
 
@@ -211,6 +222,8 @@ def write_results(mesh: Mesh, path, point_data=None, cell_data=None,
         raise OutputPathError(f"results are written as {', '.join(RESULT_FORMATS)}, got the "
                               f"extension {path.suffix or '(none)'!r}", file=str(path),
                               value=str(path))
+    from . import vtu, xdmf
+
     if name == "vtu":
         if data_format is not None:
             raise ParameterError(field="data_format", value=data_format,
