@@ -265,3 +265,61 @@ def test_writing_vtu_msh_inp_imports_neither_meshio_nor_scipy(tmp_path):
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
     assert out.stdout.strip() == "[]"
+
+
+@settings(max_examples=6, deadline=None, derandomize=True)
+@given(st.integers(0, 2 ** 31), st.integers(1, 30))
+def test_our_vtu_reader_reads_sets_over_many_blocks_as_meshio_does(seed, count):
+    """Sets of a mesh of 70,000 cells (three 32 KiB blocks an array; the last one shorter):
+    members in any block, several blocks alike (the same members 32,768 places apart),
+    empty sets and full ones, decoded all at once, are the ones meshio's dense arrays give."""
+    import tempfile
+    from pathlib import Path
+
+    from stitchmesh.formats import vtu
+
+    mesh = sm.line([0.0], [1.0], 70_000)
+    rng = np.random.default_rng(seed)
+    cells = {}
+    for k in range(count):
+        kind = rng.integers(4)
+        if kind == 0:
+            members = rng.choice(mesh.m, rng.integers(0, 8), replace=False)
+        elif kind == 1:  # the same places in every block
+            members = rng.integers(0, 4000, 3)[:, None] + vtu.BLOCK_SIZE * np.arange(3)
+        elif kind == 2:
+            members = np.arange(rng.integers(0, mesh.m), mesh.m)
+        else:
+            members = []
+        cells[f"c{k}"] = np.asarray(members, dtype=np.intp).ravel()
+    nodes = {f"n{k}": rng.choice(mesh.n, rng.integers(1, 5), replace=False)
+             for k in range(count)}
+    mesh = mesh.with_sets(nodes, cells)
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "m.vtu"
+        sm.write(mesh, path)
+        ours = sm.read(path)
+        _same_sets(ours, vtu.read_meshio(path))
+        _same_sets(ours, mesh)
+        assert all(not members.flags.writeable for members in ours.cell_sets.values())
+
+
+def test_our_vtu_reader_decompresses_each_distinct_block_once(tmp_path, monkeypatch):
+    """2,000 sets of one cell each on a line of 40,000 cells (two blocks an array): one
+    decompression per distinct compressed block (the all-zero blocks are one), not one per
+    block of every set."""
+    import zlib
+
+    from stitchmesh.formats import vtu
+
+    mesh = sm.line([0.0], [1.0], 40_000)
+    mesh = mesh.with_sets(cell_sets={f"c{k}": [k % 1000] for k in range(2000)})
+    sm.write(mesh, tmp_path / "m.vtu")
+    calls = []
+    monkeypatch.setitem(vtu._DECOMPRESSORS, "vtkZLibDataCompressor",
+                        lambda block: calls.append(1) or zlib.decompress(block))
+    back = sm.read(tmp_path / "m.vtu")
+    assert back.cell_sets["c1999"].tolist() == [999]
+    # 1,000 distinct first blocks and the all-zero second block, and the 76 blocks of the
+    # name, points, cells and subarea arrays (4,000 blocks in the set arrays)
+    assert len(calls) == 1001 + 76, len(calls)

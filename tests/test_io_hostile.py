@@ -133,3 +133,42 @@ def test_lines_on_the_x_axis_from_another_tool_are_1d_and_go_through_every_write
     back = smio.read(tmp_path / f"out{suffix}")
     np.testing.assert_array_equal(back.points, mesh.points)
     np.testing.assert_array_equal(back.cells, mesh.cells)
+
+
+def _array_text(blocks: list[bytes], block_size: int, last_size: int) -> str:
+    """The text of a compressed VTU data array: its header and `blocks` in base64."""
+    import base64
+    import struct
+
+    header = struct.pack(f"<{3 + len(blocks)}I", len(blocks), block_size, last_size,
+                         *map(len, blocks))
+    return (base64.b64encode(header) + base64.b64encode(b"".join(blocks))).decode()
+
+
+@pytest.mark.parametrize("damage", ["raw size", "block count", "bad block", "bad header",
+                                    "short data"])
+def test_a_vtu_set_array_that_does_not_hold_its_header_is_refused_naming_the_file(
+        tmp_path, damage):
+    """Our own VTU reader decodes the set arrays in bulk: a set array whose blocks are not
+    what its header says (or not zlib at all) is a MeshFileError naming the file, never a
+    set with members beyond the mesh or a traceback."""
+    import re
+    import zlib
+
+    mesh = sm.line([0.0], [1.0], 40_000).with_sets(cell_sets={"a": [3], "b": [5]})
+    path = tmp_path / "m.vtu"
+    smio.write(mesh, path)
+    good = zlib.compress(bytes(32768))
+    text = {"raw size": _array_text([good, zlib.compress(bytes(9000))], 32768, 7000),
+            "block count": _array_text([good, good, good], 32768, 32768),
+            "bad block": _array_text([good, b"not zlib"], 32768, 7232),
+            "bad header": "AAAA",
+            "short data": _array_text([good, good], 32768, 7232)[:-12]}[damage]
+    content = path.read_text()
+    content, replaced = re.subn(r'(Name="set:b" format="binary">)[^<]*', lambda found:
+                                found.group(1) + "\n" + text + "\n", content)
+    assert replaced == 1
+    path.write_text(content)
+    with pytest.raises(MeshFileError) as caught:
+        smio.read(path)
+    assert caught.value.file == str(path)

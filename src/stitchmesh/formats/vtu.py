@@ -16,13 +16,14 @@ data, and smaller), the others at zlib's level 1 (on coordinates and connectivit
 compressed in batches on two threads (zlib releases the GIL) while the next ones
 are made.
 
-Reading: a file this module wrote (it says so in a comment) is read here, one
-data array at a time: a set array gives its members from its blocks, where the
-all-zero block is recognised by its bytes and every other distinct block is
-decompressed and scanned once (on two threads), so a set costs what it holds
-and no dense array per set is made. Files of other tools, and layouts
-this reader does not know (appended data, several pieces or cell types), are
-read through meshio.
+Reading: a file this module wrote (it says so in a comment) is read here. The set
+arrays of the whole file are decoded at once: every distinct compressed block
+(the all-zero blocks are one) is decompressed once, in batches on two threads,
+and the nonzero bytes of a batch found by one scan; each set's members are then
+gathered from its blocks' in one vectorised step, so a set costs a few
+dictionary look-ups plus what it holds, and no dense array per set is made.
+Files of other tools, and layouts this reader does not know (appended data,
+several pieces or cell types), are read through meshio.
 """
 
 from __future__ import annotations
@@ -31,11 +32,12 @@ import base64
 import binascii
 import lzma
 import os
+import struct
 import sys
 import zlib
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
-from itertools import pairwise
+from itertools import accumulate, pairwise
 from pathlib import Path
 from xml.etree import ElementTree
 
@@ -396,10 +398,19 @@ class _Unsupported(Exception):
     """A file this reader does not read (meshio does)."""
 
 
+_SCAN_BATCH = 256
+"""Distinct compressed blocks decompressed and scanned per task of the thread pool."""
+
+
 class _Decoder:
-    """The data arrays of a VTU file as this module writes it: compressed blocks are
-    decompressed once per distinct content, and a 0/1 set array gives its members from
-    the blocks that are not all zero (never a dense array per set)."""
+    """The data arrays of a VTU file as this module writes it.
+
+    The 0/1 set arrays are decoded all at once (:meth:`sparse`): each distinct
+    compressed block is decompressed once, in batches on the threads, and its
+    nonzero entries found by one scan of the batch; the members of every set
+    are then gathered from those of its blocks in one vectorised step, so the
+    work per set is a few dictionary look-ups and a set costs what it holds.
+    """
 
     def __init__(self, root_attributes: dict):
         compressor = root_attributes.get("compressor")
@@ -410,24 +421,26 @@ class _Decoder:
         self.decompress = _DECOMPRESSORS[compressor] if compressor else None
         self.order = "<" if root_attributes.get("byte_order", "LittleEndian") == \
             "LittleEndian" else ">"
-        self.members: dict[bytes, tuple] = {}  # block -> its nonzero (places, values)
-        self.zeros: dict[int, bytes] = {}  # raw block size -> its compressed zeros
 
-    def _blocks(self, text: str) -> tuple[bytes, np.ndarray, int]:
-        """The compressed data of a data array's text, the (count + 1,) bounds of its
-        blocks in it, and the raw size of a block."""
+    def _blocks(self, text: str) -> tuple[bytes, list[int], int, int]:
+        """The compressed data of a data array's text, the compressed size of each of its
+        blocks, the raw size of a block and that of the last block."""
         text = "".join(text.split())
-        head = np.frombuffer(base64.b64decode(text[:16]), dtype=self.order + "u4")
-        count = int(head[0])
+        count = struct.unpack(self.order + "I", base64.b64decode(text[:8])[:4])[0]
         size = 4 * (3 + count)
         header_chars = 4 * (-(-size // 3))
-        sizes = np.frombuffer(base64.b64decode(text[:header_chars])[:size],
-                              dtype=self.order + "u4")[3:].astype(np.int64)
+        header = base64.b64decode(text[:header_chars])
+        if len(header) < size:
+            raise ValueError(f"a data array's header holds {len(header)} bytes, "
+                             f"{size} expected")
+        head = struct.unpack_from(f"{self.order}{3 + count}I", header)
+        sizes = list(head[3:])
         data = base64.b64decode(text[header_chars:])
-        if len(data) != int(sizes.sum()):
+        if len(data) != sum(sizes):
             raise ValueError(f"a data array holds {len(data)} bytes, its header says "
-                             f"{int(sizes.sum())}")
-        return data, np.concatenate([[0], np.cumsum(sizes)]), int(head[1])
+                             f"{sum(sizes)}")
+        last = head[2] if head[2] or not count else head[1]
+        return data, sizes, head[1], last
 
     def dense(self, text: str, dtype: np.dtype, fmt: str) -> np.ndarray:
         """The whole array."""
@@ -441,63 +454,104 @@ class _Decoder:
             raw = base64.b64decode("".join(text.split()))
             length = int(np.frombuffer(raw[:4], dtype=self.order + "u4")[0])
             return np.frombuffer(raw[4:4 + length], dtype=dtype)
-        data, bounds, _ = self._blocks(text)
+        data, sizes, _, _ = self._blocks(text)
         view = memoryview(data)
+        bounds = [0, *accumulate(sizes)]
         return np.frombuffer(b"".join(self.decompress(view[a:b]) for a, b in
-                                      pairwise(bounds.tolist())), dtype=dtype)
+                                      pairwise(bounds)), dtype=dtype)
 
-    def _zero_blocks(self, data: bytes, bounds: np.ndarray, block_size: int) -> np.ndarray:
-        """Which blocks are the compressed all-zero block (found without a loop)."""
-        zero = self.zeros.get(block_size)
-        sizes = np.diff(bounds)
-        found = np.zeros(len(sizes), dtype=bool)
-        if not zero:
-            return found
-        same = np.flatnonzero(sizes == len(zero))
-        if same.size:
-            raw = np.frombuffer(data, dtype=np.uint8)
-            pattern = np.frombuffer(zero, dtype=np.uint8)
-            found[same] = (raw[bounds[same][:, None] + np.arange(len(zero))]
-                           == pattern).all(axis=1)
-        return found
+    def sparse(self, arrays: list[tuple[str, np.dtype, str, int]], pool
+               ) -> list[tuple[np.ndarray, np.ndarray]]:
+        """The places and values of the nonzero entries of each ``(text, dtype, format,
+        length)`` array: compressed binary UInt8 arrays in bulk, others one by one."""
+        out: list = [None] * len(arrays)
+        bulk = []
+        for number, (text, dtype, fmt, length) in enumerate(arrays):
+            if fmt == "binary" and self.decompress is not None and dtype.itemsize == 1:
+                bulk.append(number)
+            else:
+                values = self.dense(text, dtype, fmt)
+                if len(values) != length:
+                    raise ValueError(f"a data array holds {len(values)} values, {length} "
+                                     "expected")
+                where = np.flatnonzero(values)
+                where.setflags(write=False)
+                out[number] = (where, values[where])
+        if bulk:
+            found = self._sparse_uint8([arrays[k] for k in bulk], pool)
+            for number, result in zip(bulk, found, strict=True):
+                out[number] = result
+        return out
 
-    def nonzero(self, text: str, dtype: np.dtype, fmt: str) -> tuple[np.ndarray, np.ndarray]:
-        """The places and values of the nonzero entries of a (length,) array."""
-        if fmt != "binary" or self.decompress is None:
-            values = self.dense(text, dtype, fmt)
-            where = np.flatnonzero(values)
-            return where, values[where]
-        dtype = dtype.newbyteorder(self.order)
-        data, bounds, block_size = self._blocks(text)
-        per_block = block_size // dtype.itemsize
-        skip = self._zero_blocks(data, bounds, block_size)
-        places, values = [], []
-        for k in np.flatnonzero(~skip).tolist():
-            block = data[bounds[k]:bounds[k + 1]]
-            found = self.members.get(block)
-            if found is None:
-                found = self.members[block] = self._members(block, dtype, block_size)
-            if len(found[0]):
-                places.append(found[0] + k * per_block)
-                values.append(found[1])
-        if not places:
-            return np.empty(0, dtype=np.intp), np.empty(0, dtype=dtype)
-        return np.concatenate(places), np.concatenate(values)
+    def _sparse_uint8(self, arrays, pool) -> list[tuple[np.ndarray, np.ndarray]]:
+        table: dict[bytes, int] = {}  # compressed block -> its number among the distinct
+        ids: list[int] = []  # the distinct block of each block of each array
+        offsets: list[int] = []  # the place of each block's first value in its array
+        raw_sizes: list[int] = []  # the raw size the header gives each block
+        per_array: list[int] = []  # blocks per array
+        for text, dtype, _, length in arrays:
+            data, sizes, block_size, last = self._blocks(text)
+            if sizes and (len(sizes) - 1) * block_size + last != length * dtype.itemsize:
+                raise ValueError(f"a data array holds {(len(sizes) - 1) * block_size + last} "
+                                 f"bytes, {length * dtype.itemsize} expected")
+            if not sizes and length:
+                raise ValueError(f"a data array holds no values, {length} expected")
+            start = 0
+            for size in sizes:
+                block = data[start:start + size]
+                start += size
+                ids.append(table.setdefault(block, len(table)))
+            offsets.extend(range(0, len(sizes) * block_size, block_size))
+            raw_sizes.extend([block_size] * (len(sizes) - 1) + [last] * bool(sizes))
+            per_array.append(len(sizes))
+        distinct = list(table)
+        del table
+        batches = [distinct[k:k + _SCAN_BATCH] for k in range(0, len(distinct), _SCAN_BATCH)]
+        scanned = (list(pool.map(self._scan, batches)) if pool is not None and len(batches) > 1
+                   else [self._scan(batch) for batch in batches])
+        lengths = np.concatenate([s[0] for s in scanned] or [np.empty(0, np.int64)])
+        counts = np.concatenate([s[1] for s in scanned] or [np.empty(0, np.int64)])
+        places = np.concatenate([s[2] for s in scanned] or [np.empty(0, np.intp)])
+        values = np.concatenate([s[3] for s in scanned] or [np.empty(0, np.uint8)])
+        ids = np.array(ids, dtype=np.intp)
+        wrong = np.flatnonzero(lengths[ids] != np.array(raw_sizes, dtype=np.int64))
+        if wrong.size:
+            raise ValueError(f"a compressed block holds {lengths[ids[wrong[0]]]} bytes, its "
+                             f"header says {raw_sizes[wrong[0]]}")
+        # the nonzero entries of every block of every array, in order: the entries of
+        # its distinct block, moved to the block's place in its array
+        first = np.concatenate([[0], np.cumsum(counts)])
+        hits = counts[ids]
+        block_of_hit = np.repeat(np.arange(len(ids)), hits)
+        start_of_hit = np.concatenate([[0], np.cumsum(hits)])[:-1]
+        entry = first[ids][block_of_hit] + np.arange(int(hits.sum())) - \
+            start_of_hit[block_of_hit]
+        members = places[entry] + np.array(offsets, dtype=np.intp)[block_of_hit]
+        member_values = values[entry]
+        members.setflags(write=False)
+        member_values.setflags(write=False)
+        array_of_block = np.repeat(np.arange(len(per_array)), per_array)
+        bounds = np.concatenate([[0], np.cumsum(np.bincount(
+            array_of_block, weights=hits, minlength=len(per_array)).astype(np.intp))])
+        return [(members[a:b], member_values[a:b]) for a, b in pairwise(bounds.tolist())]
 
-    def _members(self, block: bytes, dtype: np.dtype, block_size: int):
-        """The nonzero (places, values) of one compressed block, scanned 8 bytes at a time."""
-        raw = self.decompress(block)
-        dense = np.frombuffer(raw, dtype=dtype)
-        if len(raw) % 8:
-            where = np.flatnonzero(dense)
-        else:
-            words = np.flatnonzero(np.frombuffer(raw, dtype=np.uint64))
-            per_word = 8 // dtype.itemsize
-            candidates = (words[:, None] * per_word + np.arange(per_word)).ravel()
-            where = candidates[dense[candidates] != 0]
-        if not where.size and len(raw) == block_size:
-            self.zeros[block_size] = block  # the all-zero block of this size
-        return where, dense[where]
+    def _scan(self, blocks: list[bytes]) -> tuple[np.ndarray, ...]:
+        """Decompress `blocks` and find their nonzero bytes: the (k,) raw sizes and numbers
+        of nonzero bytes of the blocks, and the places (in their block) and values of those
+        bytes, block after block."""
+        raws = [self.decompress(block) for block in blocks]
+        lengths = np.fromiter(map(len, raws), dtype=np.int64, count=len(raws))
+        joined = np.frombuffer(b"".join(raws), dtype=np.uint8)
+        del raws
+        whole = len(joined) // 8 * 8  # 8 bytes at a time, then the rest
+        words = np.flatnonzero(joined[:whole].view(np.uint64))
+        candidates = (words[:, None] * 8 + np.arange(8)).ravel()
+        hits = np.concatenate([candidates[joined[candidates] != 0],
+                               whole + np.flatnonzero(joined[whole:])])
+        ends = np.cumsum(lengths)
+        owner = np.searchsorted(ends, hits, side="right")
+        counts = np.bincount(owner, minlength=len(blocks)).astype(np.int64)
+        return lengths, counts, (hits - (ends - lengths)[owner]).astype(np.intp), joined[hits]
 
 
 def _written_here(path: Path) -> bool:
@@ -511,70 +565,87 @@ def _read_own(path: Path) -> Mesh:
     section = None
     sizes = {}
     dense: dict[str, np.ndarray] = {}
-    point_sets: dict[str, np.ndarray] = {}
-    cell_sets: dict[str, np.ndarray] = {}
-    facet_bits: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    sparse: list[tuple[str, str, tuple]] = []  # (kind, set name, (text, dtype, format, section))
     name = None
     dim = None
+    for event, element in ElementTree.iterparse(path, events=("start", "end")):
+        tag = element.tag
+        if event == "start":
+            if tag == "VTKFile":
+                if element.get("type") != "UnstructuredGrid":
+                    raise _Unsupported("type")
+                decoder = _Decoder(element.attrib)
+            elif tag in ("FieldData", "Points", "Cells", "PointData", "CellData"):
+                section = tag
+            elif tag == "Piece":
+                if sizes:
+                    raise _Unsupported("several pieces")
+                sizes = {"n": int(element.get("NumberOfPoints")),
+                         "m": int(element.get("NumberOfCells"))}
+            elif tag == "AppendedData":
+                raise _Unsupported("appended data")
+            continue
+        if tag != "DataArray":
+            if tag in ("FieldData", "Points", "Cells", "PointData", "CellData"):
+                section = None
+            continue
+        key, fmt = element.get("Name", ""), element.get("format", "ascii")
+        dtype = _NUMPY_TYPES.get(element.get("type", ""))
+        if dtype is None or decoder is None:
+            raise _Unsupported(element.get("type"))
+        text = element.text or ""
+        element.clear()
+        if section == "FieldData" and key == NAME_ARRAY:
+            try:
+                name = bytes(decoder.dense(text, dtype, fmt).astype(np.uint8)).decode()
+            except UnicodeDecodeError:
+                name = None
+        elif section in ("Points", "Cells"):
+            dense[key] = decoder.dense(text, dtype, fmt)
+        elif section in ("PointData", "CellData") and key.startswith(SET_PREFIX) and \
+                len(key) > len(SET_PREFIX):
+            kind = "node" if section == "PointData" else "cell"
+            sparse.append((kind, key[len(SET_PREFIX):], (text, dtype, fmt, section)))
+        elif section == "CellData" and key.startswith(FACET_PREFIX) and \
+                len(key) > len(FACET_PREFIX):
+            sparse.append(("facet", key[len(FACET_PREFIX):], (text, dtype, fmt, section)))
+        elif section == "CellData" and key == DIM_ARRAY:
+            dim = int(decoder.dense(text, dtype, fmt)[0])
+    if not sizes or decoder is None:
+        raise MeshFileError("cannot read it as a VTK XML unstructured grid: no Piece",
+                            file=str(path))
+    arrays = [(text, dtype, fmt, sizes["n" if where == "PointData" else "m"])
+              for _, _, (text, dtype, fmt, where) in sparse]
+    # the sets are decoded on the threads (zlib releases the GIL)
     with ThreadPoolExecutor(min(WORKERS, os.cpu_count() or 1)) as pool:
-        for event, element in ElementTree.iterparse(path, events=("start", "end")):
-            tag = element.tag
-            if event == "start":
-                if tag == "VTKFile":
-                    if element.get("type") != "UnstructuredGrid":
-                        raise _Unsupported("type")
-                    decoder = _Decoder(element.attrib)
-                elif tag in ("FieldData", "Points", "Cells", "PointData", "CellData"):
-                    section = tag
-                elif tag == "Piece":
-                    if sizes:
-                        raise _Unsupported("several pieces")
-                    sizes = {"n": int(element.get("NumberOfPoints")),
-                             "m": int(element.get("NumberOfCells"))}
-                elif tag == "AppendedData":
-                    raise _Unsupported("appended data")
-                continue
-            if tag != "DataArray":
-                if tag in ("FieldData", "Points", "Cells", "PointData", "CellData"):
-                    section = None
-                continue
-            key, fmt = element.get("Name", ""), element.get("format", "ascii")
-            dtype = _NUMPY_TYPES.get(element.get("type", ""))
-            if dtype is None or decoder is None:
-                raise _Unsupported(element.get("type"))
-            text = element.text or ""
-            element.clear()
-            if section == "FieldData" and key == NAME_ARRAY:
-                try:
-                    name = bytes(decoder.dense(text, dtype, fmt).astype(np.uint8)).decode()
-                except UnicodeDecodeError:
-                    name = None
-            elif section in ("Points", "Cells"):
-                dense[key] = decoder.dense(text, dtype, fmt)
-            elif section in ("PointData", "CellData") and key.startswith(SET_PREFIX) and \
-                    len(key) > len(SET_PREFIX):
-                found = pool.submit(decoder.nonzero, text, dtype, fmt)
-                (point_sets if section == "PointData" else cell_sets)[key[len(SET_PREFIX):]] = \
-                    found
-            elif section == "CellData" and key.startswith(FACET_PREFIX) and \
-                    len(key) > len(FACET_PREFIX):
-                facet_bits[key[len(FACET_PREFIX):]] = pool.submit(decoder.nonzero, text, dtype,
-                                                                  fmt)
-            elif section == "CellData" and key == DIM_ARRAY:
-                dim = int(decoder.dense(text, dtype, fmt)[0])
-        # the set arrays are decoded on the threads (zlib releases the GIL)
-        point_sets = {k: v.result()[0] for k, v in point_sets.items()}
-        cell_sets = {k: v.result()[0] for k, v in cell_sets.items()}
-        facet_bits = {k: v.result() for k, v in facet_bits.items()}
-    return _assemble_own(path, sizes, dense, point_sets, cell_sets, facet_bits,
-                         name or path.stem, dim)
+        found = decoder.sparse(arrays, pool)
+    sets: dict[str, dict] = {"node": {}, "cell": {}, "facet": {}}
+    for (kind, set_name, _), result in zip(sparse, found, strict=True):
+        sets[kind][set_name] = result if kind == "facet" else result[0]
+    return _assemble_own(path, sizes, dense, sets, name or path.stem, dim)
 
 
-def _assemble_own(path, sizes, dense, point_sets, cell_sets, facet_bits, name, dim) -> Mesh:
+def _facet_sets(facet_bits: dict, cell_type: str, path: Path) -> dict[str, np.ndarray]:
+    """The (k, 2) (cell, local facet) rows of every facet set from its cells' bit masks,
+    all sets at once; each sorted by cell and local facet, read-only."""
+    if not facet_bits:
+        return {}
+    where = np.concatenate([w for w, _ in facet_bits.values()])
+    rows = facet_rows(np.concatenate([b for _, b in facet_bits.values()]), cell_type, path)
+    ends = np.cumsum([len(w) for w, _ in facet_bits.values()])
+    owner = np.searchsorted(ends, rows[:, 0], side="right")
+    rows = np.column_stack([where[rows[:, 0]], rows[:, 1]]).astype(np.intp)
+    rows.setflags(write=False)
+    bounds = np.concatenate([[0], np.cumsum(np.bincount(owner, minlength=len(facet_bits)))])
+    return {set_name: rows[a:b] for set_name, (a, b) in
+            zip(facet_bits, pairwise(bounds.tolist()), strict=True)}
+
+
+def _assemble_own(path, sizes, dense, sets, name, dim) -> Mesh:
     missing = sorted({"Points", "connectivity", "offsets", "types"} - set(dense))
-    if missing or not sizes:
+    if missing:
         raise MeshFileError(f"cannot read it as a VTK XML unstructured grid: no "
-                            f"{missing[0] if missing else 'Piece'}", file=str(path))
+                            f"{missing[0]}", file=str(path))
     n, m = sizes["n"], sizes["m"]
     types = np.unique(dense["types"])
     kinds = {number: kind for kind, number in VTK_TYPES.items()}
@@ -593,14 +664,16 @@ def _assemble_own(path, sizes, dense, point_sets, cell_sets, facet_bits, name, d
     points = points.reshape(n, 3).astype(np.float64)
     points = trimmed(points, dim if dim is not None else apparent_dim(points, cell_type), path)
     cells = connectivity.reshape(m, nu).astype(np.intp)
-    facet_sets = {}
-    for set_name, (where, bits) in facet_bits.items():
-        rows = facet_rows(bits, cell_type, path)
-        facet_sets[set_name] = np.column_stack([where[rows[:, 0]], rows[:, 1]])
+    facet_sets = _facet_sets(sets["facet"], cell_type, path)
     try:
-        return Mesh(points, cells, cell_type, point_sets, cell_sets, name, facet_sets)
+        # every set is sorted, unique, read-only and intp as decoded (its members are
+        # places in arrays of the mesh's sizes); validate() checks the rest
+        mesh = Mesh.from_trusted(points, cells, cell_type, sets["node"], sets["cell"], name,
+                                 facet_sets=facet_sets, frozen_sets=True)
+        mesh.validate()
     except ValueError as error:
         raise MeshFileError(f"{str(path)!r}: {error}") from error
+    return mesh
 
 
 def read(path: Path) -> Mesh:
@@ -613,7 +686,7 @@ def read(path: Path) -> Mesh:
         except _Unsupported:
             pass
         except (ElementTree.ParseError, binascii.Error, zlib.error, lzma.LZMAError, ValueError,
-                IndexError) as error:
+                IndexError, struct.error) as error:
             if isinstance(error, MeshFileError):
                 raise
             raise MeshFileError(f"cannot read it as VTK XML unstructured grid: "
