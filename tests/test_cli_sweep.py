@@ -191,6 +191,48 @@ def test_a_scheduler_that_never_answers_times_out(tmp_path, monkeypatch, silent_
     assert time.monotonic() - began < 20 and list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.parametrize("answer", [
+    b"HTTP/1.1 400 Bad Request\r\nconnection: close\r\n\r\n",  # a proxy in the way
+    (24).to_bytes(8, "little") + (1).to_bytes(8, "little") + (8).to_bytes(8, "little")
+    + b"\xc1" * 8,  # Dask's framing around bytes that are not msgpack
+    (24).to_bytes(8, "little") + (1).to_bytes(8, "little") + (8).to_bytes(8, "little")
+    + b"\x93\x01\x02\x03" + bytes(4),  # msgpack that is not a handshake
+])
+def test_a_scheduler_address_where_something_else_answers(tmp_path, answer):
+    """Whatever answers that is not Dask (an HTTP proxy, bytes that are not its protocol):
+    exit 2 with one line, no Dask log or traceback (Dask logs undecodable frames as
+    CRITICAL and read an HTTP answer as a 3 EiB message), nothing written."""
+    import socket
+    import threading
+
+    pytest.importorskip("distributed")
+
+    def serve(server):
+        while True:
+            try:
+                connection, _ = server.accept()
+            except OSError:
+                return
+            with connection:
+                connection.recv(4096)
+                connection.sendall(answer)
+                time.sleep(0.5)
+
+    with socket.socket() as server:
+        server.bind(("127.0.0.1", 0))
+        server.listen(8)
+        threading.Thread(target=serve, args=(server,), daemon=True).start()
+        address = f"tcp://127.0.0.1:{server.getsockname()[1]}"
+        done = subprocess.run(
+            [sys.executable, "-m", "stitchmesh.cli", "sweep", str(PLATE), "--vary",
+             "radius=1:2:2", "--scheduler", address, "-o", "r.csv"], cwd=tmp_path,
+            env=environment(), capture_output=True, text=True, timeout=120)
+    assert_clean_error(done.returncode, done.stderr, match=(
+        f"--scheduler: cannot reach the scheduler at '{address}': what answers there is not "
+        "a Dask scheduler"))
+    assert list(tmp_path.iterdir()) == []
+
+
 @pytest.mark.parametrize("workers", [
     "0", pytest.param("2", marks=pytest.mark.slow)])  # a cluster start: 10-40 s when busy
 def test_ctrl_c_stops_the_sweep_and_the_next_run_resumes(tmp_path, workers):

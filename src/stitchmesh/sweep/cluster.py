@@ -8,6 +8,7 @@ import logging
 import math
 import os
 import signal
+import struct
 import threading
 from collections.abc import Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
@@ -19,6 +20,11 @@ from .variant import error_record, run_variant
 
 SCHEDULER_TIMEOUT = 5.0
 """Seconds to wait for a Dask scheduler (``--scheduler``) to answer."""
+
+NOT_DASK_PROTOCOL = (MemoryError, EOFError, KeyError, TypeError, ValueError, struct.error)
+"""What Dask raises reading bytes that are not its protocol (an HTTP server's answer, say):
+a message length read from them (MemoryError: "Unable to allocate 3.07 EiB"), frames that
+are not msgpack (msgpack's errors are ValueErrors), a handshake that is not a mapping."""
 
 
 @contextmanager
@@ -122,6 +128,18 @@ def check_scheduler(address: str, timeout: float = SCHEDULER_TIMEOUT,
         raise ParameterError(field="scheduler_timeout", value=timeout,
                              expected="a positive number of seconds")
 
+    def fail(reason):
+        raise ParameterError(f"cannot reach the scheduler at {address!r}: {reason}",
+                             field=field, value=address) from None
+
+    try:  # the address itself: a scheme Dask knows, a host and a port
+        scheme = distributed.comm.parse_address(address)[0]
+        distributed.comm.registry.get_backend(scheme)
+        if scheme in ("tcp", "tls"):
+            distributed.comm.get_address_host_port(address)
+    except (ValueError, TypeError) as error:
+        fail(" ".join(str(error).split()) or type(error).__name__)
+
     async def identity():
         async with asyncio.timeout(timeout):
             comm = await distributed.comm.connect(address, timeout=timeout)
@@ -131,19 +149,20 @@ def check_scheduler(address: str, timeout: float = SCHEDULER_TIMEOUT,
             finally:
                 await comm.close()
 
-    def fail(reason):
-        raise ParameterError(f"cannot reach the scheduler at {address!r}: {reason}",
-                             field=field, value=address) from None
-
+    quiet = logging.getLogger("distributed")
+    level = quiet.level
+    quiet.setLevel(logging.CRITICAL + 1)  # Dask logs bytes it cannot decode, with a traceback
     try:  # in a thread of its own: the caller may run an event loop (Jupyter)
         with ThreadPoolExecutor(1) as thread:
             answer = thread.submit(asyncio.run, identity()).result()
     except TimeoutError:
         fail(f"no answer within {timeout:g} s")
-    except (OSError, ValueError, TypeError) as error:
+    except OSError as error:  # nothing listens, the connection closed, ...
         fail(" ".join(str(error).split()) or type(error).__name__)
-    except Exception:  # what answered sent bytes that are not Dask's protocol
-        fail("what answers there is not a Dask scheduler")
+    except NOT_DASK_PROTOCOL:
+        fail("what answers there is not a Dask scheduler (its bytes are not Dask's protocol)")
+    finally:
+        quiet.setLevel(level)
     if not (isinstance(answer, Mapping) and answer.get("type") == "Scheduler"):
         fail("what answers there is not a Dask scheduler")
 
