@@ -398,19 +398,14 @@ class _Unsupported(Exception):
     """A file this reader does not read (meshio does)."""
 
 
-_SCAN_BATCH = 256
-"""Distinct compressed blocks decompressed and scanned per task of the thread pool."""
+_SCAN_BYTES = 1 << 18
+"""Raw bytes of distinct blocks decompressed and scanned per task of the thread pool (at
+least one block): what a thread holds at once."""
 
 
 class _Decoder:
-    """The data arrays of a VTU file as this module writes it.
-
-    The 0/1 set arrays are decoded all at once (:meth:`sparse`): each distinct
-    compressed block is decompressed once, in batches on the threads, and its
-    nonzero entries found by one scan of the batch; the members of every set
-    are then gathered from those of its blocks in one vectorised step, so the
-    work per set is a few dictionary look-ups and a set costs what it holds.
-    """
+    """The data arrays of a VTU file as this module writes it; the 0/1 set arrays all at
+    once (:meth:`sparse`, as the module docstring says)."""
 
     def __init__(self, root_attributes: dict):
         compressor = root_attributes.get("compressor")
@@ -425,17 +420,19 @@ class _Decoder:
     def _blocks(self, text: str) -> tuple[bytes, list[int], int, int]:
         """The compressed data of a data array's text, the compressed size of each of its
         blocks, the raw size of a block and that of the last block."""
-        text = "".join(text.split())
-        count = struct.unpack(self.order + "I", base64.b64decode(text[:8])[:4])[0]
+        text = text.strip()
+        if any(space in text for space in " \n\t\r"):
+            text = "".join(text.split())
+        count = struct.unpack(self.order + "I", binascii.a2b_base64(text[:8])[:4])[0]
         size = 4 * (3 + count)
         header_chars = 4 * (-(-size // 3))
-        header = base64.b64decode(text[:header_chars])
+        header = binascii.a2b_base64(text[:header_chars])
         if len(header) < size:
             raise ValueError(f"a data array's header holds {len(header)} bytes, "
                              f"{size} expected")
         head = struct.unpack_from(f"{self.order}{3 + count}I", header)
         sizes = list(head[3:])
-        data = base64.b64decode(text[header_chars:])
+        data = binascii.a2b_base64(text[header_chars:])
         if len(data) != sum(sizes):
             raise ValueError(f"a data array holds {len(data)} bytes, its header says "
                              f"{sum(sizes)}")
@@ -464,12 +461,11 @@ class _Decoder:
                ) -> list[tuple[np.ndarray, np.ndarray]]:
         """The places and values of the nonzero entries of each ``(text, dtype, format,
         length)`` array: compressed binary UInt8 arrays in bulk, others one by one."""
-        out: list = [None] * len(arrays)
-        bulk = []
+        bulk = [number for number, (_, dtype, fmt, _) in enumerate(arrays) if fmt == "binary"
+                and self.decompress is not None and dtype.itemsize == 1]
+        out = dict(zip(bulk, self._sparse_uint8([arrays[k] for k in bulk], pool), strict=True))
         for number, (text, dtype, fmt, length) in enumerate(arrays):
-            if fmt == "binary" and self.decompress is not None and dtype.itemsize == 1:
-                bulk.append(number)
-            else:
+            if number not in out:
                 values = self.dense(text, dtype, fmt)
                 if len(values) != length:
                     raise ValueError(f"a data array holds {len(values)} values, {length} "
@@ -477,11 +473,7 @@ class _Decoder:
                 where = np.flatnonzero(values)
                 where.setflags(write=False)
                 out[number] = (where, values[where])
-        if bulk:
-            found = self._sparse_uint8([arrays[k] for k in bulk], pool)
-            for number, result in zip(bulk, found, strict=True):
-                out[number] = result
-        return out
+        return [out[number] for number in range(len(arrays))]
 
     def _sparse_uint8(self, arrays, pool) -> list[tuple[np.ndarray, np.ndarray]]:
         table: dict[bytes, int] = {}  # compressed block -> its number among the distinct
@@ -491,54 +483,50 @@ class _Decoder:
         per_array: list[int] = []  # blocks per array
         for text, dtype, _, length in arrays:
             data, sizes, block_size, last = self._blocks(text)
-            if sizes and (len(sizes) - 1) * block_size + last != length * dtype.itemsize:
-                raise ValueError(f"a data array holds {(len(sizes) - 1) * block_size + last} "
-                                 f"bytes, {length * dtype.itemsize} expected")
-            if not sizes and length:
-                raise ValueError(f"a data array holds no values, {length} expected")
-            start = 0
-            for size in sizes:
-                block = data[start:start + size]
-                start += size
-                ids.append(table.setdefault(block, len(table)))
+            total = (len(sizes) - 1) * block_size + last if sizes else 0
+            if total != length * dtype.itemsize:
+                raise ValueError(f"a data array holds {total} bytes, "
+                                 f"{length * dtype.itemsize} expected")
+            bounds = list(accumulate(sizes, initial=0))
+            ids.extend([table.setdefault(block, len(table)) for block in
+                        map(data.__getitem__, map(slice, bounds, bounds[1:]))])
             offsets.extend(range(0, len(sizes) * block_size, block_size))
             raw_sizes.extend([block_size] * (len(sizes) - 1) + [last] * bool(sizes))
             per_array.append(len(sizes))
         distinct = list(table)
-        del table
-        batches = [distinct[k:k + _SCAN_BATCH] for k in range(0, len(distinct), _SCAN_BATCH)]
+        ids = np.array(ids, dtype=np.intp)
+        raw_sizes = np.array(raw_sizes, dtype=np.int64)
+        expected = np.zeros(len(distinct), dtype=np.int64)
+        expected[ids] = raw_sizes
+        batch = np.cumsum(expected) // _SCAN_BYTES  # the batch of each distinct block
+        bounds = [0, *(np.flatnonzero(np.diff(batch)) + 1).tolist(), len(distinct)]
+        batches = [distinct[a:b] for a, b in pairwise(bounds)]
         scanned = (list(pool.map(self._scan, batches)) if pool is not None and len(batches) > 1
                    else [self._scan(batch) for batch in batches])
-        lengths = np.concatenate([s[0] for s in scanned] or [np.empty(0, np.int64)])
-        counts = np.concatenate([s[1] for s in scanned] or [np.empty(0, np.int64)])
-        places = np.concatenate([s[2] for s in scanned] or [np.empty(0, np.intp)])
-        values = np.concatenate([s[3] for s in scanned] or [np.empty(0, np.uint8)])
-        ids = np.array(ids, dtype=np.intp)
-        wrong = np.flatnonzero(lengths[ids] != np.array(raw_sizes, dtype=np.int64))
+        lengths, counts, places, values = (np.concatenate(part)
+                                           for part in zip(*scanned, strict=True))
+        wrong = np.flatnonzero(lengths[ids] != raw_sizes)
         if wrong.size:
             raise ValueError(f"a compressed block holds {lengths[ids[wrong[0]]]} bytes, its "
                              f"header says {raw_sizes[wrong[0]]}")
         # the nonzero entries of every block of every array, in order: the entries of
         # its distinct block, moved to the block's place in its array
-        first = np.concatenate([[0], np.cumsum(counts)])
         hits = counts[ids]
         block_of_hit = np.repeat(np.arange(len(ids)), hits)
-        start_of_hit = np.concatenate([[0], np.cumsum(hits)])[:-1]
-        entry = first[ids][block_of_hit] + np.arange(int(hits.sum())) - \
-            start_of_hit[block_of_hit]
+        entry = ((np.cumsum(counts) - counts)[ids] - np.cumsum(hits) + hits)[block_of_hit] \
+            + np.arange(int(hits.sum()))
         members = places[entry] + np.array(offsets, dtype=np.intp)[block_of_hit]
         member_values = values[entry]
-        members.setflags(write=False)
-        member_values.setflags(write=False)
+        for array in (members, member_values):
+            array.setflags(write=False)
         array_of_block = np.repeat(np.arange(len(per_array)), per_array)
         bounds = np.concatenate([[0], np.cumsum(np.bincount(
             array_of_block, weights=hits, minlength=len(per_array)).astype(np.intp))])
         return [(members[a:b], member_values[a:b]) for a, b in pairwise(bounds.tolist())]
 
     def _scan(self, blocks: list[bytes]) -> tuple[np.ndarray, ...]:
-        """Decompress `blocks` and find their nonzero bytes: the (k,) raw sizes and numbers
-        of nonzero bytes of the blocks, and the places (in their block) and values of those
-        bytes, block after block."""
+        """The (k,) raw sizes and numbers of nonzero bytes of `blocks`, and the places (in
+        their block) and values of those bytes, block after block."""
         raws = [self.decompress(block) for block in blocks]
         lengths = np.fromiter(map(len, raws), dtype=np.int64, count=len(raws))
         joined = np.frombuffer(b"".join(raws), dtype=np.uint8)
@@ -626,8 +614,8 @@ def _read_own(path: Path) -> Mesh:
 
 
 def _facet_sets(facet_bits: dict, cell_type: str, path: Path) -> dict[str, np.ndarray]:
-    """The (k, 2) (cell, local facet) rows of every facet set from its cells' bit masks,
-    all sets at once; each sorted by cell and local facet, read-only."""
+    """The (k, 2) sorted, read-only (cell, local facet) rows of every facet set from its
+    cells' bit masks, all sets at once."""
     if not facet_bits:
         return {}
     where = np.concatenate([w for w, _ in facet_bits.values()])
@@ -677,9 +665,8 @@ def _assemble_own(path, sizes, dense, sets, name, dim) -> Mesh:
 
 
 def read(path: Path) -> Mesh:
-    """Read a VTU file: files this module wrote by its own reader (sets from the blocks
-    that are not all zero, each distinct block decompressed once), others through
-    meshio."""
+    """Read a VTU file: files this module wrote by its own reader (the set arrays decoded
+    all at once), others through meshio."""
     if _written_here(path):
         try:
             return _read_own(path)
