@@ -21,6 +21,7 @@ import numpy as np
 from . import geometry
 from .composition_checks import member, overlap_failure
 from .errors import OverlappingPartsError
+from .mesh import sorted_unique
 from .tolerances import TOUCH_RELATIVE
 
 __all__ = [
@@ -179,8 +180,9 @@ def check_cells_inside(stack) -> list:
 
     Each pair of parts whose boxes (shrunk by ``TOUCH_RELATIVE`` times their
     shortest boundary edges) overlap is tested both ways, at the step of the
-    later part: the cells of one whose centroids (of their corners) lie in the
-    other's shrunk box are tested by ray parity against the other's boundary
+    later part: the cells of one at its boundary (owning a boundary facet) whose
+    centroids (of their corners) lie in the other's shrunk box are tested by
+    ray parity against the other's boundary
     (its straight facets through their corners), and one that lies deeper
     than ``TOUCH_RELATIVE`` times its own part's shortest boundary edge is
     inside. The centroid of a cell lies inside its own part, half a cell from
@@ -199,13 +201,13 @@ def check_cells_inside(stack) -> list:
     # directed: the cells of `tested` against the part `against`
     tested = np.concatenate([pairs[:, 0], pairs[:, 1]])
     against = np.concatenate([pairs[:, 1], pairs[:, 0]])
-    parts = np.unique(tested)
+    # the cells at the boundaries of the parts tested (a part overlapping another
+    # without a boundary node inside it has them inside it too)
     offset = stack.cell_offset
-    sizes = offset[parts + 1] - offset[parts]
-    cells = np.repeat(offset[parts] - np.cumsum(sizes) + sizes, sizes) + np.arange(sizes.sum())
+    cells = sorted_unique(stack.owners[np.isin(stack.facet_part, tested)])
     centroids = stack.points[stack.cells[cells, :info.corners]].mean(axis=1)
     row, box = geometry.boxes_holding(centroids, lower, upper)
-    cell_part = np.repeat(parts, sizes)[row]
+    cell_part = stack.part_of_cells(cells[row])
     wanted = np.unique(tested * k + against)
     keep = np.isin(cell_part * k + box, wanted)
     row, box, cell_part = row[keep], box[keep], cell_part[keep]
