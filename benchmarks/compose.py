@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import time
 
 import numpy as np
@@ -151,6 +152,7 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     dim, d = args.dim, args.divisions
     sizes = args.sizes or ([64, 512, 2000] if dim == 3 else [64, 1024, 10000])
+    load_before = os.getloadavg()[0]
     rows = []
     for k in sizes:
         parts = make_parts(k, dim, d)
@@ -185,6 +187,7 @@ def main(argv=None) -> int:
     ks = [r["k"] for r in rows]
     result = {
         "dim": dim, "divisions": d, "repeat": args.repeat, "rows": rows,
+        "load_average": [load_before, os.getloadavg()[0]],
         "exponent_stitchmesh": slope(ks, [r["stitchmesh"] for r in rows]),
         "exponent_pyvista": slope(ks, [r["pyvista"] for r in rows]),
     }
@@ -192,7 +195,8 @@ def main(argv=None) -> int:
         print(json.dumps(result, indent=2))
         return 0
     block = f"{d}x{d}x{d} hexahedra" if dim == 3 else f"{d}x{d} quads"
-    print(f"k blocks of {block} in a grid (best of {args.repeat})\n")
+    print(f"k blocks of {block} in a grid (best of {args.repeat}; load average "
+          f"{result['load_average'][0]:.2f} before, {result['load_average'][1]:.2f} after)\n")
     print("| k | nodes | stitchmesh.compose | pyvista merge | pyvista clean | "
           "compose / (merge + clean) | gmsh removeDuplicateNodes |")
     print("|---:|---:|---:|---:|---:|---:|---:|")
