@@ -234,12 +234,15 @@ def _translate_representatives(points: np.ndarray, groups: list[np.ndarray],
         return list(range(len(groups)))
     sizes = np.array([len(g) for g in groups])
     offsets = np.concatenate(([0], np.cumsum(sizes)))[:-1]
-    coordinates = points[np.concatenate(groups)]
+    members = np.concatenate(groups)
     owner = np.repeat(np.arange(len(groups)), sizes)
-    corner = np.minimum.reduceat(coordinates, offsets, axis=0)
-    centres = np.add.reduceat(coordinates, offsets, axis=0) / sizes[:, None]
-    scale = max(float(np.ptp(column)) for column in points.T) or 1.0  # (faster than axis=0)
-    relative = np.rint((coordinates - corner[owner]) * (10.0**_TRANSLATE_DIGITS / scale))
+    # Column by column: numpy gathers and reduces a tall (k, dim) array along axis 0 slowly.
+    columns = [np.take(column, members) for column in points.T]
+    scale = max(float(np.ptp(column)) for column in points.T) or 1.0
+    corner = np.column_stack([np.minimum.reduceat(c, offsets) for c in columns])
+    centres = np.column_stack([np.add.reduceat(c, offsets) for c in columns]) / sizes[:, None]
+    relative = np.rint((np.column_stack(columns) - np.take(corner, owner, axis=0))
+                       * (10.0**_TRANSLATE_DIGITS / scale))
     # A group's signature: its size and two sums of a hash of each node's relative
     # position (the same for translates in any node order; equal signatures of shapes
     # that are not translates are as likely as a 64-bit collision).

@@ -102,13 +102,21 @@ class Symmetries:
 
     def image_keys(self, nodes: np.ndarray) -> list[np.ndarray]:
         """The keys of the images of `nodes` under each symmetry, in `elements` order."""
+        return list(self._all_image_keys(nodes))
+
+    def _all_image_keys(self, nodes: np.ndarray) -> np.ndarray:
+        """(symmetries, k) uint64: every image's keys, hashed in one call."""
         rounded = np.take(self.rounded, nodes, axis=0)
-        return [position_keys(rounded[:, list(axes)] * np.array(signs))
-                for axes, signs in self.elements]
+        images = np.concatenate([rounded[:, list(axes)] * np.array(signs)
+                                 for axes, signs in self.elements])
+        return position_keys(images).reshape(len(self.elements), len(nodes))
 
     def image_signatures(self, nodes: np.ndarray) -> set[tuple[int, int, int]]:
         """The signatures of the images of a set of distinct nodes under every symmetry."""
-        return {_signature(keys) for keys in self.image_keys(nodes)}
+        keys = self._all_image_keys(nodes)
+        first, second = set_signatures(keys.ravel(),
+                                       np.arange(0, keys.size, max(len(nodes), 1)))
+        return set(zip([len(nodes)] * len(keys), first.tolist(), second.tolist(), strict=True))
 
 
 def _compose(a, b):
