@@ -10,6 +10,7 @@ from pathlib import Path
 import meshio
 import numpy as np
 import pytest
+from cli_promise import allowed_delay, interrupt_stage
 from plate_models import plate_toml
 
 from stitchmesh.cli import main
@@ -155,65 +156,20 @@ set = "xmax"
 value = [0.0, 0.0, -1.0]
 """
 
-HARNESS = """\
-import sys
-import time
-import stitchmesh.fem.analysis as analysis
-import stitchmesh.fem.output as output
-from stitchmesh.cli import main
-
-module, name = {"assemble": (analysis, "assemble_system"), "solve": (analysis, "solve_system"),
-                "recover": (analysis, "nodal_stresses"),
-                "write": (output, "write_solution")}[sys.argv[1]]
-original = getattr(module, name)
-
-def marked(*args, **kwargs):
-    # the stage's work, repeated for up to 30 s: the signal lands inside it however fast
-    # or slow the machine is
-    print("STAGE", file=sys.stderr, flush=True)
-    until = time.monotonic() + 30.0
-    result = original(*args, **kwargs)
-    while time.monotonic() < until:
-        result = original(*args, **kwargs)
-    return result
-
-setattr(module, name, marked)
-sys.argv = ["stitchmesh", *sys.argv[2:]]  # as the stitchmesh command runs it
-sys.exit(main())
-"""
+STAGES = {"assemble": ("stitchmesh.fem.analysis", "assemble_system"),
+          "solve": ("stitchmesh.fem.analysis", "solve_system"),
+          "recover": ("stitchmesh.fem.analysis", "nodal_stresses"),
+          "write": ("stitchmesh.fem.output", "write_solution")}
 
 
 def _interrupt_delay(tmp_path, stage: str, solver: str, signum, divisions=(30, 10),
                      wait: float = 0.1) -> tuple[int, float, str]:
     """Run ``stitchmesh solve`` on a box, send `signum` `wait` seconds after `stage`
     begins: the exit status, the seconds from the signal to the exit, and stderr."""
-    import subprocess
-    import time
-
     model = tmp_path / "box.toml"
     model.write_text(BOX.format(nx=divisions[0], ny=divisions[1]))
-    harness = tmp_path / "harness.py"
-    harness.write_text(HARNESS)
-    process = subprocess.Popen(
-        [sys.executable, str(harness), stage, "-q", "solve", str(model), "-o",
-         str(tmp_path / "r.vtu"), "--solver", solver], stderr=subprocess.PIPE, text=True)
-    for line in process.stderr:
-        if line.startswith("STAGE"):
-            break
-    time.sleep(wait)
-    sent = time.perf_counter()
-    process.send_signal(signum)
-    rest = process.stderr.read()
-    status = process.wait()
-    return status, time.perf_counter() - sent, rest
-
-
-def _allowed_delay() -> float:
-    """1 s on an idle machine, scaled by the load per core beyond 1 (a busy machine
-    delays every process, the exit too)."""
-    import os
-
-    return max(1.0, os.getloadavg()[0] / (os.cpu_count() or 1))
+    return interrupt_stage(tmp_path, STAGES, stage, ["solve", model, "-o", tmp_path / "r.vtu",
+                                                     "--solver", solver], signum, wait)
 
 
 @pytest.mark.parametrize(("stage", "solver", "signame"), [
@@ -231,7 +187,7 @@ def test_a_signal_during_a_solve_is_acted_on_within_a_second(tmp_path, stage, so
     status, delay, err = _interrupt_delay(tmp_path, stage, solver, signum)
     assert status == 128 + signum, err
     assert err == f"stitchmesh solve: interrupted ({signame})\n"
-    assert delay < _allowed_delay(), f"{delay:.2f} s from {signame} to the exit"
+    assert delay < allowed_delay(), f"{delay:.2f} s from {signame} to the exit"
     left = sorted(p.name for p in tmp_path.iterdir())
     if stage == "write" and "r.vtu" in left:  # from a write the harness repeated: whole
         import stitchmesh as sm
@@ -252,7 +208,7 @@ def test_a_signal_during_a_large_solve_is_acted_on_within_a_second(tmp_path, sta
     status, delay, err = _interrupt_delay(tmp_path, stage, solver, signal.SIGINT, (60, 16),
                                           wait=0.5)
     assert status == 130, err
-    assert delay < _allowed_delay(), f"{delay:.2f} s from SIGINT to the exit"
+    assert delay < allowed_delay(), f"{delay:.2f} s from SIGINT to the exit"
 
 
 def test_solve_json_reports_seconds_and_peak_memory_per_stage(model, tmp_path, capsys):

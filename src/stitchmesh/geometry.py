@@ -44,6 +44,10 @@ BLOCK = 4096
 # Facets per block of the computations done axis by axis (a few arrays of this length).
 AXIS_BLOCK = 8192
 
+# Centres per KD-tree search of pairs_within: a search holds the interpreter (about 0.1 s
+# for 50,000 facet centroids), and a signal is acted on only after it.
+SEARCH_CENTERS = 50_000
+
 # Two facets face each other at most this far apart in normals: |n1 + n2| below it.
 _FACING_NORMAL_GAP = float(np.sqrt(2 - 2 * JOINED_FACING_COSINE)) * (1 + 1e-9)
 
@@ -585,13 +589,15 @@ def pairs_within(centers: np.ndarray, radii: np.ndarray, points: np.ndarray):
     if len(centers) and len(points):
         tree = cKDTree(rotated(points), balanced_tree=False, compact_nodes=False)
         turned = rotated(centers)
-        for members in size_classes(radii):
-            found = cKDTree(turned[members], balanced_tree=False, compact_nodes=False
-                            ).sparse_distance_matrix(tree, float(radii[members].max()),
-                                                     output_type="ndarray")
-            close = found["v"] < radii[members[found["i"]]]
-            center.append(members[found["i"][close]])
-            point.append(found["j"][close])
+        for group in size_classes(radii):
+            # a bounded number of centres per search: a signal waits for its end
+            for members in np.array_split(group, -(-len(group) // SEARCH_CENTERS)):
+                found = cKDTree(turned[members], balanced_tree=False, compact_nodes=False
+                                ).sparse_distance_matrix(tree, float(radii[members].max()),
+                                                         output_type="ndarray")
+                close = found["v"] < radii[members[found["i"]]]
+                center.append(members[found["i"][close]])
+                point.append(found["j"][close])
     if not center:
         return np.empty(0, dtype=np.intp), np.empty(0, dtype=np.intp)
     center, point = np.concatenate(center), np.concatenate(point)

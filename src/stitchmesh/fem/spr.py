@@ -111,10 +111,11 @@ def _monomials(z: np.ndarray, exponents: np.ndarray) -> np.ndarray:
 
 def _radii(mesh: Mesh, corners: int) -> np.ndarray:
     """Per vertex, the largest distance to a corner of its cells (n,); 0 off vertices."""
-    x = mesh.points[mesh.cells[:, :corners]]  # (m, c, d)
-    spans = np.linalg.norm(x[:, :, None, :] - x[:, None, :, :], axis=-1).max(axis=2)
     radius = np.zeros(mesh.n)
-    np.maximum.at(radius, mesh.cells[:, :corners].ravel(), spans.ravel())
+    for chunk in chunks(mesh.m, max(1, _BLOCK // (corners * corners * mesh.dim))):
+        x = mesh.points[mesh.cells[chunk, :corners]]  # (cells, c, d)
+        spans = np.linalg.norm(x[:, :, None, :] - x[:, None, :, :], axis=-1).max(axis=2)
+        np.maximum.at(radius, mesh.cells[chunk, :corners].ravel(), spans.ravel())
     return radius
 
 
@@ -153,7 +154,7 @@ def patch_recovery(mesh: Mesh, values: np.ndarray, fallback,
     radius = _radii(mesh, nc)
 
     # normal equations of every patch: sum over its (cell, sample) of P^T P and P^T v
-    vertex = np.unique(mesh.cells[:, :nc])
+    vertex = np.flatnonzero(np.bincount(mesh.cells[:, :nc].ravel(), minlength=mesh.n))
     slot = np.full(mesh.n, -1)
     slot[vertex] = np.arange(len(vertex))
     normal = np.zeros((len(vertex), t, t))
@@ -174,12 +175,14 @@ def patch_recovery(mesh: Mesh, values: np.ndarray, fallback,
     diagonal = np.sqrt(np.einsum("vii->vi", normal))
     diagonal[diagonal == 0.0] = 1.0
     normal /= diagonal[:, :, None] * diagonal[:, None, :]
-    eig = np.linalg.eigvalsh(normal)
-    good = eig[:, 0] > RCOND * eig[:, -1]
+    good = np.zeros(len(vertex), dtype=bool)
     coefficients = np.zeros((mesh.n, t, k))
-    if good.any():
-        scaled = np.linalg.solve(normal[good], rhs[good] / diagonal[good][:, :, None])
-        coefficients[vertex[good]] = scaled / diagonal[good][:, :, None]
+    for block in chunks(len(vertex), max(1, _BLOCK // (t * max(t, k)))):  # a few at a time:
+        eig = np.linalg.eigvalsh(normal[block])  # a signal waits for the end of a call
+        good[block] = eig[:, 0] > RCOND * eig[:, -1]
+        where = np.arange(block.start, block.stop)[good[block]]
+        scaled = np.linalg.solve(normal[where], rhs[where] / diagonal[where][:, :, None])
+        coefficients[vertex[where]] = scaled / diagonal[where][:, :, None]
     valid = np.zeros(mesh.n, dtype=bool)
     valid[vertex[good]] = True
     interior = valid.copy()
