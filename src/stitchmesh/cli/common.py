@@ -271,9 +271,10 @@ def parameter_overrides(items) -> dict[str, str]:
 
 
 def json_text(data) -> str:
-    """`data` as indented JSON text with a final newline; NaN and infinity are refused
-    (they are not JSON)."""
-    return json.dumps(data, indent=2, allow_nan=False) + "\n"
+    """`data` as JSON text on one line with a final newline (json's C encoder; an indent
+    would run its pure-Python one, seconds for the steps of a large build); NaN and
+    infinity are refused (they are not JSON)."""
+    return json.dumps(data, allow_nan=False) + "\n"
 
 
 def print_warnings(command: str, messages) -> None:
