@@ -849,3 +849,58 @@ def test_the_renumbered_sets_are_stored_as_the_checked_constructor_stores_them(m
         for name in ours:
             assert np.array_equal(ours[name], theirs[name]), (kind, name)
             assert ours[name].dtype == np.intp and not ours[name].flags.writeable
+
+
+def _next_front_size_by_steps(comp, start, limit):
+    """The screening's next-front bound as first defined: counted after every `limit`
+    nodes of the front."""
+    from stitchmesh.renumbering._levels import row_gather
+
+    inside = np.zeros(comp.n, dtype=bool)
+    inside[start] = True
+    reached = np.zeros(comp.n, dtype=bool)
+    step = len(start) if limit >= len(start) else max(int(limit), 1)
+    count = 0
+    for low in range(0, len(start), step):
+        reached[row_gather(comp.graph, start[low:low + step])[1]] = True
+        count = int(np.count_nonzero(reached & ~inside))
+        if count >= limit:
+            break
+    return count
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(0, 10**6), st.integers(1, 40), st.integers(1, 7), st.data())
+def test_the_next_front_bound_is_counted_as_step_by_step(seed, limit, block, data):
+    # Blocks of FRONT_BLOCK nodes counted by what they add give the count of the
+    # step-by-step definition, for any front (any order), limit and block size.
+    from stitchmesh.renumbering import _levels, search
+
+    mesh = random_composition(seed)
+    graph = node_adjacency(mesh)
+    graph.sort_indices()
+    component = _levels.Component(np.arange(mesh.n), graph)
+    size = data.draw(st.integers(1, mesh.n))
+    start = np.random.default_rng(seed).permutation(mesh.n)[:size]
+    limit = data.draw(st.sampled_from([limit, np.inf]))
+    expected = _next_front_size_by_steps(component, start, limit)
+    original = search.FRONT_BLOCK
+    try:
+        search.FRONT_BLOCK = block
+        assert search._next_front_size(component, start, limit) == expected
+    finally:
+        search.FRONT_BLOCK = original
+
+
+def test_a_long_line_is_screened_in_few_steps(monkeypatch):
+    # A 1M-element line took 250 s: its whole-line front never reaches the bound of
+    # bandwidth 1, and the bound was counted node by node over the whole component.
+    from stitchmesh.renumbering import search
+
+    calls = []
+    gather = search.row_gather
+    monkeypatch.setattr(search, "row_gather", lambda *a: calls.append(1) or gather(*a))
+    mesh = sm.line((0.0,), (1.0,), 100_000)
+    renumbered = sm.renumber(mesh).mesh
+    assert len(calls) < 2_000  # about n / FRONT_BLOCK per front, not n
+    assert cells_bandwidth_profile(renumbered.cells, renumbered.n)[0] == 1

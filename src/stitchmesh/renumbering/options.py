@@ -16,6 +16,7 @@ import numpy as np
 from ..errors import ParameterError
 
 __all__ = [
+    "FRONT_BLOCK",
     "LARGE_COMPONENT",
     "LEVEL_STEPS",
     "LOOKAHEAD",
@@ -78,6 +79,11 @@ sweeps, and each initial front is numbered once by scipy's compiled breadth-firs
 instead of the level-by-level search in three orders: there each numpy run costs several
 times RCM itself (see :mod:`.search`; a tube sheet of 10 x 10 holes, 14,461 nodes, took
 about 60 times the node graph + RCM in the level search, 6 times screened)."""
+
+FRONT_BLOCK = 4_096
+"""The fewest nodes of an initial front whose rows the screening's next-front bound
+gathers at once (a front of a million nodes whose next front stays below a bandwidth of
+1, a whole line, takes a few hundred numpy steps, not a million)."""
 
 LEVEL_STEPS = 1_000
 """On a component of more than :data:`LARGE_COMPONENT` nodes, the best screened front of

@@ -61,7 +61,7 @@ from ._levels import (
     row_gather,
 )
 from .fronts import Front
-from .options import LARGE_COMPONENT, LEVEL_STEPS, PERIPHERAL_STARTS, SearchOptions
+from .options import FRONT_BLOCK, LARGE_COMPONENT, LEVEL_STEPS, PERIPHERAL_STARTS, SearchOptions
 from .symmetry import Symmetries, mesh_symmetries
 
 __all__ = ["BreadthFirst", "inverse_permutation", "number_components"]
@@ -446,21 +446,37 @@ def _next_front_size(comp: Component, start: np.ndarray, limit: float) -> int:
     or, once that reaches `limit`, the count so far.
 
     Either is a lower bound of the bandwidth of a numbering from `start`: the last node
-    of the next front is that far from its smallest numbered neighbour. The rows are
-    gathered in chunks of `limit` nodes, so a large front (a whole face) that cannot win
-    costs about `limit` rows, not all of its own.
+    of the next front is that far from its smallest numbered neighbour. The count is
+    taken after every `limit` nodes of the front, so a large front (a whole face) that
+    cannot win costs about `limit` rows, not all of its own. The rows are gathered in
+    blocks of at least :data:`FRONT_BLOCK` nodes, each counted by what it adds, so a
+    front that never reaches a small `limit` (a whole line) costs its own rows once;
+    only the block where the count reaches `limit` is walked `limit` nodes at a time.
     """
     inside = np.zeros(comp.n, dtype=bool)
     inside[start] = True
     reached = np.zeros(comp.n, dtype=bool)
-    chunk = len(start) if limit >= len(start) else max(int(limit), 1)
+    step = len(start) if limit >= len(start) else max(int(limit), 1)
+    block = step * max(-(-FRONT_BLOCK // step), 1)
     count = 0
-    for low in range(0, len(start), chunk):
-        found = row_gather(comp.graph, start[low:low + chunk])[1]
-        reached[found] = True
-        count = int(np.count_nonzero(reached > inside))  # reached, not in the front
-        if count >= limit:
-            break
+
+    def add(nodes: np.ndarray) -> np.ndarray:
+        found = row_gather(comp.graph, nodes)[1]
+        return np.unique(found[~(inside[found] | reached[found])])
+
+    for low in range(0, len(start), block):
+        fresh = add(start[low:low + block])
+        if count + len(fresh) < limit:
+            reached[fresh] = True
+            count += len(fresh)
+            continue
+        for sub in range(low, min(low + block, len(start)), step):
+            fresh = add(start[sub:sub + step])
+            reached[fresh] = True
+            count += len(fresh)
+            if count >= limit:
+                break
+        break
     return count
 
 
