@@ -27,14 +27,16 @@ def test_row_gather_is_scipys_row_indexing(n, density, seed, rows):
 
 @pytest.mark.parametrize("dim", [2, 3])
 def test_packed_squared_distances_are_the_float32_ones(dim):
+    # of the points scaled by the power of two that brings the largest below 1
     rng = np.random.default_rng(dim)
     points = rng.normal(size=(50, dim)) * 1e3
+    scaled = np.ldexp(points, -int(np.frexp(np.abs(points).max())[1]))
     graph = sp.csr_matrix(np.ones((50, 50), dtype=np.int8))
     component = _levels.Component(np.arange(50), graph, points)
     nodes, front = rng.integers(0, 50, 200), rng.integers(0, 50, 7)
     rows = rng.integers(0, 7, 200)
     got = component.squared_distances(nodes, front, rows).view(np.float32)
-    step = points.astype(np.float32)[nodes] - points.astype(np.float32)[front[rows]]
+    step = scaled.astype(np.float32)[nodes] - scaled.astype(np.float32)[front[rows]]
     expected = (step * step).sum(axis=1, dtype=np.float32)
     np.testing.assert_allclose(got, expected, rtol=1e-6)
 

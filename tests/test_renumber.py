@@ -904,3 +904,17 @@ def test_a_long_line_is_screened_in_few_steps(monkeypatch):
     renumbered = sm.renumber(mesh).mesh
     assert len(calls) < 2_000  # about n / FRONT_BLOCK per front, not n
     assert cells_bandwidth_profile(renumbered.cells, renumbered.n)[0] == 1
+
+
+@pytest.mark.parametrize("power", [-400, -60, 0, 60, 400])
+def test_a_body_scaled_by_a_power_of_two_is_numbered_alike(power):
+    # The "nearest" order compares float32 squared distances: a body 2**400 across
+    # overflowed them (inf, then RuntimeWarning and ties), one 2**-400 across vanished.
+    import warnings
+
+    mesh = sm.rectangle_with_hole((2.0, 1.0), 0.3, (8, 4, 3))
+    scaled = Mesh(np.ldexp(mesh.points, power), mesh.cells, cell_type=mesh.cell_type)
+    plain = Mesh(mesh.points, mesh.cells, cell_type=mesh.cell_type)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert np.array_equal(sm.renumber(scaled).mesh.cells, sm.renumber(plain).mesh.cells)

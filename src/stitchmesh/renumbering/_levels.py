@@ -45,9 +45,15 @@ def _pack(points) -> np.ndarray:
     """Coordinates as float32, one record per node: (n,) complex64 or complex128.
 
     The records are 2 or 4 float32 (zero padded), viewed as one complex number
-    so that numpy gathers each node's coordinates in one step.
+    so that numpy gathers each node's coordinates in one step. The coordinates are
+    first scaled by the power of two that brings the largest below 1 (exactly, so
+    distances compare as they do unscaled), so float32 and their squared distances
+    neither overflow nor vanish on bodies far from the origin or very large or small.
     """
-    points = np.asarray(points)
+    points = np.asarray(points, dtype=np.float64)
+    largest = float(np.abs(points).max(initial=0.0))
+    if 0.0 < largest < np.inf:
+        points = np.ldexp(points, -int(np.frexp(largest)[1]))
     width = 2 if points.shape[1] <= 2 else 4
     packed = np.zeros((len(points), width), dtype=np.float32)
     packed[:, : points.shape[1]] = points
