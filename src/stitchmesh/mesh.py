@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from itertools import pairwise
 from types import MappingProxyType
 
 import numpy as np
@@ -109,9 +110,20 @@ def _freeze_facet_sets(sets, what: str = "facet_sets") -> Mapping[str, np.ndarra
     return MappingProxyType(frozen)
 
 
+def split_at(values: np.ndarray, cuts: np.ndarray) -> list[np.ndarray]:
+    """``np.split(values, cuts)`` ((k, ...) array, (p,) increasing cuts): the p + 1 pieces
+    as views, without numpy's per-piece overhead (more than thousands of small pieces cost)."""
+    bounds = [0, *np.asarray(cuts).tolist(), len(values)]
+    return [values[low:high] for low, high in pairwise(bounds)]
+
+
 def remap_facet_sets(facet_sets: Mapping[str, np.ndarray], cell_new_of_old: np.ndarray,
-                     local_new_of_old: np.ndarray | None = None) -> dict[str, np.ndarray]:
+                     local_new_of_old: np.ndarray | None = None, *,
+                     sort: bool = False) -> dict[str, np.ndarray]:
     """Facet sets after the cells are renumbered (and their local facets permuted).
+
+    All the sets are mapped together; with `sort`, each is also sorted by row as a mesh
+    stores it, all in one sort of ``(set index, new cell, local facet)`` keys.
 
     Parameters
     ----------
@@ -122,17 +134,33 @@ def remap_facet_sets(facet_sets: Mapping[str, np.ndarray], cell_new_of_old: np.n
     local_new_of_old : (f,) int ndarray, optional
         The new local number of each local facet (after a node permutation of
         every cell, e.g. :func:`stitchmesh.cells.mirrored_facets`).
+    sort : bool
+        Sort each set's rows.
 
     Returns
     -------
     dict of str to (k, 2) intp ndarray
+        Read-only slices of one array.
     """
-    cell_new_of_old = np.asarray(cell_new_of_old)
-    out = {}
-    for name, rows in facet_sets.items():
-        local = rows[:, 1] if local_new_of_old is None else np.asarray(local_new_of_old)[rows[:, 1]]
-        out[name] = np.column_stack([cell_new_of_old[rows[:, 0]], local]).astype(np.intp)
-    return out
+    if not facet_sets:
+        return {}
+    names = list(facet_sets)
+    sizes = np.fromiter((len(facet_sets[name]) for name in names), dtype=np.int64,
+                        count=len(names))
+    rows = np.concatenate([np.asarray(facet_sets[name]).reshape(-1, 2) for name in names]
+                          ).astype(np.int64)
+    rows[:, 0] = np.take(np.asarray(cell_new_of_old), rows[:, 0])
+    if local_new_of_old is not None:
+        rows[:, 1] = np.take(np.asarray(local_new_of_old), rows[:, 1])
+    if sort:
+        locals_ = int(rows[:, 1].max(initial=0)) + 1
+        span = (int(rows[:, 0].max(initial=0)) + 1) * locals_
+        owner = np.repeat(np.arange(len(names), dtype=np.int64) * span, sizes)
+        keys = np.sort(owner + rows[:, 0] * locals_ + rows[:, 1]) - owner
+        rows = np.column_stack(np.divmod(keys, locals_))
+    members = rows.astype(np.intp, copy=False)
+    members.setflags(write=False)
+    return dict(zip(names, split_at(members, np.cumsum(sizes)[:-1]), strict=True))
 
 
 _PRECISION_GROWTH = 16.0

@@ -41,7 +41,6 @@ boundary edge runs corner, mid, corner, mid, ...; its segments are edge halves).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from itertools import pairwise
 
 import numpy as np
 import scipy.sparse as sp
@@ -50,7 +49,7 @@ import scipy.sparse as sp
 # that use it: the file formats import this module for the boundary alone.
 from .cells import cell_type_info
 from .errors import ParameterError
-from .mesh import Mesh, sorted_unique
+from .mesh import Mesh, sorted_unique, split_at
 from .tolerances import FEATURE_ANGLE_DEGREES
 
 __all__ = [
@@ -68,7 +67,6 @@ __all__ = [
     "node_occurrences",
     "shape_hierarchy",
     "side_surfaces",
-    "split_at",
     "symmetric_pattern",
     "unit_pattern",
     "vertices",
@@ -112,13 +110,6 @@ def boundary_nodes(mesh: Mesh) -> np.ndarray:
     if cell_type_info(mesh.cell_type).dim == 1:
         return np.arange(mesh.n)
     return mesh.boundary.nodes.copy()
-
-
-def split_at(values: np.ndarray, cuts: np.ndarray) -> list[np.ndarray]:
-    """``np.split(values, cuts)`` ((k, ...) array, (p,) increasing cuts): the p + 1 pieces
-    as views, without numpy's per-piece overhead (more than thousands of small pieces cost)."""
-    bounds = [0, *np.asarray(cuts).tolist(), len(values)]
-    return [values[low:high] for low, high in pairwise(bounds)]
 
 
 # -- incidence and adjacency -----------------------------------------------------------

@@ -43,8 +43,8 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..errors import ParameterError
-from ..mesh import Mesh, mesh_argument
-from ..topology import node_adjacency, node_graphs, split_at
+from ..mesh import Mesh, mesh_argument, remap_facet_sets, split_at
+from ..topology import node_adjacency, node_graphs
 from ._levels import inverse_permutation
 from .fronts import Front, candidate_fronts, pattern_fronts
 from .metrics import (
@@ -231,29 +231,6 @@ def _mapped_sets(sets: Mapping[str, np.ndarray], new_of_old: np.ndarray) -> dict
     return dict(zip(names, split_at(members, np.cumsum(sizes)[:-1]), strict=True))
 
 
-def _mapped_facet_sets(sets: Mapping[str, np.ndarray],
-                       cell_new_of_old: np.ndarray) -> dict[str, np.ndarray]:
-    """Named facet sets ((k, 2) rows of cell, local facet) after the cells are renumbered.
-
-    As :func:`~stitchmesh.mesh.remap_facet_sets`, each set then sorted by row as a mesh
-    stores it: all the sets mapped together and sorted in one sort of ``(set index, new
-    cell, local facet)`` keys, each a read-only slice of the result.
-    """
-    if not sets:
-        return {}
-    names = list(sets)
-    sizes = np.fromiter((len(sets[name]) for name in names), dtype=np.int64, count=len(names))
-    rows = np.concatenate([sets[name] for name in names]).astype(np.int64)
-    rows[:, 0] = np.take(cell_new_of_old, rows[:, 0])
-    locals_ = int(rows[:, 1].max(initial=0)) + 1
-    span = max(len(cell_new_of_old), 1) * locals_
-    owner = np.repeat(np.arange(len(names), dtype=np.int64) * span, sizes)
-    keys = np.sort(owner + rows[:, 0] * locals_ + rows[:, 1]) - owner
-    members = np.column_stack(np.divmod(keys, locals_)).astype(np.intp)
-    members.setflags(write=False)
-    return dict(zip(names, split_at(members, np.cumsum(sizes)[:-1]), strict=True))
-
-
 # -- public entry points -----------------------------------------------------------------
 def _check_fronts(fronts, n: int) -> list[Front]:
     if isinstance(fronts, Mapping):
@@ -328,7 +305,7 @@ def renumber(mesh: Mesh, *, method: str = "frontal", dofs_per_node: int | None =
     renumbered = Mesh.from_trusted(
         np.take(mesh.points, old_of_new, axis=0), new_cells[cell_old_of_new], mesh.cell_type,
         _mapped_sets(mesh.node_sets, new_of_old), _mapped_sets(mesh.cell_sets, cell_new_of_old),
-        mesh.name, facet_sets=_mapped_facet_sets(mesh.facet_sets, cell_new_of_old),
+        mesh.name, facet_sets=remap_facet_sets(mesh.facet_sets, cell_new_of_old, sort=True),
         frozen_sets=True)
     band_before, prof_before = cells_bandwidth_profile(mesh.cells, mesh.n)
     kept_original = method == "frontal" and (band_before, prof_before) < (band_after, prof_after)
