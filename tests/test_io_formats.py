@@ -127,6 +127,34 @@ def test_gmsh41_binary_and_ascii_hold_the_same_scattered_sets(seed, count, dim, 
                     k: v.tolist() for k, v in theirs.items() if k in mine and len(v)}
 
 
+@settings(max_examples=10, deadline=None)
+@given(st.integers(0, 2 ** 31), st.integers(0, 12), st.sampled_from([2, 3]),
+       st.sampled_from([1, 2]))
+def test_gmsh41_blocks_framed_a_chunk_at_a_time_give_the_file_of_one_block_at_a_time(
+        seed, count, dim, order):
+    """Node and element blocks framed in vectorised chunks of any size (a chunk of one
+    block is that block written as it stands) give the same bytes."""
+    import tempfile
+    from pathlib import Path
+
+    from stitchmesh.formats import gmsh41
+
+    corners = [[0, 0], [1, 0], [1, 1], [0, 1]]
+    cells = {"order": order, "serendipity": order == 2}
+    base = (sm.box(divisions=(4, 3, 2), **cells) if dim == 3 else
+            sm.quadrilateral(corners, (5, 4), **cells))
+    mesh = _scattered(base, count, seed)
+    files = []
+    with tempfile.TemporaryDirectory() as folder:
+        for chunk in (1, 40, 300, gmsh41.CHUNK_BYTES):
+            path = Path(folder) / f"m{chunk}.msh"
+            with pytest.MonkeyPatch.context() as patch:
+                patch.setattr(gmsh41, "CHUNK_BYTES", chunk)
+                sm.write(mesh, path)
+            files.append(path.read_bytes())
+    assert all(data == files[0] for data in files[1:])
+
+
 def test_gmsh22_warning_lists_a_few_of_many_overlapping_sets(tmp_path):
     """Thousands of overlapping sets (a pattern's copies and quadrants) are named ten at
     a time, found from the runs (not runs x sets)."""

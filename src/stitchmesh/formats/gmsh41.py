@@ -128,11 +128,15 @@ def entities_section(entities: Entities, binary: bool = True) -> bytes:
 _BLOCK_HEAD = np.dtype([("dim", np.int32), ("tag", np.int32), ("kind", np.int32),
                         ("count", SIZE_T)])  # packed: a block's header in binary files
 
+CHUNK_BYTES = 1 << 22
+"""Bytes of small blocks framed in one vectorised step (bounds the memory it takes)."""
 
-def _block_heads(dims, tags, kinds, counts) -> memoryview:
+
+def _block_heads(dims, tags, kinds, counts) -> np.ndarray:
+    """(blocks, 20) uint8: the binary header of each block."""
     heads = np.empty(len(counts), dtype=_BLOCK_HEAD)
     heads["dim"], heads["tag"], heads["kind"], heads["count"] = dims, tags, kinds, counts
-    return memoryview(heads.tobytes())
+    return heads.view(np.uint8).reshape(len(counts), _BLOCK_HEAD.itemsize)
 
 
 def _runs_of(values: np.ndarray) -> np.ndarray:
@@ -141,6 +145,40 @@ def _runs_of(values: np.ndarray) -> np.ndarray:
     if change.ndim > 1:
         change = change.any(axis=1)
     return np.concatenate([[0], np.flatnonzero(change) + 1, [len(values)]])
+
+
+def _chunks(bounds: np.ndarray):
+    """(first, stop) ranges of the blocks whose data runs from ``bounds[j]`` to
+    ``bounds[j + 1]``: about :data:`CHUNK_BYTES` bytes each, or one larger block."""
+    j, count = 0, len(bounds) - 1
+    while j < count:
+        stop = max(j + 1, int(np.searchsorted(bounds, bounds[j] + CHUNK_BYTES, "right")) - 1)
+        yield j, stop
+        j = stop
+
+
+def _framed(heads: np.ndarray, data: np.ndarray, starts: np.ndarray) -> np.ndarray:
+    """The uint8 `data` with row j of the (blocks, w) uint8 `heads` inserted before
+    byte ``starts[j]``: the binary blocks of one chunk, framed in one step."""
+    return np.insert(data, np.repeat(starts, heads.shape[1]), heads.ravel())
+
+
+def _node_data(numbers: np.ndarray, points: np.ndarray, bounds: np.ndarray) -> np.ndarray:
+    """The uint8 data of the node blocks ``bounds[j]`` to ``bounds[j + 1]`` - 1: each
+    block its node numbers (`numbers`, SIZE_T) then their (n, 3) float64 `points`."""
+    unit = np.dtype(f"u{SIZE_T.itemsize}")  # coordinates are whole units
+    per_point = 24 // unit.itemsize
+    a, b = int(bounds[0]), int(bounds[-1])
+    counts = np.diff(bounds)
+    block = np.repeat(np.arange(len(counts)), counts)
+    start = bounds[:-1][block] - a
+    local = np.arange(b - a) - start
+    base = (1 + per_point) * start
+    out = np.empty((b - a) * (1 + per_point), dtype=unit)
+    out[base + local] = numbers[a:b]
+    out[(base + counts[block] + per_point * local)[:, None] + np.arange(per_point)] = \
+        points[a:b].view(unit)
+    return out.view(np.uint8)
 
 
 def write_model(out: Model, stream, binary: bool = True, float_fmt: str = ".16e") -> None:
@@ -158,14 +196,19 @@ def write_model(out: Model, stream, binary: bool = True, float_fmt: str = ".16e"
     stream.write(b"$Nodes\n")
     if binary:
         stream.write(np.array([len(counts), n, 1, n], dtype=SIZE_T).tobytes())
-        head = _block_heads(heads[:, 0], heads[:, 1], 0, counts)
-        numbers = memoryview((order + 1).astype(SIZE_T)).cast("B")
-        where = memoryview(np.ascontiguousarray(out.points[order], dtype=np.float64)).cast("B")
-        size_t, row = SIZE_T.itemsize, 24
-        for j, (a, b) in enumerate(zip(bounds[:-1].tolist(), bounds[1:].tolist(),
-                                       strict=True)):
-            stream.writelines((head[20 * j:20 * j + 20], numbers[size_t * a:size_t * b],
-                               where[row * a:row * b]))
+        numbers = (order + 1).astype(SIZE_T)
+        points = np.ascontiguousarray(out.points[order], dtype=np.float64)
+        node_heads = _block_heads(heads[:, 0], heads[:, 1], 0, counts)
+        offsets = (SIZE_T.itemsize + 24) * bounds
+        for first, stop in _chunks(offsets):
+            if stop == first + 1:  # a large block as it stands
+                a, b = bounds[first], bounds[stop]
+                stream.writelines((node_heads[first].data, numbers[a:b].data,
+                                   memoryview(points[a:b]).cast("B")))
+                continue
+            stream.write(_framed(node_heads[first:stop],
+                                 _node_data(numbers, points, bounds[first:stop + 1]),
+                                 offsets[first:stop] - offsets[first]).data)
         stream.write(b"\n$EndNodes\n")
     else:
         stream.write(f"{len(counts)} {n} 1 {n}\n".encode())
@@ -200,12 +243,14 @@ def write_model(out: Model, stream, binary: bool = True, float_fmt: str = ".16e"
         rows[:, 1:] = cells + 1
         kind, sizes = GMSH_TYPES[block.cell_type], np.diff(edges)
         if binary:
-            head = _block_heads(block.dim, tags, kind, sizes)
-            data = memoryview(rows).cast("B")
-            width = rows.shape[1] * SIZE_T.itemsize
-            for j, (a, b) in enumerate(zip(edges[:-1].tolist(), edges[1:].tolist(),
-                                           strict=True)):
-                stream.writelines((head[20 * j:20 * j + 20], data[width * a:width * b]))
+            data = rows.reshape(-1).view(np.uint8)
+            block_heads = _block_heads(block.dim, tags, kind, sizes)
+            offsets = rows.shape[1] * SIZE_T.itemsize * edges
+            for a, b in _chunks(offsets):
+                part = data[offsets[a]:offsets[b]]
+                stream.writelines((block_heads[a].data, part.data) if b == a + 1 else
+                                  (_framed(block_heads[a:b], part,
+                                           offsets[a:b] - offsets[a]).data,))
         else:
             lines = text_lines(rows, "%d")
             for tag, a, b in zip(tags.tolist(), edges[:-1].tolist(), edges[1:].tolist(),
