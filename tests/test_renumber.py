@@ -728,6 +728,29 @@ def test_a_large_component_is_screened_by_breadth_first_numberings(seed):
                 assert row["profile"] is None and row["bandwidth"] >= winner["bandwidth"]
 
 
+def test_an_image_of_a_screened_front_costs_no_bound_and_no_numbering(monkeypatch):
+    # A front whose mirror image was numbered, or dropped on its first front's width, is
+    # not counted again: the image's row repeats its original's (a dropped one's bound).
+    from stitchmesh.renumbering import search
+
+    counted = []
+    bound = search._next_front_size
+    monkeypatch.setattr(search, "_next_front_size",
+                        lambda comp, start, limit: counted.append(len(start))
+                        or bound(comp, start, limit))
+    mesh = box((2, 2, 1), (6, 6, 2))  # a square slab: its top is the image of its bottom
+    *_, rows, _, _, _ = _screened(mesh)
+    images = [row for row in rows if row["order"] == "image"]
+    screened = [row for row in rows if row["order"] == "bfs"]
+    assert images and len(counted) == len(screened)
+    by_name = {row["front"]: row for row in screened}
+    for row in images:
+        original = by_name[row["image_of"]]
+        assert (row["bandwidth"], row["abandoned"]) == (original["bandwidth"],
+                                                        original["abandoned"])
+    assert any(row["abandoned"] for row in images)  # the images of a dropped front
+
+
 def test_a_screened_front_is_scored_as_the_mesh_measures_it():
     from stitchmesh.renumbering import _levels, search
 

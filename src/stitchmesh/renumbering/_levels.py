@@ -82,7 +82,6 @@ class Component:
         self.tag = np.empty(self.n, dtype=np.intp)  # scratch of the level searches
         self.visits = None  # (m,) int64 scratch of the paper's order, _UNSEEN between uses
         self.most_cells = 1
-        self.cell_of = None  # the cell of each incidence entry, when needed
         if incidence is not None:
             self.visits = np.full(len(cells), _UNSEEN, dtype=np.int64)
             self.most_cells = max(int(np.diff(incidence[0]).max(initial=0)), 1)
@@ -105,17 +104,22 @@ class Component:
         """The smallest and largest number in each node's row: two (nc,) arrays.
 
         `new` ((nc,) ints) is a local numbering; a row holds the node and its
-        neighbours. Through the cells when there are (nu numbers per cell, then
-        one per node and cell, about a third of the graph's entries on
+        neighbours. Through the cells when there are (each cell's smallest and
+        largest number scattered onto its nodes by ``np.minimum.at`` /
+        ``np.maximum.at``: nu entries per cell, about a third of the graph's on
         hexahedra), else through the graph. Without `lowest`, the smallest is None.
         """
-        if self.incidence is not None:
-            if self.cell_of is None:
-                self.cell_of = self.incidence[1] // self.cells.shape[1]
-            low, high = cell_extremes(new[self.cells])
-            offsets = self.incidence[0][:-1]
-            return (np.minimum.reduceat(low[self.cell_of], offsets) if lowest else None,
-                    np.maximum.reduceat(high[self.cell_of], offsets))
+        if self.cells is not None:
+            low, high = cell_extremes(np.take(new, self.cells))
+            flat = self.cells.ravel()
+            nu = self.cells.shape[1]
+            highest = new.copy()
+            np.maximum.at(highest, flat, np.repeat(high, nu))
+            if not lowest:
+                return None, highest
+            smallest = new.copy()
+            np.minimum.at(smallest, flat, np.repeat(low, nu))
+            return smallest, highest
         values = new[self.indices]
         offsets = self.indptr[:-1]
         return (np.minimum(np.minimum.reduceat(values, offsets), new) if lowest else None,

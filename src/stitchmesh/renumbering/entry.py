@@ -140,7 +140,8 @@ class RenumberResult(_Statistics):
         ``profile`` is None. A row of order ``"image"`` (a large component's
         front that is the mirror image of one screened before it, see
         :mod:`.symmetry`) has that front's name as ``image_of``, and its
-        numbering's bandwidth and profile.
+        numbering's bandwidth and profile (or, when that front was dropped on the
+        width of its first front, the same bound, abandoned).
     dofs_per_node : int
         ``V`` of the half bandwidth.
     bandwidth_before, bandwidth_after : int

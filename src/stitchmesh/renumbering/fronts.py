@@ -53,7 +53,7 @@ from ..topology import (
     shape_hierarchy,
     unit_pattern,
 )
-from .symmetry import position_keys, set_signatures
+from .symmetry import grid_positions, position_keys, set_signatures
 
 __all__ = [
     "FRONT_KINDS",
@@ -241,12 +241,12 @@ def _translate_representatives(points: np.ndarray, groups: list[np.ndarray],
     scale = max(float(np.ptp(column)) for column in points.T) or 1.0
     corner = np.column_stack([np.minimum.reduceat(c, offsets) for c in columns])
     centres = np.column_stack([np.add.reduceat(c, offsets) for c in columns]) / sizes[:, None]
-    relative = np.rint((np.column_stack(columns) - np.take(corner, owner, axis=0))
-                       * (10.0**_TRANSLATE_DIGITS / scale))
+    relative = grid_positions(np.column_stack(columns) - np.take(corner, owner, axis=0),
+                              scale, _TRANSLATE_DIGITS)
     # A group's signature: its size and two sums of a hash of each node's relative
     # position (the same for translates in any node order; equal signatures of shapes
     # that are not translates are as likely as a 64-bit collision).
-    first, second = set_signatures(position_keys(relative.astype(np.int64)), offsets)
+    first, second = set_signatures(position_keys(relative), offsets)
     classes: dict[tuple[int, int, int], list[int]] = {}
     for i, signature in enumerate(zip(sizes.tolist(), first.tolist(), second.tolist(),
                                       strict=True)):

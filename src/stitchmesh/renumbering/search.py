@@ -490,13 +490,14 @@ def _screen(comp: Component, starts: list[tuple[Front, np.ndarray]], options: Se
     smallest numbered neighbour. `rcm` (see :func:`_search`) is the first candidate.
     With the component's `symmetries`, a front that is the mirror image of one numbered
     before is not numbered again: its candidate is that numbering's image (order
-    ``"image"``, the same bandwidth and profile, row ``image_of`` the front's name).
+    ``"image"``, the same bandwidth and profile, row ``image_of`` the front's name); the
+    image of a front dropped on its first front is dropped on the same bound, uncounted.
     The smallest bandwidth wins, then the smallest profile, then the first; the winner
     is reversed when that lowers its profile.
     """
     best = None  # (bandwidth, profile, index, order)
     found: list[tuple[Front, str, int, int | None, bool]] = []
-    images: dict[tuple[int, int, int], int] = {}  # signature of a numbered front's image
+    earlier: dict[int, list] = {}  # size -> [index, nodes, moments] of numbered or dropped
     image_of: dict[int, int] = {}
     search = BreadthFirst(comp, max((len(start) for _, start in starts), default=0))
     if rcm is not None:
@@ -504,23 +505,25 @@ def _screen(comp: Component, starts: list[tuple[Front, np.ndarray]], options: Se
         found.append((front, "rcm", band, prof, flipped))
         best = (band, prof, 0, order)
     for front, start in starts:
-        first = _next_front_size(comp, start, np.inf if best is None else best[0])
-        if best is not None and first >= best[0]:
-            found.append((front, "bfs", first, None, False))
-            continue
-        if symmetries is not None:
-            original = images.get(symmetries.signature(start))
+        if symmetries is not None and len(start) in earlier:
+            original = symmetries.image_of(start, earlier[len(start)])
             if original is not None:
                 image_of[len(found)] = original
                 found.append((front, "image", *found[original][2:4], False))
                 continue
+        first = _next_front_size(comp, start, np.inf if best is None else best[0])
+        if best is not None and first >= best[0]:
+            # Its images meet as wide a first front: they are dropped on this bound too
+            # (the best bandwidth only narrows).
+            earlier.setdefault(len(start), []).append([len(found), start, None])
+            found.append((front, "bfs", first, None, False))
+            continue
         numbered = search.number(comp, start)
         if numbered is None:
             found.append((front, "bfs", first, None, False))
             continue
         order, band, prof = numbered
-        if symmetries is not None:
-            images.update(dict.fromkeys(symmetries.image_signatures(start), len(found)))
+        earlier.setdefault(len(start), []).append([len(found), start, None])
         found.append((front, "bfs", band, prof, False))
         if best is None or (band, prof) < best[:2]:
             best = (band, prof, len(found) - 1, order)

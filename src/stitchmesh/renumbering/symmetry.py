@@ -7,10 +7,10 @@ automorphism of the node graph, so a numbering from a front carried through it i
 numbering from the front's image with the same bandwidth and profile: a search need not
 number an image of a front it has numbered (:mod:`.search` screens a large component so).
 
-Positions are compared by a 64-bit hash of their coordinates rounded to
-:data:`DIGITS` digits of the mesh's size (:func:`position_keys`); a set of positions by two
-order-independent sums of those keys (:func:`set_signatures`). Two positions or sets that
-differ but hash alike are as likely as a 64-bit collision.
+Positions are compared by a 64-bit hash of their coordinates rounded to about
+:data:`DIGITS` digits of the mesh's size (:func:`grid_positions`, :func:`position_keys`);
+a set of positions by two order-independent sums of those keys (:func:`set_signatures`).
+Two positions or sets that differ but hash alike are as likely as a 64-bit collision.
 """
 
 from __future__ import annotations
@@ -19,7 +19,8 @@ from itertools import permutations, product
 
 import numpy as np
 
-__all__ = ["DIGITS", "Symmetries", "mesh_symmetries", "position_keys", "set_signatures"]
+__all__ = ["DIGITS", "Symmetries", "grid_positions", "mesh_symmetries", "position_keys",
+           "set_signatures"]
 
 DIGITS = 6
 """Coordinates are compared to this many digits of the mesh's size (a node and its mirror
@@ -29,6 +30,34 @@ image agree to rounding errors far below that; nodes closer than that make
 _MIXERS = tuple(np.uint64(v) for v in (0x9E3779B97F4A7C15, 0xC2B2AE3D27D4EB4F,
                                        0x165667B19E3779F9))
 """Odd 64-bit multipliers of the hash of a position (one per coordinate)."""
+
+_STRETCH = 0.7390851332151607
+"""The rounding grid of :func:`grid_positions` is ``scale / 10**digits`` divided by this
+irrational factor (the fixed point of cos), so that the round coordinates of meshes
+(multiples of 1/8 or 1/40 of the size, say) do not fall half-way between grid points,
+where a node and its mirror image or translate, equal but for rounding errors, would
+round apart (a tube sheet of 20 x 20 holes lost its mirrors so)."""
+
+
+def grid_positions(offsets: np.ndarray, scale: float, digits: int) -> np.ndarray:
+    """Coordinates rounded to integers on a grid of about ``scale / 10**digits``.
+
+    Parameters
+    ----------
+    offsets : (k, dim) float ndarray
+        Coordinates relative to a reference point (a box's centre, a corner).
+    scale : float
+        The size of the body (positive).
+    digits : int
+
+    Returns
+    -------
+    (k, dim) int64 ndarray
+        Equal for coordinates that differ by rounding errors, unless one lies within
+        rounding errors of a point half-way between the grid's (unlikely: see
+        :data:`_STRETCH`).
+    """
+    return np.rint(offsets * (10.0**digits * _STRETCH / scale)).astype(np.int64)
 
 
 def position_keys(rounded: np.ndarray) -> np.ndarray:
@@ -111,12 +140,55 @@ class Symmetries:
                                  for axes, signs in self.elements])
         return position_keys(images).reshape(len(self.elements), len(nodes))
 
-    def image_signatures(self, nodes: np.ndarray) -> set[tuple[int, int, int]]:
-        """The signatures of the images of a set of distinct nodes under every symmetry."""
-        keys = self._all_image_keys(nodes)
-        first, second = set_signatures(keys.ravel(),
-                                       np.arange(0, keys.size, max(len(nodes), 1)))
-        return set(zip([len(nodes)] * len(keys), first.tolist(), second.tolist(), strict=True))
+    def moments(self, nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The sums of the rounded coordinates of `nodes` and of their pairwise products.
+
+        Returns
+        -------
+        first : (dim,) int64 ndarray
+        second : (dim, dim) int64 ndarray
+            Modulo 2**64 (exact in that arithmetic, so the moments of an image are
+            those of the set with their axes permuted and signs flipped).
+        """
+        rounded = np.take(self.rounded, nodes, axis=0)
+        return rounded.sum(axis=0), rounded.T @ rounded
+
+    def image_of(self, nodes: np.ndarray, earlier: list) -> int | None:
+        """Which of some sets a symmetry maps onto `nodes`: the first such, or None.
+
+        Parameters
+        ----------
+        nodes : (k,) int ndarray
+            Distinct nodes.
+        earlier : list of [object, (k,) int ndarray, moments or None]
+            Sets of as many nodes, each with a label (returned) and its
+            :meth:`moments` (filled in here when None).
+
+        Notes
+        -----
+        A symmetry is tried on a set only when it maps the set's moments onto those of
+        `nodes` (a necessary condition, exact); then the signature of its image is
+        compared with that of `nodes`. So a set that is no image costs a few sums, and
+        an image about one hash of its nodes, not one per symmetry.
+        """
+        first, second = self.moments(nodes)
+        signature = None
+        for entry in earlier:
+            label, other, moments = entry
+            if moments is None:
+                moments = entry[2] = self.moments(other)
+            for axes, signs in self.elements:
+                axes, flips = list(axes), np.array(signs)
+                with np.errstate(over="ignore"):
+                    if not (np.array_equal(moments[0][axes] * flips, first) and np.array_equal(
+                            moments[1][np.ix_(axes, axes)] * np.outer(flips, flips), second)):
+                        continue
+                if signature is None:
+                    signature = self.signature(nodes)
+                image = position_keys(np.take(self.rounded, other, axis=0)[:, axes] * flips)
+                if _signature(image) == signature:
+                    return label
+        return None
 
 
 def _compose(a, b):
@@ -162,7 +234,7 @@ def mesh_symmetries(points: np.ndarray, cells: np.ndarray) -> Symmetries | None:
     low = np.array([column.min() for column in points.T])
     high = np.array([column.max() for column in points.T])
     scale = float((high - low).max()) or 1.0
-    rounded = np.rint((points - (low + high) / 2) * (10.0**DIGITS / scale)).astype(np.int64)
+    rounded = grid_positions(points - (low + high) / 2, scale, DIGITS)
     keys = position_keys(rounded)
     ordered = np.sort(keys)
     if (ordered[1:] == ordered[:-1]).any():
