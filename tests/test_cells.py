@@ -245,3 +245,30 @@ def test_outline_runs_counter_clockwise_through_the_mid_nodes(name):
     assert 0.5 * (x @ np.roll(y, -1) - y @ np.roll(x, -1)) == pytest.approx(1.0)
     assert cell_type_info("line3").outline.tolist() == [0, 2, 1]
     assert cell_type_info("hexahedron27").outline.size == 0
+
+
+@pytest.mark.parametrize("name", sorted(CELL_TYPES))
+def test_local_facet_numbers_find_each_facet_in_any_corner_order_and_only_its_owners(name):
+    from stitchmesh.cells import local_facet_numbers
+
+    info = cell_type_info(name)
+    rng = np.random.default_rng(7)
+    cells = np.array([rng.permutation(60)[: info.facets.max() + 1] for _ in range(40)])
+    owners = rng.integers(0, len(cells), 300)
+    number = rng.integers(0, len(info.facets), 300)
+    facets = cells[owners[:, None], info.facets[number]]
+    for row in facets:  # the corners in any order
+        row[: info.facet_corners] = rng.permutation(row[: info.facet_corners])
+    others = rng.integers(0, len(cells), 300)  # mostly not their owners
+    degenerate = facets.copy()
+    degenerate[:, info.facet_corners - 1] = degenerate[:, 0]
+    np.testing.assert_array_equal(local_facet_numbers(cells, name, facets, owners), number)
+    # the definition: the owner's facet with the same corner nodes, or -1
+    for rows, cell in ((facets, others), (degenerate, owners)):
+        expected = np.full(len(rows), -1)
+        for k, (row, owner) in enumerate(zip(rows, cell, strict=True)):
+            corners = sorted(row[: info.facet_corners].tolist())
+            for j, local in enumerate(info.facets):
+                if sorted(cells[owner, local[: info.facet_corners]].tolist()) == corners:
+                    expected[k] = j
+        np.testing.assert_array_equal(local_facet_numbers(cells, name, rows, cell), expected)

@@ -334,3 +334,97 @@ def test_merged_sets_are_each_names_members_in_the_result_whatever_parts_have_th
                                  if name in p.node_sets])
         held = {tuple(x) for x in mesh.points[members].round(9).tolist()}
         assert held <= {tuple(x) for x in points.round(9).tolist()}
+
+
+def _reference_sets(parts, mesh):
+    """The merged node and facet sets by their definition, name by name (slow)."""
+    from collections import Counter
+
+    from scipy.spatial import cKDTree
+
+    from stitchmesh.cells import cell_type_info, facet_nodes
+
+    info = cell_type_info(mesh.cell_type)
+    tree = cKDTree(mesh.points)
+    numbers = [tree.query(p.points)[1] for p in parts]
+    offsets = np.cumsum([0] + [p.m for p in parts])
+    corners = Counter(tuple(sorted(row[: info.facet_corners])) for row in
+                      mesh.cells[:, info.facets].reshape(-1, info.facets.shape[1]).tolist())
+
+    def kept(c, f):
+        row = mesh.cells[c, info.facets[f, : info.facet_corners]]
+        return corners[tuple(sorted(row.tolist()))] == 1
+
+    facet_names = list(dict.fromkeys(k for p in parts for k in p.facet_sets))
+    node_names = list(dict.fromkeys(k for p in parts for k in p.node_sets))
+    facet_sets, node_sets = {}, {}
+    for name in facet_names:
+        rows = [(c + offsets[i], f) for i, p in enumerate(parts)
+                for c, f in p.facet_sets.get(name, np.empty((0, 2), int)).tolist()]
+        left = sorted(r for r in rows if kept(*r))
+        if left or not rows:
+            facet_sets[name] = left
+    for name in node_names:
+        nodes = {int(numbers[i][j]) for i, p in enumerate(parts)
+                 for j in p.node_sets.get(name, [])}
+        if name in facet_sets:
+            rows = [(c + offsets[i], f) for i, p in enumerate(parts)
+                    for c, f in p.facet_sets.get(name, np.empty((0, 2), int)).tolist()]
+            on = {r: kept(*r) for r in rows}
+            held = {int(v) for r, k in on.items() if k
+                    for v in facet_nodes(mesh.cells, mesh.cell_type, [r]).ravel()}
+            freed = {int(v) for r, k in on.items() if not k
+                     for v in facet_nodes(mesh.cells, mesh.cell_type, [r]).ravel()}
+            nodes -= freed - held
+        node_sets[name] = sorted(nodes)
+    return node_sets, facet_sets
+
+
+@settings(max_examples=40, deadline=None, derandomize=True)
+@given(st.integers(2, 3), st.tuples(st.integers(1, 3), st.integers(1, 3)),
+       st.lists(st.integers(0, 2**32 - 1), min_size=9, max_size=9), st.booleans())
+def test_merged_node_and_facet_sets_follow_their_definition_name_by_name(dim, shape, seeds,
+                                                                         shared):
+    # a grid of blocks with random node and facet sets of a few names: whole sides, random
+    # subsets, sets of one kind only, sets shared by translated copies or not
+    names = ["a", "b", "c"]
+    size = (2, 2, 1)[:dim]
+
+    def block(seed, origin):
+        rng = np.random.default_rng(seed)
+        base = _box(origin if not shared else (0,) * dim, (1,) * dim, size, "b")
+        sides = list(base.facet_sets)
+        node_sets, facet_sets = {}, {}
+        for name in names:
+            choice = rng.integers(0, 4)
+            if choice == 1:  # a whole side, both kinds
+                side = sides[rng.integers(len(sides))]
+                node_sets[name] = base.node_sets[side]
+                facet_sets[name] = base.facet_sets[side]
+            elif choice == 2:  # random facets of the boundary and random nodes
+                every = np.concatenate(list(base.facet_sets.values()))
+                facet_sets[name] = every[rng.random(len(every)) < 0.4]
+                if rng.random() < 0.7:
+                    node_sets[name] = np.flatnonzero(rng.random(base.n) < 0.5)
+            elif choice == 3:  # nodes only
+                node_sets[name] = np.flatnonzero(rng.random(base.n) < 0.3)
+        mesh = base.with_sets(node_sets=node_sets, facet_sets=facet_sets, replace=True)
+        return mesh.translated(origin) if shared else mesh
+
+    cells = [(i, j, 0)[:dim] for i in range(shape[0]) for j in range(shape[1])]
+    if shared:  # copies of three blocks
+        bases = [block(seed, (0,) * dim) for seed in seeds[:3]]
+        parts = [bases[k % 3].translated(tuple(float(c) for c in cell))
+                 for k, cell in enumerate(cells)]
+    else:
+        parts = [block(seed, tuple(float(c) for c in cell))
+                 for seed, cell in zip(seeds, cells, strict=False)]
+    parts = [p.with_name(f"p{k}") for k, p in enumerate(parts)]
+    mesh, _ = compose(parts)
+    node_sets, facet_sets = _reference_sets(parts, mesh)
+    assert list(mesh.node_sets) == list(node_sets)
+    assert list(mesh.facet_sets) == list(facet_sets)
+    for name, members in node_sets.items():
+        assert mesh.node_sets[name].tolist() == members, name
+    for name, rows in facet_sets.items():
+        assert [tuple(r) for r in mesh.facet_sets[name].tolist()] == rows, name

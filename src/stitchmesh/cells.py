@@ -518,14 +518,28 @@ def local_facet_numbers(cells: np.ndarray, cell_type: str, facets: np.ndarray,
         one of its owner's.
     """
     info = cell_type_info(cell_type)
-    corners = info.facet_corners
-    target = np.sort(np.asarray(facets)[:, :corners], axis=1)
-    local = np.full(len(target), -1, dtype=np.intp)
-    own = cells[owners]
+    # the positions of a facet's corners among its owner's corners; the first three (at
+    # most: they fix a face) looked up in a table of the cell type's facets
+    facets = np.asarray(facets)
+    own = np.asarray(cells)[owners, : info.corners]  # (f, c)
+    position, found = [], np.ones(len(own), dtype=bool)
+    for j in range(info.facet_corners):
+        same = own == facets[:, j, None]
+        position.append(np.argmax(same, axis=1))
+        found &= same.any(axis=1)
+    corners = min(info.facet_corners, 3)
+    table = np.full((info.corners,) * corners, -1, dtype=np.intp)
+    holds = np.zeros((len(info.facets) + 1, info.corners), dtype=bool)  # last row: none
     for number, row in enumerate(info.facets):
-        same = (np.sort(own[:, row[:corners]], axis=1) == target).all(axis=1)
-        local[same] = number
-    return local
+        holds[number, row[: info.facet_corners]] = True
+        for chosen in itertools.permutations(row[: info.facet_corners].tolist(), corners):
+            table[chosen] = number
+    local = table[tuple(position[:corners])]
+    for j, at in enumerate(position):  # every corner a distinct corner of that facet
+        found &= holds[local, at]
+        for before in position[:j]:
+            found &= before != at
+    return np.where(found, local, -1)
 
 
 # -- facets of cell arrays ---------------------------------------------------------------
