@@ -21,7 +21,12 @@
     ``method="paper"`` and after the default. Targets: never wider than RCM nor than
     the paper's method; geometric mean of ours / RCM <= 0.70.
 (c') The same on compositions freshly drawn from a seed (``--fresh-seed``, default 2026;
-    ``fresh_compositions``), which the search was not tuned on. Same targets.
+    ``fresh_compositions`` of ``tests/compositions.py``). Same targets.
+(c'') ``--held-out`` (or ``--only-held-out``): one row per seed of ``--held-out-seeds``
+    (default ``HELD_OUT_SEEDS`` of ``tests/compositions.py``, the seeds the search is judged
+    on and was never tuned on), ``--fresh-count`` compositions each, and one row for the
+    set of (c): the geometric means of ours / RCM, paper / RCM and ours / paper, the worst
+    case, how many are wider than RCM or the paper's method. Same targets on every row.
 (d) The choices inside ``method="frontal"``, each switched off in turn, on
     the matrices and on the compositions (what each one is worth).
 (e) ``--large``: a composition of about 1,000,000 nodes (two 79^3 boxes sharing
@@ -40,8 +45,9 @@
 
 Every table is markdown. A missed target is reported as such.
 
-Run: ``python benchmarks/renumber.py [--large] [--tubesheets] [--skip-choices]
-[--matrices DIR] [--json FILE]`` (``--only-tubesheets`` skips (a) to (e)).
+Run: ``python benchmarks/renumber.py [--large] [--tubesheets] [--held-out] [--skip-choices]
+[--matrices DIR] [--json FILE]`` (``--only-tubesheets`` and ``--only-held-out`` skip (a) to
+(e)).
 (Gmsh comes with the ``bench`` extra: ``pip install -e ".[bench]"``).
 """
 
@@ -284,108 +290,99 @@ def boxes_section(report: dict) -> None:
 
 
 # -- (c) compositions -------------------------------------------------------------------
-def composition_cases() -> list[tuple[str, object]]:
-    """The example models (as stitched) and the set of tests/compositions.py."""
+def compositions_module():
+    """``tests/compositions.py``, the generated compositions (from the tests folder)."""
     import sys
-    import warnings
-
-    from stitchmesh.model import build_model, load_model
 
     sys.path.insert(0, str(ROOT / "tests"))
-    from compositions import benchmark_set
+    import compositions
 
-    cases = []
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        for path in sorted((ROOT / "examples").glob("*.toml")):
-            cases.append((f"examples/{path.name}", build_model(load_model(path)).composed))
-    return cases + benchmark_set()
+    return compositions
+
+
+def composition_cases() -> list[tuple[str, object]]:
+    """The example models (as stitched) and the set of tests/compositions.py: its
+    :func:`tuning_set`."""
+    return compositions_module().tuning_set()
 
 
 def fresh_compositions(seed: int, count: int) -> list[tuple[str, object]]:
-    """`count` compositions drawn from `seed`, not the set the search was tuned on.
-
-    Perforated plates of up to 4 x 6 cells (holes, plain cells and gaps; flat or
-    extruded; linear or quadratic), cavity solids and frames, from the building blocks
-    of ``tests/compositions.py`` with sizes and mixes of their own.
-    """
-    import sys
-
-    sys.path.insert(0, str(ROOT / "tests"))
-    from compositions import cavity_solid, frame, perforated_plate
-
-    rng = np.random.default_rng(seed)
-    cases = []
-    for k in range(count):
-        kind = rng.choice(["plate", "plate", "plate", "solid plate", "cavity", "frame"])
-        order = int(rng.choice([1, 1, 2]))
-        serendipity = order == 2 and bool(rng.integers(2))
-        cells = {1: "quad", 2: "quad8" if serendipity else "quad9"}[order]
-        if kind in ("plate", "solid plate"):
-            rows, cols = int(rng.integers(1, 5)), int(rng.integers(2, 7))
-            kinds = rng.choice(["hole", "hole", "hole", "plain", "missing"], size=(rows, cols))
-            kinds[0, 0] = "hole"
-            layers = int(rng.integers(1, 3)) if kind == "solid plate" else 0
-            if layers:
-                cells = {1: "hexahedron", 2: "hexahedron20" if serendipity
-                         else "hexahedron27"}[order]
-            mesh = perforated_plate(kinds.tolist(), n=int(rng.integers(2, 4 if layers else 6)),
-                                    nr=int(rng.integers(2, 4)),
-                                    radius=rng.uniform(0.25, 0.75, size=2),
-                                    grading=float(rng.uniform(1.0, 1.5)), order=order,
-                                    serendipity=serendipity, layers=layers)
-            label = f"{k}: plate {rows} x {cols}{', extruded' if layers else ''} ({cells})"
-        elif kind == "cavity":
-            cells = {1: "hexahedron", 2: "hexahedron20" if serendipity else "hexahedron27"}[order]
-            boxes = int(rng.integers(0, 4))
-            mesh = cavity_solid(n=int(rng.integers(2, 4)), nr=int(rng.integers(1, 3)),
-                                boxes=boxes, order=order, serendipity=serendipity,
-                                mirror_z=bool(rng.integers(2)))
-            label = f"{k}: cavity and {boxes} boxes ({cells})"
-        else:
-            nx, ny, nz = int(rng.integers(2, 8)), int(rng.integers(2, 6)), int(
-                rng.choice([0, 0, 1, 2]))
-            panels = [(i, j) for i in range(nx) for j in range(ny) if rng.random() < 0.5]
-            mesh = frame(nx, ny, nz, int(rng.integers(1, 4)), panels, order=order)
-            label = f"{k}: frame {nx} x {ny} x {nz} ({'line3' if order == 2 else 'line'})"
-        cases.append((label, mesh))
-    return cases
+    """``tests/compositions.py``'s :func:`fresh_compositions`."""
+    return compositions_module().fresh_compositions(seed, count)
 
 
-def compositions_section(report: dict, cases=None, title: str = "(c) Compositions",
-                         key: str = "compositions") -> None:
-    rows, records, ratios, profile_ratios, worse = [], [], [], [], []
-    for label, mesh in composition_cases() if cases is None else cases:
+def composition_records(cases) -> list[dict]:
+    """Bandwidth and profile of each (label, mesh): as given, scipy RCM, the paper's
+    method and the default."""
+    records = []
+    for label, mesh in cases:
         rcm, rcm_profile = rcm_mesh_metrics(mesh)
         paper = renumber(mesh, method="paper")
         ours = renumber(mesh)
-        ratio = ours.bandwidth_after / rcm
-        ratios.append(ratio)
-        profile_ratios.append(ours.profile_after / rcm_profile)
-        if ours.bandwidth_after > min(rcm, paper.bandwidth_after):
-            worse.append(label)
-        rows.append([label, mesh.cell_type, mesh.n, f"{ours.bandwidth_before} / "
-                     f"{ours.profile_before}", f"{rcm} / {rcm_profile}",
-                     f"{paper.bandwidth_after} / {paper.profile_after}",
-                     f"**{ours.bandwidth_after}** / {ours.profile_after}", f"{ratio:.2f}",
-                     f"{ours.bandwidth_after / paper.bandwidth_after:.2f}",
-                     f"{ours.seconds:.2f}"])
         records.append({"case": label, "cell_type": mesh.cell_type, "n": mesh.n,
                         "bw_input": ours.bandwidth_before, "profile_input": ours.profile_before,
                         "bw_rcm": rcm, "profile_rcm": rcm_profile,
                         "bw_paper": paper.bandwidth_after, "profile_paper": paper.profile_after,
                         "bw_ours": ours.bandwidth_after, "profile_ours": ours.profile_after,
                         "seconds": ours.seconds})
-    mean = geometric_mean(ratios)
+    return records
+
+
+def wider(records: list[dict]) -> list[str]:
+    """The cases where ours is wider than RCM or than the paper's method."""
+    return [r["case"] for r in records if r["bw_ours"] > min(r["bw_rcm"], r["bw_paper"])]
+
+
+def compositions_section(report: dict, cases=None, title: str = "(c) Compositions",
+                         key: str = "compositions") -> None:
+    records = composition_records(composition_cases() if cases is None else cases)
+    rows = [[r["case"], r["cell_type"], r["n"], f"{r['bw_input']} / {r['profile_input']}",
+             f"{r['bw_rcm']} / {r['profile_rcm']}", f"{r['bw_paper']} / {r['profile_paper']}",
+             f"**{r['bw_ours']}** / {r['profile_ours']}", f"{r['bw_ours'] / r['bw_rcm']:.2f}",
+             f"{r['bw_ours'] / r['bw_paper']:.2f}", f"{r['seconds']:.2f}"] for r in records]
+    mean = geometric_mean([r["bw_ours"] / r["bw_rcm"] for r in records])
     paper_mean = geometric_mean([r["bw_paper"] / r["bw_rcm"] for r in records])
+    profile_mean = geometric_mean([r["profile_ours"] / r["profile_rcm"] for r in records])
+    worse = wider(records)
     print(f"## {title}: bandwidth max h_i / profile\n")
     print(table(["composition", "cells", "n", "as stitched", "scipy RCM", "method=paper",
                  "ours (default)", "ours / RCM", "ours / paper", "seconds"], rows))
     print(f"\nGeometric mean of bandwidth ours / RCM: **{mean:.3f}** (target <= 0.70: "
           f"{verdict(mean <= 0.70)}; method=\"paper\": {paper_mean:.3f}); of profile ours / "
-          f"RCM: {geometric_mean(profile_ratios):.3f}. Wider than RCM or the paper's method "
+          f"RCM: {profile_mean:.3f}. Wider than RCM or the paper's method "
           f"on: {', '.join(worse) or 'none'} (target none: {verdict(not worse)}).\n")
     report[key] = {"rows": records, "geometric_mean_ours_over_rcm": mean, "worse": worse}
+
+
+def held_out_section(report: dict, seeds, count: int) -> None:
+    """(c'') One row per seed of fresh compositions, and one for the tuning set (c)."""
+    rows, records = [], []
+    sets = [(f"seed {seed}", fresh_compositions(seed, count)) for seed in seeds]
+    for name, cases in sets + [("the set of (c), tuned on", composition_cases())]:
+        found = composition_records(cases)
+        ours_rcm = [r["bw_ours"] / r["bw_rcm"] for r in found]
+        ours_paper = [r["bw_ours"] / r["bw_paper"] for r in found]
+        worst = int(np.argmax(ours_rcm))
+        mean = geometric_mean(ours_rcm)
+        worse = wider(found)
+        rows.append([name, len(found), f"**{mean:.3f}**",
+                     f"{geometric_mean([r['bw_paper'] / r['bw_rcm'] for r in found]):.3f}",
+                     f"{geometric_mean(ours_paper):.3f}",
+                     f"{ours_rcm[worst]:.2f} ({found[worst]['case']})", f"{max(ours_paper):.2f}",
+                     len(worse), f"{sum(r['seconds'] for r in found):.1f}",
+                     f"{verdict(mean <= 0.70)} / {verdict(not worse)}"])
+        records.append({"set": name, "geometric_mean_ours_over_rcm": mean,
+                        "geometric_mean_ours_over_paper": geometric_mean(ours_paper),
+                        "worst_ours_over_rcm": ours_rcm[worst],
+                        "worst_ours_over_paper": max(ours_paper), "worse": worse,
+                        "rows": found})
+    print(f"## (c'') Fresh compositions, {count} per seed: bandwidth against scipy RCM and "
+          f"method=\"paper\"\n")
+    print(table(["set", "compositions", "gm ours / RCM", "gm paper / RCM", "gm ours / paper",
+                 "worst ours / RCM", "worst ours / paper", "wider than RCM or paper",
+                 "renumber() s", "target gm <= 0.70 / never wider"], rows))
+    print()
+    report["held_out"] = records
 
 
 # -- (d) the choices inside the frontal method -------------------------------------------
@@ -642,7 +639,13 @@ def main(argv=None) -> int:
     parser.add_argument("--fresh-seed", type=int, default=2026,
                         help="seed of the fresh compositions of table (c')")
     parser.add_argument("--fresh-count", type=int, default=20,
-                        help="number of fresh compositions in table (c')")
+                        help="number of fresh compositions per seed in tables (c') and (c'')")
+    parser.add_argument("--held-out", action="store_true",
+                        help="also table (c''), the held-out seeds")
+    parser.add_argument("--only-held-out", action="store_true", help="table (c'') alone")
+    parser.add_argument("--held-out-seeds", type=int, nargs="+", default=None, metavar="SEED",
+                        help="the seeds of table (c'') (default HELD_OUT_SEEDS of "
+                             "tests/compositions.py)")
     parser.add_argument("--json", type=Path, default=None, help="also write the numbers here")
     parser.add_argument("--matrices", type=Path, default=None,
                         help="folder of .mtx files (default ../shared/data/matrices when it is "
@@ -651,17 +654,20 @@ def main(argv=None) -> int:
     global MATRICES
     MATRICES = choose_matrices(args.matrices)
     report: dict = {}
-    if not args.only_tubesheets:
+    if not (args.only_tubesheets or args.only_held_out):
         matrices_section(report)
         boxes_section(report)
         compositions_section(report)
         compositions_section(report, fresh_compositions(args.fresh_seed, args.fresh_count),
                              f"(c') {args.fresh_count} fresh compositions (seed "
-                             f"{args.fresh_seed}, not the tuning set)", "fresh_compositions")
+                             f"{args.fresh_seed})", "fresh_compositions")
         if not args.skip_choices:
             choices_section(report)
         if args.large:
             large_section(report, args.large_size)
+    if args.held_out or args.only_held_out:
+        seeds = args.held_out_seeds or compositions_module().HELD_OUT_SEEDS
+        held_out_section(report, seeds, args.fresh_count)
     if args.tubesheets or args.only_tubesheets:
         tubesheets_section(report, tube_sizes(args.tube_sizes), args.repeat)
     if args.json is not None:

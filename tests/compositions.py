@@ -10,16 +10,27 @@ the composed mesh in the numbering of Theorem 2 (before any renumbering):
   row of plain boxes (the paper's example 2 kind);
 * :func:`frame`: a 2D or 3D frame of bars on a grid, with a diagonal in some panels.
 
-:func:`random_composition` draws one of them from a seed.
+:func:`random_composition` draws one of them from a seed, :func:`fresh_compositions` a
+set of them; :data:`HELD_OUT_SEEDS` are the seeds of the sets the renumbering is judged on
+and was never tuned on.
 """
 
 from __future__ import annotations
 
 import warnings
+from pathlib import Path
 
 import numpy as np
 
 import stitchmesh as sm
+
+HELD_OUT_SEEDS = (11, 303, 1729, 5150, 8128, 65537, 90210, 314159)
+"""Seeds of :func:`fresh_compositions` (20 each) on which the renumbering is judged: fixed
+before its search was changed for them, and never tuned on (the search is tuned on
+:func:`tuning_set` and on :data:`TUNING_SEEDS`)."""
+
+TUNING_SEEDS = (2026, 4242, 777, 123456, 2718, 55555)
+"""Seeds of :func:`fresh_compositions` that the search may be tuned on."""
 
 
 def _compose(parts, name):
@@ -170,3 +181,61 @@ def benchmark_set():
          frame(10, 4, 0, 3, [(i, j) for i in range(10) for j in range(4) if (i + j) % 2])),
         ("space frame 4 x 3 x 2 (line3)", frame(4, 3, 2, 2, [(0, 0), (3, 2)], order=2)),
     ]
+
+
+def tuning_set():
+    """The set the renumbering was tuned on: the example models of ``examples/`` as stitched
+    (before renumbering), then :func:`benchmark_set`; (label, mesh) pairs."""
+    from stitchmesh.model import build_model, load_model
+
+    cases = []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for path in sorted((Path(__file__).parents[1] / "examples").glob("*.toml")):
+            cases.append((f"examples/{path.name}", build_model(load_model(path)).composed))
+    return cases + benchmark_set()
+
+
+def fresh_compositions(seed: int, count: int) -> list[tuple[str, object]]:
+    """`count` compositions drawn from `seed`: (label, mesh) pairs, the same for the same seed.
+
+    Perforated plates of up to 4 x 6 cells (holes, plain cells and gaps; flat or
+    extruded; linear or quadratic), cavity solids and frames, of sizes and mixes other
+    than :func:`benchmark_set`'s.
+    """
+    rng = np.random.default_rng(seed)
+    cases = []
+    for k in range(count):
+        kind = rng.choice(["plate", "plate", "plate", "solid plate", "cavity", "frame"])
+        order = int(rng.choice([1, 1, 2]))
+        serendipity = order == 2 and bool(rng.integers(2))
+        cells = {1: "quad", 2: "quad8" if serendipity else "quad9"}[order]
+        if kind in ("plate", "solid plate"):
+            rows, cols = int(rng.integers(1, 5)), int(rng.integers(2, 7))
+            kinds = rng.choice(["hole", "hole", "hole", "plain", "missing"], size=(rows, cols))
+            kinds[0, 0] = "hole"
+            layers = int(rng.integers(1, 3)) if kind == "solid plate" else 0
+            if layers:
+                cells = {1: "hexahedron", 2: "hexahedron20" if serendipity
+                         else "hexahedron27"}[order]
+            mesh = perforated_plate(kinds.tolist(), n=int(rng.integers(2, 4 if layers else 6)),
+                                    nr=int(rng.integers(2, 4)),
+                                    radius=rng.uniform(0.25, 0.75, size=2),
+                                    grading=float(rng.uniform(1.0, 1.5)), order=order,
+                                    serendipity=serendipity, layers=layers)
+            label = f"{k}: plate {rows} x {cols}{', extruded' if layers else ''} ({cells})"
+        elif kind == "cavity":
+            cells = {1: "hexahedron", 2: "hexahedron20" if serendipity else "hexahedron27"}[order]
+            boxes = int(rng.integers(0, 4))
+            mesh = cavity_solid(n=int(rng.integers(2, 4)), nr=int(rng.integers(1, 3)),
+                                boxes=boxes, order=order, serendipity=serendipity,
+                                mirror_z=bool(rng.integers(2)))
+            label = f"{k}: cavity and {boxes} boxes ({cells})"
+        else:
+            nx, ny, nz = int(rng.integers(2, 8)), int(rng.integers(2, 6)), int(
+                rng.choice([0, 0, 1, 2]))
+            panels = [(i, j) for i in range(nx) for j in range(ny) if rng.random() < 0.5]
+            mesh = frame(nx, ny, nz, int(rng.integers(1, 4)), panels, order=order)
+            label = f"{k}: frame {nx} x {ny} x {nz} ({'line3' if order == 2 else 'line'})"
+        cases.append((label, mesh))
+    return cases
