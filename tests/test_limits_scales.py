@@ -60,6 +60,44 @@ def test_sizes_are_built_with_a_positive_eps_and_finite_ratios_or_refused(shape,
         assert math.isfinite(value)
 
 
+@settings(max_examples=25, deadline=None, derandomize=True)
+@given(dim=st.sampled_from([1, 2, 3]), order=st.sampled_from([1, 2]),
+       sizes=st.lists(st.integers(-102, -98) | st.integers(-2, 2), min_size=1, max_size=3),
+       offsets=st.lists(st.integers(-1, 2) | st.integers(8, 12), min_size=1, max_size=4))
+def test_parts_measured_together_are_refused_as_each_alone(dim, order, sizes, offsets):
+    """Copies of a part (one cells array) measured a chunk at a time are refused exactly
+    when each measured alone is: cells about MIN_EDGE_LENGTH, and cells about
+    1 / MIN_EDGE_RELATIVE times their size from the origin."""
+    import stitchmesh as sm
+    from stitchmesh.errors import InputError
+    from stitchmesh.model.scales import refused_parts, scale_problem
+
+    def made(size):
+        if dim == 1:
+            return sm.line([0.0], [size], 3, order=order)
+        if dim == 2:
+            return sm.quadrilateral([[0, 0], [size, 0], [size, size], [0, size]], (2, 3),
+                                    order=order)
+        return sm.box(size=(size, 1.0, size), divisions=(2, 1, 2), order=order)
+
+    parts = []
+    for exponent in sizes:
+        size = 10.0 ** exponent
+        try:  # shapes refuse cells that lose their precision in floating point
+            base = made(size)
+        except InputError:
+            continue
+        parts.append(base)
+        for offset in offsets:
+            try:
+                parts.append(base.translated([0.0 if offset < 0 else size * 10.0 ** offset]
+                                             * dim))
+            except InputError:
+                pass
+    assert sorted(refused_parts(parts)) == [
+        k for k, part in enumerate(parts) if scale_problem(part) is not None]
+
+
 @pytest.mark.parametrize("text, words", [
     (box([1e-300, 1.0, 1.0]), f"below {MIN_EDGE_LENGTH:g}"),
     (box([1e-20, 1.0, 1.0]), f"below {MIN_EDGE_RELATIVE:g} times"),

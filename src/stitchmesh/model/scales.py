@@ -17,7 +17,7 @@ from ..mesh import Mesh
 from ..tolerances import MIN_EDGE_RELATIVE
 from .parse import Model
 
-__all__ = ["check_mesh_scale", "check_scales", "scale_problem", "shortest_edge"]
+__all__ = ["check_mesh_scale", "check_scales", "refused_parts", "scale_problem", "shortest_edge"]
 
 _CHUNK = 1 << 16
 
@@ -71,13 +71,55 @@ def check_mesh_scale(mesh: Mesh, path) -> Mesh:
 def check_scales(model: Model, parts: list[Mesh], owners: list) -> None:
     """Refuse a part of the build whose elements are too small (:func:`scale_problem`).
 
+    The parts that share one cells array (the copies of a pattern) are measured
+    together, a chunk of copies at a time.
+
     Raises
     ------
     ModelError
         Naming the subarea (``owners[k].path``) of the first such part.
     """
-    for part, owner in zip(parts, owners, strict=True):
-        problem = scale_problem(part)
-        if problem is not None:
-            raise model.error(owner.path, f"{problem}; use larger sizes or another unit of "
-                                          "length")
+    refused = refused_parts(parts)
+    if refused:
+        first = min(refused)
+        problem = scale_problem(parts[first])
+        raise model.error(owners[first].path, f"{problem}; use larger sizes or another unit "
+                                              "of length")
+
+
+def refused_parts(parts: list[Mesh]) -> list[int]:
+    """The indices of the `parts` that :func:`scale_problem` refuses, in no set order.
+
+    Parts that share one cells array of at most ``_CHUNK`` cells (the copies of a
+    pattern) are measured together: each edge of the cells once, for a chunk of
+    copies at a time."""
+    groups: dict = {}
+    for k, part in enumerate(parts):
+        key = (id(part.cells), part.cell_type, part.points.shape)
+        groups.setdefault(key, []).append(k)
+    refused = []
+    for members in groups.values():
+        first = parts[members[0]]
+        if len(members) == 1 or first.m > _CHUNK:
+            refused += [k for k in members if scale_problem(parts[k]) is not None]
+            continue
+        if first.m == 0:
+            continue
+        edges = cell_type_info(first.cell_type).edges
+        # each edge once (|a - b| is |b - a| exactly)
+        pairs = np.unique(np.sort(first.cells[:, edges].reshape(-1, 2), axis=1), axis=0)
+        step = max(1, _CHUNK // first.m)
+        for start in range(0, len(members), step):
+            chosen = members[start:start + step]
+            points = np.stack([parts[k].points for k in chosen], axis=1)  # (n, copies, dim)
+            low, high = points.min(axis=0), points.max(axis=0)
+            scale = np.maximum(np.maximum(np.abs(low).max(axis=1), np.abs(high).max(axis=1)),
+                               (high - low).max(axis=1))
+            if len(pairs):
+                gaps = points[pairs[:, 1]] - points[pairs[:, 0]]  # (edges, copies, dim)
+                edge = np.abs(gaps).max(axis=-1).min(axis=0)
+            else:
+                edge = np.full(len(chosen), np.inf)
+            bad = (edge < MIN_EDGE_LENGTH) | (edge < MIN_EDGE_RELATIVE * scale)
+            refused += [chosen[i] for i in np.flatnonzero(bad).tolist()]
+    return refused
