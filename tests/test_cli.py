@@ -50,7 +50,8 @@ UNUSED_BY_A_BUILD = {
     "meshio", "tqdm", "matplotlib", "pyvista", "vtk", "gmsh", "h5py", "dask", "distributed",
     "pymetis", "pypardiso", "pyamg", "skfem", "scipy.optimize", "scipy.interpolate",
     "scipy.io", "scipy.integrate", "scipy.stats", "stitchmesh.io", "stitchmesh.fem",
-    "stitchmesh.plot", "stitchmesh.sweep", "stitchmesh.partition"}
+    "stitchmesh.plot", "stitchmesh.sweep", "stitchmesh.partition",
+    "xml.etree", "fractions"}  # stdlib too: what only reading and matching divisions use
 FORMAT_MODULES = {".vtu": "vtu", ".msh": "gmsh41", ".inp": "abaqus", ".xdmf": "xdmf"}
 
 

@@ -39,7 +39,6 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from itertools import accumulate, pairwise
 from pathlib import Path
-from xml.etree import ElementTree
 
 import numpy as np
 
@@ -549,6 +548,8 @@ def _written_here(path: Path) -> bool:
 
 def _read_own(path: Path) -> Mesh:
     """Read a VTU file this module wrote (raises _Unsupported for other layouts)."""
+    from xml.etree import ElementTree  # reading only: a build imports no XML parser
+
     decoder = None
     section = None
     sizes = {}
@@ -667,6 +668,8 @@ def _assemble_own(path, sizes, dense, sets, name, dim) -> Mesh:
 def read(path: Path) -> Mesh:
     """Read a VTU file: files this module wrote by its own reader (the set arrays decoded
     all at once), others through meshio."""
+    from xml.etree import ElementTree
+
     if _written_here(path):
         try:
             return _read_own(path)

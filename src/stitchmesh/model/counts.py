@@ -13,7 +13,6 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from fractions import Fraction
 
 import numpy as np
 
@@ -146,6 +145,8 @@ multiple of q."""
 
 def overlap_equations(model: Model, variables, cls: np.ndarray, overlap, aux: int):
     """Equations that put the nodes of the shared stretch of two uniform sides together."""
+    from fractions import Fraction  # here: builds with given divisions never need it
+
     a, b, stretch_a, stretch_b = overlap
     equations = []
     nodes = []
