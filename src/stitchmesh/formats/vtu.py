@@ -37,6 +37,7 @@ import sys
 import zlib
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
+from functools import partial
 from itertools import accumulate, pairwise
 from pathlib import Path
 
@@ -75,13 +76,8 @@ BLOCK_SIZE = 32768
 WORKERS = 2
 """Threads compressing the data blocks (at most the number of cores)."""
 
-def _zlib_fast(data) -> bytes:
-    """zlib at level 1 (see the module docstring)."""
-    return zlib.compress(data, 1)
-
-
-_COMPRESSORS = {"zlib": ("vtkZLibDataCompressor", _zlib_fast),
-                "lzma": ("vtkLZMADataCompressor", lzma.compress)}
+_COMPRESSORS = {"zlib": ("vtkZLibDataCompressor", partial(zlib.compress, level=1)),
+                "lzma": ("vtkLZMADataCompressor", lzma.compress)}  # zlib level 1: see above
 
 
 @dataclass(frozen=True)
@@ -164,14 +160,19 @@ class _Encoder:
         self.done.append(self.pool.submit(_compress_all, batch))
         # the raw blocks waiting for a thread stay few: memory follows the content
         if len(self.done) > _IN_FLIGHT:
-            self.done[-1 - _IN_FLIGHT].result()
+            self._batch(len(self.done) - 1 - _IN_FLIGHT)
+
+    def _batch(self, number: int) -> list[bytes]:
+        found = self.done[number]
+        if not isinstance(found, list):
+            found = self.done[number] = found.result()
+        return found
 
     def _result(self, number: int) -> bytes:
         batch, place = divmod(number, _BATCH)
         if batch == len(self.done):
             self._flush()
-        found = self.done[batch]
-        return (found if isinstance(found, list) else found.result())[place]
+        return self._batch(batch)[place]
 
     def _set_block(self, key, raw) -> int:
         if key not in self.blocks:
@@ -205,13 +206,14 @@ class _Encoder:
             return
         owner = np.repeat(np.arange(len(group)), sizes)
         index = np.concatenate([a.index for a in group]).astype(np.intp, copy=False)
-        if all(np.ndim(a.values) == 0 and a.values == group[0].values for a in group):
-            values = np.full(index.size, group[0].values, dtype=dtype)
-        else:
-            values = np.concatenate([np.broadcast_to(np.asarray(a.values, dtype=dtype),
-                                                     a.index.shape) for a in group])
-        order = np.lexsort((index, owner))
-        owner, index, values = owner[order], index[order], values[order]
+        values = np.repeat(np.array([0 if np.ndim(a.values) else a.values for a in group],
+                                    dtype=dtype), sizes)
+        ends = np.cumsum(sizes).tolist()
+        for k in [k for k, a in enumerate(group) if np.ndim(a.values)]:  # facet bit masks
+            values[ends[k] - sizes[k]:ends[k]] = group[k].values
+        if not ((owner[1:] > owner[:-1]) | (index[1:] > index[:-1])).all():
+            order = np.lexsort((index, owner))  # (sets are sorted: rarely needed)
+            owner, index, values = owner[order], index[order], values[order]
         block_of = index // per_block
         local = index - block_of * per_block
         new_block = np.r_[True, (block_of[1:] != block_of[:-1]) | (owner[1:] != owner[:-1])]
@@ -222,13 +224,11 @@ class _Encoder:
         firsts = np.flatnonzero(new_block)
         bounds = np.append(firsts, index.size).tolist()
         head_bounds = np.searchsorted(heads, np.append(firsts, index.size)).tolist()
-        local_heads, head_values = local[heads], values[heads]
+        runs = np.rec.fromarrays([local[heads], lengths, values[heads]]).view(np.ndarray)
         for j, (k, b) in enumerate(zip(owner[firsts].tolist(), block_of[firsts].tolist(),
                                        strict=True)):
-            lo, hi = head_bounds[j], head_bounds[j + 1]
             size = BLOCK_SIZE if b < count - 1 else last
-            key = (size, dtype.str, local_heads[lo:hi].tobytes(), lengths[lo:hi].tobytes(),
-                   head_values[lo:hi].tobytes())
+            key = (size, dtype.str, runs[head_bounds[j]:head_bounds[j + 1]].tobytes())
             if key not in self.blocks:
                 block = np.zeros(size // itemsize, dtype=dtype)
                 block[local[bounds[j]:bounds[j + 1]]] = values[bounds[j]:bounds[j + 1]]
@@ -263,9 +263,8 @@ class _Encoder:
             done = [self._result(block) for block in blocks]
             count = len(done)
             last = total - (count - 1) * BLOCK_SIZE
-            header = np.array([count, BLOCK_SIZE, last] + [len(b) for b in done],
-                              dtype=np.uint32)
-            return (base64.b64encode(header.tobytes()).decode()
+            header = struct.pack(f"={count + 3}I", count, BLOCK_SIZE, last, *map(len, done))
+            return (base64.b64encode(header).decode()
                     + base64.b64encode(b"".join(done)).decode())
         return finish
 
