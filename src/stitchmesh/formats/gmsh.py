@@ -24,8 +24,8 @@ import numpy as np
 
 from ..cells import CELL_TYPES, FACET_TYPES, facet_nodes
 from ..errors import FormatWarning, MeshFileError, ParameterError
-from ..mesh import Mesh
-from .common import MAX_LISTED, RESERVED, padded, read_with_meshio
+from ..mesh import Mesh, sorted_unique
+from .common import MAX_LISTED, RESERVED, box_of, padded, read_with_meshio
 from .meshio_mesh import Blocks, assemble
 
 DOMAIN_RE = re.compile(r"stitchmesh:dim=([123])(?::name=(.*))?", re.DOTALL)
@@ -175,9 +175,15 @@ def runs(mesh: Mesh, tags) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     firsts = members[np.r_[True, ~going_on]] if members.size else members
     last = np.r_[~going_on, True] if members.size else np.zeros(0, dtype=bool)
     stops, set_of = members[last] + 1, owner[last]
-    edges = np.unique(np.concatenate([[0, mesh.m], firsts, stops])).astype(np.intp)
-    lo = np.searchsorted(edges, firsts)
-    count = np.searchsorted(edges, stops) - lo
+    # the run edges: the distinct starts and stops, each start's and stop's place among them
+    keys = np.concatenate([[0, mesh.m], firsts, stops]).astype(np.intp)
+    order = np.argsort(keys, kind="stable")
+    new = np.r_[True, keys[order[1:]] != keys[order[:-1]]]
+    edges = keys[order[new]]
+    place = np.empty(len(keys), dtype=np.intp)
+    place[order] = np.cumsum(new) - 1
+    lo = place[2:2 + len(firsts)]
+    count = place[2 + len(firsts):] - lo
     run_of = (np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
               + np.repeat(lo, count))
     order = np.argsort(run_of, kind="stable")
@@ -204,7 +210,7 @@ def model(mesh: Mesh, path: Path, version: str) -> Model:
     # a node set named like a facet set is read back as the nodes of its facets
     node_sets = {k: v for k, v in mesh.node_sets.items() if k not in facet_sets}
     differ = [k for k in mesh.node_sets if k in facet_sets and not np.array_equal(
-        mesh.node_sets[k], np.unique(facet_nodes(mesh.cells, mesh.cell_type, facet_sets[k])))]
+        mesh.node_sets[k], sorted_unique(facet_nodes(mesh.cells, mesh.cell_type, facet_sets[k])))]
     if differ:
         warnings.warn(f"{str(path)!r}: node sets {differ} are not the nodes of the facet sets of "
                       "the same names; a Gmsh physical name is used once, so they are written "
@@ -242,10 +248,15 @@ def model(mesh: Mesh, path: Path, version: str) -> Model:
                           "overlapping sets)", FormatWarning, stacklevel=4)
         entity = len(sizes)
     else:
-        corners = points[mesh.cells]
+        low = points[mesh.cells[:, 0]]  # each cell's box: its nodes a column at a time
+        high = low.copy()
+        for column in range(1, mesh.cells.shape[1]):
+            node = points[mesh.cells[:, column]]
+            np.minimum(low, node, out=low)
+            np.maximum(high, node, out=high)
         starts = edges[:-1]
-        lows = np.minimum.reduceat(corners.min(axis=1), starts)
-        highs = np.maximum.reduceat(corners.max(axis=1), starts)
+        lows = np.minimum.reduceat(low, starts)
+        highs = np.maximum.reduceat(high, starts)
         # a run in no cell set is in the domain group
         held = np.where(count > 0, count, 1)
         physicals = np.full(held.sum(), domain, dtype=np.int64)
@@ -262,8 +273,7 @@ def model(mesh: Mesh, path: Path, version: str) -> Model:
         entity += 1
         nodes = facet_nodes(mesh.cells, mesh.cell_type, rows)
         out.blocks.append(Block(dim - 1, entity, facet_type, nodes, facet_tags[set_name]))
-        where = points[nodes.ravel()]
-        records.append((dim - 1, entity, where.min(axis=0), where.max(axis=0),
+        records.append((dim - 1, entity, *box_of(points[nodes.ravel()]),
                         [facet_tags[set_name]]))
     entity = entity if version == "gmsh22" else 0
     for set_name, members in node_sets.items():
