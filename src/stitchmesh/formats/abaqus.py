@@ -64,7 +64,14 @@ from ..errors import FormatWarning, InputError, MeshFileError, ResourceError
 from ..files import atomic_output
 from ..limits import check_memory
 from ..mesh import Mesh
-from .common import check_set_names, digit_chars, refuse_options, text_of, word_table
+from .common import (
+    check_set_names,
+    digit_chars,
+    digit_counts,
+    refuse_options,
+    text_of,
+    word_table,
+)
 
 __all__ = ["DEFAULT_ELEMENTS", "ELEMENTS", "read", "read_inp", "write", "write_inp"]
 
@@ -159,6 +166,7 @@ def _node_lines(points: np.ndarray) -> str:
 
 
 _SEPARATORS = word_table([", ", ",\n", "\n"])
+_SEPARATOR_LENGTHS = _SEPARATORS[1].sum(axis=1)
 
 
 def _entries_text(values: np.ndarray, place: np.ndarray, size) -> tuple[str, np.ndarray]:
@@ -181,7 +189,7 @@ def _entries_text(values: np.ndarray, place: np.ndarray, size) -> tuple[str, np.
     kinds = np.where(place == size - 1, 2, np.where(place % _PER_LINE == _PER_LINE - 1, 1, 0))
     digits = digit_chars(values)
     separators = np.take(_SEPARATORS[0], kinds, axis=0), np.take(_SEPARATORS[1], kinds, axis=0)
-    return text_of(digits, separators), digits[1].sum(axis=1) + separators[1].sum(axis=1)
+    return text_of(digits, separators), digit_counts(values) + _SEPARATOR_LENGTHS[kinds]
 
 
 def _table_lines(table: np.ndarray) -> str:

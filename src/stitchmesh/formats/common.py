@@ -124,6 +124,11 @@ _TRIPLETS = np.array([list(f"{k:03d}".encode()) for k in range(1000)], dtype=np.
 _POWERS = 10 ** np.arange(1, 19, dtype=np.int64)
 
 
+def digit_counts(values) -> np.ndarray:
+    """(count,) intp: the decimal digits of each non-negative integer (1 for zero)."""
+    return np.searchsorted(_POWERS, values, side="right") + 1
+
+
 def digit_chars(values) -> tuple[np.ndarray, np.ndarray]:
     """The decimal digits of non-negative integers, as :func:`text_of` joins them.
 
@@ -140,15 +145,13 @@ def digit_chars(values) -> tuple[np.ndarray, np.ndarray]:
     """
     values = np.asarray(values, dtype=np.int64).ravel()
     top = int(values.max()) if values.size else 0
-    groups = -(-len(str(top)) // 3)
-    parts, rest = [], values
-    for _ in range(groups):
+    width = 3 * -(-len(str(top)) // 3)
+    chars = np.empty((len(values), width), dtype=np.uint8)
+    rest = values
+    for end in range(width, 0, -3):
         rest, low = np.divmod(rest, 1000)
-        parts.append(np.take(_TRIPLETS, low, axis=0))
-    chars = np.hstack(parts[::-1])
-    places = np.searchsorted(_POWERS, values, side="right")  # digits - 1
-    keep = np.arange(chars.shape[1]) >= chars.shape[1] - 1 - places[:, None]
-    return chars, keep
+        chars[:, end - 3:end] = np.take(_TRIPLETS, low, axis=0)
+    return chars, np.arange(width) >= width - digit_counts(values)[:, None]
 
 
 def word_table(words: list[str]) -> tuple[np.ndarray, np.ndarray]:
@@ -165,16 +168,19 @@ def text_of(*columns) -> str:
     """The text of rows of words: each row the (chars, keep) pairs of `columns` side by
     side (a str is the same in every row), the characters kept joined, row after row."""
     count = next(len(c[0]) for c in columns if not isinstance(c, str))
-    chars, keep = [], []
-    for column in columns:
+    widths = [len(c) if isinstance(c, str) else c[0].shape[1] for c in columns]
+    chars = np.empty((count, sum(widths)), dtype=np.uint8)
+    keep = np.empty((count, sum(widths)), dtype=bool)
+    start = 0
+    for column, width in zip(columns, widths, strict=True):
+        where = slice(start, start + width)
         if isinstance(column, str):
-            word = np.frombuffer(column.encode("ascii"), dtype=np.uint8)
-            chars.append(np.broadcast_to(word, (count, len(word))))
-            keep.append(np.ones((count, len(word)), dtype=bool))
+            chars[:, where] = np.frombuffer(column.encode("ascii"), dtype=np.uint8)
+            keep[:, where] = True
         else:
-            chars.append(column[0])
-            keep.append(column[1])
-    return np.hstack(chars)[np.hstack(keep)].tobytes().decode("ascii")
+            chars[:, where], keep[:, where] = column
+        start += width
+    return chars[keep].tobytes().decode("ascii")
 
 
 def padded(points: np.ndarray, width: int) -> np.ndarray:
