@@ -76,3 +76,23 @@ def test_facing_pairs_hold_every_facing_pair_within_reach(centroids, normals, sc
             facing = normals[i] @ normals[j] < -JOINED_FACING_COSINE
             if close and facing:
                 assert (i, j) in found
+
+
+@settings(max_examples=60, deadline=None, derandomize=True)
+@given(st.integers(1, 3), st.integers(1, 60), st.integers(1, 60), st.integers(1, 5),
+       st.integers(0, 2**32 - 1))
+def test_pairs_within_besides_are_the_pairs_without_each_centres_own_points(dim, c, n, k,
+                                                                           seed):
+    # clustered and repeated points, so that some centres have more than k + 1 neighbours
+    rng = np.random.default_rng(seed)
+    points = np.round(rng.random((n, dim)) * 3) / 3 + rng.random((n, dim)) * 0.01
+    centers = points[rng.integers(0, n, c)] + rng.normal(0, 0.05, (c, dim))
+    radii = rng.random(c) * 0.6
+    besides = rng.integers(0, n, (c, k))
+    full = set(zip(*(a.tolist() for a in geometry.pairs_within(centers, radii, points)),
+                   strict=True))
+    own = {(i, int(j)) for i, row in enumerate(besides) for j in row}
+    center, point = geometry.pairs_within(centers, radii, points, besides)
+    assert (np.diff(center) >= 0).all()
+    assert set(zip(center.tolist(), point.tolist(), strict=True)) == full - own
+    assert len(center) == len(full - own)  # each pair once

@@ -124,7 +124,7 @@ def check_conformity(mesh: Mesh, eps: float | None = None) -> Conformity:
         nodes = np.arange(mesh.n)
     else:
         facets, _ = boundary_facets(mesh)
-        nodes = np.unique(facets)
+        nodes = mesh.boundary.nodes  # the facets' distinct nodes, increasing
     points = mesh.points
     pairs = nodes[close_pairs(points[nodes], eps * (1 - 1e-12))]
     partnered = np.zeros(mesh.n, dtype=bool)
@@ -145,8 +145,9 @@ def check_conformity(mesh: Mesh, eps: float | None = None) -> Conformity:
         ends = np.stack([corner_facets, np.roll(corner_facets, -1, axis=1)], axis=-1)
         node_size = shortest_edge_at_nodes(mesh.n, ends, edges)
         shape_centroids, normals, _, _ = facet_shape(points, corner_facets)
+        # (a facet's own nodes are not hanging on it: left out of the search)
         facet_index, node_index = pairs_within(centroids, radii + TOUCH_RELATIVE * sizes,
-                                               points[nodes])
+                                               points[nodes], np.searchsorted(nodes, facets))
         node_index = nodes[node_index]
         # Behind the facet (on its cell's side, as across a thin wall of one body) or
         # not facing it (a T-junction's node lies on facets that face the facet it
@@ -154,9 +155,13 @@ def check_conformity(mesh: Mesh, eps: float | None = None) -> Conformity:
         # not hanging. These cheap tests first.
         height = np.einsum("ij,ij->i", points[node_index] - shape_centroids[facet_index],
                            normals[facet_index])
-        facing = np.zeros((mesh.n, points.shape[1]))
-        for column in range(corner_facets.shape[1]):
-            np.add.at(facing, corner_facets[:, column], normals)
+        # the sum of the normals of each node's facets, column after column (the order
+        # of np.add.at over the columns, by a bincount per axis)
+        ends = corner_facets.T.ravel()
+        repeats = corner_facets.shape[1]
+        facing = np.stack([np.bincount(ends, weights=np.tile(normals[:, axis], repeats),
+                                       minlength=mesh.n)
+                           for axis in range(points.shape[1])], axis=1)
         against = np.einsum("ij,ij->i", facing[node_index], normals[facet_index])
         has_normal = (normals[facet_index] != 0).any(axis=1)  # not the edges of shells
         keep = ((height >= -eps) & (against < 0)) | ~has_normal
@@ -182,9 +187,12 @@ def _overlapping_cells(mesh: Mesh) -> np.ndarray:
     repeated = _repeated_rows(np.sort(mesh.cells[:, :info.corners], axis=1))
     local = info.facets[:, :info.facet_corners]
     facets = mesh.cells[:, local].reshape(-1, local.shape[1])
-    _, inverse, counts = np.unique(facet_keys(facets, mesh.n), return_inverse=True,
-                                   return_counts=True)
-    crowded = (counts[inverse.ravel()] > 2).reshape(mesh.m, -1).any(axis=1)
+    keys = facet_keys(facets, mesh.n)
+    ordered = np.sort(keys)
+    thrice = ordered[2:][ordered[2:] == ordered[:-2]]  # keys of facets of three cells
+    if len(thrice) == 0:
+        return np.flatnonzero(repeated)
+    crowded = np.isin(keys, thrice).reshape(mesh.m, -1).any(axis=1)
     return np.flatnonzero(repeated | crowded)
 
 
@@ -201,9 +209,10 @@ def _repeated_rows(rows: np.ndarray) -> np.ndarray:
     """
     weights = _ROW_WEIGHTS[np.arange(rows.shape[1]) % len(_ROW_WEIGHTS)]
     hashes = (rows.astype(np.uint64) * weights).sum(axis=1, dtype=np.uint64)
-    _, inverse, counts = np.unique(hashes, return_inverse=True, return_counts=True)
-    candidates = np.flatnonzero(counts[inverse] > 1)
+    ordered = np.sort(hashes)
+    twice = ordered[1:][ordered[1:] == ordered[:-1]]
     repeated = np.zeros(len(rows), dtype=bool)
+    candidates = np.flatnonzero(np.isin(hashes, twice)) if len(twice) else twice
     if len(candidates):
         _, inverse, counts = np.unique(rows[candidates], axis=0, return_inverse=True,
                                        return_counts=True)

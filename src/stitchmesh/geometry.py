@@ -566,7 +566,8 @@ def _near_boxes(points: np.ndarray, first: np.ndarray, second: np.ndarray, radiu
     return first[kept], second[held]
 
 
-def pairs_within(centers: np.ndarray, radii: np.ndarray, points: np.ndarray):
+def pairs_within(centers: np.ndarray, radii: np.ndarray, points: np.ndarray,
+                 besides: np.ndarray | None = None):
     """Every point closer to a centre than that centre's own radius (Euclidean).
 
     Parameters
@@ -574,6 +575,8 @@ def pairs_within(centers: np.ndarray, radii: np.ndarray, points: np.ndarray):
     centers : (c, dim) float ndarray
     radii : (c,) float ndarray
     points : (n, dim) float ndarray
+    besides : (c, k) int ndarray, optional
+        Rows of `points` to leave out of each centre's pairs (its own nodes).
 
     Returns
     -------
@@ -583,8 +586,13 @@ def pairs_within(centers: np.ndarray, radii: np.ndarray, points: np.ndarray):
     Notes
     -----
     One search per class of radii (within factors of two), so that a few large
-    radii do not widen the search around every centre.
+    radii do not widen the search around every centre. With `besides`, each
+    centre first asks for its k + 1 nearest points: only a centre whose k + 1
+    nearest all lie within its radius is searched in full (the points left out
+    are most of what a search of facets for nodes near them finds).
     """
+    if besides is not None and len(centers) and len(points):
+        return _pairs_within_besides(centers, radii, points, besides)
     center, point = [], []
     if len(centers) and len(points):
         tree = cKDTree(rotated(points), balanced_tree=False, compact_nodes=False)
@@ -601,5 +609,36 @@ def pairs_within(centers: np.ndarray, radii: np.ndarray, points: np.ndarray):
     if not center:
         return np.empty(0, dtype=np.intp), np.empty(0, dtype=np.intp)
     center, point = np.concatenate(center), np.concatenate(point)
+    order = np.argsort(center, kind="stable")
+    return center[order], point[order]
+
+
+def _pairs_within_besides(centers, radii, points, besides):
+    """:func:`pairs_within` without the pairs of each centre with its rows of `besides`."""
+    tree = cKDTree(rotated(points), balanced_tree=False, compact_nodes=False)
+    turned = rotated(centers)
+    count = min(besides.shape[1] + 1, len(points))
+    upper = float(radii.max())
+    distance = np.empty((len(centers), count))
+    index = np.empty((len(centers), count), dtype=np.intp)
+    for start in range(0, len(centers), SEARCH_CENTERS):  # a signal waits for a search
+        block = slice(start, start + SEARCH_CENTERS)
+        found = tree.query(turned[block], k=count, distance_upper_bound=upper)
+        distance[block] = found[0].reshape(-1, count)
+        index[block] = found[1].reshape(-1, count)
+    kept = distance < radii[:, None]  # (missing neighbours are at infinity)
+    for column in besides.T:
+        kept &= index != column[:, None]
+    # the k + 1 nearest all within the radius: there may be more, found by a full search
+    crowded = np.flatnonzero(distance[:, -1] < radii) if count < len(points) else \
+        np.empty(0, dtype=np.intp)
+    kept[crowded] = False
+    center, point = np.nonzero(kept)
+    point = index[center, point]
+    if len(crowded):
+        more_center, more_point = pairs_within(centers[crowded], radii[crowded], points)
+        other = (besides[crowded][more_center] != more_point[:, None]).all(axis=1)
+        center = np.concatenate([center, crowded[more_center[other]]])
+        point = np.concatenate([point, more_point[other]])
     order = np.argsort(center, kind="stable")
     return center[order], point[order]

@@ -93,7 +93,10 @@ def default_eps(a: Mesh, b: Mesh) -> float:
     far above the round-off of computed coordinates. For cells with mid nodes
     the edges are measured from node to node (corner to mid node, half an edge).
     """
-    return STITCH_EPS_RELATIVE * min(shortest_boundary_edge(a), shortest_boundary_edge(b))
+    shortest = shortest_boundary_edge(a)
+    if b is not a:
+        shortest = min(shortest, shortest_boundary_edge(b))
+    return STITCH_EPS_RELATIVE * shortest
 
 
 def check_compatible(a: Mesh, b: Mesh) -> None:
