@@ -296,6 +296,36 @@ def test_hierarchy_does_not_depend_on_the_cell_order(seed, which):
     assert [s.tolist() for s in a.surfaces] == [s.tolist() for s in b.surfaces]
 
 
+@settings(max_examples=25, deadline=None)
+@given(st.integers(0, 10**6), st.sampled_from([None, 10.0, 60.0]))
+def test_boundary_edges_are_the_chains_of_the_feature_edges_by_their_definition(seed, angle):
+    # Each chain walks along segments from corner to corner (or round a loop without a
+    # corner, closed by its first node, the smallest), every segment in one chain once;
+    # 2D chains follow the segments' direction, others start at their smaller end or go
+    # to the smaller neighbour; sorted by the first two nodes.
+    from compositions import random_composition
+
+    mesh = random_composition(seed)
+    shape = topology.shape_hierarchy(mesh, angle)
+    oriented = shape.dim == 2
+    segments = {tuple(s) for s in shape.feature_edges.tolist()}
+    corner = set(shape.corners.tolist())
+    walked = []
+    for chain in shape.edges:
+        nodes = chain.tolist()
+        steps = list(itertools.pairwise(nodes))
+        walked += [s if oriented else tuple(sorted(s)) for s in steps]
+        assert not set(nodes[1:-1]) & corner
+        if nodes[0] == nodes[-1] and nodes[0] not in corner:  # a loop
+            assert nodes[0] == min(nodes) and (oriented or nodes[1] < nodes[-2])
+        else:
+            assert {nodes[0], nodes[-1]} <= corner and (oriented or nodes[0] <= nodes[-1])
+    canonical = segments if oriented else {tuple(sorted(s)) for s in segments}
+    assert sorted(walked) == sorted(canonical) and len(walked) == len(set(walked))
+    firsts = [(int(c[0]), int(c[1])) for c in shape.edges]
+    assert firsts == sorted(firsts)
+
+
 def test_feature_edges_and_corners_of_a_box():
     mesh = stitchmesh.box(divisions=(2, 2, 2))
     segments = topology.feature_edges(mesh)

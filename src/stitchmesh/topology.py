@@ -29,8 +29,7 @@ points
 
 The paper's own search (section 3.3) walks node by node from a node of two elements; it
 finds the same chains on a 2D mesh. Here they come from one depth-first traversal of the
-feature-edge graph in compiled code (:mod:`scipy.sparse.csgraph`): the only Python loop
-is over the chains themselves.
+feature-edge graph in compiled code (:mod:`scipy.sparse.csgraph`), without Python loops.
 
 Cells with mid nodes have the topology of their linear counterparts: facets are matched
 by their corners, every node of a cell is adjacent to every other, only corner nodes can
@@ -41,6 +40,7 @@ boundary edge runs corner, mid, corner, mid, ...; its segments are edge halves).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import groupby
 
 import numpy as np
 import scipy.sparse as sp
@@ -485,7 +485,7 @@ def _chains(segments: np.ndarray, corner: np.ndarray, oriented: bool) -> list[np
     one depth-first traversal from an extra source linked to one start per
     chain then lists each chain's nodes contiguously and in order.
     """
-    from scipy.sparse.csgraph import connected_components, depth_first_order
+    from scipy.sparse.csgraph import depth_first_order
 
     if len(segments) == 0:
         return []
@@ -494,44 +494,51 @@ def _chains(segments: np.ndarray, corner: np.ndarray, oriented: bool) -> list[np
     copies = np.flatnonzero(corner[ends].ravel())
     ends.ravel()[copies] = n + np.arange(len(copies))
     original = np.concatenate([np.arange(n), segments.ravel()[copies]])
-    nodes, local = np.unique(ends, return_inverse=True)
-    local = local.reshape(ends.shape)
+    # The nodes the segments use, increasing, and each end's place among them.
+    used = np.bincount(ends.ravel(), minlength=n + len(copies)) > 0
+    nodes = np.flatnonzero(used)
+    local = (np.cumsum(used) - 1)[ends]
     k = len(nodes)
-    graph = sp.coo_matrix((np.ones(len(local), dtype=np.int8), (local[:, 0], local[:, 1])),
-                          shape=(k, k))
-    count, labels = connected_components(graph, directed=False)
-    # One start per chain: a corner copy with the smallest original node, else
-    # (a closed loop without corners) the smallest node.
+    tails, heads = local[:, 0], local[:, 1]
+    both = sp.csr_matrix((np.ones(2 * len(local), dtype=np.int8),  # (a symmetric pattern)
+                          (np.concatenate([tails, heads]), np.concatenate([heads, tails]))),
+                         shape=(k, k))
+    count, labels = pattern_components(both)
+    # One start per chain: a corner copy of the smallest node, else (a loop) the smallest.
     is_copy = nodes >= n
     ranking = np.lexsort((nodes, original[nodes], ~is_copy, labels))
-    first = np.ones(k, dtype=bool)
-    first[1:] = labels[ranking][1:] != labels[ranking][:-1]
-    starts = ranking[first]
-    rows = np.concatenate([local[:, 0], np.full(count, k)])
-    cols = np.concatenate([local[:, 1], starts])
-    walk = depth_first_order(
-        sp.csr_matrix((np.ones(len(rows), dtype=np.int8), (rows, cols)), shape=(k + 1, k + 1)),
-        k, directed=False, return_predecessors=False)[1:]
-    walk_labels = labels[walk]
-    offsets = np.flatnonzero(np.concatenate(([True], walk_labels[1:] != walk_labels[:-1])))
+    starts = ranking[np.diff(labels[ranking], prepend=-1) != 0]
+    linked = sp.csr_matrix((np.broadcast_to(1.0, (both.nnz + count,)),
+                            np.concatenate([both.indices, starts]),
+                            np.append(both.indptr, both.nnz + count)), shape=(k + 1, k + 1))
+    walk = depth_first_order(linked, k, directed=True, return_predecessors=False)[1:]
+    offsets = np.flatnonzero(np.diff(labels[walk], prepend=-1))  # where each chain starts
     closed = ~is_copy[walk[offsets]]
     named = original[nodes[walk]]  # the walk in the segments' node numbers
     if oriented:
         # Keep the direction of the oriented segments (domain on the left).
         steps = walk[offsets].astype(np.int64) * k + walk[offsets + 1]
-        forward = np.isin(steps, local[:, 0].astype(np.int64) * k + local[:, 1])
+        known = np.sort(tails.astype(np.int64) * k + heads)
+        forward = known[np.minimum(np.searchsorted(known, steps), len(known) - 1)] == steps
     else:
         # Open chains start at their smaller end; closed ones go to the smaller neighbour.
         last = np.append(offsets[1:], len(walk)) - 1
         forward = ~closed | (named[offsets + 1] < named[last])
-    chains = []
-    for chain, loop, ahead in zip(split_at(named, offsets[1:]), closed.tolist(),
-                                  forward.tolist(), strict=True):
-        if not ahead:
-            chain = np.concatenate((chain[:1], chain[:0:-1])) if loop else chain[::-1]
-        chains.append(np.concatenate((chain, chain[:1])) if loop else chain)
-    chains.sort(key=lambda c: (int(c[0]), int(c[1])))
-    return chains
+    # Place i of a chain read from i, or turned from length - 1 - i (open) or -i (a loop).
+    lengths = np.diff(np.append(offsets, len(walk)))
+    chain_of = np.repeat(np.arange(len(offsets)), lengths)
+    place = np.arange(len(walk)) - np.repeat(offsets, lengths)
+    size = np.take(lengths, chain_of)
+    source = np.where(np.take(forward, chain_of), place,
+                      (size - place - ~np.take(closed, chain_of)) % size)
+    ordered = named[np.repeat(offsets, lengths) + source]
+    # A loop repeats its first node at its end.
+    out_offsets = np.concatenate(([0], np.cumsum(lengths + closed)[:-1]))
+    flat = np.empty(len(ordered) + int(closed.sum()), dtype=named.dtype)
+    flat[np.repeat(out_offsets, lengths) + place] = ordered
+    flat[(out_offsets + lengths)[closed]] = ordered[offsets[closed]]
+    pieces = split_at(flat, out_offsets[1:])
+    return [pieces[i] for i in np.lexsort((flat[out_offsets + 1], flat[out_offsets])).tolist()]
 
 
 def _patches(faces: np.ndarray, labels: np.ndarray, n: int) -> list[np.ndarray]:
@@ -542,8 +549,11 @@ def _patches(faces: np.ndarray, labels: np.ndarray, n: int) -> list[np.ndarray]:
     owner, nodes = np.divmod(codes, n)
     cuts = np.flatnonzero(owner[1:] != owner[:-1]) + 1
     patches = [p.astype(np.intp) for p in split_at(nodes, cuts)] if len(nodes) else []
-    patches.sort(key=lambda p: p.tolist())
-    return patches
+    # Lexicographic: by the smallest node, whole lists compared only where that is shared.
+    firsts = [int(p[0]) for p in patches]
+    ranked = sorted(range(len(patches)), key=firsts.__getitem__)
+    groups = [[patches[i] for i in g] for _, g in groupby(ranked, key=firsts.__getitem__)]
+    return [p for g in groups for p in (sorted(g, key=lambda p: p.tolist()) if g[1:] else g)]
 
 
 @dataclass(frozen=True, eq=False)
