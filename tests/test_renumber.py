@@ -728,6 +728,22 @@ def test_a_large_component_is_screened_by_breadth_first_numberings(seed):
                 assert row["profile"] is None and row["bandwidth"] >= winner["bandwidth"]
 
 
+def test_named_sets_are_mapped_and_sorted_each_whatever_their_sizes():
+    from stitchmesh.renumbering.entry import _mapped_sets
+
+    rng = np.random.default_rng(5)
+    new_of_old = rng.permutation(50)
+    sets = {"empty": np.array([], dtype=np.intp), "all": np.arange(50), "one": np.array([7]),
+            **{f"s{i}": np.sort(rng.choice(50, i, replace=False)) for i in range(1, 40, 3)}}
+    mapped = _mapped_sets(sets, new_of_old)
+    assert list(mapped) == list(sets)
+    for name, members in sets.items():
+        np.testing.assert_array_equal(mapped[name], np.sort(new_of_old[members]))
+        assert mapped[name].dtype == np.intp and not mapped[name].flags.writeable
+    assert _mapped_sets({}, new_of_old) == {}
+    assert _mapped_sets({"none": np.array([], dtype=np.intp)}, new_of_old)["none"].size == 0
+
+
 def test_an_image_of_a_screened_front_costs_no_bound_and_no_numbering(monkeypatch):
     # A front whose mirror image was numbered, or dropped on its first front's width, is
     # not counted again: the image's row repeats its original's (a dropped one's bound).

@@ -399,3 +399,11 @@ def test_recorded_boundary_equals_the_one_found_from_the_cells(mesh):
     assert sorted(zip(map(tuple, recorded.facets), recorded.owners, strict=True)) == sorted(
         zip(map(tuple, facets), owners, strict=True))
     np.testing.assert_array_equal(recorded.nodes, np.unique(facets))
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(0, 2000), st.sampled_from([1, 2, 7, 1000, 2**40, 2**62]), st.integers(0, 99))
+def test_stable_argsort_is_numpys_stable_argsort(count, bound, seed):
+    keys = np.random.default_rng(seed).integers(0, bound, count)
+    np.testing.assert_array_equal(topology.stable_argsort(keys, bound),
+                                  np.argsort(keys, kind="stable"))

@@ -67,6 +67,7 @@ __all__ = [
     "node_occurrences",
     "shape_hierarchy",
     "side_surfaces",
+    "stable_argsort",
     "symmetric_pattern",
     "unit_pattern",
     "vertices",
@@ -256,11 +257,8 @@ def pattern_components(graph: sp.csr_matrix) -> tuple[int, np.ndarray]:
 
 
 def float_pattern(graph: sp.csr_matrix) -> sp.csr_matrix:
-    """`graph`'s pattern with float64 values for scipy's csgraph, without a copy.
-
-    csgraph converts the values to float64 first (8 bytes per entry); one float64
-    broadcast over the entries costs nothing. The pattern shares `graph`'s index arrays.
-    """
+    """`graph`'s pattern with float64 values for scipy's csgraph, without a copy (one
+    float64 broadcast over the entries; csgraph would convert them), sharing its indices."""
     ones = np.broadcast_to(np.float64(1.0), (graph.nnz,))
     return sp.csr_matrix((ones, graph.indices, graph.indptr), shape=graph.shape, copy=False)
 
@@ -372,9 +370,10 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.column_stack((ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx))
 
 
-def _stable_argsort(keys: np.ndarray, bound: int) -> np.ndarray:
-    """``np.argsort(keys, kind="stable")`` of integer keys in [0, bound): one value sort of
-    ``key * len + index`` when that fits in 63 bits (several times faster)."""
+def stable_argsort(keys: np.ndarray, bound: int) -> np.ndarray:
+    """``np.argsort(keys, kind="stable")`` of (k,) integer keys in [0, bound), a (k,) int64
+    ndarray: one value sort of ``key * k + index`` when that fits in 63 bits (several
+    times faster)."""
     count = len(keys)
     if count < 2 or bound * count >= 2**62:
         return np.argsort(keys, kind="stable")
@@ -414,7 +413,7 @@ def _surface(mesh: Mesh, angle: float) -> _Surface:
     low, high = np.minimum(ends[:, 0], ends[:, 1]), np.maximum(ends[:, 0], ends[:, 1])
     keys = low.astype(np.int64) * n + high
     # The pieces by key, each key's in the order of the faces (one stable sort).
-    order = _stable_argsort(keys, n * n)
+    order = stable_argsort(keys, n * n)
     ordered = keys[order]
     new = np.ones(len(keys), dtype=bool)
     new[1:] = ordered[1:] != ordered[:-1]
@@ -463,7 +462,7 @@ def _corner_mask(mesh: Mesh, segments: np.ndarray, angle: float) -> np.ndarray:
     corner = (degree > 0) & ((degree != 2) | _vertex_mask(mesh))
     # The two neighbours of each node of degree 2 along the lines, and the turn there.
     others = segments[:, ::-1].ravel()
-    order = _stable_argsort(ends, n)
+    order = stable_argsort(ends, n)
     start = np.concatenate([[0], np.cumsum(degree)[:-1]])
     middle = np.flatnonzero(degree == 2)
     before = others[order[start[middle]]]

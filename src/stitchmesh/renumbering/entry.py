@@ -44,7 +44,7 @@ import scipy.sparse as sp
 
 from ..errors import ParameterError
 from ..mesh import Mesh, mesh_argument, remap_facet_sets, split_at
-from ..topology import node_adjacency, node_graphs
+from ..topology import node_adjacency, node_graphs, stable_argsort
 from ._levels import inverse_permutation
 from .fronts import Front, candidate_fronts, pattern_fronts
 from .metrics import (
@@ -202,9 +202,10 @@ class PatternRenumberResult(_Statistics):
 def _mapped_sets(sets: Mapping[str, np.ndarray], new_of_old: np.ndarray) -> dict[str, np.ndarray]:
     """Named sets of node (or cell) numbers after a renumbering, each sorted.
 
-    All the sets are mapped and sorted in one step (one sort of ``set index * size +
-    new number``), and each is a read-only slice of the result, so the cost follows the
-    members, not the number of sets.
+    All the sets are mapped and sorted in one step: a (sets, size) CSR table of the new
+    numbers, transposed twice by scipy (two counting sorts, linear in the members: each
+    set's numbers come out increasing), and each set is a read-only slice of the result,
+    so the cost follows the members, not the number of sets.
 
     Parameters
     ----------
@@ -220,16 +221,17 @@ def _mapped_sets(sets: Mapping[str, np.ndarray], new_of_old: np.ndarray) -> dict
     if not sets:
         return {}
     names = list(sets)
-    sizes = np.fromiter((len(sets[name]) for name in names), dtype=np.int64, count=len(names))
+    offsets = np.zeros(len(names) + 1, dtype=np.int64)
+    np.cumsum(np.fromiter((len(sets[name]) for name in names), dtype=np.int64,
+                          count=len(names)), out=offsets[1:])
     size = max(len(new_of_old), 1)
-    owner = np.repeat(np.arange(len(names), dtype=np.int64) * size, sizes)
-    keys = np.concatenate([sets[name] for name in names]).astype(np.intp, copy=False)
-    keys = np.take(new_of_old, keys).astype(np.int64) + owner
-    keys.sort()
-    keys -= owner  # the set indices do not move in a sort that puts them first
-    members = keys.astype(np.intp, copy=False)
+    itype = np.int32 if max(size, int(offsets[-1])) < 2**31 else np.int64
+    numbers = np.take(new_of_old, np.concatenate([sets[name] for name in names]))
+    table = sp.csr_matrix((np.ones(len(numbers), dtype=np.int8), numbers.astype(itype),
+                           offsets.astype(itype)), shape=(len(names), size))
+    members = table.tocsc().tocsr().indices.astype(np.intp)
     members.setflags(write=False)
-    return dict(zip(names, split_at(members, np.cumsum(sizes)[:-1]), strict=True))
+    return dict(zip(names, split_at(members, offsets[1:-1]), strict=True))
 
 
 # -- public entry points -----------------------------------------------------------------
@@ -298,13 +300,15 @@ def renumber(mesh: Mesh, *, method: str = "frontal", dofs_per_node: int | None =
         graph, fronts, options, cells, mesh.points, positions)
     del graph, positions
     new_of_old = inverse_permutation(old_of_new)
-    new_cells = new_of_old[mesh.cells]
+    new_cells = np.take(new_of_old, mesh.cells)
     low, high = cell_extremes(new_cells)
     # By the smallest new node, then the largest, then the old number (one stable sort).
-    cell_old_of_new = np.argsort(low.astype(np.int64) * max(mesh.n, 1) + high, kind="stable")
+    cell_old_of_new = stable_argsort(low.astype(np.int64) * max(mesh.n, 1) + high,
+                                     max(mesh.n, 1) ** 2)
     cell_new_of_old = inverse_permutation(cell_old_of_new)
     renumbered = Mesh.from_trusted(
-        np.take(mesh.points, old_of_new, axis=0), new_cells[cell_old_of_new], mesh.cell_type,
+        np.take(mesh.points, old_of_new, axis=0), np.take(new_cells, cell_old_of_new, axis=0),
+        mesh.cell_type,
         _mapped_sets(mesh.node_sets, new_of_old), _mapped_sets(mesh.cell_sets, cell_new_of_old),
         mesh.name, facet_sets=remap_facet_sets(mesh.facet_sets, cell_new_of_old, sort=True),
         frozen_sets=True)

@@ -140,18 +140,28 @@ class Symmetries:
                                  for axes, signs in self.elements])
         return position_keys(images).reshape(len(self.elements), len(nodes))
 
-    def moments(self, nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def moments(self, nodes: np.ndarray) -> np.ndarray:
         """The sums of the rounded coordinates of `nodes` and of their pairwise products.
 
         Returns
         -------
-        first : (dim,) int64 ndarray
-        second : (dim, dim) int64 ndarray
-            Modulo 2**64 (exact in that arithmetic, so the moments of an image are
-            those of the set with their axes permuted and signs flipped).
+        (dim + dim**2,) int64 ndarray
+            The first moments, then the second ones row by row, modulo 2**64 (exact in
+            that arithmetic, so an image's are the set's with axes permuted and signs
+            flipped).
         """
         rounded = np.take(self.rounded, nodes, axis=0)
-        return rounded.sum(axis=0), rounded.T @ rounded
+        return np.concatenate([rounded.sum(axis=0), (rounded.T @ rounded).ravel()])
+
+    def image_moments(self, moments: np.ndarray) -> np.ndarray:
+        """The :meth:`moments` of a set's image under each symmetry: (symmetries, d)."""
+        dim = self.rounded.shape[1]
+        axes = np.array([axes for axes, _ in self.elements])
+        signs = np.array([signs for _, signs in self.elements], dtype=np.int64)
+        first = moments[:dim][axes] * signs
+        second = (moments[dim:].reshape(dim, dim)[axes[:, :, None], axes[:, None, :]]
+                  * (signs[:, :, None] * signs[:, None, :]))
+        return np.concatenate([first, second.reshape(len(axes), -1)], axis=1)
 
     def image_of(self, nodes: np.ndarray, earlier: list) -> int | None:
         """Which of some sets a symmetry maps onto `nodes`: the first such, or None.
@@ -160,33 +170,29 @@ class Symmetries:
         ----------
         nodes : (k,) int ndarray
             Distinct nodes.
-        earlier : list of [object, (k,) int ndarray, moments or None]
+        earlier : list of [object, (k,) int ndarray, ndarray or None]
             Sets of as many nodes, each with a label (returned) and its
-            :meth:`moments` (filled in here when None).
+            :meth:`image_moments` (filled in here when None).
 
         Notes
         -----
         A symmetry is tried on a set only when it maps the set's moments onto those of
         `nodes` (a necessary condition, exact); then the signature of its image is
-        compared with that of `nodes`. So a set that is no image costs a few sums, and
-        an image about one hash of its nodes, not one per symmetry.
+        compared with that of `nodes`. So a set that is no image costs a comparison of
+        a few sums, and an image about one hash of its nodes, not one per symmetry.
         """
-        first, second = self.moments(nodes)
+        moments = self.moments(nodes)
         signature = None
         for entry in earlier:
-            label, other, moments = entry
-            if moments is None:
-                moments = entry[2] = self.moments(other)
-            for axes, signs in self.elements:
-                axes, flips = list(axes), np.array(signs)
-                with np.errstate(over="ignore"):
-                    if not (np.array_equal(moments[0][axes] * flips, first) and np.array_equal(
-                            moments[1][np.ix_(axes, axes)] * np.outer(flips, flips), second)):
-                        continue
+            label, other, images = entry
+            if images is None:
+                images = entry[2] = self.image_moments(self.moments(other))
+            for e in np.flatnonzero((images == moments).all(axis=1)).tolist():
+                axes, signs = self.elements[e]
                 if signature is None:
                     signature = self.signature(nodes)
-                image = position_keys(np.take(self.rounded, other, axis=0)[:, axes] * flips)
-                if _signature(image) == signature:
+                image = np.take(self.rounded, other, axis=0)[:, list(axes)] * np.array(signs)
+                if _signature(position_keys(image)) == signature:
                     return label
         return None
 
