@@ -77,12 +77,23 @@ def entity_tail(dim: int, low, high, physicals, binary: bool) -> bytes | str:
     return " ".join(words + (["0"] if dim > 0 else []))
 
 
+def _unit(*sizes) -> np.dtype:
+    """The widest unsigned type of 4, 2 or 1 bytes whose size divides all `sizes` (byte
+    counts and arrays of byte offsets)."""
+    return next(np.dtype(f"u{size}") for size in (4, 2, 1)
+                if not any((np.asarray(s) % size).any() for s in sizes))
+
+
 def _put(buffer: np.ndarray, offsets: np.ndarray, values: np.ndarray) -> None:
-    """Write the bytes of row k of `values` into `buffer` at ``offsets[k]``."""
+    """Write the bytes of row k of `values` into the uint8 `buffer` at ``offsets[k]``
+    (in units of 4 bytes where rows, offsets and buffer allow: a quarter the indices)."""
     if not len(offsets):
         return
     raw = np.ascontiguousarray(values).view(np.uint8).reshape(len(offsets), -1)
-    buffer[(offsets[:, None] + np.arange(raw.shape[1])).ravel()] = raw.ravel()
+    unit = _unit(raw.shape[1], len(buffer), offsets)
+    raw = raw.view(unit)
+    at = offsets[:, None] // unit.itemsize + np.arange(raw.shape[1])
+    buffer.view(unit)[at.ravel()] = raw.ravel()
 
 
 def entities_section(entities: Entities, binary: bool = True) -> bytes:
@@ -159,8 +170,18 @@ def _chunks(bounds: np.ndarray):
 
 def _framed(heads: np.ndarray, data: np.ndarray, starts: np.ndarray) -> np.ndarray:
     """The uint8 `data` with row j of the (blocks, w) uint8 `heads` inserted before
-    byte ``starts[j]``: the binary blocks of one chunk, framed in one step."""
-    return np.insert(data, np.repeat(starts, heads.shape[1]), heads.ravel())
+    byte ``starts[j]`` (increasing): the binary blocks of one chunk, framed in one step
+    (in units of 4 bytes where the sizes allow)."""
+    unit = _unit(heads.shape[1], len(data), starts)
+    heads, data, starts = heads.view(unit), data.view(unit), starts // unit.itemsize
+    width = heads.shape[1]
+    out = np.empty(len(data) + heads.size, dtype=unit)
+    head = np.zeros(len(out), dtype=bool)
+    where = ((starts + width * np.arange(len(starts)))[:, None] + np.arange(width)).ravel()
+    head[where] = True
+    out[where] = heads.ravel()
+    out[~head] = data
+    return out.view(np.uint8)
 
 
 def _node_data(numbers: np.ndarray, points: np.ndarray, bounds: np.ndarray) -> np.ndarray:
