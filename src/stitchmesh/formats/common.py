@@ -120,7 +120,8 @@ def text_lines(rows: np.ndarray, fmt: str) -> list[str]:
     return out
 
 
-_TRIPLETS = np.array([list(f"{k:03d}".encode()) for k in range(1000)], dtype=np.uint8)
+_TRIPLETS = np.frombuffer("".join(f"{k:03d}" for k in range(1000)).encode("ascii"),
+                          dtype=np.uint8).reshape(1000, 3)
 _POWERS = 10 ** np.arange(1, 19, dtype=np.int64)
 
 
