@@ -396,6 +396,7 @@ CHOICES = [
     ("no reversal", {"reverse": False}),
     ("no RCM candidate nor peripheral starts (meshes)", {"peripheral": False}),
     ("no refinement", {"refine": 0}),
+    ("no combined level structures", {"combined": False}),
     ("1 finalist", {"finalists": 1}),
     ("8 start nodes (patterns)", {"max_fronts": 8}),
 ]

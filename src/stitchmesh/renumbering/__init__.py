@@ -6,6 +6,8 @@ The package, by concept:
   node sets of a mesh; pseudo-peripheral and low-degree nodes of a pattern);
 * :mod:`.search`: the frontal search from those fronts (its level structures and runs in
   :mod:`._levels`), midpoint sweeps, the RCM candidate;
+* :mod:`.combined`: combined level structures (Gibbs, Poole and Stockmeyer) from the
+  fronts of the search's finalists and the far end, which refine its numbering;
 * :mod:`.symmetry`: the mirror and axis-swap symmetries of a mesh, by which the screening
   of a large component skips fronts that are images of fronts it has numbered;
 * :mod:`.options`: the methods, their defaults, and :class:`RenumberOptions`, the one

@@ -16,14 +16,16 @@ Two methods are offered:
     in space, which gives plane-by-plane numbering on structured blocks), with surface
     fronts ordered line by line from their own edges; start nodes at both ends of scipy's
     reverse Cuthill-McKee numbering, and that numbering itself, so never wider than RCM;
-    the winner improved by midpoint sweeps and reversed when that lowers the profile; and
+    the winner improved by midpoint sweeps, and by numberings of combined level structures
+    from the fronts of the finalists (:mod:`.combined`), reversed when that lowers the
+    profile; and
     the input numbering kept when it is better still. A component of more than
     :data:`~.options.LARGE_COMPONENT` nodes is screened instead: each front (and the two
     ends of RCM) numbered once by scipy's compiled breadth-first search, RCM among them,
     so never wider than RCM there (the paper's element walk is not run on it; a front
     that a symmetry of the mesh maps onto one numbered before is not numbered again). On a
     pattern: Cuthill-McKee order from 64 start nodes per component, midpoint sweeps of
-    the 16 best.
+    the 16 best, and combined level structures from their start nodes.
 
 Disconnected meshes and patterns are numbered one connected component after the other
 (in the order of their smallest node), each with the best of the fronts that touch it.

@@ -16,6 +16,7 @@ import numpy as np
 from ..errors import ParameterError
 
 __all__ = [
+    "COMBINED_SLACK",
     "FRONT_BLOCK",
     "LARGE_COMPONENT",
     "LEVEL_STEPS",
@@ -97,6 +98,11 @@ PERIPHERAL_STARTS = 8
 RCM numbering (its pseudo-peripheral start and the far end) and low-degree nodes near
 either end."""
 
+COMBINED_SLACK = 1.3
+"""A numbering from combined level structures (see :mod:`.combined`) that is wider than
+this many times the best bandwidth so far gets no midpoint sweeps (they seldom make up
+that much)."""
+
 LOOKAHEAD = 32
 """Levels of an initial front's breadth-first search found ahead of its runs, for the
 lower bound of their bandwidth (the widest level)."""
@@ -142,6 +148,12 @@ class RenumberOptions:
         frontal numbering of the front itself, from the boundary edges that lie
         in it (default: frontal on a mesh only); otherwise a front keeps its own
         order (the path of an edge, increasing node numbers otherwise).
+    combined : bool, optional
+        Also renumber the winner and each finalist from another initial front
+        from the combined level structures of its front and the far end
+        (:mod:`.combined`), with midpoint sweeps, keeping a numbering that is
+        narrower (default: frontal; it needs `refine`, and is not done on a
+        mesh's component of more than :data:`LARGE_COMPONENT` nodes).
 
     Raises
     ------
@@ -155,6 +167,7 @@ class RenumberOptions:
     refine: int | None = None
     finalists: int | None = None
     order_fronts: bool | None = None
+    combined: bool | None = None
 
     def __post_init__(self):
         if self.order is not None and not isinstance(self.order, str):
@@ -188,6 +201,7 @@ class SearchOptions:
     patience: int | None = None  # stop refining after this many sweeps without a gain
     # Components of more nodes keep one finalist and get no sweeps (None: no such size).
     large_component: int | None = None
+    combined: bool = False  # finalists renumbered from combined level structures too
 
 
 def resolve_options(method: str, graph_mode: bool,
@@ -212,14 +226,15 @@ def resolve_options(method: str, graph_mode: bool,
     if method == "paper":
         options = SearchOptions(("found",), False, False, 0, 1)
     elif graph_mode:
-        options = SearchOptions(("cm",), True, False, REFINE_SWEEPS, PATTERN_FINALISTS)
+        options = SearchOptions(("cm",), True, False, REFINE_SWEEPS, PATTERN_FINALISTS,
+                                combined=True)
     else:
         # Ties in bandwidth are not run to the end to compare profiles: a tie (the other
         # end face of a box) costs a whole run.
         options = SearchOptions(MESH_ORDERS, True, True, MESH_REFINE_SWEEPS, MESH_FINALISTS,
                                 True, profile_ties=False, rcm=True,
                                 patience=MESH_REFINE_PATIENCE,
-                                large_component=LARGE_COMPONENT)
+                                large_component=LARGE_COMPONENT, combined=True)
     if tuning is None:
         return options
     changes = {}
@@ -232,6 +247,8 @@ def resolve_options(method: str, graph_mode: bool,
         changes["peripheral"] = changes["rcm"] = bool(tuning.peripheral)
     if tuning.order_fronts is not None:
         changes["order_fronts"] = bool(tuning.order_fronts)
+    if tuning.combined is not None:
+        changes["combined"] = bool(tuning.combined)
     if tuning.refine is not None:
         changes["refine"] = int(tuning.refine)
     if tuning.finalists is not None:

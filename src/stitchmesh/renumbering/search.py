@@ -30,7 +30,9 @@ reverse Cuthill-McKee numbering of each component as a finished candidate, start
 both ends of it, reversal (when it lowers the profile) and midpoint sweeps of the best
 finished candidates (each sorts all the nodes by the midpoint of their smallest and
 largest neighbour numbers; kept only when they lower the bandwidth, or the profile at
-equal bandwidth). Disconnected graphs are numbered one component after the other, in the
+equal bandwidth); with ``combined``, the winner and each finalist from another front are
+also renumbered from combined level structures (:mod:`.combined`) and swept, and kept
+when narrower. Disconnected graphs are numbered one component after the other, in the
 order of their smallest node. Memory is linear in the size of the graph.
 
 The initial fronts are put in order (a frontal numbering of the front itself) only when a
@@ -60,8 +62,16 @@ from ._levels import (
     local_stats,
     row_gather,
 )
+from .combined import combined_numberings
 from .fronts import Front
-from .options import FRONT_BLOCK, LARGE_COMPONENT, LEVEL_STEPS, PERIPHERAL_STARTS, SearchOptions
+from .options import (
+    COMBINED_SLACK,
+    FRONT_BLOCK,
+    LARGE_COMPONENT,
+    LEVEL_STEPS,
+    PERIPHERAL_STARTS,
+    SearchOptions,
+)
 from .symmetry import Symmetries, mesh_symmetries
 
 __all__ = ["BreadthFirst", "inverse_permutation", "number_components"]
@@ -96,6 +106,25 @@ def _refine(comp: Component, order: np.ndarray, sweeps: int, best: tuple[int, in
                 idle = 0
         if patience is not None and idle >= patience:
             break
+    return found
+
+
+def _combined(comp: Component, start: np.ndarray, order: np.ndarray, best: tuple[int, int],
+              options: SearchOptions):
+    """The numberings of the combined levels of `start` and the far end (see
+    :func:`.combined.combined_numberings`), each with midpoint sweeps unless it is wider
+    than :data:`.options.COMBINED_SLACK` times the best bandwidth: the best ``(bandwidth,
+    profile, order)`` that beats `best`, or None."""
+    found = None
+    for numbering, band, prof in combined_numberings(comp, start, order):
+        if (band, prof) < best:
+            best = (band, prof)
+            found = (band, prof, numbering)
+        if band > COMBINED_SLACK * best[0]:
+            continue
+        improved = _refine(comp, numbering, options.refine, best, options.patience)
+        if improved is not None:
+            best, found = improved[:2], improved
     return found
 
 
@@ -145,13 +174,14 @@ def _search(comp: Component, runs_of: list[tuple[Front, np.ndarray, str]], optio
     large = options.large_component is not None and comp.n > options.large_component
     keep = 1 if large else options.finalists  # a large component: no sweeps, nothing to refine
     sweeps: dict[bytes, Sweep] = {}
-    runs = []
+    runs, start_keys = [], []
     for i, (front, start, rule) in enumerate(runs_of):
         nodes = start.nodes if isinstance(start, DeferredStart) else start
         key = np.sort(nodes).tobytes()
         if key not in sweeps:
             sweeps[key] = Sweep(comp, nodes)
         runs.append(Run(i, front, start, rule, sweeps[key]))
+        start_keys.append(key)
     del sweeps
     heap = [(0, len(run.start), run.index) for run in runs]
     heapq.heapify(heap)
@@ -224,6 +254,23 @@ def _search(comp: Component, runs_of: list[tuple[Front, np.ndarray, str]], optio
                 refined[index] = improved[:2]
                 target = improved[:2]
                 best_order, winner = improved[2], index
+        if options.combined and not large:
+            # The winner, then each finalist from another initial front, renumbered from
+            # combined level structures and swept (see .combined).
+            sources = [(winner, best_order)]
+            seen = {start_keys[winner] if winner < len(runs) else None}
+            for _, _, index in finalists:
+                key = start_keys[index] if index < len(runs) else None
+                if key not in seen:
+                    seen.add(key)
+                    sources.append((index, results[index][3]))
+            for index, numbering in sources:
+                start = runs[index].start if index < len(runs) else numbering[:1]
+                start = start.nodes if isinstance(start, DeferredStart) else start
+                found = _combined(comp, start, numbering, target, options)
+                if found is not None:
+                    target, best_order, winner = found[:2], found[2], index
+                    refined[index] = target
         band, prof = target
     for index, (front, rule) in fronts.items():
         row = {"component": component, "front": front.name, "kind": front.kind,
