@@ -414,7 +414,7 @@ def close_pairs(points: np.ndarray, radius: float, ordered: bool = True):
         projection += weight * axis
     order = np.argsort(projection)  # ties in any order: each pair is sorted below
     along = projection[order]
-    swept = axes[:, order]  # the coordinates in the order of the sweep
+    swept = np.take(axes, order, axis=1)  # the coordinates in the order of the sweep
     found = []
     # the points with a next neighbour within reach; those with a second one are
     # among them, and so on
@@ -472,15 +472,23 @@ def _normal_groups(normals: np.ndarray, spread: float) -> tuple[np.ndarray, np.n
     Returns ``group`` (f,) ints and ``wanted`` (f, 2 * dim) bool.
     """
     f, dim = normals.shape
-    axis = np.argmax(np.abs(normals), axis=1)
-    value = np.take_along_axis(normals, axis[:, None], axis=1)[:, 0]
-    dominant = np.abs(value)
+    # the largest component, column by column (numpy reduces the narrow axis slowly);
+    # the first of equal ones, as np.argmax
+    columns = np.ascontiguousarray(normals.T)
+    axis = np.zeros(f, dtype=np.intp)
+    dominant = np.abs(columns[0])
+    value = columns[0].copy()
+    for other in range(1, dim):
+        larger = np.abs(columns[other]) > dominant
+        axis[larger] = other
+        dominant[larger] = np.abs(columns[other][larger])
+        value[larger] = columns[other][larger]
     limit = np.sqrt(2) * np.sin(spread)
     wanted = np.zeros((f, 2 * dim), dtype=bool)
     for other in range(dim):
         # the angle of the reversed normal to the boundary plane between two groups
         beside = axis != other
-        component = normals[:, other]
+        component = columns[other]
         wanted[:, 2 * other] = (dominant + component < limit) & beside
         wanted[:, 2 * other + 1] = (dominant - component < limit) & beside
     wanted[np.arange(f), 2 * axis + (value > 0)] = True  # the reversed normal's own group
@@ -502,7 +510,7 @@ def facing_pairs(centroids, normals, reach, eps: float) -> np.ndarray:
     group +x are those of group -x on a mesh of blocks) gets one tree.
     """
     dim = centroids.shape[1]
-    turned = rotated(centroids)
+    columns = np.ascontiguousarray(centroids.T)
     spread = float(np.arccos(JOINED_FACING_COSINE)) + 1e-6
     group, wanted = _normal_groups(normals, spread)  # wanted: where facing normals lie
     classes = size_classes(reach)
@@ -517,7 +525,7 @@ def facing_pairs(centroids, normals, reach, eps: float) -> np.ndarray:
         for known, built in trees.get(key, ()):
             if np.array_equal(known, members):
                 return built
-        built = cKDTree(turned[members], balanced_tree=False, compact_nodes=False)
+        built = cKDTree(rotated(centroids[members]), balanced_tree=False, compact_nodes=False)
         trees.setdefault(key, []).append((members, built))
         return built
 
@@ -536,7 +544,7 @@ def facing_pairs(centroids, normals, reach, eps: float) -> np.ndarray:
                 if len(targets) == 0:
                     continue
                 radius = max(largest[a], largest[b]) + eps
-                near, near_targets = _near_boxes(centroids, queries, targets, radius)
+                near, near_targets = _near_boxes(columns, queries, targets, radius, g // 2)
                 if len(near) == 0 or len(near_targets) == 0:
                     continue
                 pairs = tree(near).sparse_distance_matrix(tree(near_targets), radius,
@@ -552,18 +560,42 @@ def facing_pairs(centroids, normals, reach, eps: float) -> np.ndarray:
     return np.stack([keys // len(reach), keys % len(reach)], axis=1)
 
 
-def _near_boxes(points: np.ndarray, first: np.ndarray, second: np.ndarray, radius: float):
-    """The members of `first` (rows of `points`) within `radius` of the box of those of
-    `second` on every axis, and the members of `second` within it of the box of those
-    kept: a superset of the members of pairs closer than `radius`."""
-    near = points[first]
-    other = points[second]
-    kept = ((near >= other.min(axis=0) - radius) & (near <= other.max(axis=0) + radius)).all(axis=1)
+def _near_boxes(columns: np.ndarray, first: np.ndarray, second: np.ndarray, radius: float,
+                axis: int):
+    """The members of `first` (of the points whose coordinates are the rows of `columns`,
+    (dim, n)) within `radius` of the box of those of `second` on every axis, and the
+    members of `second` within it of the box of those kept; then, along `axis` (the
+    normals' axis), those within `radius` of one of the others: a superset of the
+    members of pairs closer than `radius` (as the search in turned coordinates
+    measures it: the radius is widened by their round-off)."""
+    near = [column[first] for column in columns]
+    other = [column[second] for column in columns]
+    kept = np.ones(len(first), dtype=bool)
+    for a, b in zip(near, other, strict=True):
+        kept &= (a >= b.min() - radius) & (a <= b.max() + radius)
     if not kept.any():
         return first[:0], second[:0]
-    near = near[kept]
-    held = ((other >= near.min(axis=0) - radius) & (other <= near.max(axis=0) + radius)).all(axis=1)
-    return first[kept], second[held]
+    near = [a[kept] for a in near]
+    held = np.ones(len(second), dtype=bool)
+    for a, b in zip(near, other, strict=True):
+        held &= (b >= a.min() - radius) & (b <= a.max() + radius)
+    first, second = first[kept], second[held]
+    other = [b[held] for b in other]
+    # facets facing each other across a gap along their normals (the two faces of a
+    # plate) have no partner there
+    scale = max(max(float(np.abs(a).max()) for a in near),
+                max((float(np.abs(b).max()) for b in other if len(b)), default=0.0))
+    reach = radius * (1 + 1e-9) + 64 * np.finfo(float).eps * scale
+    a, b = near[axis], other[axis]
+    ordered = np.sort(b)
+    close = (np.searchsorted(ordered, a + reach, side="right")
+             > np.searchsorted(ordered, a - reach, side="left"))
+    if not close.any():
+        return first[:0], second[:0]
+    ordered = np.sort(a[close])
+    held = (np.searchsorted(ordered, b + reach, side="right")
+            > np.searchsorted(ordered, b - reach, side="left"))
+    return first[close], second[held]
 
 
 def pairs_within(centers: np.ndarray, radii: np.ndarray, points: np.ndarray,
