@@ -24,7 +24,7 @@ import numpy as np
 
 from . import composition_checks as checks
 from . import geometry
-from .cells import cell_type_info, facet_keys
+from .cells import cell_type_info, facet_keys, local_facet_numbers
 from .checks import optional_eps
 from .composition_checks import StepFailure
 from .composition_inside import check_cells_inside, check_inside
@@ -519,6 +519,23 @@ class Stack:
         return facets, glued_to, failures + checks.interior_failures(self, numbers, facets,
                                                                      glued_to)
 
+    def local_facets(self) -> np.ndarray:
+        """The local number of each stacked boundary facet in its owner cell: (F,) ints.
+
+        Found once per distinct part boundary (the copies of a pattern share theirs).
+        """
+        found: dict = {}
+        pieces = []
+        for part in self.parts:
+            boundary = part.boundary
+            key = (id(boundary.facets), id(part.cells))
+            local = found.get(key)
+            if local is None:
+                local = found[key] = local_facet_numbers(part.cells, part.cell_type,
+                                                         boundary.facets, boundary.owners)
+            pieces.append(local)
+        return np.concatenate(pieces)
+
     def assemble(self, numbers, new, facets, glued_to, name: str = "") -> Mesh:
         """The composed mesh: new nodes in order, cells renumbered, sets merged."""
         points = self.points[new]
@@ -528,7 +545,10 @@ class Stack:
             unglued = glued_to < 0
             boundary = Boundary.of(np.ascontiguousarray(facets[unglued]), self.owners[unglued],
                                    len(points))
+        local = None
+        if boundary is not None and any(part.facet_sets for part in self.parts):
+            local = self.local_facets()[unglued]
         node_sets, cell_sets, facet_sets = merge_named_sets(
-            self.parts, numbers, self.node_offset, self.cell_offset, cells, boundary)
+            self.parts, numbers, self.node_offset, self.cell_offset, cells, boundary, local)
         return Mesh.from_trusted(points, cells, self.parts[0].cell_type, node_sets, cell_sets, name,
                                  boundary, facet_sets, frozen_sets=True)

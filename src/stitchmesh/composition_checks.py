@@ -342,17 +342,26 @@ def interior_failures(stack, numbers, facets, glued_to) -> list:
     last = np.maximum.accumulate(np.maximum.reduceat(numbers, stack.node_offset[:-1]))
     before = np.concatenate([[0], last[:-1] + 1])
     partner_part = np.where(glued_to >= 0, part[np.maximum(glued_to, 0)], k)
-    candidates = np.flatnonzero((part > 0) & (partner_part > part)
-                                & (facets.max(axis=1) < before[part]))
+    highest = facets[:, 0].copy()  # column by column: numpy reduces the narrow axis slowly
+    for column in facets.T[1:]:
+        np.maximum(highest, column, out=highest)
+    candidates = np.flatnonzero((part > 0) & (partner_part > part) & (highest < before[part]))
     if len(candidates) == 0:
         return []
     corners = stack.info.facet_corners
     wanted = facets[candidates, :corners]
     local = stack.info.facets[:, :corners]
     limit = int(stack.cell_offset[int(part[candidates].max())])
-    cells = numbers[stack.cells[:limit]]
-    near = np.flatnonzero(member(cells, wanted[:, 0]).any(axis=1))
-    cell_facets = cells[near][:, local].reshape(-1, corners)
+    # the cells at a wanted facet's first corner: a mask of those nodes, column by column
+    holds = np.zeros(int(numbers.max()) + 1, dtype=bool)
+    holds[wanted[:, 0]] = True
+    holds = holds[numbers]  # over the stacked nodes
+    columns = stack.cells[:limit].T
+    hit = holds[columns[0]]
+    for column in columns[1:]:
+        hit |= holds[column]
+    near = np.flatnonzero(hit)
+    cell_facets = numbers[stack.cells[near]][:, local].reshape(-1, corners)
     cell_part = np.repeat(stack.part_of_cells(near), len(local))
     n = int(facets.max()) + 1
     _, ids = np.unique(np.concatenate([facet_keys(wanted, n), facet_keys(cell_facets, n)]),

@@ -19,7 +19,8 @@ from .mesh import split_at
 __all__ = ["merge_named_sets"]
 
 
-def merge_named_sets(parts, numbers, node_offsets, cell_offsets, cells=None, boundary=None):
+def merge_named_sets(parts, numbers, node_offsets, cell_offsets, cells=None, boundary=None,
+                     boundary_local=None):
     """The named node, cell and facet sets of stitched parts, in the numbers of the result.
 
     Parameters
@@ -37,6 +38,9 @@ def merge_named_sets(parts, numbers, node_offsets, cell_offsets, cells=None, bou
     boundary : Boundary, optional
         its boundary record: needed to merge facet sets (without them, facet
         sets are left out).
+    boundary_local : (f,) int ndarray, optional
+        The local number of each of the boundary's facets in its owner cell
+        (default: found from `cells`).
 
     Returns
     -------
@@ -68,8 +72,8 @@ def merge_named_sets(parts, numbers, node_offsets, cell_offsets, cells=None, bou
     leaving, extra = None, None
     if cells is not None and boundary is not None and any(p.facet_sets for p in parts):
         facet_names, facet_keys, leaving, extra = _merged_facet_sets(
-            parts, numbers, node_offsets, cell_offsets, cells, boundary, node_listing,
-            node_size)
+            parts, numbers, node_offsets, cell_offsets, cells, boundary, boundary_local,
+            node_listing, node_size)
         count = len(cell_type_info(parts[0].cell_type).facets)
         rows = np.stack([facet_keys % (cell_size * count) // count, facet_keys % count],
                         axis=1)
@@ -189,7 +193,7 @@ def _identity(values: np.ndarray) -> np.ndarray:
     return np.unique(values, return_inverse=True)[1].ravel()
 
 
-def _merged_facet_sets(parts, numbers, node_offsets, cell_offsets, cells, boundary,
+def _merged_facet_sets(parts, numbers, node_offsets, cell_offsets, cells, boundary, local,
                        node_listing, node_size):
     """The facet sets' names and keys (the facets still on the boundary, and no set whose
     facets all lie on the interface), and the node set members that leave their set
@@ -201,9 +205,10 @@ def _merged_facet_sets(parts, numbers, node_offsets, cell_offsets, cells, bounda
     rows = listing.members
     facet = (rows[:, 0] + listing.shift(cell_offsets)) * count + rows[:, 1]
     # the result's boundary facets, as (cell, local facet) slots
+    if local is None:
+        local = local_facet_numbers(cells, cell_type, boundary.facets, boundary.owners)
     outside = np.zeros(size, dtype=bool)
-    outside[boundary.owners * count + local_facet_numbers(cells, cell_type, boundary.facets,
-                                                          boundary.owners)] = True
+    outside[boundary.owners * count + local] = True
     kept = outside[facet]
     name = listing.member_names()
     names = listing.names
