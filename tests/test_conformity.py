@@ -119,3 +119,19 @@ def test_every_repeated_cell_is_overlapping_in_any_corner_order(cell_type):
     alone = np.flatnonzero(~np.isin(np.arange(block.m), repeated))
     # a cell that repeats no other is overlapping only when a facet has three cells
     assert len(overlapping - expected) < len(alone)
+
+
+@pytest.mark.parametrize("shape", [(300, 4, 3), (300, 2, 2), (200, 3, 3), (50, 2, 3)])
+@pytest.mark.parametrize("scale", [1e-8, 1.0, 1e6])
+def test_corner_measures_are_mean_and_norms_to_the_last_bit(shape, scale):
+    from stitchmesh.conformity import _corner_measures
+
+    rng = np.random.default_rng(shape[0])
+    corners = (rng.normal(size=shape) + 10 * rng.normal(size=(1, 1, shape[2]))) * scale
+    centroids, radii, sides = _corner_measures(corners)
+    expected = corners.mean(axis=1)
+    np.testing.assert_array_equal(centroids, expected)
+    np.testing.assert_array_equal(
+        radii, np.linalg.norm(corners - expected[:, None, :], axis=-1).max(axis=1))
+    np.testing.assert_array_equal(
+        sides, np.linalg.norm(corners - np.roll(corners, -1, axis=1), axis=-1))

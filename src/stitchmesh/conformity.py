@@ -136,9 +136,7 @@ def check_conformity(mesh: Mesh, eps: float | None = None) -> Conformity:
         # the straight facet through its corners (mid nodes are nodes of it all the same)
         corner_facets = facets[:, :info.facet_corners]
         corners = points[corner_facets]
-        centroids = corners.mean(axis=1)
-        radii = np.linalg.norm(corners - centroids[:, None, :], axis=-1).max(axis=1)
-        edges = np.linalg.norm(corners - np.roll(corners, -1, axis=1), axis=-1)  # (f, k)
+        centroids, radii, edges = _corner_measures(corners)
         sizes = edges.min(axis=1)
         # each node's shortest boundary edge: on curved or graded boundaries nodes
         # are close to the facets next to theirs, but never within a tenth of that
@@ -174,6 +172,38 @@ def check_conformity(mesh: Mesh, eps: float | None = None) -> Conformity:
         limit = TOUCH_RELATIVE * np.minimum(sizes[facet_index], node_size[node_index])
         hanging = np.unique(node_index[distance < limit])
     return Conformity(float(eps), pairs, coincident_facets, hanging, _overlapping_cells(mesh))
+
+
+def _corner_measures(corners: np.ndarray):
+    """Centroids (f, dim), radii (f,) and sides (f, k) of the facets with corners
+    `corners` (f, k, dim): the mean corner, the largest distance of a corner from it and
+    the distance from each corner to the next.
+
+    Computed a corner and an axis at a time (numpy reduces the narrow axes of such
+    arrays slowly), the same sums in the same order as ``mean`` and ``norm`` over them.
+    """
+    _, k, dim = corners.shape
+    coordinates = [[np.ascontiguousarray(corners[:, j, axis]) for axis in range(dim)]
+                   for j in range(k)]
+
+    def length(a, b):
+        total = (a[0] - b[0]) ** 2
+        for axis in range(1, dim):
+            total += (a[axis] - b[axis]) ** 2
+        return np.sqrt(total)
+
+    centroids = []
+    for axis in range(dim):
+        total = coordinates[0][axis].copy()
+        for j in range(1, k):
+            total += coordinates[j][axis]
+        centroids.append(total / k)
+    radii = length(coordinates[0], centroids)
+    for j in range(1, k):
+        np.maximum(radii, length(coordinates[j], centroids), out=radii)
+    sides = np.stack([length(coordinates[j], coordinates[(j + 1) % k]) for j in range(k)],
+                     axis=1)
+    return np.stack(centroids, axis=1), radii, sides
 
 
 def _overlapping_cells(mesh: Mesh) -> np.ndarray:
