@@ -212,3 +212,18 @@ def test_held_out_benchmark_table(tmp_path):
     assert [row["set"] for row in rows] == [f"seed {HELD_OUT_SEEDS[0]}",
                                             "the set of (c), tuned on"]
     assert all(not row["worse"] and len(row["rows"]) for row in rows)
+
+
+def test_a_winner_as_narrow_as_half_the_largest_degree_is_not_renumbered_again(monkeypatch):
+    # a line numbered from its end has bandwidth 1: the combined level structures cannot
+    # narrow it, so they are not built (a 9,000-element line: 0.5 s of 3 s)
+    import stitchmesh as sm
+    from stitchmesh.renumbering import search
+
+    def refuse(*args):
+        raise AssertionError("combined level structures built for a winner of bandwidth 1")
+
+    monkeypatch.setattr(search, "combined_numberings", refuse)
+    assert renumber(sm.line([0.0], [1.0], 200)).bandwidth_after == 1
+    with pytest.raises(AssertionError):
+        renumber(fresh_compositions(11, 1)[0][1])  # a plate does build them

@@ -254,7 +254,9 @@ def _search(comp: Component, runs_of: list[tuple[Front, np.ndarray, str]], optio
                 refined[index] = improved[:2]
                 target = improved[:2]
                 best_order, winner = improved[2], index
-        if options.combined and not large:
+        # No numbering is narrower than half the largest degree (a node's neighbours take
+        # distinct numbers): a winner that narrow is not renumbered again.
+        if options.combined and not large and target[0] > (int(comp.degree.max()) + 1) // 2:
             # The winner, then each finalist from another initial front, renumbered from
             # combined level structures and swept (see .combined).
             sources = [(winner, best_order)]
