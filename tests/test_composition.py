@@ -15,6 +15,8 @@ import stitchmesh as sm
 from stitchmesh.composition import CompositionReport, compose
 from stitchmesh.errors import (
     CompositionError,
+    DisconnectedWarning,
+    HingeWarning,
     NonConformingInterfaceError,
     OverlappingPartsError,
 )
@@ -298,7 +300,10 @@ def test_compose_in_one_pass_numbers_as_stitching_part_after_part(parts):
     steps = [[] for _ in parts]
     for warning in got:
         steps[warning.message.step].append(warning.category.__name__)
-    assert steps == caught
+    # compose warns of the finished mesh: of a step's hinge or gap only if no later part
+    # joins it to the parts before it (stitching part after part warns of each union)
+    if len(parts) == 2 or not any(caught[1:]):
+        assert steps == caught
 
 
 @settings(max_examples=40, deadline=None, derandomize=True)
@@ -428,3 +433,46 @@ def test_merged_node_and_facet_sets_follow_their_definition_name_by_name(dim, sh
         assert mesh.node_sets[name].tolist() == members, name
     for name, rows in facet_sets.items():
         assert [tuple(r) for r in mesh.facet_sets[name].tolist()] == rows, name
+
+
+# -- hinges and gaps are warned of the finished mesh, in any order of the parts ------------
+def _unit_squares(cells, offset=(0.0, 0.0)):
+    return [sm.quadrilateral([(x + offset[0], y + offset[1]), (x + 1 + offset[0], y + offset[1]),
+                              (x + 1 + offset[0], y + 1 + offset[1]),
+                              (x + offset[0], y + 1 + offset[1])], (2, 2), name=f"q{x}{y}")
+            for x, y in cells]
+
+
+def _stitch_warnings(parts):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        compose(parts)
+    return [w.category for w in caught if issubclass(w.category, (HingeWarning,
+                                                                  DisconnectedWarning))]
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.permutations([(x, y) for x in range(3) for y in range(3)]))
+def test_a_body_joined_by_sides_warns_of_nothing_in_any_order(order):
+    # a part that meets the parts before it at a corner only, or not at all, is joined by
+    # the parts after it: the finished mesh has no hinge and no gap
+    assert _stitch_warnings(_unit_squares(order)) == []
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.permutations([("a", x, y) for x in range(2) for y in range(2)]
+                       + [("b", x, y) for x in range(2) for y in range(2)]))
+def test_two_blocks_meeting_at_a_corner_warn_of_one_hinge_in_any_order(order):
+    # block b (two by two squares from (2, 2)) meets block a only at the node (2, 2)
+    parts = [_unit_squares([(x, y)], (0.0, 0.0) if block == "a" else (2.0, 2.0))[0]
+             for block, x, y in order]
+    assert _stitch_warnings(parts) == [HingeWarning]
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.permutations([("a", x, y) for x in range(2) for y in range(2)]
+                       + [("b", x, y) for x in range(2) for y in range(2)]))
+def test_two_blocks_apart_warn_of_one_gap_in_any_order(order):
+    parts = [_unit_squares([(x, y)], (0.0, 0.0) if block == "a" else (3.0, 0.0))[0]
+             for block, x, y in order]
+    assert _stitch_warnings(parts) == [DisconnectedWarning]

@@ -342,9 +342,9 @@ def test_staggered_pattern_shifts_every_second_row_by_half_a_step():
         hole = mesh.points[mesh.node_sets[f"hole_{i}_{j}"]]
         np.testing.assert_allclose(hole.mean(axis=0), centre, atol=1e-12)
     # the first quarter of each unshifted row above a shifted one meets it at a corner only
-    # when it is stitched (the rows' other parts then share sides): the step warns of it
-    assert result.conformity.ok and len(result.warnings) == 1
-    assert "'cell_1_3_ll') touches the subareas before it only at nodes" in result.warnings[0]
+    # when it is stitched, but the row's next part joins it by sides: the finished mesh has
+    # no hinge, so nothing is warned
+    assert result.conformity.ok and result.warnings == ()
 
 
 def test_a_grid_in_3d_with_three_counts():

@@ -408,7 +408,7 @@ class Stack:
         if tick:
             tick(k // 3)
         q = np.bincount(self.bnode_part[~new[self.bnodes]], minlength=k)
-        self.warnings += checks.step_warnings(self, q, glued_to)
+        self.warnings += checks.step_warnings(self, q, glued_to, numbers)
         if failures:
             raise min(failures, key=lambda f: (f[0], f[1]))[2]
         return numbers, new, facets, glued_to, q

@@ -20,6 +20,8 @@ the error that :func:`~stitchmesh.stitch.stitch` would raise first.
 from __future__ import annotations
 
 import numpy as np
+from scipy.sparse import coo_array
+from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from . import geometry
@@ -514,20 +516,23 @@ def mismatch_failure(stack, s, numbers, new, glued_to, partner_part, mine, their
                         touched, error)
 
 
-def step_warnings(stack, q, glued_to) -> list:
-    """The warnings of every step: ``(step, category, warning)`` in step order.
+def step_warnings(stack, q, glued_to, numbers) -> list:
+    """The warnings of the finished mesh, each at a step: ``(step, category, warning)``
+    in step order.
 
-    A part with ``q`` (k,) = 0 shared nodes is disconnected from those before
-    it; one that shares nodes but has no facet glued to an earlier part's
-    (`glued_to` (F,): each facet's glued partner or -1) is a hinge. Worded as
+    The parts joined by glued facets (`glued_to` (F,): each facet's glued partner or -1)
+    form groups, and the groups joined by shared nodes (`numbers` (N,): each stacked
+    node's number in the result) form the mesh's pieces. A piece other than the first
+    is disconnected, warned at its first part (which shares no node, ``q`` (k,) = 0,
+    with the parts before it); two groups sharing nodes meet at a hinge, warned at the
+    first part of either that shares nodes with the other (once per pair of groups).
+    So a part that meets the parts before it only at a corner is not warned of when a
+    later part joins it to them by facets, as in a lattice of staggered rows. Worded as
     steps of a composition, or as two parts stitched (``stack.pairwise``).
     """
     k, facet_part = stack.k, stack.facet_part
-    glued_early = np.zeros(k, dtype=bool)
-    if not stack.frame:
-        later = facet_part[glued_to >= 0]
-        earlier = facet_part[glued_to[glued_to >= 0]]
-        glued_early[later[earlier < later]] = True
+    glued = np.flatnonzero(glued_to >= 0)
+    later, earlier = facet_part[glued], facet_part[glued_to[glued]]
     found = []
     if stack.pairwise:  # two parts: worded as stitching them
         labels = (stack.union_label(1), stack.labels_of(1, 1))
@@ -535,20 +540,61 @@ def step_warnings(stack, q, glued_to) -> list:
             found.append((1, DisconnectedWarning, DisconnectedWarning(
                 f"parts {labels[0]} and {labels[1]} share no node: the stitched mesh is "
                 "disconnected", labels)))
-        elif k == 2 and not stack.frame and not glued_early[1]:
+        elif k == 2 and not stack.frame and not (earlier < later).any():
             side = "edge" if stack.info.dim == 2 else "face"
             found.append((1, HingeWarning, HingeWarning(
                 f"parts {labels[0]} and {labels[1]} share {q[1]} node(s) but no {side}: "
                 "they are joined only at those nodes (a hinge or a point contact); check "
                 "that the parts are placed as intended", labels, int(q[1]))))
         return found
-    for step in range(1, k):
-        if q[step] == 0:
+    joined_early = np.zeros(k, dtype=bool)  # glued to (frames: sharing nodes with) an earlier part
+    if stack.frame:
+        joined_early[1:] = q[1:] > 0
+    else:
+        joined_early[later[earlier < later]] = True
+    if joined_early[1:].all():  # by induction one group, one piece: nothing to warn of
+        return found
+    parts = np.arange(k)
+    if stack.frame:  # frames: no facets to glue, each part is its own group
+        later, earlier = parts[:0], parts[:0]
+    group = _components(k, later, earlier)
+    # each stacked node against the first part that has it
+    node_part = np.repeat(parts, np.diff(stack.node_offset))
+    first_part = np.full(int(numbers.max()) + 1, k, dtype=np.int64)
+    np.minimum.at(first_part, numbers, node_part)
+    owner = first_part[numbers]
+    shared = owner < node_part
+    piece = _components(k, np.concatenate([later, node_part[shared]]),
+                        np.concatenate([earlier, owner[shared]]))
+    steps = {int(step): DisconnectedWarning for step in _firsts(piece)[1:]}
+    if not stack.frame:
+        across = shared & (group[owner] != group[node_part])
+        first, second = group[owner[across]], group[node_part[across]]
+        pair = np.minimum(first, second) * k + np.maximum(first, second)
+        at = node_part[across]
+        order = np.lexsort((at, pair))
+        keep = order[np.r_[True, pair[order][1:] != pair[order][:-1]]] if len(pair) else order
+        steps.update({int(step): HingeWarning for step in at[keep]})
+    for step in sorted(steps):
+        if steps[step] is DisconnectedWarning:
             found.append((step, DisconnectedWarning, DisconnectedWarning(
                 f"{stack.subject(step)} shares no node with the parts before it: the mesh "
                 "is disconnected", (stack.labels[step],), 0, step)))
-        elif not stack.frame and not glued_early[step]:
+        else:
             found.append((step, HingeWarning, HingeWarning(
                 f"{stack.subject(step)} shares {q[step]} node(s) but no facet with the "
                 "parts before it: a hinge", (stack.labels[step],), int(q[step]), step)))
     return found
+
+
+def _components(k: int, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    """The connected component (k,) of each of `k` parts joined by the pairs (rows, cols)."""
+    graph = coo_array((np.ones(len(rows), dtype=np.int8), (rows, cols)), shape=(k, k))
+    return connected_components(graph, directed=False)[1]
+
+
+def _firsts(component: np.ndarray) -> np.ndarray:
+    """The first part of each component (sorted), from each part's `component`."""
+    first = np.full(component.max() + 1, len(component), dtype=np.int64)
+    np.minimum.at(first, component, np.arange(len(component)))
+    return np.sort(first)
