@@ -455,3 +455,35 @@ def test_pattern_copies_are_bounded_over_the_whole_model_before_meshing():
     with pytest.raises(ModelError, match=r"subarea\[2\].pattern.count: 100,002 pattern copies"):
         parse_model("[parameters]\nw = 1.0\n\n" + text + "\n" + text.replace('"tile"', '"b"'))
     assert time.perf_counter() - start < 5.0  # refused from the file, nothing meshed
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.lists(st.sampled_from([0.1, 0.2, 0.3]), min_size=2, max_size=6))
+def test_varied_copies_with_equal_values_are_meshed_once_and_stitched_in_order(radii):
+    import dataclasses
+
+    from stitchmesh.model import meshing
+
+    text = GRID.replace('count = ["N", "N - 1"], step = [[1.0, 0.0], [0.0, 1.0]]',
+                        f'count = [{len(radii)}, 1], step = [[1.0, 0.0], [0.0, 1.0]], '
+                        f'vary = {{ hole_radii = {radii} }}')
+    spec, calls = meshing.SHAPES["rectangle_with_hole"], []
+
+    def counted(*args, **kwargs):
+        calls.append(kwargs["hole_radii"])
+        return spec.function(*args, **kwargs)
+
+    table = meshing.SHAPES
+    meshing.SHAPES = {**table, "rectangle_with_hole": dataclasses.replace(spec, function=counted)}
+    try:
+        result = build_model(parse_model(text))
+    finally:
+        meshing.SHAPES = table
+    mesh = result.composed
+    for i, radius in enumerate(radii, 1):
+        hole = mesh.points[mesh.node_sets[f"hole_{i}_1"]]
+        np.testing.assert_allclose(np.hypot(hole[:, 0] - (i - 0.5), hole[:, 1] - 0.5),
+                                   radius, atol=1e-12)
+    assert [s.subarea for s in result.report.steps][::4] == [
+        f"cell_{i}_1_ll" for i in range(1, len(radii) + 1)]
+    assert sorted(calls) == sorted(set(radii))

@@ -59,13 +59,20 @@ def subarea_parts(model: Model, subarea: Subarea, refine: int = 1, *,
             return tuple(pattern_copies(_placed_meshes(model, subarea, refine,
                                                        subarea.params, node_sets=node_sets),
                                         pattern, subarea.name))
-        copies = []
+        # the copies with equal parameters are meshed once and placed together
+        alike: dict[str, list[int]] = {}
         for k in range(1, pattern.count + 1):
-            params = {**subarea.params, **{key: v[k - 1] for key, v in pattern.vary.items()}}
-            copies += pattern_copies(_placed_meshes(model, subarea, refine, params, pattern,
-                                                    node_sets=node_sets),
-                                     pattern, subarea.name, copy=k)
-        return tuple(copies)
+            alike.setdefault(repr([v[k - 1] for v in pattern.vary.values()]), []).append(k)
+        placed: dict[int, list[Mesh]] = {}
+        for numbers in alike.values():
+            params = {**subarea.params,
+                      **{key: v[numbers[0] - 1] for key, v in pattern.vary.items()}}
+            meshes = pattern_copies(_placed_meshes(model, subarea, refine, params, pattern,
+                                                   node_sets=node_sets),
+                                    pattern, subarea.name, copies=numbers)
+            size = len(meshes) // len(numbers)
+            placed.update({k: meshes[i * size:(i + 1) * size] for i, k in enumerate(numbers)})
+        return tuple(mesh for k in range(1, pattern.count + 1) for mesh in placed[k])
     except InputError as error:
         if isinstance(error, ModelError):
             raise

@@ -280,7 +280,7 @@ def _check_dimension(pattern: Pattern, dim: int) -> None:
 
 
 def pattern_copies(parts: Sequence[Mesh], pattern: Pattern, name: str,
-                   copy: int | None = None) -> list[Mesh]:
+                   copies: Sequence[int] | None = None) -> list[Mesh]:
     """The copies of a placed subarea's `parts` (one mesh, or a composite's parts).
 
     Parameters
@@ -290,15 +290,15 @@ def pattern_copies(parts: Sequence[Mesh], pattern: Pattern, name: str,
     pattern : Pattern
     name : str
         The subarea's name.
-    copy : int, optional
-        Make copy `copy` (from 1, in the order of stitching) of `parts` only
-        (its own meshes, for a pattern that varies parameters).
+    copies : sequence of int, optional
+        Make only these copies (numbered from 1 in the order of stitching) of
+        `parts`: those a pattern that varies parameters makes with these meshes.
 
     Returns
     -------
     list of Mesh
-        ``pattern.count * len(parts)`` meshes, copy after copy (``len(parts)``
-        with `copy`).
+        ``pattern.count * len(parts)`` meshes, copy after copy (``len(copies) *
+        len(parts)`` with `copies`).
 
     Raises
     ------
@@ -312,8 +312,9 @@ def pattern_copies(parts: Sequence[Mesh], pattern: Pattern, name: str,
     dim = parts[0].dim
     check_mesh_size(pattern.count * sum(p.m for p in parts), parts[0].nodes_per_cell,
                     f"a pattern of {pattern.count} copies", field="count")
-    if copy is not None and not 1 <= copy <= pattern.count:
-        raise ParameterError(field="copy", value=copy, expected=f"1 to {pattern.count}")
+    for copy in copies or ():
+        if not 1 <= copy <= pattern.count:
+            raise ParameterError(field="copy", value=copy, expected=f"1 to {pattern.count}")
     names = set().union(*(p.node_sets for p in parts))
     numbered = sorted(names) if pattern.numbered_sets is None else pattern.numbered_sets
     for set_name in numbered:
@@ -323,7 +324,7 @@ def pattern_copies(parts: Sequence[Mesh], pattern: Pattern, name: str,
                                  field="numbered_sets", value=set_name)
     _check_dimension(pattern, dim)
     labels = pattern.labels()
-    chosen = range(pattern.count) if copy is None else (copy - 1,)
+    chosen = range(pattern.count) if copies is None else [copy - 1 for copy in copies]
     offsets = pattern.offsets() if pattern.kind != "polar" else None
     templates = [_Template(part, name, numbered) for part in parts]
     if offsets is None:
