@@ -459,20 +459,13 @@ def test_a_body_joined_by_sides_warns_of_nothing_in_any_order(order):
     assert _stitch_warnings(_unit_squares(order)) == []
 
 
-@settings(max_examples=20, deadline=None)
-@given(st.permutations([("a", x, y) for x in range(2) for y in range(2)]
-                       + [("b", x, y) for x in range(2) for y in range(2)]))
-def test_two_blocks_meeting_at_a_corner_warn_of_one_hinge_in_any_order(order):
-    # block b (two by two squares from (2, 2)) meets block a only at the node (2, 2)
-    parts = [_unit_squares([(x, y)], (0.0, 0.0) if block == "a" else (2.0, 2.0))[0]
+@settings(max_examples=30, deadline=None)
+@given(st.permutations([(block, x, y) for block in "ab" for x in range(2) for y in range(2)]),
+       st.sampled_from([((2.0, 2.0), HingeWarning), ((3.0, 0.0), DisconnectedWarning)]))
+def test_two_blocks_meeting_at_a_corner_or_apart_warn_once_in_any_order(order, case):
+    # block b (two by two squares) from (2, 2) meets block a only at the node (2, 2): one
+    # hinge; from (3, 0) it shares no node with a: one gap
+    offset, warned = case
+    parts = [_unit_squares([(x, y)], (0.0, 0.0) if block == "a" else offset)[0]
              for block, x, y in order]
-    assert _stitch_warnings(parts) == [HingeWarning]
-
-
-@settings(max_examples=20, deadline=None)
-@given(st.permutations([("a", x, y) for x in range(2) for y in range(2)]
-                       + [("b", x, y) for x in range(2) for y in range(2)]))
-def test_two_blocks_apart_warn_of_one_gap_in_any_order(order):
-    parts = [_unit_squares([(x, y)], (0.0, 0.0) if block == "a" else (3.0, 0.0))[0]
-             for block, x, y in order]
-    assert _stitch_warnings(parts) == [DisconnectedWarning]
+    assert _stitch_warnings(parts) == [warned]
