@@ -28,11 +28,8 @@ def _listing(indices: np.ndarray) -> str:
 
 
 def _frozen_array(array: np.ndarray, copy: bool = True) -> np.ndarray:
-    """A read-only C-contiguous version of `array`.
-
-    Copied when it is writeable (the caller may still hold it), unless `copy`
-    is False, which only internal code that owns the array may pass.
-    """
+    """A read-only C-contiguous version of `array`: copied when it is writeable (the caller
+    may still hold it), unless `copy` is False (internal code that owns the array)."""
     if not array.flags.c_contiguous or (copy and array.flags.writeable):
         array = np.array(array, order="C")
     if array.flags.writeable:
@@ -115,6 +112,12 @@ def split_at(values: np.ndarray, cuts: np.ndarray) -> list[np.ndarray]:
     as views, without numpy's per-piece overhead (more than thousands of small pieces cost)."""
     bounds = [0, *np.asarray(cuts).tolist(), len(values)]
     return [values[low:high] for low, high in pairwise(bounds)]
+
+
+def concatenated_ranges(starts: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+    """The concatenation of ``arange(s, s + l)`` for each start and length: (sum(l),) ints."""
+    ends = np.cumsum(lengths)
+    return np.arange(int(lengths.sum())) - np.repeat(ends - lengths - starts, lengths)
 
 
 def remap_facet_sets(facet_sets: Mapping[str, np.ndarray], cell_new_of_old: np.ndarray,

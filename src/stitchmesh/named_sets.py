@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from .cells import cell_type_info, facet_nodes, local_facet_numbers
-from .mesh import split_at
+from .mesh import concatenated_ranges, sorted_unique, split_at
 
 __all__ = ["merge_named_sets"]
 
@@ -65,7 +65,7 @@ def merge_named_sets(parts, numbers, node_offsets, cell_offsets, cells=None, bou
     cell_listing = _Listing(parts, "cell_sets")
     # a part's cells lie above those of the parts before it: each name's members come
     # sorted and distinct in part order, and only the names need sorting
-    cell_keys = _sorted(_keys(cell_listing.member_names(),
+    cell_keys = sorted_unique(_keys(cell_listing.member_names(),
                               cell_listing.members + cell_listing.shift(cell_offsets),
                               cell_size))
     facet_sets: dict[str, np.ndarray] = {}
@@ -141,13 +141,6 @@ def _keys(name: np.ndarray, member: np.ndarray, size: int, bits: int = 0) -> np.
     return keys << bits if bits else keys
 
 
-def _sorted(keys: np.ndarray) -> np.ndarray:
-    """`keys` increasing (a sort only where they are not already)."""
-    if len(keys) < 2 or (keys[1:] > keys[:-1]).all():
-        return keys
-    return np.sort(keys)
-
-
 def _node_keys(name, member, size: int, leaving=None, extra=None) -> np.ndarray:
     """The sorted distinct node set keys ``name * size + node``, without the keys that
     leave: those of members flagged `leaving` (E,) bool, and the keys `extra`."""
@@ -181,13 +174,6 @@ def _split(names: list[str], name: np.ndarray, members: np.ndarray) -> dict[str,
     return dict(zip(names, pieces, strict=True))
 
 
-def _ragged(starts: np.ndarray, lengths: np.ndarray) -> np.ndarray:
-    """The indices ``starts[i], ..., starts[i] + lengths[i] - 1`` for every i, in one array."""
-    total = int(lengths.sum())
-    ends = np.cumsum(lengths)
-    return np.arange(total) + np.repeat(starts - (ends - lengths), lengths)
-
-
 def _identity(values: np.ndarray) -> np.ndarray:
     """Each value's rank among the distinct `values` (small ints, equal for equal values)."""
     return np.unique(values, return_inverse=True)[1].ravel()
@@ -219,7 +205,7 @@ def _merged_facet_sets(parts, numbers, node_offsets, cell_offsets, cells, bounda
     kept_names = [key for key, keep in zip(names, named.tolist(), strict=True) if keep]
     chosen = kept & named[name]
     # a part's cells lie above those of the parts before it: only the names need sorting
-    keys = _sorted(_keys(number[name[chosen]], facet[chosen], size))
+    keys = sorted_unique(_keys(number[name[chosen]], facet[chosen], size))
     node_index = {key: i for i, key in enumerate(node_listing.names)}
     owner = np.array([node_index.get(key, -1) for key in names], dtype=np.int64)
     glued = ~kept & named[name] & (owner[name] >= 0)
@@ -285,7 +271,7 @@ def _leaving_nodes(parts, numbers, node_offsets, boundary, node_listing, node_si
     # every piece's distinct nodes (its "slots"), in the result's numbers
     lengths = node_count[kind]
     slot_start = np.cumsum(lengths) - lengths
-    slots = _ragged((np.cumsum(node_count) - node_count)[kind], lengths)
+    slots = concatenated_ranges((np.cumsum(node_count) - node_count)[kind], lengths)
     node = numbers[distinct[slots] + np.repeat(node_offsets[part_of], lengths)]
     # glued facets free their nodes, kept facets hold them: a piece's facets are
     # mostly all glued or all kept; the facets of the others are looked at one by one

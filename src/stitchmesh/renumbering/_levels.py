@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
+from ..mesh import concatenated_ranges
 from .fronts import Front
 from .metrics import cell_extremes
 from .options import LOOKAHEAD, SearchOptions
@@ -19,13 +20,6 @@ __all__ = ["Component", "DeferredStart", "Run", "Sweep", "inverse_permutation", 
 
 _UNSEEN = np.iinfo(np.int64).max // 64
 """A cell not visited yet by the paper's walk (times the nodes per cell, still an int64)."""
-
-
-def _ranges(starts: np.ndarray, lengths: np.ndarray) -> np.ndarray:
-    """The concatenation of ``arange(s, s + l)`` for each start and length."""
-    ends = np.cumsum(lengths)
-    total = int(ends[-1]) if len(ends) else 0
-    return np.arange(total) - np.repeat(ends - lengths - starts, lengths)
 
 
 
@@ -38,7 +32,7 @@ def row_gather(graph: sp.csr_matrix, rows: np.ndarray) -> tuple[np.ndarray, np.n
     """
     starts = np.take(graph.indptr, rows)
     lengths = np.take(graph.indptr, rows + 1) - starts
-    return lengths, np.take(graph.indices, _ranges(starts, lengths))
+    return lengths, np.take(graph.indices, concatenated_ranges(starts, lengths))
 
 
 def _pack(points) -> np.ndarray:
@@ -225,7 +219,8 @@ class Sweep:
             starts = np.take(indptr, nodes)
             counts = np.take(indptr, nodes + 1) - starts
             offsets = np.cumsum(counts) - counts
-            self.cell_entries[k] = (np.take(flat, _ranges(starts, counts)), counts, offsets)
+            cells = np.take(flat, concatenated_ranges(starts, counts))
+            self.cell_entries[k] = (cells, counts, offsets)
         return self.cell_entries[k]
 
     def drop(self, run: Run) -> None:
