@@ -498,6 +498,24 @@ def facet_nodes(cells: np.ndarray, cell_type: str, rows: np.ndarray) -> np.ndarr
     return cells.ravel()[rows[:, :1] * cells.shape[1] + local[rows[:, 1]]]
 
 
+@cache
+def _facet_lookup(cell_type: str) -> tuple[np.ndarray, np.ndarray]:
+    """The cell type's facet number at any order of a facet's first three (at most)
+    corners, ``table`` (c, c[, c]) (-1: none), and which corners each facet holds,
+    ``holds`` (facets + 1, c) bool (the last row: none); both read-only."""
+    info = cell_type_info(cell_type)
+    corners = min(info.facet_corners, 3)
+    table = np.full((info.corners,) * corners, -1, dtype=np.intp)
+    holds = np.zeros((len(info.facets) + 1, info.corners), dtype=bool)
+    for number, row in enumerate(info.facets):
+        holds[number, row[: info.facet_corners]] = True
+        for chosen in itertools.permutations(row[: info.facet_corners].tolist(), corners):
+            table[chosen] = number
+    table.setflags(write=False)
+    holds.setflags(write=False)
+    return table, holds
+
+
 def local_facet_numbers(cells: np.ndarray, cell_type: str, facets: np.ndarray,
                         owners: np.ndarray) -> np.ndarray:
     """(f,) int ndarray: the local number of each facet within its owner cell.
@@ -527,14 +545,8 @@ def local_facet_numbers(cells: np.ndarray, cell_type: str, facets: np.ndarray,
         same = own == facets[:, j, None]
         position.append(np.argmax(same, axis=1))
         found &= same.any(axis=1)
-    corners = min(info.facet_corners, 3)
-    table = np.full((info.corners,) * corners, -1, dtype=np.intp)
-    holds = np.zeros((len(info.facets) + 1, info.corners), dtype=bool)  # last row: none
-    for number, row in enumerate(info.facets):
-        holds[number, row[: info.facet_corners]] = True
-        for chosen in itertools.permutations(row[: info.facet_corners].tolist(), corners):
-            table[chosen] = number
-    local = table[tuple(position[:corners])]
+    table, holds = _facet_lookup(cell_type)
+    local = table[tuple(position[:table.ndim])]
     for j, at in enumerate(position):  # every corner a distinct corner of that facet
         found &= holds[local, at]
         for before in position[:j]:

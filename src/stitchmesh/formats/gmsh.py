@@ -24,7 +24,7 @@ import numpy as np
 
 from ..cells import CELL_TYPES, FACET_TYPES, facet_nodes
 from ..errors import FormatWarning, MeshFileError, ParameterError
-from ..mesh import Mesh, sorted_unique
+from ..mesh import Mesh, concatenated_ranges, sorted_unique
 from .common import MAX_LISTED, RESERVED, box_of, padded, read_with_meshio
 from .meshio_mesh import Blocks, assemble
 
@@ -184,8 +184,7 @@ def runs(mesh: Mesh, tags) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     place[order] = np.cumsum(new) - 1
     lo = place[2:2 + len(firsts)]
     count = place[2 + len(firsts):] - lo
-    run_of = (np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
-              + np.repeat(lo, count))
+    run_of = concatenated_ranges(lo, count)
     order = np.argsort(run_of, kind="stable")
     values = np.repeat(tags[set_of], count)[order]
     pointer = np.searchsorted(run_of[order], np.arange(len(edges))).astype(np.intp)

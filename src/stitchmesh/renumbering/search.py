@@ -506,7 +506,7 @@ def _next_front_size(comp: Component, start: np.ndarray, limit: float) -> int:
     inside[start] = True
     reached = np.zeros(comp.n, dtype=bool)
     step = len(start) if limit >= len(start) else max(int(limit), 1)
-    block = step * max(-(-FRONT_BLOCK // step), 1)
+    block = step * -(-FRONT_BLOCK // step)  # the multiple of step from FRONT_BLOCK up
     count = 0
 
     def add(nodes: np.ndarray) -> np.ndarray:
