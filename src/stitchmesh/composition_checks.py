@@ -25,6 +25,7 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from . import geometry
+from .arrays import member, row_max, sorted_unique
 from .cells import facet_keys
 from .errors import (
     DisconnectedWarning,
@@ -33,7 +34,6 @@ from .errors import (
     OverlappingPartsError,
     ParameterError,
 )
-from .mesh import sorted_unique
 from .tolerances import (
     CURVED_TOUCH_RELATIVE,
     FACING_COSINE,
@@ -71,15 +71,6 @@ class StepFailure(Exception):
         super().__init__(str(error))
         self.step = step
         self.error = error
-
-
-def member(values: np.ndarray, pool: np.ndarray) -> np.ndarray:
-    """``np.isin(values, pool)`` by a sort of `pool` and a binary search (faster here)."""
-    if values.dtype.kind == "V":  # the packed keys of very large meshes
-        return np.isin(values, pool)
-    ordered = np.sort(pool)
-    at = np.minimum(np.searchsorted(ordered, values), len(ordered) - 1)
-    return ordered[at] == values
 
 
 def opposite(f: np.ndarray, g: np.ndarray) -> np.ndarray:
@@ -344,9 +335,7 @@ def interior_failures(stack, numbers, facets, glued_to) -> list:
     last = np.maximum.accumulate(np.maximum.reduceat(numbers, stack.node_offset[:-1]))
     before = np.concatenate([[0], last[:-1] + 1])
     partner_part = np.where(glued_to >= 0, part[np.maximum(glued_to, 0)], k)
-    highest = facets[:, 0].copy()  # column by column: numpy reduces the narrow axis slowly
-    for column in facets.T[1:]:
-        np.maximum(highest, column, out=highest)
+    highest = row_max(facets)
     candidates = np.flatnonzero((part > 0) & (partner_part > part) & (highest < before[part]))
     if len(candidates) == 0:
         return []

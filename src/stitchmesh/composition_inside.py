@@ -19,9 +19,9 @@ from __future__ import annotations
 import numpy as np
 
 from . import geometry
-from .composition_checks import member, overlap_failure
+from .arrays import member, sorted_unique
+from .composition_checks import overlap_failure
 from .errors import OverlappingPartsError
-from .mesh import sorted_unique
 from .tolerances import TOUCH_RELATIVE
 
 __all__ = [

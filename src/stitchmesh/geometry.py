@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
+from .arrays import column_bounds
 from .tolerances import JOINED_FACING_COSINE
 
 __all__ = [
@@ -81,7 +82,7 @@ def ray_crossings(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
     tube = ahead[:, 0].copy()
     for k in range(1, corners.shape[1]):
         tube |= ahead[:, k]
-    for axis, lowest, highest in zip(across, seen.min(axis=0), seen.max(axis=0), strict=True):
+    for axis, lowest, highest in zip(across, *column_bounds(seen), strict=True):
         values = (flat @ axis).reshape(len(corners), -1)  # (f, c)
         below, above = values[:, 0] < lowest, values[:, 0] > highest
         for k in range(1, corners.shape[1]):
@@ -302,11 +303,12 @@ def boxes_holding(points: np.ndarray, lower: np.ndarray, upper: np.ndarray):
     lower, upper = lower[valid], upper[valid]
     # an odd cell size, so that the cells' sides do not fall on the grid lines of blocks
     size = float(np.median((upper - lower).max(axis=1))) * 1.0737
-    origin = np.minimum(lower.min(axis=0), points.min(axis=0)) - 0.5 * size
+    point_low, point_high = column_bounds(points)
+    origin = np.minimum(column_bounds(lower)[0], point_low) - 0.5 * size
     first = np.floor((lower - origin) / size).astype(np.int64)
     last = np.floor((upper - origin) / size).astype(np.int64)
     span = last - first + 1  # (k, dim) cells per axis
-    top = int(max(last.max(), np.floor((points.max(axis=0) - origin) / size).max())) + 2
+    top = int(max(last.max(), np.floor((point_high - origin) / size).max())) + 2
     bits = max(top.bit_length(), 1)
     if bits * points.shape[1] > 62:
         return _boxes_holding_directly(points, lower, upper, valid)

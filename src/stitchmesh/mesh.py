@@ -4,11 +4,11 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from itertools import pairwise
 from types import MappingProxyType
 
 import numpy as np
 
+from .arrays import column_bounds, sorted_unique, split_at
 from .cells import cell_type_info, find_boundary_facets, mirrored_facets
 from .checks import finite_number, type_name
 from .errors import MeshError, ParameterError, ParameterTypeError
@@ -35,17 +35,6 @@ def _frozen_array(array: np.ndarray, copy: bool = True) -> np.ndarray:
     if array.flags.writeable:
         array.setflags(write=False)
     return array
-
-
-def sorted_unique(values: np.ndarray) -> np.ndarray:
-    """The distinct values of an integer array, increasing (a sort, no hashing)."""
-    values = np.asarray(values).ravel()
-    if values.size < 2 or (values[1:] > values[:-1]).all():
-        return values
-    ordered = np.sort(values)
-    keep = np.ones(len(ordered), dtype=bool)
-    keep[1:] = ordered[1:] != ordered[:-1]
-    return ordered[keep]
 
 
 def _scaled_jacobians(points: np.ndarray, cells: np.ndarray, cell_type: str) -> np.ndarray:
@@ -105,19 +94,6 @@ def _freeze_facet_sets(sets, what: str = "facet_sets") -> Mapping[str, np.ndarra
         keep[1:] = (members[1:] != members[:-1]).any(axis=1)
         frozen[name] = _frozen_array(members[keep], copy=False)
     return MappingProxyType(frozen)
-
-
-def split_at(values: np.ndarray, cuts: np.ndarray) -> list[np.ndarray]:
-    """``np.split(values, cuts)`` ((k, ...) array, (p,) increasing cuts): the p + 1 pieces
-    as views, without numpy's per-piece overhead (more than thousands of small pieces cost)."""
-    bounds = [0, *np.asarray(cuts).tolist(), len(values)]
-    return [values[low:high] for low, high in pairwise(bounds)]
-
-
-def concatenated_ranges(starts: np.ndarray, lengths: np.ndarray) -> np.ndarray:
-    """The concatenation of ``arange(s, s + l)`` for each start and length: (sum(l),) ints."""
-    ends = np.cumsum(lengths)
-    return np.arange(int(lengths.sum())) - np.repeat(ends - lengths - starts, lengths)
 
 
 def remap_facet_sets(facet_sets: Mapping[str, np.ndarray], cell_new_of_old: np.ndarray,
@@ -472,7 +448,7 @@ class Mesh:
     @property
     def bounding_box(self) -> tuple[np.ndarray, np.ndarray]:
         """The lower and upper corners, two (dim,) float arrays."""
-        return self.points.min(axis=0), self.points.max(axis=0)
+        return column_bounds(self.points)
 
     def __repr__(self) -> str:
         label = f" {self.name!r}" if self.name else ""

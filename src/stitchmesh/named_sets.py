@@ -13,8 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .arrays import concatenated_ranges, sorted_unique, split_at
 from .cells import cell_type_info, facet_nodes, local_facet_numbers
-from .mesh import concatenated_ranges, sorted_unique, split_at
 
 __all__ = ["merge_named_sets"]
 

@@ -47,9 +47,10 @@ import scipy.sparse as sp
 
 # scipy.sparse.csgraph (a quarter of a second of start-up) is imported by the functions
 # that use it: the file formats import this module for the boundary alone.
+from .arrays import member, sorted_unique, split_at
 from .cells import cell_type_info
 from .errors import ParameterError
-from .mesh import Mesh, sorted_unique, split_at
+from .mesh import Mesh
 from .tolerances import FEATURE_ANGLE_DEGREES
 
 __all__ = [
@@ -517,8 +518,7 @@ def _chains(segments: np.ndarray, corner: np.ndarray, oriented: bool) -> list[np
     if oriented:
         # Keep the direction of the oriented segments (domain on the left).
         steps = walk[offsets].astype(np.int64) * k + walk[offsets + 1]
-        known = np.sort(tails.astype(np.int64) * k + heads)
-        forward = known[np.minimum(np.searchsorted(known, steps), len(known) - 1)] == steps
+        forward = member(steps, tails.astype(np.int64) * k + heads)
     else:
         # Open chains start at their smaller end; closed ones go to the smaller neighbour.
         last = np.append(offsets[1:], len(walk)) - 1

@@ -191,16 +191,9 @@ def padded(points: np.ndarray, width: int) -> np.ndarray:
     return np.hstack([points, np.zeros((len(points), width - points.shape[1]))])
 
 
-def box_of(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The lower and upper corners of (k, d) `points` (k > 0), two (d,) arrays, found a
-    column at a time: numpy reduces the narrow axis 0 of (k, 3) arrays some 20x slower."""
-    return (np.array([column.min() for column in points.T]),
-            np.array([column.max() for column in points.T]))
-
-
 def apparent_dim(points: np.ndarray, cell_type: str) -> int:
     """The space dimension of coordinates padded with zero columns."""
-    used = [k for k, column in enumerate(points.T) if column.any()]  # (as box_of)
+    used = [k for k, column in enumerate(points.T) if column.any()]  # (a column at a time)
     last = used[-1] + 1 if used else 0
     return max(last, CELL_TYPES[cell_type].dim, 1)
 

@@ -22,10 +22,11 @@ from pathlib import Path
 
 import numpy as np
 
+from ..arrays import cell_boxes, column_bounds, concatenated_ranges, sorted_unique
 from ..cells import CELL_TYPES, FACET_TYPES, facet_nodes
 from ..errors import FormatWarning, MeshFileError, ParameterError
-from ..mesh import Mesh, concatenated_ranges, sorted_unique
-from .common import MAX_LISTED, RESERVED, box_of, padded, read_with_meshio
+from ..mesh import Mesh
+from .common import MAX_LISTED, RESERVED, padded, read_with_meshio
 from .meshio_mesh import Blocks, assemble
 
 DOMAIN_RE = re.compile(r"stitchmesh:dim=([123])(?::name=(.*))?", re.DOTALL)
@@ -247,12 +248,7 @@ def model(mesh: Mesh, path: Path, version: str) -> Model:
                           "overlapping sets)", FormatWarning, stacklevel=4)
         entity = len(sizes)
     else:
-        low = points[mesh.cells[:, 0]]  # each cell's box: its nodes a column at a time
-        high = low.copy()
-        for column in range(1, mesh.cells.shape[1]):
-            node = points[mesh.cells[:, column]]
-            np.minimum(low, node, out=low)
-            np.maximum(high, node, out=high)
+        low, high = cell_boxes(points, mesh.cells)
         starts = edges[:-1]
         lows = np.minimum.reduceat(low, starts)
         highs = np.maximum.reduceat(high, starts)
@@ -272,7 +268,7 @@ def model(mesh: Mesh, path: Path, version: str) -> Model:
         entity += 1
         nodes = facet_nodes(mesh.cells, mesh.cell_type, rows)
         out.blocks.append(Block(dim - 1, entity, facet_type, nodes, facet_tags[set_name]))
-        records.append((dim - 1, entity, *box_of(points[nodes.ravel()]),
+        records.append((dim - 1, entity, *column_bounds(points[nodes.ravel()]),
                         [facet_tags[set_name]]))
     entity = entity if version == "gmsh22" else 0
     for set_name, members in node_sets.items():

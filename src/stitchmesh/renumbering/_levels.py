@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from ..mesh import concatenated_ranges
+from ..arrays import concatenated_ranges
 from .fronts import Front
 from .metrics import cell_extremes
 from .options import LOOKAHEAD, SearchOptions

@@ -44,8 +44,9 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
+from ..arrays import split_at
 from ..errors import ParameterError
-from ..mesh import Mesh, mesh_argument, remap_facet_sets, split_at
+from ..mesh import Mesh, mesh_argument, remap_facet_sets
 from ..topology import node_adjacency, node_graphs, stable_argsort
 from ._levels import inverse_permutation
 from .fronts import Front, candidate_fronts, pattern_fronts

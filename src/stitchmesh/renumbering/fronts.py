@@ -44,8 +44,9 @@ from types import MappingProxyType
 import numpy as np
 import scipy.sparse as sp
 
+from ..arrays import sorted_unique
 from ..errors import ParameterError
-from ..mesh import Mesh, sorted_unique
+from ..mesh import Mesh
 from ..topology import (
     float_pattern,
     node_adjacency,

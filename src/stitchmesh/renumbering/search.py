@@ -51,7 +51,7 @@ from collections.abc import Sequence
 import numpy as np
 import scipy.sparse as sp
 
-from ..mesh import sorted_unique
+from ..arrays import sorted_unique
 from ..topology import cell_positions, pattern_components
 from ._levels import (
     Component,

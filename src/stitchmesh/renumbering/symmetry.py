@@ -19,6 +19,8 @@ from itertools import permutations, product
 
 import numpy as np
 
+from ..arrays import column_bounds
+
 __all__ = ["DIGITS", "Symmetries", "grid_positions", "mesh_symmetries", "position_keys",
            "set_signatures"]
 
@@ -236,9 +238,7 @@ def mesh_symmetries(points: np.ndarray, cells: np.ndarray) -> Symmetries | None:
     n, dim = points.shape
     if n < 2 or dim > len(_MIXERS):
         return None
-    # (column by column: numpy reduces a tall (n, dim) array along axis 0 slowly)
-    low = np.array([column.min() for column in points.T])
-    high = np.array([column.max() for column in points.T])
+    low, high = column_bounds(points)
     scale = float((high - low).max()) or 1.0
     rounded = grid_positions(points - (low + high) / 2, scale, DIGITS)
     keys = position_keys(rounded)

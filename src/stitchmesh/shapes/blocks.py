@@ -32,6 +32,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import geometry
+from ..arrays import cell_boxes
 from ..errors import MeshError, ParameterError
 from ..mesh import Mesh
 from ._grid import (
@@ -227,19 +228,15 @@ def check_not_overlapping(mesh: Mesh) -> None:
     ParameterError
         With ``field="edges"``, naming the two cells and the point.
     """
-    corners = mesh.points[mesh.cells[:, :8]]  # (m, 8, 3)
-    lower, upper = corners[:, 0].copy(), corners[:, 0].copy()
-    for k in range(1, 8):  # corner by corner: numpy reduces short axes slowly
-        np.minimum(lower, corners[:, k], out=lower)
-        np.maximum(upper, corners[:, k], out=upper)
+    lower, upper = cell_boxes(mesh.points, mesh.cells[:, :8])
     owners = np.unique(mesh.boundary.owners)
-    centres = corners[owners].mean(axis=1)
+    centres = mesh.points[mesh.cells[owners, :8]].mean(axis=1)
     point, cell = geometry.boxes_holding(centres, lower, upper)
     other = owners[point] != cell
     point, cell = point[other], cell[other]
     if not len(point):
         return
-    tetrahedra = corners[cell][:, _TETRAHEDRA]  # (p, 6, 4, 3)
+    tetrahedra = mesh.points[mesh.cells[cell, :8]][:, _TETRAHEDRA]  # (p, 6, 4, 3)
     base = tetrahedra[:, :, 0]
     frame = np.swapaxes(tetrahedra[:, :, 1:] - base[:, :, None], -1, -2)  # edges as columns
     usable = np.abs(np.linalg.det(frame)) > 1e-300
