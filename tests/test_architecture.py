@@ -158,11 +158,11 @@ def test_no_import_circles_even_through_imports_inside_functions():
 
 MAX_LINES = 700
 # Modules still over the limit, until their splits land; the list only shrinks.
-OVER_LIMIT = {"stitchmesh.plot"}
+OVER_LIMIT: set[str] = set()
 STILL_TO_SPLIT: set[str] = set()
 
 
-def test_no_module_exceeds_700_lines_but_plot():
+def test_no_module_exceeds_700_lines():
     sizes = {_module_name(p): len(p.read_text(encoding="utf-8").splitlines()) for p in MODULES}
     over = {name for name, size in sizes.items() if size > MAX_LINES}
     assert over - OVER_LIMIT - STILL_TO_SPLIT == set()

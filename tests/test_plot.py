@@ -14,12 +14,14 @@ from stitchmesh.cells import cell_type_info
 from stitchmesh.cli import main
 from stitchmesh.errors import OutputPathError
 from stitchmesh.plot import (
+    numbering,
     plot_mesh,
     plot_node_sets,
     plot_renumbering,
     plot_sparsity,
     save_figure,
 )
+from stitchmesh.plot.common import projected_points
 from stitchmesh.topology import boundary_facets, boundary_nodes, node_adjacency
 
 matplotlib = pytest.importorskip("matplotlib")  # in the test extra: present in CI
@@ -383,7 +385,7 @@ def test_3d_title_sits_just_above_the_drawn_box():
     figure = ax.get_figure()
     figure.draw_without_rendering()
     title = ax.title.get_window_extent(figure.canvas.get_renderer())
-    top = ax.transData.transform(plot._projected_points(ax))[:, 1].max()
+    top = ax.transData.transform(projected_points(ax))[:, 1].max()
     assert top <= title.y0 <= top + 0.08 * ax.bbox.height
 
 
@@ -411,7 +413,7 @@ def test_plot_sparsity_marks_every_node_pair_sharing_a_cell(after):
 
 
 def test_plot_sparsity_of_a_large_mesh_is_an_image(monkeypatch):
-    monkeypatch.setattr(plot, "SPY_MAX_NODES", 10)
+    monkeypatch.setattr(numbering, "SPY_MAX_NODES", 10)  # where it is read
     mesh = sm.box(divisions=(4, 4, 4))
     figure = plot_sparsity(permuted(mesh), mesh)
     assert all(len(ax.images) == 1 for ax in figure.axes)
