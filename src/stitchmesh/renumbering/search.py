@@ -52,7 +52,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..arrays import sorted_unique
-from ..topology import cell_positions, pattern_components
+from ..topology import cell_positions, pattern_components, stable_argsort
 from ._levels import (
     Component,
     DeferredStart,
@@ -93,7 +93,10 @@ def _refine(comp: Component, order: np.ndarray, sweeps: int, best: tuple[int, in
     found = None
     idle = 0
     for _ in range(sweeps):
-        permutation = np.lexsort((new, low + high))
+        # The nodes in their current order, sorted stably by low + high: the permutation
+        # of np.lexsort((new, low + high)) by one value sort, several times faster.
+        permutation = order = np.take(order, stable_argsort(np.take(low + high, order),
+                                                            2 * comp.n))
         new = inverse_permutation(permutation)
         low, high = comp.extremes(new)
         band = int(max((new - low).max(), (high - new).max()))

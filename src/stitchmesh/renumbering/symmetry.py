@@ -19,8 +19,6 @@ from itertools import permutations, product
 
 import numpy as np
 
-from ..arrays import column_bounds
-
 __all__ = ["DIGITS", "Symmetries", "grid_positions", "mesh_symmetries", "position_keys",
            "set_signatures"]
 
@@ -46,15 +44,16 @@ def grid_positions(offsets: np.ndarray, scale: float, digits: int) -> np.ndarray
 
     Parameters
     ----------
-    offsets : (k, dim) float ndarray
-        Coordinates relative to a reference point (a box's centre, a corner).
+    offsets : float ndarray
+        Coordinates relative to a reference point (a box's centre, a corner): (k, dim),
+        or axis by axis (dim, k).
     scale : float
         The size of the body (positive).
     digits : int
 
     Returns
     -------
-    (k, dim) int64 ndarray
+    int64 ndarray of the shape of `offsets`
         Equal for coordinates that differ by rounding errors, unless one lies within
         rounding errors of a point half-way between the grid's (unlikely: see
         :data:`_STRETCH`).
@@ -74,12 +73,21 @@ def position_keys(rounded: np.ndarray) -> np.ndarray:
     -------
     (k,) uint64 ndarray
     """
-    key = np.zeros(len(rounded), dtype=np.uint64)
+    return _column_keys(np.ascontiguousarray(rounded.T))
+
+
+def _column_keys(columns: np.ndarray) -> np.ndarray:
+    """:func:`position_keys` of coordinates given column by column: (dim, k) int64."""
+    columns = columns.view(np.uint64)
+    key = np.zeros(columns.shape[1], dtype=np.uint64)
+    step = np.empty_like(key)
     with np.errstate(over="ignore"):
-        for column, factor in zip(np.ascontiguousarray(rounded.T).view(np.uint64), _MIXERS,
-                                  strict=False):
-            key = (key ^ (column * factor)) * np.uint64(0xBF58476D1CE4E5B9)
-            key ^= key >> np.uint64(31)
+        for column, factor in zip(columns, _MIXERS, strict=False):
+            np.multiply(column, factor, out=step)
+            key ^= step
+            key *= np.uint64(0xBF58476D1CE4E5B9)
+            np.right_shift(key, np.uint64(31), out=step)
+            key ^= step
     return key
 
 
@@ -113,34 +121,45 @@ class Symmetries:
 
     Attributes
     ----------
-    rounded : (n, dim) int64 ndarray
-        The nodes' coordinates relative to the box's centre, rounded.
+    columns : (dim, n) int64 ndarray
+        The nodes' coordinates relative to the box's centre, rounded, axis by axis.
     keys : (n,) uint64 ndarray
         The key of each node's position.
     elements : tuple of (axes, signs)
-        Every symmetry but the identity: a node's image has coordinates
-        ``rounded[:, axes] * signs``.
+        Every symmetry but the identity: a node's image has the coordinates
+        ``columns[axes] * signs`` (signs as a column).
     """
 
-    def __init__(self, rounded: np.ndarray, keys: np.ndarray, elements: tuple):
-        self.rounded = rounded
+    def __init__(self, columns: np.ndarray, keys: np.ndarray, elements: tuple):
+        self.columns = columns
         self.keys = keys
         self.elements = elements
+        self._axes = np.array([axes for axes, _ in elements], dtype=np.intp)
+        self._signs = np.array([signs for _, signs in elements], dtype=np.int64)
 
     def signature(self, nodes: np.ndarray) -> tuple[int, int, int]:
         """The signature (size and two sums) of a set of distinct nodes."""
         return _signature(np.take(self.keys, nodes))
 
-    def image_keys(self, nodes: np.ndarray) -> list[np.ndarray]:
-        """The keys of the images of `nodes` under each symmetry, in `elements` order."""
-        return list(self._all_image_keys(nodes))
+    def image_keys(self, nodes: np.ndarray, which=None) -> np.ndarray:
+        """The keys of the images of `nodes` under symmetries, hashed in one call.
 
-    def _all_image_keys(self, nodes: np.ndarray) -> np.ndarray:
-        """(symmetries, k) uint64: every image's keys, hashed in one call."""
-        rounded = np.take(self.rounded, nodes, axis=0)
-        images = np.concatenate([rounded[:, list(axes)] * np.array(signs)
-                                 for axes, signs in self.elements])
-        return position_keys(images).reshape(len(self.elements), len(nodes))
+        Parameters
+        ----------
+        nodes : (k,) int ndarray
+        which : sequence of int, optional
+            Indices into `elements`; default all of them.
+
+        Returns
+        -------
+        (len(which), k) uint64 ndarray
+            Row ``i``: the keys of the images under ``elements[which[i]]``.
+        """
+        which = np.arange(len(self.elements)) if which is None else np.asarray(which)
+        own = np.take(self.columns, nodes, axis=1)  # (dim, k)
+        images = own[self._axes[which]] * self._signs[which][:, :, None]  # (s, dim, k)
+        flat = np.ascontiguousarray(images.transpose(1, 0, 2)).reshape(len(own), -1)
+        return _column_keys(flat).reshape(len(which), len(nodes))
 
     def moments(self, nodes: np.ndarray) -> np.ndarray:
         """The sums of the rounded coordinates of `nodes` and of their pairwise products.
@@ -152,14 +171,13 @@ class Symmetries:
             that arithmetic, so an image's are the set's with axes permuted and signs
             flipped).
         """
-        rounded = np.take(self.rounded, nodes, axis=0)
-        return np.concatenate([rounded.sum(axis=0), (rounded.T @ rounded).ravel()])
+        own = np.take(self.columns, nodes, axis=1)
+        return np.concatenate([own.sum(axis=1), (own @ own.T).ravel()])
 
     def image_moments(self, moments: np.ndarray) -> np.ndarray:
         """The :meth:`moments` of a set's image under each symmetry: (symmetries, d)."""
-        dim = self.rounded.shape[1]
-        axes = np.array([axes for axes, _ in self.elements])
-        signs = np.array([signs for _, signs in self.elements], dtype=np.int64)
+        dim = len(self.columns)
+        axes, signs = self._axes, self._signs
         first = moments[:dim][axes] * signs
         second = (moments[dim:].reshape(dim, dim)[axes[:, :, None], axes[:, None, :]]
                   * (signs[:, :, None] * signs[:, None, :]))
@@ -189,12 +207,13 @@ class Symmetries:
             label, other, images = entry
             if images is None:
                 images = entry[2] = self.image_moments(self.moments(other))
-            for e in np.flatnonzero((images == moments).all(axis=1)).tolist():
-                axes, signs = self.elements[e]
-                if signature is None:
-                    signature = self.signature(nodes)
-                image = np.take(self.rounded, other, axis=0)[:, list(axes)] * np.array(signs)
-                if _signature(position_keys(image)) == signature:
+            matching = np.flatnonzero((images == moments).all(axis=1))
+            if len(matching) == 0:
+                continue
+            if signature is None:
+                signature = self.signature(nodes)
+            for keys in self.image_keys(other, matching):
+                if _signature(keys) == signature:
                     return label
         return None
 
@@ -238,23 +257,24 @@ def mesh_symmetries(points: np.ndarray, cells: np.ndarray) -> Symmetries | None:
     n, dim = points.shape
     if n < 2 or dim > len(_MIXERS):
         return None
-    low, high = column_bounds(points)
+    # Axis by axis ((dim, n), contiguous): numpy reduces and gathers the narrow axis of
+    # a tall (n, dim) array slowly.
+    coordinates = np.ascontiguousarray(points.T)
+    low, high = coordinates.min(axis=1), coordinates.max(axis=1)
     scale = float((high - low).max()) or 1.0
-    rounded = grid_positions(points - (low + high) / 2, scale, DIGITS)
-    keys = position_keys(rounded)
+    columns = grid_positions(coordinates - ((low + high) / 2)[:, None], scale, DIGITS)
+    keys = _column_keys(columns)
     ordered = np.sort(keys)
     if (ordered[1:] == ordered[:-1]).any():
         return None
-    reach = np.array([np.abs(column).max() for column in rounded.T])
+    reach = np.abs(columns).max(axis=1)
     identity = (tuple(range(dim)), (1,) * dim)
+    cell_columns = np.ascontiguousarray(cells.T)
 
     def sums(point_keys: np.ndarray) -> tuple[int, int, int, int]:
         """Signatures of the node positions and of the cells' sets of positions."""
-        cell_sums = np.take(point_keys, cells[:, 0])
-        with np.errstate(over="ignore"):
-            for column in range(1, cells.shape[1]):
-                cell_sums += np.take(point_keys, cells[:, column])
-        cell_keys = position_keys(cell_sums.view(np.int64)[:, None])
+        cell_sums = np.add.reduce(np.take(point_keys, cell_columns), axis=0)  # mod 2**64
+        cell_keys = _column_keys(cell_sums[None])
         return _signature(point_keys)[1:] + _signature(cell_keys)[1:]
 
     own = sums(keys)
@@ -263,19 +283,20 @@ def mesh_symmetries(points: np.ndarray, cells: np.ndarray) -> Symmetries | None:
     candidates = sorted(((axes, signs) for axes in permutations(range(dim))
                          for signs in product((1, -1), repeat=dim)),
                         key=lambda e: (sum(a != i for i, a in enumerate(e[0])), e[1].count(-1)))
-    sample = rounded[::max(n // 1024, 1)]  # rules out most candidates cheaply
+    sample = columns[:, ::max(n // 1024, 1)]  # rules out most candidates cheaply
     for element in candidates:
         axes, signs = element
         if element in group or not np.array_equal(reach[list(axes)], reach):
             continue
-        some = position_keys(sample[:, list(axes)] * np.array(signs))
+        flips = np.array(signs)[:, None]
+        some = _column_keys(sample[list(axes)] * flips)
         if not (ordered[np.minimum(np.searchsorted(ordered, some), n - 1)] == some).all():
             continue
-        image = position_keys(rounded[:, list(axes)] * np.array(signs))
+        image = _column_keys(columns[list(axes)] * flips)
         if _signature(image)[1:] != own[:2] or sums(image) != own:
             continue
         accepted.append(element)
         group = _closure(accepted)
     if len(group) == 1:
         return None
-    return Symmetries(rounded, keys, tuple(sorted(group - {identity})))
+    return Symmetries(columns, keys, tuple(sorted(group - {identity})))
