@@ -469,3 +469,19 @@ def test_two_blocks_meeting_at_a_corner_or_apart_warn_once_in_any_order(order, c
     parts = [_unit_squares([(x, y)], (0.0, 0.0) if block == "a" else offset)[0]
              for block, x, y in order]
     assert _stitch_warnings(parts) == [warned]
+
+
+def test_a_hinge_between_two_groups_names_the_part_met_and_the_nodes_shared():
+    # block b's first part shares no node with block a; its second joins it to a at the
+    # single node (2, 2) and shares a side with the first: the hinge is at that second
+    # part, meeting a's part at (1, 1)
+    a = _unit_squares([(0, 0), (0, 1), (1, 0), (1, 1)])
+    b = _unit_squares([(1, 0), (0, 0)], (2.0, 2.0))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        compose(a + b)
+    [hinge] = [w.message for w in caught if issubclass(w.category, (HingeWarning,
+                                                                    DisconnectedWarning))]
+    assert isinstance(hinge, HingeWarning)
+    assert (hinge.step, hinge.other, hinge.nodes) == (5, 3, 1)
+    assert "subarea 6 'q00' shares 1 node(s) but no facet with subarea 4 'q11'" in str(hinge)

@@ -492,7 +492,8 @@ def test_add_sets_box_and_union():
 
 @pytest.mark.parametrize("translate, warning", [
     ("[5.0, 5.0]", "shares no node with the subareas before it: the mesh is disconnected"),
-    ("[2.0, 1.0]", "touches the subareas before it only at nodes, sharing no side: a hinge"),
+    ("[2.0, 1.0]", "touches subarea[1] ('flange') only at 1 node(s), sharing no side with it, "
+                   "nor do the subareas joined to either by sides: a hinge"),
 ])
 def test_a_subarea_apart_or_touching_at_a_corner_is_a_warning(translate, warning):
     text = BASE.replace("translate = [0.0, 1.0]", f"translate = {translate}")

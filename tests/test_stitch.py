@@ -337,8 +337,11 @@ def test_parts_sharing_an_edge_but_no_face_are_stitched_with_a_hinge_warning():
     with pytest.warns(HingeWarning, match=r"'a' and 'b' share 3 node\(s\) but no face"):
         mesh = stitch(a, b)
     assert mesh.n == a.n + b.n - 3
-    with pytest.warns(HingeWarning, match="subarea 2 'b' shares 3 node"):
+    with pytest.warns(HingeWarning, match="subarea 2 'b' shares 3 node.* no facet with "
+                                          "subarea 1 'a'") as record:
         compose([a, b])
+    assert (record[0].message.step, record[0].message.other) == (1, 0)
+    assert record[0].message.parts == ("b", "a") and record[0].message.nodes == 3
 
 
 def test_the_hinge_warning_points_at_the_code_that_called_stitch():

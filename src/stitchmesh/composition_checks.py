@@ -555,24 +555,32 @@ def step_warnings(stack, q, glued_to, numbers) -> list:
     shared = owner < node_part
     piece = _components(k, np.concatenate([later, node_part[shared]]),
                         np.concatenate([earlier, owner[shared]]))
-    steps = {int(step): DisconnectedWarning for step in _firsts(piece)[1:]}
-    if not stack.frame:
-        across = shared & (group[owner] != group[node_part])
+    steps = {int(step): None for step in _firsts(piece)[1:]}  # step: (other part, nodes)
+    across = shared & (group[owner] != group[node_part])
+    if not stack.frame and across.any():
         first, second = group[owner[across]], group[node_part[across]]
         pair = np.minimum(first, second) * k + np.maximum(first, second)
-        at = node_part[across]
+        at, met, node = node_part[across], owner[across], numbers[across]
         order = np.lexsort((at, pair))
-        keep = order[np.r_[True, pair[order][1:] != pair[order][:-1]]] if len(pair) else order
-        steps.update({int(step): HingeWarning for step in at[keep]})
+        starts = np.flatnonzero(np.r_[True, pair[order][1:] != pair[order][:-1]])
+        # the distinct nodes the two groups of each pair share
+        pair_node = np.unique(np.stack([pair, node]), axis=1)[0]
+        first_pair = pair[order][starts]
+        shared_nodes = (np.searchsorted(pair_node, first_pair, side="right")
+                        - np.searchsorted(pair_node, first_pair, side="left"))
+        for keep, count in zip(order[starts], shared_nodes, strict=True):
+            steps[int(at[keep])] = (int(met[keep]), int(count))
     for step in sorted(steps):
-        if steps[step] is DisconnectedWarning:
+        if steps[step] is None:
             found.append((step, DisconnectedWarning, DisconnectedWarning(
                 f"{stack.subject(step)} shares no node with the parts before it: the mesh "
                 "is disconnected", (stack.labels[step],), 0, step)))
         else:
+            other, count = steps[step]
             found.append((step, HingeWarning, HingeWarning(
-                f"{stack.subject(step)} shares {q[step]} node(s) but no facet with the "
-                "parts before it: a hinge", (stack.labels[step],), int(q[step]), step)))
+                f"{stack.subject(step)} shares {count} node(s) but no facet with "
+                f"{stack.subject(other)}, nor do the parts glued to either by facets: a hinge",
+                (stack.labels[step], stack.labels[other]), count, step, other)))
     return found
 
 

@@ -536,7 +536,20 @@ class StitchWarning(UserWarning):
 
 
 class HingeWarning(StitchWarning):
-    """Two parts share nodes but no facet: they touch only at points or along a line."""
+    """Two parts share nodes but no facet: they touch only at points or along a line.
+
+    Attributes
+    ----------
+    other : int or None
+        When :func:`~stitchmesh.compose` warns: the 0-based index of the earlier part
+        that the part at `step` meets (the two, and the parts glued to either by facets,
+        share `nodes` nodes and no facet).
+    """
+
+    def __init__(self, message: str, parts: tuple[str, ...] = (), nodes: int = 0,
+                 step: int | None = None, other: int | None = None):
+        super().__init__(message, parts, nodes, step)
+        self.other = other
 
 
 class DisconnectedWarning(StitchWarning):

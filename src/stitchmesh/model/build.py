@@ -247,9 +247,11 @@ def _compose(model: Model, parts: list[Mesh], owners: list[Subarea], bar,
             messages.append(f"{subareas[step].path} ({parts[step].name!r}) shares no node "
                             "with the subareas before it: the mesh is disconnected")
         elif issubclass(warning.category, HingeWarning):
-            step = warning.message.step
-            messages.append(f"{subareas[step].path} ({parts[step].name!r}) touches the "
-                            "subareas before it only at nodes, sharing no side: a hinge")
+            step, other = warning.message.step, warning.message.other
+            messages.append(f"{subareas[step].path} ({parts[step].name!r}) touches "
+                            f"{subareas[other].path} ({parts[other].name!r}) only at "
+                            f"{warning.message.nodes} node(s), sharing no side with it, nor do "
+                            "the subareas joined to either by sides: a hinge")
         else:
             warnings.warn(warning.message, warning.category, stacklevel=3)
     return composed, report
