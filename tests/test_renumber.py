@@ -708,8 +708,8 @@ def test_a_large_component_is_screened_by_breadth_first_numberings(seed):
         if np.count_nonzero(labels == c) <= 10:
             continue  # not above the size limit: searched as usual
         mine = [row for row in rows if row["component"] == c]
-        # screened ("bfs"), mirror images of screened fronts, RCM, and the level search
-        # from the best screened face
+        # screened ("bfs"), mirror images of screened fronts, RCM, the level search from
+        # the best screened face, and the paper's walk
         assert {row["order"] for row in mine} <= {"bfs", "image", "rcm", "nearest", "cm",
                                                   "found"}
         for row in mine:  # an image has its original's bandwidth and profile, never wins
@@ -719,7 +719,9 @@ def test_a_large_component_is_screened_by_breadth_first_numberings(seed):
                 assert row["bandwidth"] == original["bandwidth"]
                 if not original["reversed"]:  # (the winner's profile is after reversal)
                     assert row["profile"] == original["profile"]
-        assert len({row["front"] for row in mine if row["order"] in ORDERS}) <= 1
+        # the level search from one face at most (the paper's walk, "found", also runs
+        # from each front whose widest level is narrower than the best)
+        assert len({row["front"] for row in mine if row["order"] in ("cm", "nearest")}) <= 1
         rcm = [row for row in mine if row["order"] == "rcm"]
         winner = next(row for row in mine if row["winner"])
         assert rcm and winner["bandwidth"] <= rcm[0]["bandwidth"]

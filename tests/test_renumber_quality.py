@@ -9,6 +9,7 @@ table); at most 0.66 on the set it was tuned on (``tuning_set``).
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import subprocess
 import sys
@@ -23,12 +24,18 @@ from compositions import (
     random_composition,
     tuning_set,
 )
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
-from stitchmesh.renumbering import RenumberOptions, renumber, renumber_pattern
+from stitchmesh.renumbering import (
+    RenumberOptions,
+    candidate_fronts,
+    renumber,
+    renumber_pattern,
+)
 from stitchmesh.renumbering._levels import Component
+from stitchmesh.renumbering.breadth import BreadthFirst
 from stitchmesh.renumbering.combined import (
     combined_levels,
     combined_numberings,
@@ -36,8 +43,9 @@ from stitchmesh.renumbering.combined import (
     level_numbering,
 )
 from stitchmesh.renumbering.metrics import cells_bandwidth_profile
-from stitchmesh.renumbering.options import LARGE_COMPONENT
-from stitchmesh.topology import node_adjacency, pattern_components
+from stitchmesh.renumbering.options import LARGE_COMPONENT, resolve_options
+from stitchmesh.renumbering.search import number_components
+from stitchmesh.topology import node_adjacency, node_graphs, pattern_components
 
 BENCHMARKS = Path(__file__).parents[1] / "benchmarks"
 
@@ -51,8 +59,7 @@ def rcm_bandwidth(mesh) -> int:
 
 def ratios_to_rcm(cases) -> list[float]:
     """ours / RCM of each (label, mesh), checking that ours is a numbering of the mesh no
-    wider than RCM, nor than the paper's method on a mesh whose components are searched
-    rather than screened (see KNOWN_WIDER)."""
+    wider than RCM nor than the paper's method."""
     ratios = []
     for label, mesh in cases:
         ours = renumber(mesh)
@@ -60,9 +67,8 @@ def ratios_to_rcm(cases) -> list[float]:
         assert np.array_equal(ours.mesh.points, mesh.points[ours.old_of_new]), label
         rcm = rcm_bandwidth(mesh)
         assert ours.bandwidth_after <= rcm, (label, ours.bandwidth_after, rcm)
-        if largest_component(mesh) <= LARGE_COMPONENT:
-            paper = renumber(mesh, method="paper").bandwidth_after
-            assert ours.bandwidth_after <= paper, (label, ours.bandwidth_after, paper)
+        paper = renumber(mesh, method="paper").bandwidth_after
+        assert ours.bandwidth_after <= paper, (label, ours.bandwidth_after, paper)
         ratios.append(ours.bandwidth_after / rcm)
     return ratios
 
@@ -146,7 +152,7 @@ def test_level_numbering_is_cuthill_mckee_within_the_levels():
 def test_combined_numberings_are_scored_right(seed):
     comp = component_of(random_composition(seed))
     order = np.arange(comp.n)
-    for numbering, band, prof in combined_numberings(comp, order[:1], order):
+    for numbering, band, prof, (low, high) in combined_numberings(comp, order[:1], order):
         new = np.empty(comp.n, dtype=np.intp)
         new[numbering] = np.arange(comp.n)
         rows = np.repeat(np.arange(comp.n), comp.degree)
@@ -155,6 +161,8 @@ def test_combined_numberings_are_scored_right(seed):
         lowest = np.minimum.reduceat(np.minimum(new[comp.indices], new[rows]),
                                      comp.indptr[:-1]) if comp.n > 1 else new
         assert prof == int((new - np.minimum(lowest, new)).sum())
+        expected_low, expected_high = comp.extremes(new)
+        assert np.array_equal(low, expected_low) and np.array_equal(high, expected_high)
 
 
 @settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -191,13 +199,47 @@ def test_tuning_set_at_most_0_66_of_rcm():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="a component of more than LARGE_COMPONENT nodes is "
-                   "screened, without the paper's element walk (issue 21)")
 def test_a_screened_composition_is_no_wider_than_the_paper_method():
-    # held-out seed 314159's plate of 3 x 6 cells, extruded (hexahedron27, 15,000 nodes)
+    # held-out seed 314159's plate of 3 x 6 cells, extruded (hexahedron27, 15,000 nodes):
+    # screened 951, the paper's walk from a side edge 926
     _, mesh = fresh_compositions(314159, 19)[18]
     assert largest_component(mesh) > LARGE_COMPONENT
     assert renumber(mesh).bandwidth_after <= renumber(mesh, method="paper").bandwidth_after
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(0, 10**6))
+def test_the_compiled_walk_is_the_papers_walk(seed):
+    # the search through nodes and cells numbers every front as the paper's level by
+    # level walk does: the same order, bandwidth and profile
+    mesh = random_composition(seed)
+    graph, positions = node_graphs(mesh)
+    if pattern_components(graph)[0] > 1:
+        return
+    comp = Component(np.arange(mesh.n), graph, None, mesh.cells, positions)
+    walk = BreadthFirst(comp, mesh.n, walk=True)
+    for front in candidate_fronts(mesh):
+        start = front.path if front.path is not None else front.nodes
+        _, first = np.unique(start, return_index=True)
+        start = start[np.sort(first)]  # a closed edge's first node once
+        order, band, prof = walk.number(comp, start)
+        paper = renumber(mesh, method="paper", fronts=[front])
+        assert np.array_equal(order, paper.old_of_new), front.name
+        assert (band, prof) == (paper.bandwidth_after, paper.profile_after), front.name
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(0, 10**6))
+@example(35)  # screened 35, the paper's walk 34
+def test_a_screened_component_is_no_wider_than_the_paper_method(seed):
+    # every component above 10 nodes screened: the paper's walk still runs from each
+    # front whose widest level is narrower than the screened bandwidth
+    mesh = random_composition(seed)
+    options = dataclasses.replace(resolve_options("frontal", False), large_component=10)
+    graph, positions = node_graphs(mesh)
+    *_, band, _ = number_components(graph, candidate_fronts(mesh), options, mesh.cells,
+                                    mesh.points, positions)
+    assert band <= renumber(mesh, method="paper").bandwidth_after
 
 
 @pytest.mark.slow

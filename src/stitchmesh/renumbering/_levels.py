@@ -402,9 +402,10 @@ class Run:
             self.sweep = None
 
 
-def local_stats(comp: Component, new: np.ndarray) -> tuple[int, int, int]:
-    """Bandwidth, profile and profile of the reversed numbering, of a local numbering."""
-    low, high = comp.extremes(new)
+def local_stats(comp: Component, new: np.ndarray, extremes=None) -> tuple[int, int, int]:
+    """Bandwidth, profile and profile of the reversed numbering, of a local numbering
+    (`extremes`: its ``comp.extremes(new)``, when known)."""
+    low, high = comp.extremes(new) if extremes is None else extremes
     band = int(max((new - low).max(), (high - new).max()))
     return band, int((new - low).sum()), int((high - new).sum())
 

@@ -21,7 +21,8 @@ import numpy as np
 from ..topology import float_pattern, pattern_components
 from ._levels import Component, inverse_permutation, local_stats, row_gather
 
-__all__ = ["combined_levels", "combined_numberings", "distances", "level_numbering"]
+__all__ = ["combined_levels", "combined_numberings", "distances", "free_pieces",
+           "level_numbering"]
 
 
 def distances(comp: Component, start: np.ndarray) -> np.ndarray:
@@ -34,35 +35,57 @@ def distances(comp: Component, start: np.ndarray) -> np.ndarray:
     return np.where(np.isinf(found), -1, found).astype(np.int64)
 
 
-def combined_levels(comp: Component, down: np.ndarray, up: np.ndarray) -> np.ndarray:
+def free_pieces(comp: Component, down: np.ndarray, up: np.ndarray) -> list[np.ndarray]:
+    """The connected pieces of the nodes where ``down != down.max() - up`` (local nodes),
+    largest first (then in the order of their smallest node): those of
+    :func:`combined_levels`, which are the same with `down` and `up` swapped when both
+    reach as far."""
+    free = np.flatnonzero(down != int(down.max()) - up)
+    if len(free) == 0:
+        return []
+    count, labels = pattern_components(comp.graph[free][:, free].tocsr())
+    members = np.argsort(labels, kind="stable")
+    bounds = np.searchsorted(labels[members], np.arange(count + 1))
+    return [free[members[bounds[piece]:bounds[piece + 1]]]
+            for piece in np.argsort(-np.diff(bounds), kind="stable").tolist()]
+
+
+def combined_levels(comp: Component, down: np.ndarray, up: np.ndarray,
+                    pieces: list[np.ndarray] | None = None) -> np.ndarray:
     """The combined level of each node: (nc,) int64, from 0.
 
     `down` and `up` ((nc,) ints) are breadth-first levels from a front and from the far
     end (:func:`distances`). With ``h = down.max()``, a node where ``down == h - up`` keeps
-    that level; each connected piece of the other nodes takes all its levels from `down`
-    or all from ``h - up``, whichever makes the widest level (with the pieces placed
-    before it) narrower, `down` on ties; the largest pieces are placed first.
+    that level; each connected piece of the other nodes (`pieces`, default
+    :func:`free_pieces`) takes all its levels from `down` or all from ``h - up``,
+    whichever makes the widest level (with the pieces placed before it) narrower, `down`
+    on ties; the largest pieces are placed first. A piece costs its own nodes and levels.
     """
     mirrored = int(down.max()) - up
     level = down.copy()
-    free = np.flatnonzero(down != mirrored)
-    if len(free) == 0:
+    if pieces is None:
+        pieces = free_pieces(comp, down, up)
+    if not pieces:
         return level
     lowest = min(int(down.min()), int(mirrored.min()))
     size = max(int(down.max()), int(mirrored.max())) - lowest + 1
-    width = np.bincount(down[down == mirrored] - lowest, minlength=size)
-    count, labels = pattern_components(comp.graph[free][:, free].tocsr())
-    members = np.argsort(labels, kind="stable")
-    bounds = np.searchsorted(labels[members], np.arange(count + 1))
-    for piece in np.argsort(-np.diff(bounds), kind="stable").tolist():
-        nodes = free[members[bounds[piece]:bounds[piece + 1]]]
-        by_down = width + np.bincount(down[nodes] - lowest, minlength=size)
-        by_up = width + np.bincount(mirrored[nodes] - lowest, minlength=size)
-        if by_up.max() < by_down.max():
+    kept = down == mirrored
+    width = np.bincount(down[kept] - lowest, minlength=size)
+    widest = int(width.max(initial=0))
+    for nodes in pieces:
+        # The widest level with the piece placed either way: it only adds to the
+        # levels it spans.
+        tried = []
+        for levels in (down[nodes] - lowest, mirrored[nodes] - lowest):
+            first = int(levels.min())
+            added = width[first:int(levels.max()) + 1] + np.bincount(levels - first)
+            tried.append((max(widest, int(added.max())), first, added))
+        (down_widest, *_), (up_widest, *_) = tried
+        chosen = tried[1] if up_widest < down_widest else tried[0]
+        if chosen is tried[1]:
             level[nodes] = mirrored[nodes]
-            width = by_up
-        else:
-            width = by_down
+        widest, first, added = chosen
+        width[first:first + len(added)] = added
     return level - level.min()
 
 
@@ -94,8 +117,9 @@ def level_numbering(comp: Component, level: np.ndarray, rank: np.ndarray) -> np.
 
 def combined_numberings(comp: Component, start: np.ndarray, order: np.ndarray):
     """The level numberings of the combined levels of `start` and the far end, both ways:
-    a list of two (order, bandwidth, profile), each order new -> local, reversed when that
-    lowers the profile.
+    a list of two (order, bandwidth, profile, extremes), each order new -> local,
+    reversed when that lowers the profile, and ``(low, high)`` its
+    ``comp.extremes``.
 
     `start` are local nodes (the initial front of the numbering `order`, new -> local,
     whose positions break ties); the far end is the last breadth-first level from
@@ -105,12 +129,18 @@ def combined_numberings(comp: Component, start: np.ndarray, order: np.ndarray):
     rank = inverse_permutation(order)
     down = distances(comp, start)
     up = distances(comp, np.flatnonzero(down == down.max()))
+    pieces = free_pieces(comp, down, up)
+    swapped = pieces if up.max() == down.max() else None
     found = []
-    for levels in (combined_levels(comp, down, up), combined_levels(comp, up, down)):
+    for levels in (combined_levels(comp, down, up, pieces),
+                   combined_levels(comp, up, down, swapped)):
         numbering = level_numbering(comp, levels, rank)
-        band, forward, backward = local_stats(comp, inverse_permutation(numbering))
+        new = inverse_permutation(numbering)
+        low, high = comp.extremes(new)
+        band, forward, backward = local_stats(comp, new, (low, high))
         if backward < forward:
-            found.append((numbering[::-1], band, backward))
+            last = comp.n - 1
+            found.append((numbering[::-1], band, backward, (last - high, last - low)))
         else:
-            found.append((numbering, band, forward))
+            found.append((numbering, band, forward, (low, high)))
     return found

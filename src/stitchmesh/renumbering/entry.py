@@ -22,8 +22,10 @@ Two methods are offered:
     the input numbering kept when it is better still. A component of more than
     :data:`~.options.LARGE_COMPONENT` nodes is screened instead: each front (and the two
     ends of RCM) numbered once by scipy's compiled breadth-first search, RCM among them,
-    so never wider than RCM there (the paper's element walk is not run on it; a front
-    that a symmetry of the mesh maps onto one numbered before is not numbered again). On a
+    so never wider than RCM there (a front that a symmetry of the mesh maps onto one
+    numbered before is not numbered again), and the paper's element walk from each front
+    whose widest breadth-first level is narrower than the best, so never wider than the
+    paper's method either. On a
     pattern: Cuthill-McKee order from 64 start nodes per component, midpoint sweeps of
     the 16 best, and combined level structures from their start nodes.
 

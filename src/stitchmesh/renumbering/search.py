@@ -40,7 +40,10 @@ run first numbers them, so a front abandoned on its bounds costs no ordering. A 
 of more than ``options.large_component`` nodes is screened rather than searched
 (:func:`_screen`): each front numbered once by scipy's compiled breadth-first search
 (:class:`BreadthFirst`, order ``"bfs"``), scored from the search's predecessors, unless
-its first new front is already as wide as the best bandwidth found.
+its first new front is already as wide as the best bandwidth found; then the paper's walk
+(order ``"found"``, one compiled search through the nodes and the cells each) runs from
+each front whose widest level is narrower than the best bandwidth (:func:`_walks`), so a
+screened component is never wider than the paper's method either.
 """
 
 from __future__ import annotations
@@ -62,6 +65,7 @@ from ._levels import (
     local_stats,
     row_gather,
 )
+from .breadth import BreadthFirst
 from .combined import combined_numberings
 from .fronts import Front
 from .options import (
@@ -78,18 +82,19 @@ __all__ = ["BreadthFirst", "inverse_permutation", "number_components"]
 
 
 def _refine(comp: Component, order: np.ndarray, sweeps: int, best: tuple[int, int],
-            patience: int | None = None):
+            patience: int | None = None, extremes=None):
     """Midpoint sweeps: renumber the nodes in order of the midpoint of their neighbours.
 
     Each sweep sorts all the nodes of the component by ``low + high`` (the
     smallest and largest neighbour numbers, the node itself included), ties
     by the current number; the numbering and its reversal are both scored.
     At most `sweeps` sweeps, and none after `patience` sweeps in a row that
-    beat nothing. Returns the best ``(bandwidth, profile, order)`` seen, or
-    None when no sweep beats `best` ``(bandwidth, profile)``.
+    beat nothing. `extremes` are ``(low, high)`` of `order` when known. Returns the
+    best ``(bandwidth, profile, order)`` seen, or None when no sweep beats `best`
+    ``(bandwidth, profile)``.
     """
     new = inverse_permutation(order)
-    low, high = comp.extremes(new)
+    low, high = comp.extremes(new) if extremes is None else extremes
     found = None
     idle = 0
     for _ in range(sweeps):
@@ -99,8 +104,7 @@ def _refine(comp: Component, order: np.ndarray, sweeps: int, best: tuple[int, in
                                                             2 * comp.n))
         new = inverse_permutation(permutation)
         low, high = comp.extremes(new)
-        band = int(max((new - low).max(), (high - new).max()))
-        forward, backward = int((new - low).sum()), int((high - new).sum())
+        band, forward, backward = local_stats(comp, new, (low, high))
         idle += 1
         for prof, flip in ((forward, False), (backward, True)):
             if (band, prof) < best:
@@ -119,13 +123,13 @@ def _combined(comp: Component, start: np.ndarray, order: np.ndarray, best: tuple
     than :data:`.options.COMBINED_SLACK` times the best bandwidth: the best ``(bandwidth,
     profile, order)`` that beats `best`, or None."""
     found = None
-    for numbering, band, prof in combined_numberings(comp, start, order):
+    for numbering, band, prof, extremes in combined_numberings(comp, start, order):
         if (band, prof) < best:
             best = (band, prof)
             found = (band, prof, numbering)
         if band > COMBINED_SLACK * best[0]:
             continue
-        improved = _refine(comp, numbering, options.refine, best, options.patience)
+        improved = _refine(comp, numbering, options.refine, best, options.patience, extremes)
         if improved is not None:
             best, found = improved[:2], improved
     return found
@@ -374,8 +378,9 @@ def number_components(graph: sp.csr_matrix, fronts: Sequence[Front], options: Se
                 symmetries = mesh_symmetries(points if count == 1 else points[nodes],
                                              cells if count == 1 else local_of[
                                                  cells[labels[cells[:, 0]] == c]])
-            order, band, prof, front = _screen(comp, chosen + extra, options, screened, int(c),
-                                               rcm, symmetries)
+            widths: list[float] = []
+            order, band, prof, front = _screen(comp, chosen + extra, options, screened, widths,
+                                               int(c), rcm, symmetries)
             start = next((start for f, start in chosen if f is front), None)
             # No numbering is narrower than half the largest degree (a node's neighbours
             # take distinct numbers): a screened numbering that narrow is kept as it is.
@@ -414,6 +419,11 @@ def number_components(graph: sp.csr_matrix, fronts: Sequence[Front], options: Se
                         row.update(refined_bandwidth=band, refined_profile=prof)
                         for other in screened:
                             other["winner"] = other is row
+            if comp.incidence is not None and band > narrowest:  # the paper's walk
+                walked = _walks(comp, chosen, widths[:len(chosen)], (band, prof), options,
+                                screened, int(c))
+                if walked is not None:
+                    order, band, prof, front = walked
             rows += screened
             total_profile += prof
             parts.append(nodes[order])
@@ -446,53 +456,6 @@ def number_components(graph: sp.csr_matrix, fronts: Sequence[Front], options: Se
             total_profile)
 
 
-class BreadthFirst:
-    """Frontal numberings of a component by scipy's compiled breadth-first search.
-
-    The graph gets one more node whose only neighbours are an initial front's, in the
-    front's order: the search from it numbers the front first, then front after front,
-    each new front's nodes by their first numbered neighbour, then by node number. The
-    arrays are made once per component; each front only writes its row.
-    """
-
-    def __init__(self, comp: Component, most: int):
-        nnz = len(comp.indices)
-        self.n, self.nnz = comp.n, nnz
-        self.indices = np.empty(nnz + most, dtype=comp.indices.dtype)
-        self.indices[:nnz] = comp.indices
-        self.indptr = np.append(comp.indptr, nnz).astype(comp.indptr.dtype)
-        self.data = np.ones(nnz + most)  # float64: scipy's search takes it without a copy
-
-    def number(self, comp: Component, start: np.ndarray):
-        """The numbering from `start` (local nodes, in order): (order new -> local,
-        bandwidth, profile), or None if it misses nodes.
-
-        A node after the front has its smallest numbered neighbour in the front before
-        its own: the one the search found it from (its predecessor), so the bandwidth
-        and profile come from the predecessors, and the front's own rows.
-        """
-        from scipy.sparse.csgraph import breadth_first_order  # (on first use: see topology)
-
-        end = self.nnz + len(start)
-        self.indices[self.nnz:end] = start
-        self.indptr[-1] = end
-        linked = sp.csr_matrix((self.data[:end], self.indices[:end], self.indptr),
-                               shape=(self.n + 1, self.n + 1), copy=False)
-        order, predecessors = breadth_first_order(linked, self.n, directed=True,
-                                                  return_predecessors=True)
-        order = order[1:]
-        if len(order) != self.n:
-            return None
-        new = inverse_permutation(order)
-        after = order[len(start):]
-        gaps = np.take(new, after) - np.take(new, np.take(predecessors, after))
-        lengths, neighbours = row_gather(comp.graph, start)
-        lowest = np.minimum.reduceat(np.take(new, neighbours), np.cumsum(lengths) - lengths)
-        inner = np.maximum(np.arange(len(start)) - lowest, 0)
-        band = int(max(gaps.max(initial=0), inner.max(initial=0)))
-        return order, band, int(gaps.sum() + inner.sum())
-
-
 def _next_front_size(comp: Component, start: np.ndarray, limit: float) -> int:
     """The number of unnumbered neighbours of an initial front's nodes (its next front),
     or, once that reaches `limit`, the count so far.
@@ -503,29 +466,33 @@ def _next_front_size(comp: Component, start: np.ndarray, limit: float) -> int:
     cannot win costs about `limit` rows, not all of its own. The rows are gathered in
     blocks of at least :data:`FRONT_BLOCK` nodes, each counted by what it adds, so a
     front that never reaches a small `limit` (a whole line) costs its own rows once;
-    only the block where the count reaches `limit` is walked `limit` nodes at a time.
+    only the block where the count reaches `limit` is walked `limit` nodes at a time,
+    on the rows already gathered.
     """
-    inside = np.zeros(comp.n, dtype=bool)
-    inside[start] = True
-    reached = np.zeros(comp.n, dtype=bool)
+    seen = np.zeros(comp.n, dtype=bool)  # the front and the neighbours counted
+    seen[start] = True
     step = len(start) if limit >= len(start) else max(int(limit), 1)
     block = step * -(-FRONT_BLOCK // step)  # the multiple of step from FRONT_BLOCK up
     count = 0
 
-    def add(nodes: np.ndarray) -> np.ndarray:
-        found = row_gather(comp.graph, nodes)[1]
-        return np.unique(found[~(inside[found] | reached[found])])
+    def add(found: np.ndarray) -> tuple[np.ndarray, int]:
+        """Mark the nodes of `found` not seen yet: them, and how many distinct ones."""
+        fresh = np.compress(~np.take(seen, found), found)
+        entries = np.arange(len(fresh))
+        np.put(comp.tag, fresh, entries)  # each node keeps one entry's index
+        seen[fresh] = True
+        return fresh, int(np.count_nonzero(np.take(comp.tag, fresh) == entries))
 
     for low in range(0, len(start), block):
-        fresh = add(start[low:low + block])
-        if count + len(fresh) < limit:
-            reached[fresh] = True
-            count += len(fresh)
+        lengths, found = row_gather(comp.graph, start[low:low + block])
+        fresh, added = add(found)
+        if count + added < limit:
+            count += added
             continue
-        for sub in range(low, min(low + block, len(start)), step):
-            fresh = add(start[sub:sub + step])
-            reached[fresh] = True
-            count += len(fresh)
+        seen[fresh] = False  # the same rows again, `step` nodes at a time
+        ends = np.cumsum(lengths)[step - 1::step].tolist()
+        for first, last in zip([0, *ends], [*ends, len(found)], strict=True):
+            count += add(found[first:last])[1]
             if count >= limit:
                 break
         break
@@ -533,7 +500,8 @@ def _next_front_size(comp: Component, start: np.ndarray, limit: float) -> int:
 
 
 def _screen(comp: Component, starts: list[tuple[Front, np.ndarray]], options: SearchOptions,
-            rows: list[dict], component: int, rcm=None, symmetries: Symmetries | None = None):
+            rows: list[dict], widths: list, component: int, rcm=None,
+            symmetries: Symmetries | None = None):
     """The best numbering of a large component: (order, bandwidth, profile, front).
 
     Each initial front is numbered once, by :class:`BreadthFirst` (order ``"bfs"``),
@@ -545,10 +513,14 @@ def _screen(comp: Component, starts: list[tuple[Front, np.ndarray]], options: Se
     ``"image"``, the same bandwidth and profile, row ``image_of`` the front's name); the
     image of a front dropped on its first front is dropped on the same bound, uncounted.
     The smallest bandwidth wins, then the smallest profile, then the first; the winner
-    is reversed when that lowers its profile.
+    is reversed when that lowers its profile. Each of `starts` gets, in `widths`, the
+    number of nodes of its widest breadth-first level after the first, or of its first
+    front when that is at least the best bandwidth found before it (so at least the
+    final one): no numbering front by front from it is narrower.
     """
     best = None  # (bandwidth, profile, index, order)
     found: list[tuple[Front, str, int, int | None, bool]] = []
+    widest: list[float] = [np.inf] * (rcm is not None)  # per row of found
     earlier: dict[int, list] = {}  # size -> [index, nodes, moments] of numbered or dropped
     image_of: dict[int, int] = {}
     search = BreadthFirst(comp, max((len(start) for _, start in starts), default=0))
@@ -561,6 +533,7 @@ def _screen(comp: Component, starts: list[tuple[Front, np.ndarray]], options: Se
             original = symmetries.image_of(start, earlier[len(start)])
             if original is not None:
                 image_of[len(found)] = original
+                widest.append(widest[original])  # a symmetry maps levels onto levels
                 found.append((front, "image", *found[original][2:4], False))
                 continue
         first = _next_front_size(comp, start, np.inf if best is None else best[0])
@@ -568,9 +541,11 @@ def _screen(comp: Component, starts: list[tuple[Front, np.ndarray]], options: Se
             # Its images meet as wide a first front: they are dropped on this bound too
             # (the best bandwidth only narrows).
             earlier.setdefault(len(start), []).append([len(found), start, None])
+            widest.append(first)
             found.append((front, "bfs", first, None, False))
             continue
-        numbered = search.number(comp, start)
+        numbered = search.number(comp, start, np.inf if best is None else best[0])
+        widest.append(np.inf if numbered is None else search.widest)
         if numbered is None:
             found.append((front, "bfs", first, None, False))
             continue
@@ -597,7 +572,46 @@ def _screen(comp: Component, starts: list[tuple[Front, np.ndarray]], options: Se
                      "winner": index == winner})
         if index in image_of:
             rows[-1]["image_of"] = found[image_of[index]][0].name
+    widths[:] = widest[rcm is not None:]
     return order, band, prof, found[winner][0]
+
+
+def _walks(comp: Component, starts: list[tuple[Front, np.ndarray]], widths: list,
+           best: tuple[int, int], options: SearchOptions, rows: list[dict], component: int):
+    """The paper's walk (order ``"found"``, one compiled search each: see
+    :class:`BreadthFirst`) from each of `starts` whose widest level (`widths`, see
+    :func:`_screen`) is narrower than the bandwidth of `best` ``(bandwidth, profile)``:
+    the best ``(order, bandwidth, profile, front)`` that beats `best`, reversed when that
+    lowers its profile, or None. Each walk adds its row to `rows`; a winner takes the
+    ``winner`` flag from the others.
+    """
+    walk, winner = None, None
+    for (front, start), width in zip(starts, widths, strict=True):
+        if width >= best[0]:
+            continue
+        if walk is None:
+            walk = BreadthFirst(comp, max(len(s) for _, s in starts), walk=True)
+        numbered = walk.number(comp, start, 0)  # (its widest level is known)
+        if numbered is None:
+            continue
+        order, band, prof = numbered
+        flipped = False
+        if options.reverse and band <= best[0]:
+            backward = comp.reversed_profile(inverse_permutation(order, np.int32))
+            if backward < prof:
+                prof, order, flipped = backward, order[::-1], True
+        rows.append({"component": component, "front": front.name, "kind": front.kind,
+                     "size": int(front.size), "order": "found", "start_size": len(start),
+                     "bandwidth": band, "profile": prof, "abandoned": False,
+                     "reversed": flipped, "refined_bandwidth": None,
+                     "refined_profile": None, "winner": False})
+        if (band, prof) < best:
+            best, winner = (band, prof), (order, band, prof, front, rows[-1])
+    if winner is None:
+        return None
+    for row in rows:
+        row["winner"] = row is winner[4]
+    return winner[:4]
 
 
 def _ordering(graph, start, points, edges, options):
