@@ -17,9 +17,10 @@ merely touch cost nothing. A failure is a ``(step, order, StepFailure)`` as in
 from __future__ import annotations
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from . import geometry
-from .arrays import member, sorted_unique
+from .arrays import member, row_max, sorted_unique
 from .composition_checks import overlap_failure
 from .errors import OverlappingPartsError
 from .tolerances import TOUCH_RELATIVE
@@ -38,30 +39,54 @@ check of :mod:`stitchmesh.composition_checks` (those name the cause more closely
 
 
 def overlapping_boxes(lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
-    """Pairs of boxes whose interiors overlap: (p, 2) ints, the smaller index first.
+    """Pairs of boxes whose interiors overlap: (p, 2) ints, the smaller index first, in
+    increasing order.
 
-    `lower`, `upper` (k, dim) are the boxes' corners. A sweep along the axis on
-    which the fewest pairs of boxes overlap; boxes that only touch are no pair.
+    `lower`, `upper` (k, dim) are the boxes' corners; boxes that only touch are no
+    pair. Two boxes overlap when their centres lie closer on every axis than their
+    half-extents summed. The boxes are taken in classes of like size
+    (:func:`~stitchmesh.geometry.size_classes`); for each two classes, a KD-tree
+    over the centres scaled by the classes' largest half-extents summed finds the
+    pairs less than one apart (in the largest coordinate difference), and every
+    candidate is tested.
     """
-    k, dim = lower.shape
-    best = None
-    for axis in range(dim):
-        order = np.argsort(lower[:, axis], kind="stable")
-        starts = lower[order, axis]
-        # in the sweep's order, box j > i overlaps box i along the axis while it starts
-        # before box i ends
-        stop = np.searchsorted(starts, upper[order, axis], side="left")
-        count = np.maximum(stop - np.arange(1, k + 1), 0)
-        if best is None or count.sum() < best[2].sum():
-            best = (axis, order, count)
-    _, order, count = best
-    total = int(count.sum())
-    first = np.repeat(np.arange(k), count)
-    second = np.arange(total) - np.repeat(np.cumsum(count) - count, count) + first + 1
-    a, b = order[first], order[second]
+    k = len(lower)
+    centres, halves = (lower + upper) / 2, (upper - lower) / 2
+    largest = row_max(halves)
+    magnitude = float(np.abs(centres).max(initial=0.0)) + float(np.abs(halves).max(initial=0.0))
+    classes = geometry.size_classes(largest)
+    reach = [halves[members].max(axis=0) for members in classes]
+    found = []
+    for i, first in enumerate(classes):
+        for j in range(i, len(classes)):
+            scale = reach[i] + reach[j]
+            if not (scale > 0).all():  # no box of the two overlaps another
+                continue
+            # a margin far above the round-off of the centres, in scaled units
+            radius = 1 + 1e-6 + 1e-12 * magnitude / float(scale.min())
+            tree = _tree(centres[first] / scale)
+            if i == j:
+                pairs = tree.query_pairs(radius, p=np.inf, output_type="ndarray")
+                found.append((first[pairs[:, 0]], first[pairs[:, 1]]))
+            else:
+                second = classes[j]
+                pairs = tree.sparse_distance_matrix(_tree(centres[second] / scale), radius,
+                                                    p=np.inf, output_type="ndarray")
+                found.append((first[pairs["i"]], second[pairs["j"]]))
+    if not found:
+        return np.empty((0, 2), dtype=np.intp)
+    a = np.concatenate([pair[0] for pair in found]).astype(np.intp, copy=False)
+    b = np.concatenate([pair[1] for pair in found]).astype(np.intp, copy=False)
     keep = ((lower[a] < upper[b]) & (lower[b] < upper[a])).all(axis=1)
     a, b = a[keep], b[keep]
-    return np.stack([np.minimum(a, b), np.maximum(a, b)], axis=1)
+    pairs = np.unique(np.minimum(a, b) * k + np.maximum(a, b))
+    return np.stack([pairs // k, pairs % k], axis=1)
+
+
+def _tree(points: np.ndarray) -> cKDTree:
+    """A KD-tree over `points` built for few queries (unbalanced, leaves of 16: the
+    fastest here on grids of boxes)."""
+    return cKDTree(points, leafsize=16, balanced_tree=False, compact_nodes=False)
 
 
 def inside_parts(stack, points: np.ndarray, parts: np.ndarray):
