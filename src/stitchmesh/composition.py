@@ -71,6 +71,19 @@ def _edge_rows(info, cells, facets):
     return facets, info.facet_segments
 
 
+def _stacked(pieces, shifts: np.ndarray, counts: np.ndarray) -> np.ndarray:
+    """The k integer arrays `pieces` ((n_i, ...) each) one after another, piece i plus
+    ``shifts[i]``; `counts` (k,) are the n_i. Copies of one array (the parts of a
+    pattern share their cells and boundary) are shifted all at once."""
+    first = pieces[0]
+    if all(piece is first for piece in pieces):
+        shape = (-1,) + (1,) * first.ndim
+        return (first[None] + shifts.reshape(shape)).reshape((-1, *first.shape[1:]))
+    stacked = np.concatenate(pieces)
+    stacked += np.repeat(shifts, counts).reshape((-1,) + (1,) * (first.ndim - 1))
+    return stacked
+
+
 def shortest_boundary_edge(mesh: Mesh) -> float:
     """The shortest edge of `mesh`'s boundary facets (of its cells, for frames).
 
@@ -307,19 +320,15 @@ class Stack:
         self.node_offset = np.concatenate([[0], np.cumsum(n)])
         self.cell_offset = np.concatenate([[0], np.cumsum(m)])
         self.points = np.concatenate([p.points for p in parts])
-        self.cells = np.concatenate([p.cells for p in parts])
-        self.cells += np.repeat(self.node_offset[:-1], m)[:, None]
-        boundaries = [part_boundary(p) for p in parts]
-        counts = np.array([len(b[0]) for b in boundaries])
+        self.cells = _stacked([p.cells for p in parts], self.node_offset[:-1], m)
+        facets, owners, nodes = zip(*map(part_boundary, parts), strict=True)
+        counts = np.fromiter(map(len, facets), dtype=np.intp, count=k)
         self.facet_offset = np.concatenate([[0], np.cumsum(counts)])
-        self.facets = np.concatenate([b[0] for b in boundaries])
-        self.facets += np.repeat(self.node_offset[:-1], counts)[:, None]
-        self.owners = np.concatenate([b[1] for b in boundaries])
-        self.owners += np.repeat(self.cell_offset[:-1], counts)
+        self.facets = _stacked(facets, self.node_offset[:-1], counts)
+        self.owners = _stacked(owners, self.cell_offset[:-1], counts)
         self.facet_part = np.repeat(np.arange(k), counts)
-        node_counts = np.array([len(b[2]) for b in boundaries])
-        self.bnodes = np.concatenate([b[2] for b in boundaries])
-        self.bnodes += np.repeat(self.node_offset[:-1], node_counts)
+        node_counts = np.fromiter(map(len, nodes), dtype=np.intp, count=k)
+        self.bnodes = _stacked(nodes, self.node_offset[:-1], node_counts)
         self.bnode_part = np.repeat(np.arange(k), node_counts)
         # Shortest and longest boundary edge of each part (of the cells, for frames).
         rows, segments = _edge_rows(info, self.cells, self.facets)
@@ -444,7 +453,10 @@ class Stack:
         bpoints = self.points[self.bnodes]
         largest = float(self.eps[1:].max())
         searched = self.searched(bpoints)
-        pairs = searched[geometry.close_pairs(bpoints[searched], largest, ordered=False)]
+        if len(searched) == len(bpoints):  # every node (touching parts): no gathers
+            pairs = geometry.close_pairs(bpoints, largest, ordered=False)
+        else:
+            pairs = searched[geometry.close_pairs(bpoints[searched], largest, ordered=False)]
         low, high = pairs[:, 0], pairs[:, 1]  # low < high: low's part comes first
         if (self.eps[1:] < largest).any():  # the pairs are within the largest eps only
             step = np.maximum(part[high], 1)
