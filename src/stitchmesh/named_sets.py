@@ -18,6 +18,10 @@ from .cells import cell_type_info, facet_nodes, local_facet_numbers
 
 __all__ = ["merge_named_sets"]
 
+DENSE_KEYS = 4
+"""A kind's merged sets are found by a mask over every (name, node) key, not by a sort of
+their members, where the keys are at most this many times the members."""
+
 
 def merge_named_sets(parts, numbers, node_offsets, cell_offsets, cells=None, boundary=None,
                      boundary_local=None):
@@ -59,13 +63,13 @@ def merge_named_sets(parts, numbers, node_offsets, cell_offsets, cells=None, bou
     cell_offsets = np.asarray(cell_offsets, dtype=np.intp)
     node_size = int(numbers.max()) + 1 if len(numbers) else 1
     node_listing = _Listing(parts, "node_sets")
-    node_name = node_listing.member_names()
+    node_name = node_listing.member_name
     node_member = numbers[node_listing.members + node_listing.shift(node_offsets)]
     cell_size = max(sum(part.m for part in parts), 1)
     cell_listing = _Listing(parts, "cell_sets")
     # a part's cells lie above those of the parts before it: each name's members come
     # sorted and distinct in part order, and only the names need sorting
-    cell_keys = sorted_unique(_keys(cell_listing.member_names(),
+    cell_keys = sorted_unique(_keys(cell_listing.member_name,
                               cell_listing.members + cell_listing.shift(cell_offsets),
                               cell_size))
     facet_sets: dict[str, np.ndarray] = {}
@@ -100,6 +104,8 @@ class _Listing:
         Where each piece's members start in `members`.
     members : (E,) or (E, 2) int ndarray
         Every piece's members, piece after piece.
+    member_name : (E,) int64 ndarray
+        The name of each member.
     """
 
     def __init__(self, parts, kind: str):
@@ -121,10 +127,7 @@ class _Listing:
         width = (0, 2) if kind == "facet_sets" else (0,)
         self.members = (np.concatenate(pieces).astype(np.int64, copy=False) if pieces
                         else np.empty(width, dtype=np.int64))
-
-    def member_names(self) -> np.ndarray:
-        """The name of each member: (E,) int64."""
-        return np.repeat(self.piece_name, self.counts)
+        self.member_name = np.repeat(self.piece_name, counts)
 
     def shift(self, offsets: np.ndarray) -> np.ndarray:
         """Each member's part's entry of `offsets`: (E,) ints."""
@@ -143,7 +146,22 @@ def _keys(name: np.ndarray, member: np.ndarray, size: int, bits: int = 0) -> np.
 
 def _node_keys(name, member, size: int, leaving=None, extra=None) -> np.ndarray:
     """The sorted distinct node set keys ``name * size + node``, without the keys that
-    leave: those of members flagged `leaving` (E,) bool, and the keys `extra`."""
+    leave: those of members flagged `leaving` (E,) bool, and the keys `extra`.
+
+    By a mask over every key where there are at most ``DENSE_KEYS`` times as many
+    keys as members (the sets then cost what they hold), else by one sort.
+    """
+    bound = int(name.max()) + 1 if len(name) else 0
+    if extra is not None and len(extra):
+        bound = max(bound, int(extra.max()) // size + 1)
+    if len(member) and bound * size <= DENSE_KEYS * len(member):
+        keys = _keys(name, member, size)
+        held = np.zeros(bound * size, dtype=bool)
+        held[keys] = True
+        if leaving is not None:
+            held[keys[leaving]] = False
+            held[extra] = False
+        return np.flatnonzero(held)
     if leaving is None:
         keys = np.sort(_keys(name, member, size))
         keep = np.ones(len(keys), dtype=bool)
@@ -196,7 +214,7 @@ def _merged_facet_sets(parts, numbers, node_offsets, cell_offsets, cells, bounda
     outside = np.zeros(size, dtype=bool)
     outside[boundary.owners * count + local] = True
     kept = outside[facet]
-    name = listing.member_names()
+    name = listing.member_name
     names = listing.names
     members = np.bincount(name, minlength=len(names))
     left = np.bincount(name[kept], minlength=len(names))
@@ -234,7 +252,7 @@ def _leaving_nodes(parts, numbers, node_offsets, boundary, node_listing, node_si
     cell_type = parts[0].cell_type
     names = len(node_listing.names)
     # the pieces whose facets may free or hold nodes: of names with glued facets
-    freeing = np.bincount(listing.member_names()[glued], minlength=len(listing.names)) > 0
+    freeing = np.bincount(listing.member_name[glued], minlength=len(listing.names)) > 0
     pieces = np.flatnonzero(freeing[listing.piece_name] & (owner[listing.piece_name] >= 0))
     part_of = listing.piece_part[pieces]
     set_of = owner[listing.piece_name[pieces]]  # the node set's name
