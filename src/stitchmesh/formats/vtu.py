@@ -12,9 +12,8 @@ sorted list of members: a set of k members costs O(k) plus a few bytes per
 32 KiB block, never a dense array of the mesh's size per set. Set blocks are
 compressed with zlib's run-length strategy (3x faster than the default on 0/1
 data, and smaller), the others at zlib's level 1 (on coordinates and connectivity
-4-5x faster than the default level 6, the blocks some 8 % larger); all blocks are
-compressed in batches on two threads (zlib releases the GIL) while the next ones
-are made.
+4-5x faster than the default level 6, the blocks some 8 % larger); the blocks are
+listed first and then compressed all together on two threads (zlib releases the GIL).
 
 Reading: a file this module wrote (it says so in a comment) is read here. The set
 arrays of the whole file are decoded at once: every distinct compressed block
@@ -43,6 +42,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..arrays import split_at
 from ..errors import InputError, MeshFileError
 from ..files import atomic_output
 from ..mesh import Mesh
@@ -74,7 +74,7 @@ BLOCK_SIZE = 32768
 """Bytes per compressed block (meshio's and VTK's default)."""
 
 WORKERS = 2
-"""Threads compressing the data blocks (at most the number of cores)."""
+"""Threads compressing the data blocks, the writing one among them (at most the cores)."""
 
 _COMPRESSORS = {"zlib": ("vtkZLibDataCompressor", partial(zlib.compress, level=1)),
                 "lzma": ("vtkLZMADataCompressor", lzma.compress)}  # zlib level 1: see above
@@ -117,62 +117,64 @@ def _rle(level: int = 6):
     return compress
 
 
-_BATCH = 16  # blocks compressed per task of the thread pool
-_IN_FLIGHT = 4  # tasks queued at most
-
-
-def _compress_all(batch) -> list[bytes]:
-    return [compress(data) for compress, data in batch]
+def _block_of(size: int, dtype: np.dtype, local: np.ndarray, values) -> np.ndarray:
+    """A block of a set array: `size` bytes of `dtype`, zero but at `local` (`values`)."""
+    block = np.zeros(size // dtype.itemsize, dtype=dtype)
+    block[local] = values
+    return block
 
 
 class _Encoder:
     """The text of the data arrays: base64 of a block header and the compressed blocks.
 
-    :meth:`text` returns a callable that gives the text: the blocks are
-    compressed on the thread pool meanwhile (zlib releases the GIL), each
-    distinct block of the sets once (every all-zero block is the same, and
-    the parts of a pattern repeat the same blocks).
+    :meth:`text` returns a callable that gives the text. The blocks are listed
+    first (each distinct block of the sets once: every all-zero block is the
+    same, and the parts of a pattern repeat the same blocks) and compressed all
+    together when the first text is asked for, while no other Python code runs
+    that would keep the threads waiting for the GIL: the pool's threads take the
+    data arrays' blocks, this thread the sets' small ones, then helps them (zlib
+    releases the GIL).
     """
 
-    def __init__(self, binary: bool, compression: str | None, pool):
-        self.binary, self.pool = binary, pool
+    def __init__(self, binary: bool, compression: str | None, pool=None, helpers: int = 0):
+        self.binary, self.pool, self.helpers = binary, pool, helpers if pool is not None else 0
         self.compress = _COMPRESSORS[compression][1] if compression else None
         self.compress_sets = _rle() if compression == "zlib" else self.compress
         self.blocks: dict = {}  # compressed blocks of sets: by size (zeros) or by runs
         self.prepared: dict = {}  # id of a Sparse array -> (its blocks, its bytes)
-        self.pending: list = []  # (compress, data) of the batch being filled
-        self.done: list = []  # the batches: futures (or lists) of compressed blocks
+        self.tasks: list = []  # (compress, buffer or the arguments of _block_of): to do
+        self.done: list[bytes] = []  # the compressed blocks, by number
 
     def _submit(self, compress, data) -> int:
-        """Queue `data` for `compress`; its number for :meth:`_result`."""
-        self.pending.append((compress, data))
-        if len(self.pending) == _BATCH:
-            self._flush()
-        return len(self.done) * _BATCH + len(self.pending) - 1
-
-    def _flush(self) -> None:
-        if not self.pending:
-            return
-        batch, self.pending = self.pending, []
-        if self.pool is None:
-            self.done.append(_compress_all(batch))
-            return
-        self.done.append(self.pool.submit(_compress_all, batch))
-        # the raw blocks waiting for a thread stay few: memory follows the content
-        if len(self.done) > _IN_FLIGHT:
-            self._batch(len(self.done) - 1 - _IN_FLIGHT)
-
-    def _batch(self, number: int) -> list[bytes]:
-        found = self.done[number]
-        if not isinstance(found, list):
-            found = self.done[number] = found.result()
-        return found
+        """List `data` for `compress`; its number for :meth:`_result`."""
+        self.tasks.append((compress, data))
+        return len(self.done) + len(self.tasks) - 1
 
     def _result(self, number: int) -> bytes:
-        batch, place = divmod(number, _BATCH)
-        if batch == len(self.done):
-            self._flush()
-        return self._batch(batch)[place]
+        if number >= len(self.done):
+            self._compress_listed()
+        return self.done[number]
+
+    def _compress_listed(self) -> None:
+        tasks, self.tasks = self.tasks, []
+        out: list = [None] * len(tasks)
+        small = [k for k, (_, data) in enumerate(tasks) if isinstance(data, tuple)]
+        large = [k for k, (_, data) in enumerate(tasks) if not isinstance(data, tuple)]
+        # the helpers take the data arrays' blocks (a thread switch per block costs little
+        # beside their compression), this thread the sets' small blocks, then helps them
+        shared = iter(large)
+
+        def run(numbers) -> None:
+            for k in numbers:
+                compress, data = tasks[k]
+                out[k] = compress(_block_of(*data) if isinstance(data, tuple) else data)
+
+        helpers = [self.pool.submit(run, shared) for _ in range(min(self.helpers, len(large)))]
+        run(small)
+        run(shared)
+        for helper in helpers:
+            helper.result()
+        self.done.extend(out)
 
     def _set_block(self, key, raw) -> int:
         if key not in self.blocks:
@@ -180,9 +182,9 @@ class _Encoder:
         return self.blocks[key]
 
     def prepare(self, arrays) -> None:
-        """Find (and start compressing) the blocks of all the :class:`Sparse` `arrays`
-        at once: the arrays of one length and type are handled as one sorted list of
-        (array, index, value) rows, so an array costs its members, not numpy calls."""
+        """List the blocks of all the :class:`Sparse` `arrays` at once: the arrays of one
+        length and type are handled as one sorted list of (array, index, value) rows, so
+        an array costs its members, not numpy calls."""
         groups: dict = {}
         for array in arrays:
             groups.setdefault((array.length, array.dtype.str), []).append(array)
@@ -230,9 +232,8 @@ class _Encoder:
             size = BLOCK_SIZE if b < count - 1 else last
             key = (size, dtype.str, runs[head_bounds[j]:head_bounds[j + 1]].tobytes())
             if key not in self.blocks:
-                block = np.zeros(size // itemsize, dtype=dtype)
-                block[local[bounds[j]:bounds[j + 1]]] = values[bounds[j]:bounds[j + 1]]
-                self.blocks[key] = self._submit(self.compress_sets, block.tobytes())
+                self.blocks[key] = self._submit(self.compress_sets, (
+                    size, dtype, local[bounds[j]:bounds[j + 1]], values[bounds[j]:bounds[j + 1]]))
             outs[k][b] = self.blocks[key]
 
     def text(self, array):
@@ -313,8 +314,9 @@ def write_grid(path: Path, points: np.ndarray, cell_type: str, cells: np.ndarray
                                   else np.ascontiguousarray(array)))
         parts.append("\n</DataArray>\n")
 
-    with atomic_output(path) as output, ThreadPoolExecutor(workers) as pool:
-        encoder = _Encoder(binary, compression, pool if compressed and workers > 1 else None)
+    helpers = workers - 1 if compressed else 0  # threads besides this one
+    with atomic_output(path) as output, ThreadPoolExecutor(max(1, helpers)) as pool:
+        encoder = _Encoder(binary, compression, pool, helpers)
         if compressed:
             encoder.prepare([a for arrays in (point_data, cell_data) for a in arrays.values()
                              if isinstance(a, Sparse)])
@@ -474,6 +476,8 @@ class _Decoder:
         return [out[number] for number in range(len(arrays))]
 
     def _sparse_uint8(self, arrays, pool) -> list[tuple[np.ndarray, np.ndarray]]:
+        if not arrays:
+            return []
         table: dict[bytes, int] = {}  # compressed block -> its number among the distinct
         ids: list[int] = []  # the distinct block of each block of each array
         offsets: list[int] = []  # the place of each block's first value in its array
@@ -518,9 +522,9 @@ class _Decoder:
         for array in (members, member_values):
             array.setflags(write=False)
         array_of_block = np.repeat(np.arange(len(per_array)), per_array)
-        bounds = np.concatenate([[0], np.cumsum(np.bincount(
-            array_of_block, weights=hits, minlength=len(per_array)).astype(np.intp))])
-        return [(members[a:b], member_values[a:b]) for a, b in pairwise(bounds.tolist())]
+        cuts = np.cumsum(np.bincount(array_of_block, weights=hits, minlength=len(per_array))
+                         ).astype(np.intp)[:-1]
+        return list(zip(split_at(members, cuts), split_at(member_values, cuts), strict=True))
 
     def _scan(self, blocks: list[bytes]) -> tuple[np.ndarray, ...]:
         """The (k,) raw sizes and numbers of nonzero bytes of `blocks`, and the places (in
@@ -624,9 +628,8 @@ def _facet_sets(facet_bits: dict, cell_type: str, path: Path) -> dict[str, np.nd
     owner = np.searchsorted(ends, rows[:, 0], side="right")
     rows = np.column_stack([where[rows[:, 0]], rows[:, 1]]).astype(np.intp)
     rows.setflags(write=False)
-    bounds = np.concatenate([[0], np.cumsum(np.bincount(owner, minlength=len(facet_bits)))])
-    return {set_name: rows[a:b] for set_name, (a, b) in
-            zip(facet_bits, pairwise(bounds.tolist()), strict=True)}
+    ends = np.cumsum(np.bincount(owner, minlength=len(facet_bits)))
+    return dict(zip(facet_bits, split_at(rows, ends[:-1]), strict=True))
 
 
 def _assemble_own(path, sizes, dense, sets, name, dim) -> Mesh:
