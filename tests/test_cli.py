@@ -1,5 +1,6 @@
 """The build, stitch, info and schema subcommands, through main([...]) and the executable."""
 
+import gc
 import io
 import json
 import subprocess
@@ -372,6 +373,33 @@ def test_the_command_ends_without_the_interpreter_shutdown_its_output_complete(t
                             timeout=120)
     assert failed.returncode == 2 and failed.stderr.count("\n") == 1
     assert "SHUTDOWN" not in failed.stderr and not (tmp_path / "bad.vtu").exists()
+
+
+def test_the_command_imports_before_it_collects_garbage(tmp_path):
+    """Run as the command, build's heavy imports are made before it runs, with the garbage
+    collector off, and then frozen out of the collector's passes; the collector is on while
+    the command runs. A program calling main([...]) keeps its collector as it was."""
+    script = ("import gc, sys\n"
+              "from stitchmesh.cli import build, main\n"
+              "real = build.run\n"
+              "def run(args):\n"
+              "    print(gc.isenabled(), gc.get_freeze_count() > 0, 'stitchmesh.model' in "
+              "sys.modules, flush=True)\n"
+              "    return real(args)\n"
+              "run.__module__ = build.__name__\n"
+              "build.run = run\n"
+              "print(gc.get_freeze_count(), 'stitchmesh.model' in sys.modules)\n"
+              "sys.argv = ['stitchmesh', *sys.argv[1:]]\n"
+              "main()\n")
+    output = tmp_path / "ex2.vtu"
+    done = subprocess.run([sys.executable, "-c", script, "-q", "build", str(EXAMPLE2), "-o",
+                           str(output)], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0 and done.stderr == "", done.stderr
+    assert done.stdout.splitlines()[:2] == ["0 False", "True True True"]
+    assert output.exists()
+    frozen, enabled = gc.get_freeze_count(), gc.isenabled()
+    assert main(["-q", "build", str(EXAMPLE2), "-o", str(tmp_path / "again.vtu")]) == 0
+    assert (gc.get_freeze_count(), gc.isenabled()) == (frozen, enabled)
 
 
 # -- Abaqus/CalculiX options -------------------------------------------------------------------

@@ -30,6 +30,7 @@ so nothing partial is left on disk.
 
 from __future__ import annotations
 
+import gc
 import importlib
 import os
 import signal
@@ -185,6 +186,9 @@ def _main(argv: list[str] | None) -> int:
         with _signals_raise(), warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("default")
             try:
+                if as_command:
+                    _import_uncollected(getattr(sys.modules[args.func.__module__], "IMPORTS",
+                                                ()))
                 status = int(args.func(args) or 0)
                 sys.stdout.flush()
             finally:
@@ -224,6 +228,24 @@ def _main(argv: list[str] | None) -> int:
         say(f"internal error: {type(error).__name__}: {_one_line(error)} "
             "(run with --debug for the traceback)")
         return EXIT_FAILURE
+
+
+def _import_uncollected(names) -> None:
+    """Import the modules `names` (what a command's ``run`` imports: numpy, scipy, the
+    library) with the cyclic garbage collector off, then keep every object made so far out
+    of its later passes (:func:`gc.freeze`) and turn it back on. Imports make next to no
+    garbage, and the collector would otherwise walk their objects again at each full pass
+    (50-60 ms of CPU of a small build). The command line only: a program calling
+    ``main([...])`` keeps its collector as it is."""
+    if not names:
+        return
+    gc.disable()
+    try:
+        for name in names:
+            importlib.import_module(name)
+    finally:
+        gc.freeze()
+        gc.enable()
 
 
 def _flush_and_exit(status: int) -> None:

@@ -142,7 +142,7 @@ def check_output_file(path: Path, formats, expected: str, inputs) -> None:
 
 def check_mesh_output(path: Path, what: str = "-o") -> None:
     """Raise :class:`~stitchmesh.errors.OutputPathError` unless `path`'s extension names a
-    format :mod:`stitchmesh.io` writes."""
+    format :mod:`stitchmesh.formats` writes."""
     from ..formats import EXTENSIONS
 
     if path.suffix.lower() not in EXTENSIONS:
