@@ -253,7 +253,7 @@ def test_level_structure_matches_shortest_paths(n, seed, density):
     rng = np.random.default_rng(seed)
     graph = topology.symmetric_pattern(sp.random(n, n, density=density, random_state=rng))
     root = int(rng.integers(n))
-    order, pointers = fronts._levels(graph, root)
+    order, pointers = fronts.rooted_levels(graph, root)
     distance = shortest_path(graph, unweighted=True, indices=root)
     reached = np.flatnonzero(np.isfinite(distance))
     assert sorted(order.tolist()) == reached.tolist()

@@ -959,3 +959,59 @@ def test_a_body_scaled_by_a_power_of_two_is_numbered_alike(power):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         assert np.array_equal(sm.renumber(scaled).mesh.cells, sm.renumber(plain).mesh.cells)
+
+
+def _thin_pattern(kind: str, n: int) -> sp.csr_matrix:
+    """A path, a ladder (two paths joined by rungs) or a cycle of `n` nodes, scrambled."""
+    half = n // 2
+    ends = {"path": (np.arange(n - 1), np.arange(1, n)),
+            "cycle": (np.arange(n), (np.arange(n) + 1) % n),
+            "ladder": (np.concatenate([np.arange(half - 1), np.arange(half, n - 1),
+                                       np.arange(half)]),
+                       np.concatenate([np.arange(1, half), np.arange(half + 1, n),
+                                       np.arange(half, n)]))}[kind]
+    graph = symmetric_pattern(sp.coo_matrix((np.ones(len(ends[0])), ends), shape=(n, n)))
+    scramble = np.random.default_rng(n).permutation(n)
+    return graph[scramble][:, scramble].tocsr()
+
+
+@pytest.mark.parametrize("kind", ["path", "ladder", "cycle"])
+@pytest.mark.parametrize("method", ["frontal", "paper"])
+def test_a_long_thin_pattern_is_screened_not_searched_level_by_level(kind, method,
+                                                                     monkeypatch):
+    # A 20,000-node path took 110 s: 64 start nodes, each run numbering 10,000-20,000
+    # levels of one or two nodes a numpy step at a time.
+    from stitchmesh.renumbering import _levels
+
+    steps = []
+    advance = _levels.Run.advance
+    monkeypatch.setattr(_levels.Run, "advance", lambda *a: steps.append(1) or advance(*a))
+    graph = _thin_pattern(kind, 20_000)
+    result = renumber_pattern(graph, method=method)
+    assert len(steps) == 0
+    assert {row["order"] for row in result.candidates} == {"bfs"}
+    rcm = reverse_cuthill_mckee(graph, symmetric_mode=True)
+    assert result.bandwidth_after == {"path": 1, "ladder": 2, "cycle": 2}[kind]
+    assert result.bandwidth_after <= bandwidth(graph[rcm][:, rcm])
+    assert sorted(result.old_of_new.tolist()) == list(range(graph.shape[0]))
+
+
+def test_a_pattern_within_the_level_step_bound_is_searched_level_by_level():
+    from stitchmesh.renumbering.options import PATTERN_LEVEL_STEPS, PATTERN_MAX_FRONTS
+
+    # The path's ends are its peripheral starts; with 64 start nodes a path of n nodes
+    # takes about 64 n steps from its middle nodes.
+    n = PATTERN_LEVEL_STEPS // (2 * PATTERN_MAX_FRONTS)
+    result = renumber_pattern(_thin_pattern("path", n))
+    assert {row["order"] for row in result.candidates} == {"cm"}
+    assert result.bandwidth_after == 1
+
+
+def test_rooted_levels_stop_at_the_most_asked_for():
+    from stitchmesh.renumbering.fronts import rooted_levels
+
+    graph = symmetric_pattern(sp.diags([np.ones(9)], [1], shape=(10, 10)))
+    order, pointers = rooted_levels(graph, 0)
+    assert order.tolist() == list(range(10)) and pointers.tolist() == list(range(11))
+    assert rooted_levels(graph, 0, 4)[1].tolist() == [0, 1, 2, 3, 4]
+    assert rooted_levels(graph, 5, 2)[1].tolist() == [0, 1, 3]

@@ -67,6 +67,7 @@ __all__ = [
     "find_fronts",
     "pattern_fronts",
     "pseudo_peripheral_pair",
+    "rooted_levels",
 ]
 
 FRONT_KINDS = ("vertex", "edge", "surface", "node_set", "peripheral", "low_degree")
@@ -430,13 +431,28 @@ def candidate_fronts(mesh: Mesh, node_sets: Mapping[str, np.ndarray] | None = No
 
 
 # -- graph mode ------------------------------------------------------------------------
-def _levels(graph: sp.csr_matrix, root: int) -> tuple[np.ndarray, np.ndarray]:
-    """The rooted level structure of `root`: nodes in BFS order and level pointers.
+def rooted_levels(graph: sp.csr_matrix, root: int,
+                  most: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The rooted level structure of `root`: nodes in breadth-first order and level pointers.
 
     Level ``l`` is ``order[pointers[l]:pointers[l + 1]]``. A FIFO breadth-first
     order lists the levels one after the other, and the parents' positions do
     not decrease along it, so each level ends where the parents leave the
-    previous one.
+    previous one. With `most`, only the first `most` levels are delimited (the
+    pointers of a structure that has more stop there).
+
+    Parameters
+    ----------
+    graph : (n, n) scipy.sparse.csr_matrix
+        A symmetric pattern.
+    root : int
+    most : int, optional
+
+    Returns
+    -------
+    order : (k,) int ndarray
+        The nodes of `root`'s component.
+    pointers : (levels + 1,) int ndarray
     """
     # The pattern is symmetric: following out-edges is the undirected traversal, and
     # spares scipy a transposition.
@@ -448,7 +464,7 @@ def _levels(graph: sp.csr_matrix, root: int) -> tuple[np.ndarray, np.ndarray]:
     position[order] = np.arange(len(order))
     parent_position = position[parents[order[1:]]]
     pointers = [0, 1]
-    while pointers[-1] < len(order):
+    while pointers[-1] < len(order) and (most is None or len(pointers) <= most):
         pointers.append(1 + int(np.searchsorted(parent_position, pointers[-1], side="left")))
     return order, np.array(pointers)
 
@@ -486,7 +502,7 @@ def pseudo_peripheral_pair(adjacency, start: int) -> tuple[int, int, int]:
 
 def _george_liu(graph, degree, start):
     root = start
-    order, pointers = _levels(graph, root)
+    order, pointers = rooted_levels(graph, root)
     while True:
         eccentricity = len(pointers) - 2
         last = order[pointers[-2]:pointers[-1]]
@@ -494,7 +510,7 @@ def _george_liu(graph, degree, start):
         candidate = int(lowest.min())
         if candidate == root:  # a single node
             return root, root, 0, order, pointers
-        new_order, new_pointers = _levels(graph, candidate)
+        new_order, new_pointers = rooted_levels(graph, candidate)
         if len(new_pointers) - 2 <= eccentricity:
             return root, candidate, eccentricity, order, pointers
         root, order, pointers = candidate, new_order, new_pointers

@@ -28,6 +28,7 @@ __all__ = [
     "METHODS",
     "ORDERS",
     "PATTERN_FINALISTS",
+    "PATTERN_LEVEL_STEPS",
     "PATTERN_MAX_FRONTS",
     "PERIPHERAL_STARTS",
     "REFINE_SWEEPS",
@@ -92,6 +93,14 @@ LEVEL_STEPS = 1_000
 ``n <= LEVEL_STEPS * s``; from a smaller front (a long strip numbered from its end: 30,000
 steps of a few nodes, about 500 times the node graph + RCM) the screened numbering gets
 midpoint sweeps instead."""
+
+PATTERN_LEVEL_STEPS = 20_000
+"""A pattern's component whose level search would take more numpy steps than this (one per
+run and level: its start nodes times the levels of the breadth-first search from the
+first) is screened like a mesh's large component, each start numbered once by scipy's
+compiled breadth-first search. A path of 20,000 nodes from 64 start nodes took about 1.3
+million steps (110 s); the largest of the 46 reference matrices (dwt_758, 106 levels) takes
+6,800."""
 
 PERIPHERAL_STARTS = 8
 """Start nodes added per component when ``peripheral`` is on: the two ends of scipy's
@@ -202,6 +211,8 @@ class SearchOptions:
     # Components of more nodes keep one finalist and get no sweeps (None: no such size).
     large_component: int | None = None
     combined: bool = False  # finalists renumbered from combined level structures too
+    # Components whose level search would take more numpy steps are screened (None: any).
+    level_steps: int | None = None
 
 
 def resolve_options(method: str, graph_mode: bool,
@@ -224,10 +235,11 @@ def resolve_options(method: str, graph_mode: bool,
         raise ParameterError(
             f"options: expected a RenumberOptions, got {type(tuning).__name__}")
     if method == "paper":
-        options = SearchOptions(("found",), False, False, 0, 1)
+        options = SearchOptions(("found",), False, False, 0, 1,
+                                level_steps=PATTERN_LEVEL_STEPS if graph_mode else None)
     elif graph_mode:
         options = SearchOptions(("cm",), True, False, REFINE_SWEEPS, PATTERN_FINALISTS,
-                                combined=True)
+                                combined=True, level_steps=PATTERN_LEVEL_STEPS)
     else:
         # Ties in bandwidth are not run to the end to compare profiles: a tie (the other
         # end face of a box) costs a whole run.

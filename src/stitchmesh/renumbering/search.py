@@ -67,7 +67,7 @@ from ._levels import (
 )
 from .breadth import BreadthFirst
 from .combined import combined_numberings
-from .fronts import Front
+from .fronts import Front, rooted_levels
 from .options import (
     COMBINED_SLACK,
     FRONT_BLOCK,
@@ -371,7 +371,7 @@ def number_components(graph: sp.csr_matrix, fronts: Sequence[Front], options: Se
             extra = [(Front(f"peripheral {nodes[s]}", "peripheral", nodes[[s]]), np.array([s]))
                      for s in _peripheral_starts(comp, order[::-1] if flipped else order,
                                                  count_starts) if s not in singles]
-        if options.large_component is not None and comp.n > options.large_component:
+        if _screened(comp, chosen + extra, options):
             screened: list[dict] = []
             symmetries = None
             if points is not None and cells is not None:
@@ -454,6 +454,21 @@ def number_components(graph: sp.csr_matrix, fronts: Sequence[Front], options: Se
             critical, critical_band = front, band
     return (np.concatenate(parts), tuple(winners), rows, critical, max(critical_band, 0),
             total_profile)
+
+
+def _screened(comp: Component, starts: list, options: SearchOptions) -> bool:
+    """Whether a component is screened (:func:`_screen`) rather than searched level by
+    level: it has more than ``options.large_component`` nodes, or its level search would
+    take more than ``options.level_steps`` numpy steps (one per run and level: `starts`
+    times the orders, times the levels of the breadth-first search from the first node
+    of the first start, which are found only up to that bound)."""
+    if options.large_component is not None and comp.n > options.large_component:
+        return True
+    if options.level_steps is None or not starts:
+        return False
+    most = options.level_steps // (len(starts) * len(options.orders)) + 1
+    _, pointers = rooted_levels(comp.graph, int(starts[0][1][0]), most)
+    return len(pointers) > most
 
 
 def _next_front_size(comp: Component, start: np.ndarray, limit: float) -> int:
