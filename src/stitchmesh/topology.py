@@ -364,13 +364,6 @@ def _unit(vectors: np.ndarray) -> np.ndarray:
     return unit
 
 
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise cross products of two (k, 3) arrays (np.cross is several times slower)."""
-    ax, ay, az = a.T
-    bx, by, bz = b.T
-    return np.column_stack((ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx))
-
-
 def stable_argsort(keys: np.ndarray, bound: int) -> np.ndarray:
     """``np.argsort(keys, kind="stable")`` of (k,) integer keys in [0, bound), a (k,) int64
     ndarray: one value sort of ``key * k + index`` when that fits in 63 bits (several
@@ -401,13 +394,19 @@ def _surface(mesh: Mesh, angle: float) -> _Surface:
 
     faces, _ = boundary_facets(mesh)
     n = mesh.n
-    points = mesh.points
-    # The cross product of the diagonals is normal to a (possibly warped) quad.
-    # (np.take along axis 0: several times faster than fancy indexing of rows here)
-    normals = _unit(_cross(np.take(points, faces[:, 2], axis=0)
-                           - np.take(points, faces[:, 0], axis=0),
-                           np.take(points, faces[:, 3], axis=0)
-                           - np.take(points, faces[:, 1], axis=0)))
+    # The cross product of the diagonals is normal to a (possibly warped) quad; axis by
+    # axis (numpy gathers and reduces the narrow axis of (f, 3) arrays slowly).
+    coordinates = np.ascontiguousarray(mesh.points.T)
+    corners = np.ascontiguousarray(faces[:, :4].T)
+    ax, ay, az = (np.take(c, corners[2]) - np.take(c, corners[0]) for c in coordinates)
+    bx, by, bz = (np.take(c, corners[3]) - np.take(c, corners[1]) for c in coordinates)
+    normals = [ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx]
+    length = np.sqrt(normals[0] * normals[0] + normals[1] * normals[1]
+                     + normals[2] * normals[2])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        normals = [c / length for c in normals]
+    for c in normals:  # a degenerate face has no normal
+        c[~np.isfinite(c)] = 0.0
     # the pieces of each face's rim: its 4 sides, or their 8 halves with mid nodes
     rim = cell_type_info(mesh.cell_type).facet_segments
     ends = faces[:, rim].reshape(-1, 2)
@@ -425,15 +424,15 @@ def _surface(mesh: Mesh, angle: float) -> _Surface:
     face_of = order // len(rim)
     two = np.flatnonzero(counts == 2)
     f1, f2 = face_of[start[two]], face_of[start[two] + 1]
-    cosine = np.einsum("ij,ij->i", np.take(normals, f1, axis=0), np.take(normals, f2, axis=0))
+    x, y, z = ((np.take(c, f1), np.take(c, f2)) for c in normals)
+    cosine = x[0] * x[1] + y[0] * y[1] + z[0] * z[1]
     smooth = cosine >= np.cos(np.deg2rad(angle))
     feature = np.ones(len(edges), dtype=bool)  # non-manifold edges are features too
     feature[two[smooth]] = False
-    graph = sp.coo_matrix(
-        (np.ones(int(smooth.sum()), dtype=np.int8), (f1[smooth], f2[smooth])),
-        shape=(len(faces), len(faces)),
-    )
-    _, labels = connected_components(graph, directed=False)
+    # (each smooth edge once: the components of a directed graph's undirected version)
+    graph = sp.csr_matrix(
+        (np.ones(int(smooth.sum())), (f1[smooth], f2[smooth])), shape=(len(faces), len(faces)))
+    _, labels = connected_components(graph, directed=True, connection="weak")
     return _Surface(faces, edges, feature, labels)
 
 

@@ -70,7 +70,8 @@ class Component:
         self.graph = graph  # (nc, nc) CSR adjacency, sorted indices
         self.indptr, self.indices = graph.indptr, graph.indices
         self.degree = np.diff(self.indptr)
-        self.packed = None if points is None else _pack(points)
+        self.points = points
+        self._packed = None
         self.cells = cells
         self.incidence = incidence
         self.tag = np.empty(self.n, dtype=np.intp)  # scratch of the level searches
@@ -79,6 +80,14 @@ class Component:
         if incidence is not None:
             self.visits = np.full(len(cells), _UNSEEN, dtype=np.int64)
             self.most_cells = max(int(np.diff(incidence[0]).max(initial=0)), 1)
+
+    @property
+    def packed(self):
+        """The coordinates packed by :func:`_pack` (made on first use: the screening of a
+        large component never needs them), or None without points."""
+        if self._packed is None and self.points is not None:
+            self._packed = _pack(self.points)
+        return self._packed
 
     def squared_distances(self, nodes, front, rows):
         """Squared distance from each of `nodes` to ``front[rows]``, as float32 bits.

@@ -207,13 +207,10 @@ class Symmetries:
             label, other, images = entry
             if images is None:
                 images = entry[2] = self.image_moments(self.moments(other))
-            matching = np.flatnonzero((images == moments).all(axis=1))
-            if len(matching) == 0:
-                continue
-            if signature is None:
-                signature = self.signature(nodes)
-            for keys in self.image_keys(other, matching):
-                if _signature(keys) == signature:
+            for e in np.flatnonzero((images == moments).all(axis=1)).tolist():
+                if signature is None:
+                    signature = self.signature(nodes)
+                if _signature(self.image_keys(other, [e])[0]) == signature:
                     return label
         return None
 
