@@ -454,12 +454,13 @@ def _line_segments(mesh: Mesh, surface: _Surface | None) -> tuple[np.ndarray, bo
     return surface.edges[surface.feature], False
 
 
-def _corner_mask(mesh: Mesh, segments: np.ndarray, angle: float) -> np.ndarray:
-    """(n,) bool: nodes where the lines made of `segments` end or break."""
+def _corner_mask(mesh: Mesh, segments: np.ndarray, angle: float, vertex=None) -> np.ndarray:
+    """(n,) bool: nodes where the lines made of `segments` end or break (`vertex`: the
+    mesh's :func:`_vertex_mask`, if known)."""
     n = mesh.n
     ends = segments.ravel()
     degree = np.bincount(ends, minlength=n)
-    corner = (degree > 0) & ((degree != 2) | _vertex_mask(mesh))
+    corner = (degree > 0) & ((degree != 2) | (_vertex_mask(mesh) if vertex is None else vertex))
     # The two neighbours of each node of degree 2 along the lines, and the turn there.
     others = segments[:, ::-1].ravel()
     order = stable_argsort(ends, n)
@@ -590,9 +591,9 @@ class ShapeHierarchy:
     feature_angle: float
 
 
-def _lines(mesh: Mesh, angle: float, surface: _Surface | None):
+def _lines(mesh: Mesh, angle: float, surface: _Surface | None, vertex=None):
     segments, oriented = _line_segments(mesh, surface)
-    corner = _corner_mask(mesh, segments, angle)
+    corner = _corner_mask(mesh, segments, angle, vertex)
     return segments, corner, _chains(segments, corner, oriented)
 
 
@@ -611,12 +612,13 @@ def shape_hierarchy(mesh: Mesh, feature_angle: float | None = None) -> ShapeHier
     """
     angle = _check_angle(feature_angle)
     surface = _surface(mesh, angle) if _is_solid(mesh) else None
-    segments, corner, chains = _lines(mesh, angle, surface)
+    vertex = _vertex_mask(mesh)
+    segments, corner, chains = _lines(mesh, angle, surface, vertex)
     surfaces = () if surface is None else tuple(
         _patches(surface.faces, surface.labels, mesh.n))
     return ShapeHierarchy(
         dim=cell_type_info(mesh.cell_type).dim,
-        vertices=vertices(mesh),
+        vertices=np.flatnonzero(vertex),
         corners=np.flatnonzero(corner),
         feature_edges=segments,
         edges=tuple(chains),

@@ -276,10 +276,15 @@ def mesh_symmetries(points: np.ndarray, cells: np.ndarray) -> Symmetries | None:
 
     own = sums(keys)
     accepted, group = [identity], {identity}
-    # Mirrors of one axis first: the others are mostly their compositions.
+    # Swaps of two axes, then mirrors of one axis, first: the others are mostly their
+    # compositions (a swap and a mirror make a square's eight), and each one accepted
+    # costs a hash of every node and cell.
+    def rank(element):
+        moved = sum(a != i for i, a in enumerate(element[0]))
+        return element[1].count(-1) + (moved + 1) // 2, -moved
+
     candidates = sorted(((axes, signs) for axes in permutations(range(dim))
-                         for signs in product((1, -1), repeat=dim)),
-                        key=lambda e: (sum(a != i for i, a in enumerate(e[0])), e[1].count(-1)))
+                         for signs in product((1, -1), repeat=dim)), key=rank)
     sample = columns[:, ::max(n // 1024, 1)]  # rules out most candidates cheaply
     for element in candidates:
         axes, signs = element
