@@ -12,7 +12,6 @@ import scipy.sparse as sp
 
 from ..arrays import concatenated_ranges
 from .fronts import Front
-from .metrics import cell_extremes
 from .options import LOOKAHEAD, SearchOptions
 
 __all__ = ["Component", "DeferredStart", "Run", "Sweep", "inverse_permutation", "local_stats",
@@ -73,6 +72,7 @@ class Component:
         self.points = points
         self._packed = None
         self.cells = cells
+        self.cell_columns = None if cells is None else np.ascontiguousarray(cells.T)
         self.incidence = incidence
         self.tag = np.empty(self.n, dtype=np.intp)  # scratch of the level searches
         self.visits = None  # (m,) int64 scratch of the paper's order, _UNSEEN between uses
@@ -109,19 +109,23 @@ class Component:
         `new` ((nc,) ints) is a local numbering; a row holds the node and its
         neighbours. Through the cells when there are (each cell's smallest and
         largest number scattered onto its nodes by ``np.minimum.at`` /
-        ``np.maximum.at``: nu entries per cell, about a third of the graph's on
+        ``np.maximum.at``, one local node at a time from `cell_columns`, the (nu, m)
+        transpose of the cells: nu entries per cell, about a third of the graph's on
         hexahedra), else through the graph. Without `lowest`, the smallest is None.
         """
         if self.cells is not None:
-            low, high = cell_extremes(np.take(new, self.cells))
-            flat = self.cells.ravel()
-            nu = self.cells.shape[1]
+            # (nu, m): the cells' local nodes column by column, gathered contiguous
+            numbers = np.take(new, self.cell_columns)
             highest = new.copy()
-            np.maximum.at(highest, flat, np.repeat(high, nu))
+            high = np.maximum.reduce(numbers, axis=0)
+            for column in self.cell_columns:
+                np.maximum.at(highest, column, high)
             if not lowest:
                 return None, highest
             smallest = new.copy()
-            np.minimum.at(smallest, flat, np.repeat(low, nu))
+            low = np.minimum.reduce(numbers, axis=0)
+            for column in self.cell_columns:
+                np.minimum.at(smallest, column, low)
             return smallest, highest
         values = new[self.indices]
         offsets = self.indptr[:-1]
