@@ -235,6 +235,12 @@ def _translate_representatives(points: np.ndarray, groups: list[np.ndarray],
     if count is None or crowd is None or len(groups) <= crowd:
         return list(range(len(groups)))
     sizes = np.array([len(g) for g in groups])
+    # Only groups of a size that more than `crowd` groups have can be such translates.
+    crowded = np.flatnonzero(np.bincount(sizes)[sizes] > crowd)
+    kept = sorted(set(range(len(groups))) - set(crowded.tolist()))
+    if len(crowded) == 0:
+        return kept
+    groups, sizes = [groups[i] for i in crowded.tolist()], sizes[crowded]
     offsets = np.concatenate(([0], np.cumsum(sizes)))[:-1]
     members = np.concatenate(groups)
     owner = np.repeat(np.arange(len(groups)), sizes)
@@ -253,13 +259,12 @@ def _translate_representatives(points: np.ndarray, groups: list[np.ndarray],
     for i, signature in enumerate(zip(sizes.tolist(), first.tolist(), second.tolist(),
                                       strict=True)):
         classes.setdefault(signature, []).append(i)
-    kept = []
     for members in classes.values():
         if len(members) <= crowd:
-            kept += members
+            kept += crowded[members].tolist()
         else:
             members = np.array(members)
-            kept += members[_farthest_points(centres[members], count)].tolist()
+            kept += crowded[members[_farthest_points(centres[members], count)]].tolist()
     return sorted(kept)
 
 
