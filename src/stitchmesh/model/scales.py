@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..arrays import row_max
 from ..cells import cell_type_info
 from ..errors import MeshFileError
 from ..limits import MIN_EDGE_LENGTH
@@ -33,8 +34,14 @@ def shortest_edge(mesh: Mesh) -> float:
     for start in range(0, mesh.m, _CHUNK):
         cells = mesh.cells[start:start + _CHUNK]
         gaps = mesh.points[cells[:, edges[:, 1]]] - mesh.points[cells[:, edges[:, 0]]]
-        shortest = min(shortest, float(np.abs(gaps).max(axis=-1).min()))
+        shortest = min(shortest, float(_lengths(gaps).min()))
     return shortest
+
+
+def _lengths(gaps: np.ndarray) -> np.ndarray:
+    """The largest absolute coordinate of each (..., dim) difference, a coordinate at a
+    time (numpy reduces the short last axis slowly): (...) floats."""
+    return row_max(np.abs(gaps).reshape(-1, gaps.shape[-1])).reshape(gaps.shape[:-1])
 
 
 def scale_problem(mesh: Mesh) -> str | None:
@@ -117,7 +124,7 @@ def refused_parts(parts: list[Mesh]) -> list[int]:
                                (high - low).max(axis=1))
             if len(pairs):
                 gaps = points[pairs[:, 1]] - points[pairs[:, 0]]  # (edges, copies, dim)
-                edge = np.abs(gaps).max(axis=-1).min(axis=0)
+                edge = _lengths(gaps).min(axis=0)
             else:
                 edge = np.full(len(chosen), np.inf)
             bad = (edge < MIN_EDGE_LENGTH) | (edge < MIN_EDGE_RELATIVE * scale)
