@@ -96,3 +96,22 @@ def test_pairs_within_besides_are_the_pairs_without_each_centres_own_points(dim,
     assert (np.diff(center) >= 0).all()
     assert set(zip(center.tolist(), point.tolist(), strict=True)) == full - own
     assert len(center) == len(full - own)  # each pair once
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.sampled_from(["quad", "quad8", "hexahedron", "hexahedron20", "hexahedron27", "line"]),
+       st.integers(0, 2**32 - 1), st.integers(1, 40))
+def test_segment_range_is_each_rows_shortest_and_longest_segment(cell_type, seed, count):
+    # the sides of facets (a closed loop of segments, taken as neighbouring columns) and
+    # other segment tables alike: the squared lengths summed axis after axis
+    from stitchmesh.cells import cell_type_info
+
+    info = cell_type_info(cell_type)
+    segments = info.facet_segments if len(info.facet_segments) else info.segments
+    rng = np.random.default_rng(seed)
+    points = rng.normal(size=(60, 3)) * 10.0 ** rng.integers(-3, 4)
+    rows = rng.integers(0, len(points), size=(count, int(segments.max()) + 1))
+    shortest, longest = geometry.segment_range(points, rows, segments)
+    squared = ((points[rows[:, segments[:, 1]]] - points[rows[:, segments[:, 0]]]) ** 2).sum(axis=2)
+    assert np.array_equal(shortest, squared.min(axis=1))
+    assert np.array_equal(longest, squared.max(axis=1))

@@ -178,17 +178,26 @@ def segment_range(points: np.ndarray, rows: np.ndarray, segments: np.ndarray):
 
     `points` (n, dim); `rows` (f, c) node numbers; `segments` (s, 2) pairs of
     columns of `rows`. Computed axis by axis (a gather of one coordinate is
-    several times faster than one of whole points), in blocks of rows.
+    several times faster than one of whole points), in blocks of rows; segments
+    that run round a closed loop (the sides of a facet, each ending where the next
+    starts) as differences of neighbouring columns taken in the loop's order.
     """
     f = len(rows)
     shortest, longest = np.empty(f), np.empty(f)
     axes = np.ascontiguousarray(points.T)
+    loop = len(segments) > 1 and np.array_equal(segments[:, 1], np.roll(segments[:, 0], -1))
+    columns = segments[:, 0] if loop else slice(None)
     for start in range(0, f, AXIS_BLOCK):
-        block = np.ascontiguousarray(rows[start:start + AXIS_BLOCK].T)  # (c, b)
+        block = np.ascontiguousarray(rows[start:start + AXIS_BLOCK, columns].T)  # (c, b)
         squared = np.zeros((len(segments), block.shape[1]))
         for axis in axes:
             values = axis[block]
-            step = values[segments[:, 1]] - values[segments[:, 0]]  # (s, b)
+            if loop:  # segment j runs from loop node j to loop node j + 1
+                step = np.empty_like(values)
+                np.subtract(values[1:], values[:-1], out=step[:-1])
+                np.subtract(values[0], values[-1], out=step[-1])
+            else:
+                step = values[segments[:, 1]] - values[segments[:, 0]]  # (s, b)
             step *= step
             squared += step
         squared.min(axis=0, out=shortest[start:start + AXIS_BLOCK])
