@@ -26,7 +26,7 @@ pattern = {{ kind = "grid", count = [{count}, {count}], step = [[1.0, 0.0, 0.0],
 STAGES = {"shapes": ("stitchmesh.model.build", "subarea_parts"),
           "compose": ("stitchmesh.model.build", "compose"),
           "check": ("stitchmesh.model.build", "check_conformity"),
-          "renumber": ("stitchmesh.renumber", "renumber"),
+          "renumber": ("stitchmesh.renumbering", "renumber"),
           "write": ("stitchmesh.formats", "write")}
 
 

@@ -55,9 +55,9 @@ from .formats.common import subarea_ids
 from .formats.gmsh41 import is_partitioned, read_partitioned
 from .formats.gmsh41 import write_partitioned as write_partitioned_msh
 from .mesh import Mesh, mesh_argument, remap_facet_sets
-from .metrics import cell_extremes, cells_bandwidth_profile
 from .optional import require
 from .progress import silent
+from .renumbering.metrics import cell_extremes, cells_bandwidth_profile
 
 __all__ = [
     "IMBALANCE_TOLERANCE",
@@ -444,7 +444,7 @@ def partition(mesh: Mesh, k: int, *, tolerance: float = IMBALANCE_TOLERANCE,
     ImportError
         If pymetis is not installed (``pip install 'stitchmesh[partition]'``).
     """
-    from .renumber import renumber
+    from .renumbering import renumber
 
     began = time.perf_counter()
     mesh_argument(mesh, "mesh")

@@ -15,7 +15,7 @@ from ..checks import finite_number
 from ..composition import compose
 from ..errors import ParameterError
 from ..mesh import Mesh
-from ..renumber import renumber as renumbered
+from ..renumbering import renumber as renumbered
 from .layout import CLEARANCE, MARGIN, SNAP
 from .parts import (
     body_parts,

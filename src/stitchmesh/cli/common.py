@@ -292,7 +292,7 @@ def read_mesh(path: Path):
     """Read a mesh file of any format meshio reads (:func:`stitchmesh.io.read`), refused
     when its elements are too small to stitch or measure
     (:func:`stitchmesh.model.scales.check_mesh_scale`)."""
-    from ..io import read
+    from ..formats import read
     from ..model.scales import check_mesh_scale
 
     return check_mesh_scale(read(Path(path)), path)

@@ -59,8 +59,8 @@ def mesh_info(mesh, eps: float | None = None, dofs_per_node: int | None = None) 
 
     from ..cells import cell_type_info
     from ..conformity import check_conformity
-    from ..metrics import mesh_metrics
     from ..quality import edge_lengths, scaled_jacobians
+    from ..renumbering.metrics import mesh_metrics
     from ..topology import node_adjacency
 
     if dofs_per_node is not None and dofs_per_node < 1:

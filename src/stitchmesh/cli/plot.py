@@ -96,7 +96,7 @@ def load_mesh(source: Path, quiet: bool = False):
 
 def renumbered(mesh):
     """`mesh` renumbered by :func:`stitchmesh.renumber.renumber`."""
-    from ..renumber import renumber
+    from ..renumbering import renumber
 
     return renumber(mesh).mesh
 

@@ -94,7 +94,7 @@ def _renumber_matrix(args, progress):
     import scipy.io
     import scipy.sparse as sp
 
-    from ..renumber import renumber_pattern
+    from ..renumbering import renumber_pattern
 
     if not args.input.is_file():
         raise FileNotFoundError(f"{str(args.input)!r}: no such file")
@@ -122,8 +122,8 @@ def _renumber_matrix(args, progress):
 
 
 def _renumber_mesh(args, progress):
-    from ..io import write
-    from ..renumber import renumber
+    from ..formats import write
+    from ..renumbering import renumber
     from .common import read_mesh
 
     with progress("reading", None):

@@ -69,7 +69,7 @@ def _megabytes(count: int) -> str:
 def run(args) -> int:
     from ..fem.modelfile import load_problem, solve_problem
     from ..fem.output import write_solution
-    from ..io import RESULT_FORMATS
+    from ..formats import RESULT_FORMATS
     from ..stages import Stages
     from .common import (
         file_options,

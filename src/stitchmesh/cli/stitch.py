@@ -43,7 +43,7 @@ def add_parser(subparsers) -> None:
 def run(args) -> int:
     from ..composition import compose
     from ..files import check_outputs, output_transaction, write_text
-    from ..io import write
+    from ..formats import write
     from .common import (
         check_mesh_output,
         format_options,

@@ -69,7 +69,7 @@ def write_solution(solution: Solution, path, data_format: str | None = None) -> 
         If `path` does not end in ``.vtu`` or ``.xdmf`` or its directory does
         not exist.
     """
-    from ..io import write_results
+    from ..formats import write_results
     from .recovery import VOIGT
 
     path = Path(os.fspath(path))

@@ -256,7 +256,7 @@ def goodier_solution(n: int = 6, nr: int = 6, m: int = 3, a: float = 1.0, inner:
     mesh = goodier_mesh(n, nr, m, a, inner, side, grading, order=order,
                         serendipity=serendipity)
     if renumber:
-        from ..renumber import renumber as renumber_mesh
+        from ..renumbering import renumber as renumber_mesh
 
         mesh = renumber_mesh(mesh).mesh
     loads = [Traction(f"outer_{label}",

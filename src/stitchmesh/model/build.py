@@ -19,8 +19,8 @@ from ..errors import (
     ParameterError,
 )
 from ..mesh import Mesh
-from ..metrics import mesh_metrics
 from ..progress import silent
+from ..renumbering.metrics import mesh_metrics
 from ..stages import Stages
 from .divisions import match_divisions, needs_matching
 from .estimate import check_build
@@ -201,7 +201,7 @@ def build_model(model: Model, *, renumber: bool | None = None, refine: int | Non
         before = mesh_metrics(composed, model.dofs_per_node)
     renumbered, final, after = None, composed, before
     if do_renumber:
-        from ..renumber import renumber as renumber_mesh
+        from ..renumbering import renumber as renumber_mesh
 
         kwargs = {} if model.method is None else {"method": model.method}
         with clock("renumber"), progress("renumbering", None):

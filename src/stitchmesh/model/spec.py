@@ -93,6 +93,6 @@ ELEMENT_SIZE_PARAM = Param("number", positive=True, doc=(
 
 def renumber_methods() -> tuple[str, ...]:
     """The renumbering methods ``[model].method`` may name."""
-    from ..renumber import METHODS
+    from ..renumbering import METHODS
 
     return tuple(METHODS)
