@@ -402,6 +402,24 @@ def test_the_command_imports_before_it_collects_garbage(tmp_path):
     assert (gc.get_freeze_count(), gc.isenabled()) == (frozen, enabled)
 
 
+
+def test_every_declared_import_of_a_subcommand_is_a_module():
+    # a misspelt name would fail every run of the command (an exit 1 before any work)
+    import importlib
+    import pkgutil
+
+    import stitchmesh.cli as cli
+
+    declared = {}
+    for info in pkgutil.iter_modules(cli.__path__):
+        if info.name == "__main__":  # (importing it runs the command)
+            continue
+        module = importlib.import_module(f"stitchmesh.cli.{info.name}")
+        declared.update({name: info.name for name in getattr(module, "IMPORTS", ())})
+    assert {"build", "stitch", "renumber", "info"} <= set(declared.values())
+    for name in declared:
+        assert importlib.import_module(name).__name__ == name
+
 # -- Abaqus/CalculiX options -------------------------------------------------------------------
 def test_build_and_stitch_take_the_abaqus_element_options(tmp_path, capsys):
     output = tmp_path / "ex1.inp"

@@ -19,6 +19,10 @@ from ..errors import InputError, MeshFileError, OutputPathError, ParameterError
 from ..files import atomic_output, check_outputs
 from .common import RENUMBER_METHODS as METHODS
 
+IMPORTS = ("stitchmesh.formats", "stitchmesh.renumbering")
+"""What :func:`run` imports: the command line imports it first, the garbage collector off
+(``stitchmesh.cli``)."""
+
 _SHOWN_CANDIDATES = 12
 
 ORDER_NAMES = {
