@@ -564,7 +564,8 @@ def step_warnings(stack, q, glued_to, numbers) -> list:
         order = np.lexsort((at, pair))
         starts = np.flatnonzero(np.r_[True, pair[order][1:] != pair[order][:-1]])
         # the distinct nodes the two groups of each pair share
-        pair_node = np.unique(np.stack([pair, node]), axis=1)[0]
+        size = int(numbers.max()) + 1
+        pair_node = sorted_unique(pair.astype(np.int64) * size + node) // size
         first_pair = pair[order][starts]
         shared_nodes = (np.searchsorted(pair_node, first_pair, side="right")
                         - np.searchsorted(pair_node, first_pair, side="left"))

@@ -20,7 +20,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from . import geometry
-from .arrays import member, row_max, sorted_unique
+from .arrays import column_bounds, member, row_max, sorted_unique
 from .composition_checks import overlap_failure
 from .errors import OverlappingPartsError
 from .tolerances import TOUCH_RELATIVE
@@ -55,7 +55,7 @@ def overlapping_boxes(lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
     largest = row_max(halves)
     magnitude = float(np.abs(centres).max(initial=0.0)) + float(np.abs(halves).max(initial=0.0))
     classes = geometry.size_classes(largest)
-    reach = [halves[members].max(axis=0) for members in classes]
+    reach = [column_bounds(halves[members])[1] for members in classes]
     found = []
     for i, first in enumerate(classes):
         for j in range(i, len(classes)):
@@ -79,7 +79,7 @@ def overlapping_boxes(lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
     b = np.concatenate([pair[1] for pair in found]).astype(np.intp, copy=False)
     keep = ((lower[a] < upper[b]) & (lower[b] < upper[a])).all(axis=1)
     a, b = a[keep], b[keep]
-    pairs = np.unique(np.minimum(a, b) * k + np.maximum(a, b))
+    pairs = sorted_unique(np.minimum(a, b) * k + np.maximum(a, b))
     return np.stack([pairs // k, pairs % k], axis=1)
 
 

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from .arrays import concatenated_ranges, sorted_unique, split_at
-from .cells import cell_type_info, facet_nodes, local_facet_numbers
+from .cells import cell_type_info, facet_nodes
 
 __all__ = ["merge_named_sets"]
 
@@ -43,8 +43,8 @@ def merge_named_sets(parts, numbers, node_offsets, cell_offsets, cells=None, bou
         its boundary record: needed to merge facet sets (without them, facet
         sets are left out).
     boundary_local : (f,) int ndarray, optional
-        The local number of each of the boundary's facets in its owner cell
-        (default: found from `cells`).
+        The local number of each of the boundary's facets in its owner cell: needed
+        with `boundary` when a part has facet sets.
 
     Returns
     -------
@@ -163,10 +163,7 @@ def _node_keys(name, member, size: int, leaving=None, extra=None) -> np.ndarray:
             held[extra] = False
         return np.flatnonzero(held)
     if leaving is None:
-        keys = np.sort(_keys(name, member, size))
-        keep = np.ones(len(keys), dtype=bool)
-        keep[1:] = keys[1:] != keys[:-1]
-        return keys[keep]
+        return sorted_unique(_keys(name, member, size))
     # one sort of 4 * key + (2: a member) + (1: it leaves); each key's group sorts
     # 01 (leaves, not a member), then 10 (a member), then 11 (a member that leaves)
     coded = _keys(name, member, size, bits=2) + 2 + leaving
@@ -209,8 +206,6 @@ def _merged_facet_sets(parts, numbers, node_offsets, cell_offsets, cells, bounda
     rows = listing.members
     facet = (rows[:, 0] + listing.shift(cell_offsets)) * count + rows[:, 1]
     # the result's boundary facets, as (cell, local facet) slots
-    if local is None:
-        local = local_facet_numbers(cells, cell_type, boundary.facets, boundary.owners)
     outside = np.zeros(size, dtype=bool)
     outside[boundary.owners * count + local] = True
     kept = outside[facet]

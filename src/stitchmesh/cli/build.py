@@ -18,9 +18,7 @@ from ..errors import OutputPathError
 from ..files import check_outputs, output_transaction, write_text
 from .common import add_format_options, add_order_options, add_set_option
 
-IMPORTS = ("stitchmesh.model", "stitchmesh.formats")
-"""What :func:`run` imports: the command line imports it first, the garbage collector off
-(``stitchmesh.cli``)."""
+IMPORTS = ("stitchmesh.model", "stitchmesh.formats")  # run's imports: see cli
 
 
 def add_parser(subparsers) -> None:

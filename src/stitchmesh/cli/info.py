@@ -23,9 +23,7 @@ from pathlib import Path
 from ..errors import ParameterError
 
 IMPORTS = ("stitchmesh.formats", "stitchmesh.conformity", "stitchmesh.renumbering.metrics",
-           "scipy.sparse.csgraph")
-"""What :func:`run` imports: the command line imports it first, the garbage collector off
-(``stitchmesh.cli``)."""
+           "scipy.sparse.csgraph")  # run's imports: see cli
 
 
 def add_parser(subparsers) -> None:

@@ -19,9 +19,7 @@ from ..errors import InputError, MeshFileError, OutputPathError, ParameterError
 from ..files import atomic_output, check_outputs
 from .common import RENUMBER_METHODS as METHODS
 
-IMPORTS = ("stitchmesh.formats", "stitchmesh.renumbering")
-"""What :func:`run` imports: the command line imports it first, the garbage collector off
-(``stitchmesh.cli``)."""
+IMPORTS = ("stitchmesh.formats", "stitchmesh.renumbering")  # run's imports: see cli
 
 _SHOWN_CANDIDATES = 12
 

@@ -19,9 +19,7 @@ from pathlib import Path
 from ..errors import ParameterError
 from .common import add_format_options
 
-IMPORTS = ("stitchmesh.composition", "stitchmesh.formats")
-"""What :func:`run` imports: the command line imports it first, the garbage collector off
-(``stitchmesh.cli``)."""
+IMPORTS = ("stitchmesh.composition", "stitchmesh.formats")  # run's imports: see cli
 
 
 def add_parser(subparsers) -> None:

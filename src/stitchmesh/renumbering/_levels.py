@@ -69,6 +69,9 @@ class Component:
         self.graph = graph  # (nc, nc) CSR adjacency, sorted indices
         self.indptr, self.indices = graph.indptr, graph.indices
         self.degree = np.diff(self.indptr)
+        # no numbering is narrower than half the largest degree (a node's neighbours
+        # take distinct numbers)
+        self.narrowest = (int(self.degree.max()) + 1) // 2 if self.n else 0
         self.points = points
         self._packed = None
         self.cells = cells

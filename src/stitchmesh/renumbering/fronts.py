@@ -236,8 +236,8 @@ def _translate_representatives(points: np.ndarray, groups: list[np.ndarray],
         return list(range(len(groups)))
     sizes = np.array([len(g) for g in groups])
     # Only groups of a size that more than `crowd` groups have can be such translates.
-    crowded = np.flatnonzero(np.bincount(sizes)[sizes] > crowd)
-    kept = sorted(set(range(len(groups))) - set(crowded.tolist()))
+    busy = np.bincount(sizes)[sizes] > crowd
+    crowded, kept = np.flatnonzero(busy), np.flatnonzero(~busy).tolist()
     if len(crowded) == 0:
         return kept
     groups, sizes = [groups[i] for i in crowded.tolist()], sizes[crowded]

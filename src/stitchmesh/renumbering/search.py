@@ -261,9 +261,8 @@ def _search(comp: Component, runs_of: list[tuple[Front, np.ndarray, str]], optio
                 refined[index] = improved[:2]
                 target = improved[:2]
                 best_order, winner = improved[2], index
-        # No numbering is narrower than half the largest degree (a node's neighbours take
-        # distinct numbers): a winner that narrow is not renumbered again.
-        if options.combined and not large and target[0] > (int(comp.degree.max()) + 1) // 2:
+        # A winner as narrow as comp.narrowest is not renumbered again.
+        if options.combined and not large and target[0] > comp.narrowest:
             # The winner, then each finalist from another initial front, renumbered from
             # combined level structures and swept (see .combined).
             sources = [(winner, best_order)]
@@ -382,10 +381,8 @@ def number_components(graph: sp.csr_matrix, fronts: Sequence[Front], options: Se
             order, band, prof, front = _screen(comp, chosen + extra, options, screened, widths,
                                                int(c), rcm, symmetries)
             start = next((start for f, start in chosen if f is front), None)
-            # No numbering is narrower than half the largest degree (a node's neighbours
-            # take distinct numbers): a screened numbering that narrow is kept as it is.
-            narrowest = (int(comp.degree.max()) + 1) // 2
-            if start is not None and len(start) > 1 and band > narrowest and (
+            # A screened numbering as narrow as comp.narrowest is kept as it is.
+            if start is not None and len(start) > 1 and band > comp.narrowest and (
                     comp.n <= LEVEL_STEPS * len(start)):
                 # A front of several nodes (a face) is also run by the level search in
                 # every order, which copies its line-by-line order from front to front:
@@ -403,7 +400,7 @@ def number_components(graph: sp.csr_matrix, fronts: Sequence[Front], options: Se
                     for row in screened:
                         row["winner"] = False
                 screened += more
-            elif start is not None and len(start) > 1 and band > narrowest and options.refine:
+            elif start is not None and len(start) > 1 and band > comp.narrowest and options.refine:
                 # A face whose level search would take more than LEVEL_STEPS numpy steps
                 # (a long strip numbered from its end): midpoint sweeps of the screened
                 # numbering and of RCM's instead.
@@ -419,7 +416,7 @@ def number_components(graph: sp.csr_matrix, fronts: Sequence[Front], options: Se
                         row.update(refined_bandwidth=band, refined_profile=prof)
                         for other in screened:
                             other["winner"] = other is row
-            if comp.incidence is not None and band > narrowest:  # the paper's walk
+            if comp.incidence is not None and band > comp.narrowest:  # the paper's walk
                 walked = _walks(comp, chosen, widths[:len(chosen)], (band, prof), options,
                                 screened, int(c))
                 if walked is not None:
